@@ -1,0 +1,1 @@
+"""The paper's failure detector: clusters -> elements -> descriptors -> decision, and the experiments."""

@@ -1,0 +1,70 @@
+"""The ``slamfd`` command line: a thin dispatcher.
+
+Each package contributes its subcommands through a ``commands`` module with a ``register(subparsers)``
+function; every subcommand's handler takes the parsed arguments and calls one library function. Errors of
+slamfd (:class:`scenes.errors.SlamfdError`), and the usual I/O errors, reach the user as one line on stderr
+and a non-zero exit code, never as a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from scenes.errors import SlamfdError
+
+#: Modules that contribute subcommands, in the order their commands are listed.
+COMMAND_MODULES = ("scenes.commands", "simulator.commands", "detector.commands")
+
+EXIT_ERROR = 2
+EXIT_INTERRUPTED = 130
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        ver = version("slamfd")
+    except PackageNotFoundError:  # running from a source tree that is not installed
+        ver = "unknown"
+    parser = argparse.ArgumentParser(
+        prog="slamfd",
+        description="Scenario generator, labeled dataset factory and failure detector for 2D laser SLAM.",
+    )
+    parser.add_argument("--version", action="version", version=f"slamfd {ver}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError as err:
+            if err.name != name:
+                raise
+            continue  # that package has no commands yet
+        module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``slamfd`` with ``argv`` (default ``sys.argv[1:]``) and return the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return EXIT_ERROR
+    try:
+        code = args.func(args)
+    except SlamfdError as err:
+        print(f"slamfd {args.command}: error: {err}", file=sys.stderr)
+        return EXIT_ERROR
+    except (OSError, ValueError) as err:
+        print(f"slamfd {args.command}: error: {type(err).__name__}: {err}", file=sys.stderr)
+        return EXIT_ERROR
+    except KeyboardInterrupt:
+        print(f"slamfd {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return int(code or 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

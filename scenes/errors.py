@@ -1,0 +1,38 @@
+"""The one home of slamfd's error types.
+
+Library code raises these; only the CLI turns them into a one-line message and an exit code.
+Every message names the problem: the file, the key path and the bad value where there is one.
+"""
+
+from __future__ import annotations
+
+
+class SlamfdError(Exception):
+    """Base of every error slamfd raises on bad input. The CLI prints ``str(err)`` on one line."""
+
+
+class SceneError(SlamfdError, ValueError):
+    """A scene (YAML file, family name or family parameter) is not valid."""
+
+
+class SpecError(SlamfdError, ValueError):
+    """A dataset spec, a preset name or a label rule is not valid."""
+
+
+class DatasetError(SlamfdError):
+    """A dataset file is missing, truncated, foreign, locked or otherwise unreadable."""
+
+
+class InputError(SlamfdError, ValueError):
+    """Detector input (a scan or a descriptor array) is not valid: NaN, inf, wrong shape."""
+
+
+def key_error(source: str, path: str, value: object, problem: str) -> SceneError:
+    """Build a :class:`SceneError` that names the file, the key path and the value.
+
+    Examples
+    --------
+    >>> str(key_error("a.yaml", "static[2].radius", -1.0, "must be > 0"))
+    'a.yaml: static[2].radius: must be > 0, but was -1.0'
+    """
+    return SceneError(f"{source}: {path}: {problem}, but was {value!r}")

@@ -1,0 +1,1 @@
+"""How five IBEO Lux sensors see a scene, and how labeled datasets are made."""
