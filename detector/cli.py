@@ -15,7 +15,12 @@ import sys
 from scenes.errors import SlamfdError
 
 #: Modules that contribute subcommands, in the order their commands are listed.
-COMMAND_MODULES = ("scenes.commands", "simulator.commands", "detector.commands")
+COMMAND_MODULES = (
+    "scenes.commands",
+    "simulator.commands",
+    "simulator.dataset_commands",
+    "detector.commands",
+)
 
 EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130

@@ -10,7 +10,6 @@ the mobile objects. Every return of the simulator carries the id of the object i
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Union
 
 import numpy as np
 
@@ -103,7 +102,7 @@ class Circle:
         object.__setattr__(self, "center", _vec(self.center, 2, "circle center"))
 
 
-Static = Union[Polyline, Polygon, Circle]
+Static = Polyline | Polygon | Circle
 
 # -------------------------------------------------------------------------------------------- volumes
 
@@ -220,7 +219,7 @@ class Disc:
         return self.center + self.velocity * t
 
 
-Mobile = Union[Box, Disc]
+Mobile = Box | Disc
 
 # ----------------------------------------------------------------------------------------- trajectory
 
@@ -295,7 +294,7 @@ class WaypointTrajectory:
         return np.array([p[0], p[1], float(wrap_angle(yaw))])
 
 
-Trajectory = Union[LineTrajectory, WaypointTrajectory]
+Trajectory = LineTrajectory | WaypointTrajectory
 
 # ---------------------------------------------------------------------------------------------- scene
 
