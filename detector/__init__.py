@@ -1,1 +1,9 @@
-"""The paper's failure detector: clusters -> elements -> descriptors -> decision, and the experiments."""
+"""The paper's failure detector: clusters -> elements -> descriptors -> decision, and the experiments.
+
+Contract (DESIGN.md section 7): ``from detector import SceneDescriptors, RuleClassifier``.
+"""
+
+from .config import DetectorConfig
+from .descriptors import DESCRIPTOR_NAMES, SceneAnalysis, SceneDescriptors, describe, extract
+
+__all__ = ["DESCRIPTOR_NAMES", "DetectorConfig", "SceneAnalysis", "SceneDescriptors", "describe", "extract"]

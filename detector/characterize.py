@@ -1,0 +1,329 @@
+"""Geometric characterization of the elements (paper section IV-C), all elements in one compiled pass.
+
+Each element gets exactly one approximation, tried in the paper's order:
+
+1. **line-segment**: total-least-squares line; accepted iff ``delta1 <= tau1`` and ``delta2 >= tau2``.
+2. **circle-arc**: Taubin circle; accepted iff the fit is not degenerate, ``r <= circle_max_radius``,
+   ``delta1 <= tau1`` and ``delta2 >= tau2``.
+3. **cubic spline**: a smoothing cubic spline ``(x(s), y(s))`` over the chord-length parameter ``s`` of the
+   points
+   ordered by bearing (see below); the element is then
+
+   - **smooth-curve** iff ``delta1 <= smooth_tau1`` and ``delta2 >= smooth_tau2`` (the silhouette is as
+     consistent as the sensor noise allows: an open polygon, a building corner, a parked car),
+   - else **noisy-curve** iff ``delta1 <= noisy_tau1`` and ``delta2 >= noisy_tau2`` (a silhouette exists, but
+     is dispersed well beyond sensor noise: hedges, bushes, dust),
+   - else **non-qualified** (no consistent silhouette at all).
+
+   The paper leaves these criteria open; the spline's smoothing is what makes them meaningful: its equivalent
+   kernel spans at least ``spline_min_neighbours`` points (and at least ``spline_bandwidth`` m), so the spline
+   cannot interpolate point-to-point scatter, and its residuals measure the dispersion of the silhouette
+   about a
+   smooth curve. ``delta1``/``delta2`` are eqs. 2 and 3 with ``dist`` the distance to the spline (a dense
+   polyline
+   sampling of it, :func:`detector.fit.polyline_distances`).
+
+Point order for the spline: by bearing seen from the vehicle origin, measured relative to the bearing of the
+element's centroid (so an element behind the vehicle is not cut at +-pi). A surface seen from one viewpoint
+is a
+function of bearing, so this is the order of the returns along it.
+
+Element results are struct-of-arrays (:class:`Elements`); ``Elements.element(j)`` gives one as a small frozen
+:class:`Element`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .fit import (
+    circle_distances,
+    fit_circle,
+    fit_line,
+    line_distances,
+    polyline_distances,
+    smoothing_spline,
+    spline_polyline,
+)
+
+#: Element class codes: the index into :data:`CLASS_NAMES`.
+LINE, CIRCLE, SMOOTH, NOISY, NON_QUALIFIED = 1, 2, 3, 4, 5
+#: Class names by code; code 0 is unused for elements (it marks isolated points in per-point class arrays).
+CLASS_NAMES = ("isolated", "line-segment", "circle-arc", "smooth-curve", "noisy-curve", "non-qualified")
+
+#: Which approximation the rows of :attr:`Elements.delta` belong to.
+FIT_LINE, FIT_CIRCLE, FIT_SPLINE = 0, 1, 2
+
+_MIN_STEP = 1e-3  # m; duplicate points still get distinct spline knots
+
+
+@njit(cache=True)
+def _deltas(dist, sigma):
+    n = dist.shape[0]
+    s = 0.0
+    good = 0
+    for i in range(n):
+        s += dist[i]
+        if dist[i] < sigma:
+            good += 1
+    return s / n, good / n
+
+
+@njit(cache=True)
+def characterize_elements(xy, labels, n_el, params):
+    """Characterize every element of a clustered scan.
+
+    Parameters
+    ----------
+    xy : ndarray of shape (N, 2), float64
+        Points, vehicle frame, m.
+    labels : ndarray of shape (N,), int64
+        Element index per point, -1 for isolated points (:func:`detector.cluster.cluster_points`).
+    n_el : int
+        Number of elements J.
+    params : ndarray of shape (12,), float64
+        ``sigma, tau1, tau2, circle_max_radius, spline_bandwidth, spline_min_neighbours, smooth_tau1,
+        smooth_tau2, noisy_tau1, noisy_tau2, spline_samples, spline_window`` (:func:`pack_params`).
+
+    Returns
+    -------
+    cls, offsets, index, line, circle, delta, curve
+        See :class:`Elements`.
+    """
+    sigma = params[0]
+    tau1 = params[1]
+    tau2 = params[2]
+    rmax = params[3]
+    bw = params[4]
+    min_nb = params[5]
+    s_tau1 = params[6]
+    s_tau2 = params[7]
+    n_tau1 = params[8]
+    n_tau2 = params[9]
+    samples = np.int64(params[10])
+    window = np.int64(params[11])
+
+    n = xy.shape[0]
+    sizes = np.zeros(n_el, np.int64)
+    for i in range(n):
+        if labels[i] >= 0:
+            sizes[labels[i]] += 1
+    offsets = np.zeros(n_el + 1, np.int64)
+    for j in range(n_el):
+        offsets[j + 1] = offsets[j] + sizes[j]
+    m = offsets[n_el]
+    index = np.empty(m, np.int64)
+    fill = offsets[:-1].copy()
+    for i in range(n):
+        lab = labels[i]
+        if lab >= 0:
+            index[fill[lab]] = i
+            fill[lab] += 1
+
+    cls = np.zeros(n_el, np.int8)
+    line = np.full((n_el, 3), np.nan)
+    circle = np.full((n_el, 3), np.nan)
+    delta = np.full((n_el, 3, 2), np.nan)
+    curve = np.full((m, 2), np.nan)
+    for j in range(n_el):
+        a = offsets[j]
+        b = offsets[j + 1]
+        k = b - a
+        p = np.empty((k, 2))
+        for q in range(k):
+            p[q, 0] = xy[index[a + q], 0]
+            p[q, 1] = xy[index[a + q], 1]
+        dist = np.empty(k)
+        cx, cy, th = fit_line(p)
+        line[j, 0] = cx
+        line[j, 1] = cy
+        line[j, 2] = th
+        line_distances(p, cx, cy, th, dist)
+        d1, d2 = _deltas(dist, sigma)
+        delta[j, 0, 0] = d1
+        delta[j, 0, 1] = d2
+        if d1 <= tau1 and d2 >= tau2:
+            cls[j] = 1
+            continue
+        xc, yc, r = fit_circle(p)
+        if np.isfinite(r) and r <= rmax:
+            circle[j, 0] = xc
+            circle[j, 1] = yc
+            circle[j, 2] = r
+            circle_distances(p, xc, yc, r, dist)
+            d1, d2 = _deltas(dist, sigma)
+            delta[j, 1, 0] = d1
+            delta[j, 1, 1] = d2
+            if d1 <= tau1 and d2 >= tau2:
+                cls[j] = 2
+                continue
+        # spline: order by bearing relative to the centroid's bearing
+        ux = cx
+        uy = cy
+        nrm = np.sqrt(ux * ux + uy * uy)
+        if nrm > 0.0:
+            ux /= nrm
+            uy /= nrm
+        else:
+            ux = 1.0
+            uy = 0.0
+        bear = np.empty(k)
+        for q in range(k):
+            bear[q] = np.arctan2(ux * p[q, 1] - uy * p[q, 0], ux * p[q, 0] + uy * p[q, 1])
+        o = np.argsort(bear)
+        ps = np.empty((k, 2))
+        for q in range(k):
+            ps[q, 0] = p[o[q], 0]
+            ps[q, 1] = p[o[q], 1]
+        perm = index[a:b].copy()
+        for q in range(k):
+            index[a + q] = perm[o[q]]
+        t = np.empty(k)
+        steps = np.empty(max(k - 1, 1))
+        t[0] = 0.0
+        for q in range(1, k):
+            dx = ps[q, 0] - ps[q - 1, 0]
+            dy = ps[q, 1] - ps[q - 1, 1]
+            st = np.sqrt(dx * dx + dy * dy)
+            if st < _MIN_STEP:
+                st = _MIN_STEP
+            steps[q - 1] = st
+            t[q] = t[q - 1] + st
+        length = t[k - 1]
+        h_eff = max(bw, min_nb * np.median(steps[: k - 1]))
+        lam = h_eff**4 * k / length
+        g, gam = smoothing_spline(t, ps, lam)
+        poly = spline_polyline(t, g, gam, samples)
+        polyline_distances(ps, poly, samples, window, dist)
+        d1, d2 = _deltas(dist, sigma)
+        delta[j, 2, 0] = d1
+        delta[j, 2, 1] = d2
+        for q in range(k):
+            curve[a + q, 0] = g[q, 0]
+            curve[a + q, 1] = g[q, 1]
+        if d1 <= s_tau1 and d2 >= s_tau2:
+            cls[j] = 3
+        elif d1 <= n_tau1 and d2 >= n_tau2:
+            cls[j] = 4
+        else:
+            cls[j] = 5
+    return cls, offsets, index, line, circle, delta, curve
+
+
+def pack_params(config) -> np.ndarray:
+    """The characterization thresholds of a :class:`~detector.config.DetectorConfig` as the kernel's array."""
+    c = config
+    return np.array(
+        [
+            c.sigma,
+            c.tau1,
+            c.tau2,
+            c.circle_max_radius,
+            c.spline_bandwidth,
+            c.spline_min_neighbours,
+            c.smooth_tau1,
+            c.smooth_tau2,
+            c.noisy_tau1,
+            c.noisy_tau2,
+            c.spline_samples,
+            c.spline_window,
+        ],
+        dtype=np.float64,
+    )
+
+
+@dataclass(frozen=True)
+class Element:
+    """One characterized element, for inspection.
+
+    Attributes
+    ----------
+    index : ndarray of shape (k,), int64
+        Indices of its points in the scan (in bearing order if it reached the spline).
+    cls : str
+        One of ``line-segment``, ``circle-arc``, ``smooth-curve``, ``noisy-curve``, ``non-qualified``.
+    params : dict
+        The accepted approximation: ``{"centroid": (x, y), "incline": theta}`` for a line (m, rad in [0, pi)),
+        ``{"center": (x, y), "radius": r}`` for a circle (m), ``{"curve": (k, 2) array}`` (the smoothing
+        spline's
+        values at the knots, m) for a curve.
+    delta1, delta2 : float
+        Eq. 2 (m) and eq. 3 (fraction) against the accepted approximation.
+    """
+
+    index: np.ndarray
+    cls: str
+    params: dict
+    delta1: float
+    delta2: float
+
+
+@dataclass(frozen=True)
+class Elements:
+    """All elements of a scan, struct-of-arrays (J elements over M clustered points).
+
+    Attributes
+    ----------
+    cls : ndarray of shape (J,), int8
+        Class code, :data:`CLASS_NAMES` index (1..5).
+    offsets : ndarray of shape (J + 1,), int64
+        Element ``j`` owns ``index[offsets[j]:offsets[j+1]]``.
+    index : ndarray of shape (M,), int64
+        Scan point indices grouped by element.
+    line : ndarray of shape (J, 3)
+        TLS line of every element: centroid x, y (m) and incline angle (rad, [0, pi)).
+    circle : ndarray of shape (J, 3)
+        Taubin circle of elements that got past the line test: centre x, y and radius (m); NaN otherwise or
+        when
+        degenerate.
+    delta : ndarray of shape (J, 3, 2)
+        ``delta[j, f] = (delta1, delta2)`` of approximation ``f`` (:data:`FIT_LINE`, :data:`FIT_CIRCLE`,
+        :data:`FIT_SPLINE`); NaN where not tried.
+    curve : ndarray of shape (M, 2)
+        Smoothing-spline values at the knots, aligned with ``index`` (m); NaN for elements that did not
+        reach it.
+    """
+
+    cls: np.ndarray
+    offsets: np.ndarray
+    index: np.ndarray
+    line: np.ndarray
+    circle: np.ndarray
+    delta: np.ndarray
+    curve: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.cls.shape[0])
+
+    @property
+    def size(self) -> np.ndarray:
+        """Number of points of every element, (J,) int64."""
+        return np.diff(self.offsets)
+
+    @property
+    def accepted(self) -> np.ndarray:
+        """(J, 2) delta1, delta2 of every element's accepted approximation."""
+        fit = np.minimum(self.cls.astype(np.int64) - 1, FIT_SPLINE)
+        return self.delta[np.arange(len(self)), fit]
+
+    def element(self, j: int) -> Element:
+        """Element ``j`` as a frozen :class:`Element`."""
+        a, b = int(self.offsets[j]), int(self.offsets[j + 1])
+        code = int(self.cls[j])
+        if code == LINE:
+            params = {"centroid": tuple(self.line[j, :2]), "incline": float(self.line[j, 2])}
+        elif code == CIRCLE:
+            params = {"center": tuple(self.circle[j, :2]), "radius": float(self.circle[j, 2])}
+        else:
+            params = {"curve": self.curve[a:b].copy()}
+        d1, d2 = self.accepted[j]
+        return Element(self.index[a:b].copy(), CLASS_NAMES[code], params, float(d1), float(d2))
+
+    def point_class(self, n_points: int) -> np.ndarray:
+        """Class code of every scan point, (n_points,) int8; 0 for isolated points."""
+        out = np.zeros(n_points, np.int8)
+        out[self.index] = np.repeat(self.cls, self.size)
+        return out

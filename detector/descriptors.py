@@ -1,0 +1,319 @@
+"""The 20 scene descriptors (paper section IV-D) and the whole extraction: scan -> clusters -> elements ->
+D_t.
+
+Descriptors, in the paper's order and numbering (angles in rad, lengths in m, counts and cardinals in
+points or
+elements):
+
+====  ======================================================================================================
+d1    maximal difference of the line-segments' incline angles (eq. 4), modulo pi: the length of the
+      shortest arc
+      of the pi-periodic circle that holds every incline, ``pi - (largest circular gap)``; 0 with fewer than 2
+      line-segments
+d2    diameter (largest pairwise distance) of the centres of the large-circle-arcs (radius >=
+      ``large_radius``,
+      eq. 5); 0 with fewer than 2 of them
+d3    card(Z_t): points in the scan
+d4    card(I_t): isolated points
+d5    number of elements J                      d6   their cardinal (points in elements, = d3 - d4)
+d7    number of line-segments                   d8   their cardinal
+d9    number of circle-arcs (any radius)        d10  their cardinal
+d11   number of smooth-curves                   d12  their cardinal
+d13   number of noisy-curves                    d14  their cardinal
+d15   number of non-qualified elements          d16  their cardinal
+d17   number of parallel line-segments: those whose incline is within ``parallel_tolerance`` (mod pi) of at
+      least one other line-segment's                                 d18  their cardinal
+d19   number of concentric arcs: large-circle-arcs whose centre is within ``concentric_tolerance`` times the
+      smaller radius of at least one other large-circle-arc's centre  d20  their cardinal
+====  ======================================================================================================
+
+Every descriptor of an empty scan is 0. All descriptors are finite for every finite input.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+from sklearn.base import BaseEstimator, TransformerMixin
+
+from scenes.errors import InputError
+
+from .characterize import Elements, characterize_elements, pack_params
+from .cluster import cluster_points, windows
+from .config import DetectorConfig
+
+#: Column names of the descriptor array, in the paper's numbering.
+DESCRIPTOR_NAMES: tuple[str, ...] = tuple(f"d{i}" for i in range(1, 21))
+N_DESCRIPTORS = 20
+
+
+@njit(cache=True)
+def descriptor_vector(n_points, labels, cls, offsets, line, circle, large_radius, par_tol, conc_tol):
+    """The 20 descriptors of one characterized scan (see the module docstring), (20,) float64."""
+    d = np.zeros(20)
+    n_el = cls.shape[0]
+    d[2] = n_points
+    iso = 0
+    for i in range(labels.shape[0]):
+        if labels[i] < 0:
+            iso += 1
+    d[3] = iso
+    d[4] = n_el
+    d[5] = n_points - iso
+    for j in range(n_el):
+        c = cls[j]
+        k = offsets[j + 1] - offsets[j]
+        d[6 + 2 * (c - 1)] += 1.0
+        d[7 + 2 * (c - 1)] += k
+    # d1, d17, d18: line inclines
+    nl = 0
+    for j in range(n_el):
+        if cls[j] == 1:
+            nl += 1
+    if nl >= 2:
+        th = np.empty(nl)
+        ids = np.empty(nl, np.int64)
+        q = 0
+        for j in range(n_el):
+            if cls[j] == 1:
+                th[q] = line[j, 2]
+                ids[q] = j
+                q += 1
+        srt = np.sort(th)
+        gap = srt[0] + np.pi - srt[nl - 1]
+        for q in range(1, nl):
+            g = srt[q] - srt[q - 1]
+            if g > gap:
+                gap = g
+        d[0] = max(np.pi - gap, 0.0)
+        for a in range(nl):
+            for b in range(nl):
+                if a == b:
+                    continue
+                diff = abs(th[a] - th[b]) % np.pi
+                diff = min(diff, np.pi - diff)
+                if diff <= par_tol:
+                    d[16] += 1.0
+                    d[17] += offsets[ids[a] + 1] - offsets[ids[a]]
+                    break
+    # d2, d19, d20: large-circle-arc centres
+    for a in range(n_el):
+        if cls[a] != 2 or circle[a, 2] < large_radius:
+            continue
+        conc = False
+        for b in range(n_el):
+            if b == a or cls[b] != 2 or circle[b, 2] < large_radius:
+                continue
+            dx = circle[a, 0] - circle[b, 0]
+            dy = circle[a, 1] - circle[b, 1]
+            dist = np.sqrt(dx * dx + dy * dy)
+            if dist > d[1]:
+                d[1] = dist
+            if dist <= conc_tol * min(circle[a, 2], circle[b, 2]):
+                conc = True
+        if conc:
+            d[18] += 1.0
+            d[19] += offsets[a + 1] - offsets[a]
+    return d
+
+
+def validate_scan(xy, name: str = "scan") -> np.ndarray:
+    """Return ``xy`` as a C-contiguous float64 (N, 2) array, or raise :class:`~scenes.errors.InputError`.
+
+    An empty sequence is an empty scan (0, 2). NaN or infinite coordinates are rejected, naming the first one.
+    """
+    try:
+        arr = np.asarray(xy, dtype=np.float64)
+    except (TypeError, ValueError) as err:
+        raise InputError(f"{name}: points must be a numeric (N, 2) array: {err}") from None
+    if arr.size == 0:
+        return np.empty((0, 2))
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise InputError(f"{name}: points must have shape (N, 2), but had shape {arr.shape}")
+    bad = ~np.isfinite(arr).all(axis=1)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise InputError(
+            f"{name}: {int(bad.sum())} point(s) are NaN or infinite; "
+            f"the first is point {i} = {arr[i].tolist()}"
+        )
+    return np.ascontiguousarray(arr)
+
+
+def _sensor_arrays(n: int, sensor, origins, name: str) -> tuple[np.ndarray, np.ndarray]:
+    if origins is None:
+        return np.zeros(n, np.int64), np.zeros((1, 2))
+    orig = np.asarray(origins, dtype=np.float64).reshape(-1, 2)
+    if not np.isfinite(orig).all():
+        raise InputError(f"{name}: sensor origins must be finite, but were {orig.tolist()}")
+    if sensor is None:
+        if orig.shape[0] != 1:
+            raise InputError(f"{name}: {orig.shape[0]} sensor origins given, but no sensor ids")
+        return np.zeros(n, np.int64), orig
+    sid = np.asarray(sensor).astype(np.int64, copy=False).reshape(-1)
+    if sid.shape[0] != n:
+        raise InputError(f"{name}: {sid.shape[0]} sensor ids for {n} points")
+    if n and (sid.min() < 0 or sid.max() >= orig.shape[0]):
+        raise InputError(
+            f"{name}: sensor ids must be in 0..{orig.shape[0] - 1}, but ranged {sid.min()}..{sid.max()}"
+        )
+    return np.ascontiguousarray(sid), orig
+
+
+@dataclass(frozen=True)
+class SceneAnalysis:
+    """Everything the detector extracted from one scan.
+
+    Attributes
+    ----------
+    xy : ndarray of shape (N, 2)
+        The scan, vehicle frame, m.
+    labels : ndarray of shape (N,), int64
+        Element index per point, -1 for isolated points.
+    elements : Elements
+        Per-element classes, fits and deltas.
+    descriptors : ndarray of shape (20,)
+        ``d1`` .. ``d20``.
+    """
+
+    xy: np.ndarray
+    labels: np.ndarray
+    elements: Elements
+    descriptors: np.ndarray
+
+
+def extract(xy, sensor=None, origins=None, config: DetectorConfig | None = None) -> SceneAnalysis:
+    """Cluster, characterize and describe one scan.
+
+    Parameters
+    ----------
+    xy : array-like of shape (N, 2)
+        Points, vehicle frame, m. Must be finite.
+    sensor : array-like of shape (N,), int, optional
+        Sensor id of every point (index into ``origins``).
+    origins : array-like of shape (S, 2), optional
+        Sensor centres in the vehicle frame (m), from which ``rho`` of eq. 1 is measured. Default: the vehicle
+        origin for every point.
+    config : DetectorConfig, optional
+        Thresholds; default ``DetectorConfig()``.
+
+    Returns
+    -------
+    SceneAnalysis
+    """
+    cfg = config or DetectorConfig()
+    pts = validate_scan(xy)
+    sid, orig = _sensor_arrays(pts.shape[0], sensor, origins, "scan")
+    w = windows(pts, sid, orig, cfg.c, cfg.min_range)
+    labels, n_el = cluster_points(pts, w, cfg.max_isolated)
+    cls, offsets, index, line, circle, delta, curve = characterize_elements(
+        pts, labels, n_el, pack_params(cfg)
+    )
+    d = descriptor_vector(
+        pts.shape[0], labels, cls, offsets, line, circle,
+        cfg.large_radius, cfg.parallel_tolerance, cfg.concentric_tolerance,
+    )  # fmt: skip
+    return SceneAnalysis(pts, labels, Elements(cls, offsets, index, line, circle, delta, curve), d)
+
+
+def describe(xy, sensor=None, origins=None, config: DetectorConfig | None = None) -> np.ndarray:
+    """The 20 descriptors of one scan, (20,) float64 (see :func:`extract` for the parameters)."""
+    return extract(xy, sensor, origins, config).descriptors
+
+
+class SceneDescriptors(TransformerMixin, BaseEstimator):
+    """Scans to the paper's 20 scene descriptors, as a stateless scikit-learn transformer.
+
+    Parameters
+    ----------
+    config : DetectorConfig or dict, optional
+        Detector thresholds; default ``DetectorConfig()``.
+    sensor_origins : array-like of shape (S, 2), optional
+        Sensor centres in the vehicle frame (m); used with the ``sensor`` argument of :meth:`transform`.
+
+    Notes
+    -----
+    Input ``X`` is a list of scans, each an array-like of shape (N_i, 2) (vehicle frame, m); scans have
+    different
+    sizes, so ``X`` is not a 2D feature matrix. For scikit-learn's array-based machinery a 2D float array
+    of shape
+    (n, 2m) is also accepted: each row is one scan of ``m`` points packed as ``x0, y0, x1, y1, ...``.
+    Output: ndarray of shape (n, 20), columns ``d1`` .. ``d20``. ``fit`` learns nothing.
+    """
+
+    def __init__(self, config=None, sensor_origins=None):
+        self.config = config
+        self.sensor_origins = sensor_origins
+
+    def _config(self) -> DetectorConfig:
+        if self.config is None:
+            return DetectorConfig()
+        if isinstance(self.config, DetectorConfig):
+            return self.config
+        if isinstance(self.config, dict):
+            return DetectorConfig.from_dict(self.config)
+        raise InputError(
+            f"SceneDescriptors: config must be a DetectorConfig or a dict, but was {self.config!r}"
+        )
+
+    @staticmethod
+    def _scans(X) -> list:
+        if isinstance(X, np.ndarray) and X.dtype != object:
+            if X.ndim != 2:
+                raise ValueError(
+                    "Expected a list of (N, 2) scans or a 2D array of packed scans, "
+                    f"got an array of shape {X.shape}"
+                )
+            if X.shape[1] % 2:
+                raise ValueError(
+                    f"a packed scan row needs an even number of columns (x, y pairs), got {X.shape[1]}"
+                )
+            X = np.asarray(X, dtype=np.float64)
+            return [row.reshape(-1, 2) for row in X]
+        if isinstance(X, (str, bytes)) or not hasattr(X, "__len__"):
+            raise InputError(f"SceneDescriptors: expected a list of (N, 2) scans, but got {type(X).__name__}")
+        return list(X)
+
+    def fit(self, X, y=None):
+        """Validate the config and return ``self`` (nothing is learned)."""
+        self._config()
+        self._scans(X)
+        self.n_features_out_ = N_DESCRIPTORS
+        return self
+
+    def transform(self, X, sensor=None) -> np.ndarray:
+        """Descriptors of every scan.
+
+        Parameters
+        ----------
+        X : list of array-like of shape (N_i, 2), or ndarray of shape (n, 2m)
+            Scans, vehicle frame, m.
+        sensor : list of array-like of shape (N_i,), optional
+            Sensor ids per scan, indexing ``sensor_origins``.
+
+        Returns
+        -------
+        ndarray of shape (n, 20), float64
+        """
+        cfg = self._config()
+        scans = self._scans(X)
+        if sensor is not None and len(sensor) != len(scans):
+            raise InputError(f"SceneDescriptors: {len(sensor)} sensor arrays for {len(scans)} scans")
+        out = np.empty((len(scans), N_DESCRIPTORS))
+        for i, scan in enumerate(scans):
+            pts = validate_scan(scan, name=f"scan {i}")
+            out[i] = describe(pts, None if sensor is None else sensor[i], self.sensor_origins, cfg)
+        return out
+
+    def get_feature_names_out(self, input_features=None) -> np.ndarray:
+        """``array(['d1', ..., 'd20'], dtype=object)``."""
+        return np.asarray(DESCRIPTOR_NAMES, dtype=object)
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.requires_fit = False
+        tags.input_tags.two_d_array = False
+        tags.input_tags.list = True
+        return tags
