@@ -1,0 +1,722 @@
+"""Labeled HDF5 datasets: the writer and the reader of the layout of DESIGN.md section 6.
+
+A dataset is either one HDF5 file, or a directory of shard files with a ``manifest.json`` that the
+reader opens as one dataset. Both have the same logical content:
+
+- root attributes ``schema`` (``"slamfd-dataset/1"``), ``slamfd_version``, ``seed``, ``spec`` (the YAML
+  that made it) and ``label_rule`` (YAML);
+- ``/frames``, one row a frame: ``t`` (s), ``sequence`` (index into ``/sequences``), ``index`` (frame
+  index within its sequence), ``pose`` and ``odom`` (F, 3) world frame, ``label`` (int8, +1 favorable,
+  -1 failure), the label signals ``crb_sigma_xy`` (m), ``crb_sigma_yaw`` (rad), ``ambiguity``,
+  ``match_error`` (F, 2: metres, radians), ``family`` (the scene family of the frame, bytes) and
+  ``beam_offset`` (F + 1: the returns of frame k are rows ``beam_offset[k]:beam_offset[k+1]`` of
+  ``/beams``);
+- ``/beams``, flat, one row a return: ``xy`` (float32, vehicle frame at the scan's reference time, m),
+  ``range`` (m), ``angle`` (rad, sensor frame), ``sensor``, ``echo``, ``stamp`` (s), ground truth
+  ``object`` and ``kind`` (:mod:`scenes.kinds` codes), the true surface ``normal`` (vehicle frame) and
+  ``incidence`` angle (rad); ground truth is for labels and evaluation only;
+- ``/sequences``, one row a sequence: ``name``, ``family``, ``split`` (``train``, ``test`` or empty),
+  ``scene`` (the spec's scene entry), ``seed``, ``frames`` and ``params`` (the YAML of the scene's
+  parameters as used);
+- ``/sensors``: attributes of the rig (mount poses, settings) as far as the simulator reports them;
+- optional ``/descriptors/values`` (F, 20) with attributes ``names`` and ``config``, written by
+  :meth:`Dataset.write_descriptors`.
+
+In a shard directory every shard file holds frames and beams of one frame range of one sequence (and a
+one-row ``/sequences`` with that sequence's provenance); ``manifest.json`` holds the root attributes,
+the sequence table and the ordered list of shards; descriptors go to ``descriptors.h5`` beside it.
+
+Arrays are chunked and compressed (gzip level 4 with the shuffle filter by default; see
+``benchmarks/factory.py`` for the measured size and speed against lzf).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+
+import h5py
+import numpy as np
+import yaml
+
+from scenes.errors import DatasetError
+
+SCHEMA = "slamfd-dataset/1"
+MANIFEST = "manifest.json"
+DESCRIPTORS_FILE = "descriptors.h5"
+
+#: Per-frame columns: name -> (dtype, trailing shape). ``beam_offset`` (F + 1) is handled apart.
+FRAME_COLUMNS: dict[str, tuple[np.dtype, tuple[int, ...]]] = {
+    "t": (np.dtype("f8"), ()),
+    "sequence": (np.dtype("i4"), ()),
+    "index": (np.dtype("i4"), ()),
+    "pose": (np.dtype("f8"), (3,)),
+    "odom": (np.dtype("f8"), (3,)),
+    "label": (np.dtype("i1"), ()),
+    "crb_sigma_xy": (np.dtype("f8"), ()),
+    "crb_sigma_yaw": (np.dtype("f8"), ()),
+    "ambiguity": (np.dtype("f8"), ()),
+    "match_error": (np.dtype("f8"), (2,)),
+    "family": (np.dtype("S32"), ()),
+}
+#: Per-return columns of ``/beams``: name -> (dtype, trailing shape).
+BEAM_COLUMNS: dict[str, tuple[np.dtype, tuple[int, ...]]] = {
+    "xy": (np.dtype("f4"), (2,)),
+    "range": (np.dtype("f4"), ()),
+    "angle": (np.dtype("f4"), ()),
+    "sensor": (np.dtype("i1"), ()),
+    "echo": (np.dtype("i1"), ()),
+    "stamp": (np.dtype("f8"), ()),
+    "object": (np.dtype("i4"), ()),
+    "kind": (np.dtype("i2"), ()),
+    "normal": (np.dtype("f4"), (2,)),
+    "incidence": (np.dtype("f4"), ()),
+}
+#: The label signals, in the order :func:`signals_of` returns them.
+SIGNALS = ("crb_sigma_xy", "crb_sigma_yaw", "ambiguity", "match_error")
+SEQUENCE_STR_COLUMNS = ("name", "family", "split", "scene", "params")
+SEQUENCE_INT_COLUMNS = ("seed", "frames")
+ROOT_ATTRS = ("schema", "slamfd_version", "seed", "spec", "label_rule")
+
+FRAME_CHUNK = 4096
+BEAM_CHUNK = 65536
+DEFAULT_COMPRESSION = "gzip"
+
+
+def slamfd_version() -> str:
+    """The installed slamfd version, or ``"unknown"`` in an uninstalled source tree."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("slamfd")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+def _compression_kwargs(compression: str | None) -> dict:
+    if compression is None:
+        return {}
+    if compression == "gzip":
+        return {"compression": "gzip", "compression_opts": 4, "shuffle": True}
+    if compression == "lzf":
+        return {"compression": "lzf", "shuffle": True}
+    raise ValueError(f"compression must be 'gzip', 'lzf' or None, but was {compression!r}")
+
+
+# ------------------------------------------------------------------------------------------------ writer
+
+
+class DatasetWriter:
+    """Write one dataset file atomically: into ``<path>.tmp-<pid>``, renamed to ``path`` on :meth:`close`.
+
+    A writer killed before :meth:`close` leaves only the temporary file, never a partial ``path``.
+
+    Parameters
+    ----------
+    path : the final file path.
+    attrs : root attributes (``seed``, ``spec``, ``label_rule``, and any extra); ``schema`` and
+        ``slamfd_version`` are added.
+    sequences : list of dicts with the keys of :data:`SEQUENCE_STR_COLUMNS` and
+        :data:`SEQUENCE_INT_COLUMNS`.
+    sensors : dict of rig attributes (arrays or scalars or strings) for ``/sensors``.
+    compression : ``"gzip"``, ``"lzf"`` or None.
+    """
+
+    def __init__(self, path, attrs: Mapping, sequences: list[dict], sensors: Mapping | None = None,
+                 compression: str | None = DEFAULT_COMPRESSION):
+        self.path = Path(path)
+        self._tmp = self.path.with_name(f"{self.path.name}.tmp-{os.getpid()}")
+        self._kw = _compression_kwargs(compression)
+        self._f = h5py.File(self._tmp, "w")
+        f = self._f
+        f.attrs["schema"] = SCHEMA
+        f.attrs["slamfd_version"] = slamfd_version()
+        for key, value in attrs.items():
+            f.attrs[key] = value
+        _write_sequences(f.create_group("sequences"), sequences)
+        sens = f.create_group("sensors")
+        for key, value in (sensors or {}).items():
+            sens.attrs[key] = value
+        fr = f.create_group("frames")
+        for name, (dtype, shape) in FRAME_COLUMNS.items():
+            fr.create_dataset(name, shape=(0, *shape), maxshape=(None, *shape), dtype=dtype,
+                              chunks=(FRAME_CHUNK, *shape), **self._kw)
+        fr.create_dataset("beam_offset", data=np.zeros(1, np.int64), maxshape=(None,),
+                          chunks=(FRAME_CHUNK,), **self._kw)
+        bm = f.create_group("beams")
+        for name, (dtype, shape) in BEAM_COLUMNS.items():
+            bm.create_dataset(name, shape=(0, *shape), maxshape=(None, *shape), dtype=dtype,
+                              chunks=(BEAM_CHUNK, *shape), **self._kw)
+        self.frames = 0
+        self.beams = 0
+
+    def append(self, frames: Mapping[str, np.ndarray], beams: Mapping[str, np.ndarray],
+               counts: np.ndarray) -> None:
+        """Append frames and their returns.
+
+        Parameters
+        ----------
+        frames : dict of the :data:`FRAME_COLUMNS` arrays, each of length n.
+        beams : dict of the :data:`BEAM_COLUMNS` arrays, each of length ``counts.sum()``.
+        counts : (n,) int, number of returns of each frame.
+        """
+        f = self._f
+        counts = np.asarray(counts, dtype=np.int64)
+        n, nb = len(counts), int(counts.sum())
+        for name, (dtype, shape) in FRAME_COLUMNS.items():
+            arr = np.asarray(frames[name]).astype(dtype, copy=False).reshape(n, *shape)
+            _append(f["frames"][name], arr)
+        _append(f["frames/beam_offset"], self.beams + np.cumsum(counts))
+        for name, (dtype, shape) in BEAM_COLUMNS.items():
+            arr = np.asarray(beams[name]).astype(dtype, copy=False).reshape(nb, *shape)
+            _append(f["beams"][name], arr)
+        self.frames += n
+        self.beams += nb
+
+    def close(self) -> Path:
+        """Flush, close and atomically move the file to its final path; return that path."""
+        self._f.close()
+        os.replace(self._tmp, self.path)
+        return self.path
+
+    def abort(self) -> None:
+        """Close and delete the temporary file."""
+        try:
+            self._f.close()
+        finally:
+            self._tmp.unlink(missing_ok=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        if exc_type is None:
+            self.close()
+        else:
+            self.abort()
+
+
+def _append(dset: h5py.Dataset, arr: np.ndarray) -> None:
+    if len(arr) == 0:
+        return
+    n = dset.shape[0]
+    dset.resize(n + len(arr), axis=0)
+    dset[n:] = arr
+
+
+def _write_sequences(group: h5py.Group, sequences: list[dict]) -> None:
+    str_dt = h5py.string_dtype()
+    for col in SEQUENCE_STR_COLUMNS:
+        group.create_dataset(col, data=np.array([str(s.get(col, "")) for s in sequences], dtype=object),
+                             dtype=str_dt)
+    for col in SEQUENCE_INT_COLUMNS:
+        group.create_dataset(col, data=np.array([int(s.get(col, 0)) for s in sequences], dtype=np.int64))
+
+
+def _read_sequences(group: h5py.Group) -> list[dict]:
+    cols = {c: [v.decode() if isinstance(v, bytes) else str(v) for v in group[c][()]]
+            for c in SEQUENCE_STR_COLUMNS}
+    cols.update({c: [int(v) for v in group[c][()]] for c in SEQUENCE_INT_COLUMNS})
+    n = len(cols["name"])
+    return [{c: cols[c][i] for c in cols} for i in range(n)]
+
+
+def write_manifest(directory, attrs: Mapping, sequences: list[dict], parts: list[dict]) -> Path:
+    """Write ``manifest.json`` of a shard directory atomically; return its path.
+
+    Parameters
+    ----------
+    attrs : the root attributes (``seed``, ``spec``, ``label_rule``); ``schema`` and the version are added.
+    sequences : the full sequence table, list of dicts.
+    parts : ordered list of dicts ``{file, sequence, start, stop, frames, beams}``; ``file`` relative to
+        ``directory``.
+    """
+    directory = Path(directory)
+    doc = {"schema": SCHEMA, "slamfd_version": slamfd_version(), **_jsonable(attrs),
+           "frames": int(sum(p["frames"] for p in parts)), "beams": int(sum(p["beams"] for p in parts)),
+           "sequences": sequences, "parts": parts}
+    path = directory / MANIFEST
+    tmp = directory / f".{MANIFEST}.tmp-{os.getpid()}"
+    tmp.write_text(json.dumps(doc, indent=1))
+    os.replace(tmp, path)
+    return path
+
+
+def _jsonable(attrs: Mapping) -> dict:
+    out = {}
+    for key, value in attrs.items():
+        if isinstance(value, np.generic):
+            value = value.item()
+        out[key] = value
+    return out
+
+
+def merge_parts(directory, out, compression: str | None = DEFAULT_COMPRESSION) -> Path:
+    """Merge a finished shard directory into one dataset file ``out`` (streamed one shard at a time)."""
+    with open_dataset(directory) as ds:
+        attrs = {k: ds.attrs[k] for k in ds.attrs if k not in ("schema", "slamfd_version")}
+        with DatasetWriter(out, attrs, ds.sequences, ds.sensors, compression=compression) as w:
+            for part in ds._parts:
+                frames = {c: part.file["frames"][c][()] for c in FRAME_COLUMNS}
+                beams = {c: part.file["beams"][c][()] for c in BEAM_COLUMNS}
+                w.append(frames, beams, np.diff(part.file["frames/beam_offset"][()]))
+    return Path(out)
+
+
+# ------------------------------------------------------------------------------------------------ reader
+
+
+class _Part:
+    """One HDF5 file of a dataset, and where its frames and returns start in the whole."""
+
+    def __init__(self, path: Path, mode: str, frame0: int, beam0: int, whole: bool):
+        self.path = path
+        try:
+            self.file = h5py.File(path, mode)
+        except FileNotFoundError:
+            raise DatasetError(f"{path}: no such dataset file") from None
+        except OSError as err:
+            raise DatasetError(f"{path}: not a readable HDF5 file (truncated or foreign): "
+                               f"{_first_line(err)}") from None
+        f = self.file
+        schema = f.attrs.get("schema")
+        if schema is None:
+            self.file.close()
+            raise DatasetError(f"{path}: not a slamfd dataset (no 'schema' attribute)")
+        if _text(schema) != SCHEMA:
+            self.file.close()
+            raise DatasetError(f"{path}: unsupported schema {_text(schema)!r} (expected {SCHEMA!r})")
+        required = [f"frames/{c}" for c in FRAME_COLUMNS] + ["frames/beam_offset"]
+        required += [f"beams/{c}" for c in BEAM_COLUMNS]
+        if whole:
+            required += [f"sequences/{c}" for c in SEQUENCE_STR_COLUMNS]
+        missing = [r for r in required if r not in f]
+        if missing:
+            self.file.close()
+            raise DatasetError(f"{path}: truncated or incomplete dataset: missing /{missing[0]}")
+        try:
+            self.offset = f["frames/beam_offset"][()]
+            n, nb = len(self.offset) - 1, f["beams/xy"].shape[0]
+            bad = [c for c in FRAME_COLUMNS if f["frames"][c].shape[0] != n]
+            bad += [c for c in BEAM_COLUMNS if f["beams"][c].shape[0] != nb]
+        except OSError as err:
+            self.file.close()
+            raise DatasetError(f"{path}: truncated or corrupt dataset: {_first_line(err)}") from None
+        if bad or self.offset[-1] != nb:
+            self.file.close()
+            raise DatasetError(f"{path}: inconsistent dataset: column lengths disagree "
+                               f"({', '.join(bad) or 'beam_offset'})")
+        self.frames = n
+        self.beams = nb
+        self.frame0 = frame0
+        self.beam0 = beam0
+
+    def read(self, group: str, col: str, sl=slice(None)):
+        try:
+            return self.file[group][col][sl]
+        except OSError as err:
+            raise DatasetError(f"{self.path}: corrupt data in /{group}/{col}: {_first_line(err)}") from None
+
+
+def _first_line(err: Exception) -> str:
+    text = str(err).strip().splitlines()
+    return text[0] if text else type(err).__name__
+
+
+def _text(value) -> str:
+    return value.decode() if isinstance(value, bytes) else str(value)
+
+
+class _FrameTable(Mapping):
+    """``ds.frames[col]``: a whole per-frame column as an array (concatenated over shards, cached)."""
+
+    def __init__(self, ds: Dataset):
+        self._ds = ds
+        self._cache: dict[str, np.ndarray] = {}
+
+    def __getitem__(self, col: str) -> np.ndarray:
+        if col not in self._cache:
+            parts = self._ds._parts
+            if col == "beam_offset":
+                arr = np.concatenate([[0]] + [p.beam0 + p.offset[1:] for p in parts]).astype(np.int64)
+            elif col in FRAME_COLUMNS or all(col in p.file["frames"] for p in parts):
+                arr = np.concatenate([p.read("frames", col) for p in parts]) if parts else np.zeros(0)
+            else:
+                raise KeyError(f"no frame column {col!r}; columns: {', '.join(self)}")
+            self._cache[col] = arr
+        return self._cache[col]
+
+    def __iter__(self):
+        return iter([*FRAME_COLUMNS, "beam_offset"])
+
+    def __len__(self) -> int:
+        return len(FRAME_COLUMNS) + 1
+
+    def _invalidate(self, col: str) -> None:
+        self._cache.pop(col, None)
+
+
+class Dataset:
+    """An open dataset (one file or a shard directory), read lazily.
+
+    Use :func:`open_dataset`. ``len(ds)`` frames; ``ds.frames[col]`` a whole per-frame column;
+    ``ds.frame(k)`` the returns of frame k; ``ds.iter_scans(batch)`` batches of scans; ``ds.sequences``
+    the sequence table (list of dicts); ``ds.attrs`` the root attributes; ``ds.sensors`` the rig.
+    """
+
+    def __init__(self, path, mode: str = "r"):
+        if mode not in ("r", "a"):
+            raise ValueError(f"mode must be 'r' or 'a', but was {mode!r}")
+        self.path = Path(path)
+        self.mode = mode
+        h5mode = "r" if mode == "r" else "r+"
+        self._parts: list[_Part] = []
+        self._desc_path: Path
+        if self.path.is_dir():
+            manifest = self.path / MANIFEST
+            if not manifest.exists():
+                raise DatasetError(f"{self.path}: not a finished dataset directory (no {MANIFEST}; "
+                                   f"an interrupted generation completes with slamfd generate --resume)")
+            try:
+                doc = json.loads(manifest.read_text())
+            except ValueError as err:
+                raise DatasetError(f"{manifest}: not valid JSON: {err}") from None
+            if doc.get("schema") != SCHEMA:
+                raise DatasetError(f"{manifest}: unsupported schema {doc.get('schema')!r}")
+            self.attrs = {k: doc[k] for k in ROOT_ATTRS if k in doc}
+            self.sequences = doc["sequences"]
+            f0 = b0 = 0
+            try:
+                for entry in doc["parts"]:
+                    part = _Part(self.path / entry["file"], h5mode, f0, b0, whole=False)
+                    if part.frames != entry["frames"]:
+                        raise DatasetError(f"{part.path}: holds {part.frames} frames, but the manifest "
+                                           f"says {entry['frames']}")
+                    self._parts.append(part)
+                    f0, b0 = f0 + part.frames, b0 + part.beams
+            except BaseException:
+                self.close()
+                raise
+            self._desc_path = self.path / DESCRIPTORS_FILE
+        elif self.path.exists():
+            part = _Part(self.path, h5mode, 0, 0, whole=True)
+            self._parts.append(part)
+            f = part.file
+            self.attrs = {k: _attr(f.attrs[k]) for k in f.attrs}
+            self.sequences = _read_sequences(f["sequences"])
+            self._desc_path = self.path
+        else:
+            raise DatasetError(f"{self.path}: no such dataset")
+        self._frame0 = np.array([p.frame0 for p in self._parts] + [sum(p.frames for p in self._parts)])
+        self.frames = _FrameTable(self)
+
+    # ------------------------------------------------------------------------------------ basics
+    def __len__(self) -> int:
+        return int(self._frame0[-1])
+
+    @property
+    def n_beams(self) -> int:
+        """Total number of returns in ``/beams``."""
+        return sum(p.beams for p in self._parts)
+
+    @property
+    def sensors(self) -> dict:
+        """The ``/sensors`` attributes of the rig (from the first file)."""
+        if not self._parts:
+            return {}
+        return {k: _attr(v) for k, v in self._parts[0].file["sensors"].attrs.items()}
+
+    @property
+    def label_rule(self) -> dict:
+        """The stored label rule, parsed from its YAML."""
+        return yaml.safe_load(self.attrs.get("label_rule", "") or "{}") or {}
+
+    def split_of_frames(self) -> np.ndarray:
+        """(F,) str array, the split (``train``, ``test`` or empty) of every frame's sequence."""
+        splits = np.array([s["split"] for s in self.sequences] or [""], dtype=object)
+        return splits[self.frames["sequence"]] if len(self) else np.zeros(0, dtype=object)
+
+    def signals(self) -> dict[str, np.ndarray]:
+        """The stored label signals as a dict of per-frame arrays (``match_error`` is (F, 2))."""
+        return {k: self.frames[k] for k in SIGNALS}
+
+    # ------------------------------------------------------------------------------------ beams
+    def _locate(self, k: int) -> tuple[_Part, int]:
+        n = len(self)
+        if not -n <= k < n:
+            raise IndexError(f"frame {k} out of range for a dataset of {n} frames")
+        k = k % n
+        i = int(np.searchsorted(self._frame0, k, side="right") - 1)
+        return self._parts[i], k - self._parts[i].frame0
+
+    def frame(self, k: int, columns=None) -> dict[str, np.ndarray]:
+        """The returns of frame ``k``: a dict of the :data:`BEAM_COLUMNS` arrays (or of ``columns``)."""
+        part, j = self._locate(int(k))
+        sl = slice(int(part.offset[j]), int(part.offset[j + 1]))
+        return {c: part.read("beams", c, sl) for c in (columns or BEAM_COLUMNS)}
+
+    def iter_scans(self, batch: int = 512, column: str = "xy") -> Iterator[tuple[int, list[np.ndarray]]]:
+        """Yield ``(start_index, scans)`` for consecutive batches of ``batch`` frames.
+
+        ``scans`` is a list of arrays, one a frame, of the beam ``column`` (default ``xy``, (N, 2)
+        float32, vehicle frame). Only one batch of returns is in memory at a time; batches run across
+        shard boundaries, so every batch but the last has exactly ``batch`` frames.
+        """
+        if batch < 1:
+            raise ValueError(f"batch must be >= 1, but was {batch}")
+        pending: list[np.ndarray] = []
+        start = 0
+        for part in self._parts:
+            j = 0
+            while j < part.frames:
+                take = min(batch - len(pending), part.frames - j)
+                lo, hi = int(part.offset[j]), int(part.offset[j + take])
+                block = part.read("beams", column, slice(lo, hi))
+                cuts = part.offset[j + 1:j + take] - lo
+                pending.extend(np.split(block, cuts))
+                j += take
+                if len(pending) == batch:
+                    yield start, pending
+                    start += batch
+                    pending = []
+        if pending:
+            yield start, pending
+
+    # ------------------------------------------------------------------------------------ writing
+    def _require_append(self) -> None:
+        if self.mode != "a":
+            raise DatasetError(f"{self.path}: opened read-only; open it with mode='a' to write")
+
+    def write_labels(self, labels: np.ndarray, rule_yaml: str) -> None:
+        """Replace ``/frames/label`` by ``labels`` ((F,) int8, +1/-1) and the ``label_rule`` attribute."""
+        self._require_append()
+        labels = np.asarray(labels, dtype=np.int8)
+        if labels.shape != (len(self),):
+            raise ValueError(f"labels must have shape ({len(self)},), but had shape {labels.shape}")
+        for part in self._parts:
+            part.file["frames/label"][...] = labels[part.frame0:part.frame0 + part.frames]
+            part.file.attrs["label_rule"] = rule_yaml
+            part.file.flush()
+        self.attrs["label_rule"] = rule_yaml
+        if self.path.is_dir():
+            doc = json.loads((self.path / MANIFEST).read_text())
+            write_manifest(self.path, {"seed": doc["seed"], "spec": doc["spec"], "label_rule": rule_yaml},
+                           doc["sequences"], doc["parts"])
+        self.frames._invalidate("label")
+
+    def write_descriptors(self, values: np.ndarray, names, config_yaml: str) -> None:
+        """Store the detector's descriptors: ``/descriptors/values`` (F, D) with ``names`` and ``config``.
+
+        Parameters
+        ----------
+        values : array of shape (F, D) (D = 20 for the paper's descriptors), one row a frame.
+        names : sequence of D column names (``d1`` ... ``d20``).
+        config_yaml : the YAML of the configuration that computed them.
+        """
+        self._require_append()
+        values = np.asarray(values, dtype=np.float64)
+        names = [str(n) for n in names]
+        if values.ndim != 2 or values.shape[0] != len(self) or values.shape[1] != len(names):
+            raise ValueError(f"descriptors must have shape ({len(self)}, {len(names)}), "
+                             f"but had shape {values.shape}")
+        if self.path.is_dir():
+            tmp = self._desc_path.with_name(f".{DESCRIPTORS_FILE}.tmp-{os.getpid()}")
+            with h5py.File(tmp, "w") as f:
+                f.attrs["schema"] = SCHEMA
+                _put_descriptors(f, values, names, config_yaml)
+            os.replace(tmp, self._desc_path)
+        else:
+            f = self._parts[0].file
+            if "descriptors" in f:
+                del f["descriptors"]
+            _put_descriptors(f, values, names, config_yaml)
+            f.flush()
+
+    @property
+    def descriptors(self):
+        """``(values (F, D), names, config_yaml)`` stored by :meth:`write_descriptors`, or None."""
+        if self.path.is_dir():
+            if not self._desc_path.exists():
+                return None
+            with h5py.File(self._desc_path, "r") as f:
+                return _get_descriptors(f)
+        return _get_descriptors(self._parts[0].file)
+
+    # ------------------------------------------------------------------------------------ closing
+    def close(self) -> None:
+        for part in self._parts:
+            part.file.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"Dataset({str(self.path)!r}, frames={len(self)}, sequences={len(self.sequences)})"
+
+
+def _put_descriptors(f: h5py.File, values: np.ndarray, names: list[str], config_yaml: str) -> None:
+    g = f.create_group("descriptors")
+    g.create_dataset("values", data=values, chunks=(min(FRAME_CHUNK, max(1, len(values))), values.shape[1]),
+                     **_compression_kwargs(DEFAULT_COMPRESSION))
+    g.attrs["names"] = json.dumps(names)
+    g.attrs["config"] = config_yaml
+
+
+def _get_descriptors(f: h5py.File):
+    if "descriptors" not in f:
+        return None
+    g = f["descriptors"]
+    return g["values"][()], json.loads(_text(g.attrs["names"])), _text(g.attrs["config"])
+
+
+def _attr(value):
+    if isinstance(value, bytes):
+        return value.decode()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def open_dataset(path, mode: str = "r") -> Dataset:
+    """Open a dataset file or shard directory.
+
+    Parameters
+    ----------
+    path : an HDF5 file or a directory with ``manifest.json``.
+    mode : ``"r"`` (read) or ``"a"`` (also write labels and descriptors).
+
+    Raises
+    ------
+    DatasetError
+        One line naming the file and the problem, when it is missing, truncated, foreign or incomplete.
+    """
+    return Dataset(path, mode)
+
+
+def signals_of(frames: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The label-signal columns of ``frames`` as the dict :meth:`LabelRule.apply` takes."""
+    return {k: np.asarray(frames[k]) for k in SIGNALS}
+
+
+def dumps_yaml(obj) -> str:
+    """YAML text of plain data, keys in insertion order (the form stored in ``spec`` and ``label_rule``)."""
+    return yaml.safe_dump(_plain(obj), sort_keys=False, default_flow_style=None)
+
+
+def _plain(obj):
+    if isinstance(obj, Mapping):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _plain(obj.tolist())
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+# ------------------------------------------------------------------------------------------ info, relabel
+
+QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
+
+
+def _counts(labels: np.ndarray) -> dict:
+    fail, fav = int(np.sum(labels == -1)), int(np.sum(labels == 1))
+    return {"failure": fail, "favorable": fav, "total": int(len(labels))}
+
+
+def dataset_info(path) -> dict:
+    """Table I-style counts and the label-signal distribution of a dataset.
+
+    Returns
+    -------
+    dict with ``path``, ``frames``, ``beams``, ``seed``, ``label_rule`` (YAML), ``all`` (counts),
+    ``splits`` (split -> counts, only splits that occur, empty split named ``-``), ``families``
+    (per-frame family -> counts), ``sequences`` (list of rows with ``name``, ``family``, ``split`` and
+    the counts), ``signals`` (signal -> ``{"q": {quantile: value}, "nan": count}``, the match error as
+    ``match_translation`` and ``match_rotation``) and ``failing`` (signal group -> frames it fails under
+    the stored rule).
+    """
+    with open_dataset(path) as ds:
+        labels = ds.frames["label"]
+        seq = ds.frames["sequence"]
+        fam = np.array([f.decode() if isinstance(f, bytes) else str(f) for f in ds.frames["family"]])
+        split = ds.split_of_frames()
+        sig = ds.signals()
+        info = {"path": str(ds.path), "frames": len(ds), "beams": ds.n_beams, "seed": ds.attrs.get("seed"),
+                "label_rule": ds.attrs.get("label_rule", ""), "all": _counts(labels)}
+        info["splits"] = {(s or "-"): _counts(labels[split == s]) for s in ("train", "test", "")
+                          if np.any(split == s)}
+        info["families"] = {f: _counts(labels[fam == f]) for f in sorted(set(fam.tolist()))}
+        info["sequences"] = [{"name": row["name"], "family": row["family"], "split": row["split"],
+                              **_counts(labels[seq == i])} for i, row in enumerate(ds.sequences)]
+        named = {"crb_sigma_xy": sig["crb_sigma_xy"], "crb_sigma_yaw": sig["crb_sigma_yaw"],
+                 "ambiguity": sig["ambiguity"], "match_translation": sig["match_error"][:, 0],
+                 "match_rotation": sig["match_error"][:, 1]}
+        info["signals"] = {}
+        for name, v in named.items():
+            ok = v[np.isfinite(v)]
+            q = np.quantile(ok, QUANTILES) if len(ok) else np.full(len(QUANTILES), np.nan)
+            info["signals"][name] = {"q": dict(zip(QUANTILES, q.tolist(), strict=True)),
+                                     "nan": int(len(v) - len(ok))}
+        info["failing"] = {}
+        try:
+            from simulator.labels import LabelRule
+
+            rule = LabelRule.from_yaml(info["label_rule"] or "{}", f"{path}: label_rule")
+            info["failing"] = {k: int(np.sum(v)) for k, v in rule.failures(sig).items()}
+        except ImportError:  # pragma: no cover - the labeler is part of the package
+            pass
+    return info
+
+
+def format_info(info: dict) -> str:
+    """The text ``slamfd info`` prints for :func:`dataset_info`."""
+
+    def table(title: str, rows: list[tuple[str, dict]], extra: list[str] | None = None) -> list[str]:
+        w = max([len(title)] + [len(r[0]) for r in rows])
+        head = f"{title:<{w}}  {'failure':>9}  {'favorable':>9}  {'total':>9}"
+        out = [head, "-" * len(head)]
+        for name, c in rows:
+            out.append(f"{name:<{w}}  {c['failure']:>9}  {c['favorable']:>9}  {c['total']:>9}")
+        return out + (extra or []) + [""]
+
+    lines = [f"dataset {info['path']}: {info['frames']} frames, {info['beams']} returns, "
+             f"{len(info['sequences'])} sequences, seed {info['seed']}", ""]
+    rows = [(k, v) for k, v in info["splits"].items()] + [("all", info["all"])]
+    lines += table("split", rows)
+    lines += table("family", list(info["families"].items()))
+    seq_rows = [(f"{i} {s['name']} [{s['split'] or '-'}]", s) for i, s in enumerate(info["sequences"])]
+    lines += table("sequence", seq_rows)
+    qs = "  ".join(f"{'q' + format(q * 100, 'g'):>10}" for q in QUANTILES)
+    head = f"{'label signal':<18}  {qs}  {'NaN':>6}  {'failing':>7}"
+    lines += [head, "-" * len(head)]
+    group = {"crb_sigma_xy": "crb", "crb_sigma_yaw": "crb", "ambiguity": "ambiguity",
+             "match_translation": "match", "match_rotation": "match"}
+    for name, s in info["signals"].items():
+        vals = "  ".join(f"{v:>10.4g}" for v in s["q"].values())
+        failing = info["failing"].get(group[name], "")
+        lines.append(f"{name:<18}  {vals}  {s['nan']:>6}  {failing:>7}")
+    lines.append("(crb_sigma_yaw and match_rotation in radians; 'failing' counts frames whose signal group "
+                 "exceeds the stored rule)")
+    return "\n".join(lines)
+
+
+def relabel(path, rule) -> dict:
+    """Re-apply label ``rule`` (a ``LabelRule``) to the stored signals, without re-simulating.
+
+    Updates ``/frames/label`` and the ``label_rule`` attribute (every shard and the manifest of a
+    directory). Returns the counts ``{"failure", "favorable", "total", "changed"}``.
+    """
+    with open_dataset(path, mode="a") as ds:
+        old = ds.frames["label"].copy()
+        labels = np.asarray(rule.apply(ds.signals()), dtype=np.int8).reshape(len(ds))
+        ds.write_labels(labels, rule.to_yaml())
+    return {**_counts(labels), "changed": int(np.sum(labels != old))}

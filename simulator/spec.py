@@ -1,0 +1,277 @@
+"""Dataset specs: what to generate, parsed and validated into a typed :class:`DatasetSpec`.
+
+The minimal form (DESIGN.md section 6, contract)::
+
+    name: my-set
+    sequences:
+      - {scene: tunnel, frames: 200, seed: 1}             # a family name, with its randomized parameters
+      - {scene: scenes/my-corridor.yaml, frames: 50}      # a scene file, relative to this spec file
+      - {scene: roadside, frames: 100, params: {boulder: true}}
+    label_rule: {match_translation: 0.15, match_rotation_deg: 1.0}
+
+Extensions: a top-level ``seed`` (the dataset seed, overridden by ``--seed``; default 0) and
+``description``; per sequence ``split`` (``train``, ``test`` or empty) and ``name``. A sequence without a
+``seed`` gets one derived from the dataset seed and its position (``SeedSequence(seed).spawn``).
+
+The presets ``fd``, ``plaisir``, ``amsterdam`` and ``kitti01`` are spec files in ``simulator/presets``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from scenes.errors import SpecError
+
+PRESET_DIR = Path(__file__).resolve().parent / "presets"
+#: The contract family and circuit names, used when the scene registry cannot be imported.
+CONTRACT_FAMILIES = (
+    "roadside", "converging-roadsides", "parallel-walls", "tunnel", "concentric-arcs", "repetitive-poles",
+    "vegetation", "mobile-objects", "urban", "plaisir-like", "amsterdam-like", "kitti01-like",
+)
+SPLITS = ("train", "test", "")
+_TOP_KEYS = ("name", "description", "seed", "sequences", "label_rule")
+_SEQ_KEYS = ("scene", "frames", "seed", "params", "split", "name")
+
+
+def presets() -> tuple[str, ...]:
+    """Names of the built-in presets."""
+    return tuple(sorted(p.stem for p in PRESET_DIR.glob("*.yaml")))
+
+
+def valid_families() -> tuple[str, ...]:
+    """Scene family and circuit names that a spec may use (from :mod:`scenes.registry`)."""
+    try:
+        from scenes.registry import FAMILIES
+    except ImportError:
+        return CONTRACT_FAMILIES
+    return tuple(FAMILIES)
+
+
+def _err(source: str, path: str, value, problem: str) -> SpecError:
+    return SpecError(f"{source}: {path}: {problem}, but was {value!r}")
+
+
+@dataclass(frozen=True)
+class SequenceSpec:
+    """One sequence to generate.
+
+    Attributes
+    ----------
+    scene : a family name, or the absolute path of a scene YAML file.
+    frames : number of frames, >= 1.
+    seed : the sequence seed (scene randomization and simulation both derive from it).
+    params : family parameters (keyword arguments of ``make_scene``).
+    split : ``train``, ``test`` or empty.
+    name : display name (default: the scene entry).
+    """
+
+    scene: str
+    frames: int
+    seed: int
+    params: dict = field(default_factory=dict)
+    split: str = ""
+    name: str = ""
+
+    @property
+    def is_file(self) -> bool:
+        return self.scene not in valid_families()
+
+    def to_dict(self) -> dict:
+        d = {"scene": self.scene, "frames": self.frames, "seed": self.seed}
+        if self.params:
+            d["params"] = dict(self.params)
+        if self.split:
+            d["split"] = self.split
+        if self.name:
+            d["name"] = self.name
+        return d
+
+
+@dataclass(frozen=True)
+class DatasetSpec:
+    """A validated dataset spec: named sequences, the dataset seed and the label rule.
+
+    Attributes
+    ----------
+    name : the dataset name.
+    seed : the dataset seed.
+    sequences : tuple of :class:`SequenceSpec`, every seed resolved.
+    label_rule : the label rule as a plain dict (validated by ``LabelRule.from_dict``).
+    source : where it came from (a file path or ``preset:NAME``), for messages.
+    """
+
+    name: str
+    seed: int
+    sequences: tuple[SequenceSpec, ...]
+    label_rule: dict = field(default_factory=dict)
+    source: str = "<spec>"
+    description: str = ""
+
+    @property
+    def total_frames(self) -> int:
+        return sum(s.frames for s in self.sequences)
+
+    def to_dict(self) -> dict:
+        d = {"name": self.name, "seed": self.seed}
+        if self.description:
+            d["description"] = self.description
+        d["sequences"] = [s.to_dict() for s in self.sequences]
+        d["label_rule"] = dict(self.label_rule)
+        return d
+
+    def to_yaml(self) -> str:
+        """The canonical YAML of this spec (resolved seeds and paths): what a dataset stores as ``spec``."""
+        return yaml.safe_dump(self.to_dict(), sort_keys=False, default_flow_style=None)
+
+    def scaled(self, scale: float) -> DatasetSpec:
+        """This spec with every sequence's frame count times ``scale`` (rounded, at least 1)."""
+        scale = float(scale)
+        if not np.isfinite(scale) or scale <= 0:
+            raise SpecError(f"{self.source}: scale: must be > 0, but was {scale!r}")
+        if scale == 1.0:
+            return self
+        seqs = tuple(replace(s, frames=max(1, int(round(s.frames * scale)))) for s in self.sequences)
+        return replace(self, sequences=seqs)
+
+
+def load_spec(spec_or_preset, seed: int | None = None, scale: float = 1.0) -> DatasetSpec:
+    """Load a spec file or a preset name into a :class:`DatasetSpec`.
+
+    Parameters
+    ----------
+    spec_or_preset : a path to a spec YAML file, a preset name (see :func:`presets`), or a dict already
+        parsed (then scene paths are relative to the working directory).
+    seed : the dataset seed; overrides the spec's ``seed`` (default 0).
+    scale : frame-count factor, > 0 (each sequence keeps at least one frame).
+
+    Raises
+    ------
+    SpecError
+        One line naming the file, key and value of the first problem.
+    """
+    if isinstance(spec_or_preset, DatasetSpec):
+        spec = spec_or_preset if seed is None else _reseed(spec_or_preset, seed)
+        return spec.scaled(scale)
+    if isinstance(spec_or_preset, dict):
+        return parse_spec(spec_or_preset, "<spec>", Path.cwd(), seed).scaled(scale)
+    text = str(spec_or_preset)
+    path = Path(text)
+    if not path.is_file():
+        if text in presets():
+            path = PRESET_DIR / f"{text}.yaml"
+        elif path.suffix in (".yaml", ".yml") or path.parent != Path("."):
+            raise SpecError(f"{text}: no such spec file")
+        else:
+            raise SpecError(f"{text!r} is neither a spec file nor a preset; presets: {', '.join(presets())}")
+    source = f"preset:{path.stem}" if path.parent == PRESET_DIR else str(path)
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        line = str(err).replace("\n", " ")
+        raise SpecError(f"{source}: not valid YAML: {line}") from None
+    return parse_spec(doc, source, path.resolve().parent, seed).scaled(scale)
+
+
+def _reseed(spec: DatasetSpec, seed: int) -> DatasetSpec:
+    return parse_spec(spec.to_dict() | {"seed": seed}, spec.source, Path.cwd(), None)
+
+
+def parse_spec(doc, source: str, base_dir: Path, seed: int | None = None) -> DatasetSpec:
+    """Validate a parsed spec document; see :func:`load_spec`."""
+    if not isinstance(doc, dict):
+        raise _err(source, "<root>", type(doc).__name__, "a spec must be a mapping")
+    for key in doc:
+        if key not in _TOP_KEYS:
+            raise _err(source, str(key), doc[key], f"unknown key (valid: {', '.join(_TOP_KEYS)})")
+    name = doc.get("name", Path(source).stem)
+    if not isinstance(name, str) or not name:
+        raise _err(source, "name", name, "must be a non-empty string")
+    if seed is None:
+        seed = doc.get("seed", 0)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise _err(source, "seed", seed, "must be an integer >= 0")
+    seqs = doc.get("sequences")
+    if not isinstance(seqs, list) or not seqs:
+        raise _err(source, "sequences", seqs, "must be a non-empty list")
+    derived = np.random.SeedSequence(int(seed)).spawn(len(seqs))
+    families = valid_families()
+    out = []
+    for i, entry in enumerate(seqs):
+        out.append(_parse_sequence(entry, f"sequences[{i}]", source, base_dir, families,
+                                   int(derived[i].generate_state(1)[0])))
+    rule = doc.get("label_rule", {}) or {}
+    if not isinstance(rule, dict):
+        raise _err(source, "label_rule", rule, "must be a mapping of thresholds")
+    parse_rule(rule, f"{source}: label_rule")
+    desc = doc.get("description", "")
+    return DatasetSpec(name=name, seed=int(seed), sequences=tuple(out), label_rule=rule, source=source,
+                       description=str(desc or ""))
+
+
+def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, derived_seed: int):
+    if not isinstance(entry, dict):
+        raise _err(source, path, entry, "must be a mapping with 'scene' and 'frames'")
+    for key in entry:
+        if key not in _SEQ_KEYS:
+            raise _err(source, f"{path}.{key}", entry[key], f"unknown key (valid: {', '.join(_SEQ_KEYS)})")
+    scene = entry.get("scene")
+    if not isinstance(scene, str) or not scene:
+        raise _err(source, f"{path}.scene", scene, "must be a family name or a scene file")
+    if scene not in families:
+        candidate = Path(scene)
+        if not candidate.is_absolute():
+            candidate = base_dir / candidate
+        if candidate.suffix in (".yaml", ".yml") and candidate.is_file():
+            scene = str(candidate.resolve())
+        elif candidate.suffix in (".yaml", ".yml"):
+            raise _err(source, f"{path}.scene", entry["scene"], f"no such scene file ({candidate})")
+        else:
+            raise _err(source, f"{path}.scene", scene,
+                       f"unknown scene family (valid: {', '.join(families)}; or a scene .yaml file)")
+    frames = entry.get("frames")
+    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames <= 0:
+        raise _err(source, f"{path}.frames", frames, "must be a positive integer")
+    seed = entry.get("seed", derived_seed)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise _err(source, f"{path}.seed", seed, "must be an integer >= 0")
+    params = entry.get("params", {}) or {}
+    if not isinstance(params, dict):
+        raise _err(source, f"{path}.params", params, "must be a mapping of family parameters")
+    if params and scene not in families:
+        raise _err(source, f"{path}.params", params, "only a scene family takes params, not a scene file")
+    split = entry.get("split", "") or ""
+    if split not in SPLITS:
+        raise _err(source, f"{path}.split", split, "must be 'train', 'test' or empty")
+    name = entry.get("name", "") or ""
+    if not isinstance(name, str):
+        raise _err(source, f"{path}.name", name, "must be a string")
+    return SequenceSpec(scene=scene, frames=int(frames), seed=int(seed), params=dict(params), split=split,
+                        name=name)
+
+
+# ------------------------------------------------------------------------------------------ label rules
+
+
+def parse_rule(d: dict, source: str):
+    """Validate a label-rule dict into a :class:`simulator.labels.LabelRule` (SpecError when bad)."""
+    from simulator.labels import LabelRule
+
+    return LabelRule.from_dict(d, source)
+
+
+def load_rule_file(path):
+    """Load a label rule YAML file (the rule mapping, or a spec-like ``{label_rule: {...}}``)."""
+    path = Path(path)
+    if not path.is_file():
+        raise SpecError(f"{path}: no such label rule file")
+    try:
+        doc = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as err:
+        raise SpecError(f"{path}: not valid YAML: {str(err).splitlines()[0]}") from None
+    if isinstance(doc, dict) and list(doc) == ["label_rule"]:
+        doc = doc["label_rule"]
+    return parse_rule(doc, str(path))
