@@ -5,5 +5,14 @@ Contract (DESIGN.md section 7): ``from detector import SceneDescriptors, RuleCla
 
 from .config import DetectorConfig
 from .descriptors import DESCRIPTOR_NAMES, SceneAnalysis, SceneDescriptors, describe, extract
+from .rules import RuleClassifier
 
-__all__ = ["DESCRIPTOR_NAMES", "DetectorConfig", "SceneAnalysis", "SceneDescriptors", "describe", "extract"]
+__all__ = [
+    "DESCRIPTOR_NAMES",
+    "DetectorConfig",
+    "RuleClassifier",
+    "SceneAnalysis",
+    "SceneDescriptors",
+    "describe",
+    "extract",
+]
