@@ -274,7 +274,7 @@ class _Part:
     def __init__(self, path: Path, mode: str, frame0: int, beam0: int, whole: bool):
         self.path = path
         try:
-            self.file = h5py.File(path, mode)
+            self.file = h5py.File(path, mode, rdcc_nbytes=8 << 20)
         except FileNotFoundError:
             raise DatasetError(f"{path}: no such dataset file") from None
         except OSError as err:
@@ -310,12 +310,17 @@ class _Part:
                                f"({', '.join(bad) or 'beam_offset'})")
         self.frames = n
         self.beams = nb
+        self._dsets: dict[str, h5py.Dataset] = {}
         self.frame0 = frame0
         self.beam0 = beam0
 
     def read(self, group: str, col: str, sl=slice(None)):
         try:
-            return self.file[group][col][sl]
+            key = f"{group}/{col}"
+            dset = self._dsets.get(key)
+            if dset is None:  # keep the dataset object: its chunk cache lives with it
+                dset = self._dsets[key] = self.file[key]
+            return dset[sl]
         except OSError as err:
             raise DatasetError(f"{self.path}: corrupt data in /{group}/{col}: {_first_line(err)}") from None
 
