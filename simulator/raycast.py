@@ -1,0 +1,882 @@
+"""The ray caster: exact beam intersections with a scene, as a per-sensor angular depth buffer.
+
+The compiled core is one numba function, :func:`cast_frame`, that renders a whole frame (every sensor of
+the rig, the stochastic volumes, the mobile objects and the sensor noise) in one call.
+
+How it works, for each sensor:
+
+1. Beam rays. Each beam has its own time ``t + tau_i`` in the sweep. The vehicle pose at that time is
+   interpolated linearly (x, y and yaw) between the true poses at the start and at the end of the sweep
+   (exact for a straight line, within a millimetre for any realistic curvature over 24 ms), and the beam
+   starts at the sensor origin at that pose. So the beams of one sweep do not share an origin, and the
+   points carry the motion distortion of a real scan.
+2. Angular spans. Every candidate primitive (a segment, a circle, a volume edge, a mobile box or disc) is
+   projected into the sensor's angular fan as seen from the sensor origin at mid-sweep, widened by
+   ``asin(d / r)`` where ``d`` bounds how far the beam origins (and the object, for mobile ones) move
+   during the sweep and ``r`` is the primitive's distance. That span is conservative, so a primitive
+   visits only the beams that can hit it, and each of those beams is intersected exactly with its own ray
+   (and, for a mobile object, with the object at the beam's time).
+3. Depth buffer. The nearest solid hit of each beam is kept.
+4. Volumes. The edges of a volume polygon record their crossings of each beam; sorted, with the parity
+   of the crossings telling whether the sensor is inside, they give the beam's entry/exit intervals.
+   Along them a Beer-Lambert process (rate = the volume density, per metre) draws the depths of the
+   volume echoes; after an echo the pulse goes on (multi-echo) and the next echo must be at least
+   ``echo_gap`` farther. The solid hit, if any, is the last echo. At most ``max_echoes`` echoes a beam.
+5. Returns. An echo is reported if it lies within ``[min_range, r_max(reflectivity)]``, survives the
+   random dropout, and (for solid surfaces) its incidence is below the grazing limit. Its range gets
+   gaussian noise and quantization, and it is placed in the vehicle frame with the mount pose only.
+
+A uniform grid over the static geometry, built once per scene (:func:`scene_index`, cached), gives the
+candidates of a frame: only the static geometry within reach of the vehicle is considered.
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from scenes.model import Box, Circle, Disc, Polygon, Scene
+
+EPS = 1e-9
+MAX_CROSSINGS = 16  # volume-edge crossings kept per beam; more are ignored (a beam through 8 hedges)
+
+TWO_PI = 2.0 * math.pi
+
+
+# ---------------------------------------------------------------------------------------- scene index
+
+
+@dataclass(frozen=True, eq=False)
+class SceneIndex:
+    """The ray caster's flat view of a scene, with its uniform grid (built once per scene).
+
+    Attributes
+    ----------
+    seg : (S, 4) float64 static segments x0, y0, x1, y1, world frame.
+    seg_object : (S,) int32 object ids.
+    circle : (C, 3) float64 static circles cx, cy, r.
+    circle_object : (C,) int32.
+    grid : (5,) float64 x0, y0, cell size, nx, ny of the grid.
+    cell_start : (nx * ny + 1,) int64 CSR offsets of the cells' item lists (row-major, y fastest).
+    cell_items : (M,) int32 items: a segment index, or ``S + c`` for circle ``c``.
+    vseg : (V, 4) volume edges, grouped by volume; vol_start : (K + 1,) int64 offsets of each volume's edges.
+    vol_bbox : (K, 4) xmin, ymin, xmax, ymax; vol_density : (K,) 1/m; vol_object : (K,) int32.
+    box : (Nb, 8) x, y, yaw, vx, vy, yaw_rate, half length, half width at t = 0; box_object : (Nb,) int32.
+    disc : (Nd, 5) x, y, vx, vy, r at t = 0; disc_object : (Nd,) int32.
+    object_kind : (O,) int16; object_reflectivity : (O,) float64.
+    """
+
+    seg: np.ndarray
+    seg_object: np.ndarray
+    circle: np.ndarray
+    circle_object: np.ndarray
+    grid: np.ndarray
+    cell_start: np.ndarray
+    cell_items: np.ndarray
+    vseg: np.ndarray
+    vol_start: np.ndarray
+    vol_bbox: np.ndarray
+    vol_density: np.ndarray
+    vol_object: np.ndarray
+    box: np.ndarray
+    box_object: np.ndarray
+    disc: np.ndarray
+    disc_object: np.ndarray
+    object_kind: np.ndarray
+    object_reflectivity: np.ndarray
+
+
+_INDEX_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def scene_index(scene: Scene) -> SceneIndex:
+    """Build (once, then cached per scene object) the :class:`SceneIndex` of ``scene``."""
+    cached = _INDEX_CACHE.get(scene)
+    if cached is not None:
+        return cached
+    c = scene.compile()
+    seg = np.ascontiguousarray(c.seg, dtype=np.float64).reshape(-1, 4)
+    circ = np.ascontiguousarray(c.circle, dtype=np.float64).reshape(-1, 3)
+    grid, cell_start, cell_items = _build_grid(seg, circ)
+    vol_start = np.zeros(len(scene.volumes) + 1, dtype=np.int64)
+    vol_start[1:] = np.cumsum([len(v.points) for v in scene.volumes])
+    vol_bbox = np.array(
+        [[*v.points.min(axis=0), *v.points.max(axis=0)] for v in scene.volumes], dtype=np.float64
+    ).reshape(-1, 4)
+    boxes, box_obj, discs, disc_obj = [], [], [], []
+    for k, m in enumerate(scene.mobile):
+        oid = scene.first_mobile_id + k
+        if isinstance(m, Box):
+            boxes.append([*m.pose, *m.velocity, m.yaw_rate, m.size[0] / 2.0, m.size[1] / 2.0])
+            box_obj.append(oid)
+        elif isinstance(m, Disc):
+            discs.append([*m.center, *m.velocity, m.radius])
+            disc_obj.append(oid)
+        else:  # pragma: no cover - the model has only these two
+            raise TypeError(f"unknown mobile object {type(m).__name__}")
+    index = SceneIndex(
+        seg=seg,
+        seg_object=np.ascontiguousarray(c.seg_object, dtype=np.int32),
+        circle=circ,
+        circle_object=np.ascontiguousarray(c.circle_object, dtype=np.int32),
+        grid=grid,
+        cell_start=cell_start,
+        cell_items=cell_items,
+        vseg=np.ascontiguousarray(c.vseg, dtype=np.float64).reshape(-1, 4),
+        vol_start=vol_start,
+        vol_bbox=vol_bbox,
+        vol_density=np.ascontiguousarray(c.volume_density, dtype=np.float64),
+        vol_object=np.ascontiguousarray(c.volume_object, dtype=np.int32),
+        box=np.array(boxes, dtype=np.float64).reshape(-1, 8),
+        box_object=np.array(box_obj, dtype=np.int32),
+        disc=np.array(discs, dtype=np.float64).reshape(-1, 5),
+        disc_object=np.array(disc_obj, dtype=np.int32),
+        object_kind=np.ascontiguousarray(c.object_kind, dtype=np.int16),
+        object_reflectivity=np.ascontiguousarray(c.object_reflectivity, dtype=np.float64),
+    )
+    _INDEX_CACHE[scene] = index
+    return index
+
+
+def _build_grid(seg: np.ndarray, circ: np.ndarray):
+    """Uniform grid over the static geometry: the cells each segment's / circle's bounding box touches."""
+    boxes = np.vstack(
+        [
+            np.column_stack(
+                [np.minimum(seg[:, 0], seg[:, 2]), np.minimum(seg[:, 1], seg[:, 3]),
+                 np.maximum(seg[:, 0], seg[:, 2]), np.maximum(seg[:, 1], seg[:, 3])]
+            ),
+            np.column_stack([circ[:, 0] - circ[:, 2], circ[:, 1] - circ[:, 2],
+                             circ[:, 0] + circ[:, 2], circ[:, 1] + circ[:, 2]]),
+        ]
+    ).reshape(-1, 4)
+    if len(boxes) == 0:
+        return np.array([0.0, 0.0, 1.0, 1.0, 1.0]), np.zeros(2, dtype=np.int64), np.zeros(0, dtype=np.int32)
+    lo = boxes[:, :2].min(axis=0)
+    hi = boxes[:, 2:].max(axis=0)
+    extent = float(max(hi[0] - lo[0], hi[1] - lo[1], 1.0))
+    cell = max(16.0, extent / 1024.0)
+    nx = int((hi[0] - lo[0]) // cell) + 1
+    ny = int((hi[1] - lo[1]) // cell) + 1
+    grid = np.array([lo[0], lo[1], cell, nx, ny], dtype=np.float64)
+    start, items = _fill_grid(boxes, grid)
+    return grid, start, items
+
+
+@njit(cache=True)
+def _fill_grid(boxes, grid):
+    x0, y0, cell = grid[0], grid[1], grid[2]
+    nx, ny = int(grid[3]), int(grid[4])
+    counts = np.zeros(nx * ny + 1, dtype=np.int64)
+    for k in range(boxes.shape[0]):
+        i0 = min(nx - 1, max(0, int((boxes[k, 0] - x0) // cell)))
+        i1 = min(nx - 1, max(0, int((boxes[k, 2] - x0) // cell)))
+        j0 = min(ny - 1, max(0, int((boxes[k, 1] - y0) // cell)))
+        j1 = min(ny - 1, max(0, int((boxes[k, 3] - y0) // cell)))
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                counts[i * ny + j + 1] += 1
+    start = np.cumsum(counts)
+    fill = start[:-1].copy()
+    items = np.empty(start[-1], dtype=np.int32)
+    for k in range(boxes.shape[0]):
+        i0 = min(nx - 1, max(0, int((boxes[k, 0] - x0) // cell)))
+        i1 = min(nx - 1, max(0, int((boxes[k, 2] - x0) // cell)))
+        j0 = min(ny - 1, max(0, int((boxes[k, 1] - y0) // cell)))
+        j1 = min(ny - 1, max(0, int((boxes[k, 3] - y0) // cell)))
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                c = i * ny + j
+                items[fill[c]] = k
+                fill[c] += 1
+    return start, items
+
+
+# ------------------------------------------------------------------------------------------ beam rays
+
+
+@njit(cache=True)
+def beam_rays(pose0, pose1, mounts, vcos, vsin, frac):
+    """World-frame rays of every beam of a frame.
+
+    Parameters
+    ----------
+    pose0, pose1 : (3,) true vehicle poses at the start and at the end of the sweep.
+    mounts : (S, 3) mount poses in the vehicle frame.
+    vcos, vsin : (S, B) cos and sin of each beam's direction in the vehicle frame (mount yaw + beam angle).
+    frac : (B,) fraction of the sweep elapsed at each beam, in [0, 1].
+
+    Returns
+    -------
+    ox, oy, dx, dy : (S, B) beam origins (m) and unit directions, world frame.
+    """
+    S, B = vcos.shape
+    dyaw = pose1[2] - pose0[2]
+    while dyaw > math.pi:
+        dyaw -= TWO_PI
+    while dyaw <= -math.pi:
+        dyaw += TWO_PI
+    ox = np.empty((S, B))
+    oy = np.empty((S, B))
+    dx = np.empty((S, B))
+    dy = np.empty((S, B))
+    for i in range(B):
+        f = frac[i]
+        px = pose0[0] + f * (pose1[0] - pose0[0])
+        py = pose0[1] + f * (pose1[1] - pose0[1])
+        yaw = pose0[2] + f * dyaw
+        c = math.cos(yaw)
+        s = math.sin(yaw)
+        for j in range(S):
+            mx = mounts[j, 0]
+            my = mounts[j, 1]
+            ox[j, i] = px + c * mx - s * my
+            oy[j, i] = py + s * mx + c * my
+            dx[j, i] = c * vcos[j, i] - s * vsin[j, i]
+            dy[j, i] = s * vcos[j, i] + c * vsin[j, i]
+    return ox, oy, dx, dy
+
+
+# ------------------------------------------------------------------------------------ small helpers
+
+
+@njit(cache=True, inline="always")
+def _wrap(a):
+    while a > math.pi:
+        a -= TWO_PI
+    while a <= -math.pi:
+        a += TWO_PI
+    return a
+
+
+@njit(cache=True)
+def _spans(lo, hi, negpsi, out):
+    """Beam index ranges whose relative angle lies in [lo, hi] (mod 2 pi); disjoint, increasing.
+
+    ``negpsi`` (B,) is minus the beams' angles relative to the sensor's mid-sweep heading (increasing).
+    Writes up to 3 (i0, i1) inclusive ranges into ``out`` (3, 2) and returns how many.
+    """
+    B = negpsi.shape[0]
+    n = 0
+    prev = -1
+    for kk in range(3):
+        shift = (1 - kk) * TWO_PI
+        a_lo = lo + shift
+        a_hi = hi + shift
+        if a_hi < -negpsi[B - 1] or a_lo > -negpsi[0]:
+            continue
+        i0 = np.searchsorted(negpsi, -a_hi)
+        i1 = np.searchsorted(negpsi, -a_lo, side="right") - 1
+        if i0 <= prev:
+            i0 = prev + 1
+        if i1 >= i0:
+            out[n, 0] = i0
+            out[n, 1] = i1
+            n += 1
+            prev = i1
+    return n
+
+
+@njit(cache=True)
+def _segment_span(px, py, qx, qy, cx, cy, cref, sref, disp):
+    """Relative angular interval (lo, hi) of segment p-q seen from (cx, cy), widened for ``disp``.
+
+    Also returns the distance from (cx, cy) to the segment. The interval is relative to the heading
+    (cref, sref); when the segment is within ``disp`` of the point the whole circle is returned.
+    """
+    ex = qx - px
+    ey = qy - py
+    wx = cx - px
+    wy = cy - py
+    ll = ex * ex + ey * ey
+    u = 0.0
+    if ll > 0.0:
+        u = min(1.0, max(0.0, (wx * ex + wy * ey) / ll))
+    ddx = wx - u * ex
+    ddy = wy - u * ey
+    dist = math.sqrt(ddx * ddx + ddy * ddy)
+    if dist <= disp * 1.000001 + 1e-12:
+        return -math.pi, math.pi, dist
+    ax = px - cx
+    ay = py - cy
+    a_p = math.atan2(-sref * ax + cref * ay, cref * ax + sref * ay)
+    ax = qx - cx
+    ay = qy - cy
+    a_q = math.atan2(-sref * ax + cref * ay, cref * ax + sref * ay)
+    d = _wrap(a_q - a_p)
+    pad = math.asin(min(1.0, disp / dist)) + 1e-9
+    if d >= 0.0:
+        return a_p - pad, a_p + d + pad, dist
+    return a_q - pad, a_q - d + pad, dist
+
+
+@njit(cache=True)
+def _disc_span(x, y, r, cx, cy, cref, sref, disp):
+    """Relative angular interval (lo, hi) of a disc (x, y, r) seen from (cx, cy), widened for ``disp``."""
+    ax = x - cx
+    ay = y - cy
+    dc = math.sqrt(ax * ax + ay * ay)
+    if dc <= (r + disp) * 1.000001 + 1e-12:
+        return -math.pi, math.pi, max(0.0, dc - r)
+    a = math.atan2(-sref * ax + cref * ay, cref * ax + sref * ay)
+    half = math.asin(min(1.0, (r + disp) / dc)) + 1e-9
+    return a - half, a + half, dc - r
+
+
+@njit(cache=True, inline="always")
+def _ray_segment(ox, oy, dx, dy, px, py, ex, ey):
+    """Distance along the ray to segment p + u e, u in [0, 1], or inf."""
+    den = dx * ey - dy * ex
+    if den == 0.0:
+        return np.inf
+    wx = px - ox
+    wy = py - oy
+    t = (wx * ey - wy * ex) / den
+    if t <= EPS:
+        return np.inf
+    u = (wx * dy - wy * dx) / den
+    if u < 0.0 or u > 1.0:
+        return np.inf
+    return t
+
+
+@njit(cache=True, inline="always")
+def _ray_circle(ox, oy, dx, dy, cx, cy, r):
+    """Distance along the ray to the first crossing of circle (c, r), or inf (tangent beams hit)."""
+    wx = ox - cx
+    wy = oy - cy
+    b = wx * dx + wy * dy
+    cc = wx * wx + wy * wy - r * r
+    disc = b * b - cc
+    if disc < 0.0:
+        return np.inf
+    sq = math.sqrt(disc)
+    t = -b - sq
+    if t <= EPS:
+        t = -b + sq
+        if t <= EPS:
+            return np.inf
+    return t
+
+
+@njit(cache=True)
+def _box_pose(b, t):
+    """Centre x, y, cos(yaw), sin(yaw) of box row ``b`` (x, y, yaw, vx, vy, w, hl, hw) at time ``t``."""
+    w = b[5]
+    if abs(w) < 1e-12:
+        return b[0] + b[3] * t, b[1] + b[4] * t, math.cos(b[2]), math.sin(b[2])
+    s = math.sin(w * t)
+    c = math.cos(w * t)
+    x = b[0] + (b[3] * s - b[4] * (1.0 - c)) / w
+    y = b[1] + (b[4] * s + b[3] * (1.0 - c)) / w
+    yaw = b[2] + w * t
+    return x, y, math.cos(yaw), math.sin(yaw)
+
+
+@njit(cache=True)
+def _ray_box(ox, oy, dx, dy, x, y, c, s, hl, hw):
+    """Slab intersection of a ray with an oriented box; returns (t, nx, ny) with the world normal."""
+    rx = ox - x
+    ry = oy - y
+    lx = c * rx + s * ry
+    ly = -s * rx + c * ry
+    ldx = c * dx + s * dy
+    ldy = -s * dx + c * dy
+    tnear = -np.inf
+    tfar = np.inf
+    axis = -1
+    sign = 0.0
+    for k in range(2):
+        o = lx if k == 0 else ly
+        d = ldx if k == 0 else ldy
+        h = hl if k == 0 else hw
+        if d == 0.0:
+            if o < -h or o > h:
+                return np.inf, 0.0, 0.0
+            continue
+        t1 = (-h - o) / d
+        t2 = (h - o) / d
+        sg = -1.0
+        if t1 > t2:
+            t1, t2 = t2, t1
+            sg = 1.0
+        if t1 > tnear:
+            tnear = t1
+            axis = k
+            sign = sg
+        if t2 < tfar:
+            tfar = t2
+    if tnear > tfar or tnear <= EPS or axis < 0:
+        return np.inf, 0.0, 0.0
+    # local normal of the face entered: along the axis, pointing back at the ray
+    lnx = sign if axis == 0 else 0.0
+    lny = sign if axis == 1 else 0.0
+    return tnear, c * lnx - s * lny, s * lnx + c * lny
+
+
+# ---------------------------------------------------------------------------------------- the kernel
+
+
+@njit(cache=True)
+def cast_frame(
+    pose0, pose1, t0, sweep,
+    mounts, vcos, vsin, beam_angle, frac,
+    params,
+    seg, seg_object, circle, circle_object, grid, cell_start, cell_items,
+    vseg, vol_start, vol_bbox, vol_density, vol_object,
+    box, box_object, disc, disc_object,
+    object_kind, object_rmax,
+    rng,
+):
+    """Render one frame of the whole rig. See the module docstring for the model.
+
+    Parameters
+    ----------
+    pose0, pose1 : (3,) true vehicle poses at the sweep start ``t0`` and end ``t0 + sweep`` (world frame).
+    t0, sweep : float seconds, the frame's reference time and the sweep duration.
+    mounts : (S, 3) mount poses; vcos, vsin : (S, B) beam directions in the vehicle frame.
+    beam_angle : (B,) beam angles in the sensor frame (rad); frac : (B,) sweep fraction of each beam.
+    params : (9,) float64 min_range, range_noise, quantization, dropout, cos(grazing_limit), max_echoes,
+        echo_gap, reach (largest r_max of any object, m), max_range.
+    seg ... disc_object : the arrays of :class:`SceneIndex`.
+    object_kind : (O,) int16; object_rmax : (O,) reflectivity-limited maximum range of each object (m).
+    rng : numpy.random.Generator, the frame's own stream.
+
+    Returns
+    -------
+    tuple of per-return arrays, ordered by sensor, beam, echo: xy (N, 2) vehicle frame at ``t0`` as the
+    sensor reports it, range (N,), angle (N,), sensor (N,) int8, beam (N,) int16, echo (N,) int8,
+    stamp (N,), object (N,) int32, kind (N,) int16, normal (N, 2) vehicle frame at ``t0`` (NaN for
+    volumes), incidence (N,) rad (NaN for volumes).
+    """
+    min_range = params[0]
+    sigma = params[1]
+    quant = params[2]
+    dropout = params[3]
+    cos_graze = params[4]
+    max_echoes = int(params[5])
+    gap = params[6]
+    reach = params[7]
+    max_range = params[8]
+
+    S, B = vcos.shape
+    NS = seg.shape[0]
+    ox, oy, dx, dy = beam_rays(pose0, pose1, mounts, vcos, vsin, frac)
+
+    # vehicle displacement over the sweep bounds how far beam origins move
+    vdisp = math.hypot(pose1[0] - pose0[0], pose1[1] - pose0[1])
+    mount_r = 0.0
+    for j in range(S):
+        mount_r = max(mount_r, math.hypot(mounts[j, 0], mounts[j, 1]))
+    qr = reach + vdisp + mount_r + 1.0
+    vx0 = pose0[0]
+    vy0 = pose0[1]
+
+    # ---- candidates from the grid
+    gx0, gy0, cell = grid[0], grid[1], grid[2]
+    gnx, gny = int(grid[3]), int(grid[4])
+    i0 = max(0, int((vx0 - qr - gx0) // cell))
+    i1 = min(gnx - 1, int((vx0 + qr - gx0) // cell))
+    j0 = max(0, int((vy0 - qr - gy0) // cell))
+    j1 = min(gny - 1, int((vy0 + qr - gy0) // cell))
+    nitems = NS + circle.shape[0]
+    seen = np.zeros(nitems, dtype=np.bool_)
+    cand_seg = np.empty(nitems, dtype=np.int32)
+    cand_circ = np.empty(nitems, dtype=np.int32)
+    ncs = 0
+    ncc = 0
+    for ci in range(i0, i1 + 1):
+        for cj in range(j0, j1 + 1):
+            c = ci * gny + cj
+            for k in range(cell_start[c], cell_start[c + 1]):
+                it = cell_items[k]
+                if seen[it]:
+                    continue
+                seen[it] = True
+                if it < NS:
+                    cand_seg[ncs] = it
+                    ncs += 1
+                else:
+                    cand_circ[ncc] = it - NS
+                    ncc += 1
+    cand_vol = np.empty(vol_density.shape[0], dtype=np.int32)
+    ncv = 0
+    for v in range(vol_density.shape[0]):
+        inx = vol_bbox[v, 0] - qr <= vx0 and vx0 <= vol_bbox[v, 2] + qr
+        iny = vol_bbox[v, 1] - qr <= vy0 and vy0 <= vol_bbox[v, 3] + qr
+        if inx and iny:
+            cand_vol[ncv] = v
+            ncv += 1
+
+    cap = S * B * max_echoes
+    out_xy = np.empty((cap, 2))
+    out_r = np.empty(cap)
+    out_a = np.empty(cap)
+    out_s = np.empty(cap, dtype=np.int8)
+    out_b = np.empty(cap, dtype=np.int16)
+    out_e = np.empty(cap, dtype=np.int8)
+    out_t = np.empty(cap)
+    out_o = np.empty(cap, dtype=np.int32)
+    out_k = np.empty(cap, dtype=np.int16)
+    out_n = np.empty((cap, 2))
+    out_inc = np.empty(cap)
+    n_out = 0
+
+    best = np.empty(B)
+    best_type = np.empty(B, dtype=np.int8)
+    best_idx = np.empty(B, dtype=np.int32)
+    best_nx = np.empty(B)
+    best_ny = np.empty(B)
+    ncross = np.empty(B, dtype=np.int32)
+    cross_t = np.empty((B, MAX_CROSSINGS))
+    cross_v = np.empty((B, MAX_CROSSINGS), dtype=np.int32)
+    negpsi = np.empty(B)
+    ranges = np.empty((3, 2), dtype=np.int64)
+    # echo candidates of one beam
+    e_r = np.empty(max_echoes)
+    e_o = np.empty(max_echoes, dtype=np.int32)
+    e_solid = np.empty(max_echoes, dtype=np.bool_)
+    lt = np.empty(MAX_CROSSINGS)
+    lv = np.empty(MAX_CROSSINGS, dtype=np.int32)
+    vlist = np.empty(MAX_CROSSINGS, dtype=np.int32)
+    vinside = np.empty(MAX_CROSSINGS, dtype=np.bool_)
+    c_ref0 = math.cos(pose0[2])
+    s_ref0 = math.sin(pose0[2])
+
+    for j in range(S):
+        # mid-sweep reference: origin and heading of the sensor
+        im = B // 2
+        cxm = ox[j, im]
+        cym = oy[j, im]
+        yref = math.atan2(dy[j, im], dx[j, im]) - beam_angle[im]
+        cref = math.cos(yref)
+        sref = math.sin(yref)
+        disp = 0.0
+        for i in range(B):
+            disp = max(disp, math.hypot(ox[j, i] - cxm, oy[j, i] - cym))
+            negpsi[i] = -_wrap(math.atan2(dy[j, i], dx[j, i]) - yref)
+            best[i] = np.inf
+            best_type[i] = 0
+            ncross[i] = 0
+        # the relative beam angles must increase monotonically in negpsi: unwrap across +-pi
+        for i in range(1, B):
+            while negpsi[i] < negpsi[i - 1] - math.pi:
+                negpsi[i] += TWO_PI
+        disp += 1e-9
+        lim = reach + disp
+
+        # static segments
+        for q in range(ncs):
+            k = cand_seg[q]
+            px = seg[k, 0]
+            py = seg[k, 1]
+            qx = seg[k, 2]
+            qy = seg[k, 3]
+            lo, hi, dist = _segment_span(px, py, qx, qy, cxm, cym, cref, sref, disp)
+            if dist > lim:
+                continue
+            ex = qx - px
+            ey = qy - py
+            nr = _spans(lo, hi, negpsi, ranges)
+            for rr in range(nr):
+                for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
+                    t = _ray_segment(ox[j, i], oy[j, i], dx[j, i], dy[j, i], px, py, ex, ey)
+                    if t < best[i]:
+                        best[i] = t
+                        best_type[i] = 1
+                        best_idx[i] = k
+        # static circles
+        for q in range(ncc):
+            k = cand_circ[q]
+            x = circle[k, 0]
+            y = circle[k, 1]
+            r = circle[k, 2]
+            lo, hi, dist = _disc_span(x, y, r, cxm, cym, cref, sref, disp)
+            if dist > lim:
+                continue
+            nr = _spans(lo, hi, negpsi, ranges)
+            for rr in range(nr):
+                for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
+                    t = _ray_circle(ox[j, i], oy[j, i], dx[j, i], dy[j, i], x, y, r)
+                    if t < best[i]:
+                        best[i] = t
+                        best_type[i] = 2
+                        best_idx[i] = k
+        # mobile boxes, each at its pose at the beam's time
+        tm = t0 + 0.5 * sweep
+        for k in range(box.shape[0]):
+            x, y, _, _ = _box_pose(box[k], tm)
+            hl = box[k, 6]
+            hw = box[k, 7]
+            rad = math.hypot(hl, hw)
+            speed = math.hypot(box[k, 3], box[k, 4])
+            mdisp = disp + 0.5 * sweep * (speed + rad * abs(box[k, 5])) + 1e-9
+            lo, hi, dist = _disc_span(x, y, rad, cxm, cym, cref, sref, mdisp)
+            if dist > lim + mdisp:
+                continue
+            nr = _spans(lo, hi, negpsi, ranges)
+            for rr in range(nr):
+                for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
+                    bx, by, bc, bs = _box_pose(box[k], t0 + frac[i] * sweep)
+                    t, nx, ny = _ray_box(ox[j, i], oy[j, i], dx[j, i], dy[j, i], bx, by, bc, bs, hl, hw)
+                    if t < best[i]:
+                        best[i] = t
+                        best_type[i] = 3
+                        best_idx[i] = k
+                        best_nx[i] = nx
+                        best_ny[i] = ny
+        # mobile discs
+        for k in range(disc.shape[0]):
+            r = disc[k, 4]
+            speed = math.hypot(disc[k, 2], disc[k, 3])
+            mdisp = disp + 0.5 * sweep * speed + 1e-9
+            x = disc[k, 0] + disc[k, 2] * tm
+            y = disc[k, 1] + disc[k, 3] * tm
+            lo, hi, dist = _disc_span(x, y, r, cxm, cym, cref, sref, mdisp)
+            if dist > lim + mdisp:
+                continue
+            nr = _spans(lo, hi, negpsi, ranges)
+            for rr in range(nr):
+                for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
+                    tb = t0 + frac[i] * sweep
+                    x = disc[k, 0] + disc[k, 2] * tb
+                    y = disc[k, 1] + disc[k, 3] * tb
+                    t = _ray_circle(ox[j, i], oy[j, i], dx[j, i], dy[j, i], x, y, r)
+                    if t < best[i]:
+                        best[i] = t
+                        best_type[i] = 4
+                        best_idx[i] = k
+                        hx = ox[j, i] + t * dx[j, i] - x
+                        hy = oy[j, i] + t * dy[j, i] - y
+                        best_nx[i] = hx / r
+                        best_ny[i] = hy / r
+        # volume edges: record every crossing of the beam's half line (the parity says inside/outside)
+        for q in range(ncv):
+            v = cand_vol[q]
+            for k in range(vol_start[v], vol_start[v + 1]):
+                px = vseg[k, 0]
+                py = vseg[k, 1]
+                qx = vseg[k, 2]
+                qy = vseg[k, 3]
+                lo, hi, dist = _segment_span(px, py, qx, qy, cxm, cym, cref, sref, disp)
+                ex = qx - px
+                ey = qy - py
+                nr = _spans(lo, hi, negpsi, ranges)
+                for rr in range(nr):
+                    for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
+                        t = _ray_segment(ox[j, i], oy[j, i], dx[j, i], dy[j, i], px, py, ex, ey)
+                        if t < np.inf and ncross[i] < MAX_CROSSINGS:
+                            cross_t[i, ncross[i]] = t
+                            cross_v[i, ncross[i]] = v
+                            ncross[i] += 1
+
+        # ---- echoes and returns of each beam
+        mcx = mounts[j, 0]
+        mcy = mounts[j, 1]
+        for i in range(B):
+            solid = best[i]
+            if solid > max_range:
+                solid = np.inf
+            ne = 0
+            s_next = 0.0
+            n = ncross[i]
+            if n > 0:
+                for a in range(n):
+                    lt[a] = cross_t[i, a]
+                    lv[a] = cross_v[i, a]
+                for a in range(1, n):  # insertion sort by distance
+                    tv = lt[a]
+                    vv = lv[a]
+                    b = a - 1
+                    while b >= 0 and lt[b] > tv:
+                        lt[b + 1] = lt[b]
+                        lv[b + 1] = lv[b]
+                        b -= 1
+                    lt[b + 1] = tv
+                    lv[b + 1] = vv
+                nv = 0
+                for a in range(n):
+                    found = -1
+                    for b in range(nv):
+                        if vlist[b] == lv[a]:
+                            found = b
+                    if found < 0:
+                        vlist[nv] = lv[a]
+                        vinside[nv] = False
+                        found = nv
+                        nv += 1
+                    vinside[found] = not vinside[found]  # odd count: the origin is inside
+                limit = min(solid, max_range)
+                pos = 0.0
+                for a in range(n + 1):
+                    end = lt[a] if a < n else np.inf
+                    if end > limit:
+                        end = limit
+                    lam = 0.0
+                    vid = -1
+                    for b in range(nv):
+                        if vinside[b]:
+                            lam += vol_density[vlist[b]]
+                            if vid < 0:
+                                vid = vlist[b]
+                    if lam > 0.0 and end > pos:
+                        z = max(pos, s_next)
+                        while z < end and ne < max_echoes:
+                            z += -math.log(1.0 - rng.random()) / lam
+                            if z >= end:
+                                break
+                            e_r[ne] = z
+                            e_o[ne] = vol_object[vid]
+                            e_solid[ne] = False
+                            ne += 1
+                            z += gap
+                            s_next = z
+                    if a < n:
+                        for b in range(nv):
+                            if vlist[b] == lv[a]:
+                                vinside[b] = not vinside[b]
+                        pos = lt[a]
+                    if end >= limit or ne >= max_echoes:
+                        break
+            if solid < np.inf and ne < max_echoes and solid >= s_next:
+                e_r[ne] = solid
+                e_solid[ne] = True
+                tp = best_type[i]
+                k = best_idx[i]
+                if tp == 1:
+                    e_o[ne] = seg_object[k]
+                elif tp == 2:
+                    e_o[ne] = circle_object[k]
+                elif tp == 3:
+                    e_o[ne] = box_object[k]
+                else:
+                    e_o[ne] = disc_object[k]
+                ne += 1
+            if ne == 0:
+                continue
+            # solid normal (world), toward the sensor
+            wnx = np.nan
+            wny = np.nan
+            cinc = 1.0
+            if e_solid[ne - 1]:
+                tp = best_type[i]
+                k = best_idx[i]
+                if tp == 1:
+                    ex = seg[k, 2] - seg[k, 0]
+                    ey = seg[k, 3] - seg[k, 1]
+                    ll = math.hypot(ex, ey)
+                    wnx = -ey / ll
+                    wny = ex / ll
+                elif tp == 2:
+                    wnx = (ox[j, i] + solid * dx[j, i] - circle[k, 0]) / circle[k, 2]
+                    wny = (oy[j, i] + solid * dy[j, i] - circle[k, 1]) / circle[k, 2]
+                else:
+                    wnx = best_nx[i]
+                    wny = best_ny[i]
+                dot = wnx * dx[j, i] + wny * dy[j, i]
+                if dot > 0.0:
+                    wnx = -wnx
+                    wny = -wny
+                    dot = -dot
+                cinc = min(1.0, -dot)
+            echo = 0
+            for e in range(ne):
+                r = e_r[e]
+                o = e_o[e]
+                if r < min_range or r > object_rmax[o]:
+                    continue
+                if dropout > 0.0 and rng.random() < dropout:
+                    continue
+                if e_solid[e] and cinc < cos_graze:
+                    continue
+                if sigma > 0.0:
+                    r = r + sigma * rng.standard_normal()
+                if quant > 0.0:
+                    r = math.floor(r / quant + 0.5) * quant
+                out_xy[n_out, 0] = mcx + r * vcos[j, i]
+                out_xy[n_out, 1] = mcy + r * vsin[j, i]
+                out_r[n_out] = r
+                out_a[n_out] = beam_angle[i]
+                out_s[n_out] = j
+                out_b[n_out] = i
+                out_e[n_out] = echo
+                out_t[n_out] = t0 + frac[i] * sweep
+                out_o[n_out] = o
+                out_k[n_out] = object_kind[o]
+                if e_solid[e]:
+                    out_n[n_out, 0] = c_ref0 * wnx + s_ref0 * wny
+                    out_n[n_out, 1] = -s_ref0 * wnx + c_ref0 * wny
+                    out_inc[n_out] = math.acos(cinc)
+                else:
+                    out_n[n_out, 0] = np.nan
+                    out_n[n_out, 1] = np.nan
+                    out_inc[n_out] = np.nan
+                n_out += 1
+                echo += 1
+    m = n_out
+    return (
+        out_xy[:m].copy(), out_r[:m].copy(), out_a[:m].copy(), out_s[:m].copy(),
+        out_b[:m].copy(), out_e[:m].copy(), out_t[:m].copy(), out_o[:m].copy(), out_k[:m].copy(),
+        out_n[:m].copy(), out_inc[:m].copy(),
+    )
+
+
+# ------------------------------------------------------------------------------ reference (shapely)
+
+
+def shapely_cast(
+    ox, oy, dx, dy, scene: Scene, max_dist: float = 200.0, t: float | None = None, quad_segs: int = 4096
+):
+    """Reference caster: each beam as a shapely LineString intersected with the scene's solid geometry.
+
+    Slow and simple (the approach of the ir-sim simulator); used by the tests and the benchmark. Volumes are
+    ignored; mobile objects are placed at time ``t`` (all beams) when given, else left out. Circles are
+    polygons of ``4 * quad_segs`` vertices inscribed in them (shapely has no exact circle), so near-tangent
+    beams on circles differ from the exact caster.
+
+    Parameters
+    ----------
+    ox, oy, dx, dy : (N,) beam origins and unit directions, world frame.
+    scene : the scene.
+    max_dist : beam length, metres.
+
+    Returns
+    -------
+    (N,) distance to the nearest hit, inf where the beam hits nothing.
+    """
+    import shapely
+
+    geoms = []
+    for obj in scene.static:
+        if isinstance(obj, Circle):
+            geoms.append(shapely.Point(obj.center).buffer(obj.radius, quad_segs=quad_segs).exterior)
+        elif isinstance(obj, Polygon):
+            geoms.append(shapely.LinearRing(obj.points))
+        else:
+            geoms.append(shapely.LineString(obj.points))
+    if t is not None:
+        for m in scene.mobile:
+            if isinstance(m, Box):
+                geoms.append(shapely.LinearRing(m.corners_at(t)))
+            else:
+                geoms.append(shapely.Point(m.center_at(t)).buffer(m.radius, quad_segs=quad_segs).exterior)
+    world = shapely.GeometryCollection(geoms) if geoms else shapely.GeometryCollection()
+    ox, oy, dx, dy = (np.asarray(a, dtype=np.float64).ravel() for a in (ox, oy, dx, dy))
+    starts = np.column_stack([ox, oy])
+    ends = starts + max_dist * np.column_stack([dx, dy])
+    lines = shapely.linestrings(np.stack([starts, ends], axis=1))
+    hits = shapely.intersection(lines, world)
+    out = np.full(len(ox), np.inf)
+    for k, h in enumerate(hits):
+        if h.is_empty:
+            continue
+        pts = shapely.get_coordinates(h)
+        d = np.hypot(pts[:, 0] - ox[k], pts[:, 1] - oy[k])
+        d = d[d > EPS]
+        if len(d):
+            out[k] = d.min()
+    return out

@@ -1,0 +1,209 @@
+"""The IBEO Lux sensor model (2D, single scan plane) and the validation of the YAML ``sensor:`` block.
+
+Defaults follow the IBEO Lux data sheet: a 110 degree field of view from +50 degrees (left) to -60 degrees
+(right), 12.5 Hz, 0.25 degree constant angular resolution (or the "focused" pattern: 0.125 degree in the
+centre, 0.25 degree between 10 and 30 degrees off centre, 0.5 degree at the edges), 0.3 m to 200 m range,
+about 50 m on a 10 % remission target.
+
+Reflectivity-limited range (lidar equation): the received power of a return from a Lambertian target of
+remission ``rho`` at range ``r`` goes as ``rho / r**2``, so the largest range at which it stays above the
+detection threshold is ``r_max(rho) = min(max_range, range_at_10 * sqrt(rho / 0.1))``.
+
+Sweep timing: the Lux mirror turns once per period (1 / rate = 80 ms) and the 110 degree field of view is
+scanned during ``110 / 360`` of a turn, so by default a sweep lasts ``sweep = period * fov / 360`` (24.4 ms).
+The sweep starts at the frame's reference time ``t`` and goes from the left edge (+50 degrees) to the right
+edge (-60 degrees), at constant angular speed, so a beam at angle ``a`` has the timestamp
+``t + sweep * (fov_left - a) / (fov_left - fov_right)``. ``sweep: 0`` removes the motion distortion.
+
+Odometry settings live in the same block (the scene has a single settings block): the odometry
+increments have a gaussian error of ``odom_noise`` times the distance travelled (along and across) and a
+yaw error of ``odom_yaw_noise`` radians per metre travelled. ``exact: true`` switches off every *sensor*
+noise source (range noise, quantization, random and grazing dropouts); it leaves the odometry alone, set
+both odometry noises to 0 for exact odometry.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+from scenes.errors import key_error
+
+#: keys of the sensor block that the rig reads (see :mod:`simulator.rig`), not the sensor model.
+RIG_KEYS = ("mounts",)
+
+
+@dataclass(frozen=True)
+class LuxConfig:
+    """Settings of one IBEO Lux (every sensor of the rig shares them).
+
+    Parameters
+    ----------
+    rate : float, scan frequency in Hz (12.5). Frame ``k`` has the reference time ``k / rate``.
+    fov_left, fov_right : float, degrees, the first and last beam angle in the sensor frame (+50, -60).
+    resolution : float, degrees between beams (0.25); with ``focused`` it is ignored.
+    focused : bool, the Lux focused pattern (0.125 / 0.25 / 0.5 degree, finest in the centre).
+    min_range, max_range : float, metres (0.3, 200).
+    range_at_10 : float, metres, maximum range on a 10 % remission target (50).
+    range_noise : float, metres, standard deviation of the gaussian range noise (0.04).
+    quantization : float, metres, range quantization step (0.04); 0 disables it.
+    dropout : float in [0, 1), probability that a return is lost at random (0.01).
+    grazing_limit : float, degrees; returns with an incidence angle beyond it are lost (85); 90 disables it.
+    max_echoes : int in 1..3, returns per beam at most (3).
+    echo_gap : float, metres, minimum separation of two echoes of a beam (0.5): closer ones merge.
+    sweep : float or None, seconds a sweep lasts; None means ``fov / 360 / rate`` (24.4 ms).
+    odom_noise : float, odometry translation error per metre travelled (0.01, i.e. 1 %).
+    odom_yaw_noise : float, odometry yaw error in radians per metre travelled (0.001).
+    exact : bool, switch off range noise, quantization and all dropouts.
+    """
+
+    rate: float = 12.5
+    fov_left: float = 50.0
+    fov_right: float = -60.0
+    resolution: float = 0.25
+    focused: bool = False
+    min_range: float = 0.3
+    max_range: float = 200.0
+    range_at_10: float = 50.0
+    range_noise: float = 0.04
+    quantization: float = 0.04
+    dropout: float = 0.01
+    grazing_limit: float = 85.0
+    max_echoes: int = 3
+    echo_gap: float = 0.5
+    sweep: float | None = None
+    odom_noise: float = 0.01
+    odom_yaw_noise: float = 0.001
+    exact: bool = False
+
+    # ------------------------------------------------------------------------------------ derived
+
+    @property
+    def period(self) -> float:
+        """Seconds between frames."""
+        return 1.0 / self.rate
+
+    @property
+    def sweep_duration(self) -> float:
+        """Seconds from the first to the last beam of a sweep."""
+        if self.sweep is not None:
+            return float(self.sweep)
+        return self.period * (self.fov_left - self.fov_right) / 360.0
+
+    @property
+    def effective(self) -> LuxConfig:
+        """The settings actually used: with ``exact`` every sensor noise source is off."""
+        if not self.exact:
+            return self
+        return replace(self, range_noise=0.0, quantization=0.0, dropout=0.0, grazing_limit=90.0)
+
+    def max_range_for(self, reflectivity):
+        """Reflectivity-limited maximum range (metres) for remission ``reflectivity`` (scalar or array)."""
+        r = self.range_at_10 * np.sqrt(np.asarray(reflectivity, dtype=np.float64) / 0.1)
+        return np.minimum(self.max_range, r)
+
+    def beam_angles(self) -> np.ndarray:
+        """Beam angles (B,) in radians in the sensor frame, in scan order (left edge to right edge)."""
+        left, right = self.fov_left, self.fov_right
+        if not self.focused:
+            n = int(round((left - right) / self.resolution))
+            deg = left - self.resolution * np.arange(n + 1)
+        else:
+            # the Lux focused pattern; edges of the zones in degrees off the centre line
+            zones = [(-10.0, 10.0, 0.125), (10.0, 30.0, 0.25), (-30.0, -10.0, 0.25)]
+            deg_list = [left]
+            a = left
+            while a > right + 1e-9:
+                step = 0.5
+                for lo, hi, s in zones:
+                    if lo < a - 1e-9 and a <= hi + 1e-9:
+                        step = s
+                a = max(right, a - step)
+                deg_list.append(a)
+            deg = np.array(deg_list)
+        return np.deg2rad(deg)
+
+    def beam_times(self) -> np.ndarray:
+        """Beam time offsets (B,) in seconds from the frame's reference time, same order as the angles."""
+        deg = np.rad2deg(self.beam_angles())
+        span = self.fov_left - self.fov_right
+        return self.sweep_duration * (self.fov_left - deg) / span
+
+    # --------------------------------------------------------------------------------- validation
+
+    @classmethod
+    def from_dict(cls, d: dict | None, source: str = "sensor") -> LuxConfig:
+        """Validate a YAML ``sensor:`` block and build the config.
+
+        Parameters
+        ----------
+        d : mapping of setting name to value (the ``sensor:`` block), or None for the defaults.
+            Rig keys (``mounts``) are accepted and left to :func:`simulator.rig.Rig.from_dict`.
+        source : the file name to put in error messages.
+
+        Raises
+        ------
+        SceneError
+            naming the file, the key ``sensor.<key>`` and the bad value; an unknown key lists the valid ones.
+        """
+        if d is None:
+            return cls()
+        if not isinstance(d, dict):
+            raise key_error(source, "sensor", d, "must be a mapping")
+        names = {f.name: f for f in fields(cls)}
+        kwargs = {}
+        for key, value in d.items():
+            path = f"sensor.{key}"
+            if key in RIG_KEYS:
+                continue
+            if key not in names:
+                valid = ", ".join(sorted([*names, *RIG_KEYS]))
+                raise key_error(source, path, key, f"unknown key (valid keys: {valid})")
+            kwargs[key] = _check(source, path, key, value)
+        cfg = cls(**kwargs)
+        if not cfg.fov_left > cfg.fov_right:
+            raise key_error(source, "sensor.fov_left", cfg.fov_left, f"must be > fov_right ({cfg.fov_right})")
+        if cfg.fov_left - cfg.fov_right > 360.0:
+            raise key_error(source, "sensor.fov_left", cfg.fov_left, "field of view must be <= 360 degrees")
+        if not cfg.max_range > cfg.min_range:
+            problem = f"must be > min_range ({cfg.min_range})"
+            raise key_error(source, "sensor.max_range", cfg.max_range, problem)
+        if cfg.sweep is not None and cfg.sweep > cfg.period:
+            raise key_error(source, "sensor.sweep", cfg.sweep, f"must be <= the period 1/rate ({cfg.period})")
+        return cfg
+
+
+_BOOL = ("focused", "exact")
+_POSITIVE = ("rate", "resolution", "max_range", "range_at_10")
+_NON_NEGATIVE = ("min_range", "range_noise", "quantization", "echo_gap", "odom_noise", "odom_yaw_noise")
+
+
+def _check(source: str, path: str, key: str, value):
+    if key in _BOOL:
+        if not isinstance(value, bool):
+            raise key_error(source, path, value, "must be true or false")
+        return value
+    if key == "max_echoes":
+        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 3:
+            raise key_error(source, path, value, "must be an integer from 1 to 3")
+        return value
+    if key == "sweep" and value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise key_error(source, path, value, "must be a finite number")
+    value = float(value)
+    if key in _POSITIVE and not value > 0:
+        raise key_error(source, path, value, "must be > 0")
+    if key in _NON_NEGATIVE and value < 0:
+        raise key_error(source, path, value, "must be >= 0")
+    if key == "dropout" and not 0.0 <= value < 1.0:
+        raise key_error(source, path, value, "must be in [0, 1)")
+    if key == "grazing_limit" and not 0.0 < value <= 90.0:
+        raise key_error(source, path, value, "must be in (0, 90] degrees")
+    if key == "sweep" and value < 0:
+        raise key_error(source, path, value, "must be >= 0")
+    if key in ("fov_left", "fov_right") and not -180.0 <= value <= 180.0:
+        raise key_error(source, path, value, "must be in [-180, 180] degrees")
+    return value
