@@ -1,0 +1,563 @@
+"""Objective frame labels from ground truth (DESIGN.md section 5): label signals, the label rule, the labeler.
+
+Three signals are computed for every frame t; the frame is a SLAM failure (-1) when ANY of them exceeds its
+threshold in the :class:`LabelRule`, and favorable (+1) otherwise.
+
+1. ``crb`` (:func:`crb_sigmas`): local observability. The Fisher information of the frame's static returns
+   about the vehicle pose, from the true surface normals (Censi 2007). Stored as the worst translational
+   standard deviation ``crb_sigma_xy`` (metres) and the yaw standard deviation ``crb_sigma_yaw`` (radians) of
+   its inverse, the Cramer-Rao bound.
+2. ``ambiguity`` (:func:`ambiguity`): global uniqueness within the motion prior. The scan is scored against a
+   likelihood field of the local map M_{t-1} at every displacement within the prior window; the signal is
+   ``exp(-E / 10)`` where E, the evidence, is how many scan cells (0.3 m) the truth explains better than
+   the best displacement FAR from it. About 1 means that some wrong displacement explains the scan as well
+   as the truth.
+3. ``match`` (:func:`simulator.match.match_error`): the error of small-gicp started from the odometry
+   prior against M_{t-1}, as (translation m, rotation rad).
+
+The local map M_{t-1} (:class:`simulator.localmap.LocalMap`) holds the previous ``MAP_FRAMES`` frames'
+returns placed at their true poses.
+
+A frame with no map yet (the first frame of a sequence) has ``ambiguity = NaN`` and ``match_error =
+[NaN, NaN]``: a NaN signal is "not available" and never fails the rule, so that frame is labeled from
+``crb`` alone.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterator, Mapping
+from dataclasses import asdict, dataclass, fields
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import yaml
+from numba import njit
+
+from scenes.errors import SpecError
+from scenes.kinds import KIND_CODE, KINDS, STATIC_KINDS
+
+from .localmap import MAP_FRAMES, LocalMap
+from .match import match_error, relative
+
+__all__ = [
+    "AMBIGUITY_FAR",
+    "DT",
+    "EVIDENCE_SCALE",
+    "MAP_FRAMES",
+    "PRIOR_WINDOW",
+    "SIGMA_CAP",
+    "V_MAX",
+    "LabelRule",
+    "ambiguity",
+    "crb_covariance",
+    "crb_sigmas",
+    "fisher_information",
+    "default_rule",
+    "labeled_frames",
+    "match_error",
+    "static_mask",
+]
+
+# ------------------------------------------------------------------------------------------------- crb
+
+#: Weak prior information added to every eigenvalue of the Fisher information (1/m^2 and 1/rad^2), so
+#: that a singular information (a corridor, no static return at all) gives a huge but finite sigma:
+#: at most ``SIGMA_CAP`` = 1 / sqrt(1e-6) = 1000 m (or rad).
+_PRIOR_INFORMATION = 1e-6
+SIGMA_CAP = 1.0 / math.sqrt(_PRIOR_INFORMATION)
+
+_STATIC_CODE = np.zeros(len(KINDS), dtype=bool)
+_STATIC_CODE[[KIND_CODE[k] for k in STATIC_KINDS]] = True
+
+
+def static_mask(kind) -> np.ndarray:
+    """Boolean mask (N,) of the returns whose ground-truth ``kind`` code is static geometry.
+
+    Static means walls, buildings, poles, boulders, parked cars, guardrails, curbs and trees: not the
+    stochastic volumes (vegetation, dust), not mobile objects, not "none".
+    """
+    kind = np.asarray(kind, dtype=np.int64)
+    ok = (kind >= 0) & (kind < len(_STATIC_CODE))
+    out = np.zeros(kind.shape, dtype=bool)
+    out[ok] = _STATIC_CODE[kind[ok]]
+    return out
+
+
+def fisher_information(xy, normal, incidence, sigma_r: float = 0.04, max_incidence_deg: float = 85.0):
+    """Fisher information (3, 3) of range returns about the pose (x, y, yaw) of their frame.
+
+    Parameters
+    ----------
+    xy : array of shape (N, 2), metres, vehicle frame: the return positions p.
+    normal : array of shape (N, 2), unit surface normals at the returns, same frame as ``xy``.
+    incidence : array of shape (N,), radians, angle between the beam and the normal.
+    sigma_r : float, range noise standard deviation, metres.
+    max_incidence_deg : float, ``|incidence|`` is clipped to this, degrees (a grazing return would
+        otherwise have unbounded weight).
+
+    Returns
+    -------
+    array of shape (3, 3): ``sum_i J_i^T J_i / (sigma_r^2 cos^2 beta_i)`` with
+    ``J_i = [n_x, n_y, p_x n_y - p_y n_x]``; units 1/m^2 (translation), 1/(m rad), 1/rad^2 (yaw).
+    """
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    n = np.asarray(normal, dtype=np.float64).reshape(-1, 2)
+    beta = np.abs(np.asarray(incidence, dtype=np.float64).reshape(-1))
+    beta = np.minimum(beta, np.deg2rad(max_incidence_deg))
+    J = np.empty((len(xy), 3))
+    J[:, :2] = n
+    J[:, 2] = xy[:, 0] * n[:, 1] - xy[:, 1] * n[:, 0]
+    w = 1.0 / (sigma_r**2 * np.cos(beta) ** 2)
+    return (J * w[:, None]).T @ J
+
+
+def crb_covariance(xy, normal, incidence, sigma_r: float = 0.04, max_incidence_deg: float = 85.0):
+    """Cramer-Rao bound (3, 3): the regularised inverse of :func:`fisher_information`.
+
+    Every eigenvalue of the information gets a weak prior of 1e-6 before inversion, so a singular
+    information (along a corridor, around concentric arcs, or no return at all) gives variances of up to
+    ``SIGMA_CAP**2`` (1e6 m^2 or rad^2) instead of infinity. Units m^2, m rad, rad^2; order x, y, yaw.
+    """
+    info = fisher_information(xy, normal, incidence, sigma_r, max_incidence_deg)
+    lam, vec = np.linalg.eigh(info)
+    lam = np.maximum(lam, 0.0) + _PRIOR_INFORMATION
+    return (vec / lam) @ vec.T
+
+
+def crb_sigmas(xy, normal, incidence, sigma_r: float = 0.04, max_incidence_deg: float = 85.0):
+    """The ``crb`` label signal: Cramer-Rao standard deviations of the pose from static returns.
+
+    Parameters
+    ----------
+    xy, normal, incidence, sigma_r, max_incidence_deg : see :func:`fisher_information`. Pass only
+        the static returns (:func:`static_mask`); mobile objects and vegetation carry no information
+        about the pose.
+
+    Returns
+    -------
+    sigma_xy : float, metres: the worst translational standard deviation, ``sqrt`` of the largest
+        eigenvalue of the translation block of the bound (:func:`crb_covariance`).
+    sigma_yaw : float, radians: ``sqrt`` of its yaw variance.
+
+    Notes
+    -----
+    A singular information gives sigmas of up to :data:`SIGMA_CAP` = 1000 (see :func:`crb_covariance`),
+    and so does an empty set of returns.
+
+    Examples
+    --------
+    Returns on one wall y = 4 (normals along -y) constrain y and yaw but not x:
+
+    >>> x = np.linspace(-20, 20, 200); xy = np.c_[x, np.full_like(x, 4.0)]
+    >>> n = np.tile([0.0, -1.0], (200, 1)); beta = np.arctan2(np.abs(x), 4.0)
+    >>> sxy, syaw = crb_sigmas(xy, n, beta)
+    >>> bool(sxy > 100.0), bool(syaw < 0.01)
+    (True, True)
+    """
+    cov = crb_covariance(xy, normal, incidence, sigma_r, max_incidence_deg)
+    sigma_xy = math.sqrt(max(float(np.linalg.eigvalsh(cov[:2, :2])[-1]), 0.0))
+    sigma_yaw = math.sqrt(max(float(cov[2, 2]), 0.0))
+    return sigma_xy, sigma_yaw
+
+
+# ------------------------------------------------------------------------------------------- ambiguity
+
+#: Maximum vehicle speed of the motion prior, m/s (130 km/h).
+V_MAX = 130.0 / 3.6
+#: Scan period, seconds (12.5 Hz).
+DT = 1.0 / 12.5
+#: Radius of the motion-prior window, metres: how far the vehicle can move between two scans.
+PRIOR_WINDOW = V_MAX * DT
+#: A candidate displacement is "far from the truth" beyond this translation, metres: more than three
+#: times the 15 cm match tolerance and wider than the likelihood field's basin (3 sigma).
+AMBIGUITY_FAR = 0.5
+#: Evidence (scan cells that contradict the best far displacement) at which ``ambiguity`` is 1/e.
+EVIDENCE_SCALE = 10.0
+
+
+@njit(cache=True)
+def _likelihood_field(px, py, x0, y0, res, nx, ny, kernel, kr):
+    """Max-of-gaussians field of map points on an (nx, ny) grid; each occupied cell is stamped once."""
+    grid = np.zeros((nx, ny), dtype=np.float32)
+    occ = np.zeros((nx, ny), dtype=np.uint8)
+    for k in range(px.shape[0]):
+        i = int(math.floor((px[k] - x0) / res))
+        j = int(math.floor((py[k] - y0) / res))
+        if i < 0 or i >= nx or j < 0 or j >= ny or occ[i, j]:
+            continue
+        occ[i, j] = 1
+        for di in range(-kr, kr + 1):
+            ii = i + di
+            if ii < 0 or ii >= nx:
+                continue
+            for dj in range(-kr, kr + 1):
+                jj = j + dj
+                if jj < 0 or jj >= ny:
+                    continue
+                v = kernel[di + kr, dj + kr]
+                if v > grid[ii, jj]:
+                    grid[ii, jj] = v
+    return grid
+
+
+@njit(cache=True)
+def _scores(grid, x0, y0, res, sx, sy, cx, cy, offsets, yaws):
+    """Mean field value of the scan (sx, sy) rotated by each yaw about (cx, cy) and shifted by each offset."""
+    nx, ny = grid.shape
+    n = sx.shape[0]
+    out = np.zeros((yaws.shape[0], offsets.shape[0]))
+    gx = np.empty(n)
+    gy = np.empty(n)
+    for a in range(yaws.shape[0]):
+        c = math.cos(yaws[a])
+        s = math.sin(yaws[a])
+        for k in range(n):
+            dx = sx[k] - cx
+            dy = sy[k] - cy
+            gx[k] = (cx + c * dx - s * dy - x0) / res
+            gy[k] = (cy + s * dx + c * dy - y0) / res
+        for o in range(offsets.shape[0]):
+            ox = offsets[o, 0] / res
+            oy = offsets[o, 1] / res
+            acc = 0.0
+            for k in range(n):
+                i = int(math.floor(gx[k] + ox))
+                j = int(math.floor(gy[k] + oy))
+                if i >= 0 and i < nx and j >= 0 and j < ny:
+                    acc += grid[i, j]
+            out[a, o] = acc / n
+    return out
+
+
+def _disc_offsets(radius: float, step: float) -> np.ndarray:
+    m = int(math.floor(radius / step))
+    g = np.arange(-m, m + 1) * step
+    ox, oy = np.meshgrid(g, g, indexing="ij")
+    off = np.c_[ox.ravel(), oy.ravel()]
+    return off[np.hypot(off[:, 0], off[:, 1]) <= radius + 1e-9]
+
+
+def _thin(xy: np.ndarray, voxel: float, max_points: int):
+    """One point per ``voxel`` cell (the first in scan order), then every k-th to at most ``max_points``.
+
+    Returns the thinned points and the number of occupied cells before the every-k-th step.
+    """
+    if voxel > 0 and len(xy):
+        keys = np.floor(xy / voxel).astype(np.int64)
+        _, first = np.unique(keys[:, 0] * 2_000_003 + keys[:, 1], return_index=True)
+        xy = xy[np.sort(first)]
+    cells = len(xy)
+    if len(xy) > max_points:
+        xy = xy[:: int(math.ceil(len(xy) / max_points))]
+    return xy, cells
+
+
+def ambiguity(
+    scan_xy,
+    map_xy,
+    true_pose_delta,
+    window: float = PRIOR_WINDOW,
+    *,
+    far: float = AMBIGUITY_FAR,
+    step: float = 0.2,
+    yaws_deg=(-2.0, -1.0, 0.0, 1.0, 2.0),
+    sigma: float = 0.15,
+    resolution: float = 0.1,
+    max_range: float = 40.0,
+    voxel: float = 0.3,
+    max_points: int = 400,
+    evidence_scale: float = EVIDENCE_SCALE,
+) -> float:
+    """The ``ambiguity`` label signal: does a displacement far from the truth score as well as the truth?
+
+    The map is turned into a likelihood field ``exp(-d^2 / (2 sigma^2))`` (d: distance to the nearest map
+    point, on a grid of ``resolution``). The scan, thinned to one point per ``voxel`` cell (so a long wall
+    counts by its length, not by its number of beams) and placed at the true pose, is scored (mean field
+    value over its points) at every candidate pose: translations on a grid of ``step`` inside the disc
+    of radius ``window`` around the truth, times the rotations ``yaws_deg`` about the vehicle. The best
+    far candidate (translation > ``far``) is refined on a grid four times finer.
+
+    The evidence for the truth is ``E = (best near score - best far score) * C``, C the number of occupied
+    thinning cells, with scores the mean field value over the scored points: about how many scan cells
+    contradict the best wrong displacement. A long wall with a few poles far apart has few such
+    points but some, a corridor or a row of poles closer than the window has none. The signal is
+    ``exp(-E / evidence_scale)``.
+
+    Parameters
+    ----------
+    scan_xy : array of shape (N, 2), metres, frame t. All returns (a matcher sees them all).
+    map_xy : array of shape (M, 2), metres, frame t-1: the local map M_{t-1}.
+    true_pose_delta : array of shape (3,), the true pose of frame t in frame t-1.
+    window : float, metres, radius of the motion-prior window (default :data:`PRIOR_WINDOW`,
+        ``V_MAX * DT`` = 130 km/h at 12.5 Hz = 2.89 m).
+    far : float, metres, a candidate farther than this from the truth is "far" (default 0.5 m).
+    step : float, metres, translation grid step.
+    yaws_deg : sequence of float, the rotations tried, degrees.
+    sigma : float, metres, width of the likelihood field.
+    resolution : float, metres, grid cell of the likelihood field.
+    max_range : float, metres, scan points farther from the vehicle are not scored.
+    voxel : float, metres, thinning cell of the scan (0: no spatial thinning).
+    max_points : int, at most this many thinned points are scored (every k-th), for speed.
+    evidence_scale : float, scan cells, the evidence at which the signal is ``1/e``.
+
+    Returns
+    -------
+    float > 0: ``exp(-E / evidence_scale)``: about 1 (or above, when a wrong displacement scores better
+    than the truth) means ambiguous, near 0 means unique. NaN when the map or the usable scan is empty
+    (nothing to compare).
+    """
+    scan_xy = np.asarray(scan_xy, dtype=np.float64).reshape(-1, 2)
+    map_xy = np.asarray(map_xy, dtype=np.float64).reshape(-1, 2)
+    d = np.asarray(true_pose_delta, dtype=np.float64)
+    scan_xy = scan_xy[np.hypot(scan_xy[:, 0], scan_xy[:, 1]) <= max_range]
+    if len(scan_xy) == 0 or len(map_xy) == 0:
+        return float("nan")
+    scan_xy, cells = _thin(scan_xy, voxel, max_points)
+    c, s = math.cos(d[2]), math.sin(d[2])
+    sx = d[0] + c * scan_xy[:, 0] - s * scan_xy[:, 1]
+    sy = d[1] + s * scan_xy[:, 0] + c * scan_xy[:, 1]
+    yaws = np.deg2rad(np.asarray(yaws_deg, dtype=np.float64))
+    # only the part of the map that a candidate can reach matters: the scan's bounding box, grown by the
+    # window, the rotation sweep and the field's reach
+    reach = np.hypot(sx - d[0], sy - d[1]).max() * np.abs(yaws).max(initial=0.0)
+    margin = window + reach + 3.0 * sigma + resolution
+    x0, y0 = sx.min() - margin, sy.min() - margin
+    nx = int(math.ceil((sx.max() + margin - x0) / resolution))
+    ny = int(math.ceil((sy.max() + margin - y0) / resolution))
+    kr = int(math.ceil(3.0 * sigma / resolution))
+    k = np.arange(-kr, kr + 1) * resolution
+    kernel = np.exp(-(k[:, None] ** 2 + k[None, :] ** 2) / (2.0 * sigma**2)).astype(np.float32)
+    # a map point stands for the centre of its cell, and so does a scan point in _scores
+    grid = _likelihood_field(map_xy[:, 0], map_xy[:, 1], x0, y0, resolution, nx, ny, kernel, kr)
+    offsets = _disc_offsets(window, step)
+    scores = _scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], offsets, yaws)
+    is_far = np.hypot(offsets[:, 0], offsets[:, 1]) > far
+    near_best = float(scores[:, ~is_far].max())
+    if not is_far.any():
+        return 0.0
+    far_scores = np.where(is_far[None, :], scores, -np.inf)
+    a, o = np.unravel_index(int(np.argmax(far_scores)), far_scores.shape)
+    far_best = float(far_scores[a, o])
+    fine = _disc_offsets(0.5 * step, 0.25 * step) + offsets[o]
+    r = np.hypot(fine[:, 0], fine[:, 1])
+    fine = fine[(r > far) & (r <= window + 1e-9)]
+    if len(fine):
+        refined = _scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], fine, yaws[a:a + 1])
+        far_best = max(far_best, float(refined.max()))
+    # the scores are means over the scored points: scale to all occupied cells, so that thinning to
+    # max_points does not change the evidence
+    evidence = cells * (near_best - far_best)
+    return math.exp(-evidence / evidence_scale)
+
+
+# ---------------------------------------------------------------------------------------------- rule
+
+
+@dataclass(frozen=True)
+class LabelRule:
+    """Thresholds of the label signals. A frame is -1 when ANY signal exceeds (>) its threshold.
+
+    Parameters
+    ----------
+    crb_sigma_xy : float >= 0, metres, threshold on the worst translational Cramer-Rao sigma.
+    crb_sigma_yaw_deg : float >= 0, degrees, threshold on the yaw Cramer-Rao sigma.
+    ambiguity : float >= 0, threshold on :func:`ambiguity` (``exp(-evidence / 10 points)``).
+    match_translation : float >= 0, metres, threshold on the matcher's translation error (Table IV: 0.15).
+    match_rotation_deg : float >= 0, degrees, threshold on the matcher's rotation error (Table IV: 1.0).
+
+    The dataclass defaults are those of the shipped rule ``simulator/data/default_label_rule.yaml``
+    (:func:`default_rule`), calibrated on the Figure 1 scenario tests in ``tests/scenarios/``.
+    """
+
+    crb_sigma_xy: float = 0.05
+    crb_sigma_yaw_deg: float = 0.33
+    ambiguity: float = 0.9
+    match_translation: float = 0.15
+    match_rotation_deg: float = 1.0
+
+    @classmethod
+    def from_dict(cls, d, source: str = "label_rule") -> LabelRule:
+        """Build a rule from a mapping; keys not given keep their defaults.
+
+        Raises
+        ------
+        SpecError
+            naming ``source``, the key and the value: not a mapping, an unknown key, a value that is not
+            a real number, or a negative / non-finite threshold.
+        """
+        if d is None:
+            d = {}
+        if not isinstance(d, Mapping):
+            raise SpecError(f"{source}: label rule must be a mapping of thresholds, but was {d!r}")
+        names = [f.name for f in fields(cls)]
+        values = {}
+        for key, value in d.items():
+            if key not in names:
+                raise SpecError(
+                    f"{source}: {key}: unknown label rule key (valid: {', '.join(names)}), but was {value!r}"
+                )
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise SpecError(f"{source}: {key}: must be a number, but was {value!r}")
+            if not math.isfinite(value) or value < 0:
+                raise SpecError(f"{source}: {key}: must be a finite number >= 0, but was {value!r}")
+            values[key] = float(value)
+        return cls(**values)
+
+    def to_dict(self) -> dict:
+        """The thresholds as a plain dict (the YAML form)."""
+        return asdict(self)
+
+    def to_yaml(self) -> str:
+        """The rule as a YAML mapping, the form stored in a dataset's ``label_rule`` attribute."""
+        return yaml.safe_dump(self.to_dict(), sort_keys=False)
+
+    @classmethod
+    def from_yaml(cls, text: str, source: str = "label_rule") -> LabelRule:
+        """Parse a rule from YAML text; raise :class:`SpecError` naming ``source`` on bad YAML or values."""
+        try:
+            d = yaml.safe_load(text)
+        except yaml.YAMLError as err:
+            raise SpecError(f"{source}: not valid YAML: {err}".replace("\n", " ")) from None
+        return cls.from_dict(d, source)
+
+    @classmethod
+    def load(cls, path) -> LabelRule:
+        """Read a rule from a YAML file; errors name the file."""
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as err:
+            raise SpecError(f"{path}: cannot read label rule: {err.strerror or err}") from None
+        return cls.from_yaml(text, str(path))
+
+    def failures(self, signals: Mapping) -> dict:
+        """Which signal fails, per frame: a dict of boolean arrays keyed ``crb``, ``ambiguity``, ``match``.
+
+        ``signals`` holds ``crb_sigma_xy``, ``crb_sigma_yaw`` (rad), ``ambiguity`` (each a scalar or shape
+        (F,)) and ``match_error`` ((2,) or (F, 2): metres, radians). A NaN signal never fails.
+        """
+        sxy = np.asarray(signals["crb_sigma_xy"], dtype=np.float64)
+        syaw = np.asarray(signals["crb_sigma_yaw"], dtype=np.float64)
+        amb = np.asarray(signals["ambiguity"], dtype=np.float64)
+        merr = np.asarray(signals["match_error"], dtype=np.float64)
+        return {
+            "crb": (sxy > self.crb_sigma_xy) | (syaw > math.radians(self.crb_sigma_yaw_deg)),
+            "ambiguity": amb > self.ambiguity,
+            "match": (merr[..., 0] > self.match_translation)
+            | (merr[..., 1] > math.radians(self.match_rotation_deg)),
+        }
+
+    def apply(self, signals: Mapping) -> np.ndarray:
+        """Labels (int8, +1 favorable / -1 failure) of frames from their signals (see :meth:`failures`).
+
+        Returns an int8 array of the frames' shape (0-d for the signals of one frame).
+        """
+        f = self.failures(signals)
+        bad = f["crb"] | f["ambiguity"] | f["match"]
+        return np.where(bad, -1, 1).astype(np.int8)
+
+
+def default_rule() -> LabelRule:
+    """The shipped default rule, read from ``simulator/data/default_label_rule.yaml``."""
+    text = resources.files("simulator").joinpath("data/default_label_rule.yaml").read_text()
+    return LabelRule.from_yaml(text, "simulator/data/default_label_rule.yaml")
+
+
+# ------------------------------------------------------------------------------------------- labeler
+
+
+def _add(profile, key, seconds) -> None:
+    if profile is not None:
+        profile[key] = profile.get(key, 0.0) + seconds
+
+
+def frame_signals(frame, local_map: LocalMap, prev_odom, profile: dict | None = None) -> dict:
+    """Label signals of one frame against the map of the frames before it (no ``label`` key).
+
+    ``frame`` needs ``xy``, ``normal``, ``incidence``, ``kind``, ``pose`` and ``odom``; ``prev_odom`` is the
+    odometry pose (3,) of the newest frame in ``local_map`` (ignored when the map is empty). If
+    ``profile`` is a dict, the seconds of each stage are added to its keys ``crb+map``, ``ambiguity``
+    and ``match``.
+    """
+    clock = time.perf_counter
+    t0 = clock()
+    static = static_mask(frame.kind)
+    sxy, syaw = crb_sigmas(frame.xy[static], frame.normal[static], frame.incidence[static])
+    if len(local_map) == 0:
+        _add(profile, "crb+map", clock() - t0)
+        return {"crb_sigma_xy": sxy, "crb_sigma_yaw": syaw, "ambiguity": float("nan"),
+                "match_error": np.full(2, np.nan)}
+    true_delta = relative(local_map.last_pose, frame.pose)
+    prior = relative(prev_odom, frame.odom)
+    map_xy = local_map.points()
+    t1 = clock()
+    amb = ambiguity(frame.xy, map_xy, true_delta)
+    t2 = clock()
+    merr = match_error(frame.xy, map_xy, prior, true_delta)
+    t3 = clock()
+    _add(profile, "crb+map", t1 - t0)
+    _add(profile, "ambiguity", t2 - t1)
+    _add(profile, "match", t3 - t2)
+    return {"crb_sigma_xy": sxy, "crb_sigma_yaw": syaw, "ambiguity": amb, "match_error": merr}
+
+
+def labeled_frames(
+    scene, seed: int, start: int, stop: int, rule: LabelRule | None = None, warmup: int = MAP_FRAMES,
+    *, profile: dict | None = None,
+) -> Iterator[tuple]:
+    """Simulate frames ``start .. stop-1`` of ``scene`` and yield each with its label signals.
+
+    Parameters
+    ----------
+    scene : :class:`scenes.model.Scene`.
+    seed : int, the simulation seed (frame k depends only on seed and k).
+    start, stop : int, 0 <= start <= stop, the frame range to label.
+    rule : :class:`LabelRule`, default :func:`default_rule`.
+    warmup : int >= 0, frames simulated before ``start`` only to build the local map. With the default
+        (:data:`MAP_FRAMES`) a frame's signals do not depend on where its shard begins; fewer warm-up
+        frames give the first frames of the shard a shorter map.
+    profile : dict, optional; if given, seconds spent are added to its keys ``simulate``, ``crb+map``,
+        ``ambiguity``, ``match`` and ``frames`` counts the labeled frames.
+
+    Yields
+    ------
+    (frame, signals) : ``signals`` is a dict with exactly the keys ``crb_sigma_xy`` (float, m),
+        ``crb_sigma_yaw`` (float, rad), ``ambiguity`` (float), ``match_error`` (float64 (2,): m, rad) and
+        ``label`` (int8, +1 / -1). The first frame of a sequence has no map: its ``ambiguity`` and
+        ``match_error`` are NaN and its label comes from ``crb`` alone.
+    """
+    from . import simulate
+
+    start, stop, warmup = int(start), int(stop), int(warmup)
+    if start < 0 or stop < start:
+        raise ValueError(f"frame range must satisfy 0 <= start <= stop, but was start={start}, stop={stop}")
+    if warmup < 0:
+        raise ValueError(f"warmup must be >= 0, but was {warmup}")
+    if stop == start:
+        return
+    rule = default_rule() if rule is None else rule
+    first = max(0, start - warmup)
+    local_map = LocalMap(MAP_FRAMES)
+    prev_odom = None
+    clock = time.perf_counter
+    frames = iter(simulate(scene, seed=seed, frames=stop - first, start=first))
+    for _ in range(stop - first):
+        t0 = clock()
+        try:
+            frame = next(frames)
+        except StopIteration:
+            return
+        _add(profile, "simulate", clock() - t0)
+        if frame.index >= start:
+            signals = frame_signals(frame, local_map, prev_odom, profile)
+            signals["label"] = rule.apply(signals)[()]
+            if profile is not None:
+                profile["frames"] = profile.get("frames", 0) + 1
+            yield frame, signals
+        t1 = clock()
+        local_map.add(frame.pose, frame.xy)
+        prev_odom = frame.odom
+        _add(profile, "crb+map", clock() - t1)
