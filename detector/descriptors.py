@@ -35,8 +35,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 from numba import njit
 from sklearn.base import BaseEstimator, TransformerMixin
+from sklearn.utils.validation import validate_data
 
 from scenes.errors import InputError
 
@@ -223,6 +225,18 @@ def describe(xy, sensor=None, origins=None, config: DetectorConfig | None = None
     return extract(xy, sensor, origins, config).descriptors
 
 
+def _is_matrix(X) -> bool:
+    """True for a numeric array-like (range rows, validated as such), False for a list of scans."""
+    if sp.issparse(X):
+        return True
+    if isinstance(X, (list, tuple)):
+        # a list of (N, 2) scans, unless every item is a non-empty flat row: then rows of ranges
+        return len(X) > 0 and all(np.ndim(x) == 1 and len(x) > 0 for x in X)
+    if isinstance(X, np.ndarray):
+        return not (X.dtype == object and X.ndim == 1)
+    return hasattr(X, "__array__") or hasattr(X, "__array_interface__")
+
+
 class SceneDescriptors(TransformerMixin, BaseEstimator):
     """Scans to the paper's 20 scene descriptors, as a stateless scikit-learn transformer.
 
@@ -232,20 +246,23 @@ class SceneDescriptors(TransformerMixin, BaseEstimator):
         Detector thresholds; default ``DetectorConfig()``.
     sensor_origins : array-like of shape (S, 2), optional
         Sensor centres in the vehicle frame (m); used with the ``sensor`` argument of :meth:`transform`.
+    range_fov : float, default 2 pi
+        Field of view (rad) of range rows (see Notes).
 
     Notes
     -----
     Input ``X`` is a list of scans, each an array-like of shape (N_i, 2) (vehicle frame, m); scans have
-    different
-    sizes, so ``X`` is not a 2D feature matrix. For scikit-learn's array-based machinery a 2D float array
-    of shape
-    (n, 2m) is also accepted: each row is one scan of ``m`` points packed as ``x0, y0, x1, y1, ...``.
+    different sizes, so ``X`` is not a 2D feature matrix. A 2D array of shape (n, k) is also accepted, as n
+    fixed-size range scans (a laser scan's usual form): row ``i`` holds the ranges (m, >= 0) of ``k`` beams
+    evenly spread over ``range_fov`` centred on the x axis, beam ``j`` at bearing ``-fov/2 + fov * (j + 0.5) /
+    k``, from the vehicle origin. This is also what scikit-learn's estimator checks feed.
     Output: ndarray of shape (n, 20), columns ``d1`` .. ``d20``. ``fit`` learns nothing.
     """
 
-    def __init__(self, config=None, sensor_origins=None):
+    def __init__(self, config=None, sensor_origins=None, range_fov=2 * np.pi):
         self.config = config
         self.sensor_origins = sensor_origins
+        self.range_fov = range_fov
 
     def _config(self) -> DetectorConfig:
         if self.config is None:
@@ -258,29 +275,28 @@ class SceneDescriptors(TransformerMixin, BaseEstimator):
             f"SceneDescriptors: config must be a DetectorConfig or a dict, but was {self.config!r}"
         )
 
-    @staticmethod
-    def _scans(X) -> list:
-        if isinstance(X, np.ndarray) and X.dtype != object:
-            if X.ndim != 2:
-                raise ValueError(
-                    "Expected a list of (N, 2) scans or a 2D array of packed scans, "
-                    f"got an array of shape {X.shape}"
-                )
-            if X.shape[1] % 2:
-                raise ValueError(
-                    f"a packed scan row needs an even number of columns (x, y pairs), got {X.shape[1]}"
-                )
-            X = np.asarray(X, dtype=np.float64)
-            return [row.reshape(-1, 2) for row in X]
+    def _scans(self, X, reset: bool) -> list:
+        if _is_matrix(X):
+            # range rows: scikit-learn's own validation (finite, numeric, non-empty, dense, n_features_in_)
+            R = validate_data(self, X, reset=reset, dtype=np.float64)
+            if (R < 0).any():
+                raise ValueError("Negative values in data passed to SceneDescriptors: ranges must be >= 0")
+            fov = float(self.range_fov)
+            k = R.shape[1]
+            bearing = -fov / 2 + fov * (np.arange(k) + 0.5) / k
+            u = np.c_[np.cos(bearing), np.sin(bearing)]
+            return [r[:, None] * u for r in R]
         if isinstance(X, (str, bytes)) or not hasattr(X, "__len__"):
             raise InputError(f"SceneDescriptors: expected a list of (N, 2) scans, but got {type(X).__name__}")
         return list(X)
 
     def fit(self, X, y=None):
-        """Validate the config and return ``self`` (nothing is learned)."""
+        """Validate the config and the input, and return ``self`` (nothing is learned).
+
+        For range rows this records ``n_features_in_`` (their width), which :meth:`transform` checks.
+        """
         self._config()
-        self._scans(X)
-        self.n_features_out_ = N_DESCRIPTORS
+        self._scans(X, reset=True)
         return self
 
     def transform(self, X, sensor=None) -> np.ndarray:
@@ -288,8 +304,8 @@ class SceneDescriptors(TransformerMixin, BaseEstimator):
 
         Parameters
         ----------
-        X : list of array-like of shape (N_i, 2), or ndarray of shape (n, 2m)
-            Scans, vehicle frame, m.
+        X : list of array-like of shape (N_i, 2), or array-like of shape (n, k)
+            Scans as points (vehicle frame, m), or as range rows (see the class Notes).
         sensor : list of array-like of shape (N_i,), optional
             Sensor ids per scan, indexing ``sensor_origins``.
 
@@ -298,7 +314,7 @@ class SceneDescriptors(TransformerMixin, BaseEstimator):
         ndarray of shape (n, 20), float64
         """
         cfg = self._config()
-        scans = self._scans(X)
+        scans = self._scans(X, reset=False)
         if sensor is not None and len(sensor) != len(scans):
             raise InputError(f"SceneDescriptors: {len(sensor)} sensor arrays for {len(scans)} scans")
         out = np.empty((len(scans), N_DESCRIPTORS))
@@ -314,6 +330,5 @@ class SceneDescriptors(TransformerMixin, BaseEstimator):
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
         tags.requires_fit = False
-        tags.input_tags.two_d_array = False
-        tags.input_tags.list = True
+        tags.input_tags.positive_only = True  # range rows
         return tags
