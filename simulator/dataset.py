@@ -26,7 +26,7 @@ In a shard directory every shard file holds frames and beams of one frame range 
 one-row ``/sequences`` with that sequence's provenance); ``manifest.json`` holds the root attributes,
 the sequence table and the ordered list of shards; descriptors go to ``descriptors.h5`` beside it.
 
-Arrays are chunked and compressed (gzip level 4 with the shuffle filter by default; see
+Arrays are chunked and compressed (gzip level 2 with the shuffle filter by default; see
 ``benchmarks/factory.py`` for the measured size and speed against lzf).
 """
 
@@ -99,7 +99,7 @@ def _compression_kwargs(compression: str | None) -> dict:
     if compression is None:
         return {}
     if compression == "gzip":
-        return {"compression": "gzip", "compression_opts": 4, "shuffle": True}
+        return {"compression": "gzip", "compression_opts": 2, "shuffle": True}
     if compression == "lzf":
         return {"compression": "lzf", "shuffle": True}
     raise ValueError(f"compression must be 'gzip', 'lzf' or None, but was {compression!r}")

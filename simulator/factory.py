@@ -173,6 +173,9 @@ def run_shard(job: ShardJob) -> ShardResult:
     frames_iter = labeler(scene, sim_seed(seq.seed), shard.start, shard.stop, rule=rule, **extra)
     for j, (frame, sig) in enumerate(frames_iter):
         k = shard.start + j
+        if int(getattr(frame, "index", k)) != k:
+            raise SlamfdError(f"labeler gave frame {frame.index} where frame {k} of sequence "
+                              f"{shard.sequence} ({seq.scene}) was expected")
         n = len(frame.xy)
         counts.append(n)
         cols["t"].append(frame.t)
@@ -232,14 +235,30 @@ def _accepts_profile(fn: Callable) -> bool:
 # -------------------------------------------------------------------------------------------- engines
 
 
-def _run_local(jobs: list[ShardJob], workers: int) -> Iterator[ShardResult]:
+def _worker_init(lock_fd: int | None = None) -> None:
+    """Set up a forked worker: drop its copy of the lock (so only the parent holds it) and use one thread
+    (the workers are the parallelism: no BLAS/OpenMP oversubscription)."""
+    if lock_fd is not None:
+        try:
+            os.close(lock_fd)
+        except OSError:
+            pass
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - scikit-learn brings it
+        return
+    threadpool_limits(1)
+
+
+def _run_local(jobs: list[ShardJob], workers: int, lock_fd: int | None = None) -> Iterator[ShardResult]:
     if workers <= 1:
         for job in jobs:
             yield run_shard(job)
         return
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    with ProcessPoolExecutor(max_workers=min(workers, len(jobs)) or 1, initializer=_worker_init,
+                             initargs=(lock_fd,)) as pool:
         futures = [pool.submit(run_shard, job) for job in jobs]
         try:
             for fut in as_completed(futures):
@@ -303,7 +322,7 @@ class GenerationReport:
 class _Lock:
     def __init__(self, directory: Path, out: Path):
         self.path = directory / LOCK_FILE
-        self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        self._fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
         try:
             fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -312,6 +331,10 @@ class _Lock:
                                f"held); wait for it to finish or choose another --out") from None
         os.ftruncate(self._fd, 0)
         os.write(self._fd, f"{os.getpid()}\n".encode())
+
+    @property
+    def fd(self) -> int:
+        return self._fd
 
     def release(self) -> None:
         fcntl.flock(self._fd, fcntl.LOCK_UN)
@@ -413,7 +436,10 @@ def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, sch
         bar = _progress_bar(spec.total_frames, sum(s.frames for s in shards) - sum(s.frames for s in todo),
                             progress)
         try:
-            runner = _run_dask(jobs, scheduler) if scheduler is not None else _run_local(jobs, workers)
+            if scheduler is not None:
+                runner = _run_dask(jobs, scheduler)
+            else:
+                runner = _run_local(jobs, workers, lock.fd)
             for res in runner:
                 for k, v in res.seconds.items():
                     stages[k] = stages.get(k, 0.0) + v
