@@ -2,7 +2,8 @@
 
 Each element gets exactly one approximation, tried in the paper's order:
 
-1. **line-segment**: total-least-squares line; accepted iff ``delta1 <= tau1`` and ``delta2 >= tau2``.
+1. **line-segment**: total-least-squares line; accepted iff ``delta1 <= tau1``, ``delta2 >= tau2`` and the
+   element's extent along the line is at least ``min_line_length``.
 2. **circle-arc**: Taubin circle; accepted iff the fit is not degenerate, ``r <= circle_max_radius``,
    ``delta1 <= tau1`` and ``delta2 >= tau2``.
 3. **cubic spline**: a smoothing cubic spline ``(x(s), y(s))`` over the chord-length parameter ``s`` of the
@@ -73,6 +74,19 @@ def _deltas(dist, sigma):
 
 
 @njit(cache=True)
+def _extent(p, theta):
+    ux = np.cos(theta)
+    uy = np.sin(theta)
+    lo = np.inf
+    hi = -np.inf
+    for i in range(p.shape[0]):
+        s = p[i, 0] * ux + p[i, 1] * uy
+        lo = min(lo, s)
+        hi = max(hi, s)
+    return hi - lo
+
+
+@njit(cache=True)
 def characterize_elements(xy, labels, n_el, params):
     """Characterize every element of a clustered scan.
 
@@ -84,9 +98,10 @@ def characterize_elements(xy, labels, n_el, params):
         Element index per point, -1 for isolated points (:func:`detector.cluster.cluster_points`).
     n_el : int
         Number of elements J.
-    params : ndarray of shape (12,), float64
+    params : ndarray of shape (13,), float64
         ``sigma, tau1, tau2, circle_max_radius, spline_bandwidth, spline_min_neighbours, smooth_tau1,
-        smooth_tau2, noisy_tau1, noisy_tau2, spline_samples, spline_window`` (:func:`pack_params`).
+        smooth_tau2, noisy_tau1, noisy_tau2, spline_samples, spline_window, min_line_length``
+        (:func:`pack_params`).
 
     Returns
     -------
@@ -105,6 +120,7 @@ def characterize_elements(xy, labels, n_el, params):
     n_tau2 = params[9]
     samples = np.int64(params[10])
     window = np.int64(params[11])
+    min_len = params[12]
 
     n = xy.shape[0]
     sizes = np.zeros(n_el, np.int64)
@@ -145,7 +161,7 @@ def characterize_elements(xy, labels, n_el, params):
         d1, d2 = _deltas(dist, sigma)
         delta[j, 0, 0] = d1
         delta[j, 0, 1] = d2
-        if d1 <= tau1 and d2 >= tau2:
+        if d1 <= tau1 and d2 >= tau2 and _extent(p, th) >= min_len:
             cls[j] = 1
             continue
         xc, yc, r = fit_circle(p)
@@ -230,6 +246,7 @@ def pack_params(config) -> np.ndarray:
             c.noisy_tau2,
             c.spline_samples,
             c.spline_window,
+            c.min_line_length,
         ],
         dtype=np.float64,
     )

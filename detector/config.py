@@ -39,6 +39,10 @@ class DetectorConfig:
         A fit is accepted only if delta1 (eq. 2, mean point-to-approximation distance, m) is at most ``tau1``.
     tau2 : float, default 0.8
         A fit is accepted only if delta2 (eq. 3, fraction of points within ``sigma``) is at least ``tau2``.
+    min_line_length : float, default 1.0
+        A line-segment must also extend at least this far (m) along its line. The paper calls non-salient
+        lines *long* line-segments; with it, a short element (a pole whose curvature is buried in the range
+        noise) goes on to the circle test instead of passing as a line.
     circle_max_radius : float, default 500.0
         A Taubin circle with a larger radius (or a degenerate fit) is not a circle-arc; the element goes on
         to the
@@ -83,6 +87,7 @@ class DetectorConfig:
     sigma: float = 0.08
     tau1: float = 0.05
     tau2: float = 0.8
+    min_line_length: float = 1.0
     circle_max_radius: float = 500.0
     large_radius: float = 2.0
     spline_bandwidth: float = 0.3
@@ -159,6 +164,7 @@ _BOUNDS: dict[str, tuple[float, bool]] = {
     "sigma": (0.0, True),
     "tau1": (0.0, True),
     "tau2": (0.0, False),
+    "min_line_length": (0.0, False),
     "circle_max_radius": (0.0, True),
     "large_radius": (0.0, False),
     "spline_bandwidth": (0.0, True),

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from detector import extract
+from detector import DetectorConfig, extract
 from detector.characterize import CIRCLE, CLASS_NAMES, LINE, NOISY, NON_QUALIFIED, SMOOTH
 
 from .shapes import l_corner, noisy_arc, noisy_line
@@ -79,3 +79,12 @@ def test_every_element_is_inspectable():
         assert np.isfinite(e.delta1) and 0.0 <= e.delta2 <= 1.0
     classes = el.point_class(xy.shape[0])
     assert set(classes.tolist()) == {LINE, CIRCLE, SMOOTH}
+
+
+def test_short_straight_element_is_not_a_line_segment():
+    # 40 cm long: shorter than min_line_length (1 m), so the line is refused whatever its residuals
+    rng = np.random.default_rng(9)
+    el = extract(noisy_line(rng, 0.7, length=0.4, n=12, noise=0.005)).elements
+    assert len(el) == 1 and el.cls[0] != LINE and el.delta[0, 0, 0] < 0.01
+    short = noisy_line(rng, 0.7, length=0.4, n=12, noise=0.005)
+    assert extract(short, config=DetectorConfig(min_line_length=0.0)).elements.cls[0] == LINE

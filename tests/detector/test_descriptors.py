@@ -9,14 +9,11 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
-from detector import DESCRIPTOR_NAMES, DetectorConfig, SceneDescriptors, describe, extract
+from detector import DESCRIPTOR_NAMES, SceneDescriptors, describe, extract
 from detector.characterize import CIRCLE
 from scenes.errors import InputError
 
 from .shapes import noisy_line, raycast
-
-# a precise (1 cm) sensor: thresholds scaled to its noise
-PRECISE = DetectorConfig(sigma=0.03, tau1=0.02, smooth_tau1=0.02)
 
 
 def test_two_parallel_walls_give_two_parallel_line_segments():
@@ -61,11 +58,11 @@ def test_roundabout_gives_concentric_arcs():
 def test_row_of_poles_gives_circle_arcs_that_are_not_concentric():
     rng = np.random.default_rng(4)
     poles = [(x, 5.0, 0.15) for x in range(-20, 24, 4)]
-    a = extract(raycast(circles=poles, noise=0.01, rng=rng), config=PRECISE)
+    a = extract(raycast(circles=poles, noise=0.04, rng=rng))  # Lux range noise
     el = a.elements
     assert len(el) == len(poles) - 2  # the two farthest poles give 3 or fewer returns: isolated
-    assert (el.cls == CIRCLE).mean() >= 0.85
-    np.testing.assert_allclose(el.circle[el.cls == CIRCLE, 2], 0.15, atol=0.05)
+    assert (el.cls == CIRCLE).all()
+    np.testing.assert_allclose(el.circle[:, 2], 0.15, atol=0.07)  # 4 points of 4 cm noise on a 15 cm pole
     assert a.descriptors[18] == 0  # small arcs are not large-circle-arcs: no concentricity
 
 
