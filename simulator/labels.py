@@ -262,13 +262,13 @@ def ambiguity(
     window: float = PRIOR_WINDOW,
     *,
     far: float = AMBIGUITY_FAR,
-    step: float = 0.2,
-    yaws_deg=(-2.0, -1.0, 0.0, 1.0, 2.0),
+    step: float = 0.25,
+    yaws_deg=(-1.5, 0.0, 1.5),
     sigma: float = 0.15,
     resolution: float = 0.1,
     max_range: float = 40.0,
     voxel: float = 0.3,
-    max_points: int = 400,
+    max_points: int = 300,
     evidence_scale: float = EVIDENCE_SCALE,
 ) -> float:
     """The ``ambiguity`` label signal: does a displacement far from the truth score as well as the truth?

@@ -16,8 +16,8 @@ import small_gicp
 
 #: Half-height of the two z layers a 2D point is extruded to, metres.
 EXTRUDE_HALF_HEIGHT = 0.25
-#: Voxel size of the downsampling before registration, metres.
-DOWNSAMPLING = 0.25
+#: Voxel size of the downsampling before registration, metres (one centroid per occupied cell).
+DOWNSAMPLING = 0.4
 #: Neighbours used for the covariance of each point.
 NUM_NEIGHBORS = 10
 #: Correspondences farther than this are rejected, metres.
@@ -72,11 +72,21 @@ def _pose(T) -> np.ndarray:
     return np.array([T[0, 3], T[1, 3], np.arctan2(T[1, 0], T[0, 0])])
 
 
+def voxel_downsample(xy, voxel: float) -> np.ndarray:
+    """The centroid of the points (N, 2) in each occupied ``voxel`` x ``voxel`` cell: (M, 2), M <= N."""
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    if len(xy) == 0:
+        return xy
+    keys = np.floor(xy / voxel).astype(np.int64)
+    _, inv = np.unique(keys[:, 0] * 2_000_003 + keys[:, 1], return_inverse=True)
+    inv = inv.reshape(-1)
+    count = np.bincount(inv)
+    return np.c_[np.bincount(inv, xy[:, 0]) / count, np.bincount(inv, xy[:, 1]) / count]
+
+
 def _cloud(xy: np.ndarray):
     """Downsample in 2D, extrude to two z layers, estimate covariances; return (PointCloud, KdTree)."""
-    flat = np.zeros((len(xy), 3))
-    flat[:, :2] = xy
-    down = small_gicp.voxelgrid_sampling(flat, DOWNSAMPLING).points()[:, :2]
+    down = voxel_downsample(xy, DOWNSAMPLING)
     n = len(down)
     pts = np.zeros((2 * n, 3))
     pts[:n, :2] = down
