@@ -22,8 +22,13 @@ DOWNSAMPLING = 0.4
 NUM_NEIGHBORS = 10
 #: Correspondences farther than this are rejected, metres.
 MAX_CORRESPONDENCE = 1.0
-#: Gauss-Newton iterations at most.
-MAX_ITERATIONS = 30
+#: Gauss-Newton iterations at most (small-gicp's default).
+MAX_ITERATIONS = 20
+#: The downsampled scan keeps at most this many points (every k-th), for speed: a dense vegetation
+#: scan has thousands of occupied cells.
+MAX_SOURCE_POINTS = 600
+#: The downsampled map keeps at most this many points.
+MAX_TARGET_POINTS = 1500
 
 
 def wrap(a):
@@ -84,9 +89,11 @@ def voxel_downsample(xy, voxel: float) -> np.ndarray:
     return np.c_[np.bincount(inv, xy[:, 0]) / count, np.bincount(inv, xy[:, 1]) / count]
 
 
-def _cloud(xy: np.ndarray):
+def _cloud(xy: np.ndarray, max_points: int | None = None):
     """Downsample in 2D, extrude to two z layers, estimate covariances; return (PointCloud, KdTree)."""
     down = voxel_downsample(xy, DOWNSAMPLING)
+    if max_points is not None and len(down) > max_points:
+        down = down[:: int(np.ceil(len(down) / max_points))]
     n = len(down)
     pts = np.zeros((2 * n, 3))
     pts[:n, :2] = down
@@ -119,8 +126,8 @@ def register(scan_xy, map_xy, prior_delta, *, registration_type: str = "GICP") -
     prior_delta = np.asarray(prior_delta, dtype=np.float64)
     if len(scan_xy) < NUM_NEIGHBORS or len(map_xy) < NUM_NEIGHBORS:
         return prior_delta.copy()
-    target, tree = _cloud(map_xy)
-    source, _ = _cloud(scan_xy)
+    target, tree = _cloud(map_xy, MAX_TARGET_POINTS)
+    source, _ = _cloud(scan_xy, MAX_SOURCE_POINTS)
     result = small_gicp.align(
         target,
         source,
