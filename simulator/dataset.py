@@ -8,9 +8,10 @@ reader opens as one dataset. Both have the same logical content:
 - ``/frames``, one row a frame: ``t`` (s), ``sequence`` (index into ``/sequences``), ``index`` (frame
   index within its sequence), ``pose`` and ``odom`` (F, 3) world frame, ``label`` (int8, +1 favorable,
   -1 failure), the label signals ``crb_sigma_xy`` (m), ``crb_sigma_yaw`` (rad), ``ambiguity``,
-  ``match_error`` (F, 2: metres, radians), ``family`` (the scene family of the frame, bytes) and
-  ``beam_offset`` (F + 1: the returns of frame k are rows ``beam_offset[k]:beam_offset[k+1]`` of
-  ``/beams``);
+  ``match_error`` (F, 2: metres, radians), ``family`` (the scene family of the frame, a circuit's
+  section family, bytes), ``semantic`` (int8, the family's Figure 1 label, +1 / -1, 0 for none:
+  for comparison with the objective ``label``) and ``beam_offset`` (F + 1: the returns of frame k
+  are rows ``beam_offset[k]:beam_offset[k+1]`` of ``/beams``);
 - ``/beams``, flat, one row a return: ``xy`` (float32, vehicle frame at the scan's reference time, m),
   ``range`` (m), ``angle`` (rad, sensor frame), ``sensor``, ``echo``, ``stamp`` (s), ground truth
   ``object`` and ``kind`` (:mod:`scenes.kinds` codes), the true surface ``normal`` (vehicle frame) and
@@ -60,6 +61,7 @@ FRAME_COLUMNS: dict[str, tuple[np.dtype, tuple[int, ...]]] = {
     "ambiguity": (np.dtype("f8"), ()),
     "match_error": (np.dtype("f8"), (2,)),
     "family": (np.dtype("S32"), ()),
+    "semantic": (np.dtype("i1"), ()),
 }
 #: Per-return columns of ``/beams``: name -> (dtype, trailing shape).
 BEAM_COLUMNS: dict[str, tuple[np.dtype, tuple[int, ...]]] = {

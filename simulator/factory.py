@@ -144,15 +144,29 @@ def _default_scene_maker():
     return make_scene
 
 
-def _frame_family(scene, k: int) -> str:
-    """The scene family of frame ``k``: a circuit's section family, else the scene's family."""
-    section_at = getattr(scene, "section_at", None)
-    if callable(section_at):
-        try:
-            return str(section_at(k))
-        except Exception:  # noqa: BLE001 - a circuit without per-frame sections: fall back
-            pass
-    return str(scene.family or scene.name or "")
+def _frame_family(scene, t: float) -> tuple[str, int]:
+    """The scene family of the frame at time ``t`` (a circuit's section family) and its Figure 1 label."""
+    try:
+        from scenes.registry import section_at, semantic_label
+    except ImportError:  # a scene package without the registry: the scene's own family, no label
+        return str(scene.family or scene.name or ""), 0
+    return str(section_at(scene, t) or scene.name or ""), int(semantic_label(scene, t))
+
+
+def family_params(seq: SequenceSpec) -> dict:
+    """The ``make_scene`` parameters of a sequence: its ``params``, plus ``frames`` when the family takes
+    it (a family's route is as long as its frame count) and the spec does not set it."""
+    params = dict(seq.params)
+    if "frames" in params:
+        return params
+    try:
+        from scenes.registry import FAMILIES
+    except ImportError:
+        return params
+    family = FAMILIES.get(seq.scene)
+    if family is not None and "frames" in {p.name for p in family.spec.params}:
+        params["frames"] = seq.frames
+    return params
 
 
 def run_shard(job: ShardJob) -> ShardResult:
@@ -161,11 +175,12 @@ def run_shard(job: ShardJob) -> ShardResult:
     maker = job.scene_maker or _default_scene_maker()
     labeler = job.labeler or _default_labeler()
     seq, shard = job.seq, job.shard
-    scene = _scene_cached(maker, seq.scene, seq.seed, dumps_yaml(seq.params))
+    scene = _scene_cached(maker, seq.scene, seq.seed, dumps_yaml(family_params(seq)))
     rule = _rule_cached(dumps_yaml(job.rule), job.rule_source)
     t1 = time.perf_counter()
     cols: dict[str, list] = {c: [] for c in ("t", "index", "pose", "odom", "label", "crb_sigma_xy",
-                                             "crb_sigma_yaw", "ambiguity", "match_error", "family")}
+                                             "crb_sigma_yaw", "ambiguity", "match_error", "family",
+                                             "semantic")}
     beams: dict[str, list] = {c: [] for c in BEAM_COLUMNS}
     counts = []
     profile: dict = {}
@@ -185,7 +200,9 @@ def run_shard(job: ShardJob) -> ShardResult:
         cols["label"].append(sig["label"])
         for s in ("crb_sigma_xy", "crb_sigma_yaw", "ambiguity", "match_error"):
             cols[s].append(sig[s])
-        cols["family"].append(_frame_family(scene, k).encode()[:32])
+        family, semantic = _frame_family(scene, float(frame.t))
+        cols["family"].append(family.encode()[:32])
+        cols["semantic"].append(semantic)
         for c in BEAM_COLUMNS:
             value = getattr(frame, c, None)
             if value is None:  # a simulator without normals/incidence: NaN, never a silent zero

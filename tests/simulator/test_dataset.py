@@ -35,6 +35,7 @@ def _random_frames(rng, n, seq=0, k0=0):
         "crb_sigma_xy": rng.exponential(0.05, n), "crb_sigma_yaw": rng.exponential(0.005, n),
         "ambiguity": rng.random(n), "match_error": rng.exponential(0.1, (n, 2)),
         "family": np.array([b"tunnel", b"urban"])[rng.integers(0, 2, n)],
+        "semantic": rng.choice([-1, 0, 1], n),
     }
     frames["ambiguity"][0] = np.nan  # the first frame of a sequence has no map
     nb = int(counts.sum())
