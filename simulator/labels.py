@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 from numba import njit
+from scipy.ndimage import maximum_filter
 
 from scenes.errors import SpecError
 from scenes.kinds import KIND_CODE, KINDS, STATIC_KINDS
@@ -332,13 +333,24 @@ def ambiguity(
     kernel = np.exp(-(k[:, None] ** 2 + k[None, :] ** 2) / (2.0 * sigma**2)).astype(np.float32)
     # a map point stands for the centre of its cell, and so does a scan point in _scores
     grid = _likelihood_field(map_xy[:, 0], map_xy[:, 1], x0, y0, resolution, nx, ny, kernel, kr)
-    offsets = _disc_offsets(window, step)
-    scores = _scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], offsets, yaws)
-    is_far = np.hypot(offsets[:, 0], offsets[:, 1]) > far
-    near_best = float(scores[:, ~is_far].max())
-    if not is_far.any():
-        return 0.0
-    far_scores = np.where(is_far[None, :], scores, -np.inf)
+    m = int(math.floor(window / step))
+    g = np.arange(-m, m + 1) * step
+    ox, oy = np.meshgrid(g, g, indexing="ij")
+    offsets = np.c_[ox.ravel(), oy.ravel()]
+    dist = np.hypot(offsets[:, 0], offsets[:, 1])
+    inside = dist <= window + 1e-9
+    scores = np.full((len(yaws), len(offsets)), -np.inf)
+    scores[:, inside] = _scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], offsets[inside], yaws)
+    is_far = inside & (dist > far)
+    near_best = float(scores[:, inside & ~is_far].max())
+    # a competitor is a far candidate that is a local maximum over its neighbours in x, y and yaw: a
+    # second mode, not a point on the flank of the truth's own peak (a weak gradient, as along two
+    # roadsides that converge at a small angle, is not an ambiguity)
+    cube = scores.reshape(len(yaws), 2 * m + 1, 2 * m + 1)
+    peak = (cube >= maximum_filter(cube, size=3, mode="constant", cval=-np.inf)).reshape(scores.shape)
+    far_scores = np.where(is_far[None, :] & peak, scores, -np.inf)
+    if not np.isfinite(far_scores).any():
+        return math.exp(-cells * near_best / evidence_scale)
     a, o = np.unravel_index(int(np.argmax(far_scores)), far_scores.shape)
     far_best = float(far_scores[a, o])
     fine = _disc_offsets(0.5 * step, 0.25 * step) + offsets[o]
