@@ -58,6 +58,8 @@ class SceneIndex:
     ----------
     seg : (S, 4) float64 static segments x0, y0, x1, y1, world frame.
     seg_object : (S,) int32 object ids.
+    seg_facing : (S, 2) float64 outward unit normal of closed-polygon edges, (0, 0) for polyline segments
+        (a sensor behind an edge's line sees that edge only after a nearer front face: it is skipped).
     circle : (C, 3) float64 static circles cx, cy, r.
     circle_object : (C,) int32.
     grid : (5,) float64 x0, y0, cell size, nx, ny of the grid.
@@ -72,6 +74,7 @@ class SceneIndex:
 
     seg: np.ndarray
     seg_object: np.ndarray
+    seg_facing: np.ndarray
     circle: np.ndarray
     circle_object: np.ndarray
     grid: np.ndarray
@@ -121,6 +124,7 @@ def scene_index(scene: Scene) -> SceneIndex:
     index = SceneIndex(
         seg=seg,
         seg_object=np.ascontiguousarray(c.seg_object, dtype=np.int32),
+        seg_facing=_facing(scene, len(seg)),
         circle=circ,
         circle_object=np.ascontiguousarray(c.circle_object, dtype=np.int32),
         grid=grid,
@@ -140,6 +144,28 @@ def scene_index(scene: Scene) -> SceneIndex:
     )
     _INDEX_CACHE[scene] = index
     return index
+
+
+def _facing(scene: Scene, n: int) -> np.ndarray:
+    """Outward unit normals (n, 2) of the polygon edges, in :meth:`Scene.compile` segment order."""
+    out = []
+    for obj in scene.static:
+        if isinstance(obj, Circle):
+            continue
+        e = obj.segments()
+        if isinstance(obj, Polygon):
+            p = obj.points
+            area2 = float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
+            ex, ey = e[:, 2] - e[:, 0], e[:, 3] - e[:, 1]
+            ln = np.hypot(ex, ey)
+            ln[ln == 0] = 1.0
+            sgn = 1.0 if area2 > 0 else -1.0  # counter-clockwise: outward is the right-hand normal
+            out.append(np.column_stack([sgn * ey / ln, -sgn * ex / ln]))
+        else:
+            out.append(np.zeros((len(e), 2)))
+    f = np.vstack(out) if out else np.zeros((0, 2))
+    assert len(f) == n
+    return np.ascontiguousarray(f)
 
 
 def _build_grid(seg: np.ndarray, circ: np.ndarray):
@@ -215,11 +241,7 @@ def beam_rays(pose0, pose1, mounts, vcos, vsin, frac):
     ox, oy, dx, dy : (S, B) beam origins (m) and unit directions, world frame.
     """
     S, B = vcos.shape
-    dyaw = pose1[2] - pose0[2]
-    while dyaw > math.pi:
-        dyaw -= TWO_PI
-    while dyaw <= -math.pi:
-        dyaw += TWO_PI
+    dyaw = _wrap(pose1[2] - pose0[2])
     ox = np.empty((S, B))
     oy = np.empty((S, B))
     dx = np.empty((S, B))
@@ -228,9 +250,10 @@ def beam_rays(pose0, pose1, mounts, vcos, vsin, frac):
         f = frac[i]
         px = pose0[0] + f * (pose1[0] - pose0[0])
         py = pose0[1] + f * (pose1[1] - pose0[1])
-        yaw = pose0[2] + f * dyaw
-        c = math.cos(yaw)
-        s = math.sin(yaw)
+        if dyaw != 0.0 or i == 0:
+            yaw = pose0[2] + f * dyaw
+            c = math.cos(yaw)
+            s = math.sin(yaw)
         for j in range(S):
             mx = mounts[j, 0]
             my = mounts[j, 1]
@@ -314,6 +337,15 @@ def _segment_span(px, py, qx, qy, cx, cy, cref, sref, disp):
     return a_q - pad, a_q - d + pad, dist
 
 
+@njit(cache=True, inline="always")
+def _outside_wedge(ax, ay, bx, by, Lx, Ly, Rx, Ry, margin):
+    """True if segment a-b (relative to the fan's apex) lies beyond one edge line of a fan narrower
+    than pi by more than ``margin``: right of the rightmost beam or left of the leftmost one."""
+    if Rx * ay - Ry * ax < -margin and Rx * by - Ry * bx < -margin:
+        return True
+    return ax * Ly - ay * Lx < -margin and bx * Ly - by * Lx < -margin
+
+
 @njit(cache=True)
 def _disc_span(x, y, r, cx, cy, cref, sref, disp):
     """Relative angular interval (lo, hi) of a disc (x, y, r) seen from (cx, cy), widened for ``disp``."""
@@ -325,6 +357,31 @@ def _disc_span(x, y, r, cx, cy, cref, sref, disp):
     a = math.atan2(-sref * ax + cref * ay, cref * ax + sref * ay)
     half = math.asin(min(1.0, (r + disp) / dc)) + 1e-9
     return a - half, a + half, dc - r
+
+
+@njit(cache=True, inline="always")
+def _uniform(state):
+    """splitmix64 step: a uniform float in [0, 1) from the 1-element uint64 ``state``."""
+    state[0] += np.uint64(0x9E3779B97F4A7C15)
+    z = state[0]
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    z = z ^ (z >> np.uint64(31))
+    return float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@njit(cache=True, inline="always")
+def _normal(state, spare):
+    """Standard normal (Box-Muller, the second value kept in ``spare`` = [has_spare, value])."""
+    if spare[0] != 0.0:
+        spare[0] = 0.0
+        return spare[1]
+    u1 = 1.0 - _uniform(state)
+    u2 = _uniform(state)
+    r = math.sqrt(-2.0 * math.log(u1))
+    spare[0] = 1.0
+    spare[1] = r * math.sin(TWO_PI * u2)
+    return r * math.cos(TWO_PI * u2)
 
 
 @njit(cache=True, inline="always")
@@ -426,11 +483,11 @@ def cast_frame(
     pose0, pose1, t0, sweep,
     mounts, vcos, vsin, beam_angle, frac,
     params,
-    seg, seg_object, circle, circle_object, grid, cell_start, cell_items,
+    seg, seg_object, seg_facing, circle, circle_object, grid, cell_start, cell_items,
     vseg, vol_start, vol_bbox, vol_density, vol_object,
     box, box_object, disc, disc_object,
     object_kind, object_rmax,
-    rng,
+    seed,
 ):
     """Render one frame of the whole rig. See the module docstring for the model.
 
@@ -444,7 +501,8 @@ def cast_frame(
         echo_gap, reach (largest r_max of any object, m), max_range.
     seg ... disc_object : the arrays of :class:`SceneIndex`.
     object_kind : (O,) int16; object_rmax : (O,) reflectivity-limited maximum range of each object (m).
-    rng : numpy.random.Generator, the frame's own stream.
+    seed : int in [0, 2**63), drawn from the frame's Generator; it seeds the kernel's splitmix64 stream
+        (numba cannot draw from a numpy Generator as fast), so every draw still comes from that Generator.
 
     Returns
     -------
@@ -465,6 +523,9 @@ def cast_frame(
 
     S, B = vcos.shape
     NS = seg.shape[0]
+    state = np.empty(1, dtype=np.uint64)
+    state[0] = np.uint64(seed)
+    spare = np.zeros(2)
     ox, oy, dx, dy = beam_rays(pose0, pose1, mounts, vcos, vsin, frac)
 
     # vehicle displacement over the sweep bounds how far beam origins move
@@ -547,25 +608,32 @@ def cast_frame(
     c_ref0 = math.cos(pose0[2])
     s_ref0 = math.sin(pose0[2])
 
+    dyaw = _wrap(pose1[2] - pose0[2])
+    im = B // 2
     for j in range(S):
-        # mid-sweep reference: origin and heading of the sensor
-        im = B // 2
+        # mid-sweep reference: the sensor origin and heading at the middle beam. The beam directions are
+        # yaw(t_i) + mount yaw + a_i with yaw(t_i) linear in the sweep fraction, so relative to the
+        # reference heading a beam's angle is a_i + (frac_i - frac_mid) * dyaw: no trigonometry needed.
         cxm = ox[j, im]
         cym = oy[j, im]
-        yref = math.atan2(dy[j, im], dx[j, im]) - beam_angle[im]
+        yref = pose0[2] + frac[im] * dyaw + mounts[j, 2]
         cref = math.cos(yref)
         sref = math.sin(yref)
-        disp = 0.0
         for i in range(B):
-            disp = max(disp, math.hypot(ox[j, i] - cxm, oy[j, i] - cym))
-            negpsi[i] = -_wrap(math.atan2(dy[j, i], dx[j, i]) - yref)
+            negpsi[i] = -(beam_angle[i] + (frac[i] - frac[im]) * dyaw)
             best[i] = np.inf
             best_type[i] = 0
             ncross[i] = 0
-        # the relative beam angles must increase monotonically in negpsi: unwrap across +-pi
-        for i in range(1, B):
-            while negpsi[i] < negpsi[i - 1] - math.pi:
-                negpsi[i] += TWO_PI
+        # beam origins stay within the vehicle displacement plus the mount's turn of the reference
+        disp = vdisp + math.hypot(mounts[j, 0], mounts[j, 1]) * abs(dyaw)
+        # the fan's extreme beam directions, for a cheap half-plane cull before any atan2
+        wedge = (negpsi[B - 1] - negpsi[0]) < math.pi - 1e-3
+        aL = yref - negpsi[0] + 1e-9
+        aR = yref - negpsi[B - 1] - 1e-9
+        Lx = math.cos(aL)
+        Ly = math.sin(aL)
+        Rx = math.cos(aR)
+        Ry = math.sin(aR)
         disp += 1e-9
         lim = reach + disp
 
@@ -576,6 +644,12 @@ def cast_frame(
             py = seg[k, 1]
             qx = seg[k, 2]
             qy = seg[k, 3]
+            fx = seg_facing[k, 0]
+            fy = seg_facing[k, 1]
+            if (cxm - px) * fx + (cym - py) * fy < -disp:
+                continue  # back face of a closed polygon: a front face is always nearer
+            if wedge and _outside_wedge(px - cxm, py - cym, qx - cxm, qy - cym, Lx, Ly, Rx, Ry, disp):
+                continue
             lo, hi, dist = _segment_span(px, py, qx, qy, cxm, cym, cref, sref, disp)
             if dist > lim:
                 continue
@@ -595,6 +669,8 @@ def cast_frame(
             x = circle[k, 0]
             y = circle[k, 1]
             r = circle[k, 2]
+            if wedge and _outside_wedge(x - cxm, y - cym, x - cxm, y - cym, Lx, Ly, Rx, Ry, disp + r):
+                continue
             lo, hi, dist = _disc_span(x, y, r, cxm, cym, cref, sref, disp)
             if dist > lim:
                 continue
@@ -619,9 +695,17 @@ def cast_frame(
             if dist > lim + mdisp:
                 continue
             nr = _spans(lo, hi, negpsi, ranges)
+            turning = abs(box[k, 5]) >= 1e-12
+            bc = math.cos(box[k, 2])
+            bs = math.sin(box[k, 2])
             for rr in range(nr):
                 for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
-                    bx, by, bc, bs = _box_pose(box[k], t0 + frac[i] * sweep)
+                    tb = t0 + frac[i] * sweep
+                    if turning:
+                        bx, by, bc, bs = _box_pose(box[k], tb)
+                    else:
+                        bx = box[k, 0] + box[k, 3] * tb
+                        by = box[k, 1] + box[k, 4] * tb
                     t, nx, ny = _ray_box(ox[j, i], oy[j, i], dx[j, i], dy[j, i], bx, by, bc, bs, hl, hw)
                     if t < best[i]:
                         best[i] = t
@@ -662,6 +746,8 @@ def cast_frame(
                 py = vseg[k, 1]
                 qx = vseg[k, 2]
                 qy = vseg[k, 3]
+                if wedge and _outside_wedge(px - cxm, py - cym, qx - cxm, qy - cym, Lx, Ly, Rx, Ry, disp):
+                    continue
                 lo, hi, dist = _segment_span(px, py, qx, qy, cxm, cym, cref, sref, disp)
                 ex = qx - px
                 ey = qy - py
@@ -726,7 +812,7 @@ def cast_frame(
                     if lam > 0.0 and end > pos:
                         z = max(pos, s_next)
                         while z < end and ne < max_echoes:
-                            z += -math.log(1.0 - rng.random()) / lam
+                            z += -math.log(1.0 - _uniform(state)) / lam
                             if z >= end:
                                 break
                             e_r[ne] = z
@@ -789,12 +875,12 @@ def cast_frame(
                 o = e_o[e]
                 if r < min_range or r > object_rmax[o]:
                     continue
-                if dropout > 0.0 and rng.random() < dropout:
+                if dropout > 0.0 and _uniform(state) < dropout:
                     continue
                 if e_solid[e] and cinc < cos_graze:
                     continue
                 if sigma > 0.0:
-                    r = r + sigma * rng.standard_normal()
+                    r = r + sigma * _normal(state, spare)
                 if quant > 0.0:
                     r = math.floor(r / quant + 0.5) * quant
                 out_xy[n_out, 0] = mcx + r * vcos[j, i]

@@ -143,7 +143,7 @@ class Simulator:
         )
         self._tables = (
             m, self.vcos, self.vsin, self.angles, self.frac, self.params,
-            index.seg, index.seg_object, index.circle, index.circle_object,
+            index.seg, index.seg_object, index.seg_facing, index.circle, index.circle_object,
             index.grid, index.cell_start, index.cell_items,
             index.vseg, index.vol_start, index.vol_bbox, index.vol_density, index.vol_object,
             index.box, index.box_object, index.disc, index.disc_object,
@@ -193,7 +193,7 @@ class Simulator:
         t0 = k * self.period
         p0 = self.pose(t0)
         p1 = self.pose(t0 + self.sweep) if self.sweep > 0 else p0
-        out = cast_frame(p0, p1, t0, self.sweep, *self._tables, rng)
+        out = cast_frame(p0, p1, t0, self.sweep, *self._tables, int(rng.integers(0, 2**63 - 1)))
         xy, rng_, ang, sen, beam, echo, stamp, obj, kind, normal, inc = out
         return Frame(
             index=k, t=t0, pose=p0, odom=np.array(odom, dtype=np.float64), xy=xy, range=rng_, angle=ang,

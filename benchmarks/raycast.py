@@ -1,0 +1,162 @@
+"""Ray-caster benchmark (not a test): rays per second on an urban scene, single thread.
+
+Run with ``NUMBA_NUM_THREADS=1 python benchmarks/raycast.py``. It compares, on the same beams of the same
+frames, in the same run:
+
+* the project's caster (:func:`simulator.raycast.cast_frame`, noise off, static geometry only),
+* a shapely 2 reference caster (beam line strings intersected with the scene, the ir-sim approach),
+* a vectorized numpy brute force (every beam against every segment and every circle),
+
+and it times a complete five-sensor frame (noise, volumes, mobile objects) through ``simulate``.
+Timings are warm: the JIT compile is excluded. Targets of issue 2: >= 2000x shapely, >= 50x numpy,
+<= 0.25 ms a full frame.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from scenes.model import (  # noqa: E402
+    Box,
+    Circle,
+    Disc,
+    LineTrajectory,
+    Polygon,
+    Polyline,
+    Scene,
+    Volume,
+)
+from simulator.raycast import cast_frame, shapely_cast  # noqa: E402
+from simulator.simulate import Simulator, simulate  # noqa: E402
+
+
+def urban_scene(seed: int = 0, buildings: int = 125, poles: int = 50, frames: int = 200) -> Scene:
+    """An urban block: a street along x lined with buildings (4 walls each), poles, hedges and traffic."""
+    rng = np.random.default_rng(seed)
+    static = []
+    x = -120.0
+    for k in range(buildings):
+        side = 1.0 if k % 2 == 0 else -1.0
+        w = rng.uniform(8.0, 20.0)
+        depth = rng.uniform(8.0, 15.0)
+        y0 = side * rng.uniform(7.0, 12.0)
+        y1 = y0 + side * depth
+        pts = [[x, y0], [x + w, y0], [x + w, y1], [x, y1]]
+        if side < 0:
+            pts = pts[::-1]
+        static.append(Polygon(pts, reflectivity=float(rng.uniform(0.2, 0.9)), kind="building"))
+        if k % 2 == 1:
+            x += w + rng.uniform(1.0, 6.0)
+    for _ in range(poles):
+        static.append(
+            Circle([rng.uniform(-120.0, x), rng.choice([-1, 1]) * rng.uniform(5.0, 6.5)],
+                   float(rng.uniform(0.08, 0.3)), kind="pole")
+        )
+    static.append(Polyline([[-130.0, -4.5], [x + 10.0, -4.5]], reflectivity=0.3, kind="curb"))
+    volumes = (
+        Volume("vegetation", [[10, 6], [40, 6], [40, 7.5], [10, 7.5]], density=2.0),
+        Volume("dust", [[-20, -4], [60, -4], [60, 4], [-20, 4]], density=0.02),
+    )
+    mobile = tuple(
+        Box([4.5, 1.8], [rng.uniform(-60, 120), rng.choice([-2.0, 2.0]), 0.0],
+            [rng.uniform(-15, 15), 0.0], kind="car")
+        for _ in range(6)
+    ) + tuple(
+        Disc(0.3, [rng.uniform(-40, 80), rng.uniform(-5.5, 5.5)], [0.0, rng.uniform(-1.5, 1.5)])
+        for _ in range(4)
+    )
+    return Scene("urban-bench", tuple(static), volumes, mobile,
+                 LineTrajectory([-40.0, 0.0, 0.0], speed=10.0, frames=frames))
+
+
+def numpy_cast(ox, oy, dx, dy, seg, circ):
+    """Vectorized brute force: every beam against every segment and every circle; (N,) distances."""
+    ox, oy, dx, dy = (a.reshape(-1, 1) for a in (ox, oy, dx, dy))
+    px, py = seg[:, 0], seg[:, 1]
+    ex, ey = seg[:, 2] - px, seg[:, 3] - py
+    with np.errstate(divide="ignore", invalid="ignore"):
+        den = dx * ey - dy * ex
+        wx, wy = px - ox, py - oy
+        t = (wx * ey - wy * ex) / den
+        u = (wx * dy - wy * dx) / den
+        t = np.where((den != 0) & (t > 1e-9) & (u >= 0) & (u <= 1), t, np.inf)
+        best = t.min(axis=1)
+        cx, cy, r = circ[:, 0], circ[:, 1], circ[:, 2]
+        wx, wy = ox - cx, oy - cy
+        b = wx * dx + wy * dy
+        disc = b * b - (wx * wx + wy * wy - r * r)
+        sq = np.sqrt(np.maximum(disc, 0.0))
+        tc = -b - sq
+        tc = np.where((disc >= 0) & (tc > 1e-9), tc, np.inf)
+    return np.minimum(best, tc.min(axis=1))
+
+
+def timeit(fn, repeat: int) -> float:
+    fn()
+    t = time.perf_counter()
+    for _ in range(repeat):
+        fn()
+    return (time.perf_counter() - t) / repeat
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--frames", type=int, default=200, help="frames for the full-frame timing")
+    args = ap.parse_args(argv)
+
+    scene = urban_scene(frames=args.frames)
+    static = Scene(scene.name, scene.static, trajectory=scene.trajectory, sensor={"exact": True})
+    sim = Simulator(static)
+    idx = sim.index
+    n_seg, n_circ = len(idx.seg), len(idx.circle)
+    k = 20
+    t0 = k * sim.period
+    ox, oy, dx, dy, _ = sim.rays(k)
+    n_rays = ox.size
+    p0, p1 = sim.pose(t0), sim.pose(t0 + sim.sweep)
+    rng = 12345
+
+    def ours():
+        return cast_frame(p0, p1, t0, sim.sweep, *sim._tables, rng)
+
+    # ours returns only reported hits; compare the full depth against numpy on the same beams
+    out = ours()
+    ref_np = numpy_cast(ox, oy, dx, dy, idx.seg, idx.circle)
+    r_ours = np.full(ox.shape, np.inf)
+    r_ours[out[3].astype(int), out[4].astype(int)] = out[1]
+    reported = np.isfinite(r_ours.ravel())
+    agree = np.abs(r_ours.ravel()[reported] - ref_np[reported]).max() if reported.any() else 0.0
+
+    t_ours = timeit(ours, 2000)
+    t_np = timeit(lambda: numpy_cast(ox, oy, dx, dy, idx.seg, idx.circle), 5)
+    t_sh = timeit(lambda: shapely_cast(ox, oy, dx, dy, static, quad_segs=8), 1)
+
+    print(f"scene: {n_seg} segments, {n_circ} circles; {n_rays} beams a frame "
+          f"({sim.rig.n} sensors x {len(sim.angles)})")
+    print(f"max |ours - numpy| on the reported beams: {agree:.2e} m")
+    for name, t in (("slamfd numba", t_ours), ("numpy brute force", t_np), ("shapely 2 reference", t_sh)):
+        print(f"{name:22s} {t * 1e3:10.3f} ms/frame  {n_rays / t / 1e6:10.3f} M rays/s")
+    print(f"speed-up vs numpy:   {t_np / t_ours:10.1f}x   (target >= 50x)")
+    print(f"speed-up vs shapely: {t_sh / t_ours:10.1f}x   (target >= 2000x)")
+
+    # complete frames: noise, volumes, mobile objects, odometry, Frame objects
+    list(simulate(scene, seed=0, frames=3))
+    t = time.perf_counter()
+    n = sum(f.n for f in simulate(scene, seed=0, frames=args.frames))
+    dt = (time.perf_counter() - t) / args.frames
+    full = Simulator(scene)
+    fp0, fp1 = full.pose(t0), full.pose(t0 + full.sweep)
+    t_kernel = timeit(lambda: cast_frame(fp0, fp1, t0, full.sweep, *full._tables, rng), 2000)
+    print(f"full frame through simulate(): {dt * 1e3:.3f} ms ({1 / dt:.0f} frames/s, "
+          f"{n / args.frames:.0f} returns a frame)   (target <= 0.25 ms)")
+    print(f"full frame, compiled kernel only: {t_kernel * 1e3:.3f} ms")
+
+
+if __name__ == "__main__":
+    main()

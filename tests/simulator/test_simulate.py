@@ -1,0 +1,104 @@
+"""The simulate API: frame fields, ordering, determinism, sharding and odometry."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from scenes.model import Box, Circle, Polygon, Scene, Volume, WaypointTrajectory
+from simulator import Frame, Simulator, simulate
+
+from .util import wall_x
+
+FIELDS = [f.name for f in dataclasses.fields(Frame)]
+
+
+def _street(frames=12, sensor=None):
+    building = Polygon([[10, 6], [18, 6], [18, 12], [10, 12]])
+    static = (wall_x(60.0), wall_x(-30.0), Circle([20.0, -5.0], 0.3), building)
+    volumes = (Volume("vegetation", [[25, 4], [40, 4], [40, 7], [25, 7]], density=1.5),)
+    mobile = (Box([4.5, 1.8], [30, -2.0, 0.0], [-8.0, 0.0]),)
+    traj = WaypointTrajectory([[0, 0], [20, 0], [35, 10]], speed=12.0, frames=frames)
+    return Scene("street", static, volumes, mobile, traj, sensor=sensor or {})
+
+
+def _same(a: Frame, b: Frame) -> bool:
+    for name in FIELDS:
+        x, y = getattr(a, name), getattr(b, name)
+        if isinstance(x, np.ndarray):
+            if x.dtype != y.dtype or x.shape != y.shape or x.tobytes() != y.tobytes():
+                return False
+        elif x != y:
+            return False
+    return True
+
+
+def test_frame_fields_and_order():
+    frames = list(simulate(_street(), seed=3))
+    assert len(frames) == 12 and [f.index for f in frames] == list(range(12))
+    f = frames[4]
+    assert f.t == pytest.approx(4 / 12.5)
+    n = f.n
+    assert n > 1000
+    assert f.xy.shape == (n, 2) and f.xy.dtype == np.float64
+    assert f.normal.shape == (n, 2)
+    dtypes = {"sensor": np.int8, "echo": np.int8, "object": np.int32, "kind": np.int16, "stamp": np.float64}
+    for name, dt in dtypes.items():
+        assert getattr(f, name).dtype == dt and getattr(f, name).shape == (n,)
+    assert f.pose.shape == (3,) and f.odom.shape == (3,)
+    assert set(np.unique(f.sensor)) == set(range(5))
+    key = (f.sensor.astype(np.int64) * 10000 + f.beam) * 10 + f.echo
+    assert np.all(np.diff(key) > 0)  # ordered by sensor, beam, echo
+    assert np.all(f.stamp >= f.t) and np.all(f.stamp <= f.t + 0.08 * 110 / 360 + 1e-12)
+    assert np.allclose(f.pose, _street().trajectory.pose_at(f.t))
+
+
+def test_frames_override_and_start():
+    assert len(list(simulate(_street(), frames=3))) == 3
+    assert [f.index for f in simulate(_street(), start=10)] == [10, 11]
+    assert [f.index for f in simulate(_street(), start=5, frames=30)] == list(range(5, 35))
+    with pytest.raises(ValueError, match="frames"):
+        simulate(_street(), frames=-1).__next__()
+
+
+def test_same_seed_same_frames_and_other_seed_other_frames():
+    a = list(simulate(_street(), seed=11))
+    b = list(simulate(_street(), seed=11))
+    c = list(simulate(_street(), seed=12))
+    assert all(_same(x, y) for x, y in zip(a, b, strict=True))
+    assert not any(_same(x, y) for x, y in zip(a, c, strict=True))
+
+
+def test_sharded_frames_are_byte_identical():
+    full = list(simulate(_street(frames=12), seed=5))
+    for start, m in ((0, 4), (4, 5), (9, 3), (7, 1)):
+        part = list(simulate(_street(frames=12), seed=5, start=start, frames=m))
+        assert all(_same(x, y) for x, y in zip(part, full[start:start + m], strict=True))
+
+
+def test_odometry_without_noise_follows_the_truth():
+    for f in simulate(_street(sensor={"odom_noise": 0.0, "odom_yaw_noise": 0.0})):
+        assert np.allclose(f.odom, f.pose, atol=1e-9)
+
+
+def test_odometry_noise_is_one_percent_of_the_distance():
+    sim = Simulator(_street(frames=3))
+    true = sim.pose(1 * sim.period)
+    errs = []
+    for seed in range(400):
+        f = list(sim.frames(seed=seed, frames=2))[1]
+        c, s = np.cos(true[2]), np.sin(true[2])
+        e = f.odom[:2] - true[:2]
+        errs.append([c * e[0] + s * e[1], -s * e[0] + c * e[1], f.odom[2] - true[2]])
+    errs = np.array(errs)
+    d = 12.0 / 12.5  # metres per frame
+    assert np.std(errs[:, 0]) == pytest.approx(0.01 * d, rel=0.15)
+    assert np.std(errs[:, 1]) == pytest.approx(0.01 * d, rel=0.15)
+    assert np.std(errs[:, 2]) == pytest.approx(0.001 * d, rel=0.15)
+
+
+def test_invalid_sensor_block_is_rejected_when_simulating():
+    from scenes.errors import SceneError
+
+    with pytest.raises(SceneError, match="street: sensor.foo: unknown key"):
+        simulate(_street(sensor={"foo": 1}))
