@@ -195,6 +195,15 @@ def test_ambiguity_walls_with_sparse_distinct_poles_not_flagged():
     assert ambiguity(*_map_and_scan(scene)) < 0.3
 
 
+def test_ambiguity_weak_gradient_is_not_a_second_mode():
+    # roadsides converging at 4 deg: a 0.6 m shift moves the slanted one by only 4 cm, so far candidates
+    # score almost as well as the truth, but only on the flank of its peak: not an ambiguity
+    rng = np.random.default_rng(5)
+    slope = np.tan(np.deg2rad(4.0))
+    scene = _sample_world(rng, [(-60, 5, 60, 5), (-60, -3 - slope * 120, 60, -3)], [], n_seg=4000)
+    assert ambiguity(*_map_and_scan(scene)) < 0.1
+
+
 def test_ambiguity_no_map_is_nan():
     assert math.isnan(ambiguity(np.ones((10, 2)), np.zeros((0, 2)), np.zeros(3)))
 

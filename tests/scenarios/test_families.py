@@ -1,0 +1,45 @@
+"""Figure 1 expectations on the scene families of :mod:`scenes` (the generators the datasets use).
+
+Same majority rule as ``test_figure1.py``: at least 80 % of a 25-frame sequence carries the expected label.
+Each case pins the family parameters that make it the Figure 1 case (for example the spacing of the
+poles against the 2.9 m prior window) and leaves the rest to the family's random draw.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from simulator.labels import labeled_frames
+
+scenes = pytest.importorskip("scenes")
+if not hasattr(scenes, "make_scene"):
+    pytest.skip("scenes.make_scene is not available yet", allow_module_level=True)
+
+MAJORITY = 0.8
+FRAMES = 25
+
+#: case -> (family, parameters, expected label)
+FAMILY_CASES = {
+    "roadside": ("roadside", {"boulder": False}, -1),
+    "roadside-boulder": ("roadside", {"boulder": True, "boulder_spacing": 30.0}, 1),
+    "converging-roadsides": ("converging-roadsides", {"angle": 15.0}, 1),
+    "parallel-walls": ("parallel-walls", {}, -1),
+    "tunnel": ("tunnel", {}, -1),
+    "concentric-arcs": ("concentric-arcs", {}, -1),
+    "poles-close": ("repetitive-poles", {"spacing": 2.0, "rows": 2, "roadside": False}, -1),
+    "poles-wide": ("repetitive-poles", {"spacing": 15.0, "rows": 2, "roadside": False}, 1),
+    "vegetation": ("vegetation", {}, -1),
+    "dense-traffic": ("mobile-objects", {"static_in_range": False, "traffic": 60.0}, -1),
+    "urban": ("urban", {}, 1),
+}
+
+
+@pytest.mark.parametrize("case", list(FAMILY_CASES))
+def test_family_case_gets_expected_label(case):
+    family, params, expected = FAMILY_CASES[case]
+    scene = scenes.make_scene(family, seed=1, **params)
+    labels = np.array([s["label"] for _, s in labeled_frames(scene, 0, 0, FRAMES)])
+    assert len(labels) == FRAMES
+    share = np.mean(labels == expected)
+    assert share >= MAJORITY, f"{case} ({family} {params}): {share:.0%} of frames labeled {expected:+d}"
