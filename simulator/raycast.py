@@ -67,8 +67,9 @@ class SceneIndex:
     cell_items : (M,) int32 items: a segment index, or ``S + c`` for circle ``c``.
     vseg : (V, 4) volume edges, grouped by volume; vol_start : (K + 1,) int64 offsets of each volume's edges.
     vol_bbox : (K, 4) xmin, ymin, xmax, ymax; vol_density : (K,) 1/m; vol_object : (K,) int32.
-    box : (Nb, 8) x, y, yaw, vx, vy, yaw_rate, half length, half width at t = 0; box_object : (Nb,) int32.
-    disc : (Nd, 5) x, y, vx, vy, r at t = 0; disc_object : (Nd,) int32.
+    box : (Nb, 10) x, y, yaw, vx, vy, yaw_rate, half length, half width at t = 0, then the activity
+        window start, end (s); box_object : (Nb,) int32.
+    disc : (Nd, 7) x, y, vx, vy, r at t = 0, window start, end; disc_object : (Nd,) int32.
     object_kind : (O,) int16; object_reflectivity : (O,) float64.
     """
 
@@ -114,10 +115,10 @@ def scene_index(scene: Scene) -> SceneIndex:
     for k, m in enumerate(scene.mobile):
         oid = scene.first_mobile_id + k
         if isinstance(m, Box):
-            boxes.append([*m.pose, *m.velocity, m.yaw_rate, m.size[0] / 2.0, m.size[1] / 2.0])
+            boxes.append([*m.pose, *m.velocity, m.yaw_rate, m.size[0] / 2.0, m.size[1] / 2.0, *_active(m)])
             box_obj.append(oid)
         elif isinstance(m, Disc):
-            discs.append([*m.center, *m.velocity, m.radius])
+            discs.append([*m.center, *m.velocity, m.radius, *_active(m)])
             disc_obj.append(oid)
         else:  # pragma: no cover - the model has only these two
             raise TypeError(f"unknown mobile object {type(m).__name__}")
@@ -135,15 +136,21 @@ def scene_index(scene: Scene) -> SceneIndex:
         vol_bbox=vol_bbox,
         vol_density=np.ascontiguousarray(c.volume_density, dtype=np.float64),
         vol_object=np.ascontiguousarray(c.volume_object, dtype=np.int32),
-        box=np.array(boxes, dtype=np.float64).reshape(-1, 8),
+        box=np.array(boxes, dtype=np.float64).reshape(-1, 10),
         box_object=np.array(box_obj, dtype=np.int32),
-        disc=np.array(discs, dtype=np.float64).reshape(-1, 5),
+        disc=np.array(discs, dtype=np.float64).reshape(-1, 7),
         disc_object=np.array(disc_obj, dtype=np.int32),
         object_kind=np.ascontiguousarray(c.object_kind, dtype=np.int16),
         object_reflectivity=np.ascontiguousarray(c.object_reflectivity, dtype=np.float64),
     )
     _INDEX_CACHE[scene] = index
     return index
+
+
+def _active(m) -> tuple:
+    """The (start, end) activity window of a mobile object, seconds (always, when it has none)."""
+    w = getattr(m, "active", None)
+    return (-np.inf, np.inf) if w is None else (float(w[0]), float(w[1]))
 
 
 def _facing(scene: Scene, n: int) -> np.ndarray:
@@ -573,6 +580,29 @@ def cast_frame(
             cand_vol[ncv] = v
             ncv += 1
 
+    # mobile objects that exist during the sweep and can come within reach
+    t_end = t0 + sweep
+    tm = t0 + 0.5 * sweep
+    cand_box = np.empty(box.shape[0], dtype=np.int32)
+    ncb = 0
+    for k in range(box.shape[0]):
+        if box[k, 8] > t_end or box[k, 9] < t0:
+            continue
+        x, y, _, _ = _box_pose(box[k], tm)
+        far = math.hypot(x - vx0, y - vy0) - math.hypot(box[k, 6], box[k, 7])
+        if far - 0.5 * sweep * math.hypot(box[k, 3], box[k, 4]) <= qr:
+            cand_box[ncb] = k
+            ncb += 1
+    cand_disc = np.empty(disc.shape[0], dtype=np.int32)
+    ncd = 0
+    for k in range(disc.shape[0]):
+        if disc[k, 5] > t_end or disc[k, 6] < t0:
+            continue
+        far = math.hypot(disc[k, 0] + disc[k, 2] * tm - vx0, disc[k, 1] + disc[k, 3] * tm - vy0) - disc[k, 4]
+        if far - 0.5 * sweep * math.hypot(disc[k, 2], disc[k, 3]) <= qr:
+            cand_disc[ncd] = k
+            ncd += 1
+
     cap = S * B * max_echoes
     out_xy = np.empty((cap, 2))
     out_r = np.empty(cap)
@@ -682,9 +712,9 @@ def cast_frame(
                         best[i] = t
                         best_type[i] = 2
                         best_idx[i] = k
-        # mobile boxes, each at its pose at the beam's time
-        tm = t0 + 0.5 * sweep
-        for k in range(box.shape[0]):
+        # mobile boxes, each at its pose at the beam's time, if it exists then
+        for q in range(ncb):
+            k = cand_box[q]
             x, y, _, _ = _box_pose(box[k], tm)
             hl = box[k, 6]
             hw = box[k, 7]
@@ -701,6 +731,8 @@ def cast_frame(
             for rr in range(nr):
                 for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
                     tb = t0 + frac[i] * sweep
+                    if tb < box[k, 8] or tb > box[k, 9]:
+                        continue
                     if turning:
                         bx, by, bc, bs = _box_pose(box[k], tb)
                     else:
@@ -714,7 +746,8 @@ def cast_frame(
                         best_nx[i] = nx
                         best_ny[i] = ny
         # mobile discs
-        for k in range(disc.shape[0]):
+        for q in range(ncd):
+            k = cand_disc[q]
             r = disc[k, 4]
             speed = math.hypot(disc[k, 2], disc[k, 3])
             mdisp = disp + 0.5 * sweep * speed + 1e-9
@@ -727,6 +760,8 @@ def cast_frame(
             for rr in range(nr):
                 for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
                     tb = t0 + frac[i] * sweep
+                    if tb < disc[k, 5] or tb > disc[k, 6]:
+                        continue
                     x = disc[k, 0] + disc[k, 2] * tb
                     y = disc[k, 1] + disc[k, 3] * tb
                     t = _ray_circle(ox[j, i], oy[j, i], dx[j, i], dy[j, i], x, y, r)

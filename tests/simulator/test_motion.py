@@ -34,9 +34,8 @@ def test_no_sweep_no_distortion():
     assert np.all(f.stamp == f.t)
 
 
-def test_turning_vehicle_skews_in_rotation():
-    # a vehicle turning on the spot would need a waypoint route; instead, a wall parallel to the motion
-    # shows no skew across it: the points stay on y = 2 while they slide along it
+def test_wall_along_the_motion_shows_no_skew_across_it():
+    # a wall parallel to the motion: the points stay on y = 2 while they slide along it
     v = 15.0
     wall = Polyline([[-100.0, 2.0], [400.0, 2.0]])
     f = render(scene([wall], speed=v, frames=3, mounts=[[0.0, 0.0, 90.0]]), k=1)

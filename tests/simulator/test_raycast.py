@@ -225,3 +225,18 @@ def test_beer_lambert_depth_and_pass_through():
     assert hits == pytest.approx(expected, rel=0.05)
     depth = np.concatenate(depth)
     assert np.all((depth >= 0) & (depth <= thick + 1e-9))
+
+
+def test_mobile_objects_exist_only_in_their_activity_window():
+    box = Box([2.0, 30.0], [11.0, 0.0, 0.0], active=(0.1, 0.2))
+    disc = Disc(0.5, [6.0, 0.0], active=(0.3, 10.0))
+    sc = scene([wall_x(20.0)], mobile=[box, disc], sweep=0.0, frames=6)
+    ranges = [beam_range(render(sc, k=k), 0, CENTRE) for k in range(5)]  # t = 0, 0.08, 0.16, 0.24, 0.32
+    assert ranges == [pytest.approx(20.0), pytest.approx(20.0), pytest.approx(10.0), pytest.approx(20.0),
+                      pytest.approx(5.5)]
+    # within a sweep: the box appears at t = 0.1, in the middle of frame 1's sweep (0.08 .. 0.104)
+    f = render(scene([wall_x(20.0)], mobile=[box], frames=3), k=1)
+    near = f.range * np.cos(f.angle) < 15.0
+    m = np.abs(f.angle) < np.deg2rad(55.0)  # the beams that can meet the box (30 m wide, 10 m ahead)
+    assert near.any() and (~near).any()
+    assert np.array_equal(near[m], f.stamp[m] >= 0.1)
