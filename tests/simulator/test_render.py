@@ -1,0 +1,53 @@
+import numpy as np
+
+from detector import cli
+from scenes.model import Box, Circle, Volume
+from simulator.render import render_png, to_world
+
+from .util import scene, wall_x
+
+
+def _scene():
+    return scene(
+        [wall_x(15.0), Circle([5.0, 3.0], 0.4)],
+        volumes=[Volume("dust", [[3, -3], [6, -3], [6, -1], [3, -1]])],
+        mobile=[Box([4.0, 1.8], [8.0, -6.0, 0.5], [1.0, 0.0])],
+        start=(1.0, 2.0, 0.4), speed=5.0,
+    )
+
+
+def test_render_png_writes_an_image_and_calls_the_overlay(tmp_path):
+    seen = {}
+
+    def overlay(ax, frame, tw):
+        seen["world"] = tw(frame.xy)
+        seen["frame"] = frame
+
+    out = tmp_path / "s.png"
+    f = render_png(_scene(), out, seed=2, frame=1, overlay=overlay)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert seen["frame"] is f and f.index == 1
+    # the overlay's to_world puts the wall returns back on the wall x = 15 (exact sensor, sweep distortion
+    # only along the motion: at 5 m/s at most 0.12 m)
+    w = seen["world"][f.kind == 1]
+    assert np.all(np.abs(w[:, 0] - 15.0) < 0.15)
+
+
+def test_to_world():
+    p = to_world(np.array([1.0, 2.0, np.pi / 2]), [[1.0, 0.0], [0.0, 1.0]])
+    assert np.allclose(p, [[1.0, 3.0], [0.0, 2.0]])
+
+
+def test_slamfd_render_cli(tmp_path, capsys):
+    y = tmp_path / "s.yaml"
+    y.write_text(
+        "name: corridor\n"
+        "static:\n  - {type: polyline, points: [[-100, 4], [300, 4]], kind: wall}\n"
+        "trajectory: {type: line, start: [0, 0, 0], speed: 10.0, frames: 5}\n"
+    )
+    out = tmp_path / "c.png"
+    assert cli.main(["render", str(y), "--frame", "2", "--out", str(out)]) == 0
+    assert out.read_bytes()[:4] == b"\x89PNG"
+    assert "corridor, frame 2" in capsys.readouterr().out
+    assert cli.main(["render", "no-such-family", "--out", str(out)]) == cli.EXIT_ERROR
+    assert "no-such-family" in capsys.readouterr().err
