@@ -15,10 +15,9 @@ the first point where its spacing exceeds the near point's window. ``max`` also 
 point,
 drawn as a circle, contains the other", which is how eq. 1's circular window reads.
 
-Implementation: a uniform grid hash (cells of side ``w`` at the median range, an open-addressing table from
-cell
-key to the cell's run in a key-sorted order), each point scanning the cells its own window covers, and a
-union-find with path halving; one compiled pass, no Python loop per point.
+Implementation: a uniform grid (an open-addressing hash from cell to its run of points in cell order), cells
+that are cliques united at once, cell pairs within reach tested once with early exits, and a union-find with
+path halving; one compiled pass, no Python loop per point.
 """
 
 from __future__ import annotations
@@ -44,6 +43,53 @@ def _hash_slot(gx, gy, mask):
 
 
 @njit(cache=True)
+def _union(parent, a, b):
+    a = _find(parent, a)
+    b = _find(parent, b)
+    if a != b:
+        if a < b:
+            parent[b] = a
+        else:
+            parent[a] = b
+
+
+@njit(cache=True)
+def _lookup(tkey, tcell, mask, gx, gy, key):
+    s = _hash_slot(gx, gy, mask)
+    while tcell[s] != -1:
+        if tkey[s] == key:
+            return tcell[s]
+        s = (s + 1) & mask
+    return -1
+
+
+@njit(cache=True)
+def _link_cells(parent, xs, ys, ws, cstart, a, b, ca, cb):
+    """Union every linked pair between cells ``a`` and ``b``, exploiting cliques (one link suffices)."""
+    if not ca and cb:  # iterate over the non-clique cell, stop at the first link into the clique
+        a, b = b, a
+        ca, cb = cb, ca
+    rb = cstart[b]
+    if ca and cb and _find(parent, cstart[a]) == _find(parent, rb):
+        return
+    for q in range(cstart[a], cstart[a + 1]):
+        if cb and _find(parent, q) == _find(parent, rb):
+            if ca:
+                return
+            continue
+        for r in range(cstart[b], cstart[b + 1]):
+            dx = xs[r] - xs[q]
+            dy = ys[r] - ys[q]
+            wm = max(ws[q], ws[r])
+            if dx * dx + dy * dy <= wm * wm:
+                _union(parent, q, r)
+                if cb:
+                    break
+        if ca and cb and _find(parent, cstart[a]) == _find(parent, rb):
+            return
+
+
+@njit(cache=True)
 def cluster_points(xy, window, max_isolated):
     """Label the connected components of the window graph.
 
@@ -63,91 +109,137 @@ def cluster_points(xy, window, max_isolated):
         points.
     n_elements : int
         ``J``.
+
+    Notes
+    -----
+    Points are bucketed into square cells of side ``s`` (the median window over sqrt 2). A
+    cell whose points' bounding box has a diagonal of at most their smallest window is a clique (all its
+    points are linked) and is united at once; other cells test their pairs. Every pair of cells within reach
+    is then tested once, from the cell with the larger window, skipped when the bounding boxes are farther
+    apart than that window; a point already in a clique's component skips that clique, and the test stops at
+    the first link between two cliques.
     """
     n = xy.shape[0]
     labels = np.full(n, -1, np.int64)
     if n == 0:
         return labels, 0
-    cell = np.median(window)
-    if cell <= 0.0:
-        cell = 1.0
-    inv = 1.0 / cell
-    cx = np.empty(n, np.int64)
-    cy = np.empty(n, np.int64)
-    keys = np.empty(n, np.int64)
+    side = np.quantile(window, 0.5) / np.sqrt(2.0)
+    if not side > 0.0:
+        side = 1.0
+    inv = 1.0 / side
     off = np.int64(1) << np.int64(31)
+    big = np.int64(1) << np.int64(32)
+    keys = np.empty(n, np.int64)
     for i in range(n):
-        cx[i] = np.int64(np.floor(xy[i, 0] * inv))
-        cy[i] = np.int64(np.floor(xy[i, 1] * inv))
-        keys[i] = (cx[i] + off) * (np.int64(1) << np.int64(32)) + (cy[i] + off)
+        gx = np.int64(np.floor(xy[i, 0] * inv))
+        gy = np.int64(np.floor(xy[i, 1] * inv))
+        keys[i] = (gx + off) * big + (gy + off)
     order = np.argsort(keys)
-    # open-addressing table: cell key -> (start, count) in ``order``
+    xs = np.empty(n)
+    ys = np.empty(n)
+    ws = np.empty(n)
+    for q in range(n):
+        xs[q] = xy[order[q], 0]
+        ys[q] = xy[order[q], 1]
+        ws[q] = window[order[q]]
+    # occupied cells, in key order
+    n_cells = 0
+    cstart = np.empty(n + 1, np.int64)
+    for q in range(n):
+        if q == 0 or keys[order[q]] != keys[order[q - 1]]:
+            cstart[n_cells] = q
+            n_cells += 1
+    cstart[n_cells] = n
+    cgx = np.empty(n_cells, np.int64)
+    cgy = np.empty(n_cells, np.int64)
+    cmax = np.empty(n_cells)
+    bx0 = np.empty(n_cells)
+    bx1 = np.empty(n_cells)
+    by0 = np.empty(n_cells)
+    by1 = np.empty(n_cells)
+    clique = np.zeros(n_cells, np.bool_)
     size = 1
-    while size < 2 * n:
+    while size < 2 * n_cells:
         size *= 2
     mask = np.int64(size - 1)
     tkey = np.empty(size, np.int64)
-    tstart = np.full(size, -1, np.int64)
-    tcount = np.zeros(size, np.int64)
-    k = 0
-    while k < n:
-        key = keys[order[k]]
-        e = k + 1
-        while e < n and keys[order[e]] == key:
-            e += 1
-        s = _hash_slot(cx[order[k]], cy[order[k]], mask)
-        while tstart[s] != -1:
-            s = (s + 1) & mask
-        tkey[s] = key
-        tstart[s] = k
-        tcount[s] = e - k
-        k = e
+    tcell = np.full(size, -1, np.int64)
     parent = np.arange(n)
-    for i in range(n):
-        wi = window[i]
-        w2 = wi * wi
-        r = np.int64(np.ceil(wi * inv))
-        xi = xy[i, 0]
-        yi = xy[i, 1]
-        for gx in range(cx[i] - r, cx[i] + r + 1):
-            for gy in range(cy[i] - r, cy[i] + r + 1):
-                key = (gx + off) * (np.int64(1) << np.int64(32)) + (gy + off)
-                s = _hash_slot(gx, gy, mask)
-                while tstart[s] != -1 and tkey[s] != key:
-                    s = (s + 1) & mask
-                if tstart[s] == -1:
+    for c in range(n_cells):
+        k = keys[order[cstart[c]]]
+        cgx[c] = k // big - off
+        cgy[c] = k % big - off
+        s = _hash_slot(cgx[c], cgy[c], mask)
+        while tcell[s] != -1:
+            s = (s + 1) & mask
+        tkey[s] = k
+        tcell[s] = c
+        lo = np.inf
+        hi = 0.0
+        x0 = np.inf
+        x1 = -np.inf
+        y0 = np.inf
+        y1 = -np.inf
+        for q in range(cstart[c], cstart[c + 1]):
+            lo = min(lo, ws[q])
+            hi = max(hi, ws[q])
+            x0 = min(x0, xs[q])
+            x1 = max(x1, xs[q])
+            y0 = min(y0, ys[q])
+            y1 = max(y1, ys[q])
+        cmax[c] = hi
+        bx0[c] = x0
+        bx1[c] = x1
+        by0[c] = y0
+        by1[c] = y1
+        # the points' bounding box within the smallest window: every pair is linked
+        if (x1 - x0) ** 2 + (y1 - y0) ** 2 <= lo * lo:
+            clique[c] = True
+            for q in range(cstart[c] + 1, cstart[c + 1]):
+                parent[q] = cstart[c]
+        else:
+            for q in range(cstart[c], cstart[c + 1]):
+                for r in range(q + 1, cstart[c + 1]):
+                    dx = xs[r] - xs[q]
+                    dy = ys[r] - ys[q]
+                    wm = max(ws[q], ws[r])
+                    if dx * dx + dy * dy <= wm * wm:
+                        _union(parent, q, r)
+    for a in range(n_cells):
+        reach = np.int64(np.ceil(cmax[a] * inv))
+        wa2 = cmax[a] * cmax[a]
+        for gx in range(cgx[a] - reach, cgx[a] + reach + 1):
+            for gy in range(cgy[a] - reach, cgy[a] + reach + 1):
+                if gx == cgx[a] and gy == cgy[a]:
                     continue
-                st = tstart[s]
-                for q in range(st, st + tcount[s]):
-                    j = order[q]
-                    # j already scanned a window at least as large as ours: nothing new to find
-                    if j == i or (j < i and window[j] >= wi):
-                        continue
-                    dx = xy[j, 0] - xi
-                    dy = xy[j, 1] - yi
-                    if dx * dx + dy * dy <= w2:
-                        a = _find(parent, i)
-                        b = _find(parent, j)
-                        if a != b:
-                            if a < b:
-                                parent[b] = a
-                            else:
-                                parent[a] = b
-    # every pair is tested against w_i (scan of i) or w_j (scan of j): linked iff d <= max(w_i, w_j)
+                b = _lookup(tkey, tcell, mask, gx, gy, (gx + off) * big + (gy + off))
+                if b < 0:
+                    continue
+                # each pair once, from the cell with the larger window (ties: the lower id)
+                if cmax[b] > cmax[a] or (cmax[b] == cmax[a] and b < a):
+                    continue
+                ex = max(bx0[b] - bx1[a], bx0[a] - bx1[b], 0.0)
+                ey = max(by0[b] - by1[a], by0[a] - by1[b], 0.0)
+                if ex * ex + ey * ey > wa2:
+                    continue  # the boxes are farther apart than any window
+                _link_cells(parent, xs, ys, ws, cstart, a, b, clique[a], clique[b])
+    # every pair is tested against max(w_i, w_j): linked iff d <= max(w_i, w_j)
+    root = np.empty(n, np.int64)
+    for q in range(n):
+        root[order[q]] = order[_find(parent, q)]
     size_of = np.zeros(n, np.int64)
     for i in range(n):
-        parent[i] = _find(parent, i)
-        size_of[parent[i]] += 1
+        size_of[root[i]] += 1
     remap = np.full(n, -1, np.int64)
     n_el = 0
     for i in range(n):
-        root = parent[i]
-        if size_of[root] <= max_isolated:
+        r0 = root[i]
+        if size_of[r0] <= max_isolated:
             continue
-        if remap[root] == -1:
-            remap[root] = n_el
+        if remap[r0] == -1:
+            remap[r0] = n_el
             n_el += 1
-        labels[i] = remap[root]
+        labels[i] = remap[r0]
     return labels, n_el
 
 
