@@ -1,4 +1,4 @@
-"""Frames per second of the whole descriptor extraction (cluster + characterize + 20 descriptors), single thread.
+"""Frames per second of the whole descriptor extraction (cluster, characterize, 20 descriptors), 1 thread.
 
 Same frames, same run: :func:`detector.describe` against a straightforward reference a user would write
 (scipy ``cKDTree`` ball query per point + union-find, numpy per cluster for the line and the circle,
@@ -214,7 +214,8 @@ def main(argv=None) -> int:
         r = bench(frames, cfg, min(args.reference_frames, len(frames)))
         print(
             f"{name:14s} {r['points']:9.0f} {r['fast_ms']:9.3f} {r['fast_fps']:9.0f} {r['ref_ms']:9.2f} "
-            f"{r['ref_fps']:8.1f} {r['speedup']:8.1f} {r['class_agreement']:8.3f} {r['descriptor_agreement']:7.3f}"
+            f"{r['ref_fps']:8.1f} {r['speedup']:8.1f} {r['class_agreement']:8.3f} "
+            f"{r['descriptor_agreement']:7.3f}"
         )
     return 0
 
