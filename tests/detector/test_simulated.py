@@ -1,0 +1,58 @@
+"""The detector against ground truth on simulated five-sensor Lux frames.
+
+Measured with the default config on :func:`corridor` (seed 0, 20 frames): purity 0.998, completeness 0.793
+(far, grazing wall ends break into pieces: eq. 1's window does not grow as fast as their spacing), walls to
+line-segments 65/66, poles to circle-arcs 35/39, vegetation to noisy/non-qualified 20/20. The asserted
+floors sit a few points below.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from scenes.kinds import KIND_CODE
+from scenes.model import Circle, LineTrajectory, Polygon, Polyline, Scene, Volume
+
+from .simeval import evaluate
+
+simulator = pytest.importorskip("simulator")
+
+
+def corridor() -> Scene:
+    """Two walls, a row of poles, a tree, a parked car and a hedge in front of the right wall."""
+    hedge = np.array([[-30.0, -6.5], [0.0, -6.5], [0.0, -5.0], [-30.0, -5.0]])
+    poles = tuple(Circle(np.array([x, 4.5]), 0.15, kind="pole") for x in (10.0, 22.0, 34.0, 46.0))
+    return Scene(
+        name="detector-corridor",
+        static=(
+            Polyline(np.array([[-100.0, 6.0], [300.0, 6.0]]), kind="wall"),
+            Polyline(np.array([[-100.0, -8.0], [300.0, -8.0]]), kind="wall"),
+            Circle(np.array([15.0, -5.0]), 0.3, kind="tree"),
+            Polygon(np.array([[5.0, -5.5], [9.5, -5.5], [9.5, -3.7], [5.0, -3.7]]), kind="parked-car"),
+        )
+        + poles,
+        volumes=(Volume("vegetation", hedge, density=3.0),),
+        trajectory=LineTrajectory(np.zeros(3), speed=10.0, frames=20),
+    )
+
+
+@pytest.fixture(scope="module")
+def corridor_frames():
+    return list(simulator.simulate(corridor(), seed=0))
+
+
+def test_clusters_are_pure_and_complete(corridor_frames):
+    r = evaluate(corridor_frames)
+    assert r["purity"] >= 0.95
+    assert r["completeness"] >= 0.75
+
+
+def test_classes_agree_with_object_kinds(corridor_frames):
+    agree = evaluate(corridor_frames)["agreement"]
+    ok, total = agree[KIND_CODE["wall"]]
+    assert total >= 20 and ok / total >= 0.95  # walls -> line-segments
+    ok, total = agree[KIND_CODE["pole"]]
+    assert total >= 20 and ok / total >= 0.80  # poles -> circle-arcs
+    ok, total = agree[KIND_CODE["vegetation"]]
+    assert total >= 10 and ok / total >= 0.90  # vegetation -> noisy or non-qualified
