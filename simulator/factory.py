@@ -139,8 +139,10 @@ def _default_labeler():
 
 
 def _default_scene_maker():
-    from scenes import make_scene
-
+    try:
+        from scenes import make_scene
+    except ImportError:  # a scenes package that does not re-export it
+        from scenes.registry import make_scene
     return make_scene
 
 

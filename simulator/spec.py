@@ -243,6 +243,7 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
         raise _err(source, f"{path}.params", params, "must be a mapping of family parameters")
     if params and scene not in families:
         raise _err(source, f"{path}.params", params, "only a scene family takes params, not a scene file")
+    _check_params(scene, params, f"{path}.params", source)
     split = entry.get("split", "") or ""
     if split not in SPLITS:
         raise _err(source, f"{path}.split", split, "must be 'train', 'test' or empty")
@@ -251,6 +252,29 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
         raise _err(source, f"{path}.name", name, "must be a string")
     return SequenceSpec(scene=scene, frames=int(frames), seed=int(seed), params=dict(params), split=split,
                         name=name)
+
+
+def _check_params(family: str, params: dict, path: str, source: str) -> None:
+    """Check family parameters against the family's ParamSpec (names and values), naming the bad one."""
+    try:
+        from scenes.errors import SceneError
+        from scenes.registry import FAMILIES
+    except ImportError:
+        return
+    entry = FAMILIES.get(family)
+    if entry is None:
+        return
+    spec = entry.spec
+    known = {p.name: p for p in spec.params}
+    for key, value in params.items():
+        if key not in known:
+            raise _err(source, f"{path}.{key}", value,
+                       f"unknown parameter of {family} (valid: {', '.join(known)})")
+        try:
+            known[key].check(value, family)
+        except SceneError as err:
+            problem = str(err).split(": ")[-1].rsplit(", but was", 1)[0]
+            raise _err(source, f"{path}.{key}", value, problem) from None
 
 
 # ------------------------------------------------------------------------------------------ label rules

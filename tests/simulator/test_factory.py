@@ -72,6 +72,8 @@ def test_reference_holds_every_frame_once_in_order(reference):
         assert [s["family"] for s in ds.sequences] == ["parallel-walls", "urban"]
         assert [s["split"] for s in ds.sequences] == ["", "test"]
         assert ds.sequences[0]["seed"] == 3
+        assert list(ds.frames["family"]) == [b"parallel-walls"] * 5 + [b"urban"] * 4
+        np.testing.assert_array_equal(ds.frames["semantic"], [-1] * 5 + [1] * 4)  # Figure 1 labels
         assert ds.n_beams > 9 * 100  # real scans
         # the first frame of each sequence has no local map, hence NaN match error
         assert np.isnan(ds.frames["match_error"][[0, 5]]).all()
@@ -221,6 +223,10 @@ def test_other_spec_errors_are_named(tmp_path, capsys):
     _spec_error(tmp_path, capsys, _with({"split": "validation"}), "sequences[0].split", "'validation'")
     _spec_error(tmp_path, capsys, _with({"colour": "red"}), "sequences[0].colour", "unknown key")
     _spec_error(tmp_path, capsys, _with(sequences=[]), "sequences", "non-empty list")
+    _spec_error(tmp_path, capsys, _with({"params": {"colour": 1}}), "sequences[0].params.colour",
+                "unknown parameter of tunnel")
+    _spec_error(tmp_path, capsys, _with({"scene": "repetitive-poles", "params": {"spacing": -1.0}}),
+                "sequences[0].params.spacing", "must be > 0", "-1.0")
     with pytest.raises(SpecError, match="neither a spec file nor a preset; presets: amsterdam, fd"):
         load_spec("no-such-preset")
 
