@@ -1,0 +1,82 @@
+"""``slamfd describe`` stores every frame's descriptors, tagged with the config; ``render --detector``."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from detector import DESCRIPTOR_NAMES, DetectorConfig, SceneDescriptors
+from detector.cli import build_parser
+from detector.cli import main as cli_main
+
+from .shapes import l_corner, raycast
+
+dataset = pytest.importorskip("simulator.dataset")
+labels = pytest.importorskip("simulator.labels")
+
+
+def _write_dataset(path, scans):
+    n = len(scans)
+    counts = np.array([len(s) for s in scans])
+    nb = int(counts.sum())
+    frames = {
+        "t": np.arange(n) * 0.08, "sequence": np.zeros(n, int), "index": np.arange(n),
+        "pose": np.zeros((n, 3)), "odom": np.zeros((n, 3)), "label": np.ones(n, int),
+        "crb_sigma_xy": np.zeros(n), "crb_sigma_yaw": np.zeros(n), "ambiguity": np.zeros(n),
+        "match_error": np.zeros((n, 2)), "family": np.array([b"urban"] * n), "semantic": np.zeros(n, int),
+    }  # fmt: skip
+    beams = {c: np.zeros((nb, *shape)) for c, (_, shape) in dataset.BEAM_COLUMNS.items()}
+    beams["xy"] = np.concatenate(scans) if nb else np.zeros((0, 2))
+    attrs = {"seed": 0, "spec": "name: t\n", "label_rule": labels.LabelRule().to_yaml()}
+    seq = {
+        "name": "a",
+        "family": "urban",
+        "split": "",
+        "scene": "urban",
+        "seed": 0,
+        "frames": n,
+        "params": "{}\n",
+    }
+    with dataset.DatasetWriter(path, attrs, [seq]) as w:
+        w.append(frames, beams, counts)
+
+
+def test_describe_stores_descriptors_and_config(tmp_path):
+    rng = np.random.default_rng(0)
+    walls = raycast([(-20, 4, 20, 4), (-20, -4, 20, -4)], noise=0.04, rng=rng)
+    scans = [walls, np.zeros((0, 2)), l_corner(rng) + (0.0, 12.0), walls[:100]]
+    path = tmp_path / "d.h5"
+    _write_dataset(path, scans)
+    cfg = DetectorConfig(c=0.35)
+    (tmp_path / "cfg.yaml").write_text(cfg.to_yaml())
+    assert (
+        cli_main(["describe", str(path), "--config", str(tmp_path / "cfg.yaml"), "--batch", "3", "--quiet"])
+        == 0
+    )
+    with dataset.open_dataset(path) as ds:
+        values, names, config_yaml = ds.descriptors
+    stored = [s.astype(np.float32) for s in scans]  # what the dataset holds
+    np.testing.assert_array_equal(values, SceneDescriptors(config=cfg).transform(stored))
+    assert list(names) == list(DESCRIPTOR_NAMES)
+    assert DetectorConfig.from_yaml(config_yaml) == cfg
+    assert values[0, 6] == 2 and values[1].sum() == 0
+
+
+def test_describe_bad_config_is_one_line_error(tmp_path, capsys):
+    path = tmp_path / "d.h5"
+    _write_dataset(path, [np.zeros((5, 2))])
+    (tmp_path / "bad.yaml").write_text("detector: {tau2: 3.0}\n")
+    assert cli_main(["describe", str(path), "--config", str(tmp_path / "bad.yaml"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "tau2" in err and "3.0" in err and "\n" not in err
+
+
+def test_render_gets_the_detector_overlay():
+    parser = build_parser()
+    render = parser._subparsers._group_actions[0].choices.get("render")
+    if render is None:
+        pytest.skip("the simulator's render command is not registered")
+    from detector.overlay import draw
+
+    args = parser.parse_args(["render", "x.yaml", "--detector", "--out", "x.png"])
+    assert args.detector and args.overlay_factory is draw
