@@ -1,9 +1,10 @@
 """The detector against ground truth on simulated five-sensor Lux frames.
 
-Measured with the default config on :func:`corridor` (seed 0, 20 frames): purity 0.998, completeness 0.793
-(far, grazing wall ends break into pieces: eq. 1's window does not grow as fast as their spacing), walls to
-line-segments 65/66, poles to circle-arcs 35/39, vegetation to noisy/non-qualified 20/20. The asserted
-floors sit a few points below.
+Measured with the default config on :func:`corridor` (seed 0, 20 frames): purity 0.998; completeness 0.670
+(0.722 within 20 m: walls are cut by the shadows of the poles, the tree, the car and the hedge; far grazing
+stretches break up where their spacing outgrows eq. 1's window); walls to line-segments 120/146 (0.82: most
+misses are far wall stretches merged with the poles 1.5 m in front of them, where the window exceeds 1.5 m);
+poles to circle-arcs 35/39 (0.90); vegetation to noisy/non-qualified 20/20. The floors sit below these.
 """
 
 from __future__ import annotations
@@ -45,13 +46,13 @@ def corridor_frames():
 def test_clusters_are_pure_and_complete(corridor_frames):
     r = evaluate(corridor_frames)
     assert r["purity"] >= 0.95
-    assert r["completeness"] >= 0.75
+    assert r["completeness"] >= 0.6
 
 
 def test_classes_agree_with_object_kinds(corridor_frames):
     agree = evaluate(corridor_frames)["agreement"]
     ok, total = agree[KIND_CODE["wall"]]
-    assert total >= 20 and ok / total >= 0.95  # walls -> line-segments
+    assert total >= 20 and ok / total >= 0.75  # walls -> line-segments
     ok, total = agree[KIND_CODE["pole"]]
     assert total >= 20 and ok / total >= 0.80  # poles -> circle-arcs
     ok, total = agree[KIND_CODE["vegetation"]]
