@@ -58,8 +58,9 @@ class SceneIndex:
     ----------
     seg : (S, 4) float64 static segments x0, y0, x1, y1, world frame.
     seg_object : (S,) int32 object ids.
-    seg_facing : (S, 2) float64 outward unit normal of closed-polygon edges, (0, 0) for polyline segments
-        (a sensor behind an edge's line sees that edge only after a nearer front face: it is skipped).
+    seg_facing : (S, 4) float64: the outward unit normal of closed-polygon edges, (0, 0) for polyline
+        segments (a sensor behind an edge's line sees that edge only after a nearer front face: it is
+        skipped), then the left-hand unit normal of every segment.
     circle : (C, 3) float64 static circles cx, cy, r.
     circle_object : (C,) int32.
     grid : (5,) float64 x0, y0, cell size, nx, ny of the grid.
@@ -167,10 +168,13 @@ def _facing(scene: Scene, n: int) -> np.ndarray:
             ln = np.hypot(ex, ey)
             ln[ln == 0] = 1.0
             sgn = 1.0 if area2 > 0 else -1.0  # counter-clockwise: outward is the right-hand normal
-            out.append(np.column_stack([sgn * ey / ln, -sgn * ex / ln]))
+            out.append(np.column_stack([sgn * ey / ln, -sgn * ex / ln, -ey / ln, ex / ln]))
         else:
-            out.append(np.zeros((len(e), 2)))
-    f = np.vstack(out) if out else np.zeros((0, 2))
+            ex, ey = e[:, 2] - e[:, 0], e[:, 3] - e[:, 1]
+            ln = np.hypot(ex, ey)
+            ln[ln == 0] = 1.0
+            out.append(np.column_stack([np.zeros((len(e), 2)), -ey / ln, ex / ln]))
+    f = np.vstack(out) if out else np.zeros((0, 4))
     assert len(f) == n
     return np.ascontiguousarray(f)
 
@@ -284,10 +288,12 @@ def _wrap(a):
 
 
 @njit(cache=True)
-def _spans(lo, hi, negpsi, out):
+def _spans(lo, hi, negpsi, out, step):
     """Beam index ranges whose relative angle lies in [lo, hi] (mod 2 pi); disjoint, increasing.
 
     ``negpsi`` (B,) is minus the beams' angles relative to the sensor's mid-sweep heading (increasing).
+    ``step`` > 0 says the fan is uniform with that spacing: the indices are then computed directly (one
+    beam wider on each side, the exact tests reject the extra ones) instead of by binary search.
     Writes up to 3 (i0, i1) inclusive ranges into ``out`` (3, 2) and returns how many.
     """
     B = negpsi.shape[0]
@@ -299,8 +305,12 @@ def _spans(lo, hi, negpsi, out):
         a_hi = hi + shift
         if a_hi < -negpsi[B - 1] or a_lo > -negpsi[0]:
             continue
-        i0 = np.searchsorted(negpsi, -a_hi)
-        i1 = np.searchsorted(negpsi, -a_lo, side="right") - 1
+        if step > 0.0:
+            i0 = max(0, int(math.ceil((-a_hi - negpsi[0]) / step)) - 1)
+            i1 = min(B - 1, int(math.floor((-a_lo - negpsi[0]) / step)) + 1)
+        else:
+            i0 = np.searchsorted(negpsi, -a_hi)
+            i1 = np.searchsorted(negpsi, -a_lo, side="right") - 1
         if i0 <= prev:
             i0 = prev + 1
         if i1 >= i0:
@@ -342,6 +352,41 @@ def _segment_span(px, py, qx, qy, cx, cy, cref, sref, disp):
     if d >= 0.0:
         return a_p - pad, a_p + d + pad, dist
     return a_q - pad, a_q - d + pad, dist
+
+
+@njit(cache=True)
+def _point_segment_distance(x, y, px, py, qx, qy):
+    """Distance from (x, y) to the segment p-q."""
+    ex = qx - px
+    ey = qy - py
+    wx = x - px
+    wy = y - py
+    ll = ex * ex + ey * ey
+    u = 0.0
+    if ll > 0.0:
+        u = min(1.0, max(0.0, (wx * ex + wy * ey) / ll))
+    ddx = wx - u * ex
+    ddy = wy - u * ey
+    return math.sqrt(ddx * ddx + ddy * ddy)
+
+
+@njit(cache=True)
+def _near_first(items, dist, n, dmax):
+    """The first ``n`` items reordered by distance (counting sort into 64 distance bins)."""
+    nb = 64
+    scale = nb / max(dmax, 1e-9)
+    counts = np.zeros(nb + 1, dtype=np.int64)
+    for q in range(n):
+        b = min(nb - 1, max(0, int(dist[q] * scale)))
+        counts[b + 1] += 1
+    for b in range(nb):
+        counts[b + 1] += counts[b]
+    out = np.empty(n, dtype=items.dtype)
+    for q in range(n):
+        b = min(nb - 1, max(0, int(dist[q] * scale)))
+        out[counts[b]] = items[q]
+        counts[b] += 1
+    return out
 
 
 @njit(cache=True, inline="always")
@@ -504,8 +549,8 @@ def cast_frame(
     t0, sweep : float seconds, the frame's reference time and the sweep duration.
     mounts : (S, 3) mount poses; vcos, vsin : (S, B) beam directions in the vehicle frame.
     beam_angle : (B,) beam angles in the sensor frame (rad); frac : (B,) sweep fraction of each beam.
-    params : (9,) float64 min_range, range_noise, quantization, dropout, cos(grazing_limit), max_echoes,
-        echo_gap, reach (largest r_max of any object, m), max_range.
+    params : (10,) float64 min_range, range_noise, quantization, dropout, cos(grazing_limit), max_echoes,
+        echo_gap, reach (largest r_max of any object, m), max_range, 1 if the fan is uniformly spaced.
     seg ... disc_object : the arrays of :class:`SceneIndex`.
     object_kind : (O,) int16; object_rmax : (O,) reflectivity-limited maximum range of each object (m).
     seed : int in [0, 2**63), drawn from the frame's Generator; it seeds the kernel's splitmix64 stream
@@ -527,6 +572,7 @@ def cast_frame(
     gap = params[6]
     reach = params[7]
     max_range = params[8]
+    uniform = params[9] > 0.0
 
     S, B = vcos.shape
     NS = seg.shape[0]
@@ -555,6 +601,8 @@ def cast_frame(
     seen = np.zeros(nitems, dtype=np.bool_)
     cand_seg = np.empty(nitems, dtype=np.int32)
     cand_circ = np.empty(nitems, dtype=np.int32)
+    cand_seg_d = np.empty(nitems)
+    cand_circ_d = np.empty(nitems)
     ncs = 0
     ncc = 0
     for ci in range(i0, i1 + 1):
@@ -566,11 +614,21 @@ def cast_frame(
                     continue
                 seen[it] = True
                 if it < NS:
-                    cand_seg[ncs] = it
-                    ncs += 1
+                    d = _point_segment_distance(vx0, vy0, seg[it, 0], seg[it, 1], seg[it, 2], seg[it, 3])
+                    if d <= qr:
+                        cand_seg[ncs] = it
+                        cand_seg_d[ncs] = d
+                        ncs += 1
                 else:
-                    cand_circ[ncc] = it - NS
-                    ncc += 1
+                    c2 = it - NS
+                    d = math.hypot(circle[c2, 0] - vx0, circle[c2, 1] - vy0) - circle[c2, 2]
+                    if d <= qr:
+                        cand_circ[ncc] = c2
+                        cand_circ_d[ncc] = d
+                        ncc += 1
+    # near to far, so that the depth buffer fills early and far, hidden primitives skip their beams
+    cand_seg = _near_first(cand_seg, cand_seg_d, ncs, qr)
+    cand_circ = _near_first(cand_circ, cand_circ_d, ncc, qr)
     cand_vol = np.empty(vol_density.shape[0], dtype=np.int32)
     ncv = 0
     for v in range(vol_density.shape[0]):
@@ -654,6 +712,7 @@ def cast_frame(
             best[i] = np.inf
             best_type[i] = 0
             ncross[i] = 0
+        step = (negpsi[B - 1] - negpsi[0]) / (B - 1) if uniform and B > 1 else 0.0
         # beam origins stay within the vehicle displacement plus the mount's turn of the reference
         disp = vdisp + math.hypot(mounts[j, 0], mounts[j, 1]) * abs(dyaw)
         # the fan's extreme beam directions, for a cheap half-plane cull before any atan2
@@ -667,51 +726,6 @@ def cast_frame(
         disp += 1e-9
         lim = reach + disp
 
-        # static segments
-        for q in range(ncs):
-            k = cand_seg[q]
-            px = seg[k, 0]
-            py = seg[k, 1]
-            qx = seg[k, 2]
-            qy = seg[k, 3]
-            fx = seg_facing[k, 0]
-            fy = seg_facing[k, 1]
-            if (cxm - px) * fx + (cym - py) * fy < -disp:
-                continue  # back face of a closed polygon: a front face is always nearer
-            if wedge and _outside_wedge(px - cxm, py - cym, qx - cxm, qy - cym, Lx, Ly, Rx, Ry, disp):
-                continue
-            lo, hi, dist = _segment_span(px, py, qx, qy, cxm, cym, cref, sref, disp)
-            if dist > lim:
-                continue
-            ex = qx - px
-            ey = qy - py
-            nr = _spans(lo, hi, negpsi, ranges)
-            for rr in range(nr):
-                for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
-                    t = _ray_segment(ox[j, i], oy[j, i], dx[j, i], dy[j, i], px, py, ex, ey)
-                    if t < best[i]:
-                        best[i] = t
-                        best_type[i] = 1
-                        best_idx[i] = k
-        # static circles
-        for q in range(ncc):
-            k = cand_circ[q]
-            x = circle[k, 0]
-            y = circle[k, 1]
-            r = circle[k, 2]
-            if wedge and _outside_wedge(x - cxm, y - cym, x - cxm, y - cym, Lx, Ly, Rx, Ry, disp + r):
-                continue
-            lo, hi, dist = _disc_span(x, y, r, cxm, cym, cref, sref, disp)
-            if dist > lim:
-                continue
-            nr = _spans(lo, hi, negpsi, ranges)
-            for rr in range(nr):
-                for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
-                    t = _ray_circle(ox[j, i], oy[j, i], dx[j, i], dy[j, i], x, y, r)
-                    if t < best[i]:
-                        best[i] = t
-                        best_type[i] = 2
-                        best_idx[i] = k
         # mobile boxes, each at its pose at the beam's time, if it exists then
         for q in range(ncb):
             k = cand_box[q]
@@ -724,7 +738,7 @@ def cast_frame(
             lo, hi, dist = _disc_span(x, y, rad, cxm, cym, cref, sref, mdisp)
             if dist > lim + mdisp:
                 continue
-            nr = _spans(lo, hi, negpsi, ranges)
+            nr = _spans(lo, hi, negpsi, ranges, step)
             turning = abs(box[k, 5]) >= 1e-12
             bc = math.cos(box[k, 2])
             bs = math.sin(box[k, 2])
@@ -756,7 +770,7 @@ def cast_frame(
             lo, hi, dist = _disc_span(x, y, r, cxm, cym, cref, sref, mdisp)
             if dist > lim + mdisp:
                 continue
-            nr = _spans(lo, hi, negpsi, ranges)
+            nr = _spans(lo, hi, negpsi, ranges, step)
             for rr in range(nr):
                 for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
                     tb = t0 + frac[i] * sweep
@@ -773,6 +787,57 @@ def cast_frame(
                         hy = oy[j, i] + t * dy[j, i] - y
                         best_nx[i] = hx / r
                         best_ny[i] = hy / r
+        # static segments
+        for q in range(ncs):
+            k = cand_seg[q]
+            px = seg[k, 0]
+            py = seg[k, 1]
+            qx = seg[k, 2]
+            qy = seg[k, 3]
+            fx = seg_facing[k, 0]
+            fy = seg_facing[k, 1]
+            if (cxm - px) * fx + (cym - py) * fy < -disp:
+                continue  # back face of a closed polygon: a front face is always nearer
+            if wedge and _outside_wedge(px - cxm, py - cym, qx - cxm, qy - cym, Lx, Ly, Rx, Ry, disp):
+                continue
+            lo, hi, dist = _segment_span(px, py, qx, qy, cxm, cym, cref, sref, disp)
+            if dist > lim:
+                continue
+            dmin = dist - disp
+            ex = qx - px
+            ey = qy - py
+            nr = _spans(lo, hi, negpsi, ranges, step)
+            for rr in range(nr):
+                for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
+                    if best[i] <= dmin:
+                        continue  # a nearer hit already: this segment cannot win this beam
+                    t = _ray_segment(ox[j, i], oy[j, i], dx[j, i], dy[j, i], px, py, ex, ey)
+                    if t < best[i]:
+                        best[i] = t
+                        best_type[i] = 1
+                        best_idx[i] = k
+        # static circles
+        for q in range(ncc):
+            k = cand_circ[q]
+            x = circle[k, 0]
+            y = circle[k, 1]
+            r = circle[k, 2]
+            if wedge and _outside_wedge(x - cxm, y - cym, x - cxm, y - cym, Lx, Ly, Rx, Ry, disp + r):
+                continue
+            lo, hi, dist = _disc_span(x, y, r, cxm, cym, cref, sref, disp)
+            if dist > lim:
+                continue
+            dmin = dist - disp
+            nr = _spans(lo, hi, negpsi, ranges, step)
+            for rr in range(nr):
+                for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
+                    if best[i] <= dmin:
+                        continue
+                    t = _ray_circle(ox[j, i], oy[j, i], dx[j, i], dy[j, i], x, y, r)
+                    if t < best[i]:
+                        best[i] = t
+                        best_type[i] = 2
+                        best_idx[i] = k
         # volume edges: record every crossing of the beam's half line (the parity says inside/outside)
         for q in range(ncv):
             v = cand_vol[q]
@@ -786,7 +851,7 @@ def cast_frame(
                 lo, hi, dist = _segment_span(px, py, qx, qy, cxm, cym, cref, sref, disp)
                 ex = qx - px
                 ey = qy - py
-                nr = _spans(lo, hi, negpsi, ranges)
+                nr = _spans(lo, hi, negpsi, ranges, step)
                 for rr in range(nr):
                     for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
                         t = _ray_segment(ox[j, i], oy[j, i], dx[j, i], dy[j, i], px, py, ex, ey)
@@ -887,11 +952,8 @@ def cast_frame(
                 tp = best_type[i]
                 k = best_idx[i]
                 if tp == 1:
-                    ex = seg[k, 2] - seg[k, 0]
-                    ey = seg[k, 3] - seg[k, 1]
-                    ll = math.hypot(ex, ey)
-                    wnx = -ey / ll
-                    wny = ex / ll
+                    wnx = seg_facing[k, 2]
+                    wny = seg_facing[k, 3]
                 elif tp == 2:
                     wnx = (ox[j, i] + solid * dx[j, i] - circle[k, 0]) / circle[k, 2]
                     wny = (oy[j, i] + solid * dy[j, i] - circle[k, 1]) / circle[k, 2]

@@ -137,7 +137,7 @@ class Simulator:
             [
                 cfg.min_range, cfg.range_noise, cfg.quantization, cfg.dropout,
                 math.cos(math.radians(cfg.grazing_limit)) if cfg.grazing_limit < 90.0 else -1.0,
-                cfg.max_echoes, cfg.echo_gap, reach, cfg.max_range,
+                cfg.max_echoes, cfg.echo_gap, reach, cfg.max_range, 0.0 if cfg.focused else 1.0,
             ],
             dtype=np.float64,
         )
