@@ -4,11 +4,10 @@ Each element gets exactly one approximation, tried in the paper's order:
 
 1. **line-segment**: total-least-squares line; accepted iff ``delta1 <= tau1``, ``delta2 >= tau2`` and the
    element's extent along the line is at least ``min_line_length``.
-2. **circle-arc**: Taubin circle; accepted iff the fit is not degenerate, ``r <= circle_max_radius``,
-   ``delta1 <= tau1`` and ``delta2 >= tau2``.
+2. **circle-arc**: Taubin circle; accepted iff the fit is not degenerate, ``r <= circle_max_radius``, ``delta1
+   <= tau1`` and ``delta2 >= tau2``.
 3. **cubic spline**: a smoothing cubic spline ``(x(s), y(s))`` over the chord-length parameter ``s`` of the
-   points
-   ordered by bearing (see below); the element is then
+   points ordered by bearing (see below); the element is then
 
    - **smooth-curve** iff ``delta1 <= smooth_tau1`` and ``delta2 >= smooth_tau2`` (the silhouette is as
      consistent as the sensor noise allows: an open polygon, a building corner, a parked car),
@@ -18,16 +17,13 @@ Each element gets exactly one approximation, tried in the paper's order:
 
    The paper leaves these criteria open; the spline's smoothing is what makes them meaningful: its equivalent
    kernel spans at least ``spline_min_neighbours`` points (and at least ``spline_bandwidth`` m), so the spline
-   cannot interpolate point-to-point scatter, and its residuals measure the dispersion of the silhouette
-   about a
-   smooth curve. ``delta1``/``delta2`` are eqs. 2 and 3 with ``dist`` the distance to the spline (a dense
-   polyline
-   sampling of it, :func:`detector.fit.polyline_distances`).
+   cannot interpolate point-to-point scatter, and its residuals measure the dispersion of the silhouette about
+   a smooth curve. ``delta1``/``delta2`` are eqs. 2 and 3 with ``dist`` the distance to the spline (a dense
+   polyline sampling of it, :func:`detector.fit.polyline_distances`).
 
 Point order for the spline: by bearing seen from the vehicle origin, measured relative to the bearing of the
-element's centroid (so an element behind the vehicle is not cut at +-pi). A surface seen from one viewpoint
-is a
-function of bearing, so this is the order of the returns along it.
+element's centroid (so an element behind the vehicle is not cut at +-pi). A surface seen from one viewpoint is
+a function of bearing, so this is the order of the returns along it.
 
 Element results are struct-of-arrays (:class:`Elements`); ``Elements.element(j)`` gives one as a small frozen
 :class:`Element`.
@@ -265,8 +261,7 @@ class Element:
     params : dict
         The accepted approximation: ``{"centroid": (x, y), "incline": theta}`` for a line (m, rad in [0, pi)),
         ``{"center": (x, y), "radius": r}`` for a circle (m), ``{"curve": (k, 2) array}`` (the smoothing
-        spline's
-        values at the knots, m) for a curve.
+        spline's values at the knots, m) for a curve.
     delta1, delta2 : float
         Eq. 2 (m) and eq. 3 (fraction) against the accepted approximation.
     """
@@ -294,14 +289,13 @@ class Elements:
         TLS line of every element: centroid x, y (m) and incline angle (rad, [0, pi)).
     circle : ndarray of shape (J, 3)
         Taubin circle of elements that got past the line test: centre x, y and radius (m); NaN otherwise or
-        when
-        degenerate.
+        when degenerate.
     delta : ndarray of shape (J, 3, 2)
         ``delta[j, f] = (delta1, delta2)`` of approximation ``f`` (:data:`FIT_LINE`, :data:`FIT_CIRCLE`,
         :data:`FIT_SPLINE`); NaN where not tried.
     curve : ndarray of shape (M, 2)
-        Smoothing-spline values at the knots, aligned with ``index`` (m); NaN for elements that did not
-        reach it.
+        Smoothing-spline values at the knots, aligned with ``index`` (m); NaN for elements that did not reach
+        it.
     """
 
     cls: np.ndarray

@@ -1,19 +1,16 @@
 """Laser observation clustering (paper section IV-B).
 
-Connected-component labeling with a circular neighbouring window of variable size, eq. 1:
-``w(rho) = c * sqrt(rho)``, where ``rho`` is the point's range from its sensor centre.
+Connected-component labeling with a circular neighbouring window of variable size, eq. 1: ``w(rho) = c *
+sqrt(rho)``, where ``rho`` is the point's range from its sensor centre.
 
 Linking rule
 ------------
 Points ``i`` and ``j`` are linked iff ``|z_i - z_j| <= max(w_i, w_j)``, i.e. iff either lies in the other's
 window. Clusters are the connected components of that (symmetric) graph. Why ``max`` and not ``min``: the gap
 between consecutive returns of one surface grows with range, so the link between a near and a far return of
-the
-same surface must tolerate the larger gap; ``min`` would cut every receding surface (a wall at a grazing
-angle) at
-the first point where its spacing exceeds the near point's window. ``max`` also equals "the window of one
-point,
-drawn as a circle, contains the other", which is how eq. 1's circular window reads.
+the same surface must tolerate the larger gap; ``min`` would cut every receding surface (a wall at a grazing
+angle) at the first point where its spacing exceeds the near point's window. ``max`` also equals "the window
+of one point, drawn as a circle, contains the other", which is how eq. 1's circular window reads.
 
 Implementation: a uniform grid (an open-addressing hash from cell to its run of points in cell order), cells
 that are cliques united at once, cell pairs within reach tested once with early exits, and a union-find with
@@ -112,12 +109,12 @@ def cluster_points(xy, window, max_isolated):
 
     Notes
     -----
-    Points are bucketed into square cells of side ``s`` (the median window over sqrt 2). A
-    cell whose points' bounding box has a diagonal of at most their smallest window is a clique (all its
-    points are linked) and is united at once; other cells test their pairs. Every pair of cells within reach
-    is then tested once, from the cell with the larger window, skipped when the bounding boxes are farther
-    apart than that window; a point already in a clique's component skips that clique, and the test stops at
-    the first link between two cliques.
+    Points are bucketed into square cells of side ``s`` (the median window over sqrt 2). A cell whose points'
+    bounding box has a diagonal of at most their smallest window is a clique (all its points are linked) and
+    is united at once; other cells test their pairs. Every pair of cells within reach is then tested once,
+    from the cell with the larger window, skipped when the bounding boxes are farther apart than that window;
+    a point already in a clique's component skips that clique, and the test stops at the first link between
+    two cliques.
     """
     n = xy.shape[0]
     labels = np.full(n, -1, np.int64)

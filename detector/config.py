@@ -1,7 +1,7 @@
 """The detector's one typed configuration: every threshold of section IV-B to IV-D, with its default.
 
-Defaults are tuned for the simulated IBEO-Lux rig (range noise sigma_r = 0.04 m, 4 cm range quantization,
-0.25 deg beams, five sensors). The config that produced an output is stored with it
+Defaults are tuned for the simulated IBEO-Lux rig (range noise sigma_r = 0.04 m, 4 cm range quantization, 0.25
+deg beams, five sensors). The config that produced an output is stored with it
 (:meth:`DetectorConfig.to_dict`).
 """
 
@@ -23,10 +23,8 @@ class DetectorConfig:
     ----------
     c : float, default 0.3
         Amplification coefficient of eq. 1, in sqrt(m): a point at range ``rho`` (m) from its sensor centre
-        has a
-        circular neighbouring window of radius ``w(rho) = c * sqrt(rho)``. Two points ``i``, ``j`` are
-        linked iff
-        their distance is at most ``max(w_i, w_j)`` (see :mod:`detector.cluster`).
+        has a circular neighbouring window of radius ``w(rho) = c * sqrt(rho)``. Two points ``i``, ``j`` are
+        linked iff their distance is at most ``max(w_i, w_j)`` (see :mod:`detector.cluster`).
     min_range : float, default 0.3
         Ranges below this are clamped to it when computing ``w`` (the Lux's minimum range), so a point at the
         sensor centre still has a non-zero window.
@@ -44,31 +42,28 @@ class DetectorConfig:
         lines *long* line-segments; with it, a short element (a pole whose curvature is buried in the range
         noise) goes on to the circle test instead of passing as a line.
     circle_max_radius : float, default 500.0
-        A Taubin circle with a larger radius (or a degenerate fit) is not a circle-arc; the element goes on
-        to the
-        spline. Such a set is nearly straight and would have been accepted as a line if it were consistent.
+        A Taubin circle with a larger radius (or a degenerate fit) is not a circle-arc; the element goes on to
+        the spline. Such a set is nearly straight and would have been accepted as a line if it were
+        consistent.
     large_radius : float, default 2.0
-        Circle-arcs with a radius of at least this are *large-circle-arcs*: the ones whose centres make d2
-        and the
-        ones tested for concentricity (d19, d20). Poles and trunks stay out of it.
+        Circle-arcs with a radius of at least this are *large-circle-arcs*: the ones whose centres make d2 and
+        the ones tested for concentricity (d19, d20). Poles and trunks stay out of it.
     spline_bandwidth : float, default 0.3
         Smallest bandwidth ``h`` (m of arc length) of the smoothing spline's equivalent kernel. The smoothing
-        parameter of the penalized objective ``sum (y_i - g(s_i))^2 + lam * int g''(s)^2 ds`` is
-        ``lam = h_eff^4 * N / L`` (``N`` points over arc length ``L``), which gives a kernel of width
-        ``h_eff``
+        parameter of the penalized objective ``sum (y_i - g(s_i))^2 + lam * int g''(s)^2 ds`` is ``lam =
+        h_eff^4 * N / L`` (``N`` points over arc length ``L``), which gives a kernel of width ``h_eff``
         whatever the point density (Silverman 1984).
     spline_min_neighbours : float, default 4.0
         ``h_eff = max(spline_bandwidth, spline_min_neighbours * median point spacing)``: the spline always
-        averages
-        over about this many neighbours, so it cannot interpolate point-to-point scatter (vegetation).
+        averages over about this many neighbours, so it cannot interpolate point-to-point scatter
+        (vegetation).
     smooth_tau1, smooth_tau2 : float, default 0.05, 0.8
         smooth-curve: the spline's delta1 <= ``smooth_tau1`` and delta2 >= ``smooth_tau2``, i.e. the
-        silhouette is
-        as consistent as the sensor noise allows.
+        silhouette is as consistent as the sensor noise allows.
     noisy_tau1, noisy_tau2 : float, default 0.3, 0.3
         noisy-curve: not smooth, but delta1 <= ``noisy_tau1`` and delta2 >= ``noisy_tau2``: a silhouette
-        exists but
-        is dispersed well beyond sensor noise. Everything else is non-qualified (no consistent silhouette).
+        exists but is dispersed well beyond sensor noise. Everything else is non-qualified (no consistent
+        silhouette).
     spline_samples : int, default 4
         dist() to a spline is the distance to a polyline that samples each knot interval at this many
         sub-steps.

@@ -255,8 +255,8 @@ class SceneDescriptors(TransformerMixin, BaseEstimator):
     different sizes, so ``X`` is not a 2D feature matrix. A 2D array of shape (n, k) is also accepted, as n
     fixed-size range scans (a laser scan's usual form): row ``i`` holds the ranges (m, >= 0) of ``k`` beams
     evenly spread over ``range_fov`` centred on the x axis, beam ``j`` at bearing ``-fov/2 + fov * (j + 0.5) /
-    k``, from the vehicle origin. This is also what scikit-learn's estimator checks feed.
-    Output: ndarray of shape (n, 20), columns ``d1`` .. ``d20``. ``fit`` learns nothing.
+    k``, from the vehicle origin. This is also what scikit-learn's estimator checks feed. Output: ndarray of
+    shape (n, 20), columns ``d1`` .. ``d20``. ``fit`` learns nothing.
     """
 
     def __init__(self, config=None, sensor_origins=None, range_fov=2 * np.pi):

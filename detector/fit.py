@@ -1,23 +1,18 @@
 """Compiled geometric approximations of one element (paper section IV-C) and their dist() functions.
 
-All kernels are ``@njit(cache=True)`` and take contiguous float64 arrays of one element's points
-(vehicle frame, m):
+All kernels are ``@njit(cache=True)`` and take contiguous float64 arrays of one element's points (vehicle
+frame, m):
 
-- :func:`fit_line`: total least squares (orthogonal regression, the principal axis of the point
-  covariance), so a
-  vertical line is as well conditioned as a horizontal one. The slope is reported as the incline angle in
+- :func:`fit_line`: total least squares (orthogonal regression, the principal axis of the point covariance),
+  so a vertical line is as well conditioned as a horizontal one. The slope is reported as the incline angle in
   [0, pi).
 - :func:`fit_circle`: Taubin's algebraic circle fit (Taubin 1991), solved by Newton's method on its
-  characteristic
-  polynomial from 0, as in Chernov's reference implementation.
+  characteristic polynomial from 0, as in Chernov's reference implementation.
 - :func:`smoothing_spline`: Reinsch's penalized cubic smoothing spline (Green & Silverman 1994, ch. 2):
-  minimizes
-  ``sum_i (y_i - g(t_i))^2 + lam * int g''(t)^2 dt`` (scipy's ``make_smoothing_spline`` objective with unit
-  weights)
-  by one O(n) banded LDL^T solve of ``(R + lam Q^T Q) gamma = Q^T y``.
+  minimizes ``sum_i (y_i - g(t_i))^2 + lam * int g''(t)^2 dt`` (scipy's ``make_smoothing_spline`` objective
+  with unit weights) by one O(n) banded LDL^T solve of ``(R + lam Q^T Q) gamma = Q^T y``.
 - :func:`spline_polyline` and :func:`polyline_distances`: dist() to a spline is the distance to a dense
-  polyline
-  sampling of it, searched in a window of knots around each point's own knot.
+  polyline sampling of it, searched in a window of knots around each point's own knot.
 """
 
 from __future__ import annotations
@@ -277,10 +272,8 @@ def polyline_distances(p, poly, samples, window, out):
     """Distance of point ``p[i]`` to the polyline ``poly`` near knot ``i``.
 
     Point ``i`` is searched over the segments of knot intervals ``i - window .. i + window - 1``, i.e.
-    vertices
-    ``(i - window) * samples .. (i + window) * samples``: the exact distance to the sampled spline whenever
-    the
-    nearest point lies in that window, an upper bound otherwise.
+    vertices ``(i - window) * samples .. (i + window) * samples``: the exact distance to the sampled spline
+    whenever the nearest point lies in that window, an upper bound otherwise.
     """
     n = p.shape[0]
     nv = poly.shape[0]

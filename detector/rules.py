@@ -21,8 +21,8 @@ def apply_rules(d: np.ndarray) -> np.ndarray:
     3. Failure if there are only noisy elements (``d5 == d13 > 0``).
     4. Failure if there are only non-qualified elements (``d5 == d15 > 0``).
     5. Favorable if there is at least one smooth curve (``d11 >= 1``).
-    6. Favorable if there are at least two elements in {line-segment, circle-arc, non-qualified}
-       (``d7 + d9 + d15 >= 2``).
+    6. Favorable if there are at least two elements in {line-segment, circle-arc, non-qualified} (``d7 + d9 +
+       d15 >= 2``).
     7. Otherwise failure (an empty scan included).
 
     Parameters
@@ -49,8 +49,8 @@ def apply_rules(d: np.ndarray) -> np.ndarray:
 class RuleClassifier(ClassifierMixin, BaseEstimator):
     """Inference rules for SLAM failure detection (paper IV-E.1), as a classifier needing no training.
 
-    ``fit`` learns nothing: it validates ``X`` and records ``classes_ = [-1, 1]``. ``predict`` works
-    unfitted too, since the rules are fixed.
+    ``fit`` learns nothing: it validates ``X`` and records ``classes_ = [-1, 1]``. ``predict`` works unfitted
+    too, since the rules are fixed.
 
     Examples
     --------
