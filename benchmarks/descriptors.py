@@ -25,6 +25,7 @@ from scipy.interpolate import make_smoothing_spline  # noqa: E402
 from scipy.spatial import cKDTree  # noqa: E402
 
 from detector import DetectorConfig, describe, extract  # noqa: E402
+from detector.fit import smoothing_spline, spline_polyline  # noqa: E402
 
 
 # ------------------------------------------------------------------------------------------- reference
@@ -66,6 +67,15 @@ def _taubin(p):
     ux = (mxz * (myy - xr) - myz * mxy) / det / 2
     uy = (myz * (mxx - xr) - mxz * mxy) / det / 2
     return ux + m[0], uy + m[1], np.sqrt(ux * ux + uy * uy + mz)
+
+
+def _polyline_distance(p, poly):
+    """Distance of every point to the polyline (all segments, numpy broadcasting)."""
+    a, e = poly[:-1], np.diff(poly, axis=0)
+    ll = np.maximum((e * e).sum(1), 1e-300)
+    u = np.clip((((p[:, None, :] - a[None]) * e[None]).sum(-1)) / ll, 0.0, 1.0)
+    near = a[None] + u[..., None] * e[None]
+    return np.sqrt(((near - p[:, None, :]) ** 2).sum(-1)).min(axis=1)
 
 
 def reference_extract(xy, cfg: DetectorConfig):
@@ -123,10 +133,14 @@ def reference_extract(xy, cfg: DetectorConfig):
         h = max(cfg.spline_bandwidth, cfg.spline_min_neighbours * np.median(steps))
         lam = h**4 * len(p) / t[-1]
         tt = np.linspace(0, t[-1], (len(p) - 1) * cfg.spline_samples + 1)
-        curve = np.c_[
-            make_smoothing_spline(t, ps[:, 0], lam=lam)(tt), make_smoothing_spline(t, ps[:, 1], lam=lam)(tt)
-        ]
-        dist = np.sqrt(((ps[:, None, :] - curve[None, :, :]) ** 2).sum(-1)).min(axis=1)
+        if len(p) >= 5:
+            sx = make_smoothing_spline(t, ps[:, 0], lam=lam)
+            sy = make_smoothing_spline(t, ps[:, 1], lam=lam)
+            curve = np.c_[sx(tt), sy(tt)]
+        else:  # scipy needs 5 points: the compiled spline, sampled the same way
+            g, gam = smoothing_spline(t, ps, lam)
+            curve = spline_polyline(t, g, gam, cfg.spline_samples)
+        dist = _polyline_distance(ps, curve)
         d1, d2 = _deltas(dist, cfg.sigma)
         if d1 <= cfg.smooth_tau1 and d2 >= cfg.smooth_tau2:
             classes.append(3)
