@@ -205,31 +205,49 @@ def _likelihood_field(px, py, x0, y0, res, nx, ny, kernel, kr):
 
 
 @njit(cache=True)
-def _scores(grid, x0, y0, res, sx, sy, cx, cy, offsets, yaws):
-    """Mean field value of the scan (sx, sy) rotated by each yaw about (cx, cy) and shifted by each offset."""
+def _scores_sorted(grid, x0, y0, res, sx, sy, cx, cy, cand):
+    """Mean field value of the scan (sx, sy) at each candidate (dx, dy, dyaw) of ``cand`` (C, 3), sorted by
+    dyaw: rotated by dyaw about (cx, cy), then shifted by (dx, dy). The scan is rotated once per yaw."""
     nx, ny = grid.shape
     n = sx.shape[0]
-    out = np.zeros((yaws.shape[0], offsets.shape[0]))
+    out = np.zeros(cand.shape[0])
     gx = np.empty(n)
     gy = np.empty(n)
-    for a in range(yaws.shape[0]):
-        c = math.cos(yaws[a])
-        s = math.sin(yaws[a])
-        for k in range(n):
-            dx = sx[k] - cx
-            dy = sy[k] - cy
-            gx[k] = (cx + c * dx - s * dy - x0) / res
-            gy[k] = (cy + s * dx + c * dy - y0) / res
-        for o in range(offsets.shape[0]):
-            ox = offsets[o, 0] / res
-            oy = offsets[o, 1] / res
-            acc = 0.0
+    last = np.inf
+    for o in range(cand.shape[0]):
+        if cand[o, 2] != last:
+            last = cand[o, 2]
+            c = math.cos(last)
+            s = math.sin(last)
             for k in range(n):
-                i = int(math.floor(gx[k] + ox))
-                j = int(math.floor(gy[k] + oy))
-                if i >= 0 and i < nx and j >= 0 and j < ny:
-                    acc += grid[i, j]
-            out[a, o] = acc / n
+                dx = sx[k] - cx
+                dy = sy[k] - cy
+                gx[k] = (cx + c * dx - s * dy - x0) / res
+                gy[k] = (cy + s * dx + c * dy - y0) / res
+        ox = cand[o, 0] / res
+        oy = cand[o, 1] / res
+        acc = 0.0
+        for k in range(n):
+            i = int(math.floor(gx[k] + ox))
+            j = int(math.floor(gy[k] + oy))
+            if i >= 0 and i < nx and j >= 0 and j < ny:
+                acc += grid[i, j]
+        out[o] = acc / n
+    return out
+
+
+#: Candidate yaws are rounded to this (radians, 0.05 deg: 3.5 cm at 40 m) so that the scan is rotated
+#: once per distinct yaw.
+_YAW_QUANTUM = np.deg2rad(0.05)
+
+
+def _scores(grid, x0, y0, res, sx, sy, cx, cy, cand):
+    """:func:`_scores_sorted` for candidates in any order (yaws rounded to ``_YAW_QUANTUM``)."""
+    cand = np.array(cand, dtype=np.float64)
+    cand[:, 2] = np.round(cand[:, 2] / _YAW_QUANTUM) * _YAW_QUANTUM
+    order = np.argsort(cand[:, 2], kind="stable")
+    out = np.empty(len(cand))
+    out[order] = _scores_sorted(grid, x0, y0, res, sx, sy, cx, cy, cand[order])
     return out
 
 
@@ -277,9 +295,14 @@ def ambiguity(
     The map is turned into a likelihood field ``exp(-d^2 / (2 sigma^2))`` (d: distance to the nearest map
     point, on a grid of ``resolution``). The scan, thinned to one point per ``voxel`` cell (so a long wall
     counts by its length, not by its number of beams) and placed at the true pose, is scored (mean field
-    value over its points) at every candidate pose: translations on a grid of ``step`` inside the disc
-    of radius ``window`` around the truth, times the rotations ``yaws_deg`` about the vehicle. The best
-    far candidate (translation > ``far``) is refined on a grid four times finer.
+    value over its points) at every candidate pose: translations on a grid of ``step`` through the truth,
+    inside the motion-prior window (the disc of radius ``window`` around the previous pose: where the
+    vehicle can be one scan period later, knowing nothing of its speed), times the rotations ``yaws_deg``
+    about the vehicle. A candidate's rotation also follows the current curvature of the motion (the true
+    yaw change per metre of the last period), so that sliding along a curved road, around concentric
+    arcs, is one of the candidates. The competitors are the far candidates (translation > ``far`` from
+    the truth) that are local maxima of the score over their neighbours in x, y and yaw: other modes, not
+    the flank of the truth's own peak. The best one is refined on a grid four times finer.
 
     The evidence for the truth is ``E = (best near score - best far score) * C``, C the number of occupied
     thinning cells, with scores the mean field value over the scored points: about how many scan cells
@@ -292,8 +315,9 @@ def ambiguity(
     scan_xy : array of shape (N, 2), metres, frame t. All returns (a matcher sees them all).
     map_xy : array of shape (M, 2), metres, frame t-1: the local map M_{t-1}.
     true_pose_delta : array of shape (3,), the true pose of frame t in frame t-1.
-    window : float, metres, radius of the motion-prior window (default :data:`PRIOR_WINDOW`,
-        ``V_MAX * DT`` = 130 km/h at 12.5 Hz = 2.89 m).
+    window : float, metres, radius of the motion-prior window around the previous pose (default
+        :data:`PRIOR_WINDOW`, ``V_MAX * DT`` = 130 km/h at 12.5 Hz = 2.89 m). At speed v, a row of
+        identical poles is ambiguous up to a spacing of ``window + v * DT`` (3.7 m at 10 m/s).
     far : float, metres, a candidate farther than this from the truth is "far" (default 0.5 m).
     step : float, metres, translation grid step.
     yaws_deg : sequence of float, the rotations tried, degrees.
@@ -323,8 +347,11 @@ def ambiguity(
     yaws = np.deg2rad(np.asarray(yaws_deg, dtype=np.float64))
     # only the part of the map that a candidate can reach matters: the scan's bounding box, grown by the
     # window, the rotation sweep and the field's reach
-    reach = np.hypot(sx - d[0], sy - d[1]).max() * np.abs(yaws).max(initial=0.0)
-    margin = window + reach + 3.0 * sigma + resolution
+    travel = math.hypot(d[0], d[1])
+    kappa = d[2] / travel if travel > 1e-3 else 0.0
+    max_yaw = np.abs(yaws).max(initial=0.0) + abs(kappa) * (window + travel)
+    reach = np.hypot(sx - d[0], sy - d[1]).max() * min(max_yaw, math.pi)
+    margin = window + math.hypot(d[0], d[1]) + reach + 3.0 * sigma + resolution
     x0, y0 = sx.min() - margin, sy.min() - margin
     nx = int(math.ceil((sx.max() + margin - x0) / resolution))
     ny = int(math.ceil((sy.max() + margin - y0) / resolution))
@@ -333,14 +360,25 @@ def ambiguity(
     kernel = np.exp(-(k[:, None] ** 2 + k[None, :] ** 2) / (2.0 * sigma**2)).astype(np.float32)
     # a map point stands for the centre of its cell, and so does a scan point in _scores
     grid = _likelihood_field(map_xy[:, 0], map_xy[:, 1], x0, y0, resolution, nx, ny, kernel, kr)
-    m = int(math.floor(window / step))
+    # candidates: a lattice through the truth, inside the window around the previous pose (the origin
+    # of frame t-1); the truth itself is always a candidate, even beyond the window
+    m = int(math.ceil((window + math.hypot(d[0], d[1])) / step))
     g = np.arange(-m, m + 1) * step
     ox, oy = np.meshgrid(g, g, indexing="ij")
     offsets = np.c_[ox.ravel(), oy.ravel()]
     dist = np.hypot(offsets[:, 0], offsets[:, 1])
-    inside = dist <= window + 1e-9
+    inside = (np.hypot(offsets[:, 0] + d[0], offsets[:, 1] + d[1]) <= window + 1e-9) | (dist < 1e-9)
+    # the yaw of a candidate follows the current curvature of the motion, so that sliding along a curved
+    # road (around concentric arcs) is a candidate too; yaws_deg are tried about that
+    hx, hy = math.cos(d[2]), math.sin(d[2])
+
+    def candidates(off, yaw):
+        return np.c_[off, yaw + kappa * (off[:, 0] * hx + off[:, 1] * hy)]
+
     scores = np.full((len(yaws), len(offsets)), -np.inf)
-    scores[:, inside] = _scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], offsets[inside], yaws)
+    for a, yaw in enumerate(yaws):
+        scores[a, inside] = _scores(grid, x0, y0, resolution, sx, sy, d[0], d[1],
+                                    candidates(offsets[inside], yaw))
     is_far = inside & (dist > far)
     near_best = float(scores[:, inside & ~is_far].max())
     # a competitor is a far candidate that is a local maximum over its neighbours in x, y and yaw: a
@@ -355,9 +393,9 @@ def ambiguity(
     far_best = float(far_scores[a, o])
     fine = _disc_offsets(0.5 * step, 0.25 * step) + offsets[o]
     r = np.hypot(fine[:, 0], fine[:, 1])
-    fine = fine[(r > far) & (r <= window + 1e-9)]
+    fine = fine[(r > far) & (np.hypot(fine[:, 0] + d[0], fine[:, 1] + d[1]) <= window + 1e-9)]
     if len(fine):
-        refined = _scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], fine, yaws[a:a + 1])
+        refined = _scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], candidates(fine, yaws[a]))
         far_best = max(far_best, float(refined.max()))
     # the scores are means over the scored points: scale to all occupied cells, so that thinning to
     # max_points does not change the evidence
