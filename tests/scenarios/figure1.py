@@ -77,6 +77,11 @@ def _pole_rows(spacing, y=4.0, x0=-60.0, x1=120.0):
     return tuple(Circle(np.array([x, s]), 0.15, kind="pole") for x in xs for s in (-y, y))
 
 
+def poles(spacing: float):
+    """Identical poles every ``spacing`` metres on both sides (Fig. 1e with a chosen spacing)."""
+    return Scene(f"poles-{spacing:g}", static=_pole_rows(spacing), trajectory=_line())
+
+
 def poles_close():
     """Fig. 1e: identical poles every 2 m on both sides, closer than the 2.9 m prior window."""
     return Scene("poles-close", static=_pole_rows(2.0), trajectory=_line()), -1

@@ -85,6 +85,19 @@ def test_poles_within_window_flag_ambiguity_wider_do_not():
     assert np.median(wide) < 0.5 * threshold
 
 
+@pytest.mark.parametrize(("spacing", "ambiguous"), [(3.1, True), (4.5, False)])
+def test_pole_spacing_against_window_around_previous_pose(spacing, ambiguous):
+    # at 10 m/s the truth is 0.8 m ahead of the previous pose, so a pole pitch s behind it is reachable
+    # when s - 0.8 <= 2.89 m: 3.1 m is ambiguous although it exceeds the window radius, 4.5 m is not
+    scene = figure1.poles(spacing)
+    amb = np.array([s["ambiguity"] for _, s in labeled_frames(scene, 0, 1, FRAMES)])
+    flagged = amb > default_rule().ambiguity
+    if ambiguous:
+        assert np.mean(flagged) >= MAJORITY
+    else:
+        assert not flagged.any()
+
+
 def test_rule_is_what_decides():
     # the same signals with the ambiguity threshold raised out of reach make the close poles favorable
     lenient = LabelRule(ambiguity=1e9)
