@@ -425,12 +425,14 @@ class LabelRule:
       inside the match tolerance (15 cm, 1 deg). Measured (25 frames, seed 0): the salient cases have
       sigma_xy <= 0.006 m (boulder 0.002-0.006, converging 0.0035, poles 0.001-0.004, urban <= 0.0013);
       one roadside, parallel walls, the tunnel, vegetation and traffic without static geometry reach the
-      1000 m cap; the roundabout (concentric arcs) 0.10-0.11 m with a yaw sigma of 0.30-0.34 deg.
+      1000 m cap; the roundabout (concentric arcs) 0.10-0.11 m with a yaw sigma of 0.30-0.34 deg (the
+      polyline facets of the rings carry a little information about the rotation about their centre).
     - ``ambiguity`` 0.9: a frame is ambiguous when the truth beats the best second mode by about one
-      0.3 m cell or less. Measured: poles every 2 m (inside the 2.9 m window) 0.92-1.66, corridor-like
-      cases >= 1.07, poles every 12 m <= 0.14, converging roadsides (15 deg) and urban corners ~0, the
-      roadside with a boulder 0.36-1.34 (median 0.59; the frames above 0.9 are the first ones of the
-      sequence, whose map holds one or two frames).
+      0.3 m cell or less. Measured: poles every 2 m 0.92-1.66 (every 3.1 m, beyond the 2.9 m window
+      radius but reachable from the previous pose at 10 m/s: above 0.9 on 79-100 % of frames; every
+      4.5 m: <= 0.004), corridor-like cases and the roundabout >= 1.07, poles every 12 m <= 0.14,
+      converging roadsides (15 deg) and urban corners ~0, the roadside with a boulder 0.36-1.34 (median
+      0.59; the frames above 0.9 are the first ones of the sequence, whose map holds one or two frames).
     - ``match_translation`` 0.15 m and ``match_rotation_deg`` 1 deg are the paper's Table IV values.
     """
 
