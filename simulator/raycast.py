@@ -257,14 +257,27 @@ def beam_rays(pose0, pose1, mounts, vcos, vsin, frac):
     oy = np.empty((S, B))
     dx = np.empty((S, B))
     dy = np.empty((S, B))
+    c0 = math.cos(pose0[2])
+    s0 = math.sin(pose0[2])
+    c = c0
+    s = s0
     for i in range(B):
         f = frac[i]
         px = pose0[0] + f * (pose1[0] - pose0[0])
         py = pose0[1] + f * (pose1[1] - pose0[1])
         if dyaw != 0.0 or i == 0:
-            yaw = pose0[2] + f * dyaw
-            c = math.cos(yaw)
-            s = math.sin(yaw)
+            # cos / sin of yaw0 + phi; phi is small within a sweep, where a 5th-order series is exact to
+            # 1e-13 and much cheaper than two more trigonometric calls per beam
+            phi = f * dyaw
+            if abs(phi) < 0.02:
+                p2 = phi * phi
+                cphi = 1.0 - p2 * (0.5 - p2 * (1.0 / 24.0 - p2 / 720.0))
+                sphi = phi * (1.0 - p2 * (1.0 / 6.0 - p2 * (1.0 / 120.0 - p2 / 5040.0)))
+                c = c0 * cphi - s0 * sphi
+                s = s0 * cphi + c0 * sphi
+            else:
+                c = math.cos(pose0[2] + phi)
+                s = math.sin(pose0[2] + phi)
         for j in range(S):
             mx = mounts[j, 0]
             my = mounts[j, 1]
@@ -424,16 +437,20 @@ def _uniform(state):
 
 @njit(cache=True, inline="always")
 def _normal(state, spare):
-    """Standard normal (Box-Muller, the second value kept in ``spare`` = [has_spare, value])."""
+    """Standard normal (Marsaglia's polar method; the second value is kept in ``spare`` = [has, value])."""
     if spare[0] != 0.0:
         spare[0] = 0.0
         return spare[1]
-    u1 = 1.0 - _uniform(state)
-    u2 = _uniform(state)
-    r = math.sqrt(-2.0 * math.log(u1))
+    while True:
+        u = 2.0 * _uniform(state) - 1.0
+        v = 2.0 * _uniform(state) - 1.0
+        q = u * u + v * v
+        if 0.0 < q < 1.0:
+            break
+    f = math.sqrt(-2.0 * math.log(q) / q)
     spare[0] = 1.0
-    spare[1] = r * math.sin(TWO_PI * u2)
-    return r * math.cos(TWO_PI * u2)
+    spare[1] = v * f
+    return u * f
 
 
 @njit(cache=True, inline="always")

@@ -18,6 +18,7 @@ travelled, and is composed onto the previous odometry pose.
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Iterator
 from dataclasses import dataclass
 
@@ -76,6 +77,10 @@ class Frame:
     def n(self) -> int:
         """Number of returns."""
         return len(self.range)
+
+
+#: scene -> {(seed, rate, odometry noises): (k, odometry pose of frame k)}, see Simulator.odometry_before
+_ODOM_MEMO: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def frame_rng(seed: int, k: int) -> np.random.Generator:
@@ -166,13 +171,17 @@ class Simulator:
         ox, oy, dx, dy = beam_rays(p0, p1, self.rig.mounts, self.vcos, self.vsin, self.frac)
         return ox, oy, dx, dy, t0 + self.frac * self.sweep
 
-    def odometry_increment(self, k: int, rng: np.random.Generator) -> tuple:
-        """Noisy odometry increment from frame ``k - 1`` to ``k``; draws 3 normals from ``rng``."""
+    def odometry_increment(self, k: int, rng: np.random.Generator, poses=None) -> tuple:
+        """Noisy odometry increment from frame ``k - 1`` to ``k``; draws 3 normals from ``rng``.
+
+        ``poses`` optionally gives the true poses of frames ``k - 1`` and ``k`` (to save recomputing them).
+        """
         z = rng.standard_normal(3)
         if k == 0:
             return (0.0, 0.0, 0.0)
         per = self.period
-        rel = _relative(self.pose((k - 1) * per), self.pose(k * per))
+        a, b = poses if poses is not None else (self.pose((k - 1) * per), self.pose(k * per))
+        rel = _relative(a, b)
         d = math.hypot(rel[0], rel[1])
         cfg = self.config
         return (
@@ -181,17 +190,43 @@ class Simulator:
             rel[2] + cfg.odom_yaw_noise * d * z[2],
         )
 
+    def _odom_key(self, seed: int) -> tuple:
+        cfg = self.config
+        return (int(seed), cfg.rate, cfg.odom_noise, cfg.odom_yaw_noise)
+
     def odometry_before(self, seed: int, start: int) -> tuple:
-        """The odometry pose of frame ``start - 1`` (the true start pose for ``start == 0``)."""
+        """The odometry pose of frame ``start - 1`` (the true start pose for ``start == 0``).
+
+        It sums the increments of frames 1 .. start - 1, each drawn from its own frame's generator. The
+        last odometry pose computed for this scene and seed is remembered (per scene object), so shards
+        of one sequence rendered one after the other in a process do not sum from frame 1 again.
+        """
         odom = tuple(self.pose(0.0))
-        for k in range(1, start):
-            odom = _compose(odom, self.odometry_increment(k, frame_rng(seed, k)))
+        first = 1
+        memo = _ODOM_MEMO.get(self.scene, {}).get(self._odom_key(seed))
+        if memo is not None and memo[0] <= start - 1:
+            first, odom = memo[0] + 1, memo[1]
+        per = self.period
+        prev = self.pose((first - 1) * per)
+        for k in range(first, start):
+            pose = self.pose(k * per)
+            odom = _compose(odom, self.odometry_increment(k, frame_rng(seed, k), (prev, pose)))
+            prev = pose
         return odom
 
-    def render(self, k: int, rng: np.random.Generator, odom) -> Frame:
-        """Render frame ``k`` with its generator ``rng`` (odometry draws already taken)."""
+    def _remember(self, seed: int, k: int, odom: tuple) -> None:
+        try:
+            _ODOM_MEMO.setdefault(self.scene, {})[self._odom_key(seed)] = (k, odom)
+        except TypeError:  # pragma: no cover - a scene that cannot be weakly referenced
+            pass
+
+    def render(self, k: int, rng: np.random.Generator, odom, pose=None) -> Frame:
+        """Render frame ``k`` with its generator ``rng`` (odometry draws already taken).
+
+        ``pose`` optionally gives the true pose at ``k / rate`` (to save recomputing it).
+        """
         t0 = k * self.period
-        p0 = self.pose(t0)
+        p0 = self.pose(t0) if pose is None else pose
         p1 = self.pose(t0 + self.sweep) if self.sweep > 0 else p0
         out = cast_frame(p0, p1, t0, self.sweep, *self._tables, int(rng.integers(0, 2**63 - 1)))
         xy, rng_, ang, sen, beam, echo, stamp, obj, kind, normal, inc = out
@@ -209,10 +244,15 @@ class Simulator:
         if start >= stop:
             return
         odom = self.odometry_before(seed, start)
+        per = self.period
+        prev = self.pose((start - 1) * per) if start > 0 else None
         for k in range(start, stop):
             rng = frame_rng(seed, k)
-            odom = _compose(odom, self.odometry_increment(k, rng))
-            yield self.render(k, rng, odom)
+            pose = self.pose(k * per)
+            odom = _compose(odom, self.odometry_increment(k, rng, (prev, pose)))
+            self._remember(seed, k, odom)
+            yield self.render(k, rng, odom, pose)
+            prev = pose
 
 
 def _check_int(name: str, value) -> int:

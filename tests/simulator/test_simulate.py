@@ -76,6 +76,17 @@ def test_sharded_frames_are_byte_identical():
         assert all(_same(x, y) for x, y in zip(part, full[start:start + m], strict=True))
 
 
+def test_consecutive_shards_of_one_scene_object_match_the_full_run():
+    # the second and third shard start from the remembered odometry of the previous one
+    full = list(simulate(_street(frames=12), seed=8))
+    sc = _street(frames=12)
+    parts = [f for a, m in ((0, 4), (4, 5), (9, 3)) for f in simulate(sc, seed=8, start=a, frames=m)]
+    assert all(_same(x, y) for x, y in zip(parts, full, strict=True))
+    # and going back to an earlier start still works
+    again = list(simulate(sc, seed=8, start=2, frames=2))
+    assert all(_same(x, y) for x, y in zip(again, full[2:4], strict=True))
+
+
 def test_odometry_without_noise_follows_the_truth():
     for f in simulate(_street(sensor={"odom_noise": 0.0, "odom_yaw_noise": 0.0})):
         assert np.allclose(f.odom, f.pose, atol=1e-9)
