@@ -70,6 +70,16 @@ def _deltas(dist, sigma):
 
 
 @njit(cache=True)
+def _diamond(x, y):
+    """A pseudo-angle of (x, y) in [0, 4): monotone in atan2(y, x) taken in [0, 2 pi), and cheaper."""
+    if x == 0.0 and y == 0.0:
+        return 0.0
+    if y >= 0.0:
+        return y / (x + y) if x >= 0.0 else 1.0 - x / (-x + y)
+    return 2.0 - y / (-x - y) if x < 0.0 else 3.0 + x / (x - y)
+
+
+@njit(cache=True)
 def _extent(p, theta):
     ux = np.cos(theta)
     uy = np.sin(theta)
@@ -184,7 +194,8 @@ def characterize_elements(xy, labels, n_el, params):
             uy = 0.0
         bear = np.empty(k)
         for q in range(k):
-            bear[q] = np.arctan2(ux * p[q, 1] - uy * p[q, 0], ux * p[q, 0] + uy * p[q, 1])
+            # pseudo-angle of the bearing relative to the centroid's, cut opposite to it
+            bear[q] = _diamond(-(ux * p[q, 0] + uy * p[q, 1]), -(ux * p[q, 1] - uy * p[q, 0]))
         o = np.argsort(bear)
         ps = np.empty((k, 2))
         for q in range(k):
