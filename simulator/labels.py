@@ -41,7 +41,7 @@ from scenes.errors import SpecError
 from scenes.kinds import KIND_CODE, KINDS, STATIC_KINDS
 
 from .localmap import MAP_FRAMES, LocalMap
-from .match import match_error, relative
+from .match import match_error, pose_error, prepare, register_clouds, relative
 
 __all__ = [
     "AMBIGUITY_FAR",
@@ -538,13 +538,14 @@ def _add(profile, key, seconds) -> None:
         profile[key] = profile.get(key, 0.0) + seconds
 
 
-def frame_signals(frame, local_map: LocalMap, prev_odom, profile: dict | None = None) -> dict:
+def frame_signals(frame, local_map: LocalMap, prev_odom, profile: dict | None = None, cloud=None) -> dict:
     """Label signals of one frame against the map of the frames before it (no ``label`` key).
 
     ``frame`` needs ``xy``, ``normal``, ``incidence``, ``kind``, ``pose`` and ``odom``; ``prev_odom`` is the
-    odometry pose (3,) of the newest frame in ``local_map`` (ignored when the map is empty). If
-    ``profile`` is a dict, the seconds of each stage are added to its keys ``crb+map``, ``ambiguity``
-    and ``match``.
+    odometry pose (3,) of the newest frame in ``local_map`` (ignored when the map is empty). ``cloud`` is
+    the frame's matcher cloud (:func:`simulator.match.prepare`), made here when not given; the map's
+    frames must carry theirs (``LocalMap.add(..., cloud=...)``). If ``profile`` is a dict, the seconds
+    of each stage are added to its keys ``crb+map``, ``ambiguity`` and ``match``.
     """
     clock = time.perf_counter
     t0 = clock()
@@ -560,7 +561,9 @@ def frame_signals(frame, local_map: LocalMap, prev_odom, profile: dict | None = 
     t1 = clock()
     amb = ambiguity(frame.xy, map_xy, true_delta)
     t2 = clock()
-    merr = match_error(frame.xy, map_xy, prior, true_delta)
+    if cloud is None:
+        cloud = prepare(frame.xy)
+    merr = pose_error(true_delta, register_clouds(cloud, local_map.clouds(), prior))
     t3 = clock()
     _add(profile, "crb+map", t1 - t0)
     _add(profile, "ambiguity", t2 - t1)
@@ -615,13 +618,16 @@ def labeled_frames(
         except StopIteration:
             return
         _add(profile, "simulate", clock() - t0)
+        t1 = clock()
+        cloud = prepare(frame.xy)
+        _add(profile, "match", clock() - t1)
         if frame.index >= start:
-            signals = frame_signals(frame, local_map, prev_odom, profile)
+            signals = frame_signals(frame, local_map, prev_odom, profile, cloud)
             signals["label"] = rule.apply(signals)[()]
             if profile is not None:
                 profile["frames"] = profile.get("frames", 0) + 1
             yield frame, signals
-        t1 = clock()
-        local_map.add(frame.pose, frame.xy)
+        t2 = clock()
+        local_map.add(frame.pose, frame.xy, cloud)
         prev_odom = frame.odom
-        _add(profile, "crb+map", clock() - t1)
+        _add(profile, "crb+map", clock() - t2)

@@ -11,7 +11,7 @@ from collections import deque
 
 import numpy as np
 
-from .match import inverse_transform, transform
+from .match import inverse_transform, relative, transform
 
 #: Number of previous frames in the local map M_{t-1}. At 12.5 Hz and 10 m/s, 5 frames cover 4 m of
 #: road: enough overlap for matching, short enough that a label stays local to its frame.
@@ -31,6 +31,8 @@ class LocalMap:
             raise ValueError(f"local map frames must be >= 1, but was {frames!r}")
         self.frames = int(frames)
         self._scans: deque = deque(maxlen=self.frames)
+        self._poses: deque = deque(maxlen=self.frames)
+        self._clouds: deque = deque(maxlen=self.frames)
         self._last_pose: np.ndarray | None = None
 
     def __len__(self) -> int:
@@ -41,10 +43,16 @@ class LocalMap:
         """True world pose (3,) of the newest frame in the map (frame t-1), or None when empty."""
         return self._last_pose
 
-    def add(self, pose, xy) -> None:
-        """Add a scan: ``xy`` (N, 2) in its vehicle frame, taken at the true world ``pose`` (3,)."""
+    def add(self, pose, xy, cloud=None) -> None:
+        """Add a scan: ``xy`` (N, 2) in its vehicle frame, taken at the true world ``pose`` (3,).
+
+        ``cloud`` is the scan's matcher cloud (:func:`simulator.match.prepare`), kept to build the
+        matcher's target without preparing the map again.
+        """
         pose = np.asarray(pose, dtype=np.float64)
         self._scans.append(transform(pose, xy))
+        self._poses.append(pose.copy())
+        self._clouds.append(cloud)
         self._last_pose = pose.copy()
 
     def points_world(self) -> np.ndarray:
@@ -52,6 +60,10 @@ class LocalMap:
         if not self._scans:
             return np.zeros((0, 2))
         return np.concatenate(list(self._scans))
+
+    def clouds(self) -> list:
+        """(cloud, pose) of every frame: its matcher cloud (or None) and its pose (3,) in frame t-1."""
+        return [(c, relative(self._last_pose, p)) for c, p in zip(self._clouds, self._poses, strict=True)]
 
     def points(self) -> np.ndarray:
         """All map points (M, 2) in the vehicle frame of the newest frame (t-1)."""

@@ -1,5 +1,10 @@
 """The reference scan matcher of the ``match`` label signal: small-gicp on 2D scans, plus SE(2) helpers.
 
+The matcher is small-gicp's VGICP: the target (the local map) is a Gaussian voxel map (voxels of
+:data:`VOXEL_RESOLUTION`) into which the preprocessed clouds of the map frames are inserted, each at its
+pose, and the source (the scan) is registered against it from the odometry prior. A scan's preprocessed
+cloud (:func:`prepare`) is made once and serves first as a source, then as a part of the next maps.
+
 small-gicp registers 3D clouds. A 2D scan padded with z = 0 gives degenerate covariances (two zero
 eigenvalues, so the plane regularisation cannot tell the surface normal from the vertical axis and GICP
 falls back to point-to-point behaviour). Instead every 2D point is extruded into two copies at
@@ -20,15 +25,16 @@ EXTRUDE_HALF_HEIGHT = 0.25
 DOWNSAMPLING = 0.4
 #: Neighbours used for the covariance of each point.
 NUM_NEIGHBORS = 10
+#: A scan keeps at most this many downsampled points (every k-th), for speed: a dense vegetation scan
+#: has thousands of occupied cells.
+MAX_POINTS = 600
+#: Voxel size of the target's Gaussian voxel map, metres (2 m was the most accurate of 1 and 2 m on the
+#: Figure 1 cases: median translation errors 2-10 mm on salient scenes).
+VOXEL_RESOLUTION = 2.0
 #: Correspondences farther than this are rejected, metres.
 MAX_CORRESPONDENCE = 1.0
 #: Gauss-Newton iterations at most (small-gicp's default).
 MAX_ITERATIONS = 20
-#: The downsampled scan keeps at most this many points (every k-th), for speed: a dense vegetation
-#: scan has thousands of occupied cells.
-MAX_SOURCE_POINTS = 600
-#: The downsampled map keeps at most this many points.
-MAX_TARGET_POINTS = 1500
 
 
 def wrap(a):
@@ -89,12 +95,25 @@ def voxel_downsample(xy, voxel: float) -> np.ndarray:
     return np.c_[np.bincount(inv, xy[:, 0]) / count, np.bincount(inv, xy[:, 1]) / count]
 
 
-def _cloud(xy: np.ndarray, max_points: int | None = None):
-    """Downsample in 2D, extrude to two z layers, estimate covariances; return (PointCloud, KdTree)."""
+def prepare(xy, max_points: int | None = MAX_POINTS):
+    """Preprocess a 2D scan for small-gicp: downsample, extrude to two z layers, estimate covariances.
+
+    Parameters
+    ----------
+    xy : array of shape (N, 2), metres, the scan's frame.
+    max_points : keep at most this many downsampled points (every k-th); None keeps all.
+
+    Returns
+    -------
+    ``small_gicp.PointCloud`` with covariances, or None when the scan has fewer than
+    ``NUM_NEIGHBORS`` downsampled points (nothing to match).
+    """
     down = voxel_downsample(xy, DOWNSAMPLING)
     if max_points is not None and len(down) > max_points:
         down = down[:: int(np.ceil(len(down) / max_points))]
     n = len(down)
+    if n < NUM_NEIGHBORS:
+        return None
     pts = np.zeros((2 * n, 3))
     pts[:n, :2] = down
     pts[n:, :2] = down
@@ -103,45 +122,60 @@ def _cloud(xy: np.ndarray, max_points: int | None = None):
     cloud = small_gicp.PointCloud(pts)
     tree = small_gicp.KdTree(cloud)
     small_gicp.estimate_covariances(cloud, tree, NUM_NEIGHBORS)
-    return cloud, tree
+    return cloud
 
 
-def register(scan_xy, map_xy, prior_delta, *, registration_type: str = "GICP") -> np.ndarray:
-    """Register a scan against a map with small-gicp, starting from ``prior_delta``.
+def register_clouds(source, targets, prior_delta) -> np.ndarray:
+    """Register a prepared scan against prepared map clouds placed at their poses (VGICP).
 
     Parameters
     ----------
-    scan_xy : array of shape (N, 2), metres, frame t (the scan's vehicle frame).
-    map_xy : array of shape (M, 2), metres, frame t-1 (the map's frame).
+    source : cloud from :func:`prepare` (frame t), or None.
+    targets : iterable of (cloud, pose) pairs: a cloud from :func:`prepare` (None is skipped) and the
+        pose (3,) of its frame in the map frame t-1.
     prior_delta : array of shape (3,), the initial guess of the pose of frame t in frame t-1.
-    registration_type : "GICP" (default), "ICP" or "PLANE_ICP".
 
     Returns
     -------
-    array of shape (3,): the estimated pose of frame t in frame t-1. With fewer than
-    ``NUM_NEIGHBORS`` points on either side the prior is returned unchanged (nothing to match).
+    array of shape (3,): the estimated pose of frame t in frame t-1; the prior itself when either side
+    is empty.
     """
-    scan_xy = np.asarray(scan_xy, dtype=np.float64).reshape(-1, 2)
-    map_xy = np.asarray(map_xy, dtype=np.float64).reshape(-1, 2)
     prior_delta = np.asarray(prior_delta, dtype=np.float64)
-    if len(scan_xy) < NUM_NEIGHBORS or len(map_xy) < NUM_NEIGHBORS:
+    voxels = small_gicp.GaussianVoxelMap(VOXEL_RESOLUTION)
+    inserted = 0
+    for cloud, pose in targets:
+        if cloud is not None:
+            voxels.insert(cloud, _matrix(np.asarray(pose, dtype=np.float64)))
+            inserted += 1
+    if source is None or inserted == 0:
         return prior_delta.copy()
-    target, tree = _cloud(map_xy, MAX_TARGET_POINTS)
-    source, _ = _cloud(scan_xy, MAX_SOURCE_POINTS)
     result = small_gicp.align(
-        target,
+        voxels,
         source,
-        tree,
         init_T_target_source=_matrix(prior_delta),
-        registration_type=registration_type,
         max_correspondence_distance=MAX_CORRESPONDENCE,
         max_iterations=MAX_ITERATIONS,
     )
     return _pose(result.T_target_source)
 
 
+def register(scan_xy, map_xy, prior_delta) -> np.ndarray:
+    """Register a scan (N, 2), frame t, against a map (M, 2), frame t-1, from ``prior_delta`` (3,).
+
+    The map is prepared as one cloud (all its points, downsampled). Returns the estimated pose (3,) of
+    frame t in frame t-1, or the prior when either side has too few points.
+    """
+    return register_clouds(prepare(scan_xy), [(prepare(map_xy, None), np.zeros(3))], prior_delta)
+
+
+def pose_error(true_delta, estimate) -> np.ndarray:
+    """Translation (m) and absolute rotation (rad) error (2,) of ``estimate`` against ``true_delta``."""
+    err = relative(np.asarray(true_delta, dtype=np.float64), np.asarray(estimate, dtype=np.float64))
+    return np.array([np.hypot(err[0], err[1]), abs(err[2])], dtype=np.float64)
+
+
 def match_error(scan_xy, map_xy, prior_delta, true_delta) -> np.ndarray:
-    """Error of the reference matcher (small-gicp) against the truth: the ``match`` label signal.
+    """Error of the reference matcher (small-gicp VGICP) against the truth: the ``match`` label signal.
 
     Parameters
     ----------
@@ -156,6 +190,4 @@ def match_error(scan_xy, map_xy, prior_delta, true_delta) -> np.ndarray:
     float64 array of shape (2,): translation error (metres) and absolute rotation error (radians) of
     the estimate ``true_delta^-1 * estimate``.
     """
-    est = register(scan_xy, map_xy, prior_delta)
-    err = relative(np.asarray(true_delta, dtype=np.float64), est)
-    return np.array([np.hypot(err[0], err[1]), abs(err[2])], dtype=np.float64)
+    return pose_error(true_delta, register(scan_xy, map_xy, prior_delta))
