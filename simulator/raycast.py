@@ -42,7 +42,9 @@ from numba import njit
 from scenes.model import Box, Circle, Disc, Polygon, Scene
 
 EPS = 1e-9
-MAX_CROSSINGS = 16  # volume-edge crossings kept per beam; more are ignored (a beam through 8 hedges)
+# volume-edge crossings kept per beam, the nearest ones (8 hedges); past the farthest kept crossing a beam
+# sees no more volume returns (only its solid hit, if any)
+MAX_CROSSINGS = 16
 
 TWO_PI = 2.0 * math.pi
 
@@ -706,10 +708,13 @@ def cast_frame(
     e_r = np.empty(max_echoes)
     e_o = np.empty(max_echoes, dtype=np.int32)
     e_solid = np.empty(max_echoes, dtype=np.bool_)
+    overflow = np.zeros(B, dtype=np.bool_)
+    vol_state = np.zeros(max(1, vol_density.shape[0]), dtype=np.int8)
+    inside_list = np.empty(max(1, vol_density.shape[0]), dtype=np.int32)
     lt = np.empty(MAX_CROSSINGS)
     lv = np.empty(MAX_CROSSINGS, dtype=np.int32)
-    vlist = np.empty(MAX_CROSSINGS, dtype=np.int32)
-    vinside = np.empty(MAX_CROSSINGS, dtype=np.bool_)
+    vlist = np.empty(MAX_CROSSINGS + vol_density.shape[0], dtype=np.int32)
+    vinside = np.empty(MAX_CROSSINGS + vol_density.shape[0], dtype=np.bool_)
     c_ref0 = math.cos(pose0[2])
     s_ref0 = math.sin(pose0[2])
 
@@ -729,6 +734,7 @@ def cast_frame(
             best[i] = np.inf
             best_type[i] = 0
             ncross[i] = 0
+            overflow[i] = False
         step = (negpsi[B - 1] - negpsi[0]) / (B - 1) if uniform and B > 1 else 0.0
         # beam origins stay within the vehicle displacement plus the mount's turn of the reference
         disp = vdisp + math.hypot(mounts[j, 0], mounts[j, 1]) * abs(dyaw)
@@ -855,9 +861,32 @@ def cast_frame(
                         best[i] = t
                         best_type[i] = 2
                         best_idx[i] = k
-        # volume edges: record every crossing of the beam's half line (the parity says inside/outside)
+        # volumes. Whether the sensor starts inside a volume comes from a point-in-polygon test at the
+        # mid-sweep origin, unless the boundary passes within ``disp`` of it (the sensor may cross it during
+        # the sweep): then that volume's inside state comes from the parity of all the beam's crossings.
+        # Known volumes only need the crossings nearer than the beam's solid hit (and max range).
+        n_inside = 0
         for q in range(ncv):
             v = cand_vol[q]
+            near = np.inf
+            odd = False
+            for k in range(vol_start[v], vol_start[v + 1]):
+                px = vseg[k, 0]
+                py = vseg[k, 1]
+                qx = vseg[k, 2]
+                qy = vseg[k, 3]
+                near = min(near, _point_segment_distance(cxm, cym, px, py, qx, qy))
+                if (py > cym) != (qy > cym) and cxm < px + (cym - py) * (qx - px) / (qy - py):
+                    odd = not odd
+            if near <= disp * 1.000001 + 1e-9:
+                vol_state[v] = 2
+            elif odd:
+                vol_state[v] = 1
+                inside_list[n_inside] = v
+                n_inside += 1
+            else:
+                vol_state[v] = 0
+            parity = vol_state[v] == 2
             for k in range(vol_start[v], vol_start[v + 1]):
                 px = vseg[k, 0]
                 py = vseg[k, 1]
@@ -866,16 +895,30 @@ def cast_frame(
                 if wedge and _outside_wedge(px - cxm, py - cym, qx - cxm, qy - cym, Lx, Ly, Rx, Ry, disp):
                     continue
                 lo, hi, dist = _segment_span(px, py, qx, qy, cxm, cym, cref, sref, disp)
+                if not parity and dist - disp > max_range:
+                    continue
                 ex = qx - px
                 ey = qy - py
                 nr = _spans(lo, hi, negpsi, ranges, step)
                 for rr in range(nr):
                     for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
                         t = _ray_segment(ox[j, i], oy[j, i], dx[j, i], dy[j, i], px, py, ex, ey)
-                        if t < np.inf and ncross[i] < MAX_CROSSINGS:
-                            cross_t[i, ncross[i]] = t
-                            cross_v[i, ncross[i]] = v
-                            ncross[i] += 1
+                        if t == np.inf or (not parity and (t >= best[i] or t >= max_range)):
+                            continue
+                        c = ncross[i]
+                        if c < MAX_CROSSINGS:
+                            cross_t[i, c] = t
+                            cross_v[i, c] = v
+                            ncross[i] = c + 1
+                        else:  # keep the nearest crossings; the walk stops at the farthest kept one
+                            far = 0
+                            for a in range(1, MAX_CROSSINGS):
+                                if cross_t[i, a] > cross_t[i, far]:
+                                    far = a
+                            if t < cross_t[i, far]:
+                                cross_t[i, far] = t
+                                cross_v[i, far] = v
+                            overflow[i] = True
 
         # ---- echoes and returns of each beam
         mcx = mounts[j, 0]
@@ -887,7 +930,7 @@ def cast_frame(
             ne = 0
             s_next = 0.0
             n = ncross[i]
-            if n > 0:
+            if n > 0 or n_inside > 0:
                 for a in range(n):
                     lt[a] = cross_t[i, a]
                     lv[a] = cross_v[i, a]
@@ -902,6 +945,9 @@ def cast_frame(
                     lt[b + 1] = tv
                     lv[b + 1] = vv
                 nv = 0
+                for a in range(n_inside):
+                    vlist[nv] = inside_list[a]
+                    nv += 1
                 for a in range(n):
                     found = -1
                     for b in range(nv):
@@ -912,8 +958,14 @@ def cast_frame(
                         vinside[nv] = False
                         found = nv
                         nv += 1
-                    vinside[found] = not vinside[found]  # odd count: the origin is inside
+                    vinside[found] = not vinside[found]  # parity: odd means the origin is inside
+                for b in range(nv):
+                    st = vol_state[vlist[b]]
+                    if st != 2:
+                        vinside[b] = st == 1
                 limit = min(solid, max_range)
+                if overflow[i] and n > 0:
+                    limit = min(limit, lt[n - 1])
                 pos = 0.0
                 for a in range(n + 1):
                     end = lt[a] if a < n else np.inf

@@ -240,3 +240,41 @@ def test_mobile_objects_exist_only_in_their_activity_window():
     m = np.abs(f.angle) < np.deg2rad(55.0)  # the beams that can meet the box (30 m wide, 10 m ahead)
     assert near.any() and (~near).any()
     assert np.array_equal(near[m], f.stamp[m] >= 0.1)
+
+
+@pytest.mark.parametrize("start_x, speed", [(0.0, 0.0), (-1.05, 5.0)])
+def test_sensor_inside_a_dust_cloud(start_x, speed):
+    # a dust square around the sensor and a wall 15 m ahead. In the second case the sensor starts 5 cm
+    # outside the cloud and drives in during the first sweep (inside state from the crossings' parity).
+    lam = 0.05
+    cloud = Volume("dust", [[-1.0, -40.0], [40.0, -40.0], [40.0, 40.0], [-1.0, 40.0]], density=lam)
+    sc = scene([wall_x(start_x + 15.0)], volumes=[cloud], start=(start_x, 0.0, 0.0), speed=speed,
+               max_echoes=1, min_range=0.0, frames=40)
+    sim = Simulator(sc)
+    from simulator import frame_rng
+
+    dust, total, expected = 0, 0, 0.0
+    for k in range(10):
+        f = sim.render(k, frame_rng(3, k), (0, 0, 0))
+        total += f.n
+        dust += np.sum(f.kind == KIND_CODE["dust"])
+        ox, oy, dx, dy, _ = sim.rays(k)
+        # path length inside the dust before the wall: from max(origin, -1) to the wall
+        wall = start_x + 15.0
+        inside = (wall - np.maximum(ox[0], -1.0)) / dx[0]
+        expected += np.sum(1.0 - np.exp(-lam * inside))
+    assert total == 10 * len(sim.angles)  # every beam returns: dust or the wall
+    assert dust == pytest.approx(expected, abs=4 * np.sqrt(expected))
+
+
+def test_a_beam_through_many_hedges_keeps_the_nearest_crossings():
+    hedges = [Volume("vegetation", [[x, -0.5], [x + 0.5, -0.5], [x + 0.5, 0.5], [x, 0.5]], density=0.3)
+              for x in np.arange(5.0, 17.0, 1.0)]  # 12 hedges: 24 crossings on the centre beam
+    sc = scene([], volumes=hedges, min_range=0.0)
+    f = render(sc)
+    c = f.beam == CENTRE
+    x = f.xy[c, 0]
+    # the returns lie inside hedges, nearest first, and within the 16 kept crossings (8 hedges)
+    assert np.all(np.diff(x) > 0)
+    assert np.all(((x - 5.0) % 1.0) <= 0.5 + 1e-9)
+    assert np.all(x <= 12.5 + 1e-9)
