@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -30,7 +31,7 @@ FAMILIES = ("parallel-walls", "tunnel", "urban", "converging-roadsides", "roadsi
             "vegetation", "concentric-arcs")
 
 
-def bench_spec(frames: int, sequences: int = 8) -> dict:
+def bench_spec(frames: int, sequences: int = 16) -> dict:
     """A spec of ``frames`` frames over ``sequences`` static-family sequences."""
     per, extra = divmod(frames, sequences)
     return {"name": f"bench-{frames}", "sequences": [
@@ -38,18 +39,30 @@ def bench_spec(frames: int, sequences: int = 8) -> dict:
         for i in range(sequences) if per + (1 if i < extra else 0) > 0]}
 
 
-def run_generate(frames: int, workers: int, root: Path, compression: str = "gzip") -> dict:
+def _cpu_seconds() -> float:
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+def run_generate(frames: int, workers: int, root: Path, compression: str = "gzip", repeat: int = 1) -> dict:
+    """Generate the bench spec ``repeat`` times; keep the fastest run (the least disturbed by other load)."""
     from simulator.factory import generate
 
-    out = root / f"g-{frames}-{workers}-{compression}"
-    shutil.rmtree(out, ignore_errors=True)
-    t0 = time.perf_counter()
-    report = generate(bench_spec(frames), out, workers=workers, progress=False, compression=compression)
-    wall = time.perf_counter() - t0
-    size = sum(p.stat().st_size for p in out.rglob("*.h5"))
-    shutil.rmtree(out, ignore_errors=True)
-    return {"frames": report.frames, "workers": workers, "seconds": wall, "fps": report.frames / wall,
-            "stages": report.seconds_by_stage, "bytes": size, "beams": report.beams}
+    best = None
+    for _ in range(repeat):
+        out = root / f"g-{frames}-{workers}-{compression}"
+        shutil.rmtree(out, ignore_errors=True)
+        cpu0, t0 = _cpu_seconds(), time.perf_counter()
+        report = generate(bench_spec(frames), out, workers=workers, progress=False, compression=compression)
+        wall, cpu = time.perf_counter() - t0, _cpu_seconds() - cpu0
+        size = sum(p.stat().st_size for p in out.rglob("*.h5"))
+        shutil.rmtree(out, ignore_errors=True)
+        res = {"frames": report.frames, "workers": workers, "seconds": wall, "fps": report.frames / wall,
+               "cpu_ms_per_frame": 1e3 * cpu / report.frames, "stages": report.seconds_by_stage,
+               "bytes": size, "beams": report.beams}
+        if best is None or res["seconds"] < best["seconds"]:
+            best = res
+    return best
 
 
 def peak_rss_mb(frames: int, workers: int, root: Path) -> float:
@@ -104,7 +117,8 @@ def compression_costs(frames: int, root: Path) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--frames", type=int, default=400, help="frames of the throughput runs (400)")
+    ap.add_argument("--frames", type=int, default=1000, help="frames of the throughput runs (1000)")
+    ap.add_argument("--repeat", type=int, default=2, help="runs per configuration, the fastest is kept (2)")
     ap.add_argument("--rss-frames", type=int, default=100, help="N of the N / 10 N memory runs (100)")
     ap.add_argument("--no-rss", action="store_true", help="skip the memory runs")
     ap.add_argument("--json", type=Path, default=None, help="also write the results to this JSON file")
@@ -112,7 +126,9 @@ def main(argv=None) -> int:
     root = Path(tempfile.mkdtemp(prefix="slamfd-bench-"))
     try:
         run_generate(16, 1, root)  # warm-up: numba compilation and caches, not timed
-        res = {"w1": run_generate(args.frames, 1, root), "w2": run_generate(args.frames, 2, root)}
+        res = {"load_average": os.getloadavg(),
+               "w1": run_generate(args.frames, 1, root, repeat=args.repeat),
+               "w2": run_generate(args.frames, 2, root, repeat=args.repeat)}
         res["efficiency"] = res["w2"]["fps"] / (2.0 * res["w1"]["fps"])
         if not args.no_rss:
             n = args.rss_frames
@@ -127,6 +143,9 @@ def main(argv=None) -> int:
           f"2 workers {w2['fps']:.1f} ({w2['seconds']:.1f} s); "
           f"parallel efficiency {100 * res['efficiency']:.0f} %"
           f"  [targets: >= 300 frames/s, >= 85 %]")
+    print(f"  CPU time per frame: 1 worker {w1['cpu_ms_per_frame']:.1f} ms, 2 workers "
+          f"{w2['cpu_ms_per_frame']:.1f} ms; load average before the runs "
+          f"{', '.join(f'{v:.2f}' for v in res['load_average'])} (other processes share the cores)")
     total = sum(w1["stages"].get(k, 0.0) for k in ("scene", "label", "write"))
     per = 1e3 * total / w1["frames"]
     print(f"where the time goes (1 worker, {w1['frames']} frames, {per:.1f} ms/frame):")

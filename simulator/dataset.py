@@ -584,6 +584,8 @@ def _get_descriptors(f: h5py.File):
 def _attr(value):
     if isinstance(value, bytes):
         return value.decode()
+    if isinstance(value, np.ndarray) and value.dtype.kind in "OSU":
+        return [_attr(v) for v in value.tolist()]
     if isinstance(value, np.generic):
         return value.item()
     return value

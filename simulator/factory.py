@@ -469,6 +469,8 @@ def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, sch
                 bar.close()
         _finalize(work, spec, attrs, shards)
         if single:
+            for stale in out.parent.glob(f"{out.name}.tmp-*"):  # a merge that was killed
+                stale.unlink()
             merge_parts(work, out, compression=compression)
             shutil.rmtree(work)
     finally:

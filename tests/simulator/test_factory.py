@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 from detector.cli import main as cli_main
-from scenes.errors import DatasetError, SpecError
+from scenes.errors import DatasetError, SlamfdError, SpecError
 from simulator.dataset import BEAM_COLUMNS, MANIFEST, open_dataset
 from simulator.factory import LOCK_FILE, SHARD_DIR, generate, plan_shards
 from simulator.spec import load_spec, presets, valid_families
@@ -75,6 +75,8 @@ def test_reference_holds_every_frame_once_in_order(reference):
         assert list(ds.frames["family"]) == [b"parallel-walls"] * 5 + [b"urban"] * 4
         np.testing.assert_array_equal(ds.frames["semantic"], [-1] * 5 + [1] * 4)  # Figure 1 labels
         assert ds.n_beams > 9 * 100  # real scans
+        assert ds.sensors["names"] == ["front", "front-left", "rear-left", "rear-right", "front-right"]
+        assert ds.sensors["mount_poses"].shape == (5, 3)
         # the first frame of each sequence has no local map, hence NaN match error
         assert np.isnan(ds.frames["match_error"][[0, 5]]).all()
         assert np.isfinite(ds.frames["match_error"][[1, 2, 3, 4, 6, 7, 8]]).all()
@@ -94,10 +96,16 @@ def test_dask_local_cluster_gives_identical_arrays(reference, tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     ref, _ = reference
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:
+                                  dashboard_address=":0") as cluster:
         generate(SPEC, tmp_path / "dask", scheduler=cluster.scheduler_address, shard_frames=2,
                  progress=False)
     _assert_identical(_arrays(ref), _arrays(tmp_path / "dask"))
+
+
+def test_scheduler_without_dask_gives_the_install_hint(monkeypatch, tmp_path):
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)  # as if dask were not installed
+    with pytest.raises(SlamfdError, match=r"pip install slamfd\[distributed\]"):
+        generate(SPEC, tmp_path / "x", scheduler="tcp://127.0.0.1:8786", progress=False)
 
 
 def test_seed_changes_the_data_and_is_stored(reference, tmp_path):
