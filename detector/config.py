@@ -57,9 +57,13 @@ class DetectorConfig:
         ``h_eff = max(spline_bandwidth, spline_min_neighbours * median point spacing)``: the spline always
         averages over about this many neighbours, so it cannot interpolate point-to-point scatter
         (vegetation).
-    smooth_tau1, smooth_tau2 : float, default 0.05, 0.8
+    smooth_tau1, smooth_tau2 : float, default 0.08, 0.65
         smooth-curve: the spline's delta1 <= ``smooth_tau1`` and delta2 >= ``smooth_tau2``, i.e. the
-        silhouette is as consistent as the sensor noise allows.
+        silhouette is about as consistent as the sensor noise allows. Looser than ``tau1``/``tau2``: a
+        curve is often seen by two sensors whose returns interleave in bearing order (single-sensor subsets
+        of parked cars give delta1 0.03-0.05 m, the union 0.05-0.06 m). On 15 frames x 3 seeds of 9
+        families this classes 37 % of parked-car elements smooth (19 % with 0.05, 0.8) and 1 % of
+        vegetation elements (0 %).
     noisy_tau1, noisy_tau2 : float, default 0.3, 0.3
         noisy-curve: not smooth, but delta1 <= ``noisy_tau1`` and delta2 >= ``noisy_tau2``: a silhouette
         exists but is dispersed well beyond sensor noise. Everything else is non-qualified (no consistent
@@ -90,8 +94,8 @@ class DetectorConfig:
     large_radius: float = 2.0
     spline_bandwidth: float = 0.3
     spline_min_neighbours: float = 4.0
-    smooth_tau1: float = 0.05
-    smooth_tau2: float = 0.8
+    smooth_tau1: float = 0.08
+    smooth_tau2: float = 0.65
     noisy_tau1: float = 0.3
     noisy_tau2: float = 0.3
     spline_samples: int = 2
