@@ -24,7 +24,16 @@ from simulator.labels import (
     static_mask,
 )
 from simulator.localmap import LocalMap
-from simulator.match import compose, inverse_transform, match_error, relative, transform
+from simulator.match import (
+    compose,
+    inverse_transform,
+    match_error,
+    prepare,
+    register,
+    register_clouds,
+    relative,
+    transform,
+)
 
 SIGMA_R = 0.04
 
@@ -227,6 +236,25 @@ def test_match_recovers_known_displacement_on_salient_scene():
     assert wrong[0] == pytest.approx(0.5, abs=0.03)
 
 
+def test_match_from_prepared_clouds_placed_at_their_poses():
+    rng = np.random.default_rng(6)
+    world = _sample_world(rng, [(-40, -8, 40, -8), (-40, 9, 40, 9), (10, -8, 10, -4), (-5, 9, -5, 5)],
+                          [(6.0, 4.0, 0.3)])
+    a, b = np.array([0.0, 0.0, 0.0]), np.array([0.9, 0.1, 0.02])
+    scan_a, scan_b = _scan(rng, world, a), _scan(rng, world, b)
+    prior = b + np.array([0.2, -0.1, 0.01])
+    est = register_clouds(prepare(scan_b), [(prepare(scan_a), np.zeros(3))], prior)
+    assert np.hypot(*(est[:2] - b[:2])) < 0.02 and abs(est[2] - b[2]) < np.deg2rad(0.2)
+    assert np.hypot(*(register(scan_b, scan_a, prior)[:2] - b[:2])) < 0.02
+    # a map frame placed at its pose: the same scan given in a frame 1 m behind, with that pose
+    shifted = inverse_transform(np.array([-1.0, 0.0, 0.0]), scan_a)
+    est2 = register_clouds(prepare(scan_b), [(prepare(shifted), np.array([-1.0, 0.0, 0.0]))], prior)
+    assert np.hypot(*(est2[:2] - b[:2])) < 0.02
+    # and the same map frame at a wrong pose drags the estimate with it
+    est3 = register_clouds(prepare(scan_b), [(prepare(shifted), np.zeros(3))], prior)
+    assert np.hypot(*(est3[:2] - (b[:2] + [1.0, 0.0]))) < 0.05
+
+
 def test_match_without_map_returns_prior_error():
     prior = np.array([1.0, 0.0, 0.0])
     err = match_error(np.ones((50, 2)), np.zeros((0, 2)), prior, np.array([0.8, 0.0, 0.0]))
@@ -262,6 +290,10 @@ def test_local_map_window_and_frame():
     assert np.allclose(world, [[1.0, 1.0], [1.0, 0.0]])
     # in the newest frame (x=2, y=0, facing +y): world (1, 1) is 1 ahead and 1 to the left
     assert np.allclose(lm.points(), [[1.0, 1.0], [0.0, 1.0]])
+    # the frames' poses in the newest frame (facing +y): the older one, 1 m towards -x, is on its left
+    (c1, p1), (c2, p2) = lm.clouds()
+    assert c1 is None and c2 is None
+    assert np.allclose(p1, [0.0, 1.0, 0.0]) and np.allclose(p2, [0.0, 0.0, 0.0])
     with pytest.raises(ValueError, match="frames"):
         LocalMap(0)
 
