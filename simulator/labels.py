@@ -12,8 +12,8 @@ threshold in the :class:`LabelRule`, and favorable (+1) otherwise.
    ``exp(-E / 10)`` where E, the evidence, is how many scan cells (0.3 m) the truth explains better than
    the best displacement FAR from it. About 1 means that some wrong displacement explains the scan as well
    as the truth.
-3. ``match`` (:func:`simulator.match.match_error`): the error of small-gicp started from the odometry
-   prior against M_{t-1}, as (translation m, rotation rad).
+3. ``match`` (:func:`simulator.match.match_error`): the error of small-gicp (VGICP on a Gaussian voxel
+   map of M_{t-1}) started from the odometry prior, as (translation m, rotation rad).
 
 The local map M_{t-1} (:class:`simulator.localmap.LocalMap`) holds the previous ``MAP_FRAMES`` frames'
 returns placed at their true poses.
