@@ -30,6 +30,17 @@ def _vec(value, n: int, name: str) -> np.ndarray:
     return arr
 
 
+#: The activity window of a mobile object that is always there.
+ALWAYS = (-np.inf, np.inf)
+
+
+def _window(value, name: str) -> tuple[float, float]:
+    t0, t1 = (float(v) for v in _vec(value, 2, name))
+    if not t0 <= t1:
+        raise ValueError(f"{name} must be (start, end) with start <= end, but was {value!r}")
+    return t0, t1
+
+
 # --------------------------------------------------------------------------------------------- static
 
 
@@ -155,6 +166,9 @@ class Box:
     yaw_rate : float, rad/s; the velocity turns with the heading.
     reflectivity : float in (0, 1].
     kind : one of :data:`scenes.kinds.MOBILE_KINDS`.
+    active : (start, end) seconds, the time window in which the object exists; outside it the object is
+        not in the scene and must not be seen. Default :data:`ALWAYS`. Long circuits use it to hand a car
+        on from one road section to the next, and to keep cars that are far from the vehicle out of a frame.
     """
 
     size: np.ndarray
@@ -163,11 +177,17 @@ class Box:
     yaw_rate: float = 0.0
     reflectivity: float = 0.6
     kind: str = "car"
+    active: tuple = ALWAYS
 
     def __post_init__(self):
         object.__setattr__(self, "size", _vec(self.size, 2, "box size"))
         object.__setattr__(self, "pose", _vec(self.pose, 3, "box pose"))
         object.__setattr__(self, "velocity", _vec(self.velocity, 2, "box velocity"))
+        object.__setattr__(self, "active", _window(self.active, "box active"))
+
+    def active_at(self, t):
+        """True where the object exists at time(s) ``t`` seconds (see ``active``)."""
+        return (self.active[0] <= np.asarray(t)) & (np.asarray(t) <= self.active[1])
 
     def pose_at(self, t: float) -> np.ndarray:
         """Pose (3,) of the centre at time ``t`` seconds."""
@@ -202,6 +222,7 @@ class Disc:
     velocity : (2,) m/s, world frame.
     reflectivity : float in (0, 1].
     kind : one of :data:`scenes.kinds.MOBILE_KINDS`.
+    active : (start, end) seconds, the time window in which the object exists (see :class:`Box`).
     """
 
     radius: float
@@ -209,10 +230,16 @@ class Disc:
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(2))
     reflectivity: float = 0.4
     kind: str = "pedestrian"
+    active: tuple = ALWAYS
 
     def __post_init__(self):
         object.__setattr__(self, "center", _vec(self.center, 2, "disc center"))
         object.__setattr__(self, "velocity", _vec(self.velocity, 2, "disc velocity"))
+        object.__setattr__(self, "active", _window(self.active, "disc active"))
+
+    def active_at(self, t):
+        """True where the object exists at time(s) ``t`` seconds (see ``active``)."""
+        return (self.active[0] <= np.asarray(t)) & (np.asarray(t) <= self.active[1])
 
     def center_at(self, t: float) -> np.ndarray:
         """Centre (2,) at time ``t`` seconds."""
@@ -365,6 +392,23 @@ class Scene:
     @property
     def first_mobile_id(self) -> int:
         return len(self.static) + len(self.volumes)
+
+    def mobile_windows(self) -> np.ndarray:
+        """Activity windows of the mobile objects, (M, 2) float64 start, end seconds (cached)."""
+        cached = self.__dict__.get("_mobile_windows")
+        if cached is None:
+            cached = np.array([m.active for m in self.mobile], dtype=np.float64).reshape(-1, 2)
+            object.__setattr__(self, "_mobile_windows", cached)
+        return cached
+
+    def mobile_active(self, t0: float, t1: float | None = None) -> np.ndarray:
+        """Indices into ``mobile`` of the objects that exist at some time in ``[t0, t1]`` (``t1`` default t0).
+
+        A frame's sweep spans ``[t, t + sweep]``: pass both ends to get every object it may see.
+        """
+        w = self.mobile_windows()
+        t1 = t0 if t1 is None else t1
+        return np.flatnonzero((w[:, 0] <= t1) & (w[:, 1] >= t0))
 
     def compile(self) -> CompiledScene:
         """Flatten the static part and the volumes into :class:`CompiledScene` arrays (cached)."""

@@ -1,0 +1,443 @@
+"""Scene YAML files: read and validate them into a :class:`~scenes.model.Scene`, and write a scene back.
+
+The format is the contract of DESIGN.md section 3::
+
+    name: my-corridor
+    static:
+      - {type: polyline, points: [[-100, 4], [300, 4]], reflectivity: 0.5, kind: wall}
+      - {type: circle, center: [40, -3], radius: 0.15, kind: pole}
+      - {type: polygon, points: [[20, -6], [24, -6], [24, -9], [20, -9]], kind: building}
+    volumes:
+      - {type: vegetation, points: [[0, 6], [50, 6], [50, 9], [0, 9]], density: 3.0}
+    mobile:
+      - {type: box, size: [4.5, 1.8], pose: [30, 1.5, 0.0], velocity: [12.0, 0.0]}
+    trajectory: {type: line, start: [0, 0, 0], speed: 10.0, frames: 50}
+    sensor: {range_noise: 0.04, dropout: 0.01}
+
+Extensions beyond the contract: ``mobile[i].active: [t0, t1]`` (the object's activity window, seconds),
+``trajectory.smoothing`` (waypoints only), and ``family`` / ``params`` (written by :func:`dump_scene` for a
+generated scene, so that a dumped family scene keeps its provenance and semantic label).
+
+Every validation error is one :class:`~scenes.errors.SceneError` line naming the file, the key path and the
+bad value, for example ``my.yaml: static[1].radius: must be > 0, but was -0.5``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import shapely
+import yaml
+from shapely.validation import explain_validity
+
+from .errors import SceneError, key_error
+from .kinds import MOBILE_KINDS, STATIC_KINDS, VOLUME_KINDS
+from .model import (
+    ALWAYS,
+    Box,
+    Circle,
+    Disc,
+    LineTrajectory,
+    Polygon,
+    Polyline,
+    Scene,
+    Volume,
+    WaypointTrajectory,
+)
+
+__all__ = ["dump_scene", "load_scene", "scene_from_dict", "scene_to_dict"]
+
+TOP_KEYS = ("name", "static", "volumes", "mobile", "trajectory", "sensor", "family", "params")
+
+#: For each ``type`` of each list: the class, the allowed keys and the required ones.
+_STATIC = {
+    "polyline": (Polyline, ("type", "points", "reflectivity", "kind"), ("points",)),
+    "polygon": (Polygon, ("type", "points", "reflectivity", "kind"), ("points",)),
+    "circle": (Circle, ("type", "center", "radius", "reflectivity", "kind"), ("center", "radius")),
+}
+_VOLUME_KEYS = ("type", "points", "density", "reflectivity")
+_MOBILE = {
+    "box": (Box, ("type", "size", "pose", "velocity", "yaw_rate", "reflectivity", "kind", "active"),
+            ("size", "pose")),
+    "disc": (Disc, ("type", "radius", "center", "velocity", "reflectivity", "kind", "active"),
+             ("radius", "center")),
+}
+_TRAJECTORY = {
+    "line": (LineTrajectory, ("type", "start", "speed", "frames"), ("start",)),
+    "waypoints": (WaypointTrajectory, ("type", "points", "speed", "frames", "smoothing"), ("points",)),
+}
+
+
+# ------------------------------------------------------------------------------------------- reading
+
+
+class _Loader(yaml.SafeLoader):
+    """A safe loader that rejects duplicate keys and reads ``1e-3`` as a float (YAML 1.2 style)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    "while reading a mapping", node.start_mark, f"found duplicate key {key!r}",
+                    key_node.start_mark,
+                )
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+# YAML 1.1 wants a dot in a float ("1.0e-3"); people write "1e-3" and mean a number.
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def load_scene(path) -> Scene:
+    """Read and validate the scene YAML file at ``path``.
+
+    Raises
+    ------
+    SceneError
+        One line naming the file, the key path and the bad value; for malformed YAML, the file, line and
+        column; for a missing file, the file.
+    """
+    source = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SceneError(f"{source}: no such scene file") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise SceneError(f"{source}: cannot read the scene file: {err}") from None
+    try:
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader is a SafeLoader
+    except yaml.MarkedYAMLError as err:
+        mark = err.problem_mark or err.context_mark
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        what = " ".join(p for p in (err.context, err.problem) if p)
+        raise SceneError(f"{source}: {where}malformed YAML: {' '.join(what.split())}") from None
+    except yaml.YAMLError as err:
+        raise SceneError(f"{source}: malformed YAML: {' '.join(str(err).split())}") from None
+    return scene_from_dict(data, source)
+
+
+class _Short:
+    """A value whose repr is cut to one short line, for error messages."""
+
+    def __init__(self, value, limit: int = 80):
+        self.value, self.limit = value, limit
+
+    def __repr__(self) -> str:
+        text = " ".join(repr(self.value).split())
+        return text if len(text) <= self.limit else text[: self.limit - 3] + "..."
+
+
+class _Reader:
+    """Validating accessors that know the source file, so every error names it."""
+
+    def __init__(self, source: str):
+        self.source = source
+
+    def error(self, path: str, value, problem: str) -> SceneError:
+        return key_error(self.source, path or "(top level)", _Short(value), problem)
+
+    def mapping(self, value, path: str, valid, required=()) -> dict:
+        if not isinstance(value, dict):
+            raise self.error(path, value, "must be a mapping")
+        for key in value:
+            if key not in valid:
+                close = difflib.get_close_matches(str(key), valid, n=1)
+                hint = f"did you mean {close[0]!r}? " if close else ""
+                raise self.error(path, key,
+                                 f"unknown key ({hint}valid keys: {', '.join(sorted(valid))})")
+        for key in required:
+            if key not in value:
+                raise self.error(_join(path, key), None, "is required")
+        return value
+
+    def items(self, value, path: str) -> list:
+        if value is None:
+            return []
+        if not isinstance(value, list):
+            raise self.error(path, value, "must be a list")
+        return value
+
+    def number(self, value, path: str, *, gt=None, ge=None, le=None) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.error(path, value, "must be a number")
+        if not math.isfinite(value):
+            raise self.error(path, value, "must be a finite number")
+        if gt is not None and not value > gt:
+            raise self.error(path, value, f"must be > {gt}")
+        if ge is not None and not value >= ge:
+            raise self.error(path, value, f"must be >= {ge}")
+        if le is not None and not value <= le:
+            raise self.error(path, value, f"must be <= {le}")
+        return float(value)
+
+    def integer(self, value, path: str, *, ge=None) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.error(path, value, "must be an integer")
+        if ge is not None and value < ge:
+            raise self.error(path, value, f"must be >= {ge}")
+        return int(value)
+
+    def vector(self, value, path: str, n: int) -> list[float]:
+        if not isinstance(value, list) or len(value) != n:
+            raise self.error(path, value, f"must be a list of {n} numbers")
+        return [self.number(v, f"{path}[{i}]") for i, v in enumerate(value)]
+
+    def points(self, value, path: str, min_points: int) -> np.ndarray:
+        if not isinstance(value, list):
+            raise self.error(path, value, "must be a list of [x, y] points")
+        pts = np.array([self.vector(p, f"{path}[{i}]", 2) for i, p in enumerate(value)]).reshape(-1, 2)
+        if len(pts) < min_points:
+            raise self.error(path, value, f"must have at least {min_points} points")
+        return pts
+
+    def choice(self, value, path: str, valid) -> str:
+        if value not in valid:
+            raise self.error(path, value, f"must be one of {', '.join(sorted(valid))}")
+        return value
+
+    def reflectivity(self, d: dict, path: str, out: dict) -> None:
+        if "reflectivity" in d:
+            out["reflectivity"] = self.number(d["reflectivity"], _join(path, "reflectivity"), gt=0, le=1)
+
+    def no_zero_edges(self, pts: np.ndarray, path: str, value, closed: bool) -> None:
+        edges = np.diff(np.vstack([pts, pts[:1]]) if closed else pts, axis=0)
+        zero = np.flatnonzero(np.hypot(edges[:, 0], edges[:, 1]) == 0.0)
+        if len(zero):
+            i = int(zero[0])
+            j = (i + 1) % len(pts)
+            hint = "; a polygon closes itself, do not repeat its first point" if closed and j == 0 else ""
+            raise self.error(path, value, f"has a zero-length edge (points {i} and {j} coincide{hint})")
+
+    def simple_polygon(self, pts: np.ndarray, path: str, value) -> None:
+        self.no_zero_edges(pts, path, value, closed=True)
+        poly = shapely.Polygon(pts)
+        if not (poly.is_valid and poly.exterior.is_simple) or poly.area <= 0.0:
+            why = explain_validity(poly) if not poly.is_valid else "zero area"
+            raise self.error(path, value, f"must be a simple polygon ({why})")
+
+
+def _join(path: str, key) -> str:
+    return f"{path}.{key}" if path else str(key)
+
+
+def _typed(r: _Reader, d, path: str, table: dict) -> tuple[str, dict]:
+    """Check that ``d`` is a mapping with a known ``type`` and only that type's keys."""
+    if not isinstance(d, dict):
+        raise r.error(path, d, "must be a mapping")
+    if "type" not in d:
+        raise r.error(_join(path, "type"), None, f"is required (one of {', '.join(sorted(table))})")
+    kind = r.choice(d["type"], _join(path, "type"), table)
+    _, keys, required = table[kind]
+    r.mapping(d, path, keys, required)
+    return kind, d
+
+
+def _static(r: _Reader, d, path: str):
+    typ, d = _typed(r, d, path, _STATIC)
+    cls = _STATIC[typ][0]
+    kw: dict = {}
+    if typ == "circle":
+        kw["center"] = r.vector(d["center"], _join(path, "center"), 2)
+        kw["radius"] = r.number(d["radius"], _join(path, "radius"), gt=0)
+    else:
+        ppath = _join(path, "points")
+        pts = r.points(d["points"], ppath, 3 if typ == "polygon" else 2)
+        if typ == "polygon":
+            r.simple_polygon(pts, ppath, d["points"])
+        else:
+            r.no_zero_edges(pts, ppath, d["points"], closed=False)
+        kw["points"] = pts
+    r.reflectivity(d, path, kw)
+    if "kind" in d:
+        kw["kind"] = r.choice(d["kind"], _join(path, "kind"), STATIC_KINDS)
+    return cls(**kw)
+
+
+def _volume(r: _Reader, d, path: str) -> Volume:
+    if not isinstance(d, dict):
+        raise r.error(path, d, "must be a mapping")
+    r.mapping(d, path, _VOLUME_KEYS, ("type", "points"))
+    kw = {"type": r.choice(d["type"], _join(path, "type"), VOLUME_KINDS)}
+    ppath = _join(path, "points")
+    kw["points"] = r.points(d["points"], ppath, 3)
+    r.simple_polygon(kw["points"], ppath, d["points"])
+    if "density" in d:
+        kw["density"] = r.number(d["density"], _join(path, "density"), gt=0)
+    r.reflectivity(d, path, kw)
+    return Volume(**kw)
+
+
+def _mobile(r: _Reader, d, path: str):
+    typ, d = _typed(r, d, path, _MOBILE)
+    cls = _MOBILE[typ][0]
+    kw: dict = {}
+    if typ == "box":
+        size = r.vector(d["size"], _join(path, "size"), 2)
+        for i, v in enumerate(size):
+            r.number(v, f"{_join(path, 'size')}[{i}]", gt=0)
+        kw["size"] = size
+        kw["pose"] = r.vector(d["pose"], _join(path, "pose"), 3)
+        if "yaw_rate" in d:
+            kw["yaw_rate"] = r.number(d["yaw_rate"], _join(path, "yaw_rate"))
+    else:
+        kw["radius"] = r.number(d["radius"], _join(path, "radius"), gt=0)
+        kw["center"] = r.vector(d["center"], _join(path, "center"), 2)
+    if "velocity" in d:
+        kw["velocity"] = r.vector(d["velocity"], _join(path, "velocity"), 2)
+    if "active" in d:
+        apath = _join(path, "active")
+        t0, t1 = r.vector(d["active"], apath, 2)
+        if t1 < t0:
+            raise r.error(apath, d["active"], "must be [start, end] with start <= end")
+        kw["active"] = (t0, t1)
+    r.reflectivity(d, path, kw)
+    if "kind" in d:
+        kw["kind"] = r.choice(d["kind"], _join(path, "kind"), MOBILE_KINDS)
+    return cls(**kw)
+
+
+def _trajectory(r: _Reader, d, path: str):
+    typ, d = _typed(r, d, path, _TRAJECTORY)
+    cls = _TRAJECTORY[typ][0]
+    kw: dict = {}
+    if typ == "line":
+        kw["start"] = r.vector(d["start"], _join(path, "start"), 3)
+    else:
+        ppath = _join(path, "points")
+        kw["points"] = r.points(d["points"], ppath, 2)
+        r.no_zero_edges(kw["points"], ppath, d["points"], closed=False)
+        if "smoothing" in d:
+            kw["smoothing"] = r.number(d["smoothing"], _join(path, "smoothing"), gt=0)
+    if "speed" in d:
+        kw["speed"] = r.number(d["speed"], _join(path, "speed"), ge=0)
+    if "frames" in d:
+        kw["frames"] = r.integer(d["frames"], _join(path, "frames"), ge=1)
+    return cls(**kw)
+
+
+def scene_from_dict(d, source: str = "<scene>") -> Scene:
+    """Validate the parsed YAML mapping ``d`` and build its :class:`Scene`.
+
+    Parameters
+    ----------
+    d : the mapping (as ``yaml.safe_load`` gives it).
+    source : the name errors start with, usually the file path.
+
+    Raises
+    ------
+    SceneError
+        One line naming ``source``, the key path and the bad value.
+    """
+    r = _Reader(source)
+    r.mapping(d, "", TOP_KEYS)
+    name = d.get("name", Path(source).stem or "scene")
+    if not isinstance(name, str) or not name:
+        raise r.error("name", name, "must be a non-empty string")
+    static, volumes, mobile = (
+        tuple(read(r, o, f"{key}[{i}]") for i, o in enumerate(r.items(d.get(key), key)))
+        for key, read in (("static", _static), ("volumes", _volume), ("mobile", _mobile))
+    )
+    kw: dict = {}
+    if d.get("trajectory") is not None:
+        kw["trajectory"] = _trajectory(r, d["trajectory"], "trajectory")
+    for key in ("sensor", "params"):
+        value = d.get(key)
+        if value is not None and not isinstance(value, dict):
+            raise r.error(key, value, "must be a mapping")
+        kw[key] = dict(value or {})
+    family = d.get("family")
+    if family is not None and not isinstance(family, str):
+        raise r.error("family", family, "must be a string")
+    return Scene(name=name, static=static, volumes=volumes, mobile=mobile, family=family, **kw)
+
+
+# ------------------------------------------------------------------------------------------- writing
+
+
+def _plain(value):
+    """``value`` with numpy arrays and scalars, and tuples, turned into plain YAML-able Python."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _object_dict(obj, typ: str) -> dict:
+    out = {"type": typ}
+    for f in dataclasses.fields(obj):
+        if f.name == "type":
+            continue
+        value = getattr(obj, f.name)
+        if f.name == "active" and tuple(value) == ALWAYS:
+            continue
+        out[f.name] = _plain(value)
+    return out
+
+
+_TYPE_OF = {Polyline: "polyline", Polygon: "polygon", Circle: "circle", Box: "box", Disc: "disc"}
+
+
+def scene_to_dict(scene: Scene) -> dict:
+    """The YAML mapping of ``scene`` (every field written out, defaults included)."""
+    traj = scene.trajectory
+    if isinstance(traj, LineTrajectory):
+        tdict = {"type": "line", "start": traj.start.tolist()}
+    else:
+        tdict = {"type": "waypoints", "points": traj.points.tolist(), "smoothing": float(traj.smoothing)}
+    tdict.update(speed=float(traj.speed), frames=int(traj.frames))
+    out = {
+        "name": scene.name,
+        "static": [_object_dict(o, _TYPE_OF[type(o)]) for o in scene.static],
+        "volumes": [_object_dict(v, v.type) for v in scene.volumes],
+        "mobile": [_object_dict(m, _TYPE_OF[type(m)]) for m in scene.mobile],
+        "trajectory": tdict,
+        "sensor": _plain(dict(scene.sensor)),
+    }
+    if scene.family is not None:
+        out["family"] = scene.family
+    if scene.params:
+        out["params"] = _plain(dict(scene.params))
+    return out
+
+
+def _flat(value, depth: int) -> bool:
+    """True if ``value`` is a scalar, or a list nested at most ``depth`` deep with scalars at the bottom."""
+    if isinstance(value, dict):
+        return False
+    if isinstance(value, list):
+        return depth > 0 and all(_flat(v, depth - 1) for v in value)
+    return True
+
+
+class _Dumper(yaml.SafeDumper):
+    """Writes each object as one flow mapping (``- {type: circle, center: [..], ...}``), in key order."""
+
+    def represent_sequence(self, tag, sequence, flow_style=None):
+        return super().represent_sequence(tag, sequence, flow_style=bool(sequence) and _flat(sequence, 2))
+
+    def represent_mapping(self, tag, mapping, flow_style=None):
+        flow = bool(mapping) and all(_flat(v, 2) for v in mapping.values())
+        return super().represent_mapping(tag, mapping, flow_style=flow)
+
+
+def dump_scene(scene: Scene, path) -> None:
+    """Write ``scene`` to the YAML file ``path``; :func:`load_scene` reads it back to equal arrays."""
+    text = yaml.dump(scene_to_dict(scene), Dumper=_Dumper, sort_keys=False, width=110, allow_unicode=True)
+    Path(path).write_text(text, encoding="utf-8")

@@ -1,0 +1,199 @@
+"""Circuits: chained sections with their families, traffic that follows the road, speed of construction."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import Counter
+
+import numpy as np
+import pytest
+import shapely
+
+from scenes import make_scene, section_at, semantic_label
+from scenes.families import CLEARANCE
+from scenes.families.traffic import REACH
+from scenes.model import Box, Circle, WaypointTrajectory
+from scenes.registry import FAMILIES
+
+CIRCUITS = ["plaisir-like", "amsterdam-like", "kitti01-like"]
+
+
+@pytest.fixture(scope="module")
+def circuits():
+    frames = {"plaisir-like": 8000, "amsterdam-like": 2500, "kitti01-like": 2500}
+    return {name: make_scene(name, seed=0, frames=frames[name]) for name in CIRCUITS}
+
+
+def lane_offsets(scene) -> np.ndarray:
+    lanes = scene.params["lanes"]
+    w, same, ego = lanes["width"], lanes["same"], lanes["ego"]
+    d = [(i - ego) * w for i in range(same)]
+    left = d[-1] + w / 2
+    d += [left + lanes["median"] + w / 2 + j * w for j in range(lanes["oncoming"])]
+    return np.array(d)
+
+
+@pytest.mark.parametrize("name", CIRCUITS)
+def test_a_20000_frame_circuit_builds_well_under_a_second(name):
+    make_scene(name, seed=1, frames=200)  # warm up the imports
+    seconds = min(_timed(name) for _ in range(2))
+    assert seconds < 1.0
+
+
+def _timed(name: str) -> float:
+    t0 = time.perf_counter()
+    scene = make_scene(name, seed=1, frames=20000)
+    seconds = time.perf_counter() - t0
+    c = scene.compile()
+    assert scene.trajectory.length >= 20000 * scene.trajectory.speed * 0.08  # many km
+    assert len(c.seg) >= 1000  # thousands of segments for plaisir, over a thousand on the highways
+    return seconds
+
+
+@pytest.mark.parametrize("name", CIRCUITS)
+def test_sections_tile_the_route_and_keep_their_family(name, circuits):
+    scene = circuits[name]
+    traj = scene.trajectory
+    assert isinstance(traj, WaypointTrajectory) and scene.family == name
+    sections = scene.params["sections"]
+    assert sections[0]["start"] == 0.0
+    for a, b in zip(sections, sections[1:], strict=False):
+        assert b["start"] == pytest.approx(a["end"], abs=1e-9) and a["end"] > a["start"]
+    assert sections[-1]["end"] == pytest.approx(traj.length, abs=1e-6)
+    assert traj.length >= traj.frames * traj.speed * 0.08
+    for sec in sections:
+        assert sec["family"] in FAMILIES and not FAMILIES[sec["family"]].circuit
+        assert sec["label"] == FAMILIES[sec["family"]].label(sec["params"])
+    # section_at and semantic_label agree with the intervals
+    for k in range(0, traj.frames, 97):
+        t = k * 0.08
+        s = traj.speed * t
+        (sec,) = [x for x in sections if x["start"] <= s < x["end"]]
+        assert section_at(scene, t) == sec["family"] and semantic_label(scene, t) == sec["label"]
+
+
+def test_plaisir_starts_in_a_car_park_and_passes_roundabouts_dusty_and_rural_roads():
+    counts = Counter()
+    for seed in range(3):
+        scene = make_scene("plaisir-like", seed=seed)
+        sections = scene.params["sections"]
+        assert sections[0]["family"] == "urban" and sections[0]["params"]["carpark_fraction"] == 0.8
+        assert 13000 <= scene.trajectory.length <= 16000  # about 14 km
+        for sec in sections:
+            counts[sec["family"]] += 1
+            if sec["family"] == "vegetation" and sec["params"]["dust"]:
+                counts["dusty"] += 1
+        assert any(m.active != (-math.inf, math.inf) for m in scene.mobile)  # some traffic
+    assert counts["concentric-arcs"] >= 3 and counts["roadside"] >= 6 and counts["dusty"] >= 1
+
+
+@pytest.mark.parametrize("name", ["amsterdam-like", "kitti01-like"])
+def test_highways_carry_traffic_everywhere(name, circuits):
+    scene = circuits[name]
+    sections = scene.params["sections"]
+    assert all(sec["traffic"] > 0 for sec in sections)
+    families = Counter(sec["family"] for sec in make_scene(name, seed=0, frames=15000).params["sections"])
+    assert families["mobile-objects"] >= 1
+    for t in np.arange(0.0, scene.trajectory.frames * 0.08, 10.0):
+        assert len(scene.mobile_active(t)) > 0
+
+
+def test_kitti01_is_about_1100_frames():
+    scene = make_scene("kitti01-like", seed=2)
+    assert scene.trajectory.frames == 1101 == scene.params["frames"]
+    assert {s["family"] for s in scene.params["sections"]} <= {
+        "mobile-objects", "converging-roadsides", "roadside", "parallel-walls"}
+
+
+@pytest.mark.parametrize("name", CIRCUITS)
+def test_no_static_geometry_stands_on_the_route(name, circuits):
+    scene = circuits[name]
+    route = shapely.LineString(scene.trajectory.points)
+    c = scene.compile()
+    lines = shapely.linestrings(c.seg.reshape(-1, 2, 2))
+    tree = shapely.STRtree(lines)
+    assert len(tree.query(route, predicate="dwithin", distance=CLEARANCE - 0.3)) == 0
+    circles = [o for o in scene.static if isinstance(o, Circle)]
+    for o in circles:
+        assert route.distance(shapely.Point(o.center)) >= o.radius + CLEARANCE - 0.3
+
+
+@pytest.mark.parametrize("name", CIRCUITS)
+def test_cars_follow_their_lanes_and_stay_near_the_vehicle(name, circuits):
+    scene = circuits[name]
+    route = shapely.LineString(scene.trajectory.points)
+    lanes = np.abs(lane_offsets(scene))
+    widest = lanes.max() + 1.0  # and the road may curve (the reach is measured along it)
+    for m in scene.mobile[:: max(1, len(scene.mobile) // 300)]:
+        t0, t1 = m.active
+        assert 0.0 <= t0 < t1
+        for t in (t0, 0.5 * (t0 + t1), t1):
+            x, y, _ = m.pose_at(t)
+            assert np.abs(lanes - route.distance(shapely.Point(x, y))).min() < 0.05
+            vehicle = scene.trajectory.pose_at(t)[:2]
+            assert math.dist(vehicle, (x, y)) <= 1.1 * REACH + widest
+
+
+@pytest.mark.parametrize("name", CIRCUITS)
+def test_a_car_drives_on_seamlessly_from_one_section_to_the_next(name, circuits):
+    scene = circuits[name]
+    ends = {}
+    for m in scene.mobile:
+        ends[(tuple(m.size), m.reflectivity, round(m.active[1], 6))] = m
+    handed = 0
+    for m in scene.mobile:
+        before = ends.get((tuple(m.size), m.reflectivity, round(m.active[0], 6)))
+        if before is None or before is m:
+            continue
+        t = m.active[0]
+        np.testing.assert_allclose(before.pose_at(t)[:2], m.pose_at(t)[:2], atol=1e-6)
+        turn = math.remainder(before.pose_at(t)[2] - m.pose_at(t)[2], 2 * math.pi)
+        assert turn == pytest.approx(0, abs=1e-9)
+        handed += 1
+    assert handed > 10
+
+
+@pytest.mark.parametrize("name", CIRCUITS)
+def test_no_car_runs_into_the_vehicle(name, circuits):
+    scene = circuits[name]
+    traj = scene.trajectory
+    for k in range(0, traj.frames, 5):
+        t = k * 0.08
+        x, y, _ = traj.pose_at(t)
+        for i in scene.mobile_active(t):
+            box = scene.mobile[i]
+            bx, by, yaw = box.pose_at(t)
+            c, s = math.cos(yaw), math.sin(yaw)
+            lx = abs(c * (x - bx) + s * (y - by)) - box.size[0] / 2
+            ly = abs(-s * (x - bx) + c * (y - by)) - box.size[1] / 2
+            assert math.hypot(max(lx, 0), max(ly, 0)) > 1.0
+
+
+def test_roundabouts_are_concentric_and_driven_around():
+    scene = make_scene("plaisir-like", seed=0, frames=4000)
+    traj = scene.trajectory
+    rounds = [s for s in scene.params["sections"] if s["family"] == "concentric-arcs"]
+    assert rounds
+    for sec in rounds:
+        drive = sec["params"]["drive_radius"]
+        # halfway along the section the vehicle is on the ring of radius drive about the island
+        mid = traj.point_at_distance(0.5 * (sec["start"] + sec["end"]))
+        islands = [o for o in scene.static if isinstance(o, Circle) and o.radius == sec["params"]["radii"][0]]
+        assert min(abs(math.dist(mid, o.center) - drive) for o in islands) < 0.01
+
+
+@pytest.mark.parametrize("name", CIRCUITS)
+def test_same_seed_same_circuit(name):
+    a, b = make_scene(name, seed=3, frames=800), make_scene(name, seed=3, frames=800)
+    np.testing.assert_array_equal(a.compile().seg, b.compile().seg)
+    np.testing.assert_array_equal(a.trajectory.points, b.trajectory.points)
+    assert [m.pose.tolist() + list(m.active) for m in a.mobile] == [m.pose.tolist() + list(m.active)
+                                                                    for m in b.mobile]
+    assert a.params == b.params
+    assert make_scene(name, seed=4, frames=800).params != a.params
+
+
+def test_boxes_are_boxes():
+    scene = make_scene("amsterdam-like", seed=0, frames=300)
+    assert scene.mobile and all(isinstance(m, Box) and m.kind in ("car", "truck") for m in scene.mobile)
