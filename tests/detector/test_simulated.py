@@ -57,3 +57,27 @@ def test_classes_agree_with_object_kinds(corridor_frames):
     assert total >= 20 and ok / total >= 0.80  # poles -> circle-arcs
     ok, total = agree[KIND_CODE["vegetation"]]
     assert total >= 10 and ok / total >= 0.90  # vegetation -> noisy or non-qualified
+
+
+def _family_frames(name, frames=20):
+    scenes = pytest.importorskip("scenes")
+    if not hasattr(scenes, "make_scene"):
+        pytest.skip("scene families are not available")
+    return list(simulator.simulate(scenes.make_scene(name, seed=0), seed=0, frames=frames))
+
+
+# measured (seed 0, 20 frames): urban purity 0.953 completeness 0.966; parallel-walls walls 41/41 lines;
+# repetitive-poles poles 108/109 circle-arcs; vegetation 221/343 noisy or non-qualified (0.64: the rest are
+# small fragments of a dense hedge's front face, median 6 points, that pass as line-segments)
+def test_urban_clusters_are_pure_and_complete():
+    r = evaluate(_family_frames("urban"))
+    assert r["purity"] >= 0.9 and r["completeness"] >= 0.9
+
+
+@pytest.mark.parametrize(
+    ("family", "kind", "floor"),
+    [("parallel-walls", "wall", 0.95), ("repetitive-poles", "pole", 0.9), ("vegetation", "vegetation", 0.55)],
+)
+def test_family_classes_agree_with_kinds(family, kind, floor):
+    ok, total = evaluate(_family_frames(family))["agreement"][KIND_CODE[kind]]
+    assert total >= 20 and ok / total >= floor
