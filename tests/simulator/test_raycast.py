@@ -1,11 +1,13 @@
 """Analytic ground truth for the ray caster, and agreement with a shapely reference caster."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 import shapely
 
 from scenes.kinds import KIND_CODE
-from scenes.model import Box, Circle, Disc, Polygon, Polyline, Volume
+from scenes.model import Box, Circle, Disc, Polygon, Polyline, Volume, WaypointTrajectory
 from simulator import Simulator
 from simulator.raycast import shapely_cast
 
@@ -131,7 +133,7 @@ def test_mobile_disc():
     assert np.all(f.kind == KIND_CODE["pedestrian"])
 
 
-def _random_scene(rng, n_seg=25, n_circ=8, n_poly=4):
+def _random_scene(rng, n_seg=25, n_circ=8, n_poly=4, turning=False):
     static = []
     for _ in range(n_seg):
         p = rng.uniform(-40, 40, 2)
@@ -153,16 +155,23 @@ def _random_scene(rng, n_seg=25, n_circ=8, n_poly=4):
     start = (*rng.uniform(-1, 1, 2), rng.uniform(-np.pi, np.pi))
     rig = [[3.7, 0.0, 0.0], [3.5, 0.85, 75.0], [-0.9, 0.85, 150.0], [-0.9, -0.85, -145.0],
            [3.5, -0.85, -70.0]]
-    return scene(static, mobile=mobile, start=start, speed=15.0, frames=5, mounts=rig, min_range=0.0,
-                 range_at_10=1000.0)
+    sc = scene(static, mobile=mobile, start=start, speed=15.0, frames=5, mounts=rig, min_range=0.0,
+               range_at_10=1000.0)
+    if turning:  # a tight turn: the heading changes by about 0.5 degree a sweep (the focused fan, too)
+        route = WaypointTrajectory([[0, 0], [2.5, 0], [2.5 + 5 * np.cos(0.8), 5 * np.sin(0.8)]], speed=15.0,
+                                   frames=5, smoothing=2.0)
+        sc = dataclasses.replace(sc, trajectory=route, sensor={**sc.sensor, "focused": True})
+    return sc
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_agrees_with_a_shapely_reference_caster(seed):
+@pytest.mark.parametrize("seed, turning", [(0, False), (1, False), (2, False), (3, True), (4, True)])
+def test_agrees_with_a_shapely_reference_caster(seed, turning):
     rng = np.random.default_rng(seed)
-    sc = _random_scene(rng)
+    sc = _random_scene(rng, turning=turning)
     sim = Simulator(sc)
     k = 2
+    p0, p1 = sim.pose(k * sim.period), sim.pose(k * sim.period + sim.sweep)
+    assert (abs(p1[2] - p0[2]) > 0.005) == turning
     f = render(sc, k=k)
     ox, oy, dx, dy, _ = sim.rays(k)
     ref = shapely_cast(ox, oy, dx, dy, sc, max_dist=200.0, t=0.0, quad_segs=1024).reshape(ox.shape)
