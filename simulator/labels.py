@@ -375,12 +375,18 @@ def ambiguity(
     def candidates(off, yaw):
         return np.c_[off, yaw + kappa * (off[:, 0] * hx + off[:, 1] * hy)]
 
+    # the search runs on every other scan point; the two scores that make the evidence are then taken
+    # again with all of them
+    cx_, cy_ = sx[::2], sy[::2]
     scores = np.full((len(yaws), len(offsets)), -np.inf)
     for a, yaw in enumerate(yaws):
-        scores[a, inside] = _scores(grid, x0, y0, resolution, sx, sy, d[0], d[1],
+        scores[a, inside] = _scores(grid, x0, y0, resolution, cx_, cy_, d[0], d[1],
                                     candidates(offsets[inside], yaw))
     is_far = inside & (dist > far)
-    near_best = float(scores[:, inside & ~is_far].max())
+    near = np.where((inside & ~is_far)[None, :], scores, -np.inf)
+    an, on = np.unravel_index(int(np.argmax(near)), near.shape)
+    near_cand = np.vstack([candidates(offsets[on:on + 1], yaws[an]), np.zeros((1, 3))])
+    near_best = float(_scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], near_cand).max())
     # a competitor is a far candidate that is a local maximum over its neighbours in x, y and yaw: a
     # second mode, not a point on the flank of the truth's own peak (a weak gradient, as along two
     # roadsides that converge at a small angle, is not an ambiguity)
@@ -390,13 +396,11 @@ def ambiguity(
     if not np.isfinite(far_scores).any():
         return math.exp(-cells * near_best / evidence_scale)
     a, o = np.unravel_index(int(np.argmax(far_scores)), far_scores.shape)
-    far_best = float(far_scores[a, o])
     fine = _disc_offsets(0.5 * step, 0.25 * step) + offsets[o]
     r = np.hypot(fine[:, 0], fine[:, 1])
     fine = fine[(r > far) & (np.hypot(fine[:, 0] + d[0], fine[:, 1] + d[1]) <= window + 1e-9)]
-    if len(fine):
-        refined = _scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], candidates(fine, yaws[a]))
-        far_best = max(far_best, float(refined.max()))
+    fine = np.vstack([offsets[o:o + 1], fine])
+    far_best = float(_scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], candidates(fine, yaws[a])).max())
     # the scores are means over the scored points: scale to all occupied cells, so that thinning to
     # max_points does not change the evidence
     evidence = cells * (near_best - far_best)
