@@ -43,3 +43,7 @@ def test_family_case_gets_expected_label(case):
     assert len(labels) == FRAMES
     share = np.mean(labels == expected)
     assert share >= MAJORITY, f"{case} ({family} {params}): {share:.0%} of frames labeled {expected:+d}"
+    # the objective label agrees with the family's semantic (Figure 1) label
+    semantic_label = getattr(getattr(scenes, "registry", None), "semantic_label", None)
+    if semantic_label is not None:
+        assert semantic_label(scene) == expected
