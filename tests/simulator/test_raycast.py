@@ -287,3 +287,22 @@ def test_a_beam_through_many_hedges_keeps_the_nearest_crossings():
     assert np.all(np.diff(x) > 0)
     assert np.all(((x - 5.0) % 1.0) <= 0.5 + 1e-9)
     assert np.all(x <= 12.5 + 1e-9)
+
+
+def test_a_full_circle_fan_agrees_with_shapely():
+    # one sensor scanning 360 degrees: spans wrap around +-pi and the half-plane culling is off
+    rng = np.random.default_rng(9)
+    sc = _random_scene(rng, n_seg=30, n_circ=0, n_poly=3)
+    sc = dataclasses.replace(sc, sensor={"exact": True, "mounts": [[0.5, 0.2, 30.0]], "fov_left": 180.0,
+                                         "fov_right": -179.5, "resolution": 0.5, "range_at_10": 1000.0,
+                                         "min_range": 0.0})
+    sim = Simulator(sc)
+    f = render(sc, k=1)
+    ox, oy, dx, dy, _ = sim.rays(1)
+    ref = shapely_cast(ox, oy, dx, dy, sc, t=0.0).reshape(ox.shape)
+    ours = np.full(ox.shape, np.inf)
+    ours[f.sensor, f.beam] = f.range
+    assert ox.shape == (1, 720)
+    assert np.array_equal(np.isfinite(ours), np.isfinite(ref))
+    both = np.isfinite(ours)
+    assert both.sum() > 300 and np.abs(ours[both] - ref[both]).max() < 1e-6

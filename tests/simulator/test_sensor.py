@@ -71,10 +71,10 @@ def test_default_rig_sees_all_around():
     cfg = LuxConfig()
     fan = cfg.beam_angles()
     dirs = (rig.mounts[:, 2:3] + fan[None, :]).ravel()
-    # every direction of the circle is within half a degree of some beam
-    probe = np.deg2rad(np.arange(-180.0, 180.0, 0.1))
-    gap = np.abs(np.angle(np.exp(1j * (probe[:, None] - dirs[None, :])))).min(axis=1)
-    assert gap.max() < np.deg2rad(0.5)
+    # no gap between neighbouring beam directions (around the circle) is wider than the resolution
+    d = np.sort(np.mod(dirs, 2 * np.pi))
+    gaps = np.diff(np.concatenate([d, d[:1] + 2 * np.pi]))
+    assert gaps.max() <= np.deg2rad(0.25) + 1e-12
     assert rig.n * len(fan) == 2205
 
 
