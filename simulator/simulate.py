@@ -237,10 +237,19 @@ class Simulator:
         )
 
     def frames(self, seed: int = 0, frames: int | None = None, start: int = 0) -> Iterator[Frame]:
-        """Yield frames ``start .. start + frames - 1`` (default: to the trajectory's frame count)."""
+        """Frames ``start .. start + frames - 1`` (default: to the trajectory's frame count), as an iterator.
+
+        Raises
+        ------
+        ValueError
+            (at the call) if ``seed``, ``frames`` or ``start`` is not an integer >= 0.
+        """
         seed = _check_int("seed", seed)
         start = _check_int("start", start)
         stop = self.scene.trajectory.frames if frames is None else start + _check_int("frames", frames)
+        return self._frames(seed, start, stop)
+
+    def _frames(self, seed: int, start: int, stop: int) -> Iterator[Frame]:
         if start >= stop:
             return
         odom = self.odometry_before(seed, start)

@@ -57,8 +57,10 @@ def test_frames_override_and_start():
     assert len(list(simulate(_street(), frames=3))) == 3
     assert [f.index for f in simulate(_street(), start=10)] == [10, 11]
     assert [f.index for f in simulate(_street(), start=5, frames=30)] == list(range(5, 35))
-    with pytest.raises(ValueError, match="frames"):
-        simulate(_street(), frames=-1).__next__()
+    with pytest.raises(ValueError, match="frames must be an integer >= 0, but was -1"):
+        simulate(_street(), frames=-1)
+    with pytest.raises(ValueError, match="seed"):
+        simulate(_street(), seed=1.5)
 
 
 def test_same_seed_same_frames_and_other_seed_other_frames():
