@@ -11,8 +11,10 @@ Run ``python benchmarks/factory.py`` (``--help`` for the options). It measures, 
    summed over the workers (from ``GenerationReport.seconds_by_stage``);
 4. the writing cost and file size of gzip (level 2 + shuffle), lzf (+ shuffle) and no compression.
 
-Timings are wall clock on the machine it runs on; numba functions are compiled (and cached) by a warm-up
-run first, which is not timed.
+Timings are wall clock on the machine it runs on, the fastest of ``--repeat`` runs; numba functions are
+compiled (and cached) by a warm-up run first, which is not timed. On a machine shared with other work
+the wall-clock efficiency is bounded by the free cores, so the CPU time per frame (self + workers) and
+its ratio between 1 and 2 workers are reported too, with the load average.
 """
 
 from __future__ import annotations
@@ -117,7 +119,7 @@ def compression_costs(frames: int, root: Path) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--frames", type=int, default=1000, help="frames of the throughput runs (1000)")
+    ap.add_argument("--frames", type=int, default=2000, help="frames of the throughput runs (2000)")
     ap.add_argument("--repeat", type=int, default=2, help="runs per configuration, the fastest is kept (2)")
     ap.add_argument("--rss-frames", type=int, default=100, help="N of the N / 10 N memory runs (100)")
     ap.add_argument("--no-rss", action="store_true", help="skip the memory runs")
@@ -130,6 +132,8 @@ def main(argv=None) -> int:
                "w1": run_generate(args.frames, 1, root, repeat=args.repeat),
                "w2": run_generate(args.frames, 2, root, repeat=args.repeat)}
         res["efficiency"] = res["w2"]["fps"] / (2.0 * res["w1"]["fps"])
+        # CPU work per frame is what parallelism cannot hide; its ratio does not depend on other load
+        res["cpu_efficiency"] = res["w1"]["cpu_ms_per_frame"] / res["w2"]["cpu_ms_per_frame"]
         if not args.no_rss:
             n = args.rss_frames
             res["rss_mb"] = {n: peak_rss_mb(n, 1, root), 10 * n: peak_rss_mb(10 * n, 1, root)}
@@ -144,7 +148,8 @@ def main(argv=None) -> int:
           f"parallel efficiency {100 * res['efficiency']:.0f} %"
           f"  [targets: >= 300 frames/s, >= 85 %]")
     print(f"  CPU time per frame: 1 worker {w1['cpu_ms_per_frame']:.1f} ms, 2 workers "
-          f"{w2['cpu_ms_per_frame']:.1f} ms; load average before the runs "
+          f"{w2['cpu_ms_per_frame']:.1f} ms (CPU efficiency {100 * res['cpu_efficiency']:.0f} %); "
+          f"load average before the runs "
           f"{', '.join(f'{v:.2f}' for v in res['load_average'])} (other processes share the cores)")
     total = sum(w1["stages"].get(k, 0.0) for k in ("scene", "label", "write"))
     per = 1e3 * total / w1["frames"]

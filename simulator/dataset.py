@@ -83,6 +83,8 @@ SEQUENCE_INT_COLUMNS = ("seed", "frames")
 ROOT_ATTRS = ("schema", "slamfd_version", "seed", "spec", "label_rule")
 
 FRAME_CHUNK = 4096
+#: Shards whose dataset objects (and chunk caches, about 1 MB a column) the reader keeps at a time.
+OPEN_PARTS = 2
 BEAM_CHUNK = 65536
 DEFAULT_COMPRESSION = "gzip"
 
@@ -276,7 +278,7 @@ class _Part:
     def __init__(self, path: Path, mode: str, frame0: int, beam0: int, whole: bool):
         self.path = path
         try:
-            self.file = h5py.File(path, mode, rdcc_nbytes=8 << 20)
+            self.file = h5py.File(path, mode)
         except FileNotFoundError:
             raise DatasetError(f"{path}: no such dataset file") from None
         except OSError as err:
@@ -315,6 +317,10 @@ class _Part:
         self._dsets: dict[str, h5py.Dataset] = {}
         self.frame0 = frame0
         self.beam0 = beam0
+
+    def release(self) -> None:
+        """Drop the cached dataset objects (and with them their chunk caches)."""
+        self._dsets.clear()
 
     def read(self, group: str, col: str, sl=slice(None)):
         try:
@@ -417,6 +423,7 @@ class Dataset:
         else:
             raise DatasetError(f"{self.path}: no such dataset")
         self._frame0 = np.array([p.frame0 for p in self._parts] + [sum(p.frames for p in self._parts)])
+        self._recent: list[_Part] = []
         self.frames = _FrameTable(self)
 
     # ------------------------------------------------------------------------------------ basics
@@ -450,13 +457,26 @@ class Dataset:
         return {k: self.frames[k] for k in SIGNALS}
 
     # ------------------------------------------------------------------------------------ beams
+    def _touch(self, part: _Part) -> _Part:
+        """Mark ``part`` as in use; parts beyond the last :data:`OPEN_PARTS` drop their chunk caches, so
+        memory does not grow with the number of shards."""
+        recent = self._recent
+        if recent and recent[-1] is part:
+            return part
+        if part in recent:
+            recent.remove(part)
+        recent.append(part)
+        while len(recent) > OPEN_PARTS:
+            recent.pop(0).release()
+        return part
+
     def _locate(self, k: int) -> tuple[_Part, int]:
         n = len(self)
         if not -n <= k < n:
             raise IndexError(f"frame {k} out of range for a dataset of {n} frames")
         k = k % n
         i = int(np.searchsorted(self._frame0, k, side="right") - 1)
-        return self._parts[i], k - self._parts[i].frame0
+        return self._touch(self._parts[i]), k - self._parts[i].frame0
 
     def frame(self, k: int, columns=None) -> dict[str, np.ndarray]:
         """The returns of frame ``k``: a dict of the :data:`BEAM_COLUMNS` arrays (or of ``columns``)."""
@@ -476,6 +496,7 @@ class Dataset:
         pending: list[np.ndarray] = []
         start = 0
         for part in self._parts:
+            self._touch(part)
             j = 0
             while j < part.frames:
                 take = min(batch - len(pending), part.frames - j)
