@@ -292,17 +292,17 @@ def ambiguity(
 ) -> float:
     """The ``ambiguity`` label signal: does a displacement far from the truth score as well as the truth?
 
-    The map is turned into a likelihood field ``exp(-d^2 / (2 sigma^2))`` (d: distance to the nearest map
-    point, on a grid of ``resolution``). The scan, thinned to one point per ``voxel`` cell (so a long wall
-    counts by its length, not by its number of beams) and placed at the true pose, is scored (mean field
-    value over its points) at every candidate pose: translations on a grid of ``step`` through the truth,
-    inside the motion-prior window (the disc of radius ``window`` around the previous pose: where the
-    vehicle can be one scan period later, knowing nothing of its speed), times the rotations ``yaws_deg``
-    about the vehicle. A candidate's rotation also follows the current curvature of the motion (the true
-    yaw change per metre of the last period), so that sliding along a curved road, around concentric
-    arcs, is one of the candidates. The competitors are the far candidates (translation > ``far`` from
-    the truth) that are local maxima of the score over their neighbours in x, y and yaw: other modes, not
-    the flank of the truth's own peak. The best one is refined on a grid four times finer.
+    The map is turned into a likelihood field ``exp(-d^2 / (2 sigma^2))``, cut at 2.5 sigma (d: distance to
+    the nearest map point, on a grid of ``resolution``). The scan, thinned to one point per ``voxel`` cell
+    (so a long wall counts by its length, not by its number of beams) and placed at the true pose, is scored
+    (mean field value over its points) at every candidate pose: translations on a grid of ``step`` through
+    the truth, inside the motion-prior window (the disc of radius ``window`` around the previous pose: where
+    the vehicle can be one scan period later, knowing nothing of its speed), times the rotations
+    ``yaws_deg`` about the vehicle. A candidate's rotation also follows the current curvature of the motion
+    (the true yaw change per metre of the last period), so that sliding along a curved road, around
+    concentric arcs, is one of the candidates. The competitors are the far candidates (translation > ``far``
+    from the truth) that are local maxima of the score over their neighbours in x, y and yaw: other modes,
+    not the flank of the truth's own peak. The best one is refined on a grid four times finer.
 
     The evidence for the truth is ``E = (best near score - best far score) * C``, C the number of occupied
     thinning cells, with scores the mean field value over the scored points: about how many scan cells
@@ -351,11 +351,11 @@ def ambiguity(
     kappa = d[2] / travel if travel > 1e-3 else 0.0
     max_yaw = np.abs(yaws).max(initial=0.0) + abs(kappa) * (window + travel)
     reach = np.hypot(sx - d[0], sy - d[1]).max() * min(max_yaw, math.pi)
-    margin = window + math.hypot(d[0], d[1]) + reach + 3.0 * sigma + resolution
+    margin = window + math.hypot(d[0], d[1]) + reach + 2.5 * sigma + resolution
     x0, y0 = sx.min() - margin, sy.min() - margin
     nx = int(math.ceil((sx.max() + margin - x0) / resolution))
     ny = int(math.ceil((sy.max() + margin - y0) / resolution))
-    kr = int(math.ceil(3.0 * sigma / resolution))
+    kr = int(math.ceil(2.5 * sigma / resolution))  # the field is cut at 2.5 sigma (4 %)
     k = np.arange(-kr, kr + 1) * resolution
     kernel = np.exp(-(k[:, None] ** 2 + k[None, :] ** 2) / (2.0 * sigma**2)).astype(np.float32)
     # a map point stands for the centre of its cell, and so does a scan point in _scores
