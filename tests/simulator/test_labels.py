@@ -343,6 +343,29 @@ def test_rule_apply_nan_never_fails_and_batches():
     assert f["match"].tolist() == [False, False, False, True]
 
 
+signal_values = st.floats(0.0, 2.0, allow_nan=False)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.tuples(signal_values, signal_values, signal_values, signal_values, signal_values),
+       st.sampled_from(["crb_sigma_xy", "crb_sigma_yaw_deg", "ambiguity", "match_translation",
+                        "match_rotation_deg"]), st.floats(1.0, 100.0))
+def test_rule_raising_a_threshold_never_turns_favorable_into_failure(values, key, factor):
+    sig = {"crb_sigma_xy": values[0], "crb_sigma_yaw": values[1] / 50, "ambiguity": values[2],
+           "match_error": np.array([values[3] / 5, values[4] / 50])}
+    rule = LabelRule()
+    looser = LabelRule(**{**rule.to_dict(), key: getattr(rule, key) * factor})
+    assert looser.apply(sig) >= rule.apply(sig)
+    # the label is -1 exactly when one of the signals exceeds its threshold
+    f = rule.failures(sig)
+    assert (rule.apply(sig) == -1) == bool(f["crb"] | f["ambiguity"] | f["match"])
+
+
+def test_rule_is_frozen():
+    with pytest.raises(AttributeError):
+        LabelRule().ambiguity = 2.0
+
+
 def test_rule_yaml_round_trip_and_partial_dict():
     rule = LabelRule(crb_sigma_xy=0.2, crb_sigma_yaw_deg=0.5, ambiguity=0.4, match_translation=0.3,
                      match_rotation_deg=2.0)
