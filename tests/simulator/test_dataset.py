@@ -15,6 +15,7 @@ from simulator.dataset import (
     BEAM_COLUMNS,
     FRAME_COLUMNS,
     MANIFEST,
+    OPEN_PARTS,
     SCHEMA,
     DatasetWriter,
     dataset_info,
@@ -111,6 +112,7 @@ def test_iter_scans_batches_equal_the_full_read(parts, batch):
             assert len(scans) == batch or start + len(scans) == len(ds)
             got.extend(scans)
     assert starts == list(range(0, 65, batch))
+    assert sum(bool(p._dsets) for p in ds._parts) <= OPEN_PARTS  # bounded chunk caches
     assert len(got) == len(full)
     for a, b in zip(got, full, strict=True):
         np.testing.assert_array_equal(a, b)
