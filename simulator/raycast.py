@@ -438,14 +438,27 @@ def _uniform(state):
 
 
 @njit(cache=True, inline="always")
+def _uniform_pair(state):
+    """Two uniform floats in [0, 1) with 32 random bits each, from one splitmix64 step."""
+    state[0] += np.uint64(0x9E3779B97F4A7C15)
+    z = state[0]
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    z = z ^ (z >> np.uint64(31))
+    scale = 1.0 / 4294967296.0
+    return float(z >> np.uint64(32)) * scale, float(z & np.uint64(0xFFFFFFFF)) * scale
+
+
+@njit(cache=True, inline="always")
 def _normal(state, spare):
     """Standard normal (Marsaglia's polar method; the second value is kept in ``spare`` = [has, value])."""
     if spare[0] != 0.0:
         spare[0] = 0.0
         return spare[1]
     while True:
-        u = 2.0 * _uniform(state) - 1.0
-        v = 2.0 * _uniform(state) - 1.0
+        a, b = _uniform_pair(state)
+        u = 2.0 * a - 1.0
+        v = 2.0 * b - 1.0
         q = u * u + v * v
         if 0.0 < q < 1.0:
             break
@@ -866,6 +879,7 @@ def cast_frame(
         # the sweep): then that volume's inside state comes from the parity of all the beam's crossings.
         # Known volumes only need the crossings nearer than the beam's solid hit (and max range).
         n_inside = 0
+        lam_inside = 0.0
         for q in range(ncv):
             v = cand_vol[q]
             near = np.inf
@@ -884,6 +898,7 @@ def cast_frame(
                 vol_state[v] = 1
                 inside_list[n_inside] = v
                 n_inside += 1
+                lam_inside += vol_density[v]
             else:
                 vol_state[v] = 0
             parity = vol_state[v] == 2
@@ -930,7 +945,21 @@ def cast_frame(
             ne = 0
             s_next = 0.0
             n = ncross[i]
-            if n > 0 or n_inside > 0:
+            if n == 0 and n_inside > 0:
+                # fast path: the sensor is inside volumes and the beam leaves none before its limit
+                end = min(solid, max_range)
+                z = 0.0
+                while ne < max_echoes:
+                    z += -math.log(1.0 - _uniform(state)) / lam_inside
+                    if z >= end:
+                        break
+                    e_r[ne] = z
+                    e_o[ne] = vol_object[inside_list[0]]
+                    e_solid[ne] = False
+                    ne += 1
+                    z += gap
+                    s_next = z
+            elif n > 0 or n_inside > 0:
                 for a in range(n):
                     lt[a] = cross_t[i, a]
                     lv[a] = cross_v[i, a]
