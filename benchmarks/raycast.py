@@ -8,8 +8,10 @@ frames, in the same run:
 * a vectorized numpy brute force (every beam against every segment and every circle),
 
 and it times a complete five-sensor frame (noise, volumes, mobile objects) through ``simulate``.
-Timings are warm: the JIT compile is excluded. Targets of issue 2: >= 2000x shapely, >= 50x numpy,
-<= 0.25 ms a full frame.
+Timings are warm (the JIT compile is excluded) and the best of a few rounds. The default scene is a
+street built here with the issue's size (501 segments, 50 circles, 2 volumes, 10 mobile objects);
+``--family`` also runs the ``urban`` family (about 6300 segments and 400 circles). Targets of issue 2:
+>= 2000x shapely, >= 50x numpy, <= 0.25 ms a full frame.
 """
 
 from __future__ import annotations
@@ -109,21 +111,16 @@ def best_time(fn, number: int, repeat: int = 5) -> float:
     return best
 
 
-def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--frames", type=int, default=100, help="frames for the full-frame timing")
-    args = ap.parse_args(argv)
-
-    scene = urban_scene(frames=max(args.frames, 121))
+def bench(scene: Scene, frames: int, ks=(0, 60, 120), shapely_repeat: int = 2) -> None:
+    """Print the caster comparison on frames ``ks`` of ``scene`` and its full-frame timing."""
     static = Scene(scene.name, scene.static, trajectory=scene.trajectory, sensor={"exact": True})
     sim = Simulator(static)
     idx = sim.index
     n_seg, n_circ = len(idx.seg), len(idx.circle)
-    ks = (0, 60, 120)  # the same three frames (different places along the street) for every caster
     t_ours = t_np = t_sh = 0.0
     agree = 0.0
     n_rays = 0
-    for k in ks:
+    for k in ks:  # the same frames (different places along the route) for every caster
         t0 = k * sim.period
         ox, oy, dx, dy, _ = sim.rays(k)
         n_rays += ox.size
@@ -140,10 +137,11 @@ def main(argv=None) -> None:
         agree = max(agree, float(np.abs(r_ours.ravel()[rep] - ref_np[rep]).max()) if rep.any() else 0.0)
         t_ours += best_time(ours, 500)
         rays = (ox, oy, dx, dy)
-        t_np += best_time(lambda rays=rays: numpy_cast(*rays, idx.seg, idx.circle), 3, 3)
-        t_sh += best_time(lambda rays=rays: shapely_cast(*rays, static, quad_segs=8), 1, 2)
+        t_np += best_time(lambda rays=rays: numpy_cast(*rays, idx.seg, idx.circle), 2, 3)
+        t_sh += best_time(lambda rays=rays: shapely_cast(*rays, static, quad_segs=8), 1, shapely_repeat)
     per = len(ks)
-    print(f"scene: {n_seg} segments, {n_circ} circles; {n_rays // per} beams a frame "
+    print(f"== {scene.name}: {n_seg} segments, {n_circ} circles, {len(scene.volumes)} volumes, "
+          f"{len(scene.mobile)} mobile; {n_rays // per} beams a frame "
           f"({sim.rig.n} sensors x {len(sim.angles)}); frames {ks}")
     print(f"max |ours - numpy| on the reported beams: {agree:.2e} m")
     for name, t in (("slamfd numba", t_ours), ("numpy brute force", t_np), ("shapely 2 reference", t_sh)):
@@ -153,19 +151,32 @@ def main(argv=None) -> None:
 
     # complete frames: noise, volumes, mobile objects, odometry, Frame objects
     full = Simulator(scene)
-    n = sum(f.n for f in full.frames(seed=0, frames=args.frames))
-    dt = best_time(lambda: sum(1 for _ in full.frames(seed=0, frames=args.frames)), 1, 3) / args.frames
+    n = sum(f.n for f in full.frames(seed=0, frames=frames))
+    dt = best_time(lambda: sum(1 for _ in full.frames(seed=0, frames=frames)), 1, 3) / frames
     poses = [(full.pose(k * full.period), full.pose(k * full.period + full.sweep), k * full.period)
-             for k in range(args.frames)]
+             for k in range(frames)]
 
     def kernels():
         for p0, p1, t0 in poses:
             cast_frame(p0, p1, t0, full.sweep, *full._tables, 12345)
 
-    t_kernel = best_time(kernels, 1, 3) / args.frames
+    t_kernel = best_time(kernels, 1, 3) / frames
     print(f"full frame through simulate(): {dt * 1e3:.3f} ms ({1 / dt:.0f} frames/s, "
-          f"{n / args.frames:.0f} returns a frame, mean of {args.frames} frames)   (target <= 0.25 ms)")
+          f"{n / frames:.0f} returns a frame, mean of {frames} frames)   (target <= 0.25 ms)")
     print(f"full frame, compiled kernel only: {t_kernel * 1e3:.3f} ms")
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--frames", type=int, default=100, help="frames for the full-frame timing")
+    ap.add_argument("--family", action="store_true",
+                    help="also benchmark make_scene('urban') (the scene family, much larger)")
+    args = ap.parse_args(argv)
+    bench(urban_scene(frames=max(args.frames, 121)), args.frames)
+    if args.family:
+        from scenes.registry import make_scene
+
+        bench(make_scene("urban", seed=0), min(args.frames, 100), ks=(0, 40, 80), shapely_repeat=1)
 
 
 if __name__ == "__main__":
