@@ -17,8 +17,10 @@ How it works, for each sensor:
    visits only the beams that can hit it, and each of those beams is intersected exactly with its own ray
    (and, for a mobile object, with the object at the beam's time).
 3. Depth buffer. The nearest solid hit of each beam is kept.
-4. Volumes. The edges of a volume polygon record their crossings of each beam; sorted, with the parity
-   of the crossings telling whether the sensor is inside, they give the beam's entry/exit intervals.
+4. Volumes. Whether the sensor starts inside a volume comes from a point-in-polygon test (or, when
+   the sensor crosses the boundary during the sweep, from the parity of each beam's crossings); the
+   edges of the volume polygon record where they cross each beam, and sorted they give the beam's
+   entry/exit intervals (overlapping volumes add their densities).
    Along them a Beer-Lambert process (rate = the volume density, per metre) draws the depths of the
    volume echoes; after an echo the pulse goes on (multi-echo) and the next echo must be at least
    ``echo_gap`` farther. The solid hit, if any, is the last echo. At most ``max_echoes`` echoes a beam.
@@ -27,7 +29,14 @@ How it works, for each sensor:
    gaussian noise and quantization, and it is placed in the vehicle frame with the mount pose only.
 
 A uniform grid over the static geometry, built once per scene (:func:`scene_index`, cached), gives the
-candidates of a frame: only the static geometry within reach of the vehicle is considered.
+candidates of a frame: only the static geometry within reach of the vehicle is considered. The
+candidates are visited near to far, so a beam that already has a hit nearer than a primitive skips
+it; edges of closed polygons that face away from the sensor, and primitives outside the sensor's
+fan, are skipped before any trigonometry.
+
+Randomness: the kernel draws from a splitmix64 stream seeded by one integer that the frame's numpy
+Generator draws (numba cannot call a numpy Generator as cheaply), so every draw still derives from
+that Generator: Marsaglia's polar method for the gaussian noise, inversion for the Beer-Lambert depths.
 """
 
 from __future__ import annotations
