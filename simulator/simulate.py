@@ -4,7 +4,8 @@
 
 Randomness: frame ``k`` draws only from its own generator,
 ``numpy.random.Generator(PCG64(SeedSequence([seed, k])))``: first the three odometry noise draws of the
-increment from frame ``k - 1`` to ``k``, then the sensor noise and the volume draws. So a frame depends on
+increment from frame ``k - 1`` to ``k``, then one integer that seeds the compiled ray caster's stream for
+the sensor noise and the volume draws (see :mod:`simulator.raycast`). So a frame depends on
 ``(seed, k)`` alone, and ``simulate(scene, seed, start=k, frames=m)`` gives exactly the same frames as the
 same part of a full run (the odometry at ``start`` is rebuilt by summing the earlier increments, each from
 its own frame's generator, which is cheap).
