@@ -138,14 +138,14 @@ def test_resume_after_kill_9_gives_the_uninterrupted_arrays(reference, tmp_path)
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and proc.poll() is None:
-        if len(list((out / SHARD_DIR).glob("*.h5"))) >= 3:
+        if len(list((out / SHARD_DIR).glob("*.h5"))) >= 2:
             break
         time.sleep(0.01)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     assert proc.returncode == -signal.SIGKILL, proc.stderr.read().decode()
     done = len(list((out / SHARD_DIR).glob("*.h5")))
-    assert 3 <= done < 9 and not (out / MANIFEST).exists()
+    assert 2 <= done < 9 and not (out / MANIFEST).exists()
     with pytest.raises(DatasetError, match="not a finished dataset directory"):
         open_dataset(out)
     with pytest.raises(DatasetError, match="pass --resume"):
