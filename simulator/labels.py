@@ -99,6 +99,9 @@ def fisher_information(xy, normal, incidence, sigma_r: float = 0.04, max_inciden
     max_incidence_deg : float, ``|incidence|`` is clipped to this, degrees (a grazing return would
         otherwise have unbounded weight).
 
+    Returns with a non-finite position, normal or incidence (the simulator gives NaN normals for
+    volumes) are left out.
+
     Returns
     -------
     array of shape (3, 3): ``sum_i J_i^T J_i / (sigma_r^2 cos^2 beta_i)`` with
@@ -107,7 +110,8 @@ def fisher_information(xy, normal, incidence, sigma_r: float = 0.04, max_inciden
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     n = np.asarray(normal, dtype=np.float64).reshape(-1, 2)
     beta = np.abs(np.asarray(incidence, dtype=np.float64).reshape(-1))
-    beta = np.minimum(beta, np.deg2rad(max_incidence_deg))
+    ok = np.isfinite(xy).all(axis=1) & np.isfinite(n).all(axis=1) & np.isfinite(beta)
+    xy, n, beta = xy[ok], n[ok], np.minimum(beta[ok], np.deg2rad(max_incidence_deg))
     J = np.empty((len(xy), 3))
     J[:, :2] = n
     J[:, 2] = xy[:, 0] * n[:, 1] - xy[:, 1] * n[:, 0]

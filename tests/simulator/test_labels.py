@@ -88,6 +88,14 @@ def test_fisher_information_single_return():
     assert np.allclose(info, np.outer(J, J) / 0.25)
 
 
+def test_crb_ignores_returns_without_a_normal():
+    p, normal, inc = ring(10.0, 100)
+    base = crb_sigmas(p, normal, inc)
+    p2 = np.r_[p, [[1.0, 1.0]]]
+    n2 = np.r_[normal, [[np.nan, np.nan]]]
+    assert crb_sigmas(p2, n2, np.r_[inc, np.nan]) == pytest.approx(base)
+
+
 def test_crb_corridor_axis_huge_across_small():
     # two parallel walls y = +-4 along x: the bound is singular along the corridor axis only
     pa, na, ia = wall(4.0, -30, 30, 0.05)
