@@ -19,6 +19,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+import shapely
 from scipy.spatial import cKDTree
 
 from .families import _base as base
@@ -77,8 +78,8 @@ class Plan:
 class _Builder:
     """Chains sections from the origin heading +x, keeping the route and every section's geometry."""
 
-    def __init__(self, rng: np.random.Generator, speed: float, lanes: traffic.Lanes):
-        self.rng, self.speed, self.lanes = rng, speed, lanes
+    def __init__(self, rng: np.random.Generator, speed: float):
+        self.rng, self.speed = rng, speed
         self.pose = np.zeros(3)
         self.points = [np.zeros((1, 2))]
         self.s = 0.0
@@ -107,7 +108,7 @@ class _Builder:
     def road_section(self, family: str, length: float, curvature: float, overrides: dict,
                      traffic_spec: traffic.Traffic | None) -> None:
         layout, spec = _LAYOUTS[family]
-        p = spec.resolve(self.rng, overrides)
+        p = spec.resolve(self.rng, {**overrides, "speed": self.speed})  # the labels may depend on it
         frame = RoadFrame(self.pose.copy(), length, curvature)
         parts = layout(self.rng, p, 0.0, length)
         step = min(2.0, frame.step())
@@ -115,8 +116,7 @@ class _Builder:
         route, _ = frame.to_world(np.linspace(0.0, length, n + 1)[1:], 0.0)
         s_start = self.s
         poly_len = self._append_route(route)
-        for key in ("frames", "speed"):
-            p.pop(key, None)
+        del p["frames"]  # the circuit's
         index = self._record(family, poly_len, p, curvature=curvature,
                              traffic=traffic_spec.density if traffic_spec else 0.0)
         self.objects += [(o, index) for o in base.map_objects([*parts.static, *parts.volumes], frame)]
@@ -215,69 +215,62 @@ def _outline_points(objs: list, step: float = 1.5) -> tuple[np.ndarray, np.ndarr
     segs = [o.segments() for o in objs]
     owner = np.repeat(np.arange(len(objs)), [len(s) for s in segs])
     seg = np.vstack(segs)
-    n = np.maximum(1, np.ceil(np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]) / step).astype(np.int64))
-    i = np.repeat(np.arange(len(seg)), n)
-    first = np.repeat(np.cumsum(n) - n, n)
-    u = (np.arange(len(i)) - first) / n[i]
-    pts = seg[i, :2] + u[:, None] * (seg[i, 2:] - seg[i, :2])
+    pts, i = base.subdivide(seg, step)
     return np.vstack([pts, seg[:, 2:]]), np.concatenate([owner[i], owner])
 
 
 def _clear_route(objects: list, route: np.ndarray, discs: list, clearance: float) -> list:
     """Cut away the geometry that stands on the route or inside another section's roundabout.
 
-    Polylines are cut (the parts in the way are removed); polygons, circles and vegetation in the way are
-    dropped; dust may cover the road but not a roundabout.
+    ``objects`` are ``(object, section index)`` pairs, ``discs`` ``(centre, radius, section index)``.
+    Every object is probed by points along its outline (a circle by its centre and radius): polylines in
+    the way are cut, polygons, circles and vegetation in the way are dropped; dust may cover the road, but
+    not another section's roundabout.
     """
-    import shapely
-
+    objs = [o for o, _ in objects]
+    section = np.array([sec for _, sec in objects], dtype=np.int64)
+    circle = np.array([isinstance(o, Circle) for o in objs], dtype=bool)
+    dust = np.array([isinstance(o, Volume) and o.type == "dust" for o in objs], dtype=bool)
+    shaped, round_ = np.flatnonzero(~circle), np.flatnonzero(circle)
+    pts, which = _outline_points([objs[k] for k in shaped])
+    pts = np.vstack([pts, np.array([objs[k].center for k in round_]).reshape(-1, 2)])
+    owner = np.concatenate([shaped[which], round_])
+    reach = np.concatenate([np.zeros(len(which)), [objs[k].radius for k in round_]])
     samples = base.densify(route, 1.0)
-    route_tree = cKDTree(samples)
-    shaped = [k for k, (o, _) in enumerate(objects) if not isinstance(o, Circle)]
-    pts, which = _outline_points([objects[k][0] for k in shaped])
-    idx = np.array(shaped, dtype=np.int64)[which] if shaped else which
-    dist, near = route_tree.query(pts, distance_upper_bound=clearance)
-    hits: dict[int, set] = {}
-    for k, j in zip(idx[np.isfinite(dist)], near[np.isfinite(dist)], strict=True):
-        if not (isinstance(objects[k][0], Volume) and objects[k][0].type == "dust"):
-            hits.setdefault(int(k), set()).add(int(j))
-    circles = [k for k, (o, _) in enumerate(objects) if isinstance(o, Circle)]
-    if circles:
-        centres = np.array([objects[k][0].center for k in circles])
-        radii = np.array([objects[k][0].radius for k in circles])
-        dist, near = route_tree.query(centres, distance_upper_bound=clearance + radii.max())
-        for k, d, j, r in zip(circles, dist, near, radii, strict=True):
-            if d < clearance + r:
-                hits.setdefault(k, set()).add(int(j))
-    in_disc: dict[int, list] = {}
-    for centre, radius, owner in discs:
-        inside = np.flatnonzero(np.hypot(*(pts - centre).T) < radius)
-        for k in np.unique(idx[inside]):
-            if objects[k][1] != owner:
-                in_disc.setdefault(int(k), []).append((centre, radius))
-        for k in circles:
-            o, sec = objects[k]
-            if sec != owner and np.hypot(*(o.center - centre)) < radius + o.radius:
-                in_disc.setdefault(k, []).append((centre, radius))
+    dist, near = cKDTree(samples).query(pts, distance_upper_bound=clearance + reach.max(initial=0.0))
+    on_road = (dist < clearance + reach) & ~dust[owner]
+    in_disc = np.zeros(len(pts), dtype=bool)
+    if discs:
+        tree = cKDTree(pts)
+        for centre, radius, sec in discs:
+            i = np.array(tree.query_ball_point(centre, radius + reach.max(initial=0.0)), dtype=np.int64)
+            hit = i[(np.hypot(*(pts[i] - centre).T) < radius + reach[i]) & (section[owner[i]] != sec)]
+            in_disc[hit] = True
+    blocked = set(np.unique(owner[on_road | in_disc]).tolist())
     out = []
     for k, (obj, sec) in enumerate(objects):
-        if k not in hits and k not in in_disc:
+        if k not in blocked:
             out.append((obj, sec))
-            continue
-        if not isinstance(obj, Polyline):
-            continue  # a solid or a volume in the way: drop it
-        zones = [shapely.Point(c).buffer(r, quad_segs=16) for c, r in in_disc.get(k, [])]
-        if k in hits:
-            j = np.array(sorted(hits[k]))
-            near_route = samples[np.unique(np.clip(np.concatenate([j + o for o in range(-4, 5)]), 0,
-                                                   len(samples) - 1))]
-            zones.append(shapely.MultiPoint(near_route).buffer(clearance + 0.5, quad_segs=8))
-        rest = shapely.LineString(obj.points).difference(shapely.union_all(zones))
-        for piece in getattr(rest, "geoms", [rest]):
-            coords = np.asarray(piece.coords)
-            if len(coords) >= 2 and piece.length > 0.5:
-                out.append((Polyline(coords, obj.reflectivity, obj.kind), sec))
+        elif isinstance(obj, Polyline):  # cut out the parts in the way; drop anything else
+            out += [(piece, sec) for piece in _cut(obj, k, owner, on_road, near, samples, discs, section,
+                                                   clearance)]
     return out
+
+
+def _cut(line: Polyline, k: int, owner, on_road, near, samples, discs, section, clearance) -> list:
+    """The pieces of ``line`` (object ``k``) outside the route corridor and the other sections' discs."""
+    zones = [shapely.Point(c).buffer(r, quad_segs=16) for c, r, sec in discs if sec != section[k]]
+    j = near[(owner == k) & on_road]
+    if len(j):
+        idx = np.unique(np.clip((j[:, None] + np.arange(-4, 5)).ravel(), 0, len(samples) - 1))
+        zones.append(shapely.MultiPoint(samples[idx]).buffer(clearance + 0.5, quad_segs=8))
+    rest = shapely.LineString(line.points).difference(shapely.union_all(zones))
+    pieces = []
+    for piece in getattr(rest, "geoms", [rest]):
+        coords = np.asarray(piece.coords)
+        if len(coords) >= 2 and piece.length > 0.5:
+            pieces.append(Polyline(coords, line.reflectivity, line.kind))
+    return pieces
 
 
 # -------------------------------------------------------------------------------------------- circuits
@@ -327,7 +320,7 @@ def build_circuit(name: str, rng: np.random.Generator, plan: Plan, p: dict, lane
     """Chain sections of ``plan`` until the route is long enough for ``p["frames"]`` at ``p["speed"]``."""
     speed, frames = p["speed"], p["frames"]
     need = frames * speed * FRAME_DT + ROUTE_TAIL
-    b = _Builder(rng, speed, lanes)
+    b = _Builder(rng, speed)
     road_traffic = traffic.Traffic(lanes, density, truck_fraction)
     dense = (traffic.Traffic(lanes, min(4.0 * density + 20.0, 80.0), truck_fraction) if plan.dense
              else road_traffic)
@@ -361,7 +354,7 @@ def build_circuit(name: str, rng: np.random.Generator, plan: Plan, p: dict, lane
     static = tuple(o for o, _ in objects if not isinstance(o, Volume))
     volumes = tuple(o for o, _ in objects if isinstance(o, Volume))
     mobile = _traffic_boxes(rng, b.road, speed, frames * FRAME_DT)
-    params = {**p, "lanes": _lanes_dict(lanes), "density": density, "sections": b.sections}
+    params = {**p, "lanes": _lanes_dict(lanes), "sections": b.sections}
     return Scene(name=name, static=static, volumes=volumes, mobile=tuple(mobile),
                  trajectory=WaypointTrajectory(route, speed=speed, frames=frames), family=name, params=params)
 

@@ -333,12 +333,17 @@ def densify(pts: np.ndarray, step: float, closed: bool = False) -> np.ndarray:
     if not math.isfinite(step):
         return pts
     chain = np.vstack([pts, pts[:1]]) if closed else pts
-    seg = np.diff(chain, axis=0)
-    n = np.maximum(1, np.ceil(np.hypot(seg[:, 0], seg[:, 1]) / step).astype(int))
-    u = np.concatenate([np.arange(k) / k for k in n])
-    i = np.repeat(np.arange(len(seg)), n)
-    out = chain[i] + u[:, None] * seg[i]
+    out, _ = subdivide(np.hstack([chain[:-1], chain[1:]]), step)
     return out if closed else np.vstack([out, chain[-1:]])
+
+
+def subdivide(seg: np.ndarray, step: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points (N, 2) at most ``step`` apart along segments (S, 4) x0, y0, x1, y1, each segment from its
+    start up to but not including its end, and the index (N,) of the segment of each point."""
+    n = np.maximum(1, np.ceil(np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]) / step).astype(np.int64))
+    i = np.repeat(np.arange(len(seg)), n)
+    u = (np.arange(len(i)) - np.repeat(np.cumsum(n) - n, n)) / n[i]
+    return seg[i, :2] + u[:, None] * (seg[i, 2:] - seg[i, :2]), i
 
 
 def map_objects(objs, frame: RoadFrame) -> list:

@@ -42,9 +42,9 @@ def test_a_20000_frame_circuit_builds_well_under_a_second(name):
 
 
 def _timed(name: str) -> float:
-    t0 = time.perf_counter()
+    t0 = time.process_time()  # CPU seconds: other processes on a busy machine do not count
     scene = make_scene(name, seed=1, frames=20000)
-    seconds = time.perf_counter() - t0
+    seconds = time.process_time() - t0
     c = scene.compile()
     assert scene.trajectory.length >= 20000 * scene.trajectory.speed * 0.08  # many km
     assert len(c.seg) >= 1000  # thousands of segments for plaisir, over a thousand on the highways
@@ -65,6 +65,7 @@ def test_sections_tile_the_route_and_keep_their_family(name, circuits):
     for sec in sections:
         assert sec["family"] in FAMILIES and not FAMILIES[sec["family"]].circuit
         assert sec["label"] == FAMILIES[sec["family"]].label(sec["params"])
+        assert sec["params"].get("speed", traj.speed) == traj.speed
     # section_at and semantic_label agree with the intervals
     for k in range(0, traj.frames, 97):
         t = k * 0.08
