@@ -111,8 +111,7 @@ class _Builder:
         p = spec.resolve(self.rng, {**overrides, "speed": self.speed})  # the labels may depend on it
         frame = RoadFrame(self.pose.copy(), length, curvature)
         parts = layout(self.rng, p, 0.0, length)
-        step = min(2.0, frame.step())
-        n = max(1, math.ceil(length / step))
+        n = max(1, math.ceil(length / min(2.0, frame.step()))) if curvature else 1  # a line needs its end
         route, _ = frame.to_world(np.linspace(0.0, length, n + 1)[1:], 0.0)
         s_start = self.s
         poly_len = self._append_route(route)
