@@ -433,6 +433,7 @@ def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, sch
             if not resume:
                 raise DatasetError(f"{out}: holds an unfinished generation; pass --resume to complete it, "
                                    f"or choose another --out")
+            shard_frames = int(old.pop("shard_frames", shard_frames))  # the plan of the first run
             if old != state:
                 raise DatasetError(f"{out}: refusing to resume: it was started with a different spec, "
                                    f"seed or label rule (seed {old.get('seed')} vs {state['seed']})")
@@ -441,7 +442,7 @@ def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, sch
             if foreign:
                 raise DatasetError(f"{out}: exists and is not a slamfd generation (holds {foreign[0]})")
             tmp = work / f".{STATE_FILE}.tmp"
-            tmp.write_text(json.dumps(state, indent=1))
+            tmp.write_text(json.dumps({**state, "shard_frames": shard_frames}, indent=1))
             os.replace(tmp, state_path)
         (work / SHARD_DIR).mkdir(exist_ok=True)
         for stale in (work / SHARD_DIR).glob("*.tmp-*"):  # temp files of killed workers

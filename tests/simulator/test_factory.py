@@ -152,8 +152,8 @@ def test_resume_after_kill_9_gives_the_uninterrupted_arrays(reference, tmp_path)
         generate(spec, out, shard_frames=1, progress=False)
     with pytest.raises(DatasetError, match="different spec, seed"):
         generate(spec, out, seed=5, shard_frames=1, resume=True, progress=False)
-    report = generate(spec, out, shard_frames=1, resume=True, progress=False)
-    assert report.shards_run == 9 - done and report.frames == 9
+    report = generate(spec, out, shard_frames=4, resume=True, progress=False)  # keeps the first plan
+    assert report.shards_run == 9 - done and report.frames == 9 and report.shards == 9
     _assert_identical(_arrays(ref), _arrays(out))
     again = generate(spec, out, shard_frames=1, resume=True, progress=False)  # finished: nothing to do
     assert again.shards_run == 0
