@@ -87,6 +87,18 @@ def _link_cells(parent, xs, ys, ws, cstart, a, b, ca, cb):
 
 
 @njit(cache=True)
+def _try_pair(parent, xs, ys, ws, cstart, cmax, bx0, bx1, by0, by1, clique, a, b):
+    # each pair once, from the cell with the larger window (ties: the lower id)
+    if cmax[b] > cmax[a] or (cmax[b] == cmax[a] and b < a):
+        return
+    ex = max(bx0[b] - bx1[a], bx0[a] - bx1[b], 0.0)
+    ey = max(by0[b] - by1[a], by0[a] - by1[b], 0.0)
+    if ex * ex + ey * ey > cmax[a] * cmax[a]:
+        return  # the boxes are farther apart than any window
+    _link_cells(parent, xs, ys, ws, cstart, a, b, clique[a], clique[b])
+
+
+@njit(cache=True)
 def cluster_points(xy, window, max_isolated):
     """Label the connected components of the window graph.
 
@@ -123,6 +135,8 @@ def cluster_points(xy, window, max_isolated):
     side = np.quantile(window, 0.5) / np.sqrt(2.0)
     if not side > 0.0:
         side = 1.0
+    # keep cell indices far inside int32, whatever the coordinates
+    side = max(side, np.abs(xy).max() / 2.0**29)
     inv = 1.0 / side
     off = np.int64(1) << np.int64(31)
     big = np.int64(1) << np.int64(32)
@@ -205,6 +219,11 @@ def cluster_points(xy, window, max_isolated):
     for a in range(n_cells):
         reach = np.int64(np.ceil(cmax[a] * inv))
         wa2 = cmax[a] * cmax[a]
+        if (2 * reach + 1) ** 2 > 16 * n_cells + 1024:  # a window far wider than the scan: visit all cells
+            for b in range(n_cells):
+                if b != a:
+                    _try_pair(parent, xs, ys, ws, cstart, cmax, bx0, bx1, by0, by1, clique, a, b)
+            continue
         for gx in range(cgx[a] - reach, cgx[a] + reach + 1):
             for gy in range(cgy[a] - reach, cgy[a] + reach + 1):
                 if gx == cgx[a] and gy == cgy[a]:

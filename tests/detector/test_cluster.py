@@ -69,3 +69,11 @@ def test_gap_larger_than_window_splits_a_wall():
     x = np.r_[np.arange(5, 8, 0.05), np.arange(10, 13, 0.05)]  # 2 m gap at ~9 m range, w ~ 0.9 m
     a = extract(np.c_[x, np.full(x.size, 1.0)], config=cfg)
     assert len(a.elements) == 2
+
+
+def test_extreme_coordinates_stay_correct_and_fast():
+    # one return a million km away must neither overflow the grid nor make its window scan ~1e10 cells
+    xy = np.array([[1e9, 0.0], [0.0, 1.0], [0.0, 1.1], [0.0, 1.2], [0.0, 1.3], [-1e9, 5.0]])
+    w = windows(xy, np.zeros(6, np.int64), np.zeros((1, 2)), 0.3, 0.3)
+    labels, n_el = cluster_points(xy, w, 3)
+    assert _same_partition(labels, _reference_labels(xy, w, 3)) and n_el == 1

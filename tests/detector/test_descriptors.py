@@ -154,3 +154,9 @@ def test_sensor_origins_set_the_window_range():
 @parametrize_with_checks([SceneDescriptors()])
 def test_sklearn_estimator_checks(estimator, check):
     check(estimator)
+
+
+@settings(max_examples=40, deadline=None)
+@given(arrays(np.float64, st.tuples(st.integers(0, 30), st.just(2)), elements=st.floats(-1e8, 1e8)))
+def test_far_flung_finite_points_give_finite_descriptors(xy):
+    _check_invariants(describe(xy), xy.shape[0])
