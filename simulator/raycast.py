@@ -602,7 +602,8 @@ def cast_frame(
     tuple of per-return arrays, ordered by sensor, beam, echo: xy (N, 2) vehicle frame at ``t0`` as the
     sensor reports it, range (N,), angle (N,), sensor (N,) int8, beam (N,) int16, echo (N,) int8,
     stamp (N,), object (N,) int32, kind (N,) int16, normal (N, 2) vehicle frame at ``t0`` (NaN for
-    volumes), incidence (N,) rad (NaN for volumes).
+    volumes), cos_incidence (N,) cosine of the incidence angle (NaN for volumes; the caller takes the
+    arccos, vectorized numpy is several times faster than a scalar acos per return).
     """
     min_range = params[0]
     sigma = params[1]
@@ -1100,7 +1101,7 @@ def cast_frame(
                 if e_solid[e]:
                     out_n[n_out, 0] = c_ref0 * wnx + s_ref0 * wny
                     out_n[n_out, 1] = -s_ref0 * wnx + c_ref0 * wny
-                    out_inc[n_out] = math.acos(cinc)
+                    out_inc[n_out] = cinc
                 else:
                     out_n[n_out, 0] = np.nan
                     out_n[n_out, 1] = np.nan

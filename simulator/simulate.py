@@ -231,6 +231,7 @@ class Simulator:
         p1 = self.pose(t0 + self.sweep) if self.sweep > 0 else p0
         out = cast_frame(p0, p1, t0, self.sweep, *self._tables, int(rng.integers(0, 2**63 - 1)))
         xy, rng_, ang, sen, beam, echo, stamp, obj, kind, normal, inc = out
+        np.arccos(inc, out=inc)
         return Frame(
             index=k, t=t0, pose=p0, odom=np.array(odom, dtype=np.float64), xy=xy, range=rng_, angle=ang,
             sensor=sen, beam=beam, echo=echo, stamp=stamp, object=obj, kind=kind, normal=normal,
