@@ -257,6 +257,9 @@ class SceneDescriptors(TransformerMixin, BaseEstimator):
     evenly spread over ``range_fov`` centred on the x axis, beam ``j`` at bearing ``-fov/2 + fov * (j + 0.5) /
     k``, from the vehicle origin. This is also what scikit-learn's estimator checks feed. Output: ndarray of
     shape (n, 20), columns ``d1`` .. ``d20``. ``fit`` learns nothing.
+
+    It passes every check of ``sklearn.utils.estimator_checks.check_estimator`` (scikit-learn 1.9), which
+    exercise the range-row form; ``check_array_api_input`` is skipped unless ``SCIPY_ARRAY_API=1``.
     """
 
     def __init__(self, config=None, sensor_origins=None, range_fov=2 * np.pi):

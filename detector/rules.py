@@ -52,6 +52,12 @@ class RuleClassifier(ClassifierMixin, BaseEstimator):
     ``fit`` learns nothing: it validates ``X`` and records ``classes_ = [-1, 1]``. ``predict`` works unfitted
     too, since the rules are fixed.
 
+    Notes
+    -----
+    scikit-learn's generic estimator checks do not apply: they feed random matrices of 1 to 10 columns and
+    expect a classifier to learn arbitrary labels, while these rules read exactly the 20 descriptor columns
+    and learn nothing. The tests check cloning, ``fit``/``classes_``, ``score`` and the rule table instead.
+
     Examples
     --------
     >>> import numpy as np
