@@ -591,7 +591,7 @@ def _put_descriptors(f: h5py.File, values: np.ndarray, names: list[str], config_
     g = f.create_group("descriptors")
     g.create_dataset("values", data=values, chunks=(min(FRAME_CHUNK, max(1, len(values))), values.shape[1]),
                      **_compression_kwargs(DEFAULT_COMPRESSION))
-    g.attrs["names"] = json.dumps(names)
+    g.attrs["names"] = np.array(names, dtype=h5py.string_dtype())
     g.attrs["config"] = config_yaml
 
 
@@ -599,7 +599,7 @@ def _get_descriptors(f: h5py.File):
     if "descriptors" not in f:
         return None
     g = f["descriptors"]
-    return g["values"][()], json.loads(_text(g.attrs["names"])), _text(g.attrs["config"])
+    return g["values"][()], [_text(n) for n in g.attrs["names"]], _text(g.attrs["config"])
 
 
 def _attr(value):
