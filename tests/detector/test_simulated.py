@@ -1,10 +1,11 @@
 """The detector against ground truth on simulated five-sensor Lux frames.
 
-Measured with the default config on :func:`corridor` (seed 0, 20 frames): purity 0.998; completeness 0.670
-(0.722 within 20 m: walls are cut by the shadows of the poles, the tree, the car and the hedge; far grazing
-stretches break up where their spacing outgrows eq. 1's window); walls to line-segments 120/146 (0.82: most
-misses are far wall stretches merged with the poles 1.5 m in front of them, where the window exceeds 1.5 m);
-poles to circle-arcs 35/39 (0.90); vegetation to noisy/non-qualified 20/20. The floors sit below these.
+Measured with the default config on :func:`corridor` (seed 0, 20 frames; simulator of 13 Dec 2026 21:30 UTC):
+purity 0.998; completeness 0.681 (0.732 within 20 m: walls are cut by the shadows of the poles, the tree, the
+car and the hedge; far grazing stretches break up where their spacing outgrows eq. 1's window); walls to
+line-segments 115/140 (0.82: most misses are far wall stretches merged with the poles 1.5 m in front of them,
+where the window exceeds 1.5 m); poles to circle-arcs 36/39 (0.92); vegetation to noisy/non-qualified 20/20.
+The floors sit below these.
 """
 
 from __future__ import annotations
@@ -66,9 +67,9 @@ def _family_frames(name, frames=20):
     return list(simulator.simulate(scenes.make_scene(name, seed=0), seed=0, frames=frames))
 
 
-# measured (seed 0, 20 frames): urban purity 0.953 completeness 0.966; parallel-walls walls 41/41 lines;
-# repetitive-poles poles 108/109 circle-arcs; vegetation 221/343 noisy or non-qualified (0.64: the rest are
-# small fragments of a dense hedge's front face, median 6 points, that pass as line-segments)
+# measured (seed 0, 20 frames): urban purity 0.953 completeness 0.966; parallel-walls walls 43/43 lines;
+# repetitive-poles poles 106/109 circle-arcs; vegetation 231/348 noisy or non-qualified (0.66: the rest are
+# mostly small fragments of a dense hedge's front face, median 6 points, that pass as line-segments)
 def test_urban_clusters_are_pure_and_complete():
     r = evaluate(_family_frames("urban"))
     assert r["purity"] >= 0.9 and r["completeness"] >= 0.9
