@@ -185,8 +185,9 @@ EVIDENCE_SCALE = 10.0
 
 @njit(cache=True)
 def _likelihood_field(px, py, x0, y0, res, nx, ny, kernel, kr):
-    """Max-of-gaussians field of map points on an (nx, ny) grid; each occupied cell is stamped once."""
-    grid = np.zeros((nx, ny), dtype=np.float32)
+    """Max-of-gaussians field (uint8, 255 = 1) of map points on an (nx, ny) grid; each occupied cell is
+    stamped once."""
+    grid = np.zeros((nx, ny), dtype=np.uint8)
     occ = np.zeros((nx, ny), dtype=np.uint8)
     for k in range(px.shape[0]):
         i = int(math.floor((px[k] - x0) / res))
@@ -236,7 +237,7 @@ def _scores_sorted(grid, x0, y0, res, sx, sy, cx, cy, cand):
             j = int(math.floor(gy[k] + oy))
             if i >= 0 and i < nx and j >= 0 and j < ny:
                 acc += grid[i, j]
-        out[o] = acc / n
+        out[o] = acc / (255.0 * n)
     return out
 
 
@@ -361,7 +362,9 @@ def ambiguity(
     ny = int(math.ceil((sy.max() + margin - y0) / resolution))
     kr = int(math.ceil(2.5 * sigma / resolution))  # the field is cut at 2.5 sigma (4 %)
     k = np.arange(-kr, kr + 1) * resolution
-    kernel = np.exp(-(k[:, None] ** 2 + k[None, :] ** 2) / (2.0 * sigma**2)).astype(np.float32)
+    # the field is stored as uint8 (value * 255): a quarter of the memory of float32, so that the
+    # lookups of the candidate search stay in cache
+    kernel = np.rint(255.0 * np.exp(-(k[:, None] ** 2 + k[None, :] ** 2) / (2.0 * sigma**2))).astype(np.uint8)
     # a map point stands for the centre of its cell, and so does a scan point in _scores
     grid = _likelihood_field(map_xy[:, 0], map_xy[:, 1], x0, y0, resolution, nx, ny, kernel, kr)
     # candidates: a lattice through the truth, inside the window around the previous pose (the origin
