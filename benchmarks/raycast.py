@@ -8,7 +8,8 @@ frames, in the same run:
 * a vectorized numpy brute force (every beam against every segment and every circle),
 
 and it times a complete five-sensor frame (noise, volumes, mobile objects) through ``simulate``.
-Timings are warm (the JIT compile is excluded) and the best of a few rounds. The default scene is a
+Timings are warm (the JIT compile is excluded), the best of a few rounds, in CPU time of the one
+thread that runs them. The default scene is a
 street built here with the issue's size (501 segments, 50 circles, 2 volumes, 10 mobile objects);
 ``--family`` also runs the ``urban`` family (about 6300 segments and 400 circles). Targets of issue 2:
 >= 2000x shapely, >= 50x numpy, <= 0.25 ms a full frame.
@@ -100,14 +101,18 @@ def numpy_cast(ox, oy, dx, dy, seg, circ):
 
 
 def best_time(fn, number: int, repeat: int = 5) -> float:
-    """Best mean seconds per call over ``repeat`` rounds of ``number`` calls (after one warm-up call)."""
+    """Best mean seconds per call over ``repeat`` rounds of ``number`` calls (after one warm-up call).
+
+    The clock is the CPU time of this thread (``time.thread_time``), so other jobs on the machine do
+    not inflate the figures; every caster here runs in this one thread.
+    """
     fn()
     best = np.inf
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = time.thread_time()
         for _ in range(number):
             fn()
-        best = min(best, (time.perf_counter() - t) / number)
+        best = min(best, (time.thread_time() - t) / number)
     return best
 
 
