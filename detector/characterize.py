@@ -215,9 +215,10 @@ def characterize_elements(xy, labels, n_el, params):
                 st = _MIN_STEP
             steps[q - 1] = st
             t[q] = t[q - 1] + st
-        length = t[k - 1]
-        h_eff = max(bw, min_nb * np.median(steps[: k - 1]))
-        lam = h_eff**4 * k / length
+        lam = 0.0  # a single point (max_isolated = 0): nothing to smooth
+        if k >= 2:
+            h_eff = max(bw, min_nb * np.median(steps[: k - 1]))
+            lam = h_eff**4 * k / t[k - 1]
         g, gam = smoothing_spline(t, ps, lam)
         poly = spline_polyline(t, g, gam, samples)
         polyline_distances(ps, poly, samples, window, dist)

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
-from detector import DESCRIPTOR_NAMES, SceneDescriptors, describe, extract
+from detector import DESCRIPTOR_NAMES, DetectorConfig, SceneDescriptors, describe, extract
 from detector.characterize import CIRCLE
 from scenes.errors import InputError
 
@@ -160,3 +160,10 @@ def test_sklearn_estimator_checks(estimator, check):
 @given(arrays(np.float64, st.tuples(st.integers(0, 30), st.just(2)), elements=st.floats(-1e8, 1e8)))
 def test_far_flung_finite_points_give_finite_descriptors(xy):
     _check_invariants(describe(xy), xy.shape[0])
+
+
+@settings(max_examples=40, deadline=None)
+@given(arrays(np.float64, st.tuples(st.integers(0, 12), st.just(2)), elements=st.floats(-3, 3)))
+def test_every_cluster_size_is_handled_when_nothing_is_isolated(xy):
+    # max_isolated = 0 makes elements of 1, 2 and 3 points (duplicates included)
+    _check_invariants(describe(xy, config=DetectorConfig(max_isolated=0)), xy.shape[0])
