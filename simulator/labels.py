@@ -38,7 +38,9 @@ from numba import njit
 from scipy.ndimage import maximum_filter
 
 from scenes.errors import SpecError
+from scenes.families import FRAME_DT
 from scenes.kinds import KIND_CODE, KINDS, STATIC_KINDS
+from scenes.registry import V_MAX as _V_MAX
 
 from .localmap import MAP_FRAMES, LocalMap
 from .match import match_error, pose_error, prepare, register_clouds, relative
@@ -170,10 +172,10 @@ def crb_sigmas(xy, normal, incidence, sigma_r: float = 0.04, max_incidence_deg: 
 
 # ------------------------------------------------------------------------------------------- ambiguity
 
-#: Maximum vehicle speed of the motion prior, m/s (130 km/h).
-V_MAX = 130.0 / 3.6
-#: Scan period, seconds (12.5 Hz).
-DT = 1.0 / 12.5
+#: Maximum vehicle speed of the motion prior, m/s (130 km/h), and the scan period, s (12.5 Hz). Their one
+#: home is ``scenes``, whose Figure 1 semantic labels use the same prior window.
+V_MAX = _V_MAX
+DT = FRAME_DT
 #: Radius of the motion-prior window, metres: how far the vehicle can move between two scans.
 PRIOR_WINDOW = V_MAX * DT
 #: A candidate displacement is "far from the truth" beyond this translation, metres: more than three
