@@ -436,45 +436,17 @@ def _disc_span(x, y, r, cx, cy, cref, sref, disp):
 
 
 @njit(cache=True, inline="always")
-def _uniform(state):
-    """splitmix64 step: a uniform float in [0, 1) from the 1-element uint64 ``state``."""
-    state[0] += np.uint64(0x9E3779B97F4A7C15)
-    z = state[0]
+def _mix(z):
+    """splitmix64 output function of the counter ``z`` (uint64)."""
     z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
     z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    z = z ^ (z >> np.uint64(31))
+    return z ^ (z >> np.uint64(31))
+
+
+@njit(cache=True, inline="always")
+def _to_unit(z):
+    """A uint64 to a float in [0, 1) (its top 53 bits)."""
     return float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
-
-
-@njit(cache=True, inline="always")
-def _uniform_pair(state):
-    """Two uniform floats in [0, 1) with 32 random bits each, from one splitmix64 step."""
-    state[0] += np.uint64(0x9E3779B97F4A7C15)
-    z = state[0]
-    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    z = z ^ (z >> np.uint64(31))
-    scale = 1.0 / 4294967296.0
-    return float(z >> np.uint64(32)) * scale, float(z & np.uint64(0xFFFFFFFF)) * scale
-
-
-@njit(cache=True, inline="always")
-def _normal(state, spare):
-    """Standard normal (Marsaglia's polar method; the second value is kept in ``spare`` = [has, value])."""
-    if spare[0] != 0.0:
-        spare[0] = 0.0
-        return spare[1]
-    while True:
-        a, b = _uniform_pair(state)
-        u = 2.0 * a - 1.0
-        v = 2.0 * b - 1.0
-        q = u * u + v * v
-        if 0.0 < q < 1.0:
-            break
-    f = math.sqrt(-2.0 * math.log(q) / q)
-    spare[0] = 1.0
-    spare[1] = v * f
-    return u * f
 
 
 @njit(cache=True, inline="always")
@@ -618,9 +590,12 @@ def cast_frame(
 
     S, B = vcos.shape
     NS = seg.shape[0]
-    state = np.empty(1, dtype=np.uint64)
-    state[0] = np.uint64(seed)
-    spare = np.zeros(2)
+    # the splitmix64 counter and the polar method's second value live in locals (registers)
+    rs = np.uint64(seed)
+    golden = np.uint64(0x9E3779B97F4A7C15)
+    mask32 = np.uint64(0xFFFFFFFF)
+    has_spare = False
+    spare_v = 0.0
     ox, oy, dx, dy = beam_rays(pose0, pose1, mounts, vcos, vsin, frac)
 
     # vehicle displacement over the sweep bounds how far beam origins move
@@ -960,7 +935,8 @@ def cast_frame(
                 end = min(solid, max_range)
                 z = 0.0
                 while ne < max_echoes:
-                    z += -math.log(1.0 - _uniform(state)) / lam_inside
+                    rs += golden
+                    z += -math.log(1.0 - _to_unit(_mix(rs))) / lam_inside
                     if z >= end:
                         break
                     e_r[ne] = z
@@ -1020,7 +996,8 @@ def cast_frame(
                     if lam > 0.0 and end > pos:
                         z = max(pos, s_next)
                         while z < end and ne < max_echoes:
-                            z += -math.log(1.0 - _uniform(state)) / lam
+                            rs += golden
+                            z += -math.log(1.0 - _to_unit(_mix(rs))) / lam
                             if z >= end:
                                 break
                             e_r[ne] = z
@@ -1080,12 +1057,30 @@ def cast_frame(
                 o = e_o[e]
                 if r < min_range or r > object_rmax[o]:
                     continue
-                if dropout > 0.0 and _uniform(state) < dropout:
-                    continue
+                if dropout > 0.0:
+                    rs += golden
+                    if _to_unit(_mix(rs)) < dropout:
+                        continue
                 if e_solid[e] and cinc < cos_graze:
                     continue
                 if sigma > 0.0:
-                    r = r + sigma * _normal(state, spare)
+                    if has_spare:
+                        has_spare = False
+                        g = spare_v
+                    else:  # Marsaglia's polar method, two 32-bit uniforms from one splitmix64 step
+                        while True:
+                            rs += golden
+                            zz = _mix(rs)
+                            u = float(zz >> np.uint64(32)) * (2.0 / 4294967296.0) - 1.0
+                            v = float(zz & mask32) * (2.0 / 4294967296.0) - 1.0
+                            q = u * u + v * v
+                            if 0.0 < q < 1.0:
+                                break
+                        fq = math.sqrt(-2.0 * math.log(q) / q)
+                        g = u * fq
+                        spare_v = v * fq
+                        has_spare = True
+                    r = r + sigma * g
                 if quant > 0.0:
                     r = math.floor(r / quant + 0.5) * quant
                 out_xy[n_out, 0] = mcx + r * vcos[j, i]
