@@ -945,6 +945,31 @@ def cast_frame(
                     ne += 1
                     z += gap
                     s_next = z
+            elif (
+                n == 1 and not overflow[i] and vol_state[cross_v[i, 0]] != 2
+                and (n_inside == 0 or (n_inside == 1 and cross_v[i, 0] == inside_list[0]))
+            ):
+                # fast path: one crossing of a known volume, leaving the one the sensor is in or entering
+                # one; the same draws as the general path below
+                v = cross_v[i, 0]
+                end = min(solid, max_range)
+                z = 0.0
+                if n_inside == 1:
+                    end = min(end, cross_t[i, 0])
+                else:
+                    z = cross_t[i, 0]
+                lam = vol_density[v]
+                while z < end and ne < max_echoes:
+                    rs += golden
+                    z += -math.log(1.0 - _to_unit(_mix(rs))) / lam
+                    if z >= end:
+                        break
+                    e_r[ne] = z
+                    e_o[ne] = vol_object[v]
+                    e_solid[ne] = False
+                    ne += 1
+                    z += gap
+                    s_next = z
             elif n > 0 or n_inside > 0:
                 for a in range(n):
                     lt[a] = cross_t[i, a]
