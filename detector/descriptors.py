@@ -134,8 +134,8 @@ def validate_scan(xy, name: str = "scan") -> np.ndarray:
         return np.empty((0, 2))
     if arr.ndim != 2 or arr.shape[1] != 2:
         raise InputError(f"{name}: points must have shape (N, 2), but had shape {arr.shape}")
-    bad = ~np.isfinite(arr).all(axis=1)
-    if bad.any():
+    if not np.isfinite(arr).all():
+        bad = ~np.isfinite(arr).all(axis=1)
         i = int(np.flatnonzero(bad)[0])
         raise InputError(
             f"{name}: {int(bad.sum())} point(s) are NaN or infinite; "
