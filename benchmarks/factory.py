@@ -9,7 +9,8 @@ Run ``python benchmarks/factory.py`` (``--help`` for the options). It measures, 
    (target ratio <= 1.2: memory must not grow with the dataset);
 3. where the time goes: scene building, simulation, crb + local map, ambiguity, match and writing,
    summed over the workers (from ``GenerationReport.seconds_by_stage``);
-4. the writing cost and file size of gzip (level 2 + shuffle), lzf (+ shuffle) and no compression.
+4. the writing and reading cost and file size of lzf (the default), gzip (level 2) and no compression,
+   each with the shuffle filter.
 
 Timings are wall clock on the machine it runs on, the fastest of ``--repeat`` runs; numba functions are
 compiled (and cached) by a warm-up run first, which is not timed. On a machine shared with other work
@@ -46,7 +47,7 @@ def _cpu_seconds() -> float:
     return t.user + t.system + t.children_user + t.children_system
 
 
-def run_generate(frames: int, workers: int, root: Path, compression: str = "gzip", repeat: int = 1) -> dict:
+def run_generate(frames: int, workers: int, root: Path, compression: str = "lzf", repeat: int = 1) -> dict:
     """Generate the bench spec ``repeat`` times; keep the fastest run (the least disturbed by other load)."""
     from simulator.factory import generate
 
@@ -158,7 +159,7 @@ def main(argv=None) -> int:
         v = w1["stages"].get(key, 0.0)
         print(f"  {key:<10} {1e3 * v / w1['frames']:8.2f} ms/frame  {100 * v / total:5.1f} %")
     print(f"  returns per frame {w1['beams'] / w1['frames']:.0f}, "
-          f"stored {w1['bytes'] / w1['frames'] / 1e3:.1f} kB/frame (gzip)")
+          f"stored {w1['bytes'] / w1['frames'] / 1e3:.1f} kB/frame (lzf)")
     if "rss_mb" in res:
         (n, a), (m, b) = res["rss_mb"].items()
         print(f"peak RSS: {n} frames {a:.0f} MB, {m} frames {b:.0f} MB, ratio {res['rss_ratio']:.2f} "

@@ -27,8 +27,10 @@ In a shard directory every shard file holds frames and beams of one frame range 
 one-row ``/sequences`` with that sequence's provenance); ``manifest.json`` holds the root attributes,
 the sequence table and the ordered list of shards; descriptors go to ``descriptors.h5`` beside it.
 
-Arrays are chunked and compressed (gzip level 2 with the shuffle filter by default; see
-``benchmarks/factory.py`` for the measured size and speed against lzf).
+Arrays are chunked and compressed with the shuffle filter and lzf by default: measured on this
+project's scans (``benchmarks/factory.py``), lzf writes in 0.82 ms/frame and reads in 0.10 ms/frame for
+20.9 kB/frame, gzip level 2 in 1.17 and 0.23 ms/frame for 15.7 kB/frame. lzf ships with h5py; for
+readers outside Python without the lzf plugin, generate with ``compression="gzip"``.
 """
 
 from __future__ import annotations
@@ -86,7 +88,7 @@ FRAME_CHUNK = 4096
 #: Shards whose dataset objects (and chunk caches, about 1 MB a column) the reader keeps at a time.
 OPEN_PARTS = 2
 BEAM_CHUNK = 65536
-DEFAULT_COMPRESSION = "gzip"
+DEFAULT_COMPRESSION = "lzf"
 
 
 def slamfd_version() -> str:

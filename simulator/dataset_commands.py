@@ -25,6 +25,8 @@ def register(subparsers) -> None:
     p.add_argument("--scale", type=float, default=1.0, metavar="F",
                    help="multiply every sequence's frame count by F (at least 1 frame each)")
     p.add_argument("--shard-frames", type=int, default=None, metavar="N", help="frames per shard (250)")
+    p.add_argument("--compression", choices=("lzf", "gzip", "none"), default="lzf",
+                   help="HDF5 compression (lzf: fastest; gzip: smaller and readable everywhere)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_generate)
 
@@ -45,7 +47,8 @@ def _generate(args: argparse.Namespace) -> int:
         raise ValueError(f"--workers must be >= 1, but was {args.workers}")
     report = generate(args.spec, args.out, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
                       resume=args.resume, scale=args.scale, progress=not args.no_progress,
-                      shard_frames=args.shard_frames or DEFAULT_SHARD_FRAMES)
+                      shard_frames=args.shard_frames or DEFAULT_SHARD_FRAMES,
+                      compression=None if args.compression == "none" else args.compression)
     print(f"{report.path}: {report.frames} frames, {report.beams} returns, {report.shards_run} of "
           f"{report.shards} shards made in {report.seconds:.1f} s")
     return 0
