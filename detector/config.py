@@ -25,8 +25,9 @@ class DetectorConfig:
         Amplification coefficient of eq. 1, in sqrt(m): a point at range ``rho`` (m) from its sensor centre
         has a circular neighbouring window of radius ``w(rho) = c * sqrt(rho)``. Two points ``i``, ``j`` are
         linked iff their distance is at most ``max(w_i, w_j)`` (see :mod:`detector.cluster`). On simulated
-        Lux frames 0.3 keeps a pole 1.5 m in front of a wall apart from it up to 25 m; 0.4 merges more poles
-        into walls (corridor: purity 0.992 vs 0.998) for a little more completeness (0.84 vs 0.79).
+        Lux frames 0.3 keeps a pole 1.5 m in front of a wall apart from it up to 25 m. 0.4 joins more of
+        each wall (test corridor: completeness 0.91 vs 0.68) but merges half the poles into it (21 pole
+        elements vs 39, purity 0.994 vs 0.998, walls as line-segments 77 % vs 82 %).
     min_range : float, default 0.3
         Ranges below this are clamped to it when computing ``w`` (the Lux's minimum range), so a point at the
         sensor centre still has a non-zero window.
