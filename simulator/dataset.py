@@ -128,10 +128,12 @@ class DatasetWriter:
         :data:`SEQUENCE_INT_COLUMNS`.
     sensors : dict of rig attributes (arrays or scalars or strings) for ``/sensors``.
     compression : ``"gzip"``, ``"lzf"`` or None.
+    size_hint : optional (frames, returns) the file will hold, so that a small file (a shard) gets
+        chunks no larger than its arrays.
     """
 
     def __init__(self, path, attrs: Mapping, sequences: list[dict], sensors: Mapping | None = None,
-                 compression: str | None = DEFAULT_COMPRESSION):
+                 compression: str | None = DEFAULT_COMPRESSION, size_hint: tuple[int, int] | None = None):
         self.path = Path(path)
         self._tmp = self.path.with_name(f"{self.path.name}.tmp-{os.getpid()}")
         self._kw = _compression_kwargs(compression)
@@ -145,16 +147,20 @@ class DatasetWriter:
         sens = f.create_group("sensors")
         for key, value in (sensors or {}).items():
             sens.attrs[key] = value
+        fchunk, bchunk = FRAME_CHUNK, BEAM_CHUNK
+        if size_hint is not None:
+            fchunk = max(1, min(FRAME_CHUNK, int(size_hint[0]) + 1))
+            bchunk = max(1, min(BEAM_CHUNK, int(size_hint[1])))
         fr = f.create_group("frames")
         for name, (dtype, shape) in FRAME_COLUMNS.items():
             fr.create_dataset(name, shape=(0, *shape), maxshape=(None, *shape), dtype=dtype,
-                              chunks=(FRAME_CHUNK, *shape), **self._kw)
+                              chunks=(fchunk, *shape), **self._kw)
         fr.create_dataset("beam_offset", data=np.zeros(1, np.int64), maxshape=(None,),
-                          chunks=(FRAME_CHUNK,), **self._kw)
+                          chunks=(fchunk,), **self._kw)
         bm = f.create_group("beams")
         for name, (dtype, shape) in BEAM_COLUMNS.items():
             bm.create_dataset(name, shape=(0, *shape), maxshape=(None, *shape), dtype=dtype,
-                              chunks=(BEAM_CHUNK, *shape), **self._kw)
+                              chunks=(bchunk, *shape), **self._kw)
         self.frames = 0
         self.beams = 0
 

@@ -221,7 +221,8 @@ def run_shard(job: ShardJob) -> ShardResult:
            "scene": seq.scene, "seed": seq.seed, "frames": seq.frames, "params": dumps_yaml(scene.params)}
     attrs = dict(job.attrs, shard_sequence=shard.sequence, shard_start=shard.start, shard_stop=shard.stop)
     path = Path(job.directory) / shard.file
-    with DatasetWriter(path, attrs, [row], _sensors_of(scene), compression=job.compression) as w:
+    with DatasetWriter(path, attrs, [row], _sensors_of(scene), compression=job.compression,
+                       size_hint=(len(counts), int(sum(counts)))) as w:
         w.append(frames, flat, np.asarray(counts))
     t3 = time.perf_counter()
     seconds = {"scene": t1 - t0, "label": t2 - t1, "write": t3 - t2}
