@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from scenes.errors import SlamfdError
@@ -59,6 +60,10 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_ERROR
     try:
         code = args.func(args)
+    except BrokenPipeError:
+        # whoever read our output went away (``slamfd info DATA | head``): not an error of ours
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except SlamfdError as err:
         print(f"slamfd {args.command}: error: {err}", file=sys.stderr)
         return EXIT_ERROR
