@@ -35,7 +35,6 @@ from pathlib import Path
 import numpy as np
 import yaml
 from numba import njit
-from scipy.ndimage import maximum_filter
 
 from scenes.errors import SpecError
 from scenes.families import FRAME_DT
@@ -188,26 +187,18 @@ EVIDENCE_SCALE = 10.0
 @njit(cache=True)
 def _likelihood_field(px, py, x0, y0, res, nx, ny, kernel, kr):
     """Max-of-gaussians field (uint8, 255 = 1) of map points on an (nx, ny) grid; each occupied cell is
-    stamped once."""
+    stamped once (only a kernel's centre is 255, so a cell already at 255 is occupied)."""
     grid = np.zeros((nx, ny), dtype=np.uint8)
-    occ = np.zeros((nx, ny), dtype=np.uint8)
     for k in range(px.shape[0]):
         i = int(math.floor((px[k] - x0) / res))
         j = int(math.floor((py[k] - y0) / res))
-        if i < 0 or i >= nx or j < 0 or j >= ny or occ[i, j]:
+        if i < 0 or i >= nx or j < 0 or j >= ny or grid[i, j] == 255:
             continue
-        occ[i, j] = 1
-        for di in range(-kr, kr + 1):
-            ii = i + di
-            if ii < 0 or ii >= nx:
-                continue
-            for dj in range(-kr, kr + 1):
-                jj = j + dj
-                if jj < 0 or jj >= ny:
-                    continue
-                v = kernel[di + kr, dj + kr]
-                if v > grid[ii, jj]:
-                    grid[ii, jj] = v
+        j0, j1 = max(j - kr, 0), min(j + kr + 1, ny)
+        for ii in range(max(i - kr, 0), min(i + kr + 1, nx)):
+            di = ii - i + kr
+            for jj in range(j0, j1):
+                grid[ii, jj] = max(grid[ii, jj], kernel[di, jj - j + kr])
     return grid
 
 
@@ -266,6 +257,24 @@ def _disc_offsets(radius: float, step: float) -> np.ndarray:
     return off[np.hypot(off[:, 0], off[:, 1]) <= radius + 1e-9]
 
 
+@njit(cache=True)
+def _first_per_cell(kx, ky):
+    """Indices (increasing) of the first point of each occupied cell (integer cell keys kx, ky (N,))."""
+    n = kx.shape[0]
+    x0, y0 = kx.min(), ky.min()
+    nx, ny = kx.max() - x0 + 1, ky.max() - y0 + 1
+    seen = np.zeros((nx, ny), dtype=np.uint8)
+    out = np.empty(n, dtype=np.int64)
+    m = 0
+    for k in range(n):
+        i, j = kx[k] - x0, ky[k] - y0
+        if not seen[i, j]:
+            seen[i, j] = 1
+            out[m] = k
+            m += 1
+    return out[:m]
+
+
 def _thin(xy: np.ndarray, voxel: float, max_points: int):
     """One point per ``voxel`` cell (the first in scan order), then every k-th to at most ``max_points``.
 
@@ -273,12 +282,36 @@ def _thin(xy: np.ndarray, voxel: float, max_points: int):
     """
     if voxel > 0 and len(xy):
         keys = np.floor(xy / voxel).astype(np.int64)
-        _, first = np.unique(keys[:, 0] * 2_000_003 + keys[:, 1], return_index=True)
-        xy = xy[np.sort(first)]
+        span = keys.max(axis=0) - keys.min(axis=0) + 1
+        if span[0] * span[1] <= 4_000_000:  # a dense occupancy grid (the scan's range is bounded)
+            xy = xy[_first_per_cell(keys[:, 0].copy(), keys[:, 1].copy())]
+        else:
+            _, first = np.unique(keys[:, 0] * 2_000_003 + keys[:, 1], return_index=True)
+            xy = xy[np.sort(first)]
     cells = len(xy)
     if len(xy) > max_points:
         xy = xy[:: int(math.ceil(len(xy) / max_points))]
     return xy, cells
+
+
+@njit(cache=True)
+def _peaks(cube):
+    """True where a value of ``cube`` (A, X, Y) is >= all its neighbours in the 3 x 3 x 3 cube around it
+    (outside counts as -inf): the local maxima of the candidate scores."""
+    A, X, Y = cube.shape
+    out = np.zeros(cube.shape, dtype=np.bool_)
+    for a in range(A):
+        for i in range(X):
+            for j in range(Y):
+                v = cube[a, i, j]
+                ok = True
+                for da in range(max(a - 1, 0), min(a + 2, A)):
+                    for di in range(max(i - 1, 0), min(i + 2, X)):
+                        for dj in range(max(j - 1, 0), min(j + 2, Y)):
+                            if cube[da, di, dj] > v:
+                                ok = False
+                out[a, i, j] = ok
+    return out
 
 
 def ambiguity(
@@ -367,6 +400,10 @@ def ambiguity(
     # the field is stored as uint8 (value * 255): a quarter of the memory of float32, so that the
     # lookups of the candidate search stay in cache
     kernel = np.rint(255.0 * np.exp(-(k[:, None] ** 2 + k[None, :] ** 2) / (2.0 * sigma**2))).astype(np.uint8)
+    # only the centre is 255 (a no-op unless resolution << sigma): _likelihood_field tells an occupied
+    # cell by it
+    kernel = np.minimum(kernel, 254)
+    kernel[kr, kr] = 255
     # a map point stands for the centre of its cell, and so does a scan point in _scores
     grid = _likelihood_field(map_xy[:, 0], map_xy[:, 1], x0, y0, resolution, nx, ny, kernel, kr)
     # candidates: a lattice through the truth, inside the window around the previous pose (the origin
@@ -382,15 +419,22 @@ def ambiguity(
     hx, hy = math.cos(d[2]), math.sin(d[2])
 
     def candidates(off, yaw):
-        return np.c_[off, yaw + kappa * (off[:, 0] * hx + off[:, 1] * hy)]
+        out = np.empty((len(off), 3))
+        out[:, :2] = off
+        out[:, 2] = yaw + kappa * (off[:, 0] * hx + off[:, 1] * hy)
+        return out
 
     # the search runs on every other scan point; the two scores that make the evidence are then taken
-    # again with all of them
+    # again with all of them. All yaws are scored in one pass (a score depends on its candidate only).
     cx_, cy_ = sx[::2], sy[::2]
+    off_in = offsets[inside]
+    along = kappa * (off_in[:, 0] * hx + off_in[:, 1] * hy)
+    cand = np.empty((len(yaws), len(off_in), 3))
+    cand[:, :, :2] = off_in
+    cand[:, :, 2] = yaws[:, None] + along[None, :]
     scores = np.full((len(yaws), len(offsets)), -np.inf)
-    for a, yaw in enumerate(yaws):
-        scores[a, inside] = _scores(grid, x0, y0, resolution, cx_, cy_, d[0], d[1],
-                                    candidates(offsets[inside], yaw))
+    scores[:, inside] = _scores(grid, x0, y0, resolution, cx_, cy_, d[0], d[1],
+                                cand.reshape(-1, 3)).reshape(len(yaws), -1)
     is_far = inside & (dist > far)
     near = np.where((inside & ~is_far)[None, :], scores, -np.inf)
     an, on = np.unravel_index(int(np.argmax(near)), near.shape)
@@ -400,7 +444,7 @@ def ambiguity(
     # second mode, not a point on the flank of the truth's own peak (a weak gradient, as along two
     # roadsides that converge at a small angle, is not an ambiguity)
     cube = scores.reshape(len(yaws), 2 * m + 1, 2 * m + 1)
-    peak = (cube >= maximum_filter(cube, size=3, mode="constant", cval=-np.inf)).reshape(scores.shape)
+    peak = _peaks(cube).reshape(scores.shape)
     far_scores = np.where(is_far[None, :] & peak, scores, -np.inf)
     if not np.isfinite(far_scores).any():
         return math.exp(-cells * near_best / evidence_scale)
