@@ -31,16 +31,21 @@ def describe_dataset(
     from simulator.dataset import open_dataset
 
     cfg = config or DetectorConfig()
-    transformer = SceneDescriptors(config=cfg)
     with open_dataset(path, mode="a") as ds:
+        # eq. 1 measures rho from the sensor centre: give the detector each return's sensor and the rig
+        mounts = ds.sensors.get("mount_poses")
+        origins = None if mounts is None else np.asarray(mounts, dtype=np.float64)[:, :2]
+        transformer = SceneDescriptors(config=cfg, sensor_origins=origins)
         values = np.zeros((len(ds), len(DESCRIPTOR_NAMES)))
         it = ds.iter_scans(batch=batch)
+        sensors = ds.iter_scans(batch=batch, column="sensor") if origins is not None else None
         if progress:
             from tqdm import tqdm
 
             it = tqdm(it, total=-(-len(ds) // batch), unit="batch", desc="describe")
         for start, scans in it:
-            values[start : start + len(scans)] = transformer.transform(scans)
+            ids = None if sensors is None else next(sensors)[1]
+            values[start : start + len(scans)] = transformer.transform(scans, sensor=ids)
         ds.write_descriptors(values, DESCRIPTOR_NAMES, cfg.to_yaml())
         return len(ds)
 

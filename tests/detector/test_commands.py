@@ -80,3 +80,24 @@ def test_render_gets_the_detector_overlay():
 
     args = parser.parse_args(["render", "x.yaml", "--detector", "--out", "x.png"])
     assert args.detector and args.overlay_factory is draw
+
+
+def test_describe_measures_rho_from_each_returns_sensor(tmp_path):
+    """On a generated dataset, ``describe`` uses the stored rig: rho of eq. 1 from the sensor centre."""
+    from simulator.factory import generate
+
+    out = tmp_path / "u.h5"
+    generate({"name": "u", "sequences": [{"scene": "urban", "frames": 2, "seed": 4}]}, out, progress=False)
+    cfg = DetectorConfig(c=0.6)  # wide windows, so where rho is measured from changes the clusters
+    from detector.commands import describe_dataset
+
+    assert describe_dataset(out, cfg) == 2
+    with dataset.open_dataset(out) as ds:
+        values = ds.descriptors[0]
+        mounts = np.asarray(ds.sensors["mount_poses"])[:, :2]
+        scans = [ds.frame(k)["xy"] for k in range(2)]
+        ids = [ds.frame(k)["sensor"] for k in range(2)]
+    by_sensor = SceneDescriptors(config=cfg, sensor_origins=mounts).transform(scans, sensor=ids)
+    np.testing.assert_array_equal(values, by_sensor)
+    # and from the vehicle origin the clusters are not the same ones (d5: number of elements)
+    assert not np.array_equal(SceneDescriptors(config=cfg).transform(scans)[:, 4], by_sensor[:, 4])
