@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from scenes.errors import InputError
+
 from .config import DetectorConfig
-from .descriptors import DESCRIPTOR_NAMES, SceneDescriptors
+from .descriptors import DESCRIPTOR_NAMES, SceneDescriptors, validate_scan
 
 
 def describe_dataset(
@@ -43,9 +45,18 @@ def describe_dataset(
             from tqdm import tqdm
 
             it = tqdm(it, total=-(-len(ds) // batch), unit="batch", desc="describe")
-        for start, scans in it:
-            ids = None if sensors is None else next(sensors)[1]
-            values[start : start + len(scans)] = transformer.transform(scans, sensor=ids)
+        try:
+            for start, scans in it:
+                ids = None if sensors is None else next(sensors)[1]
+                try:
+                    values[start : start + len(scans)] = transformer.transform(scans, sensor=ids)
+                except InputError:
+                    for i, xy in enumerate(scans):  # name the dataset and the frame, not the batch slot
+                        validate_scan(xy, f"{path}: frame {start + i}")
+                    raise
+        finally:
+            if progress:
+                it.close()
         ds.write_descriptors(values, DESCRIPTOR_NAMES, cfg.to_yaml())
         return len(ds)
 

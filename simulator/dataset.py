@@ -285,6 +285,9 @@ class _Part:
 
     def __init__(self, path: Path, mode: str, frame0: int, beam0: int, whole: bool):
         self.path = path
+        if mode != "r" and path.is_file() and not h5py.is_hdf5(path):
+            # h5py's "r+" turns an empty file into a fresh HDF5 file: never write before the file is ours
+            raise DatasetError(f"{path}: not a readable HDF5 file (truncated or foreign)")
         try:
             self.file = h5py.File(path, mode)
         except FileNotFoundError:
@@ -433,6 +436,22 @@ class Dataset:
         self._frame0 = np.array([p.frame0 for p in self._parts] + [sum(p.frames for p in self._parts)])
         self._recent: list[_Part] = []
         self.frames = _FrameTable(self)
+        try:
+            self._check_tables()
+        except BaseException:
+            self.close()
+            raise
+
+    def _check_tables(self) -> None:
+        """Refuse a dataset whose root attributes or sequence indices do not hold together."""
+        missing = [k for k in ROOT_ATTRS if k not in self.attrs]
+        if missing:
+            raise DatasetError(f"{self.path}: incomplete dataset: no {missing[0]!r} root attribute")
+        seq = self.frames["sequence"]
+        if len(seq) and (seq.min() < 0 or seq.max() >= len(self.sequences)):
+            bad = int(seq[(seq < 0) | (seq >= len(self.sequences))][0])
+            raise DatasetError(f"{self.path}: inconsistent dataset: /frames/sequence holds {bad}, but there "
+                               f"are {len(self.sequences)} sequences")
 
     # ------------------------------------------------------------------------------------ basics
     def __len__(self) -> int:

@@ -1,0 +1,68 @@
+"""A damaged dataset is refused with one line before anything is read or written, and nothing is changed."""
+
+import shutil
+
+import h5py
+import numpy as np
+import pytest
+
+from detector.cli import main as cli_main
+from scenes.errors import DatasetError
+from simulator.dataset import open_dataset
+from simulator.factory import generate
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ds") / "small.h5"
+    generate({"name": "s", "sequences": [{"scene": "tunnel", "frames": 3, "seed": 2}]}, out, progress=False)
+    return out
+
+
+def _copy(small, tmp_path):
+    path = tmp_path / "copy.h5"
+    shutil.copy(small, path)
+    return path
+
+
+def test_empty_file_is_refused_and_left_empty(tmp_path, capsys):
+    path = tmp_path / "zero.h5"
+    path.write_bytes(b"")
+    with pytest.raises(DatasetError, match="not a readable HDF5 file"):
+        open_dataset(path, mode="a")
+    assert cli_main(["describe", str(path), "--quiet"]) == 2
+    assert path.stat().st_size == 0  # h5py's "r+" alone would have made it an HDF5 file
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_out_of_range_sequence_index_is_refused(small, tmp_path, capsys):
+    path = _copy(small, tmp_path)
+    with h5py.File(path, "r+") as f:
+        f["frames/sequence"][...] = 7
+    with pytest.raises(DatasetError, match=r"/frames/sequence holds 7, but there are 1 sequences"):
+        open_dataset(path)
+    assert cli_main(["info", str(path)]) == 2
+    assert "holds 7" in capsys.readouterr().err
+
+
+def test_missing_label_rule_is_refused(small, tmp_path):
+    path = _copy(small, tmp_path)
+    with h5py.File(path, "r+") as f:
+        del f.attrs["label_rule"]
+    with pytest.raises(DatasetError, match="no 'label_rule' root attribute"):
+        open_dataset(path)
+
+
+def test_describe_names_the_frame_with_a_nan_point(small, tmp_path, capsys):
+    path = _copy(small, tmp_path)
+    with h5py.File(path, "r+") as f:
+        k0 = int(f["frames/beam_offset"][2])
+        xy = f["beams/xy"]
+        row = xy[k0 + 5]
+        row[1] = np.nan
+        xy[k0 + 5] = row
+    assert cli_main(["describe", str(path), "--batch", "2", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert f"{path}: frame 2: 1 point(s) are NaN" in err
+    with open_dataset(path) as ds:
+        assert ds.descriptors is None  # nothing half-written
