@@ -29,6 +29,7 @@ import math
 import time
 from collections.abc import Iterator, Mapping
 from dataclasses import asdict, dataclass, fields
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 
@@ -203,6 +204,67 @@ def _likelihood_field(px, py, x0, y0, res, nx, ny, kernel, kr):
 
 
 @njit(cache=True)
+def _likelihood_field_separable(px, py, x0, y0, res, nx, ny, lut, kr):
+    """:func:`_likelihood_field` in two passes, for a kernel that is a non-increasing function ``lut`` of
+    the squared cell distance ``di^2 + dj^2``: the field is ``lut`` of the smallest squared distance to an
+    occupied cell in the (2 kr + 1)^2 square. Pass 1 stamps each occupied cell along x (``h``: the
+    smallest ``di^2`` to an occupied cell of the same column), pass 2 stamps each cell that pass 1
+    reached along y. A line of map cells along x (a roadside in the vehicle frame) costs about
+    2 (2 kr + 1) per cell instead of (2 kr + 1)^2."""
+    big = np.int16(32767)
+    h = np.full((nx, ny), big, dtype=np.int16)
+    reached = np.empty((px.shape[0] * (2 * kr + 1), 2), dtype=np.int64)
+    m = 0
+    for k in range(px.shape[0]):
+        i = int(math.floor((px[k] - x0) / res))
+        j = int(math.floor((py[k] - y0) / res))
+        if i < 0 or i >= nx or j < 0 or j >= ny or h[i, j] == 0:
+            continue
+        for ii in range(max(i - kr, 0), min(i + kr + 1, nx)):
+            d2 = (ii - i) * (ii - i)
+            if h[ii, j] == big:
+                reached[m, 0] = ii
+                reached[m, 1] = j
+                m += 1
+            if d2 < h[ii, j]:
+                h[ii, j] = d2
+    grid = np.zeros((nx, ny), dtype=np.uint8)
+    for r in range(m):
+        ii, j = reached[r, 0], reached[r, 1]
+        hv = h[ii, j]
+        for jj in range(max(j - kr, 0), min(j + kr + 1, ny)):
+            v = lut[hv + (jj - j) * (jj - j)]
+            if v > grid[ii, jj]:
+                grid[ii, jj] = v
+    return grid
+
+
+@lru_cache(maxsize=16)
+def _distance_lut(kernel_bytes: bytes, kr: int):
+    """The kernel (2 kr + 1, 2 kr + 1) uint8 as a table of the squared cell distance, or None when it is
+    not a non-increasing function of it (then only stamping the whole kernel is exact)."""
+    kv = np.frombuffer(kernel_bytes, dtype=np.uint8)
+    di = np.arange(-kr, kr + 1)
+    d2 = (di[:, None] ** 2 + di[None, :] ** 2).ravel()
+    lut = np.zeros(2 * kr * kr + 1, dtype=np.uint8)
+    lut[d2] = kv
+    order = np.argsort(d2, kind="stable")
+    monotone = bool(np.all(np.diff(kv[order].astype(np.int64)) <= 0))
+    return lut if monotone and np.array_equal(lut[d2], kv) and 2 * kr * kr < 32767 else None
+
+
+def _field(map_xy, x0, y0, res, nx, ny, kernel, kr):
+    """The likelihood field of ``map_xy`` (see :func:`_likelihood_field`), by the two-pass
+    :func:`_likelihood_field_separable` when the kernel allows it (it does for the default sigma and
+    resolution), else by stamping the whole kernel. Both give the same field."""
+    lut = _distance_lut(np.ascontiguousarray(kernel, dtype=np.uint8).tobytes(), int(kr))
+    px, py = np.ascontiguousarray(map_xy[:, 0]), np.ascontiguousarray(map_xy[:, 1])
+    if lut is not None:
+        return _likelihood_field_separable(px, py, x0, y0, res, nx, ny, lut, kr)
+    return _likelihood_field(px, py, x0, y0, res, nx, ny, kernel, kr)
+
+
+@njit(cache=True)
 def _scores_sorted(grid, x0, y0, res, sx, sy, cx, cy, cand):
     """Mean field value of the scan (sx, sy) at each candidate (dx, dy, dyaw) of ``cand`` (C, 3), sorted by
     dyaw: rotated by dyaw about (cx, cy), then shifted by (dx, dy). The scan is rotated once per yaw."""
@@ -295,23 +357,69 @@ def _thin(xy: np.ndarray, voxel: float, max_points: int):
 
 
 @njit(cache=True)
-def _peaks(cube):
-    """True where a value of ``cube`` (A, X, Y) is >= all its neighbours in the 3 x 3 x 3 cube around it
-    (outside counts as -inf): the local maxima of the candidate scores."""
+def _best_far_peak(cube, far):
+    """Flat index into ``cube`` (A, X, Y) of the best candidate among those where ``far`` (X, Y) is True
+    that is a local maximum (>= its neighbours in the 3 x 3 x 3 cube around it; outside counts as
+    -inf): the first such index in C order when several tie; -1 when there is none with a finite score."""
     A, X, Y = cube.shape
-    out = np.zeros(cube.shape, dtype=np.bool_)
+    best = -np.inf
+    idx = -1
     for a in range(A):
         for i in range(X):
             for j in range(Y):
                 v = cube[a, i, j]
+                if not far[i, j] or not v > best:
+                    continue
                 ok = True
                 for da in range(max(a - 1, 0), min(a + 2, A)):
                     for di in range(max(i - 1, 0), min(i + 2, X)):
                         for dj in range(max(j - 1, 0), min(j + 2, Y)):
                             if cube[da, di, dj] > v:
                                 ok = False
-                out[a, i, j] = ok
+                                break
+                        if not ok:
+                            break
+                    if not ok:
+                        break
+                if ok:
+                    best = v
+                    idx = (a * X + i) * Y + j
+    return idx
+
+
+@lru_cache(maxsize=16)
+def _disc_offsets_cached(radius: float, step: float) -> np.ndarray:
+    out = _disc_offsets(radius, step)
+    out.setflags(write=False)
     return out
+
+
+@lru_cache(maxsize=16)
+def _kernel(sigma: float, resolution: float):
+    """The field's kernel (2 kr + 1, 2 kr + 1) uint8 (read-only) and its half-width kr, cells."""
+    kr = int(math.ceil(2.5 * sigma / resolution))  # the field is cut at 2.5 sigma (4 %)
+    k = np.arange(-kr, kr + 1) * resolution
+    # the field is stored as uint8 (value * 255): a quarter of the memory of float32, so that the
+    # lookups of the candidate search stay in cache
+    kernel = np.rint(255.0 * np.exp(-(k[:, None] ** 2 + k[None, :] ** 2) / (2.0 * sigma**2))).astype(np.uint8)
+    # only the centre is 255 (a no-op unless resolution << sigma): _likelihood_field tells an occupied
+    # cell by it
+    kernel = np.minimum(kernel, 254)
+    kernel[kr, kr] = 255
+    kernel.setflags(write=False)
+    return kernel, kr
+
+
+@lru_cache(maxsize=64)
+def _lattice(m: int, step: float):
+    """The candidate lattice ((2 m + 1)^2, 2) of ``step`` in x-major order and its norms (read-only)."""
+    g = np.arange(-m, m + 1) * step
+    ox, oy = np.meshgrid(g, g, indexing="ij")
+    offsets = np.c_[ox.ravel(), oy.ravel()]
+    dist = np.hypot(offsets[:, 0], offsets[:, 1])
+    offsets.setflags(write=False)
+    dist.setflags(write=False)
+    return offsets, dist
 
 
 def ambiguity(
@@ -395,24 +503,13 @@ def ambiguity(
     x0, y0 = sx.min() - margin, sy.min() - margin
     nx = int(math.ceil((sx.max() + margin - x0) / resolution))
     ny = int(math.ceil((sy.max() + margin - y0) / resolution))
-    kr = int(math.ceil(2.5 * sigma / resolution))  # the field is cut at 2.5 sigma (4 %)
-    k = np.arange(-kr, kr + 1) * resolution
-    # the field is stored as uint8 (value * 255): a quarter of the memory of float32, so that the
-    # lookups of the candidate search stay in cache
-    kernel = np.rint(255.0 * np.exp(-(k[:, None] ** 2 + k[None, :] ** 2) / (2.0 * sigma**2))).astype(np.uint8)
-    # only the centre is 255 (a no-op unless resolution << sigma): _likelihood_field tells an occupied
-    # cell by it
-    kernel = np.minimum(kernel, 254)
-    kernel[kr, kr] = 255
+    kernel, kr = _kernel(float(sigma), float(resolution))
     # a map point stands for the centre of its cell, and so does a scan point in _scores
-    grid = _likelihood_field(map_xy[:, 0], map_xy[:, 1], x0, y0, resolution, nx, ny, kernel, kr)
+    grid = _field(map_xy, x0, y0, resolution, nx, ny, kernel, kr)
     # candidates: a lattice through the truth, inside the window around the previous pose (the origin
     # of frame t-1); the truth itself is always a candidate, even beyond the window
     m = int(math.ceil((window + math.hypot(d[0], d[1])) / step))
-    g = np.arange(-m, m + 1) * step
-    ox, oy = np.meshgrid(g, g, indexing="ij")
-    offsets = np.c_[ox.ravel(), oy.ravel()]
-    dist = np.hypot(offsets[:, 0], offsets[:, 1])
+    offsets, dist = _lattice(m, float(step))
     inside = (np.hypot(offsets[:, 0] + d[0], offsets[:, 1] + d[1]) <= window + 1e-9) | (dist < 1e-9)
     # the yaw of a candidate follows the current curvature of the motion, so that sliding along a curved
     # road (around concentric arcs) is a candidate too; yaws_deg are tried about that
@@ -444,12 +541,11 @@ def ambiguity(
     # second mode, not a point on the flank of the truth's own peak (a weak gradient, as along two
     # roadsides that converge at a small angle, is not an ambiguity)
     cube = scores.reshape(len(yaws), 2 * m + 1, 2 * m + 1)
-    peak = _peaks(cube).reshape(scores.shape)
-    far_scores = np.where(is_far[None, :] & peak, scores, -np.inf)
-    if not np.isfinite(far_scores).any():
+    best = _best_far_peak(cube, is_far.reshape(2 * m + 1, 2 * m + 1))
+    if best < 0:
         return math.exp(-cells * near_best / evidence_scale)
-    a, o = np.unravel_index(int(np.argmax(far_scores)), far_scores.shape)
-    fine = _disc_offsets(0.5 * step, 0.25 * step) + offsets[o]
+    a, o = divmod(best, len(offsets))
+    fine = _disc_offsets_cached(0.5 * step, 0.25 * step) + offsets[o]
     r = np.hypot(fine[:, 0], fine[:, 1])
     fine = fine[(r > far) & (np.hypot(fine[:, 0] + d[0], fine[:, 1] + d[1]) <= window + 1e-9)]
     fine = np.vstack([offsets[o:o + 1], fine])
