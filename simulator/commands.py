@@ -3,25 +3,12 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
-
-from scenes.errors import SceneError
 
 
 def load(name_or_path: str, seed: int = 0):
-    """A scene from a family name (``scenes.make_scene``) or a YAML file (``scenes.yamlio.load_scene``)."""
-    looks_like_file = name_or_path.endswith((".yaml", ".yml")) or Path(name_or_path).is_file()
-    if looks_like_file:
-        from scenes.yamlio import load_scene
+    """A scene from a family or circuit name, or a YAML scene file (``scenes.make_scene`` takes both)."""
+    from scenes import make_scene
 
-        return load_scene(name_or_path)
-    try:
-        from scenes import make_scene
-    except ImportError:
-        try:
-            from scenes.registry import make_scene
-        except ImportError:
-            raise SceneError(f"{name_or_path}: no scene families available, give a YAML file") from None
     return make_scene(name_or_path, seed=seed)
 
 
@@ -33,6 +20,13 @@ def _render(args) -> int:
     f = render_png(scene, args.out, seed=args.seed, frame=args.frame, overlay=overlay, extent=args.extent)
     print(f"{args.out}: {scene.name}, frame {f.index} (t = {f.t:.2f} s), {f.n} returns")
     return 0
+
+
+def _positive_float(text: str) -> float:
+    value = float(text)
+    if not value > 0:  # also refuses nan
+        raise argparse.ArgumentTypeError(f"must be > 0, but was {text}")
+    return value
 
 
 def _non_negative(text: str) -> int:
@@ -55,6 +49,6 @@ def register(subparsers) -> None:
     )
     p.add_argument("--seed", type=_non_negative, default=0, help="scene and simulation seed (default 0)")
     p.add_argument("--frame", type=_non_negative, default=0, help="frame number to draw (default 0)")
-    p.add_argument("--extent", type=float, default=None, help="half width of the view in metres")
+    p.add_argument("--extent", type=_positive_float, default=None, help="half width of the view in metres")
     p.add_argument("--out", required=True, metavar="FILE.png", help="output PNG file")
     p.set_defaults(func=_render)

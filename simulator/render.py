@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from scenes.errors import SceneError
 from scenes.kinds import KINDS
 from scenes.model import Box, Circle, Polygon, Scene
 
@@ -40,6 +41,9 @@ def to_world(pose, xy):
 
 def render_frame(scene: Scene, seed: int = 0, frame: int = 0) -> tuple[Simulator, Frame]:
     """The simulator of ``scene`` and its frame ``frame`` for ``seed``."""
+    n = scene.trajectory.frames
+    if not 0 <= frame < n:
+        raise SceneError(f"{scene.name}: frame {frame} is outside the trajectory's {n} frames (0 to {n - 1})")
     sim = Simulator(scene)
     f = next(sim.frames(seed=seed, start=frame, frames=1))
     return sim, f

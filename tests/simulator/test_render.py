@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 
 from detector import cli
 from scenes.model import Box, Circle, Volume
@@ -51,3 +52,9 @@ def test_slamfd_render_cli(tmp_path, capsys):
     assert "corridor, frame 2" in capsys.readouterr().out
     assert cli.main(["render", "no-such-family", "--out", str(out)]) == cli.EXIT_ERROR
     assert "no-such-family" in capsys.readouterr().err
+    # a frame past the trajectory is refused, not drawn empty
+    assert cli.main(["render", str(y), "--frame", "5", "--out", str(tmp_path / "late.png")]) == cli.EXIT_ERROR
+    assert "frame 5 is outside the trajectory's 5 frames (0 to 4)" in capsys.readouterr().err
+    assert not (tmp_path / "late.png").exists()
+    with pytest.raises(SystemExit):
+        cli.main(["render", str(y), "--extent", "-5", "--out", str(out)])
