@@ -34,9 +34,11 @@ candidates are visited near to far, so a beam that already has a hit nearer than
 it; edges of closed polygons that face away from the sensor, and primitives outside the sensor's
 fan, are skipped before any trigonometry.
 
-Randomness: the kernel draws from a splitmix64 stream seeded by one integer that the frame's numpy
-Generator draws (numba cannot call a numpy Generator as cheaply), so every draw still derives from
-that Generator: Marsaglia's polar method for the gaussian noise, inversion for the Beer-Lambert depths.
+Randomness: the kernel draws from a splitmix64 stream (numba cannot call a numpy Generator as cheaply)
+whose counter starts at its ``seed`` argument: Marsaglia's polar method for the gaussian noise,
+inversion for the Beer-Lambert depths. :func:`frame_stream` gives the stream of frame ``k`` of a run,
+a keyed hash of ``k`` (the key comes from the run's ``numpy.random.SeedSequence``), so frames are
+independent and each depends on (seed, k) only.
 """
 
 from __future__ import annotations
@@ -449,6 +451,66 @@ def _to_unit(z):
     return float(z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
 
+GOLDEN = np.uint64(0x9E3779B97F4A7C15)  # the splitmix64 counter increment
+MASK32 = np.uint64(0xFFFFFFFF)
+
+
+@njit(cache=True, inline="always")
+def _gauss2(rs):
+    """Two independent standard normals by Marsaglia's polar method, two 32-bit uniforms per splitmix64
+    step; returns the advanced counter and the two normals."""
+    while True:
+        rs += GOLDEN
+        zz = _mix(rs)
+        u = float(zz >> np.uint64(32)) * (2.0 / 4294967296.0) - 1.0
+        v = float(zz & MASK32) * (2.0 / 4294967296.0) - 1.0
+        q = u * u + v * v
+        if 0.0 < q < 1.0:
+            break
+    fq = math.sqrt(-2.0 * math.log(q) / q)
+    return rs, u * fq, v * fq
+
+
+@njit(cache=True)
+def frame_stream(key0, key1, k):
+    """The splitmix64 counter (uint64) that frame ``k`` of a run starts its random stream at.
+
+    ``key0, key1`` (uint64) are the run's key, ``SeedSequence(seed).generate_state(2, numpy.uint64)``.
+    The counter is a keyed bijective hash of ``k``, so different frames start at different, unrelated
+    points of the 2**64 period (two streams of a few thousand draws overlap with negligible probability).
+    """
+    return _mix(key0 ^ _mix(key1 + np.uint64(k) * GOLDEN))
+
+
+_PIO2_HI = 1.57079632679489655800e00
+_PIO2_LO = 6.12323399573676603587e-17
+
+
+@njit(cache=True, inline="always")
+def _acos01(x):
+    """arccos of ``x`` in [0, 1] (NaN stays NaN), within a few 1e-16 rad; both branches are computed and
+    one is selected, so that a loop of it vectorizes (under ``error_model="numpy"``: no zero-division
+    checks), as fast as numpy's ``arccos`` and several times faster than a scalar libm acos per return.
+
+    The rational approximation of asin on [0, 1/4] of fdlibm (Sun Microsystems): acos x = pi/2 - asin x
+    for x <= 1/2, and 2 asin(sqrt((1 - x) / 2)) above.
+    """
+    hi = x > 0.5
+    z = (1.0 - x) * 0.5
+    if not hi:
+        z = x * x
+    p = z * (1.66666666666666657415e-01 + z * (-3.25565818622400915405e-01 + z * (
+        2.01212532134862925881e-01 + z * (-4.00555345006794114027e-02 + z * (
+            7.91534994289814532176e-04 + z * 3.47933107596021167570e-05)))))
+    q = 1.0 + z * (-2.40339491173441421878e00 + z * (2.02094576023350569471e00 + z * (
+        -6.88283971605453293030e-01 + z * 7.70381505559019352791e-02)))
+    r = p / q
+    s = math.sqrt(z)
+    a = 2.0 * (s + s * r)
+    b = _PIO2_HI - (x - (_PIO2_LO - x * r))
+    return a if hi else b
+
+
 @njit(cache=True, inline="always")
 def _ray_segment(ox, oy, dx, dy, px, py, ex, ey):
     """Distance along the ray to segment p + u e, u in [0, 1], or inf."""
@@ -543,7 +605,7 @@ def _ray_box(ox, oy, dx, dy, x, y, c, s, hl, hw):
 # ---------------------------------------------------------------------------------------- the kernel
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cast_frame(
     pose0, pose1, t0, sweep,
     mounts, vcos, vsin, beam_angle, frac,
@@ -566,16 +628,15 @@ def cast_frame(
         echo_gap, reach (largest r_max of any object, m), max_range, 1 if the fan is uniformly spaced.
     seg ... disc_object : the arrays of :class:`SceneIndex`.
     object_kind : (O,) int16; object_rmax : (O,) reflectivity-limited maximum range of each object (m).
-    seed : int in [0, 2**63), drawn from the frame's Generator; it seeds the kernel's splitmix64 stream
-        (numba cannot draw from a numpy Generator as fast), so every draw still comes from that Generator.
+    seed : int64, the starting counter of the kernel's splitmix64 stream (its bits read as uint64), e.g.
+        :func:`frame_stream` of the frame, advanced past the frame's odometry draws.
 
     Returns
     -------
     tuple of per-return arrays, ordered by sensor, beam, echo: xy (N, 2) vehicle frame at ``t0`` as the
     sensor reports it, range (N,), angle (N,), sensor (N,) int8, beam (N,) int16, echo (N,) int8,
     stamp (N,), object (N,) int32, kind (N,) int16, normal (N, 2) vehicle frame at ``t0`` (NaN for
-    volumes), cos_incidence (N,) cosine of the incidence angle (NaN for volumes; the caller takes the
-    arccos, vectorized numpy is several times faster than a scalar acos per return).
+    volumes), incidence (N,) radians between the beam and the normal (NaN for volumes).
     """
     min_range = params[0]
     sigma = params[1]
@@ -592,8 +653,6 @@ def cast_frame(
     NS = seg.shape[0]
     # the splitmix64 counter and the polar method's second value live in locals (registers)
     rs = np.uint64(seed)
-    golden = np.uint64(0x9E3779B97F4A7C15)
-    mask32 = np.uint64(0xFFFFFFFF)
     has_spare = False
     spare_v = 0.0
     ox, oy, dx, dy = beam_rays(pose0, pose1, mounts, vcos, vsin, frac)
@@ -710,6 +769,10 @@ def cast_frame(
     vol_state = np.zeros(max(1, vol_density.shape[0]), dtype=np.int8)
     inside_list = np.empty(max(1, vol_density.shape[0]), dtype=np.int32)
     lt = np.empty(MAX_CROSSINGS)
+    iv_lo = np.empty(MAX_CROSSINGS + 1)
+    iv_hi = np.empty(MAX_CROSSINGS + 1)
+    iv_lam = np.empty(MAX_CROSSINGS + 1)
+    iv_obj = np.empty(MAX_CROSSINGS + 1, dtype=np.int32)
     lv = np.empty(MAX_CROSSINGS, dtype=np.int32)
     vlist = np.empty(MAX_CROSSINGS + vol_density.shape[0], dtype=np.int32)
     vinside = np.empty(MAX_CROSSINGS + vol_density.shape[0], dtype=np.bool_)
@@ -930,21 +993,15 @@ def cast_frame(
             ne = 0
             s_next = 0.0
             n = ncross[i]
+            # the beam's volume intervals (start, end, rate, object), near to far
+            niv = 0
             if n == 0 and n_inside > 0:
                 # fast path: the sensor is inside volumes and the beam leaves none before its limit
-                end = min(solid, max_range)
-                z = 0.0
-                while ne < max_echoes:
-                    rs += golden
-                    z += -math.log(1.0 - _to_unit(_mix(rs))) / lam_inside
-                    if z >= end:
-                        break
-                    e_r[ne] = z
-                    e_o[ne] = vol_object[inside_list[0]]
-                    e_solid[ne] = False
-                    ne += 1
-                    z += gap
-                    s_next = z
+                iv_lo[0] = 0.0
+                iv_hi[0] = min(solid, max_range)
+                iv_lam[0] = lam_inside
+                iv_obj[0] = vol_object[inside_list[0]]
+                niv = 1
             elif (
                 n == 1 and not overflow[i] and vol_state[cross_v[i, 0]] != 2
                 and (n_inside == 0 or (n_inside == 1 and cross_v[i, 0] == inside_list[0]))
@@ -952,24 +1009,15 @@ def cast_frame(
                 # fast path: one crossing of a known volume, leaving the one the sensor is in or entering
                 # one; the same draws as the general path below
                 v = cross_v[i, 0]
-                end = min(solid, max_range)
-                z = 0.0
+                iv_lo[0] = 0.0
+                iv_hi[0] = min(solid, max_range)
                 if n_inside == 1:
-                    end = min(end, cross_t[i, 0])
+                    iv_hi[0] = min(iv_hi[0], cross_t[i, 0])
                 else:
-                    z = cross_t[i, 0]
-                lam = vol_density[v]
-                while z < end and ne < max_echoes:
-                    rs += golden
-                    z += -math.log(1.0 - _to_unit(_mix(rs))) / lam
-                    if z >= end:
-                        break
-                    e_r[ne] = z
-                    e_o[ne] = vol_object[v]
-                    e_solid[ne] = False
-                    ne += 1
-                    z += gap
-                    s_next = z
+                    iv_lo[0] = cross_t[i, 0]
+                iv_lam[0] = vol_density[v]
+                iv_obj[0] = vol_object[v]
+                niv = 1
             elif n > 0 or n_inside > 0:
                 for a in range(n):
                     lt[a] = cross_t[i, a]
@@ -1019,25 +1067,36 @@ def cast_frame(
                             if vid < 0:
                                 vid = vlist[b]
                     if lam > 0.0 and end > pos:
-                        z = max(pos, s_next)
-                        while z < end and ne < max_echoes:
-                            rs += golden
-                            z += -math.log(1.0 - _to_unit(_mix(rs))) / lam
-                            if z >= end:
-                                break
-                            e_r[ne] = z
-                            e_o[ne] = vol_object[vid]
-                            e_solid[ne] = False
-                            ne += 1
-                            z += gap
-                            s_next = z
+                        iv_lo[niv] = pos
+                        iv_hi[niv] = end
+                        iv_lam[niv] = lam
+                        iv_obj[niv] = vol_object[vid]
+                        niv += 1
                     if a < n:
                         for b in range(nv):
                             if vlist[b] == lv[a]:
                                 vinside[b] = not vinside[b]
                         pos = lt[a]
-                    if end >= limit or ne >= max_echoes:
+                    if end >= limit:
                         break
+            # Beer-Lambert along the intervals: the distance to the next echo is exponential (inversion of
+            # one uniform); after an echo the pulse goes on and the next one is at least ``gap`` farther.
+            # (One loop for every path, so the fast paths make the same draws as the general walk.)
+            for a in range(niv):
+                z = max(iv_lo[a], s_next)
+                end = iv_hi[a]
+                lam = iv_lam[a]
+                while z < end and ne < max_echoes:
+                    rs += GOLDEN
+                    z += -math.log(1.0 - _to_unit(_mix(rs))) / lam
+                    if z >= end:
+                        break
+                    e_r[ne] = z
+                    e_o[ne] = iv_obj[a]
+                    e_solid[ne] = False
+                    ne += 1
+                    z += gap
+                    s_next = z
             if solid < np.inf and ne < max_echoes and solid >= s_next:
                 e_r[ne] = solid
                 e_solid[ne] = True
@@ -1083,7 +1142,7 @@ def cast_frame(
                 if r < min_range or r > object_rmax[o]:
                     continue
                 if dropout > 0.0:
-                    rs += golden
+                    rs += GOLDEN
                     if _to_unit(_mix(rs)) < dropout:
                         continue
                 if e_solid[e] and cinc < cos_graze:
@@ -1092,18 +1151,8 @@ def cast_frame(
                     if has_spare:
                         has_spare = False
                         g = spare_v
-                    else:  # Marsaglia's polar method, two 32-bit uniforms from one splitmix64 step
-                        while True:
-                            rs += golden
-                            zz = _mix(rs)
-                            u = float(zz >> np.uint64(32)) * (2.0 / 4294967296.0) - 1.0
-                            v = float(zz & mask32) * (2.0 / 4294967296.0) - 1.0
-                            q = u * u + v * v
-                            if 0.0 < q < 1.0:
-                                break
-                        fq = math.sqrt(-2.0 * math.log(q) / q)
-                        g = u * fq
-                        spare_v = v * fq
+                    else:
+                        rs, g, spare_v = _gauss2(rs)
                         has_spare = True
                     r = r + sigma * g
                 if quant > 0.0:
@@ -1129,6 +1178,8 @@ def cast_frame(
                 n_out += 1
                 echo += 1
     m = n_out
+    for q in range(m):  # a separate pass, so that it vectorizes
+        out_inc[q] = _acos01(out_inc[q])
     return (
         out_xy[:m].copy(), out_r[:m].copy(), out_a[:m].copy(), out_s[:m].copy(),
         out_b[:m].copy(), out_e[:m].copy(), out_t[:m].copy(), out_o[:m].copy(), out_k[:m].copy(),

@@ -2,13 +2,18 @@
 
 ``simulate(scene, seed=0, frames=None, start=0)`` yields :class:`Frame` objects.
 
-Randomness: frame ``k`` draws only from its own generator,
-``numpy.random.Generator(PCG64(SeedSequence([seed, k])))``: first the three odometry noise draws of the
-increment from frame ``k - 1`` to ``k``, then one integer that seeds the compiled ray caster's stream for
-the sensor noise and the volume draws (see :mod:`simulator.raycast`). So a frame depends on
-``(seed, k)`` alone, and ``simulate(scene, seed, start=k, frames=m)`` gives exactly the same frames as the
-same part of a full run (the odometry at ``start`` is rebuilt by summing the earlier increments, each from
-its own frame's generator, which is cheap).
+Randomness: the run's key is ``numpy.random.SeedSequence(seed).generate_state(2, numpy.uint64)``, and
+frame ``k`` draws only from its own splitmix64 stream, which starts at
+:func:`simulator.raycast.frame_stream` ``(key, k)`` (a keyed hash of ``k``): first the three odometry
+noise normals of the increment from frame ``k - 1`` to ``k`` (two polar-method pairs, the fourth normal
+unused), then the compiled ray caster goes on along the same stream for the sensor noise and the volume
+draws. So a frame depends on ``(seed, k)`` alone, and ``simulate(scene, seed, start=k, frames=m)`` gives
+exactly the same frames as the same part of a full run (the odometry at ``start`` is rebuilt by composing
+the earlier increments, each from its own frame's stream, in a compiled loop). A counter-based stream
+per frame costs nothing to set up; a numpy Generator per frame cost ~8 us, 3 % of a frame.
+
+The true poses of a block of frames are computed together (:func:`trajectory_poses`, vectorized), and so
+are their odometry poses and stream counters (:func:`odometry_streams`).
 
 Odometry: ``odom[0]`` is the true pose at ``t = 0``; then each increment (the true motion from frame
 ``k - 1`` to ``k`` in the vehicle frame of ``k - 1``) gets a gaussian error of standard deviation
@@ -24,10 +29,11 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
-from scenes.model import Scene
+from scenes.model import LineTrajectory, Scene, WaypointTrajectory, wrap_angle
 
-from .raycast import beam_rays, cast_frame, scene_index
+from .raycast import _gauss2, beam_rays, cast_frame, frame_stream, scene_index
 from .rig import Rig
 from .sensor import LuxConfig
 
@@ -80,29 +86,126 @@ class Frame:
         return len(self.range)
 
 
-#: scene -> {(seed, rate, odometry noises): (k, odometry pose of frame k)}, see Simulator.odometry_before
+#: scene -> {(seed, rate, odometry noises): (k, odometry pose (3,) of frame k)}, see Simulator.odometry_before
 _ODOM_MEMO: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+#: frames planned together (poses, odometry, stream counters); small, so that a consumer that stops early
+#: pays for little, large enough that the per-block numpy calls are amortized
+BLOCK = 64
 
 
 def frame_rng(seed: int, k: int) -> np.random.Generator:
-    """The generator of frame ``k`` of a run with ``seed``: depends on (seed, k) only."""
+    """A numpy Generator that depends on (seed, k) only, for :meth:`Simulator.render` (tests, experiments).
+
+    :func:`simulate` itself does not use it: see the module docstring.
+    """
     return np.random.Generator(np.random.PCG64(np.random.SeedSequence([int(seed), int(k)])))
 
 
-def _compose(a, b):
-    """Pose composition a (+) b of two (x, y, yaw) tuples of floats."""
-    c, s = math.cos(a[2]), math.sin(a[2])
-    yaw = a[2] + b[2]
-    yaw = math.atan2(math.sin(yaw), math.cos(yaw))
-    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], yaw)
+def run_key(seed: int) -> np.ndarray:
+    """The key (2,) uint64 of a run with ``seed``, from which every frame's random stream derives."""
+    return np.random.SeedSequence(int(seed)).generate_state(2, np.uint64)
 
 
-def _relative(a, b):
-    """The pose of b in the frame of a: a^-1 (+) b."""
-    c, s = math.cos(a[2]), math.sin(a[2])
-    ex, ey = b[0] - a[0], b[1] - a[1]
-    dyaw = b[2] - a[2]
-    return (c * ex + s * ey, -s * ex + c * ey, math.atan2(math.sin(dyaw), math.cos(dyaw)))
+def trajectory_poses(trajectory, t) -> np.ndarray:
+    """True vehicle poses (n, 3) at the times ``t`` (n,) seconds, world frame.
+
+    Vectorized for :class:`LineTrajectory` and :class:`WaypointTrajectory`, with the same operations as
+    their ``pose_at`` (so the same values, bit for bit: tested); any other trajectory goes through its
+    ``pose_at`` one time at a time.
+    """
+    t = np.asarray(t, dtype=np.float64).reshape(-1)
+    if type(trajectory) is LineTrajectory:
+        x, y, yaw = trajectory.start
+        d = trajectory.speed * t
+        out = np.empty((len(t), 3))
+        out[:, 0] = x + d * np.cos(yaw)
+        out[:, 1] = y + d * np.sin(yaw)
+        out[:, 2] = float(wrap_angle(yaw))
+        return out
+    if type(trajectory) is WaypointTrajectory:
+        s = trajectory.speed * t
+        p = trajectory.point_at_distance(s)
+        a = trajectory.point_at_distance(s - trajectory.smoothing)
+        b = trajectory.point_at_distance(s + trajectory.smoothing)
+        out = np.empty((len(t), 3))
+        out[:, :2] = p
+        out[:, 2] = wrap_angle(np.arctan2(b[:, 1] - a[:, 1], b[:, 0] - a[:, 0]))
+        return out
+    return np.array([trajectory.pose_at(float(x)) for x in t], dtype=np.float64).reshape(-1, 3)
+
+
+@njit(cache=True)
+def odometry_streams(key, k0, poses, odom, odom_noise, odom_yaw_noise):
+    """Odometry poses and kernel stream counters of frames ``k0 .. k0 + n - 1``.
+
+    Parameters
+    ----------
+    key : (2,) uint64, the run's key (:func:`run_key`).
+    k0 : int, first frame.
+    poses : (n + 1, 3) true poses (world frame) of frames ``k0 - 1 .. k0 + n - 1``; row 0 is unused
+        when ``k0 == 0``.
+    odom : (3,) odometry pose of frame ``k0 - 1`` (unused when ``k0 == 0``).
+    odom_noise, odom_yaw_noise : the gaussian error per metre travelled of an increment along x and y
+        (ratio) and on the yaw (rad/m).
+
+    Returns
+    -------
+    odometry : (n, 3) odometry poses, world frame; frame 0's is its true pose, and each next one composes
+        the true increment (vehicle frame of the previous frame) plus its noise onto the previous one.
+    streams : (n,) int64, each frame's stream counter (uint64 bits) after its three odometry draws: the
+        ``seed`` of :func:`cast_frame`.
+    """
+    n = poses.shape[0] - 1
+    out = np.empty((n, 3))
+    streams = np.empty(n, dtype=np.int64)
+    x, y, yaw = odom[0], odom[1], odom[2]
+    for i in range(n):
+        k = k0 + i
+        rs = frame_stream(key[0], key[1], k)
+        rs, z0, z1 = _gauss2(rs)
+        rs, z2, _ = _gauss2(rs)
+        streams[i] = np.int64(rs)
+        b = poses[i + 1]
+        if k == 0:
+            x, y, yaw = b[0], b[1], b[2]
+        else:
+            a = poses[i]
+            c = math.cos(a[2])
+            s = math.sin(a[2])
+            ex = b[0] - a[0]
+            ey = b[1] - a[1]
+            dyaw = b[2] - a[2]
+            rx = c * ex + s * ey
+            ry = -s * ex + c * ey
+            ryaw = math.atan2(math.sin(dyaw), math.cos(dyaw))
+            d = math.hypot(rx, ry)
+            ix = rx + odom_noise * d * z0
+            iy = ry + odom_noise * d * z1
+            iyaw = ryaw + odom_yaw_noise * d * z2
+            c = math.cos(yaw)
+            s = math.sin(yaw)
+            x, y = x + c * ix - s * iy, y + s * ix + c * iy
+            yaw = yaw + iyaw
+            yaw = math.atan2(math.sin(yaw), math.cos(yaw))
+        out[i, 0] = x
+        out[i, 1] = y
+        out[i, 2] = yaw
+    return out, streams
+
+
+def _make_frame(k, t, pose, odom, out) -> Frame:
+    """A :class:`Frame` from the kernel's output tuple, without the frozen dataclass's per-field
+    ``object.__setattr__`` (a fifth of the Python time of a frame)."""
+    f = object.__new__(Frame)
+    d = f.__dict__
+    d["index"] = k
+    d["t"] = t
+    d["pose"] = pose
+    d["odom"] = odom
+    (d["xy"], d["range"], d["angle"], d["sensor"], d["beam"], d["echo"], d["stamp"], d["object"],
+     d["kind"], d["normal"], d["incidence"]) = out
+    return f
 
 
 class Simulator:
@@ -155,6 +258,7 @@ class Simulator:
             index.box, index.box_object, index.disc, index.disc_object,
             index.object_kind, self.object_rmax,
         )
+        self._keys: dict[int, np.ndarray] = {}
 
     @property
     def period(self) -> float:
@@ -164,6 +268,10 @@ class Simulator:
         """True vehicle pose (3,) at time ``t``."""
         return np.asarray(self.scene.trajectory.pose_at(t), dtype=np.float64)
 
+    def poses(self, t) -> np.ndarray:
+        """True vehicle poses (n, 3) at the times ``t`` (n,); see :func:`trajectory_poses`."""
+        return trajectory_poses(self.scene.trajectory, t)
+
     def rays(self, k: int):
         """World-frame rays of frame ``k``: origins and unit directions ``ox, oy, dx, dy`` (S, B) and the
         beam times (B,) in seconds."""
@@ -172,71 +280,70 @@ class Simulator:
         ox, oy, dx, dy = beam_rays(p0, p1, self.rig.mounts, self.vcos, self.vsin, self.frac)
         return ox, oy, dx, dy, t0 + self.frac * self.sweep
 
-    def odometry_increment(self, k: int, rng: np.random.Generator, poses=None) -> tuple:
-        """Noisy odometry increment from frame ``k - 1`` to ``k``; draws 3 normals from ``rng``.
+    def _key(self, seed: int) -> np.ndarray:
+        key = self._keys.get(seed)
+        if key is None:
+            key = self._keys[seed] = run_key(seed)
+        return key
 
-        ``poses`` optionally gives the true poses of frames ``k - 1`` and ``k`` (to save recomputing them).
+    def plan(self, seed: int, k0: int, k1: int, odom=None):
+        """True poses, odometry poses and kernel stream counters of frames ``k0 .. k1 - 1``.
+
+        ``odom`` is the odometry pose (3,) of frame ``k0 - 1`` (default: :meth:`odometry_before`).
+        Returns ``pose`` (n, 3) at ``k / rate``, ``odometry`` (n, 3) and ``streams`` (n,) int64 (see
+        :func:`odometry_streams`).
         """
-        z = rng.standard_normal(3)
-        if k == 0:
-            return (0.0, 0.0, 0.0)
-        per = self.period
-        a, b = poses if poses is not None else (self.pose((k - 1) * per), self.pose(k * per))
-        rel = _relative(a, b)
-        d = math.hypot(rel[0], rel[1])
+        if odom is None:
+            odom = self.odometry_before(seed, k0)
+        t = np.arange(max(k0 - 1, 0), k1) * self.period
+        poses = self.poses(t)
+        if k0 == 0:  # row 0 stands for frame -1: unused
+            poses = np.vstack([poses[:1], poses])
         cfg = self.config
-        return (
-            rel[0] + cfg.odom_noise * d * z[0],
-            rel[1] + cfg.odom_noise * d * z[1],
-            rel[2] + cfg.odom_yaw_noise * d * z[2],
+        odometry, streams = odometry_streams(
+            self._key(seed), k0, poses, np.asarray(odom, dtype=np.float64), cfg.odom_noise, cfg.odom_yaw_noise
         )
+        return poses[1:], odometry, streams
 
     def _odom_key(self, seed: int) -> tuple:
         cfg = self.config
         return (int(seed), cfg.rate, cfg.odom_noise, cfg.odom_yaw_noise)
 
-    def odometry_before(self, seed: int, start: int) -> tuple:
-        """The odometry pose of frame ``start - 1`` (the true start pose for ``start == 0``).
+    def odometry_before(self, seed: int, start: int) -> np.ndarray:
+        """The odometry pose (3,) of frame ``start - 1`` (the true start pose for ``start == 0``).
 
-        It sums the increments of frames 1 .. start - 1, each drawn from its own frame's generator. The
+        It composes the increments of frames 1 .. start - 1, each drawn from its own frame's stream. The
         last odometry pose computed for this scene and seed is remembered (per scene object), so shards
-        of one sequence rendered one after the other in a process do not sum from frame 1 again.
+        of one sequence rendered one after the other in a process do not start from frame 0 again.
         """
-        odom = tuple(self.pose(0.0))
-        first = 1
+        odom = self.pose(0.0)
+        first = 0
         memo = _ODOM_MEMO.get(self.scene, {}).get(self._odom_key(seed))
         if memo is not None and memo[0] <= start - 1:
             first, odom = memo[0] + 1, memo[1]
-        per = self.period
-        prev = self.pose((first - 1) * per)
-        for k in range(first, start):
-            pose = self.pose(k * per)
-            odom = _compose(odom, self.odometry_increment(k, frame_rng(seed, k), (prev, pose)))
-            prev = pose
+        for a in range(first, start, BLOCK):
+            b = min(start, a + BLOCK)
+            odom = self.plan(seed, a, b, odom)[1][-1]
+            self._remember(seed, b - 1, odom)
         return odom
 
-    def _remember(self, seed: int, k: int, odom: tuple) -> None:
+    def _remember(self, seed: int, k: int, odom) -> None:
         try:
             _ODOM_MEMO.setdefault(self.scene, {})[self._odom_key(seed)] = (k, odom)
         except TypeError:  # pragma: no cover - a scene that cannot be weakly referenced
             pass
 
     def render(self, k: int, rng: np.random.Generator, odom, pose=None) -> Frame:
-        """Render frame ``k`` with its generator ``rng`` (odometry draws already taken).
+        """Render frame ``k`` with one integer drawn from ``rng`` as the kernel's stream counter.
 
-        ``pose`` optionally gives the true pose at ``k / rate`` (to save recomputing it).
+        ``odom`` is stored as the frame's odometry pose; ``pose`` optionally gives the true pose at
+        ``k / rate`` (to save recomputing it). :meth:`frames` renders a run's frames.
         """
         t0 = k * self.period
         p0 = self.pose(t0) if pose is None else pose
         p1 = self.pose(t0 + self.sweep) if self.sweep > 0 else p0
         out = cast_frame(p0, p1, t0, self.sweep, *self._tables, int(rng.integers(0, 2**63 - 1)))
-        xy, rng_, ang, sen, beam, echo, stamp, obj, kind, normal, inc = out
-        np.arccos(inc, out=inc)
-        return Frame(
-            index=k, t=t0, pose=p0, odom=np.array(odom, dtype=np.float64), xy=xy, range=rng_, angle=ang,
-            sensor=sen, beam=beam, echo=echo, stamp=stamp, object=obj, kind=kind, normal=normal,
-            incidence=inc,
-        )
+        return _make_frame(k, t0, p0, np.array(odom, dtype=np.float64), out)
 
     def frames(self, seed: int = 0, frames: int | None = None, start: int = 0) -> Iterator[Frame]:
         """Frames ``start .. start + frames - 1`` (default: to the trajectory's frame count), as an iterator.
@@ -255,15 +362,19 @@ class Simulator:
         if start >= stop:
             return
         odom = self.odometry_before(seed, start)
-        per = self.period
-        prev = self.pose((start - 1) * per) if start > 0 else None
-        for k in range(start, stop):
-            rng = frame_rng(seed, k)
-            pose = self.pose(k * per)
-            odom = _compose(odom, self.odometry_increment(k, rng, (prev, pose)))
-            self._remember(seed, k, odom)
-            yield self.render(k, rng, odom, pose)
-            prev = pose
+        per, sweep, tables = self.period, self.sweep, self._tables
+        for a in range(start, stop, BLOCK):
+            b = min(stop, a + BLOCK)
+            pose0, odometry, streams = self.plan(seed, a, b, odom)
+            odom = odometry[-1]
+            self._remember(seed, b - 1, odom)
+            pose1 = self.poses(np.arange(a, b) * per + sweep) if sweep > 0 else pose0
+            for i in range(b - a):
+                k = a + i
+                t0 = k * per
+                p0 = pose0[i]
+                out = cast_frame(p0, pose1[i], t0, sweep, *tables, streams[i])
+                yield _make_frame(k, t0, p0, odometry[i], out)
 
 
 def _check_int(name: str, value) -> int:

@@ -9,7 +9,7 @@ import shapely
 from scenes.kinds import KIND_CODE
 from scenes.model import Box, Circle, Disc, Polygon, Polyline, Volume, WaypointTrajectory
 from simulator import Simulator
-from simulator.raycast import shapely_cast
+from simulator.raycast import _acos01, shapely_cast
 
 from .util import beam_range, render, scene, wall_x
 
@@ -306,3 +306,11 @@ def test_a_full_circle_fan_agrees_with_shapely():
     assert np.array_equal(np.isfinite(ours), np.isfinite(ref))
     both = np.isfinite(ours)
     assert both.sum() > 300 and np.abs(ours[both] - ref[both]).max() < 1e-6
+
+
+def test_kernel_arccos_matches_numpy():
+    x = np.concatenate([np.linspace(0.0, 1.0, 20001), [0.5, np.nextafter(0.5, 1.0), 1e-300, 1.0 - 1e-16]])
+    got = np.array([_acos01(v) for v in x])
+    assert np.max(np.abs(got - np.arccos(x))) <= 4.5e-16
+    assert got[0] == np.pi / 2 and got[20000] == 0.0
+    assert np.isnan(_acos01(np.nan))
