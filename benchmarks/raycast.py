@@ -9,7 +9,7 @@ frames, in the same run:
 
 and it times a complete five-sensor frame (noise, volumes, mobile objects) through ``simulate``.
 Timings are warm (the JIT compile is excluded), the best of a few rounds, in CPU time of the one
-thread that runs them. The default scene is a
+thread that runs them (the full frames also in wall-clock time). The default scene is a
 street built here with the issue's size (501 segments, 50 circles, 2 volumes, 10 mobile objects);
 ``--family`` also runs the ``urban`` family (about 6300 segments and 400 circles). Targets of issue 2:
 >= 2000x shapely, >= 50x numpy, <= 0.25 ms a full frame.
@@ -100,20 +100,26 @@ def numpy_cast(ox, oy, dx, dy, seg, circ):
     return np.minimum(best, tc.min(axis=1))
 
 
-def best_time(fn, number: int, repeat: int = 5) -> float:
-    """Best mean seconds per call over ``repeat`` rounds of ``number`` calls (after one warm-up call).
-
-    The clock is the CPU time of this thread (``time.thread_time``), so other jobs on the machine do
-    not inflate the figures; every caster here runs in this one thread.
-    """
+def best_times(fn, number: int, repeat: int = 5) -> tuple[float, float]:
+    """Best mean seconds per call over ``repeat`` rounds of ``number`` calls (after one warm-up call), in
+    CPU time of this thread (``time.thread_time``: other jobs on the machine inflate it less) and in
+    wall-clock time (``time.perf_counter``)."""
     fn()
     best = np.inf
+    wall = np.inf
     for _ in range(repeat):
+        w = time.perf_counter()
         t = time.thread_time()
         for _ in range(number):
             fn()
         best = min(best, (time.thread_time() - t) / number)
-    return best
+        wall = min(wall, (time.perf_counter() - w) / number)
+    return best, wall
+
+
+def best_time(fn, number: int, repeat: int = 5) -> float:
+    """:func:`best_times` in thread CPU time only; every caster here runs in this one thread."""
+    return best_times(fn, number, repeat)[0]
 
 
 def bench(scene: Scene, frames: int, ks=(0, 60, 120), shapely_repeat: int = 2) -> None:
@@ -157,7 +163,10 @@ def bench(scene: Scene, frames: int, ks=(0, 60, 120), shapely_repeat: int = 2) -
     # complete frames: noise, volumes, mobile objects, odometry, Frame objects
     full = Simulator(scene)
     n = sum(f.n for f in full.frames(seed=0, frames=frames))
-    dt = best_time(lambda: sum(1 for _ in full.frames(seed=0, frames=frames)), 1, 3) / frames
+    def run():
+        return sum(1 for _ in full.frames(seed=0, frames=frames))
+
+    dt, dw = (x / frames for x in best_times(run, 1, 5))
     poses = [(full.pose(k * full.period), full.pose(k * full.period + full.sweep), k * full.period)
              for k in range(frames)]
 
@@ -165,10 +174,12 @@ def bench(scene: Scene, frames: int, ks=(0, 60, 120), shapely_repeat: int = 2) -
         for p0, p1, t0 in poses:
             cast_frame(p0, p1, t0, full.sweep, *full._tables, 12345)
 
-    t_kernel = best_time(kernels, 1, 3) / frames
-    print(f"full frame through simulate(): {dt * 1e3:.3f} ms ({1 / dt:.0f} frames/s, "
-          f"{n / frames:.0f} returns a frame, mean of {frames} frames)   (target <= 0.25 ms)")
-    print(f"full frame, compiled kernel only: {t_kernel * 1e3:.3f} ms")
+    t_kernel, w_kernel = (x / frames for x in best_times(kernels, 1, 5))
+    print(f"full frame through simulate(): {dt * 1e3:.3f} ms thread CPU, {dw * 1e3:.3f} ms wall "
+          f"({1 / dt:.0f} frames/s, {n / frames:.0f} returns a frame, mean of {frames} frames)"
+          f"   (target <= 0.25 ms)")
+    print(f"full frame, compiled kernel only: {t_kernel * 1e3:.3f} ms thread CPU, "
+          f"{w_kernel * 1e3:.3f} ms wall")
 
 
 def main(argv=None) -> None:
