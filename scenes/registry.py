@@ -69,6 +69,7 @@ class Family:
     label : ``label(params) -> +1 | -1``, the Figure 1 semantic label of a scene built with ``params``.
     label_text : how the label is decided, for listings.
     circuit : True for a long circuit (per-section labels in ``scene.params["sections"]``).
+    recorded : keys its scenes record in ``scene.params`` beyond ``spec`` (derived values, sections).
     """
 
     name: str
@@ -78,6 +79,12 @@ class Family:
     label: Callable[[dict], int]
     label_text: str
     circuit: bool = False
+    recorded: tuple[str, ...] = ()
+
+    @property
+    def param_keys(self) -> frozenset:
+        """Every key a scene of this family may carry in ``scene.params``."""
+        return frozenset(self.spec.names) | frozenset(self.recorded)
 
 
 FAMILIES: dict[str, Family] = {
@@ -97,7 +104,7 @@ FAMILIES: dict[str, Family] = {
                _always(-1), "-1"),
         Family("concentric-arcs", families.concentric_arcs, families.ARCS,
                "roundabout or curved tunnel, driven around at a constant radius",
-               _always(-1), "-1"),
+               _always(-1), "-1", recorded=("drive_radius",)),
         Family("repetitive-poles", families.repetitive_poles, families.POLES,
                "identical poles at a regular spacing, nothing else salient (Fig. 1e)",
                _poles_label, "-1 if spacing <= (v_max + speed) dt (3.69 m at 10 m/s), else +1"),
@@ -112,13 +119,13 @@ FAMILIES: dict[str, Family] = {
                _always(1), "+1"),
         Family("plaisir-like", circuits.plaisir_like, circuits.PLAISIR,
                "car park, roundabouts, dusty roads, rural roads with one roadside, some traffic (~14 km)",
-               _always(UNLABELED), "per section", circuit=True),
+               _always(UNLABELED), "per section", circuit=True, recorded=("lanes", "sections")),
         Family("amsterdam-like", circuits.amsterdam_like, circuits.AMSTERDAM,
                "highways with traffic, exits and guardrails",
-               _always(UNLABELED), "per section", circuit=True),
+               _always(UNLABELED), "per section", circuit=True, recorded=("sections",)),
         Family("kitti01-like", circuits.kitti01_like, circuits.KITTI01,
                "a highway with exits and traffic, about 1100 frames (KITTI odometry 01)",
-               _always(UNLABELED), "per section", circuit=True),
+               _always(UNLABELED), "per section", circuit=True, recorded=("sections",)),
     )
 }
 

@@ -358,9 +358,28 @@ def scene_from_dict(d, source: str = "<scene>") -> Scene:
             raise r.error(key, value, "must be a mapping")
         kw[key] = dict(value or {})
     family = d.get("family")
-    if family is not None and not isinstance(family, str):
-        raise r.error("family", family, "must be a string")
+    if family is not None:
+        _check_family(r, family, kw.get("params", {}), static or volumes or mobile)
     return Scene(name=name, static=static, volumes=volumes, mobile=mobile, family=family, **kw)
+
+
+def _check_family(r: _Reader, family, params: dict, has_geometry) -> None:
+    """A ``family:`` tag is provenance (its semantic label reads ``params``): it must name a real family,
+    carry only that family's parameters, and come with the geometry the family made."""
+    from .registry import FAMILIES  # the registry imports this module
+
+    if not isinstance(family, str):
+        raise r.error("family", family, "must be a string")
+    entry = FAMILIES.get(family)
+    if entry is None:
+        raise r.error("family", family, f"must be one of {', '.join(FAMILIES)}")
+    for key in params:
+        if key not in entry.param_keys:
+            raise r.error(f"params.{key}", params[key],
+                          f"is not a parameter of {family} (valid: {', '.join(sorted(entry.param_keys))})")
+    if not has_geometry:
+        raise r.error("family", family, "tags a scene with no static, volume or mobile geometry; "
+                      "build the family with make_scene or give the geometry")
 
 
 # ------------------------------------------------------------------------------------------- writing
