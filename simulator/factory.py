@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from scenes.errors import DatasetError, SlamfdError
+from scenes.errors import DatasetError, SlamfdError, SpecError
 
 from .dataset import (
     BEAM_COLUMNS,
@@ -422,8 +422,16 @@ def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, sch
         return _report(out, plan_shards(spec, shard_frames), 0, start_time, {})
     if work.exists() and not work.is_dir():
         raise DatasetError(f"{work}: exists and is not a directory")
+    if int(shard_frames) < 1:
+        raise SpecError(f"shard_frames must be >= 1, but was {shard_frames}")
+    fresh = not work.exists()
     work.mkdir(parents=True, exist_ok=True)
-    lock = _Lock(work, out)
+    try:
+        lock = _Lock(work, out)
+    except BaseException:
+        if fresh:
+            shutil.rmtree(work, ignore_errors=True)
+        raise
     try:
         state_path = work / STATE_FILE
         if (work / MANIFEST).exists() and not single:
@@ -475,9 +483,24 @@ def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, sch
                 stale.unlink()
             merge_parts(work, out, compression=compression)
             shutil.rmtree(work)
+    except BaseException:
+        # a run that failed before writing any shard (a bad scene file, an unreachable scheduler, ...)
+        # leaves nothing behind, so the corrected command starts afresh instead of asking for --resume
+        if fresh and not _has_shards(work):
+            lock.release()
+            lock = None
+            shutil.rmtree(work, ignore_errors=True)
+        raise
     finally:
-        lock.release()
+        if lock is not None:
+            lock.release()
     return _report(out, shards, len(todo), start_time, stages)
+
+
+def _has_shards(work: Path) -> bool:
+    """Whether a work directory holds at least one finished shard file."""
+    shard_dir = work / SHARD_DIR
+    return shard_dir.is_dir() and any(".tmp-" not in p.name for p in shard_dir.iterdir())
 
 
 def _finalize(work: Path, spec: DatasetSpec, attrs: dict, shards: list[Shard]) -> None:

@@ -66,3 +66,23 @@ def test_describe_names_the_frame_with_a_nan_point(small, tmp_path, capsys):
     assert f"{path}: frame 2: 1 point(s) are NaN" in err
     with open_dataset(path) as ds:
         assert ds.descriptors is None  # nothing half-written
+
+
+def test_failed_generation_leaves_nothing_behind(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("static:\n  - {type: circle, center: [5, 5], radius: -1}\n")
+    spec = tmp_path / "spec.yaml"
+    spec.write_text("name: s\nsequences:\n  - {scene: bad.yaml, frames: 2}\n")
+    for out in (tmp_path / "d", tmp_path / "one.h5"):
+        assert cli_main(["generate", str(spec), "--out", str(out), "--no-progress"]) == 2
+        assert "static[0].radius: must be > 0" in capsys.readouterr().err
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.yaml", "spec.yaml"]
+    # the corrected spec then just runs, without asking for --resume
+    bad.write_text("static:\n  - {type: circle, center: [5, 5], radius: 1}\n"
+                   "trajectory: {type: line, start: [0, 0, 0], speed: 5.0, frames: 2}\n")
+    assert cli_main(["generate", str(spec), "--out", str(tmp_path / "d"), "--no-progress"]) == 0
+    with open_dataset(tmp_path / "d") as ds:
+        assert len(ds) == 2
+    with pytest.raises(Exception, match="shard_frames must be >= 1"):
+        generate(str(spec), tmp_path / "e", shard_frames=0, progress=False)
+    assert not (tmp_path / "e").exists()
