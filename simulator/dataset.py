@@ -17,9 +17,12 @@ reader opens as one dataset. Both have the same logical content:
   ``object`` and ``kind`` (:mod:`scenes.kinds` codes), the true surface ``normal`` (vehicle frame) and
   ``incidence`` angle (rad); ground truth is for labels and evaluation only;
 - ``/sequences``, one row a sequence: ``name``, ``family``, ``split`` (``train``, ``test`` or empty),
-  ``scene`` (the spec's scene entry), ``seed``, ``frames`` and ``params`` (the YAML of the scene's
-  parameters as used);
-- ``/sensors``: attributes of the rig (mount poses, settings) as far as the simulator reports them;
+  ``scene`` (the spec's scene entry), ``seed``, ``frames``, ``params`` (the YAML of the scene's
+  parameters as used), ``sensor`` (the YAML of the scene's ``sensor:`` block) and ``scene_yaml`` (for a
+  sequence made from a scene file, the whole scene as YAML, so the dataset outlives the file; empty for a
+  family, which rebuilds from its seed and parameters);
+- ``/sensors``: attributes of the rig (mount poses, settings) of the first sequence; each sequence's own
+  settings are its ``sensor`` column;
 - optional ``/descriptors/values`` (F, 20) with attributes ``names`` and ``config``, written by
   :meth:`Dataset.write_descriptors`.
 
@@ -80,7 +83,7 @@ BEAM_COLUMNS: dict[str, tuple[np.dtype, tuple[int, ...]]] = {
 }
 #: The label signals, in the order :func:`signals_of` returns them.
 SIGNALS = ("crb_sigma_xy", "crb_sigma_yaw", "ambiguity", "match_error")
-SEQUENCE_STR_COLUMNS = ("name", "family", "split", "scene", "params")
+SEQUENCE_STR_COLUMNS = ("name", "family", "split", "scene", "params", "sensor", "scene_yaml")
 SEQUENCE_INT_COLUMNS = ("seed", "frames")
 ROOT_ATTRS = ("schema", "slamfd_version", "seed", "spec", "label_rule")
 
@@ -410,7 +413,8 @@ class Dataset:
             if doc.get("schema") != SCHEMA:
                 raise DatasetError(f"{manifest}: unsupported schema {doc.get('schema')!r}")
             self.attrs = {k: doc[k] for k in ROOT_ATTRS if k in doc}
-            self.sequences = doc["sequences"]
+            blank = dict.fromkeys(SEQUENCE_STR_COLUMNS, "")
+            self.sequences = [{**blank, **row} for row in doc["sequences"]]
             f0 = b0 = 0
             try:
                 for entry in doc["parts"]:

@@ -40,6 +40,7 @@ import numpy as np
 import yaml
 
 from scenes.errors import DatasetError, SlamfdError, SpecError
+from scenes.yamlio import scene_to_dict
 
 from .dataset import (
     BEAM_COLUMNS,
@@ -218,7 +219,10 @@ def run_shard(job: ShardJob) -> ShardResult:
     frames["sequence"] = np.full(len(counts), shard.sequence, np.int32)
     flat = {c: np.concatenate(v) if v else np.zeros(0) for c, v in beams.items()}
     row = {"name": seq.name or scene.name, "family": scene.family or "", "split": seq.split,
-           "scene": seq.scene, "seed": seq.seed, "frames": seq.frames, "params": dumps_yaml(scene.params)}
+           "scene": seq.scene, "seed": seq.seed, "frames": seq.frames, "params": dumps_yaml(scene.params),
+           "sensor": dumps_yaml(dict(scene.sensor or {})),
+           # a scene file can move or change: keep the scene itself (a family rebuilds from seed + params)
+           "scene_yaml": dumps_yaml(scene_to_dict(scene)) if _is_scene_file(seq.scene) else ""}
     attrs = dict(job.attrs, shard_sequence=shard.sequence, shard_start=shard.start, shard_stop=shard.stop)
     path = Path(job.directory) / shard.file
     with DatasetWriter(path, attrs, [row], _sensors_of(scene), compression=job.compression,
@@ -228,6 +232,10 @@ def run_shard(job: ShardJob) -> ShardResult:
     seconds = {"scene": t1 - t0, "label": t2 - t1, "write": t3 - t2}
     seconds.update({k: v for k, v in profile.items() if k != "frames"})
     return ShardResult(shard, len(counts), int(sum(counts)), seconds)
+
+
+def _is_scene_file(name: str) -> bool:
+    return str(name).lower().endswith((".yaml", ".yml"))
 
 
 def _sensors_of(scene) -> dict:

@@ -47,9 +47,9 @@ def _random_frames(rng, n, seq=0, k0=0):
 
 
 SEQS = [{"name": "a", "family": "tunnel", "split": "train", "scene": "tunnel", "seed": 1, "frames": 40,
-         "params": "{}\n"},
+         "params": "{}\n", "sensor": "{exact: true}\n", "scene_yaml": ""},
         {"name": "b", "family": "urban", "split": "test", "scene": "urban", "seed": 2, "frames": 25,
-         "params": "{x: 1}\n"}]
+         "params": "{x: 1}\n", "sensor": "{}\n", "scene_yaml": "name: b\n"}]
 ATTRS = {"seed": 7, "spec": "name: t\n", "label_rule": LabelRule().to_yaml()}
 
 

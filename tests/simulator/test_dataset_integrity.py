@@ -86,3 +86,26 @@ def test_failed_generation_leaves_nothing_behind(tmp_path, capsys):
     with pytest.raises(Exception, match="shard_frames must be >= 1"):
         generate(str(spec), tmp_path / "e", shard_frames=0, progress=False)
     assert not (tmp_path / "e").exists()
+
+
+def test_each_sequence_keeps_its_scene_and_sensor_settings(tmp_path):
+    import yaml
+
+    from scenes.yamlio import scene_from_dict
+
+    doc = {"name": "corr", "static": [{"type": "polyline", "points": [[-50, 4], [50, 4]]}],
+           "trajectory": {"type": "line", "start": [0, 0, 0], "speed": 5.0, "frames": 2},
+           "sensor": {"exact": True, "resolution": 1.0}}
+    (tmp_path / "corr.yaml").write_text(yaml.safe_dump(doc))
+    spec = tmp_path / "spec.yaml"
+    spec.write_text("name: s\nsequences:\n  - {scene: corr.yaml, frames: 2}\n"
+                    "  - {scene: tunnel, frames: 2}\n")
+    generate(str(spec), tmp_path / "d.h5", progress=False)
+    (tmp_path / "corr.yaml").unlink()  # the dataset must not need the file any more
+    with open_dataset(tmp_path / "d.h5") as ds:
+        corr, tunnel = ds.sequences
+    assert yaml.safe_load(corr["sensor"]) == {"exact": True, "resolution": 1.0}
+    kept = scene_from_dict(yaml.safe_load(corr["scene_yaml"]), "kept")
+    np.testing.assert_array_equal(kept.compile().seg, [[-50, 4, 50, 4]])
+    assert kept.sensor == doc["sensor"]
+    assert tunnel["scene_yaml"] == "" and yaml.safe_load(tunnel["sensor"]) in ({}, None)
