@@ -309,21 +309,21 @@ class Simulator:
         cfg = self.config
         return (int(seed), cfg.rate, cfg.odom_noise, cfg.odom_yaw_noise)
 
-    def odometry_before(self, seed: int, start: int) -> np.ndarray:
-        """The odometry pose (3,) of frame ``start - 1`` (the true start pose for ``start == 0``).
+    def odometry_before(self, seed: int, start: int) -> tuple:
+        """The odometry pose (x, y, yaw) of frame ``start - 1`` (the true start pose for ``start == 0``).
 
         It composes the increments of frames 1 .. start - 1, each drawn from its own frame's stream. The
         last odometry pose computed for this scene and seed is remembered (per scene object), so shards
         of one sequence rendered one after the other in a process do not start from frame 0 again.
         """
-        odom = self.pose(0.0)
+        odom = tuple(self.pose(0.0))
         first = 0
         memo = _ODOM_MEMO.get(self.scene, {}).get(self._odom_key(seed))
         if memo is not None and memo[0] <= start - 1:
             first, odom = memo[0] + 1, memo[1]
         for a in range(first, start, BLOCK):
             b = min(start, a + BLOCK)
-            odom = self.plan(seed, a, b, odom)[1][-1]
+            odom = tuple(self.plan(seed, a, b, odom)[1][-1])
             self._remember(seed, b - 1, odom)
         return odom
 
@@ -366,7 +366,7 @@ class Simulator:
         for a in range(start, stop, BLOCK):
             b = min(stop, a + BLOCK)
             pose0, odometry, streams = self.plan(seed, a, b, odom)
-            odom = odometry[-1]
+            odom = tuple(odometry[-1])  # a copy: the frames' arrays are the caller's to modify
             self._remember(seed, b - 1, odom)
             pose1 = self.poses(np.arange(a, b) * per + sweep) if sweep > 0 else pose0
             for i in range(b - a):
