@@ -18,13 +18,14 @@ threshold in the :class:`LabelRule`, and favorable (+1) otherwise.
 The local map M_{t-1} (:class:`simulator.localmap.LocalMap`) holds the previous ``MAP_FRAMES`` frames'
 returns placed at their true poses.
 
-A frame with no map yet (the first frame of a sequence) has ``ambiguity = NaN`` and ``match_error =
-[NaN, NaN]``: a NaN signal is "not available" and never fails the rule, so that frame is labeled from
-``crb`` alone.
+The first frames of a sequence get their map from the route driven before frame 0 (the simulator's
+pre-roll, :meth:`simulator.simulate.Simulator.preroll`), as a SLAM that had been running would have it.
+A signal that cannot be measured (an empty map or scan) is NaN: "not available", it never fails the rule.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from collections.abc import Iterator, Mapping
@@ -746,10 +747,11 @@ def labeled_frames(
     ------
     (frame, signals) : ``signals`` is a dict with exactly the keys ``crb_sigma_xy`` (float, m),
         ``crb_sigma_yaw`` (float, rad), ``ambiguity`` (float), ``match_error`` (float64 (2,): m, rad) and
-        ``label`` (int8, +1 / -1). The first frame of a sequence has no map: its ``ambiguity`` and
-        ``match_error`` are NaN and its label comes from ``crb`` alone.
+        ``label`` (int8, +1 / -1). Frames before 0 (the route driven before the sequence starts, see
+        :meth:`simulator.simulate.Simulator.preroll`) fill the map of the first frames, so frame 0 is
+        labeled from all three signals like any other.
     """
-    from . import simulate
+    from .simulate import Simulator
 
     start, stop, warmup = int(start), int(stop), int(warmup)
     if start < 0 or stop < start:
@@ -759,11 +761,14 @@ def labeled_frames(
     if stop == start:
         return
     rule = default_rule() if rule is None else rule
-    first = max(0, start - warmup)
+    first = start - warmup
     local_map = LocalMap(MAP_FRAMES)
     prev_odom = None
     clock = time.perf_counter
-    frames = iter(simulate(scene, seed=seed, frames=stop - first, start=first))
+    sim = Simulator(scene)
+    head = max(first, 0)
+    frames = itertools.chain(sim.preroll(seed, head - first),
+                             sim.frames(seed, frames=stop - head, start=head))
     for _ in range(stop - first):
         t0 = clock()
         try:

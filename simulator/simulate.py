@@ -377,6 +377,28 @@ class Simulator:
                 yield _make_frame(k, t0, p0, odometry[i], out)
 
 
+    def preroll(self, seed: int, n: int) -> Iterator[Frame]:
+        """Frames ``-n .. -1``: the route as driven before frame 0, at times ``k / rate < 0``.
+
+        A labeler needs them to give frame 0 a local map (what a SLAM that had been running would hold).
+        Each draws from its own stream (the keyed hash of its negative frame number), so frames ``0, 1,
+        ...`` are exactly those of :meth:`frames`; their odometry is their true pose. The trajectory is
+        extended backwards along its first segment.
+        """
+        seed, n = _check_int("seed", seed), _check_int("n", n)
+        if n == 0:
+            return
+        key = self._key(seed)
+        per, sweep, tables = self.period, self.sweep, self._tables
+        ks = np.arange(-n, 0)
+        pose0 = self.poses(ks * per)
+        pose1 = self.poses(ks * per + sweep) if sweep > 0 else pose0
+        for i, k in enumerate(ks):
+            stream = np.array([frame_stream(key[0], key[1], np.int64(k))], dtype=np.uint64).view(np.int64)[0]
+            out = cast_frame(pose0[i], pose1[i], k * per, sweep, *tables, stream)
+            yield _make_frame(int(k), k * per, pose0[i], pose0[i].copy(), out)
+
+
 def _check_int(name: str, value) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
         raise ValueError(f"{name} must be an integer >= 0, but was {value!r}")

@@ -77,9 +77,8 @@ def test_reference_holds_every_frame_once_in_order(reference):
         assert ds.n_beams > 9 * 100  # real scans
         assert ds.sensors["names"] == ["front", "front-left", "rear-left", "rear-right", "front-right"]
         assert ds.sensors["mount_poses"].shape == (5, 3)
-        # the first frame of each sequence has no local map, hence NaN match error
-        assert np.isnan(ds.frames["match_error"][[0, 5]]).all()
-        assert np.isfinite(ds.frames["match_error"][[1, 2, 3, 4, 6, 7, 8]]).all()
+        # every frame, the first of a sequence too (pre-roll map), has its measured signals
+        assert np.isfinite(ds.frames["match_error"]).all() and np.isfinite(ds.frames["ambiguity"]).all()
         assert yaml.safe_load(ds.attrs["spec"])["sequences"][0]["seed"] == 3
 
 

@@ -31,12 +31,30 @@ def test_signals_keys_types_and_first_frame():
         assert s["match_error"].shape == (2,) and s["match_error"].dtype == np.float64
         assert s["label"].dtype == np.int8 and s["label"] in (-1, 1)
         assert s["label"] == default_rule().apply(s)
-    first = out[0][1]
-    assert math.isnan(first["ambiguity"]) and np.isnan(first["match_error"]).all()
-    assert first["label"] == 1  # labeled from crb alone, and the street is salient
-    for _, s in out[1:]:
+    # frame 0 too has a local map (the route driven before it), so every signal is measured
+    for _, s in out:
         assert np.isfinite(s["ambiguity"]) and np.isfinite(s["match_error"]).all()
         assert s["match_error"][0] < 0.15
+    assert out[0][1]["label"] == 1  # the street is salient
+
+
+def test_preroll_frames_come_before_frame_zero_and_leave_it_unchanged():
+    from simulator.simulate import Simulator
+
+    scene = _street()
+    sim = Simulator(scene)
+    pre = list(sim.preroll(3, 2))
+    assert [f.index for f in pre] == [-2, -1]
+    np.testing.assert_allclose([f.t for f in pre], [-0.16, -0.08])
+    np.testing.assert_allclose(pre[0].pose, [-1.6, 0.0, 0.0])  # 10 m/s backwards along the route
+    np.testing.assert_array_equal(pre[1].odom, pre[1].pose)
+    # frame 0 is the same with or without a pre-roll, and pre-roll frames are not frame 0 shifted
+    a = next(sim.frames(3, frames=1))
+    b = next(Simulator(scene).frames(3, frames=1))
+    np.testing.assert_array_equal(a.xy, b.xy)
+    assert pre[1].xy.shape != a.xy.shape or not np.array_equal(pre[1].xy, a.xy)
+    # and a pre-roll is reproducible
+    np.testing.assert_array_equal(list(Simulator(scene).preroll(3, 2))[0].xy, pre[0].xy)
 
 
 def test_results_do_not_depend_on_where_a_shard_begins():
