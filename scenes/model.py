@@ -370,6 +370,7 @@ class Scene:
     sensor : dict of sensor settings from the YAML ``sensor:`` block (validated by the simulator).
     family : the family that generated it, or None for a hand-written scene.
     params : the family parameters actually used (after randomization), for provenance.
+    source : the file it was loaded from, if any (error messages name it).
     """
 
     name: str
@@ -380,6 +381,7 @@ class Scene:
     sensor: dict = field(default_factory=dict)
     family: str | None = None
     params: dict = field(default_factory=dict)
+    source: str | None = None
 
     def objects(self) -> list:
         """Every object, indexed by object id: static, then volumes, then mobile."""

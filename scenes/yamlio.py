@@ -360,7 +360,7 @@ def scene_from_dict(d, source: str = "<scene>") -> Scene:
     family = d.get("family")
     if family is not None:
         _check_family(r, family, kw.get("params", {}), static or volumes or mobile)
-    return Scene(name=name, static=static, volumes=volumes, mobile=mobile, family=family, **kw)
+    return Scene(name=name, static=static, volumes=volumes, mobile=mobile, family=family, source=source, **kw)
 
 
 def _check_family(r: _Reader, family, params: dict, has_geometry) -> None:

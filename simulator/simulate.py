@@ -224,7 +224,7 @@ class Simulator:
     """
 
     def __init__(self, scene: Scene, config: LuxConfig | None = None, rig: Rig | None = None):
-        source = scene.name or "scene"
+        source = scene.source or scene.name or "scene"
         self.scene = scene
         self.config = config if config is not None else LuxConfig.from_dict(scene.sensor, source)
         self.rig = rig if rig is not None else Rig.from_dict(scene.sensor, source)

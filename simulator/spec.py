@@ -227,6 +227,7 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
             candidate = base_dir / candidate
         if candidate.suffix in (".yaml", ".yml") and candidate.is_file():
             scene = str(candidate.resolve())
+            _check_scene_file(scene)
         elif candidate.suffix in (".yaml", ".yml"):
             raise _err(source, f"{path}.scene", entry["scene"], f"no such scene file ({candidate})")
         else:
@@ -252,6 +253,15 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
         raise _err(source, f"{path}.name", name, "must be a string")
     return SequenceSpec(scene=scene, frames=int(frames), seed=int(seed), params=dict(params), split=split,
                         name=name)
+
+
+def _check_scene_file(path: str) -> None:
+    """Load a scene file and check its ``sensor:`` block now, so a bad file fails the spec, not a worker."""
+    from scenes.yamlio import load_scene
+
+    from .simulate import Simulator
+
+    Simulator(load_scene(path))  # SceneError names the file, the key path and the value
 
 
 def _check_params(family: str, params: dict, path: str, source: str) -> None:

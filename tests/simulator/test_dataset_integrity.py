@@ -109,3 +109,21 @@ def test_each_sequence_keeps_its_scene_and_sensor_settings(tmp_path):
     np.testing.assert_array_equal(kept.compile().seg, [[-50, 4, 50, 4]])
     assert kept.sensor == doc["sensor"]
     assert tunnel["scene_yaml"] == "" and yaml.safe_load(tunnel["sensor"]) in ({}, None)
+
+
+def test_bad_sensor_block_fails_the_spec_and_names_the_file(tmp_path, capsys):
+    from scenes.errors import SceneError
+    from scenes.yamlio import load_scene
+    from simulator import simulate
+
+    scene_file = tmp_path / "corr.yaml"
+    scene_file.write_text("static:\n  - {type: polyline, points: [[-50, 4], [50, 4]]}\n"
+                          "sensor: {rangenoise: 0.1}\n")
+    with pytest.raises(SceneError, match=rf"{scene_file}: sensor\.rangenoise: unknown key"):
+        simulate(load_scene(scene_file))
+    spec = tmp_path / "spec.yaml"
+    spec.write_text("name: s\nsequences:\n  - {scene: corr.yaml, frames: 2}\n")
+    assert cli_main(["generate", str(spec), "--out", str(tmp_path / "d"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert f"{scene_file}: sensor.rangenoise: unknown key" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "d").exists()
