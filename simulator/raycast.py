@@ -348,39 +348,6 @@ def _spans(lo, hi, negpsi, out, step):
 
 
 @njit(cache=True)
-def _segment_span(px, py, qx, qy, cx, cy, cref, sref, disp):
-    """Relative angular interval (lo, hi) of segment p-q seen from (cx, cy), widened for ``disp``.
-
-    Also returns the distance from (cx, cy) to the segment. The interval is relative to the heading
-    (cref, sref); when the segment is within ``disp`` of the point the whole circle is returned.
-    """
-    ex = qx - px
-    ey = qy - py
-    wx = cx - px
-    wy = cy - py
-    ll = ex * ex + ey * ey
-    u = 0.0
-    if ll > 0.0:
-        u = min(1.0, max(0.0, (wx * ex + wy * ey) / ll))
-    ddx = wx - u * ex
-    ddy = wy - u * ey
-    dist = math.sqrt(ddx * ddx + ddy * ddy)
-    if dist <= disp * 1.000001 + 1e-12:
-        return -math.pi, math.pi, dist
-    ax = px - cx
-    ay = py - cy
-    a_p = math.atan2(-sref * ax + cref * ay, cref * ax + sref * ay)
-    ax = qx - cx
-    ay = qy - cy
-    a_q = math.atan2(-sref * ax + cref * ay, cref * ax + sref * ay)
-    d = _wrap(a_q - a_p)
-    pad = math.asin(min(1.0, disp / dist)) + 1e-9
-    if d >= 0.0:
-        return a_p - pad, a_p + d + pad, dist
-    return a_q - pad, a_q - d + pad, dist
-
-
-@njit(cache=True)
 def _point_segment_distance(x, y, px, py, qx, qy):
     """Distance from (x, y) to the segment p-q."""
     ex = qx - px
@@ -394,6 +361,29 @@ def _point_segment_distance(x, y, px, py, qx, qy):
     ddx = wx - u * ex
     ddy = wy - u * ey
     return math.sqrt(ddx * ddx + ddy * ddy)
+
+
+@njit(cache=True)
+def _segment_span(px, py, qx, qy, cx, cy, cref, sref, disp):
+    """Relative angular interval (lo, hi) of segment p-q seen from (cx, cy), widened for ``disp``.
+
+    Also returns the distance from (cx, cy) to the segment. The interval is relative to the heading
+    (cref, sref); when the segment is within ``disp`` of the point the whole circle is returned.
+    """
+    dist = _point_segment_distance(cx, cy, px, py, qx, qy)
+    if dist <= disp * 1.000001 + 1e-12:
+        return -math.pi, math.pi, dist
+    ax = px - cx
+    ay = py - cy
+    a_p = math.atan2(-sref * ax + cref * ay, cref * ax + sref * ay)
+    ax = qx - cx
+    ay = qy - cy
+    a_q = math.atan2(-sref * ax + cref * ay, cref * ax + sref * ay)
+    d = _wrap(a_q - a_p)
+    pad = math.asin(min(1.0, disp / dist)) + 1e-9
+    if d >= 0.0:
+        return a_p - pad, a_p + d + pad, dist
+    return a_q - pad, a_q - d + pad, dist
 
 
 @njit(cache=True)
