@@ -435,6 +435,10 @@ class Dataset:
             self.attrs = {k: _attr(f.attrs[k]) for k in f.attrs}
             self.sequences = _read_sequences(f["sequences"])
             self._desc_path = self.path
+        elif self.path.with_name(self.path.name + ".parts").is_dir():
+            raise DatasetError(f"{self.path}: not finished: its generation was interrupted (the shards made "
+                               f"so far are in {self.path.name}.parts); complete it with slamfd generate "
+                               f"--resume")
         else:
             raise DatasetError(f"{self.path}: no such dataset")
         self._frame0 = np.array([p.frame0 for p in self._parts] + [sum(p.frames for p in self._parts)])

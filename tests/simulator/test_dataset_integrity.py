@@ -127,3 +127,11 @@ def test_bad_sensor_block_fails_the_spec_and_names_the_file(tmp_path, capsys):
     err = capsys.readouterr().err
     assert f"{scene_file}: sensor.rangenoise: unknown key" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "d").exists()
+
+
+def test_interrupted_single_file_points_to_resume(tmp_path):
+    (tmp_path / "d.h5.parts").mkdir()
+    with pytest.raises(DatasetError, match=r"d\.h5: not finished: .*d\.h5\.parts.*--resume"):
+        open_dataset(tmp_path / "d.h5")
+    with pytest.raises(DatasetError, match=r"e\.h5: no such dataset"):
+        open_dataset(tmp_path / "e.h5")
