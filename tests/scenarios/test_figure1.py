@@ -1,8 +1,8 @@
 """Figure 1 scenario tests: the default label rule gives each case of the paper's Figure 1 its expected label.
 
 A case's label is asserted on the majority of its frames: at least :data:`MAJORITY` (80 %) of the
-:data:`figure1.FRAMES` (25) frames of a sequence get the expected label, the first frame (no map yet,
-labeled from ``crb`` alone) included. For the failure cases the signal that fails is asserted too, so a
+:data:`figure1.FRAMES` (25) frames of a sequence get the expected label, the first frame (whose map
+comes from the pre-roll) included. For the failure cases the signal that fails is asserted too, so a
 rule that is right for the wrong reason fails the test.
 """
 
