@@ -21,6 +21,8 @@ COMMAND_MODULES = (
     "simulator.commands",
     "simulator.dataset_commands",
     "detector.commands",
+    "detector.learn.commands",
+    "detector.experiments.commands",
 )
 
 EXIT_ERROR = 2

@@ -2,12 +2,10 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from scenes.errors import InputError
 
 from .config import DetectorConfig
-from .descriptors import DESCRIPTOR_NAMES, SceneDescriptors, validate_scan
+from .descriptors import DESCRIPTOR_NAMES
 
 
 def describe_dataset(
@@ -32,31 +30,13 @@ def describe_dataset(
     """
     from simulator.dataset import open_dataset
 
-    cfg = config or DetectorConfig()
-    with open_dataset(path, mode="a") as ds:
-        # eq. 1 measures rho from the sensor centre: give the detector each return's sensor and the rig
-        mounts = ds.sensors.get("mount_poses")
-        origins = None if mounts is None else np.asarray(mounts, dtype=np.float64)[:, :2]
-        transformer = SceneDescriptors(config=cfg, sensor_origins=origins)
-        values = np.zeros((len(ds), len(DESCRIPTOR_NAMES)))
-        it = ds.iter_scans(batch=batch)
-        sensors = ds.iter_scans(batch=batch, column="sensor") if origins is not None else None
-        if progress:
-            from tqdm import tqdm
+    from .learn.data import compute_descriptors
 
-            it = tqdm(it, total=-(-len(ds) // batch), unit="batch", desc="describe")
-        try:
-            for start, scans in it:
-                ids = None if sensors is None else next(sensors)[1]
-                try:
-                    values[start : start + len(scans)] = transformer.transform(scans, sensor=ids)
-                except InputError:
-                    for i, xy in enumerate(scans):  # name the dataset and the frame, not the batch slot
-                        validate_scan(xy, f"{path}: frame {start + i}")
-                    raise
-        finally:
-            if progress:
-                it.close()
+    cfg = config or DetectorConfig()
+    if batch < 1:
+        raise InputError(f"--batch must be >= 1, but was {batch}")
+    with open_dataset(path, mode="a") as ds:
+        values = compute_descriptors(ds, cfg, batch=batch, progress=progress)
         ds.write_descriptors(values, DESCRIPTOR_NAMES, cfg.to_yaml())
         return len(ds)
 

@@ -1,0 +1,172 @@
+"""The paper's experiments 1 and 2 (section V-B), each one call, on datasets the factory makes.
+
+1. Train on the ``fd`` training split, test on the ``fd`` test split. The two splits are different
+   environments (different family instances), as in the paper.
+2. Train on the whole of ``fd`` (no mobile objects), test on the ``plaisir`` and ``amsterdam`` circuits
+   (mobile objects present). ``train="mixed"`` trains on the recommended training mix instead (every
+   family, traffic included, and circuit sections), whose environments are disjoint from the test circuits'.
+
+Datasets are generated on first use into a data folder and reused afterwards (:func:`ensure_dataset`); the
+descriptors are computed once and stored in them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from scenes.errors import DatasetError
+
+from ..config import DetectorConfig
+from ..learn.data import LearningSet, load_learning_set
+from ..learn.methods import METHODS
+from .evaluate import Evaluation, evaluate, write_evaluation
+
+
+def dataset_path(data_dir, preset: str, scale: float, seed: int | None) -> Path:
+    """Where :func:`ensure_dataset` keeps ``preset`` at ``scale`` and ``seed``."""
+    tag = f"{preset}" + ("" if scale == 1.0 else f"-x{scale:g}") + ("" if seed is None else f"-seed{seed}")
+    return Path(data_dir) / f"{tag}.h5"
+
+
+def ensure_dataset(
+    preset: str,
+    data_dir,
+    scale: float = 1.0,
+    seed: int | None = None,
+    workers: int = 1,
+    progress: bool = True,
+    config: DetectorConfig | None = None,
+    log=None,
+) -> Path:
+    """Generate ``preset`` (a preset name or spec file) into ``data_dir`` unless it is there, and store its
+    descriptors.
+
+    An interrupted earlier generation is resumed. A file of the same name made from another spec (an older
+    version of the preset) is refused rather than silently reused.
+
+    Returns
+    -------
+    Path of the dataset file.
+    """
+    from simulator.dataset import open_dataset
+    from simulator.factory import generate
+    from simulator.spec import load_spec
+
+    from ..commands import describe_dataset
+
+    data_dir = Path(data_dir)
+    data_dir.mkdir(parents=True, exist_ok=True)
+    spec = load_spec(preset, seed=seed, scale=scale)
+    name = Path(preset).stem if Path(preset).suffix in (".yaml", ".yml") else preset
+    path = dataset_path(data_dir, name, scale, seed)
+    if path.exists():
+        with open_dataset(path) as ds:
+            stored = str(ds.attrs.get("spec", ""))
+            has_desc = ds.descriptors is not None
+        if stored != spec.to_yaml():
+            raise DatasetError(
+                f"{path}: made from another spec than {preset} at scale {scale:g}; delete it "
+                f"or choose another data folder"
+            )
+    else:
+        resume = path.with_name(path.name + ".parts").is_dir()
+        if log:
+            log(f"generating {preset} (scale {scale:g}, {spec.total_frames} frames) into {path}")
+        generate(spec, path, workers=workers, resume=resume, progress=progress)
+        has_desc = False
+    cfg = config or DetectorConfig()
+    if not has_desc or not _stored_config_is(path, cfg):
+        if log:
+            log(f"computing the 20 descriptors of {path.name}")
+        describe_dataset(path, cfg, progress=progress)
+    return path
+
+
+def _stored_config_is(path: Path, cfg: DetectorConfig) -> bool:
+    from simulator.dataset import open_dataset
+
+    with open_dataset(path) as ds:
+        stored = ds.descriptors
+    if stored is None:
+        return False
+    try:
+        return DetectorConfig.from_yaml(stored[2]) == cfg
+    except Exception:
+        return False
+
+
+@dataclass
+class ExperimentResult:
+    """An experiment's evaluation and where its report went."""
+
+    number: int
+    evaluation: Evaluation
+    out: Path
+    written: dict
+
+
+def _load(path: Path, columns, config) -> LearningSet:
+    return load_learning_set(path, config=config, columns=columns)
+
+
+def experiment1(
+    out,
+    data_dir=None,
+    scale: float = 1.0,
+    seed: int | None = None,
+    workers: int = 1,
+    methods=METHODS,
+    columns=None,
+    progress: bool = True,
+    log=None,
+) -> ExperimentResult:
+    """Experiment 1: train on the fd training split, test on the fd test split (unseen environments)."""
+    out = Path(out)
+    data_dir = Path(data_dir) if data_dir else out / "data"
+    cfg = DetectorConfig()
+    fd = _load(ensure_dataset("fd", data_dir, scale, seed, workers, progress, cfg, log), columns, cfg)
+    train = fd.of_split("train")
+    test = fd.of_split("test")
+    train = _renamed(train, f"{fd.name} train")
+    test = _renamed(test, f"{fd.name} test")
+    ev = evaluate(train, [test], methods, progress=_say(log))
+    return ExperimentResult(1, ev, out, write_evaluation(ev, out))
+
+
+def experiment2(
+    out,
+    data_dir=None,
+    scale: float = 1.0,
+    seed: int | None = None,
+    workers: int = 1,
+    methods=METHODS,
+    columns=None,
+    train: str = "fd",
+    progress: bool = True,
+    log=None,
+) -> ExperimentResult:
+    """Experiment 2: train on all of ``train`` (``fd`` as in the paper, or ``mixed``), test on plaisir and
+    amsterdam."""
+    out = Path(out)
+    data_dir = Path(data_dir) if data_dir else out / "data"
+    cfg = DetectorConfig()
+    tr = _load(ensure_dataset(train, data_dir, scale, seed, workers, progress, cfg, log), columns, cfg)
+    tests = [
+        _load(ensure_dataset(p, data_dir, scale, seed, workers, progress, cfg, log), columns, cfg)
+        for p in ("plaisir", "amsterdam")
+    ]
+    ev = evaluate(tr, tests, methods, progress=_say(log))
+    return ExperimentResult(2, ev, out, write_evaluation(ev, out))
+
+
+def _renamed(ls: LearningSet, name: str) -> LearningSet:
+    from dataclasses import replace
+
+    return replace(ls, name=name)
+
+
+def _say(log):
+    if log is None:
+        return None
+    return lambda method: log(f"training and testing {method}")

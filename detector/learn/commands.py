@@ -1,0 +1,202 @@
+"""``slamfd train``, ``slamfd predict``, ``slamfd evaluate`` and ``slamfd train-default``: thin handlers."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from scenes.errors import InputError
+
+from .methods import LEARNERS, METHODS
+
+
+def dataset_arg(text: str):
+    """``PATH`` or ``PATH:SPLIT`` (SPLIT ``train`` or ``test``): a dataset, or the frames of one split."""
+    path, split = text, None
+    if not Path(text).exists():
+        head, sep, tail = text.rpartition(":")
+        if sep and tail in ("train", "test"):
+            path, split = head, tail
+    return path, split
+
+
+def load_set(text: str, columns=None, progress: bool = False):
+    """Load ``PATH[:SPLIT]`` as a learning set named after the dataset (and the split)."""
+    from dataclasses import replace
+
+    from .data import load_learning_set
+
+    path, split = dataset_arg(text)
+    ls = load_learning_set(path, columns=columns, progress=progress)
+    if split:
+        ls = replace(ls.of_split(split), name=f"{ls.name} {split}")
+    return ls
+
+
+def _train(args) -> int:
+    from .modelfile import save_model
+    from .train import fit_method, tune
+
+    ls = load_set(args.dataset, args.columns, progress=not args.quiet)
+    params = {}
+    if args.tune:
+        result = tune(ls, args.method)
+        print(result.to_markdown())
+        params = result.best
+    model = fit_method(ls, args.method, params)
+    save_model(model, args.out)
+    acc = float((model.predict(ls.X) == ls.y).mean())
+    print(
+        f"{args.out}: {args.method} on {len(ls)} frames of {ls.name} ({len(ls.columns)} columns), "
+        f"{100 * acc:.2f} % correct on its training frames"
+    )
+    return 0
+
+
+def _predict(args) -> int:
+    from .predict import predict_dataset, resolve_model
+
+    positional = args.targets
+    if len(positional) == 1:
+        model_arg, dataset = None, positional[0]
+    elif len(positional) == 2:
+        model_arg, dataset = positional
+    else:
+        raise InputError(
+            f"predict takes [METHOD_OR_MODEL] DATASET, but was given {len(positional)} arguments"
+        )
+    model = resolve_model(model_arg)
+    pred = predict_dataset(dataset, model, progress=not args.quiet)
+    pred.write_csv(args.out)
+    flagged = int((pred.decision == -1).sum())
+    print(
+        f"{args.out}: {len(pred)} frames decided by {model.method}; {flagged} flagged failure "
+        f"({100 * flagged / max(len(pred), 1):.1f} %)"
+    )
+    return 0
+
+
+def _evaluate(args) -> int:
+    from ..experiments.evaluate import evaluate, tables, write_evaluation
+
+    methods = _methods(args.methods)
+    say = None if args.quiet else (lambda m: print(f"evaluate: {m}", file=sys.stderr))
+    train = load_set(args.train, args.columns, progress=not args.quiet)
+    tests = [load_set(t, args.columns, progress=not args.quiet) for t in args.test]
+    ev = evaluate(train, tests, methods, progress=say)
+    written = write_evaluation(ev, args.out)
+    print(tables(ev).items[1][4])  # Table II
+    print(f"{args.out}: {len(written['tables'])} table files and {len(written['figures'])} figures")
+    return 0
+
+
+def _train_default(args) -> int:
+    from .predict import DEFAULT_MODEL, train_default_model
+
+    log = None if args.quiet else (lambda m: print(m, file=sys.stderr))
+    out = args.out or DEFAULT_MODEL
+    model = train_default_model(
+        args.data, out, scale=args.scale, workers=args.workers, progress=not args.quiet, log=log
+    )
+    print(
+        f"{out}: {model.method} trained on {model.trained_on['frames']} frames of {model.trained_on['name']}"
+    )
+    return 0
+
+
+def _methods(text: str | None) -> list[str]:
+    if not text:
+        return list(METHODS)
+    names = [m.strip() for m in text.split(",") if m.strip()]
+    bad = [m for m in names if m not in METHODS]
+    if bad or not names:
+        raise InputError(
+            f"--methods: unknown method {bad[0] if bad else text!r}; methods: {', '.join(METHODS)}"
+        )
+    return names
+
+
+def register(subparsers) -> None:
+    """Add the decision subcommands."""
+    fmt = argparse.ArgumentDefaultsHelpFormatter
+    p = subparsers.add_parser(
+        "train",
+        formatter_class=fmt,
+        help="train a learner on a dataset's descriptors and save a model file",
+        description="Train one method on the labeled frames of DATASET (PATH, or PATH:train / PATH:test "
+        "for one split) and save it as a skops model file that also records the descriptor config, the "
+        "columns, the training data's spec hash and the slamfd version.",
+    )
+    p.add_argument(
+        "dataset", metavar="DATASET", help="dataset file or shard directory, optionally :train or :test"
+    )
+    p.add_argument("--method", required=True, choices=LEARNERS, help="the learner")
+    p.add_argument("--out", required=True, metavar="MODEL.skops", help="model file to write")
+    p.add_argument("--columns", default=None, metavar="d1,d5,...", help="descriptor columns (default all 20)")
+    p.add_argument(
+        "--tune",
+        action="store_true",
+        help="choose hyper-parameters by 5-fold cross-validation grouped by sequence first",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_train)
+
+    p = subparsers.add_parser(
+        "predict",
+        formatter_class=fmt,
+        help="decide every frame of a dataset (CSV: frame,decision,score)",
+        description="Decide every frame of DATASET with a model file, the method 'rules', or (without "
+        "either) the shipped default model. Writes frame,decision,score: decision +1 favorable or -1 "
+        "failure; score higher for a more likely failure.",
+    )
+    p.add_argument(
+        "targets",
+        nargs="+",
+        metavar="[METHOD_OR_MODEL] DATASET",
+        help="optional model file or 'rules', then the dataset",
+    )
+    p.add_argument("--out", required=True, metavar="FILE.csv", help="CSV file to write")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_predict)
+
+    p = subparsers.add_parser(
+        "evaluate",
+        formatter_class=fmt,
+        help="train every method and write Tables I-III, ROC AUC and figures",
+        description="Train every method on TRAIN and decide each TEST: Table II (correct rates), Table III "
+        "(confusion matrices in percent, TN FP / FN TP, negative = failure), per-family rates and "
+        "ROC AUC, as markdown and CSV, with confusion-matrix and ROC figures (PNG).",
+    )
+    p.add_argument("--train", required=True, metavar="TRAIN", help="training dataset (PATH or PATH:SPLIT)")
+    p.add_argument(
+        "--test",
+        required=True,
+        action="append",
+        metavar="TEST",
+        help="test dataset (PATH or PATH:SPLIT); repeat for several",
+    )
+    p.add_argument("--out", required=True, metavar="DIR", help="report folder")
+    p.add_argument(
+        "--methods", default=None, metavar="M1,M2", help=f"methods (default all: {','.join(METHODS)})"
+    )
+    p.add_argument("--columns", default=None, metavar="d1,d5,...", help="descriptor columns (default all 20)")
+    p.add_argument("--quiet", action="store_true", help="no progress")
+    p.set_defaults(func=_evaluate)
+
+    p = subparsers.add_parser(
+        "train-default",
+        formatter_class=fmt,
+        help="retrain the shipped default model by its recipe",
+        description="Generate the recommended training mix (preset 'mixed') into --data if needed, train the "
+        "default model's method on its training split and save it (by default over the shipped "
+        "model file).",
+    )
+    p.add_argument("--data", default="slamfd-data", metavar="DIR", help="folder for the generated dataset")
+    p.add_argument("--scale", type=float, default=None, metavar="F", help="shrink the training mix")
+    p.add_argument("--workers", type=int, default=2, metavar="W", help="generation worker processes")
+    p.add_argument(
+        "--out", default=None, metavar="MODEL.skops", help="where to write (default: the shipped file)"
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress")
+    p.set_defaults(func=_train_default)

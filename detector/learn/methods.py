@@ -1,0 +1,268 @@
+"""The decision makers of paper section IV-E: the inference rules and the learners, in one registry.
+
+Every method maps the descriptor columns of a frame to a decision (+1 favorable, -1 failure) and to a
+*failure score*, higher for a more likely failure (:func:`failure_score`):
+
+1. ``rules``: the paper's inference rules (IV-E.1, :class:`detector.RuleClassifier`). It learns nothing
+   and reads exactly the 20 paper descriptors. Its score is 1 for failure and 0 for favorable.
+2. The five learners of IV-E.2, each a scikit-learn pipeline:
+
+   ================  =================================================================================
+   ``logistic``      logit regression
+   ``mlp``           multilayer perceptron
+   ``ensemble-mlp``  a bagged ensemble of MLPs, each trained on a bootstrap sample
+   ``forest``        decision forest (random forest)
+   ``adaboost``      adaptive boosting (SAMME) of shallow decision trees
+   ================  =================================================================================
+
+3. ``hgb``: histogram gradient boosting, beside the paper's five.
+
+Scaling. The descriptors are non-negative counts, cardinals, an angle and a distance, with heavy tails (a
+vegetation frame has thousands of points, a tunnel a few hundred). The models that are sensitive to
+feature scale (``logistic``, ``mlp``, ``ensemble-mlp``) first take :class:`SignedLog1p` then a
+``StandardScaler``; the tree models need neither, since a monotone transform of a feature does not change
+the splits a tree can make.
+
+Hyper-parameters. The defaults in :data:`DEFAULTS` were chosen by :func:`detector.learn.cv.tune`: a grid
+search (the grids are :data:`GRIDS`) scored by the correct classification rate under 5-fold
+cross-validation that groups frames by sequence, so one environment is never in two folds, on the
+training split of the ``fd`` preset at full size (15,686 frames, 80 environments). The measured
+cross-validation rates are in ``docs/learners.md``. ``slamfd train --tune`` repeats the search on any
+dataset.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from sklearn.base import BaseEstimator, TransformerMixin
+from sklearn.ensemble import (
+    AdaBoostClassifier,
+    BaggingClassifier,
+    HistGradientBoostingClassifier,
+    RandomForestClassifier,
+)
+from sklearn.linear_model import LogisticRegression
+from sklearn.neural_network import MLPClassifier
+from sklearn.pipeline import Pipeline
+from sklearn.preprocessing import StandardScaler
+from sklearn.tree import DecisionTreeClassifier
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+from scenes.errors import InputError
+
+from ..rules import FAILURE, FAVORABLE, RuleClassifier
+
+
+class SignedLog1p(TransformerMixin, BaseEstimator):
+    """``sign(x) * log(1 + |x|)`` on every column: compresses heavy-tailed counts, keeps 0 at 0.
+
+    Stateless; ``fit`` only records the number of features.
+
+    Examples
+    --------
+    >>> SignedLog1p().fit_transform([[0.0, np.e - 1.0, -(np.e - 1.0)]])
+    array([[ 0.,  1., -1.]])
+    """
+
+    def fit(self, X, y=None):
+        validate_data(self, X, reset=True)
+        return self
+
+    def transform(self, X):
+        check_is_fitted(self, "n_features_in_")
+        X = validate_data(self, X, reset=False, dtype=np.float64)
+        return np.sign(X) * np.log1p(np.abs(X))
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.requires_fit = False
+        tags.input_tags.allow_nan = False
+        return tags
+
+
+def _scaled(model) -> Pipeline:
+    return Pipeline([("log", SignedLog1p()), ("scale", StandardScaler()), ("model", model)])
+
+
+def _logistic(C: float = 1.0) -> Pipeline:
+    return _scaled(LogisticRegression(C=C, max_iter=2000))
+
+
+def _mlp(hidden: tuple = (64, 32), alpha: float = 1e-3, random_state: int = 0) -> Pipeline:
+    return _scaled(
+        MLPClassifier(
+            hidden_layer_sizes=hidden,
+            alpha=alpha,
+            max_iter=400,
+            early_stopping=True,
+            n_iter_no_change=20,
+            random_state=random_state,
+        )
+    )
+
+
+def _ensemble_mlp(
+    hidden: tuple = (64, 32), alpha: float = 1e-3, n_estimators: int = 8, random_state: int = 0
+) -> Pipeline:
+    member = MLPClassifier(
+        hidden_layer_sizes=hidden, alpha=alpha, max_iter=400, early_stopping=True, n_iter_no_change=20
+    )
+    return _scaled(BaggingClassifier(member, n_estimators=n_estimators, random_state=random_state))
+
+
+def _forest(
+    n_estimators: int = 200,
+    min_samples_leaf: int = 2,
+    max_features: str | float = "sqrt",
+    random_state: int = 0,
+) -> Pipeline:
+    return Pipeline(
+        [
+            (
+                "model",
+                RandomForestClassifier(
+                    n_estimators=n_estimators,
+                    min_samples_leaf=min_samples_leaf,
+                    max_features=max_features,
+                    random_state=random_state,
+                ),
+            )
+        ]
+    )
+
+
+def _adaboost(
+    n_estimators: int = 300, max_depth: int = 3, learning_rate: float = 0.5, random_state: int = 0
+) -> Pipeline:
+    return Pipeline(
+        [
+            (
+                "model",
+                AdaBoostClassifier(
+                    DecisionTreeClassifier(max_depth=max_depth),
+                    n_estimators=n_estimators,
+                    learning_rate=learning_rate,
+                    random_state=random_state,
+                ),
+            )
+        ]
+    )
+
+
+def _hgb(
+    max_iter: int = 300, learning_rate: float = 0.1, max_leaf_nodes: int = 31, random_state: int = 0
+) -> Pipeline:
+    return Pipeline(
+        [
+            (
+                "model",
+                HistGradientBoostingClassifier(
+                    max_iter=max_iter,
+                    learning_rate=learning_rate,
+                    max_leaf_nodes=max_leaf_nodes,
+                    early_stopping=False,
+                    random_state=random_state,
+                ),
+            )
+        ]
+    )
+
+
+def _rules() -> RuleClassifier:
+    return RuleClassifier()
+
+
+#: Method name -> factory of an unfitted estimator (keyword arguments are its hyper-parameters).
+FACTORIES: dict[str, Callable] = {
+    "rules": _rules,
+    "logistic": _logistic,
+    "mlp": _mlp,
+    "ensemble-mlp": _ensemble_mlp,
+    "forest": _forest,
+    "adaboost": _adaboost,
+    "hgb": _hgb,
+}
+#: The methods that learn, in the order of the paper's Table II (then ``hgb``).
+LEARNERS: tuple[str, ...] = ("logistic", "mlp", "forest", "ensemble-mlp", "adaboost", "hgb")
+#: Every method, the rules first, as the columns of Table II.
+METHODS: tuple[str, ...] = ("rules", *LEARNERS)
+#: Display names, as in the paper's tables.
+TITLES = {
+    "rules": "Inference Rules",
+    "logistic": "Logistic Regression",
+    "mlp": "Multilayer perceptron",
+    "forest": "Decision Forests",
+    "ensemble-mlp": "Ensemble MLP",
+    "adaboost": "Adaptive Boosting",
+    "hgb": "Gradient Boosting",
+}
+
+#: Hyper-parameter grids searched by :func:`detector.learn.cv.tune` (keyword arguments of the factories).
+GRIDS: dict[str, dict[str, list]] = {
+    "logistic": {"C": [0.01, 0.1, 1.0, 10.0]},
+    "mlp": {"hidden": [(32,), (64, 32), (128, 64)], "alpha": [1e-4, 1e-3, 1e-2]},
+    "ensemble-mlp": {"hidden": [(32,), (64, 32)], "alpha": [1e-3, 1e-2]},
+    "forest": {"min_samples_leaf": [1, 2, 5, 10], "max_features": ["sqrt", 0.5]},
+    "adaboost": {"max_depth": [1, 2, 3], "learning_rate": [0.1, 0.5, 1.0]},
+    "hgb": {"learning_rate": [0.05, 0.1], "max_leaf_nodes": [15, 31, 63]},
+}
+#: The chosen hyper-parameters (see the module docstring): what ``make_estimator(name)`` builds.
+DEFAULTS: dict[str, dict] = {
+    "rules": {},
+    "logistic": {"C": 1.0},
+    "mlp": {"hidden": (64, 32), "alpha": 1e-3},
+    "ensemble-mlp": {"hidden": (64, 32), "alpha": 1e-3},
+    "forest": {"min_samples_leaf": 2, "max_features": "sqrt"},
+    "adaboost": {"max_depth": 3, "learning_rate": 0.5},
+    "hgb": {"learning_rate": 0.1, "max_leaf_nodes": 31},
+}
+
+
+def check_method(name: str) -> str:
+    """Return ``name`` if it is a method, else raise an error that lists the methods."""
+    if name not in FACTORIES:
+        raise InputError(f"unknown method {name!r}; methods: {', '.join(METHODS)}")
+    return name
+
+
+def make_estimator(name: str, **params):
+    """An unfitted estimator of method ``name`` with the chosen hyper-parameters, updated by ``params``.
+
+    Parameters
+    ----------
+    name : one of :data:`METHODS`.
+    **params : hyper-parameters of that method's factory (see :data:`GRIDS`), for example ``C=0.1``.
+
+    Raises
+    ------
+    InputError
+        For an unknown method or hyper-parameter.
+    """
+    factory = FACTORIES[check_method(name)]
+    kw = {**DEFAULTS[name], **params}
+    try:
+        return factory(**kw)
+    except TypeError as err:
+        raise InputError(f"method {name!r}: {err}") from None
+
+
+def failure_score(estimator, X) -> np.ndarray:
+    """Score of every row, higher for a more likely failure: the probability of class -1 where the estimator
+    gives probabilities, else minus its ``decision_function`` (positive means favorable), else 1 for a
+    failure decision and 0 for favorable.
+
+    Returns
+    -------
+    ndarray of shape (n,), float64.
+    """
+    classes = list(getattr(estimator, "classes_", [FAILURE, FAVORABLE]))
+    if hasattr(estimator, "predict_proba") and not isinstance(estimator, RuleClassifier):
+        proba = estimator.predict_proba(X)
+        if FAILURE in classes:
+            return np.asarray(proba[:, classes.index(FAILURE)], dtype=np.float64)
+        return np.zeros(len(proba))  # trained on favorable frames only: no failure seen
+    if hasattr(estimator, "decision_function"):
+        return -np.asarray(estimator.decision_function(X), dtype=np.float64)
+    return (np.asarray(estimator.predict(X)) == FAILURE).astype(np.float64)

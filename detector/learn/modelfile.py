@@ -1,0 +1,240 @@
+"""Model files: a trained method with what it was trained on, in skops' safe format (never pickle).
+
+A model file (``.skops``) holds a dict with two entries:
+
+- ``estimator``: the fitted scikit-learn estimator (a pipeline of :mod:`detector.learn.methods`);
+- ``meta``: plain data that says how to use it and where it came from:
+
+  ==================  ======================================================================================
+  ``format``          ``slamfd-model/1``
+  ``method``          the method name (``adaboost``, ...)
+  ``params``          its hyper-parameters (YAML)
+  ``columns``         the descriptor columns it reads, in order (``d1`` ... ``d20``, or a subset)
+  ``config``          the detector config YAML that computed its training descriptors
+  ``spec_hash``       SHA-256 of the training dataset's spec YAML
+  ``trained_on``      the training dataset's name, its frame counts and the split used
+  ``slamfd_version``  the package version that trained it
+  ==================  ======================================================================================
+
+Loading only ever instantiates the types listed in :data:`TRUSTED` (scikit-learn's estimators that the
+methods use and this package's own transformers); a file that needs any other type is refused, so a model
+file can be shared like a data file.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from scenes.errors import SlamfdError
+
+from ..config import DetectorConfig
+from .methods import failure_score
+
+FORMAT = "slamfd-model/1"
+SUFFIX = ".skops"
+
+#: Types a model file may instantiate beyond skops' defaults (numpy, builtins, scikit-learn's core).
+TRUSTED: tuple[str, ...] = (
+    "detector.learn.methods.SignedLog1p",
+    "detector.rules.RuleClassifier",
+    "sklearn.ensemble._weight_boosting.AdaBoostClassifier",
+    "sklearn.ensemble._bagging.BaggingClassifier",
+    "sklearn.ensemble._forest.RandomForestClassifier",
+    "sklearn.ensemble._hist_gradient_boosting.gradient_boosting.HistGradientBoostingClassifier",
+    "sklearn.ensemble._hist_gradient_boosting.binning._BinMapper",
+    "sklearn.ensemble._hist_gradient_boosting.predictor.TreePredictor",
+    "sklearn._loss.loss.HalfBinomialLoss",
+    "sklearn._loss.link.LogitLink",
+    "sklearn._loss.link.Interval",
+    "sklearn.linear_model._logistic.LogisticRegression",
+    "sklearn.neural_network._multilayer_perceptron.MLPClassifier",
+    "sklearn.pipeline.Pipeline",
+    "sklearn.preprocessing._data.StandardScaler",
+    "sklearn.tree._classes.DecisionTreeClassifier",
+    "sklearn.tree._tree.Tree",
+    "sklearn.utils._bunch.Bunch",
+    "numpy.dtype",
+    "numpy.ndarray",
+    "numpy.random._mt19937.MT19937",
+    "numpy.random.mtrand.RandomState",
+    "builtins.slice",
+    "collections.OrderedDict",
+    "collections.defaultdict",
+)
+
+
+class ModelError(SlamfdError):
+    """A model file is missing, unreadable, unsafe, or does not fit the data it is asked to decide."""
+
+
+@dataclass
+class Model:
+    """A trained decision method and its provenance.
+
+    Attributes
+    ----------
+    estimator : the fitted estimator; ``predict`` gives +1 / -1.
+    method : method name.
+    columns : descriptor columns the estimator reads, in order.
+    config_yaml : detector config YAML of those descriptors.
+    spec_hash : SHA-256 of the training dataset's spec.
+    params : hyper-parameters.
+    trained_on : provenance of the training data (name, path, frames, failures, split).
+    version : slamfd version that trained it.
+    """
+
+    estimator: object
+    method: str
+    columns: tuple[str, ...]
+    config_yaml: str
+    spec_hash: str = ""
+    params: dict = field(default_factory=dict)
+    trained_on: dict = field(default_factory=dict)
+    version: str = ""
+
+    @property
+    def config(self) -> DetectorConfig:
+        return DetectorConfig.from_yaml(self.config_yaml)
+
+    def _check_width(self, X) -> np.ndarray:
+        X = np.asarray(X, dtype=np.float64)
+        if X.ndim != 2 or X.shape[1] != len(self.columns):
+            raise ModelError(
+                f"model ({self.method}) reads {len(self.columns)} descriptor columns "
+                f"({','.join(self.columns)}), but was given an array of shape {X.shape}"
+            )
+        return X
+
+    def predict(self, X) -> np.ndarray:
+        """Decisions (n,), int64, +1 favorable / -1 failure, for descriptor rows (n, len(columns))."""
+        return np.asarray(self.estimator.predict(self._check_width(X)), dtype=np.int64)
+
+    def score(self, X) -> np.ndarray:
+        """Failure scores (n,), higher for a more likely failure (:func:`methods.failure_score`)."""
+        return failure_score(self.estimator, self._check_width(X))
+
+    def meta(self) -> dict:
+        return {
+            "format": FORMAT,
+            "method": self.method,
+            "params": yaml.safe_dump(_plain(self.params)),
+            "columns": list(self.columns),
+            "config": self.config_yaml,
+            "spec_hash": self.spec_hash,
+            "trained_on": yaml.safe_dump(_plain(self.trained_on), sort_keys=False),
+            "slamfd_version": self.version,
+        }
+
+
+def _plain(obj):
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return obj
+
+
+def package_version() -> str:
+    from simulator.dataset import slamfd_version
+
+    return slamfd_version()
+
+
+def save_model(model: Model, path) -> Path:
+    """Write ``model`` to ``path`` (skops format), atomically; returns the path."""
+    import skops.io as sio
+
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise ModelError(f"{path}: the folder {path.parent} does not exist")
+    if not model.version:
+        model.version = package_version()
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        sio.dump({"estimator": model.estimator, "meta": model.meta()}, tmp)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
+
+
+def load_model(path, config: DetectorConfig | str | None = None, columns=None) -> Model:
+    """Read a model file.
+
+    Parameters
+    ----------
+    path : a ``.skops`` file written by :func:`save_model`.
+    config : if given, the detector config (or its YAML) the caller's descriptors were computed with; a
+        model trained on descriptors of another config is refused.
+    columns : if given, the descriptor columns the caller provides; a model trained on another column set
+        is refused.
+
+    Raises
+    ------
+    ModelError
+        One line naming the file and the problem.
+    """
+    import skops.io as sio
+
+    path = Path(path)
+    if not path.is_file():
+        raise ModelError(f"{path}: no such model file")
+    try:
+        untrusted = sio.get_untrusted_types(file=path)
+    except Exception as err:
+        raise ModelError(f"{path}: not a slamfd model file ({_first_line(err)})") from None
+    unsafe = sorted(set(untrusted) - set(TRUSTED))
+    if unsafe:
+        raise ModelError(
+            f"{path}: refused: the file would instantiate types that are not trusted: {', '.join(unsafe[:5])}"
+        )
+    try:
+        doc = sio.load(path, trusted=sorted(set(untrusted)))
+    except Exception as err:
+        raise ModelError(f"{path}: unreadable model file ({_first_line(err)})") from None
+    meta = doc.get("meta") if isinstance(doc, dict) else None
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT or "estimator" not in doc:
+        raise ModelError(f"{path}: not a slamfd model file (format {FORMAT} expected)")
+    model = Model(
+        estimator=doc["estimator"],
+        method=str(meta["method"]),
+        columns=tuple(meta["columns"]),
+        config_yaml=str(meta["config"]),
+        spec_hash=str(meta.get("spec_hash", "")),
+        params=yaml.safe_load(meta.get("params") or "{}") or {},
+        trained_on=yaml.safe_load(meta.get("trained_on") or "{}") or {},
+        version=str(meta.get("slamfd_version", "")),
+    )
+    if config is not None:
+        cfg = config if isinstance(config, DetectorConfig) else DetectorConfig.from_yaml(config)
+        if cfg != model.config:
+            diff = _config_diff(model.config, cfg)
+            raise ModelError(
+                f"{path}: refused: the model was trained on descriptors of another detector config ({diff})"
+            )
+    if columns is not None:
+        cols = tuple(c.strip() for c in (columns.split(",") if isinstance(columns, str) else columns))
+        if cols != model.columns:
+            raise ModelError(
+                f"{path}: refused: the model reads the columns {','.join(model.columns)}, "
+                f"but was given {','.join(cols)}"
+            )
+    return model
+
+
+def _config_diff(a: DetectorConfig, b: DetectorConfig) -> str:
+    da, db = a.to_dict(), b.to_dict()
+    keys = [k for k in da if da[k] != db.get(k)]
+    return ", ".join(f"{k}: model {da[k]!r}, given {db.get(k)!r}" for k in keys[:3]) or "differs"
+
+
+def _first_line(err: Exception) -> str:
+    text = str(err).strip().splitlines()
+    return (text[0] if text else type(err).__name__)[:200]

@@ -1,0 +1,125 @@
+"""Deciding a dataset: every frame's decision and failure score, from a model file, the rules, or the
+shipped default model.
+
+The default model (``detector/data/default-model.skops``) is trained by :func:`train_default_model` on the
+recommended training mix (the ``mixed`` preset); ``docs/default-model.md`` gives the command and its
+measured figures.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from scenes.errors import InputError
+
+from ..config import DetectorConfig
+from ..descriptors import DESCRIPTOR_NAMES
+from .data import column_indices, dataset_descriptors
+from .methods import LEARNERS, METHODS, make_estimator
+from .modelfile import Model, load_model, package_version
+
+DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "data" / "default-model.skops"
+#: How the default model is made: ``slamfd train-default`` runs exactly this recipe.
+DEFAULT_RECIPE = {"preset": "mixed", "scale": 1.0, "seed": None, "split": "train", "method": "hgb"}
+#: Columns of the CSV that ``slamfd predict`` writes (one home for them).
+PREDICTION_COLUMNS = ("frame", "decision", "score")
+
+
+def rules_model() -> Model:
+    """The paper's inference rules as a :class:`Model` (nothing to train)."""
+    return Model(
+        estimator=make_estimator("rules"),
+        method="rules",
+        columns=DESCRIPTOR_NAMES,
+        config_yaml=DetectorConfig().to_yaml(),
+        version=package_version(),
+    )
+
+
+def resolve_model(method_or_model=None) -> Model:
+    """A model from a model file path, the method name ``rules``, or None for the shipped default model."""
+    if method_or_model is None:
+        if not DEFAULT_MODEL.is_file():
+            raise InputError(
+                f"the default model {DEFAULT_MODEL} is missing from this installation; give a "
+                f"model file (slamfd train) or the method 'rules'"
+            )
+        return load_model(DEFAULT_MODEL)
+    text = str(method_or_model)
+    if text == "rules":
+        return rules_model()
+    if text in LEARNERS and not Path(text).exists():
+        raise InputError(
+            f"method {text!r} must be trained first: slamfd train DATASET --method {text} --out "
+            f"MODEL.skops, then give MODEL.skops; only 'rules' decides without training"
+        )
+    if not Path(text).exists() and Path(text).suffix != ".skops":
+        raise InputError(
+            f"{text!r} is neither a model file nor a method that needs no training (methods: "
+            f"{', '.join(METHODS)})"
+        )
+    return load_model(text)
+
+
+@dataclass(frozen=True)
+class Predictions:
+    """Per-frame decisions (+1 / -1, int64) and failure scores (float64) of one dataset."""
+
+    decision: np.ndarray
+    score: np.ndarray
+    method: str
+
+    def __len__(self) -> int:
+        return len(self.decision)
+
+    def write_csv(self, path) -> Path:
+        """Write ``frame,decision,score``, one row a frame (atomically)."""
+        path = Path(path)
+        if not path.parent.is_dir():
+            raise InputError(f"{path}: the folder {path.parent} does not exist")
+        tmp = path.with_name(f".{path.name}.tmp")
+        with open(tmp, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(PREDICTION_COLUMNS)
+            for k, (d, s) in enumerate(zip(self.decision.tolist(), self.score.tolist(), strict=True)):
+                w.writerow([k, d, f"{s:.6g}"])
+        tmp.replace(path)
+        return path
+
+
+def predict_dataset(path, model: Model, progress: bool = False) -> Predictions:
+    """Decide every frame of the dataset at ``path`` with ``model``.
+
+    The descriptors are computed with the model's own detector config (the stored ones are used when they
+    were made with it) and the model's columns are taken from them.
+    """
+    from simulator.dataset import open_dataset
+
+    with open_dataset(path) as ds:
+        X = dataset_descriptors(ds, model.config, progress=progress)
+    X = X[:, column_indices(model.columns, DESCRIPTOR_NAMES)]
+    return Predictions(model.predict(X), model.score(X), model.method)
+
+
+def train_default_model(
+    data_dir, out=DEFAULT_MODEL, scale: float | None = None, workers: int = 1, progress: bool = True, log=None
+) -> Model:
+    """Train the default model by :data:`DEFAULT_RECIPE` (at ``scale`` if given) and save it to ``out``."""
+    from ..experiments.paper import ensure_dataset
+    from .data import load_learning_set
+    from .modelfile import save_model
+    from .train import fit_method
+
+    r = dict(DEFAULT_RECIPE)
+    if scale is not None:
+        r["scale"] = float(scale)
+    path = ensure_dataset(r["preset"], data_dir, r["scale"], r["seed"], workers, progress, log=log)
+    ls = load_learning_set(path).of_split(r["split"])
+    model = fit_method(ls, r["method"])
+    model.trained_on["recipe"] = r
+    save_model(model, out)
+    return model
