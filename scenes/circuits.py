@@ -7,6 +7,22 @@ circular arc of the route (:class:`~scenes.families._base.RoadFrame`); a roundab
 section keeps its family name and Figure 1 label: ``scene.params["sections"]`` lists them with their
 arc-length interval ``[start, end)`` of the route (see :func:`scenes.registry.section_at`).
 
+A circuit is built in two steps. The *plan* (:func:`_draw_plan`) is drawn from its own random stream: the
+family of each section in turn, its full-size length and bend, its parameter overrides and the seed of its
+own stream (its road fit, family parameters and layout), and each roundabout's radii and exit heading; it
+holds the sections a drive of ``frames / scale`` frames goes through, from the first up to the one the
+last frames are in. The *layout* then builds the route through every planned section, in order.
+
+Scale: the ``scale`` parameter, in (0, 1], makes the circuit the full-size circuit of
+``round(frames / scale)`` frames shrunk to ``frames``: the same sections, in the same order, with the same
+parameters, each road section shortened by one factor (:func:`_shrink`) so that the plan fits the route of
+``frames`` frames, the last section starting where the same fraction of the drive is done. Curvatures stay
+(road sections turn less) and roundabouts keep their size (a smaller one would hardly be a roundabout), so
+road sections shrink a little more than ``scale`` where there are roundabouts.
+Every section keeps at least :data:`MIN_SECTION_FRAMES` frames of the drive; a scale too small for that is
+a :class:`~scenes.errors.SceneError` that names the least frame count. ``DatasetSpec.scaled`` (``slamfd
+generate PRESET --scale F``) sets it for circuit sequences. At scale 1 the layout follows the plan as is.
+
 Traffic runs along consecutive sections that share a lane layout (:mod:`scenes.families.traffic`): every car
 is one box per section it drives through while it is within reach of the vehicle, each with an ``active``
 window. Where sections meet at an angle, or the route passes near an earlier section, any geometry that
@@ -22,6 +38,7 @@ import numpy as np
 import shapely
 from scipy.spatial import cKDTree
 
+from .errors import key_error
 from .families import _base as base
 from .families import arcs, poles, roads, traffic
 from .families._base import CLEARANCE, FRAME_DT, ROUTE_TAIL, Param, ParamSpec, RoadFrame
@@ -32,6 +49,10 @@ from .model import Circle, Polyline, Scene, Volume, WaypointTrajectory, wrap_ang
 #: The route heads within this many degrees of the circuit's overall direction, so it never turns back
 #: over itself.
 HEADING_BAND = math.radians(75.0)
+#: A roundabout takes the route this far around its ring at least, and at most ``360 -`` this, degrees.
+MIN_SWEEP = math.radians(40.0)
+#: Every section of a circuit, however shrunk (``scale``), lasts at least this many frames of the drive.
+MIN_SECTION_FRAMES = 2
 
 #: Layout function and parameter spec of each family that can be a road section.
 _LAYOUTS = {
@@ -75,11 +96,64 @@ class Plan:
 # -------------------------------------------------------------------------------------------- builder
 
 
+@dataclass(frozen=True)
+class _Ring:
+    """A planned roundabout: island and ring radii, the radius driven around, the radius of the turns onto
+    and off the ring, the curb reflectivity and the exit heading it aims at (in the heading band)."""
+
+    inner: float
+    outer: float
+    drive: float
+    rho: float
+    reflectivity: float
+    exit: float
+
+    @property
+    def a(self) -> float:
+        """Distance from the centre to where the turn onto the ring starts."""
+        return math.sqrt(self.drive**2 + 2.0 * self.drive * self.rho)
+
+    @property
+    def beta(self) -> float:
+        return math.atan2(self.rho, self.a)
+
+    @property
+    def lead(self) -> float:
+        """The straight either side of the turns, so that the sections either side end outside the ring."""
+        return max(1.0, self.outer + 3.0 - self.a)
+
+    def sweep(self, heading: float) -> float:
+        """How far around the ring (radians) the route entering at ``heading`` goes: to the planned exit
+        heading, but within [MIN_SWEEP, 2 pi - MIN_SWEEP]. Entered at another heading than planned (the
+        roads of a shrunk circuit turn less), the route goes another way around to the same exit heading,
+        or as near it as those bounds allow (still in the heading band)."""
+        sweep = (self.exit - 2.0 * self.beta - heading - math.pi) % (2.0 * math.pi)
+        return min(max(sweep, MIN_SWEEP), 2.0 * math.pi - MIN_SWEEP)
+
+    def exit_heading(self, heading: float, sweep: float) -> float:
+        return float(wrap_angle(heading + math.pi + 2.0 * self.beta + sweep))
+
+    def length(self, sweep: float) -> float:
+        """Route length through the roundabout: lead, turn onto the ring, around it, turn off, lead."""
+        return 2.0 * self.lead + 2.0 * self.rho * math.atan2(self.a, self.rho) + self.drive * sweep
+
+
+def _draw_ring(rng: np.random.Generator, heading: float) -> _Ring:
+    inner = rng.uniform(6.0, 20.0)
+    outer = inner + rng.uniform(7.0, 10.0)
+    drive = inner + (outer - inner) * rng.uniform(0.4, 0.6)
+    rho = rng.uniform(6.0, 12.0)
+    beta = math.atan2(rho, math.sqrt(drive**2 + 2.0 * drive * rho))
+    exit_heading = _exit_heading(rng, heading, beta)
+    return _Ring(float(inner), float(outer), float(drive), float(rho), float(rng.uniform(0.2, 0.8)),
+                 exit_heading)
+
+
 class _Builder:
     """Chains sections from the origin heading +x, keeping the route and every section's geometry."""
 
-    def __init__(self, rng: np.random.Generator, speed: float):
-        self.rng, self.speed = rng, speed
+    def __init__(self, speed: float):
+        self.speed = speed
         self.pose = np.zeros(3)
         self.points = [np.zeros((1, 2))]
         self.s = 0.0
@@ -106,11 +180,12 @@ class _Builder:
         return len(self.sections) - 1
 
     def road_section(self, family: str, length: float, curvature: float, overrides: dict,
-                     traffic_spec: traffic.Traffic | None) -> None:
+                     traffic_spec: traffic.Traffic | None, rng: np.random.Generator) -> None:
+        """Lay out ``family`` (its parameters and geometry drawn from the section's own ``rng``)."""
         layout, spec = _LAYOUTS[family]
-        p = spec.resolve(self.rng, {**overrides, "speed": self.speed})  # the labels may depend on it
+        p = spec.resolve(rng, {**overrides, "speed": self.speed})  # the labels may depend on it
         frame = RoadFrame(self.pose.copy(), length, curvature)
-        parts = layout(self.rng, p, 0.0, length)
+        parts = layout(rng, p, 0.0, length)
         n = max(1, math.ceil(length / min(2.0, frame.step()))) if curvature else 1  # a line needs its end
         route, _ = frame.to_world(np.linspace(0.0, length, n + 1)[1:], 0.0)
         s_start = self.s
@@ -122,25 +197,20 @@ class _Builder:
         self.road.append((s_start, poly_len, frame, traffic_spec))
         self.pose = frame.end
 
-    def roundabout(self, road_half_width: float) -> None:
-        """Drive into a roundabout, counter-clockwise around it, and out along a road in the heading band.
+    def roundabout(self, ring: _Ring, sweep: float, road_half_width: float, reach: float = 0.0) -> None:
+        """Drive into ``ring``, counter-clockwise ``sweep`` radians around it, and out along a road.
 
         The roads meet the roundabout radially: the route runs straight at the centre, turns right onto
-        the ring on an arc of radius ``rho`` tangent to both, drives around, and leaves the same way.
+        the ring on an arc of radius ``rho`` tangent to both, drives around, and leaves the same way. The
+        road out runs on until the route is ``reach`` long, if that is farther.
         """
-        rng = self.rng
         x, y, h = self.pose
-        inner = rng.uniform(6.0, 20.0)
-        outer = inner + rng.uniform(7.0, 10.0)
-        drive = inner + (outer - inner) * rng.uniform(0.4, 0.6)
-        rho = rng.uniform(6.0, 12.0)
-        a = math.sqrt(drive**2 + 2.0 * drive * rho)  # centre to where the turn onto the ring starts
-        beta = math.atan2(rho, a)
-        lead = max(1.0, outer + 3.0 - a)  # the sections either side end outside the ring
+        inner, outer, drive, rho = ring.inner, ring.outer, ring.drive, ring.rho
+        a, beta, lead = ring.a, ring.beta, ring.lead
+        lead_out = lead + max(0.0, reach - self.s - ring.length(sweep) + 1.0) if reach else lead
         u = np.array([math.cos(h), math.sin(h)])
         center = np.array([x, y]) + (lead + a) * u
-        h_out = _exit_heading(rng, h, beta)
-        sweep = (h_out - 2.0 * beta - h - math.pi) % (2.0 * math.pi)
+        h_out = h + math.pi + 2.0 * beta + sweep
         u_out = np.array([math.cos(h_out), math.sin(h_out)])
 
         def right(v):
@@ -156,7 +226,7 @@ class _Builder:
             arcs.ring(q_in, rho, a_in, a_in - math.atan2(a, rho))[1:],
             arcs.ring(center, drive, a_ring, a_ring + sweep)[1:],
             arcs.ring(q_out, rho, a_exit, a_exit - math.atan2(a, rho))[1:],
-            (center + (a + lead) * u_out)[None, :],
+            (center + (a + lead_out) * u_out)[None, :],
         ]
         route = np.vstack(parts)
         poly_len = self._append_route(route)
@@ -164,7 +234,7 @@ class _Builder:
         rim = arcs.ring(center, outer)[:-1]
         access = np.vstack([[x, y], parts[1], parts[3], route[-1:]])
         near = cKDTree(base.densify(access, 0.5)).query(rim)[0]
-        refl = float(rng.uniform(0.2, 0.8))
+        refl = ring.reflectivity
         params = {"radii": [float(inner), float(outer)], "drive_radius": float(drive),
                   "turn": float(math.degrees(sweep)), "reflectivity": refl}
         index = self._record("concentric-arcs", poly_len, params, curvature=1.0 / drive, traffic=0.0)
@@ -180,7 +250,7 @@ def _exit_heading(rng: np.random.Generator, heading: float, beta: float) -> floa
     for _ in range(100):
         target = rng.uniform(-HEADING_BAND, HEADING_BAND)
         sweep = (target - 2.0 * beta - heading - math.pi) % (2.0 * math.pi)
-        if math.radians(40.0) <= sweep <= math.radians(320.0):
+        if MIN_SWEEP <= sweep <= 2.0 * math.pi - MIN_SWEEP:
             return float(target)
     return float(heading)
 
@@ -303,32 +373,45 @@ def _fit_to_road(family: str, lanes: traffic.Lanes, rng: np.random.Generator) ->
     return {}
 
 
-def _curvature(rng: np.random.Generator, plan: Plan, heading: float, length: float) -> float:
-    if rng.random() >= plan.bend:
-        return 0.0
-    k = 1.0 / math.exp(rng.uniform(*np.log(plan.radius)))
-    k = k if rng.random() < 0.5 else -k
-    for cand in (k, -k):
+def _bend(heading: float, curvature: float, length: float) -> float:
+    """``curvature``, or its opposite, or 0: the first that keeps the heading at the end of ``length`` in
+    the heading band."""
+    for cand in (curvature, -curvature):
         if abs(heading + cand * length) <= HEADING_BAND:
             return float(cand)
     return 0.0
 
 
-def build_circuit(name: str, rng: np.random.Generator, plan: Plan, p: dict, lanes: traffic.Lanes,
-                  density: float, truck_fraction: float = 0.15) -> Scene:
-    """Chain sections of ``plan`` until the route is long enough for ``p["frames"]`` at ``p["speed"]``."""
-    speed, frames = p["speed"], p["frames"]
-    need = frames * speed * FRAME_DT + ROUTE_TAIL
-    b = _Builder(rng, speed)
-    road_traffic = traffic.Traffic(lanes, density, truck_fraction)
-    dense = (traffic.Traffic(lanes, min(4.0 * density + 20.0, 80.0), truck_fraction) if plan.dense
-             else road_traffic)
+def _curvature(rng: np.random.Generator, plan: Plan, heading: float, length: float) -> float:
+    if rng.random() >= plan.bend:
+        return 0.0
+    k = 1.0 / math.exp(rng.uniform(*np.log(plan.radius)))
+    return _bend(heading, k if rng.random() < 0.5 else -k, length)
+
+
+@dataclass(frozen=True)
+class _Step:
+    """One planned section: its family, and for a road section its full-size length (m) and curvature
+    (1/m), its parameter overrides and the seed of its own stream; for a roundabout its ring."""
+
+    family: str
+    length: float = 0.0
+    curvature: float = 0.0
+    extra: dict = field(default_factory=dict)
+    seed: int = 0
+    ring: _Ring | None = None
+
+
+def _draw_plan(rng: np.random.Generator, plan: Plan, drive: float, least: float) -> list[_Step]:
+    """The sections of a full-size circuit that drives ``drive`` metres: drawn until the next one would
+    start less than ``least`` metres before the end of the drive."""
     families = list(plan.weights)
     weights = np.array([plan.weights[f] for f in families], dtype=np.float64)
     weights /= weights.sum()
-    previous = None
-    first = plan.start
-    while b.s < need:
+    steps: list[_Step] = []
+    s = heading = 0.0
+    previous, first = None, plan.start
+    while not steps or s < drive - least:
         if first is not None:
             family, extra = first
             first = None
@@ -338,15 +421,130 @@ def build_circuit(name: str, rng: np.random.Generator, plan: Plan, p: dict, lane
                 family = families[int(rng.choice(len(families), p=weights))]
             extra = plan.overrides.get(family, lambda r: {})(rng)
         previous = family
+        seed = int(rng.integers(2**63))
         if family == "concentric-arcs":
-            b.roundabout(max(lanes.left_edge, -lanes.right_edge))
+            ring = _draw_ring(rng, heading)
+            sweep = ring.sweep(heading)
+            s += ring.length(sweep)
+            heading = ring.exit_heading(heading, sweep)
+            steps.append(_Step(family, seed=seed, ring=ring))
             continue
         length = float(rng.uniform(*plan.lengths[family]))
-        curvature = 0.0 if family == "urban" else _curvature(rng, plan, float(b.pose[2]), length)
-        carries = family in plan.traffic_families
-        spec = (dense if family == "mobile-objects" else road_traffic) if carries else None
-        overrides = {**(_fit_to_road(family, lanes, rng) if carries else {}), **extra}
-        b.road_section(family, length, curvature, overrides, spec)
+        curvature = 0.0 if family == "urban" else _curvature(rng, plan, heading, length)
+        steps.append(_Step(family, length, curvature, dict(extra), seed))
+        s += length
+        heading += curvature * length
+    return steps
+
+
+def _course(steps: list[_Step], factor: float) -> list[tuple[float, float, float]]:
+    """Each section's (length, turn, start heading) with road sections ``factor`` times their full-size
+    length; the turn is a road section's curvature, a roundabout's sweep (radians)."""
+    out = []
+    heading = 0.0
+    for st in steps:
+        if st.ring is not None:
+            sweep = st.ring.sweep(heading)
+            out.append((st.ring.length(sweep), sweep, heading))
+            heading = st.ring.exit_heading(heading, sweep)
+        else:
+            length = st.length * factor if factor != 1.0 else st.length
+            k = _bend(heading, st.curvature, length)
+            out.append((length, k, heading))
+            heading += k * length
+    return out
+
+
+def _shrink(steps: list[_Step], frames: int, full: int, step: float) -> list | None:
+    """The :func:`_course` of the plan of a ``full``-frame circuit shrunk to ``frames`` frames of ``step``
+    metres, or None when its sections do not fit.
+
+    Road sections shrink by one factor, found by fixed-point iteration (a roundabout's length depends a
+    little on the heading it is entered at), so that the last section starts at the same fraction of the
+    drive as in the full-size circuit, and at least :data:`MIN_SECTION_FRAMES` frames before its end; it
+    fits when every section but the last is at least that many frames long.
+    """
+    if frames == full:
+        return _course(steps, 1.0)
+    least, drive = MIN_SECTION_FRAMES * step, frames * step
+    body = steps[:-1]
+    start = sum(length for length, _, _ in _course(steps, 1.0)[:-1])
+    target = min(start * frames / full, drive - least)
+    roads = sum(st.length for st in body if st.ring is None)
+    factor = frames / full
+    if roads > 0.0:
+        for _ in range(100):
+            course = _course(steps, factor)
+            rings = sum(c[0] for c, st in zip(course[:-1], body, strict=True) if st.ring is not None)
+            new = (target - rings) / roads
+            if new <= 0.0:
+                return None
+            done = abs(new - factor) <= 1e-12 * factor
+            factor = new
+            if done:
+                break
+    course = _course(steps, factor)
+    lengths = [c[0] for c in course[:-1]]
+    if any(length < least for length in lengths) or sum(lengths) > drive - least + 1e-6:
+        return None
+    return course
+
+
+def _least_frames(steps: list[_Step], full: int, step: float) -> int:
+    """The fewest frames the plan of a ``full``-frame circuit shrinks to (:func:`_shrink`)."""
+    lo, hi = 1, full
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if _shrink(steps, mid, full, step) is None:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+def build_circuit(name: str, rng: np.random.Generator, plan: Plan, p: dict, lanes: traffic.Lanes,
+                  density: float, truck_fraction: float = 0.15) -> Scene:
+    """Lay out the sections of ``plan`` that a full-size circuit of ``round(frames / scale)`` frames drives
+    through, shrunk to ``p["frames"]`` frames at ``p["speed"]`` (``p["scale"]``, default 1).
+
+    The plan comes from a stream spawned from ``rng`` (each section's parameters and layout from its own
+    seed in it), so it is the same at every scale; the traffic comes from ``rng``.
+
+    Raises
+    ------
+    SceneError
+        When the scale is too small for the sections to fit, naming the fewest frames they fit in.
+    """
+    speed, frames, scale = p["speed"], p["frames"], float(p.get("scale", 1.0))
+    step = speed * FRAME_DT
+    full = max(frames, round(frames / scale))
+    steps = _draw_plan(rng.spawn(1)[0], plan, full * step, MIN_SECTION_FRAMES * step)
+    course = _shrink(steps, frames, full, step)
+    if course is None:
+        least = _least_frames(steps, full, step)
+        raise key_error(name, "params.scale", p.get("scale"),
+                        f"the {len(steps)} sections of the full-size circuit ({full} frames) do not fit in "
+                        f"{frames} frames with {MIN_SECTION_FRAMES} frames or more each; they need at least "
+                        f"{least} frames (scale >= {least / full:.3g})")
+    need = frames * step + ROUTE_TAIL
+    b = _Builder(speed)
+    road_traffic = traffic.Traffic(lanes, density, truck_fraction)
+    dense = (traffic.Traffic(lanes, min(4.0 * density + 20.0, 80.0), truck_fraction) if plan.dense
+             else road_traffic)
+    half_width = max(lanes.left_edge, -lanes.right_edge)
+    for i, (st, (length, turn, heading)) in enumerate(zip(steps, course, strict=True)):
+        reach = need if i == len(steps) - 1 else 0.0  # the last section runs on to the end of the route
+        if st.ring is not None:
+            b.roundabout(st.ring, turn, half_width, reach)
+            continue
+        if reach:
+            length = max(length, reach - b.s + 1.0)
+            turn = _bend(heading, st.curvature, length)
+        section_rng = np.random.default_rng(st.seed)
+        carries = st.family in plan.traffic_families
+        spec = (dense if st.family == "mobile-objects" else road_traffic) if carries else None
+        overrides = {**(_fit_to_road(st.family, lanes, section_rng) if carries else {}), **st.extra}
+        b.road_section(st.family, length, turn, overrides, spec, section_rng)
 
     route = np.vstack(b.points)
     objects = _clear_route(b.objects, route, b.discs, CLEARANCE - 0.25)
@@ -389,6 +587,8 @@ def _circuit_params(frames: int, speed: float, density: tuple, extra=()) -> tupl
         Param("speed", "vehicle speed", float, default=speed, gt=0, unit="m/s"),
         Param("traffic", "traffic density on the roads that carry traffic", low=density[0], high=density[1],
               ge=0, unit="vehicles/km/lane"),
+        Param("scale", "shrink factor: the full-size circuit of round(frames / scale) frames, every section "
+              "shortened", float, default=1.0, gt=0, le=1),
         *extra,
     )
 

@@ -51,6 +51,15 @@ def valid_families() -> tuple[str, ...]:
     return tuple(FAMILIES)
 
 
+def circuit_names() -> tuple[str, ...]:
+    """The circuit names (scenes that chain family sections), from :mod:`scenes.registry`."""
+    try:
+        from scenes.registry import FAMILIES
+    except ImportError:
+        return tuple(f for f in CONTRACT_FAMILIES if f.endswith("-like"))
+    return tuple(name for name, family in FAMILIES.items() if family.circuit)
+
+
 def _err(source: str, path: str, value, problem: str) -> SpecError:
     return SpecError(f"{source}: {path}: {problem}, but was {value!r}")
 
@@ -128,14 +137,28 @@ class DatasetSpec:
         return yaml.safe_dump(self.to_dict(), sort_keys=False, default_flow_style=None)
 
     def scaled(self, scale: float) -> DatasetSpec:
-        """This spec with every sequence's frame count times ``scale`` (rounded, at least 1)."""
+        """This spec with every sequence's frame count times ``scale`` (rounded, at least 1).
+
+        A circuit sequence shrinking (fewer frames) also gets its ``scale`` parameter times the frame ratio
+        (new frames / old frames, exact, so that the circuit's ``round(frames / scale)`` is the full-size
+        frame count): the same sections, each shortened, rather than only the first few (see
+        :mod:`scenes.circuits`). Grown, a circuit gets more sections, and its ``scale`` goes up to 1 at most.
+        """
         scale = float(scale)
         if not np.isfinite(scale) or scale <= 0:
             raise SpecError(f"{self.source}: scale: must be > 0, but was {scale!r}")
         if scale == 1.0:
             return self
-        seqs = tuple(replace(s, frames=max(1, int(round(s.frames * scale)))) for s in self.sequences)
-        return replace(self, sequences=seqs)
+        circuits = circuit_names()
+        seqs = []
+        for s in self.sequences:
+            frames = max(1, int(round(s.frames * scale)))
+            params = s.params
+            if s.scene in circuits and (frames < s.frames or "scale" in params):
+                factor = float(params.get("scale", 1.0)) * frames / s.frames
+                params = {**params, "scale": min(1.0, factor)}
+            seqs.append(replace(s, frames=frames, params=params))
+        return replace(self, sequences=tuple(seqs))
 
 
 def load_spec(spec_or_preset, seed: int | None = None, scale: float = 1.0) -> DatasetSpec:
@@ -146,7 +169,8 @@ def load_spec(spec_or_preset, seed: int | None = None, scale: float = 1.0) -> Da
     spec_or_preset : a path to a spec YAML file, a preset name (see :func:`presets`), or a dict already
         parsed (then scene paths are relative to the working directory).
     seed : the dataset seed; overrides the spec's ``seed`` (default 0).
-    scale : frame-count factor, > 0 (each sequence keeps at least one frame).
+    scale : frame-count factor, > 0 (each sequence keeps at least one frame; a circuit keeps all its
+        sections, each shortened: :meth:`DatasetSpec.scaled`).
 
     Raises
     ------

@@ -1,9 +1,8 @@
-"""Circuits: chained sections with their families, traffic that follows the road, speed of construction."""
+"""Circuits: chained sections with their families, traffic that follows the road, scaled circuits."""
 
 from __future__ import annotations
 
 import math
-import time
 from collections import Counter
 
 import numpy as np
@@ -11,7 +10,9 @@ import pytest
 import shapely
 
 from scenes import make_scene, section_at, semantic_label
-from scenes.families import CLEARANCE
+from scenes.errors import SceneError
+from scenes.families import CLEARANCE, FRAME_DT
+from scenes.families._base import ROUTE_TAIL
 from scenes.families.traffic import REACH
 from scenes.model import Box, Circle, WaypointTrajectory
 from scenes.registry import FAMILIES
@@ -35,20 +36,11 @@ def lane_offsets(scene) -> np.ndarray:
 
 
 @pytest.mark.parametrize("name", CIRCUITS)
-def test_a_20000_frame_circuit_builds_well_under_a_second(name):
-    make_scene(name, seed=1, frames=200)  # warm up the imports
-    seconds = min(_timed(name) for _ in range(2))
-    assert seconds < 1.0
-
-
-def _timed(name: str) -> float:
-    t0 = time.process_time()  # CPU seconds: other processes on a busy machine do not count
-    scene = make_scene(name, seed=1, frames=20000)
-    seconds = time.process_time() - t0
+def test_a_20000_frame_circuit_is_many_km_of_geometry(name):
+    scene = make_scene(name, seed=1, frames=20000)  # how fast: benchmarks/, not here
     c = scene.compile()
     assert scene.trajectory.length >= 20000 * scene.trajectory.speed * 0.08  # many km
     assert len(c.seg) >= 1000  # thousands of segments for plaisir, over a thousand on the highways
-    return seconds
 
 
 @pytest.mark.parametrize("name", CIRCUITS)
@@ -198,3 +190,94 @@ def test_same_seed_same_circuit(name):
 def test_boxes_are_boxes():
     scene = make_scene("amsterdam-like", seed=0, frames=300)
     assert scene.mobile and all(isinstance(m, Box) and m.kind in ("car", "truck") for m in scene.mobile)
+
+
+# ------------------------------------------------------------------------------------------------ scale
+
+#: Full-size frame counts whose scaled counts below are whole numbers.
+FULL = {"plaisir-like": 20000, "amsterdam-like": 8000, "kitti01-like": 2000}
+
+
+def _seen(scene) -> list:
+    """For each section, the frames whose pose is in it."""
+    traj = scene.trajectory
+    s = np.arange(traj.frames) * traj.speed * FRAME_DT
+    return [np.flatnonzero((sec["start"] <= s) & (s < sec["end"])) for sec in scene.params["sections"]]
+
+
+@pytest.mark.parametrize("scale", [0.05, 0.2])
+@pytest.mark.parametrize("name", CIRCUITS)
+def test_a_scaled_circuit_has_every_section_of_the_full_size_one_each_shortened(name, scale):
+    full = make_scene(name, seed=0, frames=FULL[name])
+    frames = round(FULL[name] * scale)
+    small = make_scene(name, seed=0, frames=frames, scale=scale)
+    big, few = full.params["sections"], small.params["sections"]
+    assert len(big) >= 5
+    assert [sec["family"] for sec in few] == [sec["family"] for sec in big]
+    assert [sec["label"] for sec in few] == [sec["label"] for sec in big]  # the same section parameters
+    assert small.params["scale"] == scale and small.trajectory.frames == frames
+    traj = small.trajectory
+    drive = frames * traj.speed * FRAME_DT
+    assert traj.length >= drive + ROUTE_TAIL - 1e-6
+    for sec in few:
+        assert sec["end"] > sec["start"] and sec["start"] < drive
+    assert all(sec["end"] <= drive for sec in few[:-1])
+    assert all(len(k) >= 2 for k in _seen(small))  # every section is driven through, for 2 frames or more
+    # the road sections (the last runs on to the end of the route) are shortened by one factor <= scale
+    ratios = [(a["end"] - a["start"]) / (b["end"] - b["start"])
+              for a, b in zip(few[:-1], big[:-1], strict=True) if a["family"] != "concentric-arcs"]
+    assert max(ratios) == pytest.approx(min(ratios), rel=1e-3)
+    assert ratios[0] <= scale * 1.01 and ratios[0] > 0.2 * scale
+    rounds = [(a, b) for a, b in zip(few, big, strict=True) if a["family"] == "concentric-arcs"]
+    assert (name == "plaisir-like") == bool(rounds)
+    for a, b in rounds:  # a roundabout keeps its size
+        assert a["params"]["radii"] == b["params"]["radii"]
+
+
+def test_the_full_size_circuit_is_round_frames_over_scale():
+    a = make_scene("kitti01-like", seed=5, frames=55, scale=55 / 1101)
+    b = make_scene("kitti01-like", seed=5, frames=1101)
+    assert [s["family"] for s in a.params["sections"]] == [s["family"] for s in b.params["sections"]]
+    assert a.params["sections"][0]["end"] < b.params["sections"][0]["end"]
+
+
+def test_the_kitti01_preset_scaled_keeps_its_mix_of_sections():
+    from simulator.factory import family_params
+    from simulator.spec import load_spec
+
+    (seq,) = load_spec("kitti01", scale=0.05).sequences
+    (whole,) = load_spec("kitti01").sequences
+    assert seq.frames == 55 and seq.params["scale"] == pytest.approx(55 / 1101)
+    assert "scale" not in whole.params
+    assert "scale: 0.0499" in load_spec("kitti01", scale=0.05).to_yaml()
+    scene = make_scene(seq.scene, seed=seq.seed, **family_params(seq))
+    families = [s["family"] for s in scene.params["sections"]]
+    assert len(set(families)) > 1
+    assert families == [s["family"] for s in make_scene(whole.scene, seed=whole.seed,
+                                                        **family_params(whole)).params["sections"]]
+    assert all(len(k) >= 2 for k in _seen(scene))
+    # families are not circuits: they only get fewer frames
+    assert all("scale" not in s.params for s in load_spec("fd", scale=0.05).sequences)
+
+
+def test_a_scale_too_small_for_the_sections_names_the_fewest_frames():
+    with pytest.raises(SceneError, match=r"kitti01-like: params\.scale: .*at least (\d+) frames") as err:
+        make_scene("kitti01-like", seed=0, frames=5, scale=5 / 1101)
+    least = int(err.value.args[0].split("at least ")[1].split()[0])
+    assert 5 < least < 1101
+    make_scene("kitti01-like", seed=0, frames=least, scale=least / 1101)
+    with pytest.raises(SceneError, match="at least"):
+        make_scene("kitti01-like", seed=0, frames=least - 1, scale=(least - 1) / 1101)
+    with pytest.raises(SceneError, match="must be <= 1"):
+        make_scene("kitti01-like", seed=0, scale=1.5)
+
+
+@pytest.mark.parametrize("name", CIRCUITS)
+def test_same_seed_and_scale_same_scaled_circuit(name):
+    frames = round(FULL[name] * 0.1)
+    a, b = (make_scene(name, seed=7, frames=frames, scale=0.1) for _ in range(2))
+    assert a.params["sections"] == b.params["sections"]
+    np.testing.assert_array_equal(a.trajectory.points, b.trajectory.points)
+    np.testing.assert_array_equal(a.compile().seg, b.compile().seg)
+    assert [m.pose.tolist() + list(m.active) for m in a.mobile] == [m.pose.tolist() + list(m.active)
+                                                                    for m in b.mobile]
