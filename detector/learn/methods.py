@@ -58,7 +58,7 @@ from ..rules import FAILURE, FAVORABLE, RuleClassifier
 class SignedLog1p(TransformerMixin, BaseEstimator):
     """``sign(x) * log(1 + |x|)`` on every column: compresses heavy-tailed counts, keeps 0 at 0.
 
-    Stateless; ``fit`` only records the number of features.
+    Stateless; ``fit`` only records the number of features (and names).
 
     Examples
     --------
@@ -75,11 +75,6 @@ class SignedLog1p(TransformerMixin, BaseEstimator):
         X = validate_data(self, X, reset=False, dtype=np.float64)
         return np.sign(X) * np.log1p(np.abs(X))
 
-    def __sklearn_tags__(self):
-        tags = super().__sklearn_tags__()
-        tags.requires_fit = False
-        tags.input_tags.allow_nan = False
-        return tags
 
 
 def _scaled(model) -> Pipeline:

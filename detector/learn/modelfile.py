@@ -38,33 +38,14 @@ from .methods import failure_score
 FORMAT = "slamfd-model/1"
 SUFFIX = ".skops"
 
-#: Types a model file may instantiate beyond skops' defaults (numpy, builtins, scikit-learn's core).
+#: Types a model file may instantiate beyond those skops trusts by default (numpy, builtins and
+#: scikit-learn's estimators): this package's own transformers and the learners' fitted internals.
 TRUSTED: tuple[str, ...] = (
     "detector.learn.methods.SignedLog1p",
     "detector.rules.RuleClassifier",
-    "sklearn.ensemble._weight_boosting.AdaBoostClassifier",
-    "sklearn.ensemble._bagging.BaggingClassifier",
-    "sklearn.ensemble._forest.RandomForestClassifier",
-    "sklearn.ensemble._hist_gradient_boosting.gradient_boosting.HistGradientBoostingClassifier",
-    "sklearn.ensemble._hist_gradient_boosting.binning._BinMapper",
     "sklearn.ensemble._hist_gradient_boosting.predictor.TreePredictor",
-    "sklearn._loss.loss.HalfBinomialLoss",
-    "sklearn._loss.link.LogitLink",
-    "sklearn._loss.link.Interval",
-    "sklearn.linear_model._logistic.LogisticRegression",
-    "sklearn.neural_network._multilayer_perceptron.MLPClassifier",
-    "sklearn.pipeline.Pipeline",
-    "sklearn.preprocessing._data.StandardScaler",
-    "sklearn.tree._classes.DecisionTreeClassifier",
+    "sklearn.neural_network._stochastic_optimizers.AdamOptimizer",
     "sklearn.tree._tree.Tree",
-    "sklearn.utils._bunch.Bunch",
-    "numpy.dtype",
-    "numpy.ndarray",
-    "numpy.random._mt19937.MT19937",
-    "numpy.random.mtrand.RandomState",
-    "builtins.slice",
-    "collections.OrderedDict",
-    "collections.defaultdict",
 )
 
 

@@ -275,12 +275,28 @@ def test_plan_shards_covers_every_frame_once():
 
 
 def test_presets_are_sized_like_table_1():
-    assert presets() == ("amsterdam", "fd", "kitti01", "plaisir")
-    sizes = {name: load_spec(name).total_frames for name in presets()}
+    assert presets() == ("amsterdam", "fd", "kitti01", "mixed", "plaisir")
+    sizes = {name: load_spec(name).total_frames for name in presets() if name != "mixed"}
     assert sizes == {"fd": 18971, "plaisir": 20501, "amsterdam": 15911, "kitti01": 1101}
     assert [s.scene for s in load_spec("plaisir").sequences] == ["plaisir-like"]
     assert [s.scene for s in load_spec("amsterdam").sequences] == ["amsterdam-like"]
     assert [s.scene for s in load_spec("kitti01").sequences] == ["kitti01-like"]
+
+
+def test_mixed_preset_holds_every_family_and_circuit_in_environments_apart_from_the_test_presets():
+    from scenes.registry import FAMILIES
+
+    mixed = load_spec("mixed")
+    scenes = {s.scene for s in mixed.sequences}
+    assert scenes == set(FAMILIES)  # every family, mobile-objects included, and the three circuits
+    for split in ("train", "test"):
+        assert scenes == {s.scene for s in mixed.sequences if s.split == split}
+    names = [s.name for s in mixed.sequences]
+    assert len(set(names)) == len(names)
+    seeds = {s.seed for s in mixed.sequences}
+    assert len(seeds) == len(mixed.sequences)  # every environment is its own instance
+    others = {s.seed for name in ("fd", "plaisir", "amsterdam", "kitti01") for s in load_spec(name).sequences}
+    assert not seeds & others  # no environment of an evaluation preset is in the training mix
 
 
 def test_fd_preset_splits_environments_four_fifths_one_fifth():

@@ -1,0 +1,273 @@
+"""The learners, model files, group-aware cross-validation, train/predict/evaluate."""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from sklearn.metrics import accuracy_score, confusion_matrix, roc_auc_score
+
+from detector import DetectorConfig
+from detector.cli import main
+from detector.descriptors import DESCRIPTOR_NAMES
+from detector.experiments.evaluate import confusion_percent, evaluate, write_evaluation
+from detector.learn import (
+    LEARNERS,
+    LearningSet,
+    ModelError,
+    fit_method,
+    group_folds,
+    load_learning_set,
+    load_model,
+    save_model,
+)
+from detector.learn.methods import failure_score, make_estimator
+from scenes.errors import InputError
+
+FAST = {"ensemble-mlp": {"n_estimators": 3}, "forest": {"n_estimators": 30}, "adaboost": {"n_estimators": 30}}
+
+
+def toy_set(n: int = 400, seed: int = 0, informative=(0,)) -> LearningSet:
+    """20 descriptor columns of noise; failure (-1) exactly when the sum of ``informative`` columns is > 0."""
+    rng = np.random.default_rng(seed)
+    X = rng.normal(size=(n, 20))
+    y = np.where(X[:, list(informative)].sum(axis=1) > 0, -1, 1)
+    groups = np.arange(n) // 20
+    fam = np.array(["a", "b"], dtype=object)[groups % 2]
+    return LearningSet(
+        name="toy",
+        path="toy",
+        X=X,
+        y=y,
+        columns=DESCRIPTOR_NAMES,
+        groups=groups,
+        sequence_names=np.array([f"s{g}" for g in range(groups.max() + 1)], dtype=object),
+        family=fam,
+        split=np.where(groups % 5 == 4, "test", "train").astype(object),
+        spec_hash="0" * 64,
+        config_yaml=DetectorConfig().to_yaml(),
+    )
+
+
+# ------------------------------------------------------------------------------------------- learners
+
+
+@pytest.mark.parametrize("method", LEARNERS)
+def test_every_learner_scores_failure_higher_and_decides_it(method):
+    ls = toy_set()
+    tr, te = ls.of_split("train"), ls.of_split("test")
+    est = make_estimator(method, **FAST.get(method, {})).fit(tr.X, tr.y)
+    score = failure_score(est, te.X)
+    assert score.shape == (len(te),)
+    assert roc_auc_score(te.y == -1, score) > 0.9  # high score means failure, not favorable
+    assert accuracy_score(te.y, est.predict(te.X)) > 0.8
+    assert set(np.unique(est.predict(te.X))) <= {-1, 1}
+
+
+def test_rules_score_is_one_exactly_for_a_failure_decision():
+    d = np.zeros((3, 20))
+    d[0, [4, 10]] = 1  # one smooth curve: favorable
+    d[1, [4, 6, 16]] = 1  # one line, parallel: failure
+    est = make_estimator("rules")
+    np.testing.assert_array_equal(est.predict(d), [1, -1, -1])
+    np.testing.assert_array_equal(failure_score(est, d), [0.0, 1.0, 1.0])
+
+
+def test_unknown_method_and_parameter_name_the_problem():
+    with pytest.raises(InputError, match="unknown method 'boost'.*adaboost"):
+        make_estimator("boost")
+    with pytest.raises(InputError, match="logistic"):
+        make_estimator("logistic", depth=3)
+
+
+# ------------------------------------------------------------------------------------ cross-validation
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.integers(0, 12), min_size=4, max_size=80), st.integers(2, 6))
+def test_group_folds_never_split_a_sequence(groups, k):
+    groups = np.array(groups)
+    if len(np.unique(groups)) < 2:
+        with pytest.raises(InputError, match="at least 2 sequences"):
+            group_folds(groups, k)
+        return
+    folds = group_folds(groups, k)
+    seen = np.zeros(len(groups), dtype=int)
+    for tr, va in folds:
+        assert not set(groups[tr]) & set(groups[va])  # a sequence is on one side only
+        seen[va] += 1
+    np.testing.assert_array_equal(seen, 1)  # every frame is validated exactly once
+
+
+# ---------------------------------------------------------------------------------------- model files
+
+
+def test_model_file_round_trip_gives_identical_decisions_and_scores(tmp_path):
+    ls = toy_set()
+    for method in ("adaboost", "mlp", "hgb", "ensemble-mlp", "forest", "logistic"):
+        model = fit_method(ls, method, FAST.get(method))
+        path = save_model(model, tmp_path / f"{method}.skops")
+        back = load_model(path)
+        np.testing.assert_array_equal(back.predict(ls.X), model.predict(ls.X))
+        np.testing.assert_array_equal(back.score(ls.X), model.score(ls.X))
+        assert back.method == method and back.columns == DESCRIPTOR_NAMES
+        assert back.spec_hash == ls.spec_hash and back.config == DetectorConfig()
+        assert back.trained_on["frames"] == len(ls) and back.version
+
+
+def test_model_from_another_config_or_column_set_is_refused(tmp_path):
+    ls = toy_set().select("d1,d5,d7")
+    path = save_model(fit_method(ls, "logistic"), tmp_path / "m.skops")
+    assert load_model(path, config=DetectorConfig(), columns=["d1", "d5", "d7"]).columns == ("d1", "d5", "d7")
+    with pytest.raises(ModelError, match=r"another detector config \(c: model 0.3, given 0.4\)"):
+        load_model(path, config=DetectorConfig(c=0.4))
+    with pytest.raises(ModelError, match="reads the columns d1,d5,d7, but was given d1,d5"):
+        load_model(path, columns="d1,d5")
+    with pytest.raises(ModelError, match="reads 3 descriptor columns"):
+        load_model(path).predict(np.zeros((2, 20)))
+
+
+def test_not_a_model_file_and_untrusted_types_are_refused(tmp_path):
+    import skops.io as sio
+
+    bad = tmp_path / "bad.skops"
+    bad.write_bytes(b"not a zip at all")
+    with pytest.raises(ModelError, match="not a slamfd model file"):
+        load_model(bad)
+    with pytest.raises(ModelError, match="no such model file"):
+        load_model(tmp_path / "missing.skops")
+    evil = tmp_path / "evil.skops"
+    sio.dump({"estimator": replace, "meta": {}}, evil)  # a function: never instantiated on load
+    with pytest.raises(ModelError, match="not trusted"):
+        load_model(evil)
+    plain = tmp_path / "plain.skops"
+    sio.dump({"estimator": 1, "meta": {"format": "other"}}, plain)
+    with pytest.raises(ModelError, match="slamfd-model/1 expected"):
+        load_model(plain)
+
+
+# ------------------------------------------------------------------------------- on a generated dataset
+
+
+def test_learning_set_reads_the_stored_descriptors_and_splits(tiny_dataset):
+    from simulator.dataset import open_dataset
+
+    ls = load_learning_set(tiny_dataset)
+    with open_dataset(tiny_dataset) as ds:
+        np.testing.assert_array_equal(ls.X, ds.descriptors[0])
+        np.testing.assert_array_equal(ls.y, ds.frames["label"])
+    assert len(ls) == 96 and ls.columns == DESCRIPTOR_NAMES
+    train, test = ls.of_split("train"), ls.of_split("test")
+    assert len(train) == len(test) == 48
+    assert not set(train.groups) & set(test.groups)  # environments disjoint
+    assert set(ls.family) == {"tunnel", "urban", "parallel-walls", "converging-roadsides"}
+    other = load_learning_set(tiny_dataset, config=DetectorConfig(c=0.5))  # not stored: computed now
+    assert other.config_yaml != ls.config_yaml and other.X.shape == ls.X.shape
+
+
+def test_evaluate_tables_match_independent_metrics(tiny_dataset, tmp_path):
+    ls = load_learning_set(tiny_dataset)
+    train, test = ls.of_split("train"), ls.of_split("test")
+    ev = evaluate(train, [replace(test, name="tiny test")], ["rules", "logistic", "forest"])
+    write_evaluation(ev, tmp_path)
+    with open(tmp_path / "table2.csv") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == ["test set", "Inference Rules", "Logistic Regression", "Decision Forests"]
+    with open(tmp_path / "table3.csv") as fh:
+        t3 = {(r["test set"], r["method"]): r for r in csv.DictReader(fh)}
+    with open(tmp_path / "roc_auc.csv") as fh:
+        auc = {r["method"]: r for r in csv.DictReader(fh)}
+    for j, method in enumerate(["rules", "logistic", "forest"]):
+        model = fit_method(train, method)  # retrained independently: training is deterministic
+        pred = model.predict(test.X)
+        assert float(rows[1][1 + j]) == pytest.approx(100 * accuracy_score(test.y, pred), abs=1e-4)
+        cm = confusion_matrix(test.y, pred, labels=[-1, 1], normalize="all") * 100  # [[TN FP] [FN TP]]
+        got = [float(t3[("tiny test", method)][k]) for k in ("TN", "FP", "FN", "TP")]
+        np.testing.assert_allclose(got, cm.ravel(), atol=1e-4)
+        assert float(auc[method]["ROC AUC"]) == pytest.approx(
+            roc_auc_score(test.y == -1, model.score(test.X)), abs=1e-4
+        )
+    for name in ("table1", "table2", "table3", "roc_auc", "per_family"):
+        assert (tmp_path / f"{name}.md").read_text().startswith("| ")
+    assert (tmp_path / "confusion-tiny-test.png").stat().st_size > 1000
+    assert (tmp_path / "roc-tiny-test.png").stat().st_size > 1000
+    with open(tmp_path / "per_family.csv") as fh:
+        fam = list(csv.DictReader(fh))
+    assert sum(int(r["frames"]) for r in fam) == len(test)
+
+
+def test_confusion_percent_is_ordered_like_the_paper():
+    y = np.array([-1, -1, -1, 1, 1, 1, 1, 1])
+    p = np.array([-1, -1, 1, -1, 1, 1, 1, 1])
+    np.testing.assert_allclose(confusion_percent(y, p), [[25.0, 12.5], [12.5, 50.0]])
+
+
+def test_train_and_predict_commands_write_a_model_and_the_csv(tiny_dataset, tmp_path, capsys):
+    model = tmp_path / "m.skops"
+    assert (
+        main(
+            [
+                "train",
+                f"{tiny_dataset}:train",
+                "--method",
+                "logistic",
+                "--out",
+                str(model),
+                "--columns",
+                "d3,d5,d7,d8",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
+    out = tmp_path / "p.csv"
+    assert main(["predict", str(model), str(tiny_dataset), "--out", str(out), "--quiet"]) == 0
+    with open(out) as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == ["frame", "decision", "score"]
+    assert [int(r[0]) for r in rows[1:]] == list(range(96))
+    m = load_model(model)
+    ls = load_learning_set(tiny_dataset, columns=m.columns)
+    np.testing.assert_array_equal([int(r[1]) for r in rows[1:]], m.predict(ls.X))
+    np.testing.assert_allclose([float(r[2]) for r in rows[1:]], m.score(ls.X), rtol=1e-5)
+    assert main(["predict", "rules", str(tiny_dataset), "--out", str(out), "--quiet"]) == 0
+    with open(out) as fh:
+        rules = [int(r[1]) for r in list(csv.reader(fh))[1:]]
+    from detector import RuleClassifier
+
+    np.testing.assert_array_equal(rules, RuleClassifier().predict(load_learning_set(tiny_dataset).X))
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["predict", "adaboost", "{ds}", "--out", "{tmp}/p.csv"], "must be trained first"),
+        (["predict", "nonsense", "{ds}", "--out", "{tmp}/p.csv"], "neither a model file nor a method"),
+        (["predict", "rules", "{ds}", "--out", "{tmp}/no/such/p.csv"], "does not exist"),
+        (
+            ["train", "{ds}", "--method", "logistic", "--out", "{tmp}/m.skops", "--columns", "d1,d99"],
+            "unknown descriptor column 'd99'",
+        ),
+        (["train", "{ds}:test", "--method", "hgb", "--out", "{tmp}/no/m.skops"], "does not exist"),
+        (
+            ["evaluate", "--train", "{ds}", "--test", "{ds}", "--out", "{tmp}/e", "--methods", "rules,svm"],
+            "unknown method 'svm'",
+        ),
+        (["predict", "{tmp}/missing.skops", "{ds}", "--out", "{tmp}/p.csv"], "no such model file"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(tiny_dataset, tmp_path, capsys, argv, message):
+    argv = [a.format(ds=tiny_dataset, tmp=tmp_path) for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1
+
+
+def test_a_learner_needs_both_classes():
+    ls = toy_set()
+    with pytest.raises(InputError, match="all labeled"):
+        fit_method(ls.subset(ls.y == 1), "logistic")
