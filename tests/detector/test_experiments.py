@@ -1,0 +1,92 @@
+"""Experiments 1 and 2 end to end at a reduced size, the reuse of generated data, and the default model."""
+
+from __future__ import annotations
+
+import csv
+
+import numpy as np
+import pytest
+
+from detector.cli import main
+from detector.experiments.paper import dataset_path, ensure_dataset, experiment1
+from detector.learn import load_learning_set, load_model
+from detector.learn.predict import DEFAULT_MODEL, DEFAULT_RECIPE, predict_dataset, resolve_model
+from scenes.errors import DatasetError
+from simulator.spec import load_spec
+
+
+def test_experiment1_trains_on_fd_train_and_tests_on_unseen_fd_environments(tmp_path):
+    scale = 0.01
+    result = experiment1(
+        tmp_path / "out",
+        data_dir=tmp_path / "data",
+        scale=scale,
+        methods=["rules", "logistic"],
+        progress=False,
+    )
+    ev = result.evaluation
+    spec = load_spec("fd", scale=scale)
+    n_test = sum(s.frames for s in spec.sequences if s.split == "test")
+    n_train = sum(s.frames for s in spec.sequences if s.split == "train")
+    assert ev.counts["fd train"]["total"] == n_train and ev.counts["fd test"]["total"] == n_test
+    with open(tmp_path / "out" / "table2.csv") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[1][0] == "fd test"
+    for j, m in enumerate(["rules", "logistic"]):
+        o = ev.outcome(m, "fd test")
+        assert len(o.y) == n_test
+        assert float(rows[1][1 + j]) == pytest.approx(100 * np.mean(o.decision == o.y), abs=1e-4)
+    # the data folder is reused: a second run generates nothing and gives the same table
+    path = dataset_path(tmp_path / "data", "fd", scale, None)
+    mtime = path.stat().st_mtime_ns
+    again = experiment1(
+        tmp_path / "out2",
+        data_dir=tmp_path / "data",
+        scale=scale,
+        methods=["rules", "logistic"],
+        progress=False,
+    )
+    assert path.stat().st_mtime_ns == mtime
+    assert (
+        again.evaluation.outcome("logistic", "fd test").accuracy == ev.outcome("logistic", "fd test").accuracy
+    )
+
+
+def test_a_dataset_made_from_another_spec_is_not_silently_reused(tmp_path):
+    path = ensure_dataset("fd", tmp_path, scale=0.005, progress=False)
+    other = dataset_path(tmp_path, "kitti01", 0.05, None)
+    path.rename(other)  # now the file's name says kitti01 but it holds fd
+    with pytest.raises(DatasetError, match="made from another spec"):
+        ensure_dataset("kitti01", tmp_path, scale=0.05, progress=False)
+
+
+def test_experiment_command_bad_input_is_one_line(tmp_path, capsys):
+    assert main(["experiment", "1", "--out", str(tmp_path), "--scale", "0", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "scale" in err and len(err.splitlines()) == 1
+
+
+# ------------------------------------------------------------------------------------- the default model
+
+
+@pytest.mark.skipif(not DEFAULT_MODEL.is_file(), reason="the default model file is not installed")
+def test_shipped_default_model_carries_its_recipe_and_predict_uses_it(tiny_dataset):
+    model = load_model(DEFAULT_MODEL)
+    assert model.trained_on["recipe"] == DEFAULT_RECIPE
+    assert model.method == DEFAULT_RECIPE["method"]
+    assert model.spec_hash and model.columns == tuple(f"d{i}" for i in range(1, 21))
+    default = predict_dataset(tiny_dataset, resolve_model(None))
+    explicit = predict_dataset(tiny_dataset, model)
+    np.testing.assert_array_equal(default.decision, explicit.decision)
+
+
+@pytest.mark.skipif(not DEFAULT_MODEL.is_file(), reason="the default model file is not installed")
+def test_the_recipe_at_a_reduced_size_still_reproduces_the_shipped_decisions(tmp_path, tiny_dataset):
+    from detector.learn.predict import train_default_model
+
+    retrained = train_default_model(tmp_path / "data", tmp_path / "m.skops", scale=0.05, progress=False)
+    assert retrained.trained_on["recipe"] == {**DEFAULT_RECIPE, "scale": 0.05}
+    shipped = load_model(DEFAULT_MODEL)
+    ls = load_learning_set(tiny_dataset)
+    agree = np.mean(retrained.predict(ls.X) == shipped.predict(ls.X))
+    assert agree >= 0.9  # 96 frames of four families, none of them in the training mix
