@@ -49,7 +49,15 @@ def render_frame(scene: Scene, seed: int = 0, frame: int = 0) -> tuple[Simulator
     return sim, f
 
 
-def render_png(scene: Scene, out, seed: int = 0, frame: int = 0, overlay=None, extent: float | None = None):
+def render_png(
+    scene: Scene,
+    out,
+    seed: int = 0,
+    frame: int = 0,
+    overlay=None,
+    extent: float | None = None,
+    title: str | None = None,
+):
     """Draw ``scene`` and frame ``frame`` of ``simulate(scene, seed)`` into the PNG file ``out``.
 
     Drawn: the static geometry coloured by kind, the volumes (filled), the mobile objects at the frame's
@@ -64,6 +72,7 @@ def render_png(scene: Scene, out, seed: int = 0, frame: int = 0, overlay=None, e
     overlay : optional callable ``overlay(ax, frame, to_world)`` drawing more on the axes, where
         ``to_world`` maps (N, 2) vehicle-frame points to world coordinates (used by ``--detector``).
     extent : half width of the view around the vehicle, metres; default: fit the returns (at most 120 m).
+    title : optional first line of the title (for example the detector's decision), above the frame line.
 
     Returns
     -------
@@ -133,7 +142,8 @@ def render_png(scene: Scene, out, seed: int = 0, frame: int = 0, overlay=None, e
     ax.set_aspect("equal")
     ax.set_xlabel("x (m, world)")
     ax.set_ylabel("y (m, world)")
-    ax.set_title(f"{scene.name}: frame {f.index}, t = {f.t:.2f} s, {f.n} returns (seed {seed})")
+    head = f"{scene.name}: frame {f.index}, t = {f.t:.2f} s, {f.n} returns (seed {seed})"
+    ax.set_title(head if not title else f"{title}\n{head}")
     ax.legend(loc="upper right", fontsize=7, markerscale=3)
     ax.grid(alpha=0.2)
     out = Path(out)
