@@ -23,6 +23,7 @@ COMMAND_MODULES = (
     "detector.commands",
     "detector.learn.commands",
     "detector.experiments.commands",
+    "detector.experiments.ablate_commands",
     "detector.experiments.quickstart_commands",
 )
 
