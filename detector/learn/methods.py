@@ -27,8 +27,9 @@ Hyper-parameters. The defaults in :data:`DEFAULTS` were chosen by :func:`detecto
 search (the grids are :data:`GRIDS`) scored by the correct classification rate under 5-fold
 cross-validation that groups frames by sequence, so one environment is never in two folds, on the
 training split of the ``fd`` preset at full size (15,686 frames, 80 environments). The measured
-cross-validation rates are in ``docs/learners.md``. ``slamfd train --tune`` repeats the search on any
-dataset.
+cross-validation rates are in ``docs/decision.md``. The members of ``ensemble-mlp`` take the hyper-parameters
+chosen for ``mlp`` (a grid point of the ensemble costs eight MLP fits per fold). ``slamfd train --tune``
+repeats the search on any dataset.
 """
 
 from __future__ import annotations
@@ -207,11 +208,11 @@ GRIDS: dict[str, dict[str, list]] = {
 DEFAULTS: dict[str, dict] = {
     "rules": {},
     "logistic": {"C": 1.0},
-    "mlp": {"hidden": (64, 32), "alpha": 1e-3},
-    "ensemble-mlp": {"hidden": (64, 32), "alpha": 1e-3},
-    "forest": {"min_samples_leaf": 2, "max_features": "sqrt"},
-    "adaboost": {"max_depth": 3, "learning_rate": 0.5},
-    "hgb": {"learning_rate": 0.1, "max_leaf_nodes": 31},
+    "mlp": {"hidden": (64, 32), "alpha": 1e-2},
+    "ensemble-mlp": {"hidden": (64, 32), "alpha": 1e-2},  # the members take the MLP's choice
+    "forest": {"min_samples_leaf": 10, "max_features": "sqrt"},
+    "adaboost": {"max_depth": 3, "learning_rate": 1.0},
+    "hgb": {"learning_rate": 0.1, "max_leaf_nodes": 63},
 }
 
 

@@ -24,6 +24,7 @@ file can be shared like a data file.
 from __future__ import annotations
 
 import os
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -139,7 +140,9 @@ def save_model(model: Model, path) -> Path:
         model.version = package_version()
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
-        sio.dump({"estimator": model.estimator, "meta": model.meta()}, tmp)
+        # deflated: tree ensembles store many small arrays (AdaBoost of 300 trees: 7.6 MB stored, 0.6 MB so)
+        sio.dump({"estimator": model.estimator, "meta": model.meta()}, tmp, compression=zipfile.ZIP_DEFLATED,
+                 compresslevel=9)
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)

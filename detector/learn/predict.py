@@ -24,7 +24,7 @@ from .modelfile import Model, load_model, package_version
 
 DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "data" / "default-model.skops"
 #: How the default model is made: ``slamfd train-default`` runs exactly this recipe.
-DEFAULT_RECIPE = {"preset": "mixed", "scale": 1.0, "seed": None, "split": "train", "method": "hgb"}
+DEFAULT_RECIPE = {"preset": "mixed", "scale": 1.0, "seed": None, "split": "train", "method": "adaboost"}
 #: Columns of the CSV that ``slamfd predict`` writes (one home for them).
 PREDICTION_COLUMNS = ("frame", "decision", "score")
 
@@ -121,5 +121,6 @@ def train_default_model(
     ls = load_learning_set(path).of_split(r["split"])
     model = fit_method(ls, r["method"])
     model.trained_on["recipe"] = r
+    model.trained_on["path"] = path.name  # not this machine's folder: the recipe says how to remake it
     save_model(model, out)
     return model
