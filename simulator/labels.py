@@ -129,10 +129,22 @@ def crb_covariance(xy, normal, incidence, sigma_r: float = 0.04, max_incidence_d
     information (along a corridor, around concentric arcs, or no return at all) gives variances of up to
     ``SIGMA_CAP**2`` (1e6 m^2 or rad^2) instead of infinity. Units m^2, m rad, rad^2; order x, y, yaw.
     """
-    info = fisher_information(xy, normal, incidence, sigma_r, max_incidence_deg)
-    lam, vec = np.linalg.eigh(info)
+    return bound_of(fisher_information(xy, normal, incidence, sigma_r, max_incidence_deg))
+
+
+def bound_of(info) -> np.ndarray:
+    """The regularised inverse (3, 3) of a Fisher information (3, 3): negative eigenvalues count as 0 and
+    every eigenvalue gets the weak prior of :func:`crb_covariance`."""
+    lam, vec = np.linalg.eigh(np.asarray(info, dtype=np.float64))
     lam = np.maximum(lam, 0.0) + _PRIOR_INFORMATION
     return (vec / lam) @ vec.T
+
+
+def sigmas_of(cov) -> tuple[float, float]:
+    """``(sigma_xy, sigma_yaw)`` of a bound (3, 3): the worst translational and the yaw standard deviation."""
+    cov = np.asarray(cov, dtype=np.float64)
+    sigma_xy = math.sqrt(max(float(np.linalg.eigvalsh(cov[:2, :2])[-1]), 0.0))
+    return sigma_xy, math.sqrt(max(float(cov[2, 2]), 0.0))
 
 
 def crb_sigmas(xy, normal, incidence, sigma_r: float = 0.04, max_incidence_deg: float = 85.0):
@@ -165,10 +177,7 @@ def crb_sigmas(xy, normal, incidence, sigma_r: float = 0.04, max_incidence_deg: 
     >>> bool(sxy > 100.0), bool(syaw < 0.01)
     (True, True)
     """
-    cov = crb_covariance(xy, normal, incidence, sigma_r, max_incidence_deg)
-    sigma_xy = math.sqrt(max(float(np.linalg.eigvalsh(cov[:2, :2])[-1]), 0.0))
-    sigma_yaw = math.sqrt(max(float(cov[2, 2]), 0.0))
-    return sigma_xy, sigma_yaw
+    return sigmas_of(crb_covariance(xy, normal, incidence, sigma_r, max_incidence_deg))
 
 
 # ------------------------------------------------------------------------------------------- ambiguity

@@ -95,20 +95,21 @@ def voxel_downsample(xy, voxel: float) -> np.ndarray:
     return np.c_[np.bincount(inv, xy[:, 0]) / count, np.bincount(inv, xy[:, 1]) / count]
 
 
-def prepare(xy, max_points: int | None = MAX_POINTS):
+def prepare(xy, max_points: int | None = MAX_POINTS, downsampling: float = DOWNSAMPLING):
     """Preprocess a 2D scan for small-gicp: downsample, extrude to two z layers, estimate covariances.
 
     Parameters
     ----------
     xy : array of shape (N, 2), metres, the scan's frame.
     max_points : keep at most this many downsampled points (every k-th); None keeps all.
+    downsampling : voxel size of the downsampling, metres (default :data:`DOWNSAMPLING`, for car scans).
 
     Returns
     -------
     ``small_gicp.PointCloud`` with covariances, or None when the scan has fewer than
     ``NUM_NEIGHBORS`` downsampled points (nothing to match).
     """
-    down = voxel_downsample(xy, DOWNSAMPLING)
+    down = voxel_downsample(xy, downsampling)
     if max_points is not None and len(down) > max_points:
         down = down[:: int(np.ceil(len(down) / max_points))]
     n = len(down)
@@ -125,7 +126,8 @@ def prepare(xy, max_points: int | None = MAX_POINTS):
     return cloud
 
 
-def register_clouds(source, targets, prior_delta) -> np.ndarray:
+def register_clouds(source, targets, prior_delta, voxel_resolution: float = VOXEL_RESOLUTION,
+                    max_correspondence: float = MAX_CORRESPONDENCE) -> np.ndarray:
     """Register a prepared scan against prepared map clouds placed at their poses (VGICP).
 
     Parameters
@@ -134,6 +136,8 @@ def register_clouds(source, targets, prior_delta) -> np.ndarray:
     targets : iterable of (cloud, pose) pairs: a cloud from :func:`prepare` (None is skipped) and the
         pose (3,) of its frame in the map frame t-1.
     prior_delta : array of shape (3,), the initial guess of the pose of frame t in frame t-1.
+    voxel_resolution, max_correspondence : metres, the Gaussian voxel size and the correspondence cut-off
+        (defaults :data:`VOXEL_RESOLUTION` and :data:`MAX_CORRESPONDENCE`, tuned on car scans).
 
     Returns
     -------
@@ -141,7 +145,7 @@ def register_clouds(source, targets, prior_delta) -> np.ndarray:
     is empty.
     """
     prior_delta = np.asarray(prior_delta, dtype=np.float64)
-    voxels = small_gicp.GaussianVoxelMap(VOXEL_RESOLUTION)
+    voxels = small_gicp.GaussianVoxelMap(voxel_resolution)
     inserted = 0
     for cloud, pose in targets:
         if cloud is not None:
@@ -153,7 +157,7 @@ def register_clouds(source, targets, prior_delta) -> np.ndarray:
         voxels,
         source,
         init_T_target_source=_matrix(prior_delta),
-        max_correspondence_distance=MAX_CORRESPONDENCE,
+        max_correspondence_distance=max_correspondence,
         max_iterations=MAX_ITERATIONS,
     )
     return _pose(result.T_target_source)
