@@ -6,6 +6,8 @@ import argparse
 import os
 import sys
 
+from scenes.errors import InputError
+
 
 def _ablate(args) -> int:
     from ..learn.commands import _methods, load_set
@@ -15,9 +17,9 @@ def _ablate(args) -> int:
     methods = list(LEARNERS) if args.methods is None else _methods(args.methods)
     user = load_sets_file(args.sets) if args.sets else None  # a bad file fails before the data load
     if args.repeats < 0:
-        raise ValueError(f"--repeats must be >= 0, but was {args.repeats}")
+        raise InputError(f"--repeats must be >= 0, but was {args.repeats}")
     if args.jobs < 1:
-        raise ValueError(f"--jobs must be >= 1, but was {args.jobs}")
+        raise InputError(f"--jobs must be >= 1, but was {args.jobs}")
     say = None if args.quiet else (lambda m: print(f"ablate: {m}", file=sys.stderr))
     train = load_set(args.train, progress=not args.quiet)
     test = load_set(args.test, progress=not args.quiet)

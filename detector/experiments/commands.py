@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from scenes.errors import InputError
+
 from ..learn.commands import _methods
 
 
@@ -24,7 +26,9 @@ def _experiment(args) -> int:
     )
     if args.number == 1:
         if args.train != "fd":
-            raise ValueError("--train applies to experiment 2 only")
+            raise InputError(
+                f"--train applies to experiment 2 only, but was given {args.train!r} for experiment 1"
+            )
         result = experiment1(args.out, **kw)
     else:
         result = experiment2(args.out, train=args.train, **kw)

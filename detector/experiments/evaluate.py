@@ -22,6 +22,8 @@ from pathlib import Path
 import numpy as np
 from sklearn.metrics import roc_auc_score, roc_curve
 
+from scenes.errors import InputError
+
 from ..learn.data import LearningSet
 from ..learn.methods import METHODS, TITLES, check_method
 from ..learn.modelfile import Model
@@ -138,11 +140,11 @@ def evaluate(
     names = [t.name for t in tests]
     if len(set(names)) != len(names):
         dup = next(n for n in names if names.count(n) > 1)
-        raise ValueError(f"two test sets are named {dup!r}")
+        raise InputError(f"two test sets are named {dup!r}; give each its own dataset or split")
     methods = [check_method(m) for m in methods]
     for t in tests:
         if t.columns != train.columns:
-            raise ValueError(
+            raise InputError(
                 f"test set {t.name!r} has the columns {','.join(t.columns)}, the training set "
                 f"{','.join(train.columns)}"
             )
