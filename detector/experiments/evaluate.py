@@ -184,11 +184,50 @@ def table3(ev: Evaluation) -> list[list]:
     return rows
 
 
-def table_auc(ev: Evaluation) -> list[list]:
-    """Rows ``[test set, method, ROC AUC, share flagged (%)]``."""
-    return [
-        [t, m, ev.outcome(m, t).auc, 100.0 * ev.outcome(m, t).flagged] for t in ev.tests for m in ev.methods
-    ]
+def table_auc(ev: Evaluation, rate: float = 0.2) -> list[list]:
+    """Rows ``[test set, method, ROC AUC, flagged (%), recall (%), recall (%) and precision (%) when the
+    ``rate`` share of frames with the highest failure scores is flagged]``."""
+    rows = []
+    for t in ev.tests:
+        for m in ev.methods:
+            o = ev.outcome(m, t)
+            fail = o.y == FAILURE
+            recall = 100.0 * float(np.mean(o.decision[fail] == FAILURE)) if fail.any() else float("nan")
+            r_at, p_at = at_flag_rate(o.y, o.score, rate)
+            rows.append([t, m, o.auc, 100.0 * o.flagged, recall, 100.0 * r_at, 100.0 * p_at])
+    return rows
+
+
+def at_flag_rate(y_true, score, rate: float) -> tuple[float, float]:
+    """Recall and precision of failures when the ``rate`` share of frames with the highest scores is flagged.
+
+    Frames tied at the threshold score are flagged in the proportion that makes the rate exact, and the
+    result is the expectation over which of them are (so a score of only 0 and 1, like the rules', gets a
+    definite answer). NaN when there is no frame or no failure.
+
+    Examples
+    --------
+    >>> at_flag_rate(np.array([-1, -1, 1, 1]), np.array([0.9, 0.1, 0.8, 0.2]), 0.5)
+    (0.5, 0.5)
+    >>> at_flag_rate(np.array([-1, 1, 1, 1]), np.array([1.0, 1.0, 0.0, 0.0]), 0.25)
+    (0.5, 0.5)
+    """
+    y_true, score = np.asarray(y_true), np.asarray(score, dtype=np.float64)
+    n, fail = len(y_true), np.asarray(y_true) == FAILURE
+    if n == 0 or not fail.any():
+        return float("nan"), float("nan")
+    k = rate * n  # frames to flag (may be fractional: the expectation handles it)
+    order = np.sort(np.unique(score))[::-1]
+    flagged_fail = flagged = 0.0
+    for v in order:
+        at = score == v
+        m, f = int(at.sum()), int(np.sum(at & fail))
+        take = min(m, k - flagged)
+        if take <= 0:
+            break
+        flagged += take
+        flagged_fail += f * take / m
+    return float(flagged_fail / fail.sum()), float(flagged_fail / flagged) if flagged else float("nan")
 
 
 def table_family(ev: Evaluation) -> list[list]:
@@ -265,7 +304,15 @@ def tables(ev: Evaluation) -> Tables:
     t3 = table3(ev)
     h3 = ["test set", "method", "TN", "FP", "FN", "TP"]
     ta = table_auc(ev)
-    ha = ["test set", "method", "ROC AUC", "flagged (%)"]
+    ha = [
+        "test set",
+        "method",
+        "ROC AUC",
+        "flagged (%)",
+        "recall (%)",
+        "recall @20% (%)",
+        "precision @20% (%)",
+    ]
     tf = table_family(ev)
     hf = ["test set", "family", "frames", "failure (%)", *titles]
     return Tables(
@@ -287,7 +334,8 @@ def tables(ev: Evaluation) -> Tables:
             ),
             (
                 "roc_auc",
-                "ROC AUC of the failure score, and the share of frames flagged failure",
+                "ROC AUC of the failure score; frames flagged and failures caught; failures caught (recall) "
+                "and precision when the 20 % of frames with the highest scores are flagged",
                 ha,
                 ta,
                 markdown_table(ha, ta, {2: ".3f"}),

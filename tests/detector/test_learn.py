@@ -271,3 +271,19 @@ def test_a_learner_needs_both_classes():
     ls = toy_set()
     with pytest.raises(InputError, match="all labeled"):
         fit_method(ls.subset(ls.y == 1), "logistic")
+
+
+def test_recall_at_a_flag_rate_breaks_ties_by_expectation():
+    from detector.experiments.evaluate import at_flag_rate
+
+    rng = np.random.default_rng(3)
+    y = np.where(rng.random(500) < 0.3, -1, 1)
+    score = rng.random(500)  # no ties: the top 20 % exactly
+    top = np.argsort(-score)[:100]
+    r, p = at_flag_rate(y, score, 0.2)
+    assert r == pytest.approx(np.sum(y[top] == -1) / np.sum(y == -1))
+    assert p == pytest.approx(np.mean(y[top] == -1))
+    binary = (y == -1).astype(float)  # a perfect 0/1 score, like the rules': 30 % score 1
+    r, p = at_flag_rate(y, binary, 0.2)
+    assert p == pytest.approx(1.0) and r == pytest.approx(100 / np.sum(y == -1))
+    assert np.isnan(at_flag_rate(np.ones(5), np.zeros(5), 0.2)[0])  # no failure: undefined
