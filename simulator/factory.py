@@ -21,6 +21,10 @@ the engine and the worker count.
 
 Seeds: the scene of a sequence is ``make_scene(scene, seed=sequence_seed, **params)``; the simulation
 and labeling seed is derived from it, ``SeedSequence(sequence_seed).spawn(1)[0]``.
+
+Sensor: a sequence's ``sensor:`` and ``platform:`` (:mod:`simulator.profiles`) replace the scene's
+``sensor:`` block before it is simulated, so the frames, the labels (the odometry and the ambiguity
+window), the ``sensor`` column of ``/sequences`` and the rig in ``/sensors`` all come from it.
 """
 
 from __future__ import annotations
@@ -32,7 +36,7 @@ import shutil
 import sys
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -124,8 +128,20 @@ class ShardResult:
 
 
 @lru_cache(maxsize=8)
-def _scene_cached(maker: Callable, scene: str, seed: int, params_yaml: str):
-    return maker(scene, seed=seed, **yaml.safe_load(params_yaml))
+def _scene_cached(maker: Callable, scene: str, seed: int, params_yaml: str, sensor_yaml: str = ""):
+    made = maker(scene, seed=seed, **yaml.safe_load(params_yaml))
+    if not sensor_yaml:
+        return made
+    block = yaml.safe_load(sensor_yaml)
+    seq = SequenceSpec(scene=scene, frames=1, seed=seed, sensor=block["sensor"], platform=block["platform"])
+    return replace(made, sensor=seq.sensor_block(made.sensor, made.source or scene))
+
+
+def _sensor_yaml(seq: SequenceSpec) -> str:
+    """The sequence's ``sensor``/``platform`` values as a cache key; empty when it has neither."""
+    if seq.sensor is None and seq.platform is None:
+        return ""
+    return dumps_yaml({"sensor": seq.sensor, "platform": seq.platform})
 
 
 @lru_cache(maxsize=8)
@@ -178,7 +194,7 @@ def run_shard(job: ShardJob) -> ShardResult:
     maker = job.scene_maker or _default_scene_maker()
     labeler = job.labeler or _default_labeler()
     seq, shard = job.seq, job.shard
-    scene = _scene_cached(maker, seq.scene, seq.seed, dumps_yaml(family_params(seq)))
+    scene = _scene_cached(maker, seq.scene, seq.seed, dumps_yaml(family_params(seq)), _sensor_yaml(seq))
     rule = _rule_cached(dumps_yaml(job.rule), job.rule_source)
     t1 = time.perf_counter()
     cols: dict[str, list] = {c: [] for c in ("t", "index", "pose", "odom", "label", "crb_sigma_xy",
@@ -247,8 +263,10 @@ def _sensors_of(scene) -> dict:
 
     block = dict(getattr(scene, "sensor", {}) or {})
     rig = Rig.from_dict(block, scene.name)
-    return {"mount_poses": rig.mounts, "names": [str(n) for n in rig.names],
-            "settings": dumps_yaml(asdict(LuxConfig.from_dict(block, scene.name)))}
+    settings = asdict(LuxConfig.from_dict(block, scene.name))
+    if settings["max_speed"] is None:  # no platform prior declared: the settings as they were before it
+        del settings["max_speed"]
+    return {"mount_poses": rig.mounts, "names": [str(n) for n in rig.names], "settings": dumps_yaml(settings)}
 
 
 def _accepts_profile(fn: Callable) -> bool:

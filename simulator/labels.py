@@ -62,6 +62,7 @@ __all__ = [
     "default_rule",
     "labeled_frames",
     "match_error",
+    "prior_window",
     "static_mask",
 ]
 
@@ -701,14 +702,24 @@ def _add(profile, key, seconds) -> None:
         profile[key] = profile.get(key, 0.0) + seconds
 
 
-def frame_signals(frame, local_map: LocalMap, prev_odom, profile: dict | None = None, cloud=None) -> dict:
+def prior_window(config) -> float:
+    """The motion-prior window (m) of a sequence simulated with sensor settings ``config``
+    (:class:`simulator.sensor.LuxConfig`): ``max_speed * period`` when its platform declares a maximum
+    speed, else the car prior :data:`PRIOR_WINDOW` (``V_MAX * DT``)."""
+    max_speed = getattr(config, "max_speed", None)
+    return PRIOR_WINDOW if max_speed is None else float(max_speed) * config.period
+
+
+def frame_signals(frame, local_map: LocalMap, prev_odom, profile: dict | None = None, cloud=None,
+                  window: float = PRIOR_WINDOW) -> dict:
     """Label signals of one frame against the map of the frames before it (no ``label`` key).
 
     ``frame`` needs ``xy``, ``normal``, ``incidence``, ``kind``, ``pose`` and ``odom``; ``prev_odom`` is the
     odometry pose (3,) of the newest frame in ``local_map`` (ignored when the map is empty). ``cloud`` is
     the frame's matcher cloud (:func:`simulator.match.prepare`), made here when not given; the map's
     frames must carry theirs (``LocalMap.add(..., cloud=...)``). If ``profile`` is a dict, the seconds
-    of each stage are added to its keys ``crb+map``, ``ambiguity`` and ``match``.
+    of each stage are added to its keys ``crb+map``, ``ambiguity`` and ``match``. ``window`` is the
+    motion-prior window of the ambiguity signal (:func:`prior_window`).
     """
     clock = time.perf_counter
     t0 = clock()
@@ -722,7 +733,7 @@ def frame_signals(frame, local_map: LocalMap, prev_odom, profile: dict | None = 
     prior = relative(prev_odom, frame.odom)
     map_xy = local_map.points()
     t1 = clock()
-    amb = ambiguity(frame.xy, map_xy, true_delta)
+    amb = ambiguity(frame.xy, map_xy, true_delta, window)
     t2 = clock()
     if cloud is None:
         cloud = prepare(frame.xy)
@@ -752,6 +763,9 @@ def labeled_frames(
     profile : dict, optional; if given, seconds spent are added to its keys ``simulate``, ``crb+map``,
         ``ambiguity``, ``match`` and ``frames`` counts the labeled frames.
 
+    The ambiguity window is :func:`prior_window` of the scene's sensor settings: the car prior unless its
+    ``sensor:`` block declares the platform's ``max_speed``.
+
     Yields
     ------
     (frame, signals) : ``signals`` is a dict with exactly the keys ``crb_sigma_xy`` (float, m),
@@ -775,6 +789,7 @@ def labeled_frames(
     prev_odom = None
     clock = time.perf_counter
     sim = Simulator(scene)
+    window = prior_window(sim.config)
     head = max(first, 0)
     frames = itertools.chain(sim.preroll(seed, head - first),
                              sim.frames(seed, frames=stop - head, start=head))
@@ -789,7 +804,7 @@ def labeled_frames(
         cloud = prepare(frame.xy)
         _add(profile, "match", clock() - t1)
         if frame.index >= start:
-            signals = frame_signals(frame, local_map, prev_odom, profile, cloud)
+            signals = frame_signals(frame, local_map, prev_odom, profile, cloud, window)
             signals["label"] = rule.apply(signals)[()]
             if profile is not None:
                 profile["frames"] = profile.get("frames", 0) + 1

@@ -70,7 +70,7 @@ class Rig:
         return len(self.mounts)
 
     @classmethod
-    def from_dict(cls, d: dict | None, source: str = "sensor") -> Rig:
+    def from_dict(cls, d: dict | None, source: str = "sensor", path: str = "sensor") -> Rig:
         """The rig of a YAML ``sensor:`` block: its ``mounts`` list, or the default five-sensor rig.
 
         Raises
@@ -82,12 +82,12 @@ class Rig:
             return cls()
         rows = d["mounts"]
         if not isinstance(rows, (list, tuple)) or not rows or len(rows) > 127:
-            raise key_error(source, "sensor.mounts", rows, "must be a list of 1 to 127 [x, y, yaw_deg]")
+            raise key_error(source, f"{path}.mounts", rows, "must be a list of 1 to 127 [x, y, yaw_deg]")
         for i, row in enumerate(rows):
             ok = isinstance(row, (list, tuple)) and len(row) == 3 and all(
                 isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in row
             )
             if not ok:
-                raise key_error(source, f"sensor.mounts[{i}]", row, "must be [x, y, yaw_deg] (3 numbers)")
+                raise key_error(source, f"{path}.mounts[{i}]", row, "must be [x, y, yaw_deg] (3 numbers)")
         names = tuple(f"sensor-{i}" for i in range(len(rows)))
         return cls(mounts=_mounts(rows), names=names)

@@ -20,10 +20,17 @@ increments have a gaussian error of ``odom_noise`` times the distance travelled 
 yaw error of ``odom_yaw_noise`` radians per metre travelled. ``exact: true`` switches off every *sensor*
 noise source (range noise, quantization, random and grazing dropouts); it leaves the odometry alone, set
 both odometry noises to 0 for exact odometry.
+
+Platform motion prior: ``max_speed`` (m/s) declares the platform's maximum speed; the ``ambiguity`` label
+signal then searches the prior window ``max_speed / rate`` (how far the platform can move in one scan
+period). Undeclared (None, the default), the window is the car prior ``V_MAX * FRAME_DT`` (130 km/h at
+12.5 Hz, :data:`simulator.labels.PRIOR_WINDOW`) whatever the rate, as before. Named sensor profiles and
+platforms for dataset specs are in :mod:`simulator.profiles`.
 """
 
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass, fields, replace
 
@@ -56,6 +63,7 @@ class LuxConfig:
     sweep : float or None, seconds a sweep lasts; None means ``fov / 360 / rate`` (24.4 ms).
     odom_noise : float, odometry translation error per metre travelled (0.01, i.e. 1 %).
     odom_yaw_noise : float, odometry yaw error in radians per metre travelled (0.001).
+    max_speed : float or None, m/s, the platform's maximum speed (its motion prior); None: the car prior.
     exact : bool, switch off range noise, quantization and all dropouts.
     """
 
@@ -76,6 +84,7 @@ class LuxConfig:
     sweep: float | None = None
     odom_noise: float = 0.01
     odom_yaw_noise: float = 0.001
+    max_speed: float | None = None
     exact: bool = False
 
     # ------------------------------------------------------------------------------------ derived
@@ -134,7 +143,7 @@ class LuxConfig:
     # --------------------------------------------------------------------------------- validation
 
     @classmethod
-    def from_dict(cls, d: dict | None, source: str = "sensor") -> LuxConfig:
+    def from_dict(cls, d: dict | None, source: str = "sensor", path: str = "sensor") -> LuxConfig:
         """Validate a YAML ``sensor:`` block and build the config.
 
         Parameters
@@ -142,6 +151,7 @@ class LuxConfig:
         d : mapping of setting name to value (the ``sensor:`` block), or None for the defaults.
             Rig keys (``mounts``) are accepted and left to :func:`simulator.rig.Rig.from_dict`.
         source : the file name to put in error messages.
+        path : the key path of the block in that file (``sensor``; ``sequences[0].sensor`` in a spec).
 
         Raises
         ------
@@ -151,32 +161,49 @@ class LuxConfig:
         if d is None:
             return cls()
         if not isinstance(d, dict):
-            raise key_error(source, "sensor", d, "must be a mapping")
-        names = {f.name: f for f in fields(cls)}
-        kwargs = {}
-        for key, value in d.items():
-            path = f"sensor.{key}"
-            if key in RIG_KEYS:
-                continue
-            if key not in names:
-                valid = ", ".join(sorted([*names, *RIG_KEYS]))
-                raise key_error(source, path, key, f"unknown key (valid keys: {valid})")
-            kwargs[key] = _check(source, path, key, value)
+            raise key_error(source, path, d, "must be a mapping")
+        kwargs = {key: value for key, value in check_keys(d, source, path).items() if key not in RIG_KEYS}
         cfg = cls(**kwargs)
         if not cfg.fov_left > cfg.fov_right:
-            raise key_error(source, "sensor.fov_left", cfg.fov_left, f"must be > fov_right ({cfg.fov_right})")
+            problem = f"must be > fov_right ({cfg.fov_right})"
+            raise key_error(source, f"{path}.fov_left", cfg.fov_left, problem)
         if cfg.fov_left - cfg.fov_right > 360.0:
-            raise key_error(source, "sensor.fov_left", cfg.fov_left, "field of view must be <= 360 degrees")
+            raise key_error(source, f"{path}.fov_left", cfg.fov_left, "field of view must be <= 360 degrees")
         if not cfg.max_range > cfg.min_range:
             problem = f"must be > min_range ({cfg.min_range})"
-            raise key_error(source, "sensor.max_range", cfg.max_range, problem)
+            raise key_error(source, f"{path}.max_range", cfg.max_range, problem)
         if cfg.sweep is not None and cfg.sweep > cfg.period:
-            raise key_error(source, "sensor.sweep", cfg.sweep, f"must be <= the period 1/rate ({cfg.period})")
+            problem = f"must be <= the period 1/rate ({cfg.period})"
+            raise key_error(source, f"{path}.sweep", cfg.sweep, problem)
         return cfg
 
 
+def sensor_keys() -> tuple[str, ...]:
+    """Every key a ``sensor:`` block may hold: the settings of :class:`LuxConfig` and the rig keys."""
+    return tuple(sorted([*(f.name for f in fields(LuxConfig)), *RIG_KEYS]))
+
+
+def check_keys(d: dict, source: str, path: str = "sensor", valid=None) -> dict:
+    """Check the keys and values of a (partial) ``sensor:`` block one by one (no cross-key checks).
+
+    ``valid`` restricts the keys allowed (default :func:`sensor_keys`). Returns the block with numbers as
+    floats; rig keys (``mounts``) are passed through unchecked. An unknown key's error suggests the
+    nearest valid one.
+    """
+    valid = tuple(valid) if valid is not None else sensor_keys()
+    out = {}
+    for key, value in d.items():
+        if key not in valid:
+            close = difflib.get_close_matches(str(key), valid, n=1)
+            hint = f"did you mean {close[0]!r}? " if close else ""
+            problem = f"unknown key ({hint}valid keys: {', '.join(valid)})"
+            raise key_error(source, f"{path}.{key}", key, problem)
+        out[key] = value if key in RIG_KEYS else _check(source, f"{path}.{key}", key, value)
+    return out
+
+
 _BOOL = ("focused", "exact")
-_POSITIVE = ("rate", "resolution", "max_range", "range_at_10")
+_POSITIVE = ("rate", "resolution", "max_range", "range_at_10", "max_speed")
 _NON_NEGATIVE = ("min_range", "range_noise", "quantization", "echo_gap", "odom_noise", "odom_yaw_noise")
 
 
@@ -189,7 +216,7 @@ def _check(source: str, path: str, key: str, value):
         if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= 3:
             raise key_error(source, path, value, "must be an integer from 1 to 3")
         return value
-    if key == "sweep" and value is None:
+    if key in ("sweep", "max_speed") and value is None:
         return None
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise key_error(source, path, value, "must be a finite number")

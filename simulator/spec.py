@@ -10,7 +10,9 @@ The minimal form (DESIGN.md section 6, contract)::
     label_rule: {match_translation: 0.15, match_rotation_deg: 1.0}
 
 Extensions: a top-level ``seed`` (the dataset seed, overridden by ``--seed``; default 0) and
-``description``; per sequence ``split`` (``train``, ``test`` or empty) and ``name``. A sequence without a
+``description``; per sequence ``split`` (``train``, ``test`` or empty), ``name``, ``sensor`` (a sensor profile
+name, ``{profile: NAME, ...overrides}`` or sensor settings) and ``platform`` (a motion prior), see
+:mod:`simulator.profiles`. A sequence without a
 ``seed`` gets one derived from the dataset seed and its position (``SeedSequence(seed).spawn``).
 
 The presets ``fd``, ``plaisir``, ``amsterdam`` and ``kitti01`` are spec files in ``simulator/presets``.
@@ -34,7 +36,7 @@ CONTRACT_FAMILIES = (
 )
 SPLITS = ("train", "test", "")
 _TOP_KEYS = ("name", "description", "seed", "sequences", "label_rule")
-_SEQ_KEYS = ("scene", "frames", "seed", "params", "split", "name")
+_SEQ_KEYS = ("scene", "frames", "seed", "params", "split", "name", "sensor", "platform")
 
 
 def presets() -> tuple[str, ...]:
@@ -76,6 +78,8 @@ class SequenceSpec:
     params : family parameters (keyword arguments of ``make_scene``).
     split : ``train``, ``test`` or empty.
     name : display name (default: the scene entry).
+    sensor : the spec's ``sensor:`` value as written (a profile name or a mapping), or None.
+    platform : the spec's ``platform:`` value as written, or None.
     """
 
     scene: str
@@ -84,10 +88,19 @@ class SequenceSpec:
     params: dict = field(default_factory=dict)
     split: str = ""
     name: str = ""
+    sensor: str | dict | None = None
+    platform: str | dict | None = None
 
     @property
     def is_file(self) -> bool:
         return self.scene not in valid_families()
+
+    def sensor_block(self, base: dict | None = None, source: str = "<spec>") -> dict:
+        """The ``sensor:`` block to simulate this sequence with: its ``sensor`` and ``platform`` over the
+        scene's own block ``base`` (see :func:`simulator.profiles.sequence_sensor`)."""
+        from .profiles import sequence_sensor
+
+        return sequence_sensor(self.sensor, self.platform, base, source, "sequence")
 
     def to_dict(self) -> dict:
         d = {"scene": self.scene, "frames": self.frames, "seed": self.seed}
@@ -97,6 +110,10 @@ class SequenceSpec:
             d["split"] = self.split
         if self.name:
             d["name"] = self.name
+        if self.sensor is not None:
+            d["sensor"] = self.sensor
+        if self.platform is not None:
+            d["platform"] = self.platform
         return d
 
 
@@ -245,13 +262,14 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
     scene = entry.get("scene")
     if not isinstance(scene, str) or not scene:
         raise _err(source, f"{path}.scene", scene, "must be a family name or a scene file")
+    base: dict = {}
     if scene not in families:
         candidate = Path(scene)
         if not candidate.is_absolute():
             candidate = base_dir / candidate
         if candidate.suffix in (".yaml", ".yml") and candidate.is_file():
             scene = str(candidate.resolve())
-            _check_scene_file(scene)
+            base = _check_scene_file(scene)
         elif candidate.suffix in (".yaml", ".yml"):
             raise _err(source, f"{path}.scene", entry["scene"], f"no such scene file ({candidate})")
         else:
@@ -275,17 +293,33 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
     name = entry.get("name", "") or ""
     if not isinstance(name, str):
         raise _err(source, f"{path}.name", name, "must be a string")
+    sensor, platform = entry.get("sensor"), entry.get("platform")
+    from .profiles import sequence_sensor
+
+    sequence_sensor(sensor, platform, base, source, path)  # SpecError names the file, key path and value
     return SequenceSpec(scene=scene, frames=int(frames), seed=int(seed), params=dict(params), split=split,
-                        name=name)
+                        name=name, sensor=_plain(sensor), platform=_plain(platform))
 
 
-def _check_scene_file(path: str) -> None:
-    """Load a scene file and check its ``sensor:`` block now, so a bad file fails the spec, not a worker."""
+def _plain(value):
+    """A parsed YAML value as plain dicts and lists with string keys."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _check_scene_file(path: str) -> dict:
+    """Load a scene file and check its ``sensor:`` block now, so a bad file fails the spec, not a worker;
+    returns that block."""
     from scenes.yamlio import load_scene
 
     from .simulate import Simulator
 
-    Simulator(load_scene(path))  # SceneError names the file, the key path and the value
+    scene = load_scene(path)
+    Simulator(scene)  # SceneError names the file, the key path and the value
+    return dict(scene.sensor or {})
 
 
 def _check_params(family: str, params: dict, path: str, source: str) -> None:
