@@ -25,6 +25,7 @@ COMMAND_MODULES = (
     "detector.experiments.commands",
     "detector.experiments.ablate_commands",
     "detector.experiments.quickstart_commands",
+    "realdata.commands",
 )
 
 EXIT_ERROR = 2

@@ -1,0 +1,105 @@
+"""``slamfd import-carmen``: a real CARMEN log into a dataset file, a thin handler over
+:func:`realdata.importer.import_carmen`."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+
+from .carmen import ODOMETRY_MODES, RECORD_TYPES
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, but was {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, but was {text}")
+    return value
+
+
+def _fov(text: str) -> float:
+    value = _positive(text)
+    if value > 360:
+        raise argparse.ArgumentTypeError(f"must be at most 360 degrees, but was {text}")
+    return value
+
+
+def default_labeler():
+    """``realdata.labels.label_signals`` when that module exists, else None (the signals stay NaN)."""
+    try:
+        from realdata import labels
+    except ModuleNotFoundError as err:
+        if err.name != "realdata.labels":
+            raise
+        return None
+    return getattr(labels, "label_signals", None)
+
+
+def _import(args: argparse.Namespace) -> int:
+    from .importer import import_carmen
+
+    labeler = None if args.no_labels else default_labeler()
+    say = lambda msg: print(f"slamfd import-carmen: note: {msg}", file=sys.stderr)  # noqa: E731
+    t0 = time.perf_counter()
+    out = import_carmen(args.log, args.out, record=args.record, fov=math.radians(args.fov),
+                        max_range=args.max_range, split=args.split, odometry=args.odometry,
+                        period=args.period, labeler=labeler, force=args.force,
+                        compression=None if args.compression == "none" else args.compression, say=say)
+    seconds = time.perf_counter() - t0
+    from simulator.dataset import open_dataset
+
+    with open_dataset(out) as ds:
+        record = ds.sensors.get("settings", "")
+        seq = ds.sequences[0]
+        frames, returns = len(ds), ds.n_beams
+        flagged = int((ds.frames["label"] == -1).sum())
+    import yaml
+
+    block = yaml.safe_load(record) or {}
+    if labeler is None:
+        labels = "no label signals (NaN), every label +1" + ("" if args.no_labels else
+                                                             ": realdata.labels is not available")
+    else:
+        labels = f"labeled by the default rule: {flagged} failure"
+    print(f"{out}: {frames} frames, {returns} returns of {block.get('record', '?')} "
+          f"({block.get('laser', '?')} laser) from {args.log}, sequence {seq['name']!r} "
+          f"[{seq['split'] or '-'}]; {labels}; {seconds:.1f} s")
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add ``import-carmen`` to the ``slamfd`` subcommands."""
+    p = subparsers.add_parser(
+        "import-carmen",
+        help="import a real CARMEN laser log as a dataset file (frames, returns, rig)",
+        description="Write the laser scans of a real CARMEN log (plain, .gz or one-file .zip) as a dataset "
+                    "file of the simulated schema, one frame a laser record, so that info, describe, predict "
+                    "and evaluate work on it. Records: FLASER, RLASER (old format), ROBOTLASER1/2, "
+                    "RAWLASER1-4 (new format); ODOM gives the odometry. By default the front laser is taken "
+                    "(FLASER and ROBOTLASER1, else RAWLASER1), else the rear one.")
+    p.add_argument("log", metavar="LOG", help="the CARMEN log file")
+    p.add_argument("--out", required=True, metavar="DATASET", help="dataset file to write (e.g. intel.h5)")
+    p.add_argument("--record", choices=RECORD_TYPES, default=None, metavar="TYPE",
+                   help=f"take only this record type ({', '.join(RECORD_TYPES)}); default: the front laser")
+    p.add_argument("--fov", type=_fov, default=180.0, metavar="DEG",
+                   help="field of view of FLASER/RLASER records, degrees, first beam on the right at -FOV/2 "
+                        "(default 180: 180 beams one degree apart; give 181 for 181 beams over 180 degrees)")
+    p.add_argument("--max-range", type=_positive, default=None, metavar="M",
+                   help="readings at or above it are no return (default: the record's maximum_range, or "
+                        "the largest reading of an old-format log)")
+    p.add_argument("--split", choices=("train", "test", ""), default="test",
+                   help="split of the sequence (default test)")
+    p.add_argument("--odometry", choices=ODOMETRY_MODES, default="auto",
+                   help="odometry source: ODOM records interpolated at the scan times (auto: chained into "
+                        "one trajectory where they restart at every scan), or the records' own fields")
+    p.add_argument("--period", type=_positive, default=None, metavar="S",
+                   help="seconds a frame for records without a timestamp (default: their median interval)")
+    p.add_argument("--no-labels", action="store_true",
+                   help="leave the label signals NaN (every label +1) instead of computing them")
+    p.add_argument("--force", action="store_true", help="replace an existing --out")
+    p.add_argument("--compression", choices=("lzf", "gzip", "none"), default="lzf", help="HDF5 compression")
+    p.set_defaults(func=_import)
