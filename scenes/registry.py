@@ -1,9 +1,9 @@
 """The scene registry: every family and circuit by name, ``make_scene``, semantic labels and sections.
 
-:data:`FAMILIES` is the one explicit table of scene names (the nine families of Figure 1 and the three
-circuits): ``make_scene(name, seed, **params)`` builds one, ``semantic_label(scene)`` gives the label the
-paper's Figure 1 attaches to it (+1 favorable, -1 failure), and ``section_at(scene, t)`` the family a circuit
-is in at time ``t``.
+:data:`FAMILIES` is the one explicit table of scene names (the nine families of Figure 1, four indoor
+families for robots and the three circuits): ``make_scene(name, seed, **params)`` builds one,
+``semantic_label(scene)`` gives the label the paper's Figure 1 attaches to it (+1 favorable, -1 failure),
+and ``section_at(scene, t)`` the family a circuit is in at time ``t``.
 """
 
 from __future__ import annotations
@@ -54,6 +54,19 @@ def pole_window(speed: float = 10.0, v_max: float = V_MAX, dt: float = FRAME_DT)
 
 def _poles_label(params: dict) -> int:
     return -1 if params.get("spacing", 0.0) <= pole_window(params.get("speed", 10.0)) else 1
+
+
+def _corridor_label(params: dict) -> int:
+    # flush doors are only a change of remission; recessed ones show jambs that fix the position
+    return 1 if params.get("doors", False) and params.get("door_depth", 0.0) > 0 else -1
+
+
+def _hall_label(params: dict) -> int:
+    return 1 if families.indoor.hall_reach(params) <= families.ROBOT_SCANNER_RANGE else -1
+
+
+def _warehouse_label(params: dict) -> int:
+    return -1 if params.get("spacing", 0.0) <= pole_window(params.get("speed", 1.0)) else 1
 
 
 @dataclass(frozen=True)
@@ -117,6 +130,19 @@ FAMILIES: dict[str, Family] = {
         Family("urban", families.urban, families.URBAN,
                "city blocks, junctions, car parks, trees and parked cars: salient",
                _always(1), "+1"),
+        Family("corridor", families.corridor, families.CORRIDOR,
+               "indoor: a long corridor, two parallel walls, maybe flush doors at a regular pitch",
+               _corridor_label, "-1; +1 with recessed doors (door_depth > 0)"),
+        Family("office", families.office, families.OFFICE,
+               "indoor: a corridor lined with side rooms, doorways, corners and furniture",
+               _always(1), "+1"),
+        Family("hall", families.hall, families.HALL,
+               "indoor: a big open hall, maybe a grid of pillars; mostly nothing in a robot scanner's reach",
+               _hall_label, f"-1 if nothing static within {families.ROBOT_SCANNER_RANGE:g} m of the route, "
+               "else +1"),
+        Family("warehouse-aisles", families.warehouse_aisles, families.WAREHOUSE,
+               "indoor: an aisle between racks, uprights at a regular pitch before the back panels",
+               _warehouse_label, "-1 if spacing <= (v_max + speed) dt (2.97 m at 1 m/s), else +1"),
         Family("plaisir-like", circuits.plaisir_like, circuits.PLAISIR,
                "car park, roundabouts, dusty roads, rural roads with one roadside, some traffic (~14 km)",
                _always(UNLABELED), "per section", circuit=True, recorded=("lanes", "sections")),

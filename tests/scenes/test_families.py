@@ -9,11 +9,13 @@ import pytest
 import shapely
 
 from scenes import make_scene, semantic_label
-from scenes.families import CLEARANCE, MARGIN, SENSOR_REACH
+from scenes.families import CLEARANCE, MARGIN, ROBOT_CLEARANCE, SENSOR_REACH
 from scenes.model import Box, Circle, Polygon, Polyline, WaypointTrajectory
 from scenes.registry import FAMILIES, pole_window
 
 NINE = [name for name, f in FAMILIES.items() if not f.circuit]
+#: The indoor families (scenes.families.indoor): a robot keeps ROBOT_CLEARANCE from the walls, not CLEARANCE.
+INDOOR = ("corridor", "office", "hall", "warehouse-aisles")
 
 
 def vehicle_xy(scene, step: int = 1) -> np.ndarray:
@@ -72,7 +74,7 @@ def test_every_family_is_a_valid_scene_the_vehicle_can_drive(name, seed):
             poly = shapely.Polygon(obj.points)
             assert poly.is_valid and poly.exterior.is_simple and poly.area > 0, (name, obj.kind)
     xy = vehicle_xy(scene)
-    assert static_clearance(scene, xy) >= CLEARANCE - 1e-9
+    assert static_clearance(scene, xy) >= (ROBOT_CLEARANCE if name in INDOOR else CLEARANCE) - 1e-9
     for k, t in enumerate(np.arange(scene.trajectory.frames) * 0.08):
         for m in scene.mobile:
             if isinstance(m, Box):

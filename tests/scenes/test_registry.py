@@ -11,8 +11,8 @@ from scenes.registry import UNLABELED, list_scenes
 from tests.common import ROOT
 
 CONTRACT = ("roadside", "converging-roadsides", "parallel-walls", "tunnel", "concentric-arcs",
-            "repetitive-poles", "vegetation", "mobile-objects", "urban", "plaisir-like", "amsterdam-like",
-            "kitti01-like")
+            "repetitive-poles", "vegetation", "mobile-objects", "urban", "corridor", "office", "hall",
+            "warehouse-aisles", "plaisir-like", "amsterdam-like", "kitti01-like")
 
 
 def test_the_registry_holds_exactly_the_contract_names():
