@@ -240,10 +240,14 @@ def parse_spec(doc, source: str, base_dir: Path, seed: int | None = None) -> Dat
         raise _err(source, "sequences", seqs, "must be a non-empty list")
     derived = np.random.SeedSequence(int(seed)).spawn(len(seqs))
     families = valid_families()
-    out = []
+    out, blocks = [], []
     for i, entry in enumerate(seqs):
-        out.append(_parse_sequence(entry, f"sequences[{i}]", source, base_dir, families,
-                                   int(derived[i].generate_state(1)[0])))
+        seq, block = _parse_sequence(entry, f"sequences[{i}]", source, base_dir, families,
+                                     int(derived[i].generate_state(1)[0]))
+        out.append(seq)
+        blocks.append(block)
+    if any(s.sensor is not None for s in out):
+        _check_one_rig(blocks, source)
     rule = doc.get("label_rule", {}) or {}
     if not isinstance(rule, dict):
         raise _err(source, "label_rule", rule, "must be a mapping of thresholds")
@@ -296,9 +300,25 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
     sensor, platform = entry.get("sensor"), entry.get("platform")
     from .profiles import sequence_sensor
 
-    sequence_sensor(sensor, platform, base, source, path)  # SpecError names the file, key path and value
-    return SequenceSpec(scene=scene, frames=int(frames), seed=int(seed), params=dict(params), split=split,
-                        name=name, sensor=_plain(sensor), platform=_plain(platform))
+    block = sequence_sensor(sensor, platform, base, source, path)  # SpecError: file, key path and value
+    seq = SequenceSpec(scene=scene, frames=int(frames), seed=int(seed), params=dict(params), split=split,
+                       name=name, sensor=_plain(sensor), platform=_plain(platform))
+    return seq, block
+
+
+def _check_one_rig(blocks: list[dict], source: str) -> None:
+    """A dataset has one ``/sensors`` rig (the descriptors' sensor origins): refuse a spec whose
+    ``sensor:`` blocks give its sequences different mounts, rather than a dataset that cannot be
+    described (checked only when some sequence has a ``sensor:`` block, so older specs stay valid)."""
+    from .rig import Rig
+
+    first = Rig.from_dict(blocks[0], source)
+    for i, block in enumerate(blocks[1:], start=1):
+        rig = Rig.from_dict(block, source)
+        if rig.mounts.shape != first.mounts.shape or not np.allclose(rig.mounts, first.mounts):
+            raise _err(source, f"sequences[{i}].sensor", block.get("mounts", "five Lux"),
+                       f"its rig ({rig.n} sensors) differs from that of sequences[0] ({first.n}); a dataset "
+                       f"holds one rig (/sensors), generate the two as separate datasets")
 
 
 def _plain(value):
