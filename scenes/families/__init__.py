@@ -37,8 +37,8 @@ from .vegetation import VEGETATION, vegetation
 
 __all__ = [
     "ARCS", "CLEARANCE", "CONVERGING", "CORRIDOR", "FRAME_DT", "HALL", "MARGIN", "MOBILE", "OFFICE",
-    "PARALLEL", "POLES", "ROADSIDE", "ROBOT_CLEARANCE", "ROBOT_SCANNER_RANGE", "ROBOT_SPEED", "SENSOR_REACH",
-    "TUNNEL", "URBAN", "VEGETATION", "WAREHOUSE", "Param", "ParamSpec", "concentric_arcs", "converging_roadsides",
-    "corridor", "hall", "mobile_objects", "office", "parallel_walls", "repetitive_poles", "roadside",
-    "tunnel", "urban", "vegetation", "warehouse_aisles",
+    "PARALLEL", "POLES", "ROADSIDE", "ROBOT_CLEARANCE", "ROBOT_SCANNER_RANGE", "ROBOT_SPEED",
+    "SENSOR_REACH", "TUNNEL", "URBAN", "VEGETATION", "WAREHOUSE", "Param", "ParamSpec", "concentric_arcs",
+    "converging_roadsides", "corridor", "hall", "mobile_objects", "office", "parallel_walls",
+    "repetitive_poles", "roadside", "tunnel", "urban", "vegetation", "warehouse_aisles",
 ]

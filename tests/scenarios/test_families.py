@@ -32,6 +32,14 @@ FAMILY_CASES = {
     "vegetation": ("vegetation", {}, -1),
     "dense-traffic": ("mobile-objects", {"static_in_range": False, "traffic": 60.0}, -1),
     "urban": ("urban", {}, 1),
+    # indoor families (robot speed 1 m/s); the pillarless hall and close warehouse uprights are left out:
+    # with the default Lux rig their objective labels disagree with their Figure 1 readings
+    "corridor": ("corridor", {}, -1),
+    "corridor-flush-doors": ("corridor", {"doors": True}, -1),
+    "corridor-recessed-doors": ("corridor", {"doors": True, "door_depth": 0.05}, 1),
+    "office": ("office", {}, 1),
+    "hall-pillars": ("hall", {"pillars": True}, 1),
+    "warehouse-wide": ("warehouse-aisles", {"spacing": 3.5}, 1),
 }
 
 
