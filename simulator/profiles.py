@@ -1,13 +1,13 @@
 """Named sensor profiles and platform motion priors for dataset specs: the one home of their values.
 
-A sequence of a dataset spec (:mod:`simulator.spec`) may carry, for any scene family or scene file::
+A sequence of a dataset spec (:mod:`simulator.spec`) may carry, for any scene family or scene file, one
+of (the sequences of one dataset must share one rig, its ``/sensors``: a spec mixing rigs is refused)::
 
-    sequences:
-      - {scene: parallel-walls, frames: 50, sensor: sick-lms}                      # a profile
-      - {scene: tunnel, frames: 50, sensor: {profile: hokuyo-utm, range_noise: 0.05}}  # profile + overrides
-      - {scene: urban, frames: 50, sensor: {range_noise: 0.02, mounts: [[3.7, 0, 0]]}}  # settings only
-      - {scene: parallel-walls, frames: 50, sensor: sick-lms, platform: indoor-robot}  # a motion prior
-      - {scene: tunnel, frames: 50, platform: {max_speed: 20.0, odom_noise: 0.02}}
+    - {scene: parallel-walls, frames: 50, sensor: sick-lms}                        # a profile
+    - {scene: tunnel, frames: 50, sensor: {profile: hokuyo-utm, range_noise: 0.05}}  # profile + overrides
+    - {scene: urban, frames: 50, sensor: {range_noise: 0.02}}                       # settings only
+    - {scene: corridor, frames: 50, sensor: sick-lms, platform: indoor-robot}       # a motion prior
+    - {scene: tunnel, frames: 50, platform: {max_speed: 20.0, odom_noise: 0.02}}
 
 ``sensor:`` takes the keys of a scene's ``sensor:`` block (:class:`simulator.sensor.LuxConfig` and
 ``mounts``, validated the same way) and optionally ``profile``. A profile sets the rig and every sensor
