@@ -284,11 +284,13 @@ def test_presets_are_sized_like_table_1():
 
 
 def test_mixed_preset_holds_every_family_and_circuit_in_environments_apart_from_the_test_presets():
+    from scenes.families import CORRIDOR, HALL, OFFICE, WAREHOUSE
     from scenes.registry import FAMILIES
 
     mixed = load_spec("mixed")
     scenes = {s.scene for s in mixed.sequences}
-    assert scenes == set(FAMILIES)  # every family, mobile-objects included, and the three circuits
+    indoor = {spec.family for spec in (CORRIDOR, OFFICE, HALL, WAREHOUSE)}
+    assert scenes == set(FAMILIES) - indoor  # every car family, mobile-objects included, and the circuits
     for split in ("train", "test"):
         assert scenes == {s.scene for s in mixed.sequences if s.split == split}
     names = [s.name for s in mixed.sequences]
