@@ -67,6 +67,14 @@ class RealLabelConfig:
     small_radius : float, default 0.3
         Where the neighbourhood within ``normal_radius`` is not a line (a pole, a corner, clutter), the
         returns within this distance (at least 3, at most 8) give the normal instead, if they are a line.
+    normal_voxel : float, default 0.1
+        Normals are estimated on the scan thinned to one return per cell of this size (every return takes
+        its cell's normal): near the sensor returns are millimetres apart, and the nearest ``neighbours``
+        would otherwise span less than the range noise and quantization can steer.
+    link_max : float, default 0.6
+        A neighbourhood only holds returns of the return's own surface: its connected component when
+        returns closer than the detector's eq. 1 window (at most ``link_max``) are linked. Two walls of a
+        narrow corridor are then never one neighbourhood.
     max_flatness : float, default 0.05
         A neighbourhood gives a normal only if its minor/major eigenvalue ratio is below this.
     map_distance : float, default 3.0
@@ -94,6 +102,8 @@ class RealLabelConfig:
     neighbours: int = 96
     min_neighbours: int = 5
     small_radius: float = 0.3
+    link_max: float = 0.6
+    normal_voxel: float = 0.1
     max_flatness: float = 0.05
     map_distance: float = 3.0
     map_frames: int = 10
@@ -152,15 +162,24 @@ def estimate_normals(xy, origin=(0.0, 0.0), config: RealLabelConfig | None = Non
     angle_var = np.full(n, np.nan)
     if n < 3:
         return normal, incidence, angle_var
-    tree = cKDTree(xy)
-    nrm, ok, var = _pca_normals(xy, tree, cfg.normal_radius, int(cfg.neighbours), int(cfg.min_neighbours),
-                           cfg.max_flatness)
+    # normals are estimated on the scan thinned to one return per `normal_voxel` cell, so that a
+    # neighbourhood spans its radius even where returns are millimetres apart (near the sensor) and range
+    # noise and quantization would otherwise steer the principal axes; every return takes its cell's normal
+    cells = np.floor(xy / cfg.normal_voxel).astype(np.int64)
+    _, first, cell_of = np.unique(cells, axis=0, return_index=True, return_inverse=True)
+    thin = xy[first]
+    tree = cKDTree(thin)
+    surface = _surfaces(thin, origin, cfg.link_max)
+    nrm, ok, var = _pca_normals(thin, tree, surface, cfg.normal_radius, int(cfg.neighbours),
+                                int(cfg.min_neighbours), cfg.max_flatness)
     if not ok.all():  # small or curved objects (poles, corners, clutter): a normal from a close neighbourhood
         rest = np.flatnonzero(~ok)
-        n2, ok2, var2 = _pca_normals(xy, tree, cfg.small_radius, 8, 3, cfg.max_flatness, rows=rest)
+        n2, ok2, var2 = _pca_normals(thin, tree, surface, cfg.small_radius, 8, 3, cfg.max_flatness, rows=rest)
         nrm[rest[ok2]] = n2[ok2]
         var[rest[ok2]] = var2[ok2]
         ok[rest[ok2]] = True
+    cell_of = cell_of.reshape(-1)
+    nrm, ok, var = nrm[cell_of], ok[cell_of], var[cell_of]
     beam = xy - np.asarray(origin, dtype=np.float64)
     beam /= np.maximum(np.hypot(beam[:, 0], beam[:, 1]), 1e-12)[:, None]
     cos = np.abs(np.sum(nrm * beam, axis=1))
@@ -198,13 +217,23 @@ def estimated_crb(xy, origin=(0.0, 0.0), config: RealLabelConfig | None = None) 
 
 
 
-def _pca_normals(xy, tree, radius: float, k: int, min_count: int, max_flatness: float, rows=None):
-    """Minor principal axes of the neighbourhoods (within ``radius``, at most ``k``) of ``xy[rows]``."""
-    q = xy if rows is None else xy[rows]
+def _surfaces(xy: np.ndarray, origin, link_max: float) -> np.ndarray:
+    """Connected components (N,) of the returns, linked within the eq. 1 window capped at ``link_max``."""
+    from detector.cluster import cluster_points, windows
+
+    w = windows(xy, np.zeros(len(xy), np.int64), np.asarray([origin], dtype=np.float64), 0.3, 0.3)
+    return cluster_points(xy, np.minimum(w, link_max), 0)[0]
+
+
+def _pca_normals(xy, tree, surface, radius: float, k: int, min_count: int, max_flatness: float, rows=None):
+    """Minor principal axes of the neighbourhoods of ``xy[rows]``: the returns of the same ``surface``
+    within ``radius`` (at most the ``k`` nearest)."""
+    rows = np.arange(len(xy)) if rows is None else rows
+    q = xy[rows]
     k = min(k, len(xy))
     dist, idx = tree.query(q, k=k)
     dist, idx = dist.reshape(len(q), k), idx.reshape(len(q), k)
-    w = (dist <= radius).astype(np.float64)
+    w = ((dist <= radius) & (surface[idx] == surface[rows][:, None])).astype(np.float64)
     count = w.sum(axis=1)
     nb = xy[idx]
     mean = (nb * w[:, :, None]).sum(axis=1) / np.maximum(count, 1.0)[:, None]

@@ -155,11 +155,30 @@ def evaluate(
     for m in methods:
         if progress is not None:
             progress(m)
-        model = fit_method(train, m, (params or {}).get(m))
+        tr, tests_m = _columns_for(m, train, tests)
+        model = fit_method(tr, m, (params or {}).get(m))
         ev.models[m] = model
-        for t in tests:
-            ev.outcomes[(m, t.name)] = Outcome(m, t.name, model.predict(t.X), model.score(t.X), t.y, t.family)
+        for name, t in tests_m.items():
+            ev.outcomes[(m, name)] = Outcome(m, name, model.predict(t.X), model.score(t.X), t.y, t.family)
     return ev
+
+
+def _columns_for(method: str, train: LearningSet, tests: list[LearningSet]):
+    """The training set and the test sets (by name) with the columns ``method`` reads: a physics baseline's
+    own (:data:`detector.learn.methods.METHOD_COLUMNS`), every other method all but the physics columns."""
+    from ..learn.methods import METHOD_COLUMNS
+    from ..physics import PHYSICS_NAMES
+
+    cols = METHOD_COLUMNS.get(method) or tuple(c for c in train.columns if c not in PHYSICS_NAMES)
+    missing = [c for c in cols if c not in train.columns]
+    if missing:
+        raise InputError(
+            f"method {method!r} reads the column {missing[0]!r}, which the training set lacks; "
+            f"load it with physics=True (slamfd evaluate --baselines)"
+        )
+    if tuple(cols) == tuple(train.columns):
+        return train, {t.name: t for t in tests}
+    return train.select(cols), {t.name: t.select(cols) for t in tests}
 
 
 # ---------------------------------------------------------------------------------------------- tables

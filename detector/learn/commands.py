@@ -21,17 +21,25 @@ def dataset_arg(text: str):
     return path, split
 
 
-def load_set(text: str, columns=None, progress: bool = False):
+def load_set(text: str, columns=None, progress: bool = False, physics: bool = False):
     """Load ``PATH[:SPLIT]`` as a learning set named after the dataset (and the split)."""
     from dataclasses import replace
 
     from .data import load_learning_set
 
     path, split = dataset_arg(text)
-    ls = load_learning_set(path, columns=columns, progress=progress)
+    ls = load_learning_set(path, progress=progress, physics=physics)
+    if columns is not None:
+        from ..physics import PHYSICS_NAMES
+
+        ls = ls.select([*_split_columns(columns), *(PHYSICS_NAMES if physics else ())])
     if split:
         ls = replace(ls.of_split(split), name=f"{ls.name} {split}")
     return ls
+
+
+def _split_columns(columns) -> list[str]:
+    return [c.strip() for c in columns.split(",")] if isinstance(columns, str) else list(columns)
 
 
 def _train(args) -> int:
@@ -79,11 +87,15 @@ def _predict(args) -> int:
 
 def _evaluate(args) -> int:
     from ..experiments.evaluate import evaluate, tables, write_evaluation
+    from .methods import BASELINES
 
     methods = _methods(args.methods)
+    if args.baselines:
+        methods += [b for b in BASELINES if b not in methods]
+    physics = any(m in BASELINES for m in methods)
     say = None if args.quiet else (lambda m: print(f"evaluate: {m}", file=sys.stderr))
-    train = load_set(args.train, args.columns, progress=not args.quiet)
-    tests = [load_set(t, args.columns, progress=not args.quiet) for t in args.test]
+    train = load_set(args.train, args.columns, progress=not args.quiet, physics=physics)
+    tests = [load_set(t, args.columns, progress=not args.quiet, physics=physics) for t in args.test]
     ev = evaluate(train, tests, methods, progress=say)
     written = write_evaluation(ev, args.out)
     print(tables(ev).items[1][4])  # Table II
@@ -181,6 +193,12 @@ def register(subparsers) -> None:
         "--methods", default=None, metavar="M1,M2", help=f"methods (default all: {','.join(METHODS)})"
     )
     p.add_argument("--columns", default=None, metavar="d1,d5,...", help="descriptor columns (default all 20)")
+    p.add_argument(
+        "--baselines",
+        action="store_true",
+        help="add the physics baselines: observability (Cramér-Rao bound from estimated normals) and "
+        "degeneracy (Zhang's degeneracy factor), computed from the scans",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress")
     p.set_defaults(func=_evaluate)
 

@@ -16,6 +16,7 @@ from scenes.errors import InputError
 
 from ..config import DetectorConfig
 from ..descriptors import DESCRIPTOR_NAMES
+from ..physics import PHYSICS_NAMES
 
 
 @dataclass(frozen=True)
@@ -141,8 +142,45 @@ def dataset_descriptors(ds, config: DetectorConfig, progress: bool = False) -> n
     return compute_descriptors(ds, config, progress=progress)
 
 
+def dataset_physics(ds, progress: bool = False) -> np.ndarray:
+    """The physics descriptors (F, 3) of the open dataset ``ds`` (:mod:`detector.physics`), seen from the
+    sensor of a single-sensor rig, or from the vehicle origin for a rig of several sensors, with the range
+    noise of the stored sensor settings (default 0.03 m)."""
+    import yaml
+
+    from ..physics import PhysicsDescriptors
+
+    origin, sigma_r = (0.0, 0.0), 0.03
+    try:
+        mounts = np.asarray(ds.sensors.get("mount_poses"), dtype=np.float64).reshape(-1, 3)
+        if len(mounts) == 1:
+            origin = (float(mounts[0, 0]), float(mounts[0, 1]))
+    except (TypeError, ValueError):  # no rig stored, or one of several sensors: the vehicle origin
+        pass
+    try:
+        settings = yaml.safe_load(str(ds.sensors.get("settings", "")) or "{}")
+        if isinstance(settings, dict) and isinstance(settings.get("range_noise"), (int, float)):
+            sigma_r = float(settings["range_noise"])
+    except yaml.YAMLError:
+        pass
+    tr = PhysicsDescriptors(sigma_r=sigma_r)
+    out = np.zeros((len(ds), 3))
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(ds), unit="frame", desc="physics", leave=False)
+    for start, scans in ds.iter_scans(batch=512):
+        out[start : start + len(scans)] = tr.transform(scans, [origin] * len(scans))
+        if bar is not None:
+            bar.update(len(scans))
+    if bar is not None:
+        bar.close()
+    return out
+
+
 def load_learning_set(
-    path, config: DetectorConfig | None = None, columns=None, progress: bool = False
+    path, config: DetectorConfig | None = None, columns=None, progress: bool = False, physics: bool = False
 ) -> LearningSet:
     """Open a dataset and return it as a :class:`LearningSet`.
 
@@ -153,6 +191,8 @@ def load_learning_set(
         used only if they were computed with this config; otherwise they are computed here.
     columns : descriptor column names to keep (a list, or a comma-separated string); default all 20.
     progress : show a progress bar while computing descriptors.
+    physics : also compute the physics descriptors (:data:`detector.physics.PHYSICS_NAMES`, for the
+        physics baselines) and append them as columns.
 
     Raises
     ------
@@ -164,6 +204,8 @@ def load_learning_set(
     cfg = config or DetectorConfig()
     with open_dataset(path) as ds:
         X = dataset_descriptors(ds, cfg, progress=progress)
+        if physics:
+            X = np.c_[X, dataset_physics(ds, progress=progress)]
         y = np.asarray(ds.frames["label"], dtype=np.int64)
         seq = np.asarray(ds.frames["sequence"], dtype=np.int64)
         family = np.array([_text(f) for f in ds.frames["family"]], dtype=object)
@@ -186,7 +228,7 @@ def load_learning_set(
         path=str(path),
         X=X,
         y=y,
-        columns=DESCRIPTOR_NAMES,
+        columns=DESCRIPTOR_NAMES + (PHYSICS_NAMES if physics else ()),
         groups=seq,
         sequence_names=names,
         family=family,

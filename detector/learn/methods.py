@@ -16,6 +16,9 @@ Every method maps the descriptor columns of a frame to a decision (+1 favorable,
    ================  =================================================================================
 
 3. ``hgb``: histogram gradient boosting, beside the paper's five.
+4. The physics baselines ``observability`` (Censi's Cramér-Rao bound from estimated normals) and
+   ``degeneracy`` (Zhang, Kaess & Singh's degeneracy factor), which read the physics descriptors of
+   :mod:`detector.physics` instead of the paper's 20 (:data:`METHOD_COLUMNS`).
 
 Scaling. The descriptors are non-negative counts, cardinals, an angle and a distance, with heavy tails (a
 vegetation frame has thousands of points, a tunnel a few hundred). The models that are sensitive to
@@ -53,6 +56,7 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from scenes.errors import InputError
 
+from ..physics import DegeneracyClassifier, ObservabilityClassifier
 from ..rules import FAILURE, FAVORABLE, RuleClassifier
 
 
@@ -75,7 +79,6 @@ class SignedLog1p(TransformerMixin, BaseEstimator):
         check_is_fitted(self, "n_features_in_")
         X = validate_data(self, X, reset=False, dtype=np.float64)
         return np.sign(X) * np.log1p(np.abs(X))
-
 
 
 def _scaled(model) -> Pipeline:
@@ -179,11 +182,20 @@ FACTORIES: dict[str, Callable] = {
     "forest": _forest,
     "adaboost": _adaboost,
     "hgb": _hgb,
+    "observability": ObservabilityClassifier,
+    "degeneracy": DegeneracyClassifier,
 }
 #: The methods that learn, in the order of the paper's Table II (then ``hgb``).
 LEARNERS: tuple[str, ...] = ("logistic", "mlp", "forest", "ensemble-mlp", "adaboost", "hgb")
 #: Every method, the rules first, as the columns of Table II.
 METHODS: tuple[str, ...] = ("rules", *LEARNERS)
+#: The physics baselines (:mod:`detector.physics`): they read the physics descriptors, not the paper's 20.
+BASELINES: tuple[str, ...] = ("observability", "degeneracy")
+#: The columns a method reads when it does not read the descriptor columns it is given.
+METHOD_COLUMNS: dict[str, tuple[str, ...]] = {
+    "observability": ObservabilityClassifier.columns,
+    "degeneracy": DegeneracyClassifier.columns,
+}
 #: Display names, as in the paper's tables.
 TITLES = {
     "rules": "Inference Rules",
@@ -193,6 +205,8 @@ TITLES = {
     "ensemble-mlp": "Ensemble MLP",
     "adaboost": "Adaptive Boosting",
     "hgb": "Gradient Boosting",
+    "observability": "Observability (CRB)",
+    "degeneracy": "Degeneracy factor",
 }
 
 #: Hyper-parameter grids searched by :func:`detector.learn.cv.tune` (keyword arguments of the factories).
@@ -213,13 +227,15 @@ DEFAULTS: dict[str, dict] = {
     "forest": {"min_samples_leaf": 10, "max_features": "sqrt"},
     "adaboost": {"max_depth": 3, "learning_rate": 1.0},
     "hgb": {"learning_rate": 0.1, "max_leaf_nodes": 63},
+    "observability": {},
+    "degeneracy": {},
 }
 
 
 def check_method(name: str) -> str:
     """Return ``name`` if it is a method, else raise an error that lists the methods."""
     if name not in FACTORIES:
-        raise InputError(f"unknown method {name!r}; methods: {', '.join(METHODS)}")
+        raise InputError(f"unknown method {name!r}; methods: {', '.join(FACTORIES)}")
     return name
 
 
@@ -254,7 +270,7 @@ def failure_score(estimator, X) -> np.ndarray:
     ndarray of shape (n,), float64.
     """
     classes = list(getattr(estimator, "classes_", [FAILURE, FAVORABLE]))
-    if hasattr(estimator, "predict_proba") and not isinstance(estimator, RuleClassifier):
+    if hasattr(estimator, "predict_proba") and not isinstance(estimator, RuleClassifier):  # the learners
         proba = estimator.predict_proba(X)
         if FAILURE in classes:
             return np.asarray(proba[:, classes.index(FAILURE)], dtype=np.float64)

@@ -43,6 +43,8 @@ SUFFIX = ".skops"
 #: scikit-learn's estimators): this package's own transformers and the learners' fitted internals.
 TRUSTED: tuple[str, ...] = (
     "detector.learn.methods.SignedLog1p",
+    "detector.physics.DegeneracyClassifier",
+    "detector.physics.ObservabilityClassifier",
     "detector.rules.RuleClassifier",
     "sklearn.ensemble._hist_gradient_boosting.predictor.TreePredictor",
     "sklearn.neural_network._stochastic_optimizers.AdamOptimizer",
@@ -141,8 +143,12 @@ def save_model(model: Model, path) -> Path:
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
         # deflated: tree ensembles store many small arrays (AdaBoost of 300 trees: 7.6 MB stored, 0.6 MB so)
-        sio.dump({"estimator": model.estimator, "meta": model.meta()}, tmp, compression=zipfile.ZIP_DEFLATED,
-                 compresslevel=9)
+        sio.dump(
+            {"estimator": model.estimator, "meta": model.meta()},
+            tmp,
+            compression=zipfile.ZIP_DEFLATED,
+            compresslevel=9,
+        )
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)

@@ -99,9 +99,15 @@ def predict_dataset(path, model: Model, progress: bool = False) -> Predictions:
     """
     from simulator.dataset import open_dataset
 
+    from ..physics import PHYSICS_NAMES
+    from .data import dataset_physics
+
     with open_dataset(path) as ds:
         X = dataset_descriptors(ds, model.config, progress=progress)
-    X = X[:, column_indices(model.columns, DESCRIPTOR_NAMES)]
+        names = DESCRIPTOR_NAMES
+        if any(c in PHYSICS_NAMES for c in model.columns):
+            X, names = np.c_[X, dataset_physics(ds, progress=progress)], DESCRIPTOR_NAMES + PHYSICS_NAMES
+    X = X[:, column_indices(model.columns, names)]
     return Predictions(model.predict(X), model.score(X), model.method)
 
 
