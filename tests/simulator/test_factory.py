@@ -275,8 +275,8 @@ def test_plan_shards_covers_every_frame_once():
 
 
 def test_presets_are_sized_like_table_1():
-    assert presets() == ("amsterdam", "fd", "kitti01", "mixed", "plaisir")
-    sizes = {name: load_spec(name).total_frames for name in presets() if name != "mixed"}
+    assert presets() == ("amsterdam", "fd", "indoor", "kitti01", "mixed", "plaisir")
+    sizes = {name: load_spec(name).total_frames for name in presets() if name not in ("mixed", "indoor")}
     assert sizes == {"fd": 18971, "plaisir": 20501, "amsterdam": 15911, "kitti01": 1101}
     assert [s.scene for s in load_spec("plaisir").sequences] == ["plaisir-like"]
     assert [s.scene for s in load_spec("amsterdam").sequences] == ["amsterdam-like"]
@@ -299,6 +299,36 @@ def test_mixed_preset_holds_every_family_and_circuit_in_environments_apart_from_
     assert len(seeds) == len(mixed.sequences)  # every environment is its own instance
     others = {s.seed for name in ("fd", "plaisir", "amsterdam", "kitti01") for s in load_spec(name).sequences}
     assert not seeds & others  # no environment of an evaluation preset is in the training mix
+
+
+def test_indoor_preset_is_seen_by_one_180_degree_scanner_on_a_robot(tmp_path):
+    from scenes.families import CORRIDOR, HALL, OFFICE, WAREHOUSE
+    from simulator.dataset import open_dataset
+    from simulator.factory import generate
+
+    spec = load_spec("indoor")
+    indoor = {s.family for s in (CORRIDOR, OFFICE, HALL, WAREHOUSE)}
+    assert indoor <= {s.scene for s in spec.sequences}
+    assert {s.scene for s in spec.sequences if s.split == "test"} == {s.scene for s in spec.sequences}
+    presets_ = ("fd", "mixed", "plaisir", "amsterdam", "kitti01")
+    others = {s.seed for name in presets_ for s in load_spec(name).sequences}
+    assert not {s.seed for s in spec.sequences} & others
+    out = tmp_path / "indoor.h5"
+    generate(load_spec("indoor", scale=1 / 60), out, progress=False)  # one frame a sequence
+    with open_dataset(out) as ds:
+        assert len(ds) == len(spec.sequences)
+        np.testing.assert_allclose(ds.sensors["mount_poses"], [[0.2, 0.0, 0.0]])
+        seen = 0
+        for k in range(len(ds)):
+            f = ds.frame(k, ["angle", "sensor"])
+            deg = np.degrees(f["angle"])
+            if len(deg) == 0:  # an open hall: nothing in range
+                continue
+            seen += 1
+            assert set(np.unique(f["sensor"])) == {0}
+            assert deg.min() >= -90 - 1e-3 and deg.max() <= 90 + 1e-3
+            np.testing.assert_allclose(deg, np.round(deg), atol=1e-3)  # 1 degree beams
+        assert seen >= 0.9 * len(ds)
 
 
 def test_fd_preset_splits_environments_four_fifths_one_fifth():
