@@ -18,7 +18,7 @@ from pathlib import Path
 from scenes.errors import DatasetError
 
 from ..config import DetectorConfig
-from ..learn.data import LearningSet, load_learning_set
+from ..learn.data import LearningSet, load_learning_set, same_config
 from ..learn.methods import METHODS
 from .evaluate import Evaluation, evaluate, write_evaluation
 
@@ -60,10 +60,12 @@ def ensure_dataset(
     spec = load_spec(preset, seed=seed, scale=scale)
     name = Path(preset).stem if Path(preset).suffix in (".yaml", ".yml") else preset
     path = dataset_path(data_dir, name, scale, seed)
+    cfg = config or DetectorConfig()
     if path.exists():
         with open_dataset(path) as ds:
             stored = str(ds.attrs.get("spec", ""))
-            has_desc = ds.descriptors is not None
+            desc = ds.descriptors
+        has_desc = desc is not None and same_config(desc[2], cfg)
         if stored != spec.to_yaml():
             raise DatasetError(
                 f"{path}: made from another spec than {preset} at scale {scale:g}; delete it "
@@ -75,25 +77,11 @@ def ensure_dataset(
             log(f"generating {preset} (scale {scale:g}, {spec.total_frames} frames) into {path}")
         generate(spec, path, workers=workers, resume=resume, progress=progress)
         has_desc = False
-    cfg = config or DetectorConfig()
-    if not has_desc or not _stored_config_is(path, cfg):
+    if not has_desc:
         if log:
             log(f"computing the 20 descriptors of {path.name}")
         describe_dataset(path, cfg, progress=progress)
     return path
-
-
-def _stored_config_is(path: Path, cfg: DetectorConfig) -> bool:
-    from simulator.dataset import open_dataset
-
-    with open_dataset(path) as ds:
-        stored = ds.descriptors
-    if stored is None:
-        return False
-    try:
-        return DetectorConfig.from_yaml(stored[2]) == cfg
-    except Exception:
-        return False
 
 
 @dataclass

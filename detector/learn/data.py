@@ -137,7 +137,7 @@ def dataset_descriptors(ds, config: DetectorConfig, progress: bool = False) -> n
     """The 20 descriptors (F, 20) of the open dataset ``ds``: the stored ones when ``slamfd describe``
     computed them with ``config``, else computed now (and not stored)."""
     stored = ds.descriptors
-    if stored is not None and tuple(stored[1]) == DESCRIPTOR_NAMES and _same_config(stored[2], config):
+    if stored is not None and tuple(stored[1]) == DESCRIPTOR_NAMES and same_config(stored[2], config):
         return np.asarray(stored[0], dtype=np.float64)
     return compute_descriptors(ds, config, progress=progress)
 
@@ -243,7 +243,8 @@ def _text(v) -> str:
     return v.decode() if isinstance(v, bytes) else str(v)
 
 
-def _same_config(yaml_text: str, cfg: DetectorConfig) -> bool:
+def same_config(yaml_text: str, cfg: DetectorConfig) -> bool:
+    """Whether a stored detector config YAML is ``cfg`` (an unreadable one is not)."""
     try:
         return DetectorConfig.from_yaml(yaml_text) == cfg
     except Exception:  # stored by an older or foreign config schema: recompute

@@ -32,6 +32,7 @@ import numpy as np
 import yaml
 
 from scenes.errors import SlamfdError
+from simulator.dataset import dumps_yaml
 
 from ..config import DetectorConfig
 from .methods import failure_score
@@ -106,23 +107,13 @@ class Model:
         return {
             "format": FORMAT,
             "method": self.method,
-            "params": yaml.safe_dump(_plain(self.params)),
+            "params": dumps_yaml(self.params),
             "columns": list(self.columns),
             "config": self.config_yaml,
             "spec_hash": self.spec_hash,
-            "trained_on": yaml.safe_dump(_plain(self.trained_on), sort_keys=False),
+            "trained_on": dumps_yaml(self.trained_on),
             "slamfd_version": self.version,
         }
-
-
-def _plain(obj):
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    return obj
 
 
 def package_version() -> str:
