@@ -26,6 +26,7 @@ COMMAND_MODULES = (
     "detector.experiments.ablate_commands",
     "detector.experiments.quickstart_commands",
     "realdata.commands",
+    "slam.commands",
 )
 
 EXIT_ERROR = 2
