@@ -36,3 +36,22 @@ def key_error(source: str, path: str, value: object, problem: str) -> SceneError
     'a.yaml: static[2].radius: must be > 0, but was -1.0'
     """
     return SceneError(f"{source}: {path}: {problem}, but was {value!r}")
+
+
+def did_you_mean(name: object, valid) -> str:
+    """The hint ``"did you mean 'x'? "`` for the valid name nearest ``name``, or ``""`` when none is near.
+
+    Every unknown-key message of slamfd (scene, spec, label rule, sensor and detector config keys) puts
+    it before the list of valid names.
+
+    Examples
+    --------
+    >>> did_you_mean("match_rotaton", ["match_translation", "match_rotation_deg"])
+    "did you mean 'match_rotation_deg'? "
+    >>> did_you_mean("zzz", ["frames", "seed"])
+    ''
+    """
+    import difflib
+
+    close = difflib.get_close_matches(str(name), [str(v) for v in valid], n=1)
+    return f"did you mean {close[0]!r}? " if close else ""

@@ -42,6 +42,7 @@ import json
 import os
 from collections.abc import Iterator, Mapping
 from pathlib import Path
+from typing import NamedTuple
 
 import h5py
 import numpy as np
@@ -356,33 +357,105 @@ def _text(value) -> str:
     return value.decode() if isinstance(value, bytes) else str(value)
 
 
-class _FrameTable(Mapping):
-    """``ds.frames[col]``: a whole per-frame column as an array (concatenated over shards, cached)."""
+#: Per-frame columns the reader derives from stored ones: name -> (stored column, its index in the last axis).
+#: They give every label signal its own name, the one the label rule, ``slamfd info`` and the docs use.
+DERIVED_COLUMNS: dict[str, tuple[str, int]] = {
+    "match_translation": ("match_error", 0),
+    "match_rotation": ("match_error", 1),
+}
+#: The label signals by name, as :attr:`Dataset.signals` returns them: name -> unit.
+SIGNAL_UNITS = {"crb_sigma_xy": "m", "crb_sigma_yaw": "rad", "ambiguity": "",
+                "match_translation": "m", "match_rotation": "rad"}
+
+
+class Descriptors(NamedTuple):
+    """The descriptors stored in a dataset by :meth:`Dataset.write_descriptors` (``slamfd describe``).
+
+    Attributes
+    ----------
+    values : ndarray of shape (F, D), float64, one row a frame (D = 20 for the paper's ``d1`` ... ``d20``).
+    names : list of D column names.
+    config : the YAML text of the detector configuration that computed them.
+    """
+
+    values: np.ndarray
+    names: list
+    config: str
+
+
+def _as_str(arr: np.ndarray) -> np.ndarray:
+    """A fixed-width bytes column as ``str`` (numpy ``U``), so ``frames["family"] == "tunnel"`` works."""
+    if arr.dtype.kind == "S":
+        return np.char.decode(arr, "utf-8")
+    if arr.dtype.kind == "O":
+        return np.array([_text(v) for v in arr], dtype=str)
+    return arr
+
+
+class FrameTable:
+    """``ds.frames``: the per-frame table. ``ds.frames[col]`` is a whole column as an array (concatenated
+    over shards, cached); ``len(ds.frames) == len(ds)``, the number of frames (rows).
+
+    Iterating gives the column names (as a pandas table does): the stored :data:`FRAME_COLUMNS`,
+    ``beam_offset`` (F + 1), any extra stored column, and the derived ``match_translation`` (m) and
+    ``match_rotation`` (rad), the two columns of ``match_error``, plus ``split`` (str, the split of each
+    frame's sequence). String columns come back as ``str`` arrays, never bytes.
+    """
 
     def __init__(self, ds: Dataset):
         self._ds = ds
         self._cache: dict[str, np.ndarray] = {}
+
+    @property
+    def columns(self) -> list[str]:
+        """The column names, stored first, then derived."""
+        parts = self._ds._parts
+        extra = []
+        if parts:
+            common = set.intersection(*(set(p.file["frames"].keys()) for p in parts))
+            extra = sorted(common - set(FRAME_COLUMNS) - {"beam_offset"})
+        return [*FRAME_COLUMNS, "beam_offset", *extra, *DERIVED_COLUMNS, "split"]
 
     def __getitem__(self, col: str) -> np.ndarray:
         if col not in self._cache:
             parts = self._ds._parts
             if col == "beam_offset":
                 arr = np.concatenate([[0]] + [p.beam0 + p.offset[1:] for p in parts]).astype(np.int64)
-            elif col in FRAME_COLUMNS or all(col in p.file["frames"] for p in parts):
+            elif col in DERIVED_COLUMNS:
+                base, i = DERIVED_COLUMNS[col]
+                arr = self[base][:, i]
+            elif col == "split":
+                return self._ds.split_of_frames()
+            elif col in FRAME_COLUMNS or (parts and all(col in p.file["frames"] for p in parts)):
                 arr = np.concatenate([p.read("frames", col) for p in parts]) if parts else np.zeros(0)
+                arr = _as_str(arr)
             else:
                 raise KeyError(f"no frame column {col!r}; columns: {', '.join(self)}")
             self._cache[col] = arr
         return self._cache[col]
 
+    def __contains__(self, col) -> bool:
+        return col in self.columns
+
     def __iter__(self):
-        return iter([*FRAME_COLUMNS, "beam_offset"])
+        return iter(self.columns)
+
+    def keys(self) -> list[str]:
+        """The column names (as :attr:`columns`)."""
+        return self.columns
 
     def __len__(self) -> int:
-        return len(FRAME_COLUMNS) + 1
+        return len(self._ds)
+
+    def __repr__(self) -> str:
+        return f"FrameTable({len(self)} frames; columns: {', '.join(self.columns)})"
 
     def _invalidate(self, col: str) -> None:
         self._cache.pop(col, None)
+
+
+#: The former private name of :class:`FrameTable`.
+_FrameTable = FrameTable
 
 
 class Dataset:
@@ -443,12 +516,26 @@ class Dataset:
             raise DatasetError(f"{self.path}: no such dataset")
         self._frame0 = np.array([p.frame0 for p in self._parts] + [sum(p.frames for p in self._parts)])
         self._recent: list[_Part] = []
-        self.frames = _FrameTable(self)
+        self.frames = FrameTable(self)
         try:
             self._check_tables()
         except BaseException:
             self.close()
             raise
+        self._fill_families()
+
+    def _fill_families(self) -> None:
+        """A sequence made from a scene file was stored with family ``''`` by earlier versions while its
+        frames carry the scene's name: give the sequence the family of its first frame, so that
+        ``/sequences`` and ``/frames`` agree in datasets of every version."""
+        blank = [i for i, row in enumerate(self.sequences) if not row["family"]]
+        if not blank or not len(self):
+            return
+        seq, fam = self.frames["sequence"], self.frames["family"]
+        first = {int(i): int(k) for i, k in zip(*np.unique(seq, return_index=True), strict=True)}
+        for i in blank:
+            if i in first:
+                self.sequences[i] = {**self.sequences[i], "family": str(fam[first[i]])}
 
     def _check_tables(self) -> None:
         """Refuse a dataset whose root attributes or sequence indices do not hold together."""
@@ -484,12 +571,16 @@ class Dataset:
 
     def split_of_frames(self) -> np.ndarray:
         """(F,) str array, the split (``train``, ``test`` or empty) of every frame's sequence."""
-        splits = np.array([s["split"] for s in self.sequences] or [""], dtype=object)
-        return splits[self.frames["sequence"]] if len(self) else np.zeros(0, dtype=object)
+        splits = np.array([s["split"] for s in self.sequences] or [""], dtype=str)
+        return splits[self.frames["sequence"]] if len(self) else np.zeros(0, dtype=str)
 
+    @property
     def signals(self) -> dict[str, np.ndarray]:
-        """The stored label signals as a dict of per-frame arrays (``match_error`` is (F, 2))."""
-        return {k: self.frames[k] for k in SIGNALS}
+        """The label signals by name, each (F,) float64: ``crb_sigma_xy`` (m), ``crb_sigma_yaw`` (rad),
+        ``ambiguity``, ``match_translation`` (m) and ``match_rotation`` (rad) (:data:`SIGNAL_UNITS`).
+        This is the dict :meth:`simulator.labels.LabelRule.apply` takes; the two match signals are stored
+        together as the ``match_error`` (F, 2) column."""
+        return {k: self.frames[k] for k in SIGNAL_UNITS}
 
     # ------------------------------------------------------------------------------------ beams
     def _touch(self, part: _Part) -> _Part:
@@ -598,8 +689,9 @@ class Dataset:
             f.flush()
 
     @property
-    def descriptors(self):
-        """``(values (F, D), names, config_yaml)`` stored by :meth:`write_descriptors`, or None."""
+    def descriptors(self) -> Descriptors | None:
+        """The :class:`Descriptors` (``values`` (F, D), ``names``, ``config``) stored by
+        :meth:`write_descriptors`, or None when ``slamfd describe`` has not run."""
         if self.path.is_dir():
             if not self._desc_path.exists():
                 return None
@@ -634,7 +726,7 @@ def _get_descriptors(f: h5py.File):
     if "descriptors" not in f:
         return None
     g = f["descriptors"]
-    return g["values"][()], [_text(n) for n in g.attrs["names"]], _text(g.attrs["config"])
+    return Descriptors(g["values"][()], [_text(n) for n in g.attrs["names"]], _text(g.attrs["config"]))
 
 
 def _attr(value):
@@ -664,8 +756,12 @@ def open_dataset(path, mode: str = "r") -> Dataset:
 
 
 def signals_of(frames: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The label-signal columns of ``frames`` as the dict :meth:`LabelRule.apply` takes."""
-    return {k: np.asarray(frames[k]) for k in SIGNALS}
+    """The label-signal columns of ``frames`` (stored columns, with ``match_error`` (F, 2)) as the dict
+    :meth:`LabelRule.apply` takes, by name (:data:`SIGNAL_UNITS`)."""
+    out = {k: np.asarray(frames[k]) for k in SIGNALS if k != "match_error"}
+    merr = np.asarray(frames["match_error"])
+    out["match_translation"], out["match_rotation"] = merr[..., 0], merr[..., 1]
+    return out
 
 
 def dumps_yaml(obj) -> str:
@@ -702,48 +798,76 @@ def dataset_info(path) -> dict:
 
     Returns
     -------
-    dict with ``path``, ``frames``, ``beams``, ``seed``, ``label_rule`` (YAML), ``all`` (counts),
-    ``splits`` (split -> counts, only splits that occur, empty split named ``-``), ``families``
-    (per-frame family -> counts), ``sequences`` (list of rows with ``name``, ``family``, ``split`` and
-    the counts), ``signals`` (signal -> ``{"q": {quantile: value}, "nan": count}``, the match error as
-    ``match_translation`` and ``match_rotation``) and ``failing`` (signal group -> frames it fails under
-    the stored rule).
+    dict with ``path``, ``frames``, ``beams``, ``seed``, ``label_rule`` (the stored rule as a mapping;
+    ``label_rule_yaml`` its YAML), ``descriptors`` (None, or ``{"names", "config"}`` of the stored
+    descriptors), ``all`` (counts), ``splits`` (split -> counts, only splits that occur, empty split
+    named ``-``), ``families`` (per-frame family -> counts), ``sequences`` (list of rows with ``name``,
+    ``family``, ``split`` and the counts), ``signals`` (signal name of :data:`SIGNAL_UNITS` ->
+    ``{"unit", "q": {quantile: value}, "nan": count}``) and ``failing`` (signal group ``crb``,
+    ``ambiguity``, ``match`` -> frames it fails under the stored rule). Counts are
+    ``{"failure", "favorable", "total"}``. Every value is plain JSON data.
     """
+    from simulator.labels import LabelRule
+
     with open_dataset(path) as ds:
         labels = ds.frames["label"]
         seq = ds.frames["sequence"]
-        fam = np.array([f.decode() if isinstance(f, bytes) else str(f) for f in ds.frames["family"]])
-        split = ds.split_of_frames()
-        sig = ds.signals()
-        info = {"path": str(ds.path), "frames": len(ds), "beams": ds.n_beams, "seed": ds.attrs.get("seed"),
-                "label_rule": ds.attrs.get("label_rule", ""), "all": _counts(labels)}
+        fam = ds.frames["family"]
+        split = ds.frames["split"]
+        sig = ds.signals
+        rule_yaml = ds.attrs.get("label_rule", "") or ""
+        rule = LabelRule.from_yaml(rule_yaml or "{}", f"{path}: label_rule")
+        desc = ds.descriptors
+        seed = ds.attrs.get("seed")
+        info = {"path": str(ds.path), "frames": len(ds), "beams": ds.n_beams,
+                "seed": int(seed) if seed is not None else None, "label_rule": rule.to_dict(),
+                "label_rule_yaml": rule_yaml,
+                "descriptors": None if desc is None else {"names": list(desc.names), "config": desc.config},
+                "all": _counts(labels)}
         info["splits"] = {(s or "-"): _counts(labels[split == s]) for s in ("train", "test", "")
                           if np.any(split == s)}
         info["families"] = {f: _counts(labels[fam == f]) for f in sorted(set(fam.tolist()))}
         info["sequences"] = [{"name": row["name"], "family": row["family"], "split": row["split"],
                               **_counts(labels[seq == i])} for i, row in enumerate(ds.sequences)]
-        named = {"crb_sigma_xy": sig["crb_sigma_xy"], "crb_sigma_yaw": sig["crb_sigma_yaw"],
-                 "ambiguity": sig["ambiguity"], "match_translation": sig["match_error"][:, 0],
-                 "match_rotation": sig["match_error"][:, 1]}
         info["signals"] = {}
-        for name, v in named.items():
+        for name, v in sig.items():
             ok = v[np.isfinite(v)]
             q = np.quantile(ok, QUANTILES) if len(ok) else np.full(len(QUANTILES), np.nan)
-            info["signals"][name] = {"q": dict(zip(QUANTILES, q.tolist(), strict=True)),
+            info["signals"][name] = {"unit": SIGNAL_UNITS[name],
+                                     "q": dict(zip(QUANTILES, q.tolist(), strict=True)),
                                      "nan": int(len(v) - len(ok))}
-        info["failing"] = {}
-        try:
-            from simulator.labels import LabelRule
-
-            rule = LabelRule.from_yaml(info["label_rule"] or "{}", f"{path}: label_rule")
-            info["failing"] = {k: int(np.sum(v)) for k, v in rule.failures(sig).items()}
-        except ImportError:  # pragma: no cover - the labeler is part of the package
-            pass
+        info["failing"] = {k: int(np.sum(v)) for k, v in rule.failures(sig).items()}
     return info
 
 
-def format_info(info: dict) -> str:
-    """The text ``slamfd info`` prints for :func:`dataset_info`."""
+def info_json(info: dict) -> str:
+    """:func:`dataset_info` as JSON text (``slamfd info --json``); NaN quantiles become null."""
+
+    def clean(obj):
+        if isinstance(obj, dict):
+            return {str(k): clean(v) for k, v in obj.items()}
+        if isinstance(obj, list):
+            return [clean(v) for v in obj]
+        if isinstance(obj, float) and not np.isfinite(obj):
+            return None
+        return obj
+
+    return json.dumps(clean(info), indent=1)
+
+
+#: The signal group of each label signal (the keys of :meth:`simulator.labels.LabelRule.failures`).
+SIGNAL_GROUPS = {"crb_sigma_xy": "crb", "crb_sigma_yaw": "crb", "ambiguity": "ambiguity",
+                 "match_translation": "match", "match_rotation": "match"}
+
+
+def format_info(info: dict, by: str = "sequence") -> str:
+    """The text ``slamfd info`` prints for :func:`dataset_info`.
+
+    ``by`` chooses the last counts table: ``"sequence"`` (one row a sequence), ``"family"`` (one row a
+    sequence family, the sequences of a family summed) or ``"none"``.
+    """
+    if by not in ("sequence", "family", "none"):
+        raise ValueError(f"by must be 'sequence', 'family' or 'none', but was {by!r}")
 
     def table(title: str, rows: list[tuple[str, dict]], extra: list[str] | None = None) -> list[str]:
         w = max([len(title)] + [len(r[0]) for r in rows])
@@ -754,34 +878,63 @@ def format_info(info: dict) -> str:
         return out + (extra or []) + [""]
 
     lines = [f"dataset {info['path']}: {info['frames']} frames, {info['beams']} returns, "
-             f"{len(info['sequences'])} sequences, seed {info['seed']}", ""]
+             f"{len(info['sequences'])} sequences, seed {info['seed']}"]
+    rule = info["label_rule"]
+    lines.append("label rule: " + ", ".join(f"{k} {v:g}" for k, v in rule.items()))
+    desc = info["descriptors"]
+    if desc is None:
+        lines.append("descriptors: not stored (slamfd describe stores them)")
+    else:
+        lines.append(f"descriptors: stored, {len(desc['names'])} columns "
+                     f"({desc['names'][0]} ... {desc['names'][-1]})" if desc["names"] else "descriptors: none")
+    lines.append("")
     rows = [(k, v) for k, v in info["splits"].items()] + [("all", info["all"])]
     lines += table("split", rows)
     lines += table("family", list(info["families"].items()))
-    seq_rows = [(f"{i} {s['name']} [{s['split'] or '-'}]", s) for i, s in enumerate(info["sequences"])]
-    lines += table("sequence", seq_rows)
+    if by == "sequence":
+        seq_rows = [(f"{i} {s['name']} [{s['split'] or '-'}]", s) for i, s in enumerate(info["sequences"])]
+        lines += table("sequence", seq_rows)
+    elif by == "family":
+        groups: dict[str, dict] = {}
+        for s in info["sequences"]:
+            g = groups.setdefault(s["family"] or s["name"], {"failure": 0, "favorable": 0, "total": 0, "n": 0})
+            for c in ("failure", "favorable", "total"):
+                g[c] += s[c]
+            g["n"] += 1
+        lines += table("sequence family", [(f"{k} ({g['n']} seq.)", g) for k, g in groups.items()])
     qs = "  ".join(f"{'q' + format(q * 100, 'g'):>10}" for q in QUANTILES)
-    head = f"{'label signal':<18}  {qs}  {'NaN':>6}  {'failing':>7}"
+    head = f"{'label signal':<22}  {qs}  {'NaN':>6}  {'failing':>7}"
     lines += [head, "-" * len(head)]
-    group = {"crb_sigma_xy": "crb", "crb_sigma_yaw": "crb", "ambiguity": "ambiguity",
-             "match_translation": "match", "match_rotation": "match"}
     for name, s in info["signals"].items():
         vals = "  ".join(f"{v:>10.4g}" for v in s["q"].values())
-        failing = info["failing"].get(group[name], "")
-        lines.append(f"{name:<18}  {vals}  {s['nan']:>6}  {failing:>7}")
-    lines.append("(crb_sigma_yaw and match_rotation in radians; 'failing' counts frames whose signal group "
-                 "exceeds the stored rule)")
+        failing = info["failing"].get(SIGNAL_GROUPS[name], "")
+        label = f"{name} ({s['unit']})" if s["unit"] else name
+        lines.append(f"{label:<22}  {vals}  {s['nan']:>6}  {failing:>7}")
+    lines.append("('failing' counts frames whose signal group (crb, ambiguity, match) exceeds the stored rule; "
+                 "crb sigma 1000 m is the cap: unobservable)")
     return "\n".join(lines)
 
 
 def relabel(path, rule) -> dict:
-    """Re-apply label ``rule`` (a ``LabelRule``) to the stored signals, without re-simulating.
+    """Re-apply a label rule to the stored signals, without re-simulating; the dataset changes in place.
+
+    Parameters
+    ----------
+    path : dataset file or shard directory.
+    rule : a :class:`simulator.labels.LabelRule` (used as it is), or a mapping of some thresholds
+        (``{"match_translation": 0.3}``): the thresholds it gives replace those of the dataset's stored
+        rule, the others keep their stored value.
 
     Updates ``/frames/label`` and the ``label_rule`` attribute (every shard and the manifest of a
     directory). Returns the counts ``{"failure", "favorable", "total", "changed"}``.
     """
+    from simulator.labels import LabelRule
+
     with open_dataset(path, mode="a") as ds:
+        if isinstance(rule, Mapping):
+            stored = LabelRule.from_yaml(ds.attrs.get("label_rule", "") or "{}", f"{ds.path}: label_rule")
+            rule = LabelRule.from_dict(rule, "label rule", base=stored)
         old = ds.frames["label"].copy()
-        labels = np.asarray(rule.apply(ds.signals()), dtype=np.int8).reshape(len(ds))
+        labels = np.asarray(rule.apply(ds.signals), dtype=np.int8).reshape(len(ds))
         ds.write_labels(labels, rule.to_yaml())
-    return {**_counts(labels), "changed": int(np.sum(labels != old))}
+    return {**_counts(labels), "changed": int(np.sum(labels != old)), "rule": rule.to_dict()}

@@ -15,8 +15,9 @@ threshold in the :class:`LabelRule`, and favorable (+1) otherwise.
 3. ``match`` (:func:`simulator.match.match_error`): the error of small-gicp (VGICP on a Gaussian voxel
    map of M_{t-1}) started from the odometry prior, as (translation m, rotation rad).
 
-The local map M_{t-1} (:class:`simulator.localmap.LocalMap`) holds the previous ``MAP_FRAMES`` frames'
-returns placed at their true poses.
+The local map M_{t-1} (:class:`simulator.localmap.LocalMap`) holds ``MAP_FRAMES`` previous frames' returns
+placed at their true poses, spread over ``MAP_SPACING`` m of travel each: a distance, so that the same
+geometry inside the same prior window gets the same verdict at a robot's speed as at a car's.
 
 The first frames of a sequence get their map from the route driven before frame 0 (the simulator's
 pre-roll, :meth:`simulator.simulate.Simulator.preroll`), as a SLAM that had been running would have it.
@@ -29,7 +30,7 @@ import itertools
 import math
 import time
 from collections.abc import Iterator, Mapping
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -38,12 +39,12 @@ import numpy as np
 import yaml
 from numba import njit
 
-from scenes.errors import SpecError
+from scenes.errors import SpecError, did_you_mean
 from scenes.families import FRAME_DT
 from scenes.kinds import KIND_CODE, KINDS, STATIC_KINDS
 from scenes.registry import V_MAX as _V_MAX
 
-from .localmap import MAP_FRAMES, LocalMap
+from .localmap import MAP_FRAMES, MAP_SPACING, LocalMap, map_buffer
 from .match import match_error, pose_error, prepare, register_clouds, relative
 
 __all__ = [
@@ -51,6 +52,7 @@ __all__ = [
     "DT",
     "EVIDENCE_SCALE",
     "MAP_FRAMES",
+    "MAP_SPACING",
     "PRIOR_WINDOW",
     "SIGMA_CAP",
     "V_MAX",
@@ -607,14 +609,15 @@ class LabelRule:
     match_rotation_deg: float = 1.0
 
     @classmethod
-    def from_dict(cls, d, source: str = "label_rule") -> LabelRule:
-        """Build a rule from a mapping; keys not given keep their defaults.
+    def from_dict(cls, d, source: str = "label_rule", base: LabelRule | None = None) -> LabelRule:
+        """Build a rule from a mapping; keys not given keep their value in ``base`` (default: the
+        dataclass defaults, those of the shipped rule).
 
         Raises
         ------
         SpecError
-            naming ``source``, the key and the value: not a mapping, an unknown key, a value that is not
-            a real number, or a negative / non-finite threshold.
+            naming ``source``, the key and the value: not a mapping, an unknown key (with the nearest
+            valid one), a value that is not a real number, or a negative / non-finite threshold.
         """
         if d is None:
             d = {}
@@ -625,14 +628,15 @@ class LabelRule:
         for key, value in d.items():
             if key not in names:
                 raise SpecError(
-                    f"{source}: {key}: unknown label rule key (valid: {', '.join(names)}), but was {value!r}"
+                    f"{source}: {key}: unknown label rule key ({did_you_mean(key, names)}valid: "
+                    f"{', '.join(names)}), but was {value!r}"
                 )
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise SpecError(f"{source}: {key}: must be a number, but was {value!r}")
             if not math.isfinite(value) or value < 0:
                 raise SpecError(f"{source}: {key}: must be a finite number >= 0, but was {value!r}")
             values[key] = float(value)
-        return cls(**values)
+        return replace(base, **values) if base is not None else cls(**values)
 
     def to_dict(self) -> dict:
         """The thresholds as a plain dict (the YAML form)."""
@@ -664,18 +668,24 @@ class LabelRule:
     def failures(self, signals: Mapping) -> dict:
         """Which signal fails, per frame: a dict of boolean arrays keyed ``crb``, ``ambiguity``, ``match``.
 
-        ``signals`` holds ``crb_sigma_xy``, ``crb_sigma_yaw`` (rad), ``ambiguity`` (each a scalar or shape
-        (F,)) and ``match_error`` ((2,) or (F, 2): metres, radians). A NaN signal never fails.
+        ``signals`` holds ``crb_sigma_xy`` (m), ``crb_sigma_yaw`` (rad), ``ambiguity``, and either
+        ``match_translation`` (m) and ``match_rotation`` (rad) (the names of
+        :attr:`simulator.dataset.Dataset.signals`) or both together as ``match_error`` ((2,) or (F, 2):
+        metres, radians, the stored column), each a scalar or shape (F,). A NaN signal never fails.
         """
         sxy = np.asarray(signals["crb_sigma_xy"], dtype=np.float64)
         syaw = np.asarray(signals["crb_sigma_yaw"], dtype=np.float64)
         amb = np.asarray(signals["ambiguity"], dtype=np.float64)
-        merr = np.asarray(signals["match_error"], dtype=np.float64)
+        if "match_translation" in signals:
+            mt = np.asarray(signals["match_translation"], dtype=np.float64)
+            mr = np.asarray(signals["match_rotation"], dtype=np.float64)
+        else:
+            merr = np.asarray(signals["match_error"], dtype=np.float64)
+            mt, mr = merr[..., 0], merr[..., 1]
         return {
             "crb": (sxy > self.crb_sigma_xy) | (syaw > math.radians(self.crb_sigma_yaw_deg)),
             "ambiguity": amb > self.ambiguity,
-            "match": (merr[..., 0] > self.match_translation)
-            | (merr[..., 1] > math.radians(self.match_rotation_deg)),
+            "match": (mt > self.match_translation) | (mr > math.radians(self.match_rotation_deg)),
         }
 
     def apply(self, signals: Mapping) -> np.ndarray:
@@ -708,6 +718,16 @@ def prior_window(config) -> float:
     speed, else the car prior :data:`PRIOR_WINDOW` (``V_MAX * DT``)."""
     max_speed = getattr(config, "max_speed", None)
     return PRIOR_WINDOW if max_speed is None else float(max_speed) * config.period
+
+
+def trajectory_step(sim) -> float:
+    """Metres the simulated vehicle travels between two frames (at the start of its trajectory)."""
+    per = sim.period
+    speed = getattr(sim.scene.trajectory, "speed", None)
+    if speed is not None:
+        return float(speed) * per
+    xy = sim.poses(np.array([0.0, per]))[:, :2]
+    return float(np.hypot(*(xy[1] - xy[0])))
 
 
 def frame_signals(frame, local_map: LocalMap, prev_odom, profile: dict | None = None, cloud=None,
@@ -746,7 +766,7 @@ def frame_signals(frame, local_map: LocalMap, prev_odom, profile: dict | None = 
 
 
 def labeled_frames(
-    scene, seed: int, start: int, stop: int, rule: LabelRule | None = None, warmup: int = MAP_FRAMES,
+    scene, seed: int, start: int, stop: int, rule: LabelRule | None = None, warmup: int | None = None,
     *, profile: dict | None = None,
 ) -> Iterator[tuple]:
     """Simulate frames ``start .. stop-1`` of ``scene`` and yield each with its label signals.
@@ -757,9 +777,10 @@ def labeled_frames(
     seed : int, the simulation seed (frame k depends only on seed and k).
     start, stop : int, 0 <= start <= stop, the frame range to label.
     rule : :class:`LabelRule`, default :func:`default_rule`.
-    warmup : int >= 0, frames simulated before ``start`` only to build the local map. With the default
-        (:data:`MAP_FRAMES`) a frame's signals do not depend on where its shard begins; fewer warm-up
-        frames give the first frames of the shard a shorter map.
+    warmup : int >= 0, frames simulated before ``start`` only to build the local map. The default (the
+        map's buffer at the trajectory's step, :func:`simulator.localmap.map_buffer`: 5 frames for a car
+        at 10 m/s, 42 for a robot at 1 m/s) makes a frame's signals independent of where its shard
+        begins; fewer warm-up frames give the first frames of the shard a shorter map.
     profile : dict, optional; if given, seconds spent are added to its keys ``simulate``, ``crb+map``,
         ``ambiguity``, ``match`` and ``frames`` counts the labeled frames.
 
@@ -776,20 +797,22 @@ def labeled_frames(
     """
     from .simulate import Simulator
 
-    start, stop, warmup = int(start), int(stop), int(warmup)
+    start, stop = int(start), int(stop)
     if start < 0 or stop < start:
         raise ValueError(f"frame range must satisfy 0 <= start <= stop, but was start={start}, stop={stop}")
-    if warmup < 0:
+    if warmup is not None and int(warmup) < 0:
         raise ValueError(f"warmup must be >= 0, but was {warmup}")
     if stop == start:
         return
     rule = default_rule() if rule is None else rule
-    first = start - warmup
-    local_map = LocalMap(MAP_FRAMES)
-    prev_odom = None
     clock = time.perf_counter
     sim = Simulator(scene)
     window = prior_window(sim.config)
+    buffer = map_buffer(trajectory_step(sim))
+    warmup = buffer if warmup is None else int(warmup)
+    first = start - warmup
+    local_map = LocalMap(MAP_FRAMES, MAP_SPACING, buffer)
+    prev_odom = None
     head = max(first, 0)
     frames = itertools.chain(sim.preroll(seed, head - first),
                              sim.frames(seed, frames=stop - head, start=head))

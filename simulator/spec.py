@@ -20,13 +20,13 @@ The presets ``fd``, ``plaisir``, ``amsterdam`` and ``kitti01`` are spec files in
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
 import yaml
 
-from scenes.errors import SpecError
+from scenes.errors import SpecError, did_you_mean
 
 PRESET_DIR = Path(__file__).resolve().parent / "presets"
 #: The contract family and circuit names, used when the scene registry cannot be imported.
@@ -227,7 +227,8 @@ def parse_spec(doc, source: str, base_dir: Path, seed: int | None = None) -> Dat
         raise _err(source, "<root>", type(doc).__name__, "a spec must be a mapping")
     for key in doc:
         if key not in _TOP_KEYS:
-            raise _err(source, str(key), doc[key], f"unknown key (valid: {', '.join(_TOP_KEYS)})")
+            raise _err(source, str(key), doc[key],
+                       f"unknown key ({did_you_mean(key, _TOP_KEYS)}valid: {', '.join(_TOP_KEYS)})")
     name = doc.get("name", Path(source).stem)
     if not isinstance(name, str) or not name:
         raise _err(source, "name", name, "must be a non-empty string")
@@ -262,7 +263,8 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
         raise _err(source, path, entry, "must be a mapping with 'scene' and 'frames'")
     for key in entry:
         if key not in _SEQ_KEYS:
-            raise _err(source, f"{path}.{key}", entry[key], f"unknown key (valid: {', '.join(_SEQ_KEYS)})")
+            raise _err(source, f"{path}.{key}", entry[key],
+                       f"unknown key ({did_you_mean(key, _SEQ_KEYS)}valid: {', '.join(_SEQ_KEYS)})")
     scene = entry.get("scene")
     if not isinstance(scene, str) or not scene:
         raise _err(source, f"{path}.scene", scene, "must be a family name or a scene file")
@@ -278,7 +280,8 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
             raise _err(source, f"{path}.scene", entry["scene"], f"no such scene file ({candidate})")
         else:
             raise _err(source, f"{path}.scene", scene,
-                       f"unknown scene family (valid: {', '.join(families)}; or a scene .yaml file)")
+                       f"unknown scene family ({did_you_mean(scene, families)}valid: {', '.join(families)}; "
+                       f"or a scene .yaml file)")
     frames = entry.get("frames")
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames <= 0:
         raise _err(source, f"{path}.frames", frames, "must be a positive integer")
@@ -357,7 +360,7 @@ def _check_params(family: str, params: dict, path: str, source: str) -> None:
     for key, value in params.items():
         if key not in known:
             raise _err(source, f"{path}.{key}", value,
-                       f"unknown parameter of {family} (valid: {', '.join(known)})")
+                       f"unknown parameter of {family} ({did_you_mean(key, known)}valid: {', '.join(known)})")
         try:
             known[key].check(value, family)
         except SceneError as err:
@@ -375,15 +378,28 @@ def parse_rule(d: dict, source: str):
     return LabelRule.from_dict(d, source)
 
 
-def load_rule_file(path):
-    """Load a label rule YAML file (the rule mapping, or a spec-like ``{label_rule: {...}}``)."""
+def read_rule_file(path) -> dict:
+    """The thresholds of a label rule YAML file as a mapping (the rule mapping, or a spec-like
+    ``{label_rule: {...}}``), validated; refuses a file that gives no threshold at all."""
     path = Path(path)
     if not path.is_file():
         raise SpecError(f"{path}: no such label rule file")
     try:
-        doc = yaml.safe_load(path.read_text()) or {}
+        doc = yaml.safe_load(path.read_text())
     except yaml.YAMLError as err:
         raise SpecError(f"{path}: not valid YAML: {str(err).splitlines()[0]}") from None
     if isinstance(doc, dict) and list(doc) == ["label_rule"]:
         doc = doc["label_rule"]
-    return parse_rule(doc, str(path))
+    if not doc:
+        from simulator.labels import LabelRule
+
+        keys = ", ".join(f.name for f in fields(LabelRule))
+        raise SpecError(f"{path}: empty label rule: give at least one threshold ({keys})")
+    parse_rule(doc, str(path))
+    return dict(doc)
+
+
+def load_rule_file(path):
+    """Load a label rule YAML file into a :class:`simulator.labels.LabelRule`; thresholds it does not
+    give keep the package defaults (see :func:`read_rule_file`)."""
+    return parse_rule(read_rule_file(path), str(path))

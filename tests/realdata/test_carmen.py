@@ -338,7 +338,7 @@ def test_import_round_trip_frames_beams_rig_and_commands(tmp_path, capsys):
         for key in ("crb_sigma_xy", "crb_sigma_yaw", "ambiguity", "match_error"):
             assert np.isnan(ds.frames[key]).all()
         np.testing.assert_array_equal(ds.frames["index"], np.arange(4))
-        assert set(ds.frames["family"].tolist()) == {b"room"} and not ds.frames["semantic"].any()
+        assert set(ds.frames["family"].tolist()) == {"room"} and not ds.frames["semantic"].any()
         (seq,) = ds.sequences
         assert (seq["name"], seq["family"], seq["split"], seq["frames"]) == ("room", "real", "test", 4)
         spec = yaml.safe_load(ds.attrs["spec"])

@@ -83,6 +83,9 @@ def test_directory_reads_as_the_concatenation_of_its_shards(parts):
         assert len(ds) == 65
         for col, (dtype, _) in FRAME_COLUMNS.items():
             expect = _cat(raw, "frames", col).astype(dtype)
+            if dtype.kind == "S":  # string columns come back as str
+                expect = np.char.decode(expect)
+                assert ds.frames[col].dtype.kind == "U"
             np.testing.assert_array_equal(ds.frames[col], expect, err_msg=col)
         counts = np.concatenate([r[2] for r in raw])
         np.testing.assert_array_equal(ds.frames["beam_offset"], np.concatenate([[0], np.cumsum(counts)]))

@@ -72,7 +72,7 @@ def test_reference_holds_every_frame_once_in_order(reference):
         assert [s["family"] for s in ds.sequences] == ["parallel-walls", "urban"]
         assert [s["split"] for s in ds.sequences] == ["", "test"]
         assert ds.sequences[0]["seed"] == 3
-        assert list(ds.frames["family"]) == [b"parallel-walls"] * 5 + [b"urban"] * 4
+        assert list(ds.frames["family"]) == ["parallel-walls"] * 5 + ["urban"] * 4
         np.testing.assert_array_equal(ds.frames["semantic"], [-1] * 5 + [1] * 4)  # Figure 1 labels
         assert ds.n_beams > 9 * 100  # real scans
         assert ds.sensors["names"] == ["front", "front-left", "rear-left", "rear-right", "front-right"]
