@@ -26,6 +26,7 @@ COMMAND_MODULES = (
     "detector.experiments.ablate_commands",
     "detector.experiments.quickstart_commands",
     "realdata.commands",
+    "realdata.bag_commands",
     "slam.commands",
 )
 
