@@ -27,6 +27,11 @@ class InputError(SlamfdError, ValueError):
     """Detector input (a scan or a descriptor array) is not valid: NaN, inf, wrong shape."""
 
 
+class SlamfdWarning(UserWarning):
+    """Input slamfd accepts but that is likely not what was meant (a scene file without a trajectory).
+    The CLI prints it as one ``warning:`` line."""
+
+
 def key_error(source: str, path: str, value: object, problem: str) -> SceneError:
     """Build a :class:`SceneError` that names the file, the key path and the value.
 

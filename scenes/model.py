@@ -269,6 +269,10 @@ class LineTrajectory:
     def __post_init__(self):
         object.__setattr__(self, "start", _vec(self.start, 3, "trajectory start"))
 
+    def route_frames(self, period: float) -> None:
+        """A line has no end: every frame lies on it (None; see :meth:`WaypointTrajectory.route_frames`)."""
+        return None
+
     def pose_at(self, t: float) -> np.ndarray:
         """True vehicle pose (3,) at time ``t`` seconds."""
         x, y, yaw = self.start
@@ -281,8 +285,9 @@ class WaypointTrajectory:
     """Follow the polyline through ``points`` at ``speed`` m/s, heading along it.
 
     The heading is the direction of the chord between the points ``smoothing`` metres behind and ahead,
-    so it turns smoothly through corners instead of jumping. Past the last waypoint the vehicle goes on
-    along the last segment's direction.
+    so it turns smoothly through corners instead of jumping. The route ends at the last waypoint: the
+    simulator refuses frames past it (:meth:`route_frames`); only the pose arithmetic extrapolates along
+    the first and last segments (the labeler's pre-roll drives backwards from the first).
     """
 
     points: np.ndarray
@@ -310,6 +315,13 @@ class WaypointTrajectory:
         seg_len = cum[i + 1] - cum[i]
         u = (s - cum[i]) / np.where(seg_len > 0, seg_len, 1.0)
         return pts[i] + u[..., None] * (pts[i + 1] - pts[i])
+
+    def route_frames(self, period: float) -> int:
+        """How many frames (at times ``k * period``, seconds) lie on the route: the frames ``k`` whose
+        distance ``speed * k * period`` is at most :attr:`length` (a vehicle at rest stays on it)."""
+        if self.speed <= 0:
+            return 2**62
+        return int(np.floor(self.length / (self.speed * period) + 1e-9)) + 1
 
     def pose_at(self, t: float) -> np.ndarray:
         """True vehicle pose (3,) at time ``t`` seconds."""

@@ -28,6 +28,7 @@ import dataclasses
 import difflib
 import math
 import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +36,7 @@ import shapely
 import yaml
 from shapely.validation import explain_validity
 
-from .errors import SceneError, key_error
+from .errors import SceneError, SlamfdWarning, key_error
 from .kinds import MOBILE_KINDS, STATIC_KINDS, VOLUME_KINDS
 from .model import (
     ALWAYS,
@@ -289,6 +290,7 @@ def _mobile(r: _Reader, d, path: str):
             r.number(v, f"{_join(path, 'size')}[{i}]", gt=0)
         kw["size"] = size
         kw["pose"] = r.vector(d["pose"], _join(path, "pose"), 3)
+        _check_yaw(r, kw["pose"], _join(path, "pose"), d["pose"])
         if "yaw_rate" in d:
             kw["yaw_rate"] = r.number(d["yaw_rate"], _join(path, "yaw_rate"))
     else:
@@ -314,6 +316,7 @@ def _trajectory(r: _Reader, d, path: str):
     kw: dict = {}
     if typ == "line":
         kw["start"] = r.vector(d["start"], _join(path, "start"), 3)
+        _check_yaw(r, kw["start"], _join(path, "start"), d["start"])
     else:
         ppath = _join(path, "points")
         kw["points"] = r.points(d["points"], ppath, 2)
@@ -325,6 +328,33 @@ def _trajectory(r: _Reader, d, path: str):
     if "frames" in d:
         kw["frames"] = r.integer(d["frames"], _join(path, "frames"), ge=1)
     return cls(**kw)
+
+
+def _check_yaw(r: _Reader, vec, path: str, value) -> None:
+    """A pose's yaw is in radians: refuse one beyond a full turn, most likely degrees."""
+    yaw = float(vec[2])
+    if abs(yaw) > 2 * math.pi + 1e-9:
+        raise r.error(path, value, f"yaw is in radians and must be within [-2 pi, 2 pi] (degrees? "
+                                   f"{yaw:g} degrees is {math.radians(yaw):.6g} rad)")
+
+
+def _check_sensor(r: _Reader, scene: Scene) -> None:
+    """Validate the ``sensor:`` block now (the simulator owns its keys: :mod:`simulator.sensor`), and that a
+    waypoint route is long enough for the trajectory's ``frames`` at the sensor's rate."""
+    try:
+        from simulator.rig import Rig
+        from simulator.sensor import LuxConfig
+    except ImportError:  # pragma: no cover - the scenes package used without the simulator
+        return
+    config = LuxConfig.from_dict(dict(scene.sensor) or None, r.source)
+    Rig.from_dict(dict(scene.sensor) or None, r.source)
+    traj = scene.trajectory
+    have = traj.route_frames(config.period)
+    if have is not None and traj.frames > have:
+        raise r.error("trajectory.frames", traj.frames,
+                      f"the route ({traj.length:.1f} m at {traj.speed:g} m/s, one frame every "
+                      f"{config.period:g} s) holds only {have} frames: shorten frames, slow down or lengthen "
+                      f"the route")
 
 
 def scene_from_dict(d, source: str = "<scene>") -> Scene:
@@ -352,6 +382,9 @@ def scene_from_dict(d, source: str = "<scene>") -> Scene:
     kw: dict = {}
     if d.get("trajectory") is not None:
         kw["trajectory"] = _trajectory(r, d["trajectory"], "trajectory")
+    else:
+        warnings.warn(f"{source}: no trajectory: the vehicle drives the default "
+                      f"{{type: line, start: [0, 0, 0], speed: 10.0, frames: 50}}", SlamfdWarning, stacklevel=2)
     for key in ("sensor", "params"):
         value = d.get(key)
         if value is not None and not isinstance(value, dict):
@@ -360,7 +393,9 @@ def scene_from_dict(d, source: str = "<scene>") -> Scene:
     family = d.get("family")
     if family is not None:
         _check_family(r, family, kw.get("params", {}), static or volumes or mobile)
-    return Scene(name=name, static=static, volumes=volumes, mobile=mobile, family=family, source=source, **kw)
+    scene = Scene(name=name, static=static, volumes=volumes, mobile=mobile, family=family, source=source, **kw)
+    _check_sensor(r, scene)
+    return scene
 
 
 def _check_family(r: _Reader, family, params: dict, has_geometry) -> None:

@@ -24,6 +24,7 @@ travelled, and is composed onto the previous odometry pose.
 from __future__ import annotations
 
 import math
+import os
 import weakref
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -31,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from scenes.errors import SceneError
 from scenes.model import LineTrajectory, Scene, WaypointTrajectory, wrap_angle
 
 from .raycast import _gauss2, beam_rays, cast_frame, frame_stream, scene_index
@@ -356,7 +358,29 @@ class Simulator:
         seed = _check_int("seed", seed)
         start = _check_int("start", start)
         stop = self.scene.trajectory.frames if frames is None else start + _check_int("frames", frames)
+        self.check_route(start, stop)
         return self._frames(seed, start, stop)
+
+    @property
+    def route_frames(self) -> int | None:
+        """How many frames lie on the trajectory at this sensor's rate (a waypoint route ends at its last
+        waypoint), or None for a line, which has no end."""
+        return self.scene.trajectory.route_frames(self.period)
+
+    def check_route(self, start: int, stop: int) -> None:
+        """Refuse frames ``start .. stop - 1`` when some lie past the end of a waypoint route.
+
+        Raises
+        ------
+        SceneError
+            naming the scene, the frames asked for and how many the route holds.
+        """
+        have = self.route_frames
+        if have is not None and stop > have:
+            traj = self.scene.trajectory
+            raise SceneError(f"{self.scene.source or self.scene.name}: frame {stop - 1} is past the end of the "
+                             f"waypoint route ({traj.length:.1f} m at {traj.speed:g} m/s, one frame every "
+                             f"{self.period:g} s: frames 0 to {have - 1})")
 
     def _frames(self, seed: int, start: int, stop: int) -> Iterator[Frame]:
         if start >= stop:
@@ -405,12 +429,14 @@ def _check_int(name: str, value) -> int:
     return int(value)
 
 
-def simulate(scene: Scene, seed: int = 0, frames: int | None = None, start: int = 0) -> Iterator[Frame]:
+def simulate(scene: Scene | str | os.PathLike, seed: int = 0, frames: int | None = None,
+             start: int = 0) -> Iterator[Frame]:
     """Render the scene's trajectory through the five-Lux rig, one :class:`Frame` at a time.
 
     Parameters
     ----------
-    scene : the scene (its ``sensor`` block sets the sensor, rig and odometry settings).
+    scene : the scene (its ``sensor`` block sets the sensor, rig and odometry settings); or a family or
+        circuit name (``"tunnel"``: ``make_scene(name, seed=seed)``), or the path of a scene YAML file.
     seed : int >= 0; frame ``k`` depends on (seed, k) only.
     frames : number of frames to yield; default the trajectory's ``frames`` minus ``start``.
     start : first frame index.
@@ -420,4 +446,11 @@ def simulate(scene: Scene, seed: int = 0, frames: int | None = None, start: int 
     Frame
         frames ``start``, ``start + 1``, ... at times ``k / rate``.
     """
+    if isinstance(scene, (str, os.PathLike)):
+        from scenes import make_scene
+
+        scene = make_scene(os.fspath(scene), seed=_check_int("seed", seed))
+    elif not isinstance(scene, Scene):
+        raise TypeError(f"simulate() takes a Scene, a family name or a scene file path, not "
+                        f"{type(scene).__name__}")
     return Simulator(scene).frames(seed=seed, frames=frames, start=start)

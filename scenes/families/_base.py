@@ -112,8 +112,9 @@ class Param:
     def check(self, value, family: str):
         """Return ``value`` as this parameter's type, or raise :class:`SceneError` naming it."""
         path = f"params.{self.name}"
-        if value is None and self.default is None and not self.random:
-            return None  # "auto": the family derives it
+        if (value is None or (isinstance(value, str) and value == "auto")) and self.default is None \
+                and not self.random:
+            return None  # "auto" (as ``slamfd scenes`` lists it) or None: the family derives it
 
         def fail(problem):
             return key_error(family, path, value, problem)

@@ -19,7 +19,8 @@ def _street(frames=12, sensor=None):
     static = (wall_x(60.0), wall_x(-30.0), Circle([20.0, -5.0], 0.3), building)
     volumes = (Volume("vegetation", [[25, 4], [40, 4], [40, 7], [25, 7]], density=1.5),)
     mobile = (Box([4.5, 1.8], [30, -2.0, 0.0], [-8.0, 0.0]),)
-    traj = WaypointTrajectory([[0, 0], [20, 0], [35, 10]], speed=12.0, frames=frames)
+    # the last segment goes on (same direction) far enough for BLOCK + 9 frames: no frame past the end
+    traj = WaypointTrajectory([[0, 0], [20, 0], [35, 10], [95, 50]], speed=12.0, frames=frames)
     return Scene("street", static, volumes, mobile, traj, sensor=sensor or {})
 
 

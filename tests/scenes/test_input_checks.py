@@ -1,0 +1,78 @@
+"""Scene inputs that were crashing or silently accepted (issue 11): each now fails with one line, or warns."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from scenes import load_scene, make_scene, scene_from_dict
+from scenes.errors import SceneError, SlamfdWarning, did_you_mean
+from scenes.model import LineTrajectory, WaypointTrajectory
+
+WALL = {"static": [{"type": "polyline", "points": [[-50, 4], [50, 4]]}]}
+LINE = {"type": "line", "start": [0, 0, 0], "speed": 5.0, "frames": 3}
+
+
+def _scene(**extra):
+    return scene_from_dict({**WALL, "trajectory": LINE, **extra}, "s.yaml")
+
+
+def test_yaw_in_degrees_is_refused_with_the_unit():
+    with pytest.raises(SceneError) as err:
+        _scene(trajectory={**LINE, "start": [0, 0, 90]})
+    msg = str(err.value)
+    assert msg.startswith("s.yaml: trajectory.start: yaw is in radians") and "1.5708 rad" in msg
+    assert "\n" not in msg
+    with pytest.raises(SceneError, match=r"mobile\[0\]\.pose: yaw is in radians"):
+        _scene(mobile=[{"type": "box", "size": [4, 2], "pose": [5, 0, -180]}])
+    # a full turn either way is still a yaw in radians
+    assert _scene(trajectory={**LINE, "start": [0, 0, -2 * math.pi]}).trajectory.start[2] == -2 * math.pi
+    assert _scene(trajectory={**LINE, "start": [0, 0, 3.0]}).trajectory.start[2] == 3.0
+
+
+def test_sensor_block_is_checked_by_load_scene(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("static:\n  - {type: polyline, points: [[-50, 4], [50, 4]]}\n"
+                    "trajectory: {type: line, start: [0, 0, 0], frames: 2}\nsensor: {rate: -5}\n")
+    with pytest.raises(SceneError, match=rf"^{path}: sensor\.rate: .*-5"):
+        load_scene(path)
+    with pytest.raises(SceneError, match=r"did you mean 'range_noise'\?"):
+        _scene(sensor={"range_nosie": 0.01})
+
+
+def test_a_scene_without_trajectory_says_so():
+    with pytest.warns(SlamfdWarning, match=r"s\.yaml: no trajectory: .*speed: 10\.0, frames: 50"):
+        scene = scene_from_dict(dict(WALL), "s.yaml")
+    assert isinstance(scene.trajectory, LineTrajectory)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _scene()  # with a trajectory: no warning
+
+
+def test_waypoint_route_too_short_for_its_frames_is_refused():
+    # 20 m at 10 m/s, one frame every 0.08 s (12.5 Hz): frames k with 0.8 k <= 20, so k = 0 .. 25
+    traj = {"type": "waypoints", "points": [[0, 0], [20, 0]], "speed": 10.0}
+    assert WaypointTrajectory(np.array([[0, 0], [20, 0]]), speed=10.0).route_frames(0.08) == 26
+    assert _scene(trajectory={**traj, "frames": 26}).trajectory.frames == 26
+    with pytest.raises(SceneError, match=r"trajectory\.frames: the route \(20\.0 m .* holds only 26 frames"):
+        _scene(trajectory={**traj, "frames": 27})
+    # at 25 Hz the same route holds 51 frames
+    assert _scene(trajectory={**traj, "frames": 51}, sensor={"rate": 25.0}).trajectory.frames == 51
+
+
+@pytest.mark.parametrize("family, key", [("mobile-objects", "ego_lane"), ("urban", "blocks")])
+def test_auto_as_listed_by_slamfd_scenes_is_accepted(family, key):
+    auto = make_scene(family, seed=4, **{key: "auto"})
+    drawn = make_scene(family, seed=4)
+    assert auto.params.get(key) == drawn.params.get(key)
+    assert len(auto.static) == len(drawn.static) and len(auto.mobile) == len(drawn.mobile)
+    with pytest.raises(SceneError, match="must be an integer"):
+        make_scene(family, seed=4, **{key: "many"})
+
+
+def test_did_you_mean():
+    assert did_you_mean("ambiguty", ["ambiguity", "crb_sigma_xy"]) == "did you mean 'ambiguity'? "
+    assert did_you_mean("qqq", ["ambiguity"]) == ""
