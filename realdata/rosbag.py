@@ -1,0 +1,992 @@
+"""ROS bags out and in: a dataset as a ROS 2 bag that plays into slam_toolbox or Cartographer, and a ROS 1
+or ROS 2 bag's laser scans and odometry as a dataset, with the ``rosbags`` package (the ``ros`` extra).
+
+Export (:func:`export_bag`, ``slamfd export-bag``), one ROS 2 bag (``mcap`` or ``sqlite3`` storage, CDR):
+
+1. ``/tf_static`` (``tf2_msgs/msg/TFMessage``, transient local, once): ``base_link -> laser_<name>``, the
+   mount pose of every sensor of the rig (``/sensors``).
+2. For every frame, every sensor: ``/scan/<name>`` (``sensor_msgs/msg/LaserScan``) in the ROS order
+   (angles increasing counter-clockwise, ``angle_min`` the sensor's rightmost beam). The nearest echo of a
+   beam is its range; a beam without a return is ``+inf`` (REP 117). Timing: ``header.stamp`` is the time of
+   the message's first beam, ``time_increment`` the time from one beam of the message to the next (negative
+   for a sensor that sweeps clockwise, as the Lux does: its rightmost beam is its last), ``scan_time`` the
+   period between scans. A dataset with multi-echo returns also gets ``/echoes/<name>``
+   (``sensor_msgs/msg/MultiEchoLaserScan``, every echo of every beam, nearest first; Cartographer reads it).
+3. ``/odom`` (``nav_msgs/msg/Odometry``, ``odom -> base_link``, the twist from consecutive odometry poses)
+   and the same transform on ``/tf``; ``/ground_truth`` (``nav_msgs/msg/Odometry``, ``map -> base_link``,
+   the true pose, never on ``/tf``, so that a SLAM system owns ``map -> odom``).
+4. ``/slamfd/label`` (``std_msgs/msg/Float64MultiArray``): :data:`LABEL_FIELDS`, the label (+1 / -1) and
+   its signals.
+5. ``/slamfd/frame`` (``std_msgs/msg/String``, JSON) the frame's exact row (``t``, ``sequence``, ``index``,
+   ``pose``, ``odom``, ``family``), and ``/slamfd/dataset`` (``std_msgs/msg/String``, JSON, once) the root
+   attributes, the sequence table, the rig and every scan topic's beam table (the exact float32 angle and
+   float64 time offset of every slot). These carry what ROS messages round (a yaw through a quaternion,
+   float64 seconds through integer nanoseconds, a beam angle through ``angle_min + i * angle_increment``),
+   so that a slamfd bag reads back exactly; ROS tools ignore them.
+
+Every message of frame ``k`` is logged at the frame time ``t`` (integer nanoseconds, :func:`to_ns`).
+
+Import (:func:`import_bag`, ``slamfd import-bag``), any ROS 1 (``.bag``) or ROS 2 bag (directory):
+
+1. The first ``--scan`` topic makes the frames, one per message; every other scan topic gives each frame
+   its message nearest in time (within half the first topic's median period), else nothing.
+2. Each scan is placed in the robot frame with its mount from ``/tf_static`` (the chain from the base frame,
+   ``base_link`` or the odometry's ``child_frame_id``, to the scan's ``header.frame_id``, in 3D, so an
+   upside-down laser is mirrored correctly); a single scan topic without a mount is taken at the robot
+   origin, with a note. A return is a finite range within ``[range_min, range_max]``; its angle is
+   ``angle_min + i * angle_increment``, its stamp ``header.stamp + i * time_increment``; the returns of a
+   frame are ordered by sensor (``--scan`` order), then acquisition time, then echo, as simulated ones.
+3. ``odom`` from ``--odom`` (``nav_msgs/msg/Odometry``) and ``pose`` from ``--pose`` (``Odometry``,
+   ``PoseStamped`` or ``PoseWithCovarianceStamped``), interpolated at the frame times (yaw unwrapped).
+   Without ``--pose`` the pose is the odometry (with a note), without ``--odom`` the odometry is the pose.
+4. A bag written by :func:`export_bag` is recognized by ``/slamfd/dataset``: its frame rows, labels, beam
+   tables, sequences and rig come back exactly (``xy`` is recomputed from range, angle and mount, within
+   float32 rounding; the ground-truth beam columns ``object``, ``kind``, ``normal``, ``incidence`` are not in
+   a bag and come back as -1, 0, NaN, NaN).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from scenes.errors import DatasetError, InputError, SlamfdError
+from simulator.dataset import DEFAULT_COMPRESSION, SIGNALS, DatasetWriter, dumps_yaml, open_dataset
+
+# ------------------------------------------------------------------------------------------ names (one home)
+
+#: Frame names.
+BASE_FRAME = "base_link"
+ODOM_FRAME = "odom"
+MAP_FRAME = "map"
+LASER_FRAME_PREFIX = "laser_"
+#: Topic names.
+TF_STATIC = "/tf_static"
+TF = "/tf"
+ODOM_TOPIC = "/odom"
+GROUND_TRUTH_TOPIC = "/ground_truth"
+SCAN_PREFIX = "/scan/"
+ECHO_PREFIX = "/echoes/"
+LABEL_TOPIC = "/slamfd/label"
+FRAME_TOPIC = "/slamfd/frame"
+DATASET_TOPIC = "/slamfd/dataset"
+#: Message types (ROS 2 names; a ROS 1 bag's types read under the same names).
+LASER_SCAN = "sensor_msgs/msg/LaserScan"
+MULTI_ECHO = "sensor_msgs/msg/MultiEchoLaserScan"
+ODOMETRY = "nav_msgs/msg/Odometry"
+POSE_STAMPED = "geometry_msgs/msg/PoseStamped"
+POSE_COV_STAMPED = "geometry_msgs/msg/PoseWithCovarianceStamped"
+TF_MESSAGE = "tf2_msgs/msg/TFMessage"
+FLOAT64_ARRAY = "std_msgs/msg/Float64MultiArray"
+STRING = "std_msgs/msg/String"
+#: The fields of ``/slamfd/label``, in order.
+LABEL_FIELDS = ("label", "semantic", "crb_sigma_xy", "crb_sigma_yaw", "ambiguity", "match_translation",
+                "match_rotation")
+#: ``schema`` of the ``/slamfd/dataset`` record.
+BAG_SCHEMA = "slamfd-bag/1"
+STORAGES = ("mcap", "sqlite3")
+SCAN_TYPES = (LASER_SCAN, MULTI_ECHO)
+POSE_TYPES = (ODOMETRY, POSE_STAMPED, POSE_COV_STAMPED)
+#: The sequence family of imported bags.
+FAMILY = "real"
+
+
+def _rosbags():
+    try:
+        import rosbags  # noqa: F401
+    except ImportError:
+        raise SlamfdError("ROS bags need the rosbags package: pip install 'slamfd[ros]'") from None
+    from rosbags.typesys import Stores, get_typestore
+
+    return get_typestore(Stores.ROS2_HUMBLE)
+
+
+def ros_name(name: str) -> str:
+    """A sensor name as a ROS name token: lower case, anything but ``[a-z0-9_]`` becomes ``_``."""
+    token = re.sub(r"[^a-z0-9_]", "_", str(name).lower()).strip("_") or "laser"
+    return token if not token[0].isdigit() else f"s{token}"
+
+
+def to_ns(t) -> int:
+    """Seconds (float) as integer nanoseconds, rounded to the nearest."""
+    return int(round(float(t) * 1e9))
+
+
+def _time(ts, ns: int):
+    sec, nsec = divmod(int(ns), 1_000_000_000)
+    return ts.types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nsec)
+
+
+def _seconds(stamp) -> float:
+    return float(stamp.sec) + float(stamp.nanosec) * 1e-9
+
+
+def _quat_yaw(yaw: float) -> tuple[float, float, float, float]:
+    return 0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0)
+
+
+def _rotation(q) -> np.ndarray:
+    """3x3 rotation matrix of a quaternion (x, y, z, w), normalized."""
+    x, y, z, w = (float(v) for v in q)
+    n = math.sqrt(x * x + y * y + z * z + w * w) or 1.0
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def _yaw_of(q) -> float:
+    x, y, z, w = (float(v) for v in q)
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+# ------------------------------------------------------------------------------------------ beam tables
+
+
+@dataclass(frozen=True)
+class BeamTable:
+    """The beam grid of one sensor as a LaserScan carries it.
+
+    Attributes
+    ----------
+    angle_min, angle_increment : float, radians; slot ``i`` of a message is at ``angle_min + i * inc``.
+    slot_angle : (n,) float32, the exact angle (sensor frame, rad) of each slot, NaN for a slot no beam has.
+    slot_offset : (n,) float64, seconds from the frame time to the beam's time, NaN for an empty slot.
+    """
+
+    angle_min: float
+    angle_increment: float
+    slot_angle: np.ndarray
+    slot_offset: np.ndarray
+
+    @property
+    def n(self) -> int:
+        return len(self.slot_angle)
+
+    def to_dict(self) -> dict:
+        def floats(a):
+            return [None if not np.isfinite(v) else float(v) for v in a]
+
+        return {"angle_min": float(self.angle_min), "angle_increment": float(self.angle_increment),
+                "slot_angle": floats(self.slot_angle), "slot_offset": floats(self.slot_offset)}
+
+    @classmethod
+    def from_dict(cls, d: Mapping) -> BeamTable:
+        def arr(v, dtype):
+            return np.array([np.nan if x is None else x for x in v], dtype=dtype)
+
+        return cls(float(d["angle_min"]), float(d["angle_increment"]), arr(d["slot_angle"], np.float32),
+                   arr(d["slot_offset"], np.float64))
+
+
+def _grid(angles: np.ndarray, offsets: np.ndarray) -> BeamTable:
+    """A regular slot grid through the distinct beam ``angles`` (float32), at the finest step between them."""
+    order = np.argsort(angles, kind="stable")
+    a = angles[order].astype(np.float32)
+    off = np.asarray(offsets, dtype=np.float64)[order]
+    if len(a) == 1:
+        return BeamTable(float(a[0]), 0.0, a, off)
+    steps = np.diff(a.astype(np.float64))
+    inc = float(np.min(steps[steps > 0]))
+    slots = np.rint((a.astype(np.float64) - float(a[0])) / inc).astype(np.int64)
+    if len(np.unique(slots)) != len(slots):  # pragma: no cover - steps below the finest cannot collide
+        raise DatasetError("beam angles do not fit a regular grid")
+    n = int(slots[-1]) + 1
+    inc = (float(a[-1]) - float(a[0])) / (n - 1)  # the span over the slots: no rounding piles up
+    sa, so = np.full(n, np.nan, np.float32), np.full(n, np.nan)
+    sa[slots], so[slots] = a, off
+    return BeamTable(float(a[0]), inc, sa, so)
+
+
+def _lux_tables(settings: str, n_sensors: int) -> list[BeamTable] | None:
+    """The beam tables of a simulated rig (its ``/sensors`` settings), or None when they are not a
+    simulated sensor's settings."""
+    from simulator.sensor import LuxConfig
+
+    try:
+        d = yaml.safe_load(settings or "") or {}
+        cfg = LuxConfig.from_dict({k: v for k, v in d.items() if k != "mounts"}).effective
+    except (SlamfdError, TypeError, ValueError, AttributeError, yaml.YAMLError):
+        return None
+    sweep = float(cfg.sweep_duration)
+    times = cfg.beam_times()
+    frac = times / sweep if sweep > 0 else np.zeros_like(times)
+    # the simulator stamps a beam t0 + frac * sweep: the same product here, so t + offset is its stamp
+    table = _grid(cfg.beam_angles().astype(np.float32), frac * sweep)
+    return [table] * n_sensors
+
+
+def _fits(ds, tables: list[BeamTable], frames: int = 16) -> bool:
+    """Whether the returns of the first ``frames`` frames all lie on beams of their sensor's table."""
+    for _, batch in ds.iter_scans(frames, "angle"):
+        _, sensors = next(ds.iter_scans(frames, "sensor"))
+        for a, s in zip(batch, sensors, strict=True):
+            if len(s) and (s.min() < 0 or s.max() >= len(tables)):
+                return False
+            if any(_slots_of(tab, a[s == i]) is None for i, tab in enumerate(tables)):
+                return False
+        return True
+    return True
+
+
+def _observed_tables(ds, n_sensors: int) -> list[BeamTable]:
+    """Beam tables from the returns themselves: every distinct angle of a sensor is a beam."""
+    t = ds.frames["t"]
+    seen: list[dict] = [{} for _ in range(n_sensors)]
+    iters = zip(ds.iter_scans(1024, "angle"), ds.iter_scans(1024, "sensor"), ds.iter_scans(1024, "stamp"),
+                strict=True)
+    for (start, angles), (_, sensors), (_, stamps) in iters:
+        for j, (a, s, st) in enumerate(zip(angles, sensors, stamps, strict=True)):
+            for si in range(n_sensors):
+                m = s == si
+                if not m.any():
+                    continue
+                u, first = np.unique(a[m], return_index=True)
+                d = seen[si]
+                for ang, off in zip(u.tolist(), (st[m][first] - t[start + j]).tolist(), strict=True):
+                    d.setdefault(ang, off)
+    tables = []
+    for d in seen:
+        if not d:
+            tables.append(BeamTable(0.0, 0.0, np.zeros(0, np.float32), np.zeros(0)))
+            continue
+        ang = np.array(list(d), dtype=np.float32)
+        tables.append(_grid(ang, np.array(list(d.values()))))
+    return tables
+
+
+# ------------------------------------------------------------------------------------------ export
+
+
+def _qos(transient: bool):
+    from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+
+    zero = QosTime(0, 0)
+    return [Qos(QosHistory.KEEP_LAST, 1 if transient else 10, QosReliability.RELIABLE,
+                QosDurability.TRANSIENT_LOCAL if transient else QosDurability.VOLATILE, zero, zero,
+                QosLiveliness.AUTOMATIC, zero, False)]
+
+
+def _header(ts, ns: int, frame_id: str):
+    return ts.types["std_msgs/msg/Header"](stamp=_time(ts, ns), frame_id=frame_id)
+
+
+def _transform(ts, ns: int, parent: str, child: str, x: float, y: float, yaw: float):
+    T = ts.types
+    qx, qy, qz, qw = _quat_yaw(yaw)
+    tf = T["geometry_msgs/msg/Transform"](translation=T["geometry_msgs/msg/Vector3"](x=x, y=y, z=0.0),
+                                          rotation=T["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw))
+    return T["geometry_msgs/msg/TransformStamped"](header=_header(ts, ns, parent), child_frame_id=child,
+                                                   transform=tf)
+
+
+def _odometry(ts, ns: int, parent: str, child: str, pose, twist=(0.0, 0.0, 0.0)):
+    T = ts.types
+    qx, qy, qz, qw = _quat_yaw(float(pose[2]))
+    p = T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=float(pose[0]), y=float(pose[1]),
+                                                                          z=0.0),
+                                    orientation=T["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw))
+    v3 = T["geometry_msgs/msg/Vector3"]
+    tw = T["geometry_msgs/msg/Twist"](linear=v3(x=float(twist[0]), y=float(twist[1]), z=0.0),
+                                      angular=v3(x=0.0, y=0.0, z=float(twist[2])))
+    return T["nav_msgs/msg/Odometry"](
+        header=_header(ts, ns, parent), child_frame_id=child,
+        pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=p, covariance=np.zeros(36)),
+        twist=T["geometry_msgs/msg/TwistWithCovariance"](twist=tw, covariance=np.zeros(36)))
+
+
+def _body_twist(odom: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """(F, 3) body-frame velocity (vx, vy, wz) from each odometry pose to the next (the last repeats)."""
+    F = len(odom)
+    out = np.zeros((F, 3))
+    if F < 2:
+        return out
+    d = np.diff(odom, axis=0)
+    dt = np.diff(t)
+    dt[dt <= 0] = np.nan
+    c, s = np.cos(odom[:-1, 2]), np.sin(odom[:-1, 2])
+    dyaw = np.angle(np.exp(1j * d[:, 2]))
+    v = np.c_[c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1], dyaw] / dt[:, None]
+    out[:-1] = np.nan_to_num(v)
+    out[-1] = out[-2]
+    return out
+
+
+def bag_times(t: np.ndarray, sequence: np.ndarray) -> np.ndarray:
+    """Bag times (s) of frames: each sequence's own times, shifted so that the sequences follow each other
+    one frame period apart (every sequence of a dataset starts at t = 0; a bag's clock runs once)."""
+    t = np.asarray(t, dtype=np.float64)
+    out = t.copy()
+    if len(t) < 2:
+        return out
+    steps = np.diff(t)[np.diff(sequence) == 0]
+    period = float(np.median(steps)) if len(steps) else 1.0
+    starts = np.flatnonzero(np.r_[True, np.diff(sequence) != 0])
+    ends = np.r_[starts[1:], len(t)]
+    shift = 0.0
+    for i, (a, b) in enumerate(zip(starts, ends, strict=True)):
+        if i:
+            shift = out[a - 1] + period - t[a]
+        out[a:b] = t[a:b] + shift
+    return out
+
+
+def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = None,
+               say: Callable[[str], None] | None = None) -> dict:
+    """Write dataset ``dataset`` as a ROS 2 bag directory ``out`` (see the module docstring).
+
+    Parameters
+    ----------
+    dataset : str or Path, a dataset file or shard directory.
+    out : str or Path, the bag directory to create (it must not exist).
+    storage : ``"mcap"`` (default) or ``"sqlite3"``.
+    sequence : int, optional, write only this sequence (index into the sequence table); by default every
+        sequence, one after the other on the bag's clock (:func:`bag_times`).
+    say : optional callable told a sentence about choices made (frames whose stamps are carried one by one).
+
+    Returns
+    -------
+    dict with ``path``, ``frames``, ``messages``, ``bytes`` (size on disk), ``seconds`` (writing) and
+    ``topics`` (the scan topics).
+
+    Raises
+    ------
+    InputError for a bad storage; DatasetError for an unreadable dataset or an ``out`` that exists.
+    """
+    ts = _rosbags()
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    if storage not in STORAGES:
+        raise InputError(f"storage must be one of {', '.join(STORAGES)}, but was {storage!r}")
+    out = Path(out)
+    if out.exists():
+        raise DatasetError(f"{out}: exists; a bag is written into a new directory")
+    if not out.parent.is_dir():
+        raise DatasetError(f"{out}: no such directory {out.parent}")
+    say = say or (lambda _msg: None)
+    t0 = time.perf_counter()
+    with open_dataset(dataset) as ds:
+        sensors = ds.sensors
+        names = [str(n) for n in sensors.get("names", [])] or ["laser"]
+        mounts = np.asarray(sensors.get("mount_poses", np.zeros((len(names), 3))), dtype=np.float64)
+        S = len(names)
+        tokens = [ros_name(n) for n in names]
+        if len(set(tokens)) != S:
+            tokens = [f"{tok}_{i}" for i, tok in enumerate(tokens)]
+        tables = _lux_tables(sensors.get("settings", ""), S)
+        if tables is None or not _fits(ds, tables):
+            tables = _observed_tables(ds, S)
+        fr = {k: ds.frames[k] for k in ("t", "sequence", "index", "pose", "odom", "label", "semantic",
+                                        "family", *SIGNALS)}
+        F = len(ds)
+        multi = any(int(e.max(initial=0)) > 0 for _, batch in ds.iter_scans(4096, "echo") for e in batch)
+        settings = yaml.safe_load(sensors.get("settings", "") or "") or {}
+        min_range = float(settings.get("min_range", 0.0)) if isinstance(settings, dict) else 0.0
+        max_range = float(settings.get("max_range", 0.0)) if isinstance(settings, dict) else 0.0
+        record = {"schema": BAG_SCHEMA, "frames": F,
+                  "attrs": {k: (v.item() if isinstance(v, np.generic) else v) for k, v in ds.attrs.items()},
+                  "sequences": ds.sequences,
+                  "sensors": {"names": names, "mount_poses": mounts.tolist(),
+                              "settings": sensors.get("settings", "")},
+                  "scans": [{"topic": SCAN_PREFIX + tok, "echo_topic": ECHO_PREFIX + tok if multi else "",
+                             "frame_id": LASER_FRAME_PREFIX + tok, "sensor": i, "name": names[i],
+                             "table": tables[i].to_dict()} for i, tok in enumerate(tokens)]}
+        bag_t = bag_times(fr["t"], fr["sequence"])
+        period = float(np.median(np.diff(bag_t))) if F > 1 else 0.0
+        keep = np.ones(F, bool) if sequence is None else fr["sequence"] == sequence
+        if sequence is not None and not keep.any():
+            raise InputError(f"{dataset}: no sequence {sequence} (the dataset has {len(ds.sequences)}: "
+                             f"0 to {len(ds.sequences) - 1})")
+        record["frames"] = int(keep.sum())
+        twist = _body_twist(fr["odom"], fr["t"])
+        writer = Writer(out, version=Writer.VERSION_LATEST,
+                        storage_plugin=StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3)
+        messages = 0
+        carried = 0
+        try:
+            writer.open()
+
+            def conn(topic, msgtype, transient=False):
+                return writer.add_connection(topic, msgtype, typestore=ts,
+                                             offered_qos_profiles=_qos(transient))
+
+            c_static = conn(TF_STATIC, TF_MESSAGE, True)
+            c_dataset = conn(DATASET_TOPIC, STRING, True)
+            c_scan = [conn(SCAN_PREFIX + tok, LASER_SCAN) for tok in tokens]
+            c_echo = [conn(ECHO_PREFIX + tok, MULTI_ECHO) for tok in tokens] if multi else []
+            c_odom, c_tf = conn(ODOM_TOPIC, ODOMETRY), conn(TF, TF_MESSAGE)
+            c_gt = conn(GROUND_TRUTH_TOPIC, ODOMETRY)
+            c_label, c_frame = conn(LABEL_TOPIC, FLOAT64_ARRAY), conn(FRAME_TOPIC, STRING)
+            ser = ts.serialize_cdr
+            T = ts.types
+            ns0 = to_ns(bag_t[keep][0]) if keep.any() else 0
+            statics = [_transform(ts, ns0, BASE_FRAME, LASER_FRAME_PREFIX + tok, *mounts[i])
+                       for i, tok in enumerate(tokens)]
+            writer.write(c_static, ns0, ser(T[TF_MESSAGE](transforms=statics), TF_MESSAGE))
+            writer.write(c_dataset, ns0, ser(T[STRING](data=json.dumps(record)), STRING))
+            messages += 2
+            layout = T["std_msgs/msg/MultiArrayLayout"](
+                dim=[T["std_msgs/msg/MultiArrayDimension"](
+                    label=",".join(LABEL_FIELDS), size=len(LABEL_FIELDS), stride=len(LABEL_FIELDS))],
+                data_offset=0)
+            cols = ("range", "angle", "sensor", "echo", "stamp")
+            iters = [ds.iter_scans(256, c) for c in cols]
+            for batches in zip(*iters, strict=True):
+                start = batches[0][0]
+                for j in range(len(batches[0][1])):
+                    k = start + j
+                    if not keep[k]:
+                        continue
+                    r, a, s, e, st = (b[1][j] for b in batches)
+                    # t: the frame's own time (beam stamps); shift: where its sequence lies in the bag
+                    t, ns = float(fr["t"][k]), to_ns(bag_t[k])
+                    shift = float(bag_t[k] - fr["t"][k])
+                    exact = True
+                    for i in range(S):
+                        tab = tables[i]
+                        m = s == i
+                        ri, ai, ei, sti = r[m], a[m], e[m], st[m]
+                        slot = _slots_of(tab, ai)
+                        if slot is None or not np.array_equal(t + tab.slot_offset[slot], sti):
+                            exact = False
+                        if slot is None:
+                            raise DatasetError(f"{dataset}: frame {k}: a return of sensor {names[i]} has an "
+                                               f"angle off its beam table")
+                        ranges = np.full(tab.n, np.inf, np.float32)
+                        first = ei == 0
+                        ranges[slot[first]] = ri[first]
+                        valid = np.isfinite(tab.slot_offset)
+                        off0 = float(tab.slot_offset[0]) if tab.n and valid[0] else 0.0
+                        dt = _time_increment(tab)
+                        rmin = float(min(min_range, ri.min(initial=np.inf)))
+                        rmax = float(max(max_range, ri.max(initial=0.0)))
+                        hdr = _header(ts, to_ns(shift + (t + off0)), LASER_FRAME_PREFIX + tokens[i])
+                        msg = T[LASER_SCAN](header=hdr, angle_min=tab.angle_min,
+                                            angle_max=tab.angle_min + (tab.n - 1) * tab.angle_increment,
+                                            angle_increment=tab.angle_increment, time_increment=dt,
+                                            scan_time=period, range_min=rmin, range_max=rmax, ranges=ranges,
+                                            intensities=np.zeros(0, np.float32))
+                        writer.write(c_scan[i], ns, ser(msg, LASER_SCAN))
+                        if multi:
+                            echoes = [[] for _ in range(tab.n)]
+                            for sl, rv in zip(slot.tolist(), ri.tolist(), strict=True):
+                                echoes[sl].append(rv)
+                            le = T["sensor_msgs/msg/LaserEcho"]
+                            em = T[MULTI_ECHO](header=hdr, angle_min=msg.angle_min, angle_max=msg.angle_max,
+                                               angle_increment=msg.angle_increment, time_increment=dt,
+                                               scan_time=period, range_min=rmin, range_max=rmax,
+                                               ranges=[le(echoes=np.array(x, np.float32)) for x in echoes],
+                                               intensities=[])
+                            writer.write(c_echo[i], ns, ser(em, MULTI_ECHO))
+                            messages += 1
+                    odom, pose = fr["odom"][k], fr["pose"][k]
+                    writer.write(c_odom, ns, ser(_odometry(ts, ns, ODOM_FRAME, BASE_FRAME, odom, twist[k]),
+                                                 ODOMETRY))
+                    tfm = T[TF_MESSAGE](transforms=[_transform(ts, ns, ODOM_FRAME, BASE_FRAME, *odom)])
+                    writer.write(c_tf, ns, ser(tfm, TF_MESSAGE))
+                    writer.write(c_gt, ns, ser(_odometry(ts, ns, MAP_FRAME, BASE_FRAME, pose), ODOMETRY))
+                    me = fr["match_error"][k]
+                    values = [fr["label"][k], fr["semantic"][k], fr["crb_sigma_xy"][k],
+                              fr["crb_sigma_yaw"][k], fr["ambiguity"][k], me[0], me[1]]
+                    writer.write(c_label, ns, ser(T[FLOAT64_ARRAY](layout=layout,
+                                                                    data=np.array(values, np.float64)),
+                                                  FLOAT64_ARRAY))
+                    fam = fr["family"][k]
+                    row = {"frame": k, "t": t, "sequence": int(fr["sequence"][k]),
+                           "index": int(fr["index"][k]), "pose": [float(v) for v in pose],
+                           "odom": [float(v) for v in odom],
+                           "family": fam.decode() if isinstance(fam, bytes) else str(fam)}
+                    if not exact:  # stamps the beam table does not give: carried one by one
+                        row["stamps"] = st.tolist()
+                        carried += 1
+                    writer.write(c_frame, ns, ser(T[STRING](data=json.dumps(row)), STRING))
+                    messages += S + 5
+            writer.close()
+        except BaseException:
+            writer.close() if writer.storage is not None else None
+            import shutil
+
+            shutil.rmtree(out, ignore_errors=True)
+            raise
+    if carried:
+        say(f"{carried} of {F} frames have beam stamps their sensor's beam table does not give: the frame "
+            f"records carry them one by one")
+    seconds = time.perf_counter() - t0
+    size = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
+    return {"path": out, "frames": int(keep.sum()), "messages": messages, "bytes": size, "seconds": seconds,
+            "topics": [SCAN_PREFIX + tok for tok in tokens], "storage": storage}
+
+
+def _slots_of(tab: BeamTable, angles: np.ndarray) -> np.ndarray | None:
+    """The slot of every return angle (float32) in the table, or None if one is not a beam of it."""
+    if len(angles) == 0:
+        return np.zeros(0, np.int64)
+    valid = np.flatnonzero(np.isfinite(tab.slot_angle))
+    keys = tab.slot_angle[valid]
+    idx = np.searchsorted(keys, angles)
+    idx = np.minimum(idx, len(keys) - 1)
+    if not np.array_equal(keys[idx], angles):
+        return None
+    return valid[idx]
+
+
+def _time_increment(tab: BeamTable) -> float:
+    """Seconds from one slot to the next (the mean over the table: negative for a clockwise sweep)."""
+    valid = np.flatnonzero(np.isfinite(tab.slot_offset))
+    if len(valid) < 2:
+        return 0.0
+    return float((tab.slot_offset[valid[-1]] - tab.slot_offset[valid[0]]) / (valid[-1] - valid[0]))
+
+
+# ------------------------------------------------------------------------------------------ reading bags
+
+
+def _open_reader(bag: Path):
+    ts = _rosbags()
+    from rosbags.highlevel import AnyReader, AnyReaderError
+
+    if not bag.exists():
+        raise DatasetError(f"{bag}: no such bag")
+    try:
+        reader = AnyReader([bag], default_typestore=ts)
+        reader.open()
+    except (AnyReaderError, OSError, ValueError, KeyError) as err:
+        raise DatasetError(f"{bag}: not a readable ROS bag ({err})") from None
+    return reader
+
+
+def bag_topics(reader) -> dict[str, tuple[str, int]]:
+    """Topic -> (message type, message count) of an open reader."""
+    return {topic: (info.msgtype or "?", int(info.msgcount)) for topic, info in sorted(reader.topics.items())}
+
+
+def _topic_list(reader) -> str:
+    return "; ".join(f"{t} ({typ}, {n})" for t, (typ, n) in bag_topics(reader).items()) or "none"
+
+
+def _messages(reader, topic: str):
+    conns = [c for c in reader.connections if c.topic == topic]
+    for conn, logtime, raw in reader.messages(connections=conns):
+        yield logtime, reader.deserialize(raw, conn.msgtype)
+
+
+def _check_topic(reader, bag: Path, option: str, topic: str, types: Sequence[str]) -> str:
+    topics = bag_topics(reader)
+    if topic not in topics:
+        raise InputError(f"{bag}: {option} {topic}: no such topic; the bag has: {_topic_list(reader)}")
+    msgtype = topics[topic][0]
+    if msgtype not in types:
+        raise InputError(f"{bag}: {option} {topic} holds {msgtype}, not {' or '.join(types)}; the bag has: "
+                         f"{_topic_list(reader)}")
+    if topics[topic][1] == 0:
+        raise InputError(f"{bag}: {option} {topic} has no messages; the bag has: {_topic_list(reader)}")
+    return msgtype
+
+
+def _static_tree(reader) -> dict[str, tuple[str, np.ndarray]]:
+    """child frame -> (parent frame, 4x4 transform parent <- child) from every ``/tf_static`` message."""
+    tree = {}
+    if TF_STATIC not in reader.topics:
+        return tree
+    for _, msg in _messages(reader, TF_STATIC):
+        for tf in msg.transforms:
+            tr, q = tf.transform.translation, tf.transform.rotation
+            m = np.eye(4)
+            m[:3, :3] = _rotation((q.x, q.y, q.z, q.w))
+            m[:3, 3] = (tr.x, tr.y, tr.z)
+            tree[tf.child_frame_id.lstrip("/")] = (tf.header.frame_id.lstrip("/"), m)
+    return tree
+
+
+def _chain(tree, frame: str) -> list[tuple[str, np.ndarray]]:
+    """(ancestor, transform ancestor <- frame) for every ancestor of ``frame``, itself first."""
+    out, m, seen = [(frame, np.eye(4))], np.eye(4), {frame}
+    while frame in tree:
+        parent, step = tree[frame]
+        if parent in seen:
+            break
+        m = step @ m
+        out.append((parent, m))
+        seen.add(parent)
+        frame = parent
+    return out
+
+
+def mount_of(tree, base: str, frame: str) -> np.ndarray | None:
+    """4x4 transform ``base <- frame`` from the static tree, or None when they are not connected."""
+    a, b = dict(_chain(tree, frame)), dict(_chain(tree, base))
+    for anc, m in _chain(tree, frame):
+        if anc in b:
+            return np.linalg.inv(b[anc]) @ m
+    return None if base not in a else np.linalg.inv(a[base])
+
+
+@dataclass
+class _Scan:
+    stamp: float
+    logtime: int
+    frame_id: str
+    angle_min: float
+    angle_increment: float
+    time_increment: float
+    range_min: float
+    range_max: float
+    echoes: list  # per slot: float32 array of ranges, nearest first
+
+
+def _read_scans(reader, topic: str, msgtype: str) -> list[_Scan]:
+    out = []
+    for logtime, msg in _messages(reader, topic):
+        if msgtype == LASER_SCAN:
+            r = np.asarray(msg.ranges, dtype=np.float32)
+            echoes = r
+        else:
+            echoes = [np.asarray(e.echoes, dtype=np.float32) for e in msg.ranges]
+        out.append(_Scan(_seconds(msg.header.stamp), int(logtime), msg.header.frame_id.lstrip("/"),
+                         float(msg.angle_min), float(msg.angle_increment), float(msg.time_increment),
+                         float(msg.range_min), float(msg.range_max), echoes))
+    return out
+
+
+def _returns(scan: _Scan, table: BeamTable | None, t_frame: float | None, exact: bool):
+    """(range, angle, stamp, echo) of a scan's returns, ordered by acquisition time, slot, echo."""
+    if isinstance(scan.echoes, np.ndarray):
+        slot = np.arange(len(scan.echoes))
+        rng, echo = scan.echoes, np.zeros(len(scan.echoes), np.int8)
+    else:
+        counts = np.array([len(e) for e in scan.echoes], dtype=np.int64)
+        slot = np.repeat(np.arange(len(counts)), counts)
+        rng = np.concatenate(scan.echoes).astype(np.float32) if counts.sum() else np.zeros(0, np.float32)
+        echo = (np.arange(len(rng)) - np.repeat(np.cumsum(counts) - counts, counts)).astype(np.int8)
+    ok = np.isfinite(rng)
+    if not exact:
+        ok &= (rng >= np.float32(scan.range_min)) & (rng <= np.float32(scan.range_max))
+    slot, rng, echo = slot[ok], rng[ok], echo[ok]
+    if table is not None:
+        slot = slot[slot < table.n]
+        angle = table.slot_angle[slot]
+        offset = table.slot_offset[slot]
+        stamp = t_frame + offset
+    else:
+        angle = (scan.angle_min + slot * scan.angle_increment).astype(np.float32)
+        offset = slot * scan.time_increment
+        stamp = scan.stamp + offset
+    order = np.lexsort((echo, slot, offset))
+    return rng[order], angle[order], stamp[order], echo[order]
+
+
+def _poses_at(reader, topic: str, msgtype: str, t: np.ndarray) -> tuple[np.ndarray, int]:
+    """(F, 3) poses of a pose topic interpolated at ``t`` (yaw unwrapped), and how many times lay outside."""
+    st, xyyaw = [], []
+    for _, msg in _messages(reader, topic):
+        pose = msg.pose.pose if msgtype in (ODOMETRY, POSE_COV_STAMPED) else msg.pose
+        q = pose.orientation
+        st.append(_seconds(msg.header.stamp))
+        xyyaw.append((pose.position.x, pose.position.y, _yaw_of((q.x, q.y, q.z, q.w))))
+    st, p = np.array(st), np.array(xyyaw, dtype=np.float64)
+    order = np.argsort(st, kind="stable")
+    st, p = st[order], p[order]
+    yaw = np.unwrap(p[:, 2])
+    out = np.c_[np.interp(t, st, p[:, 0]), np.interp(t, st, p[:, 1]), np.interp(t, st, yaw)]
+    out[:, 2] = np.angle(np.exp(1j * out[:, 2]))
+    outside = int(np.sum((t < st[0]) | (t > st[-1])))
+    return out, outside
+
+
+def import_bag(bag, out, *, scans: Sequence[str], odom: str | None = None, pose: str | None = None,
+               base_frame: str | None = None, split: str = "test", name: str | None = None,
+               labeler=None, force: bool = False, compression: str | None = DEFAULT_COMPRESSION,
+               say: Callable[[str], None] | None = None) -> Path:
+    """Write the laser scans (and odometry) of a ROS 1 or ROS 2 bag as a dataset file; return its path.
+
+    Parameters
+    ----------
+    bag : str or Path, a ROS 1 ``.bag`` file or a ROS 2 bag directory.
+    out : str or Path, the dataset file to write.
+    scans : the scan topics (``LaserScan`` or ``MultiEchoLaserScan``), merged per frame in this order; the
+        first makes the frames.
+    odom, pose : optional topics for the odometry and the reference pose (see the module docstring).
+    base_frame : the robot frame the mounts are taken in (default: the odometry's ``child_frame_id``, else
+        ``base_link``).
+    split, name : the sequence's split (``test`` by default) and name (default: the bag's name).
+    labeler : optional ``labeler(scans_xy, poses, odom, t, origin=...)`` giving the label signals (as for
+        :func:`realdata.importer.import_carmen`); a slamfd bag's own labels are kept.
+    force : replace an existing ``out``.
+    say : optional callable told a sentence about every choice made for the user.
+
+    Raises
+    ------
+    InputError
+        For a missing topic or a topic of the wrong type, naming the topics the bag has.
+    DatasetError
+        For an unreadable bag or an ``out`` that exists (without ``force``).
+    """
+    from simulator.labels import default_rule
+
+    bag, out = Path(bag), Path(out)
+    say = say or (lambda _msg: None)
+    if not scans:
+        raise InputError("import-bag needs at least one --scan topic")
+    if len(set(scans)) != len(scans):
+        raise InputError(f"a --scan topic is given twice: {', '.join(scans)}")
+    if split not in ("train", "test", ""):
+        raise InputError(f"split must be 'train', 'test' or '', but was {split!r}")
+    if out.is_dir():
+        raise DatasetError(f"{out}: is a directory; import-bag writes one dataset file")
+    if out.exists() and not force:
+        raise DatasetError(f"{out}: exists; pass --force (force=True) to replace it")
+    if not out.parent.is_dir():
+        raise DatasetError(f"{out}: no such directory {out.parent}")
+    reader = _open_reader(bag)
+    try:
+        return _import(reader, bag, out, scans, odom, pose, base_frame, split, name, labeler, compression,
+                       say, default_rule())
+    finally:
+        reader.close()
+
+
+def _import(reader, bag, out, scan_topics, odom_topic, pose_topic, base_frame, split, name, labeler,
+            compression, say, rule) -> Path:
+    types = [_check_topic(reader, bag, "--scan", t, SCAN_TYPES) for t in scan_topics]
+    odom_type = _check_topic(reader, bag, "--odom", odom_topic, POSE_TYPES) if odom_topic else None
+    pose_type = _check_topic(reader, bag, "--pose", pose_topic, POSE_TYPES) if pose_topic else None
+    record = None
+    if DATASET_TOPIC in reader.topics:
+        for _, msg in _messages(reader, DATASET_TOPIC):
+            record = json.loads(msg.data)
+        if record is not None and record.get("schema") != BAG_SCHEMA:
+            raise DatasetError(f"{bag}: {DATASET_TOPIC} has schema {record.get('schema')!r}, expected "
+                               f"{BAG_SCHEMA!r}")
+    slamfd_scans = {s["topic"]: s for s in record["scans"]} if record else {}
+    slamfd_scans.update({s["echo_topic"]: s for s in (record or {}).get("scans", []) if s.get("echo_topic")})
+    read = [_read_scans(reader, t, typ) for t, typ in zip(scan_topics, types, strict=True)]
+    ref = read[0]
+    F = len(ref)
+    rows = None
+    if record is not None and scan_topics[0] in slamfd_scans:
+        by_time = {}
+        for logtime, msg in _messages(reader, FRAME_TOPIC):
+            by_time[int(logtime)] = json.loads(msg.data)
+        labels_by_time = {int(lt): np.asarray(m.data, np.float64) for lt, m in _messages(reader, LABEL_TOPIC)}
+        try:
+            rows = [by_time[s.logtime] for s in ref]
+            label_rows = np.array([labels_by_time[s.logtime] for s in ref]).reshape(F, len(LABEL_FIELDS))
+        except KeyError:
+            raise DatasetError(f"{bag}: a message of {scan_topics[0]} has no {FRAME_TOPIC} record at its "
+                               f"time") from None
+        t = np.array([r["t"] for r in rows], dtype=np.float64)
+    else:
+        t = np.array([s.stamp for s in ref], dtype=np.float64)
+
+    # mounts from /tf_static
+    tree = _static_tree(reader)
+    if base_frame is None and odom_type == ODOMETRY:
+        for _, msg in _messages(reader, odom_topic):
+            base_frame = msg.child_frame_id.lstrip("/") or None
+            break
+    base = base_frame or BASE_FRAME
+    mounts4 = []
+    for topic, scans in zip(scan_topics, read, strict=True):
+        frame_id = next((s.frame_id for s in scans), "")
+        m = mount_of(tree, base, frame_id) if frame_id != base else np.eye(4)
+        if m is None:
+            if len(scan_topics) > 1:
+                frames = sorted(set(tree) | {p for p, _ in tree.values()})
+                raise InputError(f"{bag}: no {TF_STATIC} chain from {base} to {frame_id!r} (the frame of "
+                                 f"{topic}); {TF_STATIC} has the frames: {', '.join(frames) or 'none'}; give "
+                                 f"--base-frame")
+            say(f"{topic}: no {TF_STATIC} mount from {base} to {frame_id!r}: the scan is taken at the robot "
+                f"origin")
+            m = np.eye(4)
+        mounts4.append(m)
+
+    # match the other topics' messages to the frames
+    period = float(np.median(np.diff(t))) if F > 1 else math.inf
+    matched = [list(range(F))]
+    for topic, scans in zip(scan_topics[1:], read[1:], strict=True):
+        st = np.array([s.stamp for s in scans])
+        ref_st = np.array([s.stamp for s in ref])
+        pick = []
+        missing = 0
+        for x in ref_st:
+            j = int(np.argmin(np.abs(st - x))) if len(st) else -1
+            if j < 0 or abs(st[j] - x) > period / 2:
+                pick.append(-1)
+                missing += 1
+            else:
+                pick.append(j)
+        if missing:
+            say(f"{topic}: {missing} of {F} frames have no message within half a period ({period / 2:g} s)")
+        matched.append(pick)
+
+    # returns
+    counts = np.zeros(F, np.int64)
+    cols = {c: [] for c in ("xy", "range", "angle", "sensor", "echo", "stamp")}
+    scans_xy = []
+    for k in range(F):
+        parts = []
+        for si, (topic, scans) in enumerate(zip(scan_topics, read, strict=True)):
+            j = matched[si][k]
+            if j < 0:
+                continue
+            info = slamfd_scans.get(topic) if rows is not None else None
+            table = BeamTable.from_dict(info["table"]) if info else None
+            r, a, st, e = _returns(scans[j], table, t[k], exact=info is not None)
+            m = mounts4[si]
+            a64 = a.astype(np.float64)
+            local = np.c_[r * np.cos(a64), r * np.sin(a64), np.zeros(len(r))]
+            xy = (local @ m[:3, :3].T + m[:3, 3])[:, :2]
+            parts.append((xy, r, a, np.full(len(r), si, np.int8), e, st))
+        if parts:
+            xy, r, a, s, e, st = (np.concatenate(p) for p in zip(*parts, strict=True))
+        else:
+            xy, r, a, s, e, st = (np.zeros((0, 2)), np.zeros(0, np.float32), np.zeros(0, np.float32),
+                                  np.zeros(0, np.int8), np.zeros(0, np.int8), np.zeros(0))
+        if rows is not None and "stamps" in rows[k]:
+            carried = np.asarray(rows[k]["stamps"], dtype=np.float64)
+            if len(carried) == len(st):
+                st = carried
+        counts[k] = len(r)
+        scans_xy.append(xy)
+        for c, v in zip(cols, (xy, r, a, s, e, st), strict=True):
+            cols[c].append(v)
+    B = int(counts.sum())
+    beams = {c: (np.concatenate(v) if v else np.zeros((0, 2) if c == "xy" else 0)) for c, v in cols.items()}
+    beams.update({"object": np.full(B, -1, np.int32), "kind": np.zeros(B, np.int16),
+                  "normal": np.full((B, 2), np.nan, np.float32), "incidence": np.full(B, np.nan, np.float32)})
+
+    # poses, odometry, labels
+    names = [slamfd_scans[tp]["name"] if tp in slamfd_scans else (scans[0].frame_id if scans else tp)
+             for tp, scans in zip(scan_topics, read, strict=True)]
+    mount_poses = np.array([[m[0, 3], m[1, 3], math.atan2(m[1, 0], m[0, 0])] for m in mounts4])
+    if rows is not None and pose_topic is None and odom_topic is None:
+        poses = np.array([r["pose"] for r in rows], dtype=np.float64).reshape(F, 3)
+        odometry = np.array([r["odom"] for r in rows], dtype=np.float64).reshape(F, 3)
+        signals = {"crb_sigma_xy": label_rows[:, 2], "crb_sigma_yaw": label_rows[:, 3],
+                   "ambiguity": label_rows[:, 4], "match_error": label_rows[:, 5:7]}
+        labels = label_rows[:, 0].astype(np.int8)
+        semantic = label_rows[:, 1].astype(np.int8)
+        family = np.array([r["family"].encode()[:32] for r in rows], dtype="S32")
+        sequence = np.array([r["sequence"] for r in rows], np.int32)
+        index = np.array([r["index"] for r in rows], np.int32)
+        attrs = {k: record["attrs"][k] for k in ("seed", "spec", "label_rule") if k in record["attrs"]}
+        sequences = record["sequences"]
+        settings = record["sensors"].get("settings", "")
+        names = [record["scans"][[s["topic"] for s in record["scans"]].index(tp)]["name"]
+                 if tp in [s["topic"] for s in record["scans"]] else n for tp, n in zip(scan_topics, names,
+                                                                                      strict=True)]
+        labels_note = "the bag's own (slamfd) labels"
+    else:
+        odometry = poses = None
+        if odom_topic:
+            odometry, outside = _poses_at(reader, odom_topic, odom_type, t)
+            if outside:
+                say(f"{odom_topic}: {outside} of {F} frames lie outside its time span: held at its ends")
+        if pose_topic:
+            poses, outside = _poses_at(reader, pose_topic, pose_type, t)
+            if outside:
+                say(f"{pose_topic}: {outside} of {F} frames lie outside its time span: held at its ends")
+        if poses is None and odometry is None:
+            say("no --pose and no --odom: every pose is the origin")
+            poses = odometry = np.zeros((F, 3))
+        elif poses is None:
+            say("no --pose: the reference poses are the odometry")
+            poses = odometry.copy()
+        elif odometry is None:
+            say("no --odom: the odometry is the reference pose")
+            odometry = poses.copy()
+        if labeler is not None:
+            origin = mount_poses[0, :2]
+            signals = dict(labeler([x.astype(np.float64) for x in scans_xy], poses.copy(), odometry.copy(),
+                                   t.copy(), origin=origin))
+            labels_note = f"{getattr(labeler, '__module__', '')}.{getattr(labeler, '__qualname__', '')}"
+        else:
+            signals = {k: np.full((F, 2) if k == "match_error" else F, np.nan) for k in SIGNALS}
+            labels_note = "none: the label signals are NaN and every label +1"
+        labels = np.asarray(rule.apply(signals), dtype=np.int8).reshape(F)
+        semantic = np.zeros(F, np.int8)
+        seq_name = str(name or (bag.stem if bag.is_file() else bag.name))
+        family = np.full(F, seq_name.encode()[:32], dtype="S32")
+        sequence, index = np.zeros(F, np.int32), np.arange(F, dtype=np.int32)
+        settings = dumps_yaml({"source": "rosbag", "scans": [
+            {"topic": tp, "frame_id": sc[0].frame_id if sc else "",
+             "angle_min": sc[0].angle_min if sc else 0.0,
+             "angle_increment": sc[0].angle_increment if sc else 0.0}
+            for tp, sc in zip(scan_topics, read, strict=True)]})
+        spec = {"name": seq_name, "source": "rosbag", "bag": bag.name, "path": str(bag.resolve()),
+                "scans": list(scan_topics), "odom": odom_topic, "pose": pose_topic, "base_frame": base,
+                "frames": F, "returns": B, "labels": labels_note, "split": split}
+        attrs = {"seed": 0, "spec": dumps_yaml(spec), "label_rule": rule.to_yaml()}
+        sequences = [{"name": seq_name, "family": FAMILY, "split": split, "scene": bag.name, "seed": 0,
+                      "frames": F, "params": dumps_yaml({"scans": list(scan_topics), "odom": odom_topic,
+                                                          "pose": pose_topic}),
+                      "sensor": settings, "scene_yaml": ""}]
+    frames = {"t": t, "sequence": sequence, "index": index, "pose": poses, "odom": odometry, "label": labels,
+              **signals, "family": family, "semantic": semantic}
+    sensors = {"mount_poses": mount_poses, "names": names, "settings": settings}
+    try:
+        with DatasetWriter(out, attrs, sequences, sensors, compression=compression,
+                           size_hint=(F, B)) as w:
+            w.append(frames, beams, counts)
+    except OSError as err:
+        raise DatasetError(f"{out}: cannot write the dataset ({err.strerror or err})") from None
+    return out
+
+
+# ------------------------------------------------------------------------------------------ bag info
+
+
+def bag_info(bag) -> dict:
+    """What ``ros2 bag info`` shows of a bag: storage, files, size, duration, messages and the topics.
+
+    Returns a dict with ``path``, ``storage`` (``mcap``, ``sqlite3`` or ``rosbag1``), ``files``, ``bytes``,
+    ``duration`` (s), ``start`` and ``end`` (ns), ``messages`` and ``topics`` (topic -> (type, count,
+    serialization format)).
+    """
+    bag = Path(bag)
+    reader = _open_reader(bag)
+    try:
+        files = sorted(p for p in ([bag] if bag.is_file() else bag.iterdir()) if p.is_file())
+        if bag.is_file():
+            storage = "rosbag1"
+        else:
+            storage = "mcap" if any(p.suffix == ".mcap" for p in files) else "sqlite3"
+        topics = {}
+        for topic, info in sorted(reader.topics.items()):
+            fmt = "ros1" if storage == "rosbag1" else getattr(info.connections[0].ext, "serialization_format",
+                                                             "cdr")
+            topics[topic] = (info.msgtype or "?", int(info.msgcount), fmt)
+        return {"path": str(bag), "storage": storage, "files": [p.name for p in files],
+                "bytes": int(sum(p.stat().st_size for p in files)), "duration": reader.duration / 1e9,
+                "start": int(reader.start_time), "end": int(reader.end_time),
+                "messages": int(reader.message_count), "topics": topics}
+    finally:
+        reader.close()
+
+
+def format_bag_info(info: dict) -> str:
+    """The text of :func:`bag_info`, laid out as ``ros2 bag info`` prints it."""
+    size = info["bytes"]
+    unit = "KiB" if size < 1 << 20 else "MiB"
+    value = size / (1 << 10) if unit == "KiB" else size / (1 << 20)
+    lines = [f"Files:             {', '.join(info['files'])}",
+             f"Bag size:          {value:.1f} {unit}",
+             f"Storage id:        {info['storage']}",
+             f"Duration:          {info['duration']:.9f}s",
+             f"Start:             {info['start'] / 1e9:.9f}",
+             f"End:               {info['end'] / 1e9:.9f}",
+             f"Messages:          {info['messages']}"]
+    first = True
+    for topic, (typ, count, fmt) in info["topics"].items():
+        head = "Topic information: " if first else " " * 19
+        lines.append(f"{head}Topic: {topic} | Type: {typ} | Count: {count} | Serialization Format: {fmt}")
+        first = False
+    return "\n".join(lines)
