@@ -1,7 +1,65 @@
-"""``slamfd slam-eval``: SLAM with and without the failure detector."""
+"""``slamfd slam-eval``: SLAM with and without the failure detector (a thin handler)."""
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
+from scenes.errors import InputError
+
+
+def _slam_eval(args) -> int:
+    from . import BACKENDS
+    from .evaluate import DEFAULT_BASELINES, slam_eval
+
+    if not Path(args.dataset).exists():
+        raise InputError(f"{args.dataset}: no such dataset")
+    backends = args.backend or list(BACKENDS)
+    baselines = DEFAULT_BASELINES if args.baseline is None else tuple(b for b in args.baseline if b != "none")
+    log = None if args.quiet else (lambda s: print(s, file=sys.stderr, flush=True))
+    s = slam_eval(args.dataset, args.out, model=args.model, backends=backends, baselines=baselines, log=log)
+    for name, b in s["backends"].items():
+        h = next(r for r in b["table4"] if r["tolerance_cm"] == 15)
+        print(
+            f"{name}: at 15 cm SLAM {h['slam']} aberrant, SLAM+FD {h['slam_fd']} of {h['kept']} kept "
+            f"({h['total']} frames); APE plain {b['ape_plain_m']:.2f} m, gated {b['ape_gated_m']:.2f} m"
+        )
+    print(f"{args.out}: table4.csv, report.md, figure3.png ({s['wall_seconds']:.1f} s)")
+    return 0
+
 
 def register(sub) -> None:
-    pass
+    from . import BACKENDS
+
+    p = sub.add_parser(
+        "slam-eval",
+        help="SLAM with and without the failure detector: Table IV, Figure 3, detector-gated odometry",
+        description=(
+            "Run each SLAM backend on DATASET alone and with the failure detector: Table IV (aberrant "
+            "displacement estimates per tolerance, table4.csv), Figure 3, precision and recall, the "
+            "kept-vs-aberrant curve, the physics baselines, and the detector-gated odometry's APE."
+        ),
+    )
+    p.add_argument("dataset", metavar="DATASET", help="a dataset file or shard directory (e.g. kitti01)")
+    p.add_argument(
+        "--model",
+        default=None,
+        help="the detector: a model file or 'rules' (default: the shipped default model)",
+    )
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument(
+        "--backend",
+        action="append",
+        choices=list(BACKENDS),
+        metavar="NAME",
+        help=f"a backend to run (repeatable; default all: {', '.join(BACKENDS)})",
+    )
+    p.add_argument(
+        "--baseline",
+        action="append",
+        metavar="DETECTOR",
+        help="a comparison detector: observability, rules or a model file (repeatable; default "
+        "observability; 'none' for none)",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=_slam_eval)

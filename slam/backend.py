@@ -1,0 +1,164 @@
+"""The interface every SLAM backend implements: frames in, poses out, with an optional gate.
+
+A backend is a 2D LiDAR odometry. It is fed one frame at a time with
+
+- the scan: returns (N, 2), metres, in the vehicle frame at the scan's reference time;
+- the wheel-odometry increment: the odometry pose of this frame in the odometry pose of the previous
+  one, (3,) = (dx, dy, dyaw), metres and radians;
+- ``use_scan``: False on a frame that the failure detector flags. The backend then does not run its scan
+  matcher: the pose follows the wheel odometry and the map is not updated (*detector-gated odometry*).
+
+and it answers with its estimate of the vehicle pose (3,) in the world frame. :func:`run_odometry` drives
+a backend over a whole sequence and times each frame.
+
+Backends are registered by name in :data:`BACKENDS` (``kiss-icp``, ``small-gicp``); each has a typed
+config dataclass whose fields are documented and written beside the results (:meth:`Backend.describe`).
+"""
+
+from __future__ import annotations
+
+import time
+from abc import ABC, abstractmethod
+from dataclasses import asdict, dataclass, fields
+
+import numpy as np
+
+from scenes.errors import InputError
+from simulator.match import compose, wrap
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """The output of one odometry run.
+
+    Attributes
+    ----------
+    poses : (F, 3) float64, the estimated vehicle pose (x, y, yaw) of every frame, world frame.
+    seconds : (F,) float64, the wall time the backend spent on each frame.
+    used_scan : (F,) bool, whether the scan matcher updated the pose on that frame (False where gated;
+        the first frame of a run only starts the map and counts as used).
+    """
+
+    poses: np.ndarray
+    seconds: np.ndarray
+    used_scan: np.ndarray
+
+
+class Backend(ABC):
+    """A 2D LiDAR odometry: :meth:`start`, then :meth:`step` once per frame.
+
+    Subclasses set :attr:`name` and take one frozen config dataclass, stored as :attr:`config`.
+    """
+
+    name: str = ""
+
+    def __init__(self, config):
+        self.config = config
+
+    @abstractmethod
+    def start(self, pose, xy) -> None:
+        """Begin a run at the world ``pose`` (3,) with the first scan ``xy`` (N, 2): the first map."""
+
+    @abstractmethod
+    def step(self, xy, odom_delta, use_scan: bool = True) -> np.ndarray:
+        """Take the next scan ``xy`` (N, 2) and the odometry increment ``odom_delta`` (3,); return the
+        estimated world pose (3,). With ``use_scan`` False the pose is the previous one composed with
+        ``odom_delta`` and the map is left as it is."""
+
+    def describe(self) -> dict:
+        """The backend's name and its config as plain data (written beside the results)."""
+        return {"backend": self.name, **asdict(self.config)}
+
+
+def planar(T) -> np.ndarray:
+    """The (x, y, yaw) (3,) of a 4x4 rigid transform: its projection onto the ground plane."""
+    T = np.asarray(T, dtype=np.float64)
+    return np.array([T[0, 3], T[1, 3], float(wrap(np.arctan2(T[1, 0], T[0, 0])))])
+
+
+def matrix(pose) -> np.ndarray:
+    """The 4x4 rigid transform of a planar pose (3,): rotation about z by yaw, translation (x, y, 0)."""
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    T = np.eye(4)
+    T[:2, :2] = [[c, -s], [s, c]]
+    T[:2, 3] = pose[:2]
+    return T
+
+
+def odometry_increments(odom) -> np.ndarray:
+    """Wheel-odometry increments (F, 3): row k is odometry pose k in odometry pose k - 1; row 0 is zero."""
+    from simulator.match import relative
+
+    odom = np.asarray(odom, dtype=np.float64).reshape(-1, 3)
+    out = np.zeros_like(odom)
+    for k in range(1, len(odom)):
+        out[k] = relative(odom[k - 1], odom[k])
+    return out
+
+
+def run_odometry(backend: Backend, scans, odom, start, gate=None) -> Trajectory:
+    """Run ``backend`` over one sequence.
+
+    Parameters
+    ----------
+    backend : a :class:`Backend` (it is restarted).
+    scans : list of F arrays (N_k, 2), metres, vehicle frame.
+    odom : (F, 3) wheel-odometry poses, world frame (only their increments are used).
+    start : (3,) the world pose of frame 0 (the run is anchored there).
+    gate : optional (F,) bool, True on the frames whose scan must not be used (flagged frames).
+
+    Returns
+    -------
+    :class:`Trajectory` with F poses.
+    """
+    F = len(scans)
+    odom = np.asarray(odom, dtype=np.float64).reshape(-1, 3)
+    if len(odom) != F:
+        raise InputError(f"run_odometry: {F} scans but {len(odom)} odometry poses")
+    gate = np.zeros(F, dtype=bool) if gate is None else np.asarray(gate, dtype=bool)
+    if gate.shape != (F,):
+        raise InputError(
+            f"run_odometry: the gate must have one entry a frame ({F}), but has shape {gate.shape}"
+        )
+    inc = odometry_increments(odom)
+    poses = np.zeros((F, 3))
+    seconds = np.zeros(F)
+    if F == 0:
+        return Trajectory(poses, seconds, np.zeros(0, dtype=bool))
+    t0 = time.perf_counter()
+    backend.start(np.asarray(start, dtype=np.float64), scans[0])
+    seconds[0] = time.perf_counter() - t0
+    poses[0] = start
+    for k in range(1, F):
+        t0 = time.perf_counter()
+        poses[k] = backend.step(scans[k], inc[k], use_scan=not gate[k])
+        seconds[k] = time.perf_counter() - t0
+    used = ~gate
+    used[0] = True
+    return Trajectory(poses, seconds, used)
+
+
+def dead_reckoning(odom, start) -> np.ndarray:
+    """The wheel-odometry trajectory (F, 3) re-anchored at ``start`` (3,): what a fully gated run gives."""
+    inc = odometry_increments(odom)
+    out = np.zeros_like(inc)
+    if len(inc):
+        out[0] = start
+    for k in range(1, len(inc)):
+        out[k] = compose(out[k - 1], inc[k])
+    return out
+
+
+def check_config(config) -> None:
+    """Validate a backend config: a field whose metadata has ``min`` must be a finite number at least that
+    (strictly above it when the metadata also says ``strict``); the error names the field and the value."""
+    for f in fields(config):
+        v = getattr(config, f.name)
+        low = f.metadata.get("min")
+        if low is None:
+            continue
+        strict = f.metadata.get("strict", False)
+        ok = isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
+        if not ok or v < low or (strict and v == low):
+            sign = ">" if strict else ">="
+            raise InputError(f"{type(config).__name__}.{f.name} should be {sign} {low}, but was {v!r}")

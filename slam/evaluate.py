@@ -1,0 +1,570 @@
+"""Experiment 3 of the paper, and detector-gated odometry: ``slamfd slam-eval``.
+
+For a dataset (``kitti01``: a highway with traffic, where the true displacement of every frame is known):
+
+1. Decide every frame with the detector (a model file, ``rules``, or the shipped default model) and with
+   each comparison detector (the physics baselines).
+2. For each backend (:data:`slam.BACKENDS`), run the plain odometry over every sequence, timed per frame,
+   and compute the per-frame displacement errors against the truth (:mod:`slam.displacement`).
+3. Table IV: aberrant estimates per tolerance for SLAM alone and for SLAM+FD (the keep rule), with the
+   detector's precision and recall, and the kept-vs-aberrant curve as the score threshold moves
+   (:mod:`slam.metrics`); Figure 3, the histogram of errors with and without FD.
+4. Detector-gated odometry: the same backend, where the frames the detector flags do not use the scan
+   matcher (the pose follows the wheel odometry, the map is not updated). Its APE beside the plain run's
+   and beside the wheel odometry alone.
+5. A plain small-gicp pair registration (:func:`slam.gicp.pair_registration`) is timed on consecutive
+   scan pairs in the same run, as the yardstick of the backends' per-frame times.
+
+Everything is written to the output folder (see :func:`slam_eval`), with the configs that made it.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from scenes.errors import InputError
+
+from .backend import Backend, dead_reckoning, run_odometry
+from .displacement import displacement_errors, write_tum
+from .metrics import (
+    HEADLINE_CM,
+    TABLE4_COLUMNS,
+    TOLERANCES_CM,
+    ape_rmse,
+    keep_rule,
+    kept_curve,
+    precision_recall,
+    table4,
+)
+
+#: Comparison detectors run by default (they need no training): the physics baseline of Censi's bound.
+DEFAULT_BASELINES: tuple[str, ...] = ("observability",)
+#: Consecutive scan pairs timed with the plain small-gicp pair registration (spread over the dataset).
+PAIR_TIMING_PAIRS = 200
+
+
+@dataclass(frozen=True)
+class Sequence:
+    """The frames of a dataset that slam-eval needs.
+
+    Attributes
+    ----------
+    t : (F,) seconds. pose, odom : (F, 3) true and wheel-odometry poses, world frame.
+    first : (F,) bool, True on the first frame of each sequence.
+    scans : list of F arrays (N_k, 2) float64, metres, vehicle frame.
+    """
+
+    t: np.ndarray
+    pose: np.ndarray
+    odom: np.ndarray
+    first: np.ndarray
+    scans: list
+
+
+def load_frames(path) -> Sequence:
+    """Read what slam-eval needs from the dataset at ``path`` (every sequence)."""
+    from simulator.dataset import open_dataset
+
+    with open_dataset(path) as ds:
+        t = np.asarray(ds.frames["t"], dtype=np.float64)
+        pose = np.asarray(ds.frames["pose"], dtype=np.float64)
+        odom = np.asarray(ds.frames["odom"], dtype=np.float64)
+        seq = np.asarray(ds.frames["sequence"], dtype=np.int64)
+        scans = []
+        for _, batch in ds.iter_scans(batch=512):
+            scans += [np.asarray(s, dtype=np.float64) for s in batch]
+    if len(t) < 2:
+        raise InputError(f"{path}: slam-eval needs at least 2 frames, but the dataset has {len(t)}")
+    first = np.r_[True, seq[1:] != seq[:-1]]
+    return Sequence(t, pose, odom, first, scans)
+
+
+def run_backend(backend: Backend, frames: Sequence, gate=None):
+    """Run ``backend`` over every sequence of ``frames`` (each anchored at its true first pose).
+
+    Returns poses (F, 3), seconds (F,) and used_scan (F,) bool, sequences concatenated.
+    """
+    F = len(frames.t)
+    gate = np.zeros(F, dtype=bool) if gate is None else np.asarray(gate, dtype=bool)
+    starts = np.flatnonzero(frames.first)
+    ends = np.r_[starts[1:], F]
+    poses, seconds, used = np.zeros((F, 3)), np.zeros(F), np.zeros(F, dtype=bool)
+    for a, b in zip(starts, ends, strict=True):
+        tr = run_odometry(backend, frames.scans[a:b], frames.odom[a:b], frames.pose[a], gate[a:b])
+        poses[a:b], seconds[a:b], used[a:b] = tr.poses, tr.seconds, tr.used_scan
+    return poses, seconds, used
+
+
+def odometry_trajectory(frames: Sequence) -> np.ndarray:
+    """The wheel odometry alone (F, 3), each sequence re-anchored at its true first pose."""
+    F = len(frames.t)
+    starts = np.flatnonzero(frames.first)
+    ends = np.r_[starts[1:], F]
+    out = np.zeros((F, 3))
+    for a, b in zip(starts, ends, strict=True):
+        out[a:b] = dead_reckoning(frames.odom[a:b], frames.pose[a])
+    return out
+
+
+def time_pair_registration(frames: Sequence, pairs: int = PAIR_TIMING_PAIRS) -> np.ndarray:
+    """Seconds of a plain small-gicp pair registration on up to ``pairs`` consecutive scan pairs."""
+    from .backend import odometry_increments
+    from .gicp import pair_registration
+
+    idx = np.flatnonzero(~frames.first)
+    if len(idx) > pairs:
+        idx = idx[np.linspace(0, len(idx) - 1, pairs).round().astype(int)]
+    inc = odometry_increments(frames.odom)
+    out = np.zeros(len(idx))
+    for i, k in enumerate(idx):
+        t0 = time.perf_counter()
+        pair_registration(frames.scans[k - 1], frames.scans[k], inc[k])
+        out[i] = time.perf_counter() - t0
+    return out
+
+
+@dataclass
+class Detector:
+    """A detector's per-frame outputs on the dataset: name, decision (F,) +1/-1, failure score (F,), and
+    the provenance of its model."""
+
+    name: str
+    decision: np.ndarray
+    score: np.ndarray
+    about: dict = field(default_factory=dict)
+
+
+def _baseline_model(name: str):
+    """A comparison detector as a :class:`detector.learn.modelfile.Model`: ``observability`` (learns
+    nothing), ``rules``, or a model file (for example ``slamfd train DATA --method degeneracy``)."""
+    from detector.config import DetectorConfig
+    from detector.learn.modelfile import Model, package_version
+    from detector.learn.predict import resolve_model
+    from detector.physics import ObservabilityClassifier
+
+    if name == "observability":
+        est = ObservabilityClassifier()
+        est.fit(np.zeros((1, len(est.columns))))
+        return Model(est, "observability", est.columns, DetectorConfig().to_yaml(), version=package_version())
+    if name == "degeneracy":
+        raise InputError(
+            "the degeneracy baseline fits its threshold: train it on another dataset first "
+            "(slamfd train DATA --method degeneracy --out DEG.skops) and give DEG.skops"
+        )
+    return resolve_model(name)
+
+
+def decide(path, model=None, name: str | None = None, progress: bool = False) -> Detector:
+    """Decide every frame of the dataset at ``path`` with ``model`` (see :func:`_baseline_model`; None is
+    the shipped default model)."""
+    from detector.learn.data import spec_hash
+    from detector.learn.predict import predict_dataset, resolve_model
+    from simulator.dataset import open_dataset
+
+    m = resolve_model(None) if model is None else _baseline_model(str(model))
+    pred = predict_dataset(path, m, progress=progress)
+    with open_dataset(path) as ds:
+        own_hash = spec_hash(str(ds.attrs.get("spec", "")))
+    about = {
+        "model": "default" if model is None else str(model),
+        "method": m.method,
+        "trained_on": m.trained_on.get("name", "nothing (no training)")
+        if m.trained_on
+        else "nothing (no training)",
+        "trained_on_this_dataset": bool(m.spec_hash) and m.spec_hash == own_hash,
+    }
+    label = name or ("default model" if model is None else str(model))
+    return Detector(
+        label, np.asarray(pred.decision, dtype=np.int64), np.asarray(pred.score, dtype=np.float64), about
+    )
+
+
+def make_backends(names) -> list[Backend]:
+    """Backends by name (:data:`slam.BACKENDS`), each with its default config."""
+    from . import BACKENDS
+
+    out = []
+    for n in names:
+        if n not in BACKENDS:
+            raise InputError(f"unknown backend {n!r}; backends: {', '.join(BACKENDS)}")
+        out.append(BACKENDS[n]())
+    if not out:
+        raise InputError("slam-eval needs at least one backend")
+    if len(set(names)) != len(names):
+        raise InputError(f"backend {next(n for n in names if list(names).count(n) > 1)!r} is given twice")
+    return out
+
+
+@dataclass
+class BackendResult:
+    """Everything measured for one backend."""
+
+    name: str
+    config: dict
+    plain: np.ndarray
+    gated: np.ndarray
+    errors: np.ndarray
+    gated_errors: np.ndarray
+    seconds: np.ndarray
+    gated_seconds: np.ndarray
+    rows: list
+    pr: list
+    ape_plain: float
+    ape_gated: float
+    baseline_rows: dict = field(default_factory=dict)
+
+
+def slam_eval(
+    dataset,
+    out,
+    model=None,
+    backends=("kiss-icp", "small-gicp"),
+    baselines=DEFAULT_BASELINES,
+    pair_pairs: int = PAIR_TIMING_PAIRS,
+    progress: bool = False,
+    log=None,
+) -> dict:
+    """Run experiment 3 and the gated odometry on ``dataset``; write the results into the folder ``out``.
+
+    Parameters
+    ----------
+    dataset : a dataset path (file or shard directory).
+    out : output folder (created).
+    model : the detector: a model file, ``rules``, or None for the shipped default model.
+    backends : backend names (:data:`slam.BACKENDS`).
+    baselines : comparison detectors (``observability``, ``rules`` or model files); their Table IV counts
+        go to ``baselines.csv``.
+    pair_pairs : consecutive scan pairs timed with the plain small-gicp pair registration.
+    progress : unused by the library beyond ``log``; ``log`` (callable taking a str) reports each stage.
+
+    Returns
+    -------
+    dict: the summary also written as ``summary.json``.
+
+    Writes
+    ------
+    ``table4.csv`` (:data:`slam.metrics.TABLE4_COLUMNS`), ``baselines.csv``, ``precision_recall.csv``,
+    ``curve.csv``, ``errors.csv`` (per frame), ``report.md`` and ``report.html``, ``figure3.png``,
+    ``curve.png``, ``config.json`` (backends' configs, detector, dataset), ``summary.json`` and TUM
+    trajectories ``truth.tum``, ``odometry.tum``, ``<backend>-plain.tum``, ``<backend>-gated.tum``.
+    """
+    t_start = time.perf_counter()
+    _log = log or (lambda s: None)
+
+    def say(text: str) -> None:
+        _log(f"[{time.perf_counter() - t_start:6.1f} s] {text}")
+
+    out = Path(out)
+    bks = make_backends(list(backends))
+    out.mkdir(parents=True, exist_ok=True)
+    frames = load_frames(dataset)
+    F = len(frames.t)
+    say(f"{dataset}: {F} frames, {int(frames.first.sum())} sequence(s)")
+    det = decide(dataset, model, progress=progress)
+    comps = []
+    for b in baselines:
+        comps.append(decide(dataset, b, name=str(b), progress=progress))
+        say(f"baseline {b}: {int((comps[-1].decision == -1).sum())} of {F} frames flagged")
+    flagged = det.decision == -1
+    keep = keep_rule(det.decision, frames.first)
+    say(
+        f"detector ({det.about['method']}): {int(flagged.sum())} of {F} frames flagged, "
+        f"{int(keep.sum())} kept"
+    )
+
+    write_tum(out / "truth.tum", frames.t, frames.pose)
+    odo = odometry_trajectory(frames)
+    write_tum(out / "odometry.tum", frames.t, odo)
+    ape_odom = ape_rmse(frames.t, odo, frames.pose)
+
+    results = []
+    for b in bks:
+        plain, sec, _ = run_backend(b, frames)
+        gated, gsec, _ = run_backend(b, frames, gate=flagged)
+        err = displacement_errors(plain, frames.pose, frames.first)
+        gerr = displacement_errors(gated, frames.pose, frames.first)
+        r = BackendResult(
+            name=b.name,
+            config=b.describe(),
+            plain=plain,
+            gated=gated,
+            errors=err,
+            gated_errors=gerr,
+            seconds=sec,
+            gated_seconds=gsec,
+            rows=table4(b.name, err, keep),
+            pr=precision_recall(err, keep),
+            ape_plain=ape_rmse(frames.t, plain, frames.pose),
+            ape_gated=ape_rmse(frames.t, gated, frames.pose),
+        )
+        for c in comps:
+            r.baseline_rows[c.name] = table4(b.name, err, keep_rule(c.decision, frames.first))
+        write_tum(out / f"{b.name}-plain.tum", frames.t, plain)
+        write_tum(out / f"{b.name}-gated.tum", frames.t, gated)
+        results.append(r)
+        say(
+            f"{b.name}: {1000 * np.median(sec[1:]):.2f} ms a frame, APE plain {r.ape_plain:.2f} m, "
+            f"gated {r.ape_gated:.2f} m"
+        )
+    pair_sec = time_pair_registration(frames, pair_pairs)
+    summary = _summary(dataset, det, comps, results, ape_odom, pair_sec, keep, flagged)
+    _write_tables(out, det, comps, results, frames, keep)
+    _figures(out, results, keep, det, frames)
+    summary["wall_seconds"] = time.perf_counter() - t_start
+    (out / "config.json").write_text(
+        json.dumps(
+            {
+                "dataset": str(dataset),
+                "detector": det.about,
+                "baselines": [c.about for c in comps],
+                "backends": [r.config for r in results],
+                "tolerances_cm": list(TOLERANCES_CM),
+                "pair_registration": {
+                    "pairs": int(len(pair_sec)),
+                    "registration": "GICP",
+                    "downsampling": 0.4,
+                },
+            },
+            indent=2,
+        )
+        + "\n"
+    )
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    _report(out, summary, results, comps)
+    return summary
+
+
+def _row_at(rows, tol=HEADLINE_CM):
+    return next(r for r in rows if r.tolerance_cm == tol)
+
+
+def _summary(dataset, det, comps, results, ape_odom, pair_sec, keep, flagged) -> dict:
+    s = {
+        "dataset": str(dataset),
+        "detector": det.about,
+        "frames": int(len(keep)),
+        "flagged": int(flagged.sum()),
+        "kept": int(keep.sum()),
+        "ape_odometry_m": ape_odom,
+        "pair_registration_ms": {
+            "mean": 1000 * float(pair_sec.mean()) if len(pair_sec) else float("nan"),
+            "median": 1000 * float(np.median(pair_sec)) if len(pair_sec) else float("nan"),
+            "pairs": int(len(pair_sec)),
+        },
+        "backends": {},
+    }
+    for r in results:
+        h = _row_at(r.rows)
+        good = h.total - h.slam
+        good_kept = h.kept - h.slam_fd
+        s["backends"][r.name] = {
+            "table4": [dict(zip(TABLE4_COLUMNS, row.as_list(), strict=True)) for row in r.rows],
+            "kept_share_all": h.kept / h.total,
+            "good_frames": good,
+            "good_kept": good_kept,
+            "kept_share_good": good_kept / good if good else float("nan"),
+            "aberrant_kept_share": h.slam_fd / h.slam if h.slam else float("nan"),
+            "ape_plain_m": r.ape_plain,
+            "ape_gated_m": r.ape_gated,
+            "ms_per_frame": {
+                "mean": 1000 * float(r.seconds[1:].mean()),
+                "median": 1000 * float(np.median(r.seconds[1:])),
+            },
+            "gated_ms_per_frame": {"mean": 1000 * float(r.gated_seconds[1:].mean())},
+            "baselines": {
+                name: {
+                    "kept": _row_at(rows).kept,
+                    "slam_fd": _row_at(rows).slam_fd,
+                    "slam": _row_at(rows).slam,
+                }
+                for name, rows in r.baseline_rows.items()
+            },
+        }
+    return s
+
+
+def _csv(path, header, rows) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(header)
+        w.writerows(rows)
+
+
+def _g(v) -> str:
+    return "nan" if v != v else f"{v:.6g}"
+
+
+def _write_tables(out, det, comps, results, frames, keep) -> None:
+    _csv(out / "table4.csv", TABLE4_COLUMNS, [row.as_list() for r in results for row in r.rows])
+    _csv(
+        out / "baselines.csv",
+        ("detector",) + TABLE4_COLUMNS,
+        [[name, *row.as_list()] for r in results for name, rows in r.baseline_rows.items() for row in rows],
+    )
+    _csv(
+        out / "precision_recall.csv",
+        ("backend", "tolerance_cm", "aberrant", "dropped", "true_detections", "precision", "recall"),
+        [
+            [
+                r.name,
+                p["tolerance_cm"],
+                p["aberrant"],
+                p["dropped"],
+                p["true_detections"],
+                _g(p["precision"]),
+                _g(p["recall"]),
+            ]
+            for r in results
+            for p in r.pr
+        ],
+    )
+    rows = []
+    for r in results:
+        th, kept, ab = kept_curve(r.errors, det.score, frames.first)
+        rows += [[r.name, _g(float(a)), int(b), int(c)] for a, b, c in zip(th, kept, ab, strict=True)]
+    _csv(out / "curve.csv", ("backend", "threshold", "kept", f"aberrant_kept_{HEADLINE_CM}cm"), rows)
+    header = ["frame", "decision", "score", "kept"]
+    for r in results:
+        header += [
+            f"{r.name}_translation",
+            f"{r.name}_rotation",
+            f"{r.name}_gated_translation",
+            f"{r.name}_gated_rotation",
+        ]
+    body = []
+    for k in range(len(keep)):
+        row = [k, int(det.decision[k]), _g(float(det.score[k])), int(keep[k])]
+        for r in results:
+            row += [_g(float(v)) for v in (*r.errors[k], *r.gated_errors[k])]
+        body.append(row)
+    _csv(out / "errors.csv", header, body)
+
+
+def _figures(out, results, keep, det, frames) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = len(results)
+    fig, axes = plt.subplots(1, n, figsize=(5.5 * n, 4), squeeze=False)
+    for ax, r in zip(axes[0], results, strict=True):
+        e = 100.0 * r.errors[:, 0]
+        ok = np.isfinite(e)
+        bins = np.r_[0.0, np.geomspace(0.5, max(200.0, float(np.nanmax(e)) * 1.01), 40)]
+        ax.hist(np.clip(e[ok], 0, None), bins=bins, histtype="step", lw=1.5, label=f"SLAM ({int(ok.sum())})")
+        ax.hist(
+            e[ok & keep],
+            bins=bins,
+            histtype="stepfilled",
+            alpha=0.5,
+            label=f"SLAM+FD ({int((ok & keep).sum())} kept)",
+        )
+        ax.axvline(HEADLINE_CM, color="k", ls="--", lw=0.8)
+        ax.set_xscale("symlog", linthresh=1.0)
+        ax.set_xlabel("displacement translation error (cm)")
+        ax.set_ylabel("frames")
+        ax.set_title(f"{r.name}")
+        ax.legend(fontsize=8)
+    fig.suptitle("Figure 3: displacement errors with and without the failure detector")
+    fig.tight_layout()
+    fig.savefig(out / "figure3.png", dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for r in results:
+        _, kept, ab = kept_curve(r.errors, det.score, frames.first)
+        ax.plot(kept, ab, label=r.name)
+        h = _row_at(r.rows)
+        ax.plot([h.kept], [h.slam_fd], "o", color=ax.lines[-1].get_color())
+    ax.set_xlabel("frames kept")
+    ax.set_ylabel(f"aberrant estimates kept ({HEADLINE_CM} cm)")
+    ax.set_title(
+        "Aberrant kept against frames kept, as the score threshold moves\n(dot: the detector's decisions)"
+    )
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "curve.png", dpi=110)
+    plt.close(fig)
+
+
+def _pct(a, b) -> str:
+    return "n/a" if not b else f"{a} / {b} ({100.0 * a / b:.1f} %)"
+
+
+def _report(out, summary, results, comps) -> None:
+    from detector.experiments.report import Figure, Report, Table
+
+    rep = Report("SLAM with and without the failure detector")
+    d = summary["detector"]
+    rep.add(
+        "Setup",
+        f"Dataset ```{summary['dataset']}```: {summary['frames']} frames. Detector: ```{d['model']}``` "
+        f"({d['method']}, trained on {d['trained_on']}"
+        + (", **which is this dataset**" if d["trained_on_this_dataset"] else "")
+        + f"); it flags {summary['flagged']} frames and the keep rule keeps {summary['kept']}. "
+        f"Wall time {summary.get('wall_seconds', float('nan')):.1f} s. Backend configs: ```config.json```.",
+    )
+    for r in results:
+        header = ["", *[f"{row.tolerance_cm} cm" for row in r.rows]]
+        rows = [["SLAM", *[row.slam for row in r.rows]], ["SLAM+FD", *[row.slam_fd for row in r.rows]]]
+        b = summary["backends"][r.name]
+        h = _row_at(r.rows)
+        rep.add(
+            f"Table IV: {r.name}",
+            Table(f"Aberrant displacement estimates ({r.name})", header, rows, files=("table4.csv",)),
+            f"Frames kept: {_pct(h.kept, h.total)} of all; good frames kept at {HEADLINE_CM} cm: "
+            f"{_pct(b['good_kept'], b['good_frames'])}; aberrant estimates kept at {HEADLINE_CM} cm: "
+            f"{_pct(h.slam_fd, h.slam)}.",
+            Table(
+                "Precision and recall of the detector against aberrance",
+                ["tolerance (cm)", "aberrant", "dropped", "precision", "recall"],
+                [[p["tolerance_cm"], p["aberrant"], p["dropped"], p["precision"], p["recall"]] for p in r.pr],
+                files=("precision_recall.csv",),
+            ),
+        )
+    if comps:
+        rows = []
+        for r in results:
+            for name, brows in r.baseline_rows.items():
+                h = _row_at(brows)
+                rows.append([r.name, name, h.slam, h.slam_fd, h.kept, h.total])
+        rep.add(
+            "Physics baselines",
+            Table(
+                f"At {HEADLINE_CM} cm",
+                ["backend", "detector", "SLAM", "SLAM+FD", "kept", "total"],
+                rows,
+                files=("baselines.csv",),
+            ),
+        )
+    rows = [["wheel odometry", "", summary["ape_odometry_m"]]]
+    for r in results:
+        rows += [[r.name, "plain", r.ape_plain], [r.name, "gated", r.ape_gated]]
+    rep.add(
+        "Detector-gated odometry",
+        Table("APE (translation RMSE, m, no alignment)", ["backend", "run", "APE"], rows),
+    )
+    pr = summary["pair_registration_ms"]
+    rows = [
+        [
+            r.name,
+            summary["backends"][r.name]["ms_per_frame"]["mean"],
+            summary["backends"][r.name]["ms_per_frame"]["median"],
+        ]
+        for r in results
+    ]
+    rows.append([f"plain small-gicp pair registration ({pr['pairs']} pairs)", pr["mean"], pr["median"]])
+    rep.add("Time", Table("Per-frame time (ms)", ["", "mean", "median"], rows))
+    rep.add(
+        "Figures",
+        Figure(out / "figure3.png", "Figure 3: displacement errors with and without FD"),
+        Figure(out / "curve.png", "Aberrant estimates kept against frames kept"),
+    )
+    rep.write(out)

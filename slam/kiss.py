@@ -1,0 +1,192 @@
+"""KISS-ICP (Vizzo et al., RA-L 2023) on 2D scans: the returns as 3D points at z = 0.
+
+The stages are KISS-ICP's own (the ``kiss-icp`` package): range clipping, the double voxel downsampling,
+the adaptive correspondence threshold, point-to-point ICP against the voxel hash map with a robust
+kernel, and the map update. Only the loop around them is written here (it is
+``kiss_icp.kiss_icp.KissICP.register_frame``), for two reasons:
+
+1. the initial guess is the wheel-odometry increment (:attr:`KissIcpConfig.prior` ``odometry``, what a
+   car has) or KISS-ICP's constant-velocity model (``constant-velocity``, KISS-ICP's default);
+2. a gated frame (``use_scan`` False) skips ICP, the threshold update and the map update: the pose
+   follows the wheel odometry. When the scan is used again after more than
+   :attr:`KissIcpConfig.restart_after` metres without a map update, the stale map is dropped and a new
+   one starts from that scan at the predicted pose (registering against a map left far behind turned
+   the whole trajectory by 43 degrees on ``kitti01``).
+
+Every point lies at z = 0, so the ICP residuals have no z component and the estimate stays in the plane
+(z, roll and pitch stay at their zero start); each pose is still projected onto SE(2) after each frame.
+Deskewing is off: a frame's points come without KISS-ICP's normalised per-point times.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .backend import Backend, check_config, matrix, planar
+
+_PRIORS = ("odometry", "constant-velocity")
+
+
+@dataclass(frozen=True)
+class KissIcpConfig:
+    """KISS-ICP settings (its own names, grouped as in ``kiss_icp.config``), tuned for 2D car scans.
+
+    Attributes
+    ----------
+    voxel_size : float, default 0.5
+        Map voxel size, metres (KISS-ICP's default is max_range / 100; 0.5 m keeps enough points of a 2D
+        scan, which has some 1500 returns against a 3D scan's 100,000).
+    max_range, min_range : float, default 100.0 and 0.5
+        Returns outside [min_range, max_range], metres, are dropped; the map also forgets points farther
+        than max_range from the vehicle.
+    max_points_per_voxel : int, default 20
+    initial_threshold : float, default 2.0
+        Metres: the correspondence threshold before any motion was seen.
+    min_motion_th : float, default 0.1
+        Metres: motion below this does not update the adaptive threshold.
+    max_num_iterations : int, default 500
+    convergence_criterion : float, default 1e-4
+    max_num_threads : int, default 1
+        One thread, so that runs are reproducible and timings comparable (KISS-ICP's 0 means all cores).
+    prior : {"odometry", "constant-velocity"}, default "odometry"
+        The initial guess of each registration.
+    restart_after : float, default 10.0
+        Metres. After gated frames, a scan that comes more than this far (by odometry) from the last map
+        update is not registered against that stale map: the map restarts from it at the predicted pose.
+    """
+
+    voxel_size: float = field(default=0.5, metadata={"min": 0.0, "strict": True})
+    max_range: float = field(default=100.0, metadata={"min": 0.0, "strict": True})
+    min_range: float = field(default=0.5, metadata={"min": 0.0})
+    max_points_per_voxel: int = field(default=20, metadata={"min": 1})
+    initial_threshold: float = field(default=2.0, metadata={"min": 0.0, "strict": True})
+    min_motion_th: float = field(default=0.1, metadata={"min": 0.0})
+    max_num_iterations: int = field(default=500, metadata={"min": 1})
+    convergence_criterion: float = field(default=1e-4, metadata={"min": 0.0, "strict": True})
+    max_num_threads: int = field(default=1, metadata={"min": 0})
+    prior: str = "odometry"
+    restart_after: float = field(default=10.0, metadata={"min": 0.0})
+
+    def __post_init__(self):
+        check_config(self)
+        if self.prior not in _PRIORS:
+            from scenes.errors import InputError
+
+            raise InputError(
+                f"KissIcpConfig.prior should be one of {', '.join(_PRIORS)}, but was {self.prior!r}"
+            )
+        if self.min_range >= self.max_range:
+            from scenes.errors import InputError
+
+            raise InputError(
+                f"KissIcpConfig.min_range should be below max_range ({self.max_range}), "
+                f"but was {self.min_range}"
+            )
+
+    def kiss_config(self):
+        """The equivalent ``kiss_icp.config.KISSConfig`` (deskew off)."""
+        from kiss_icp.config import KISSConfig
+        from kiss_icp.config.config import (
+            AdaptiveThresholdConfig,
+            DataConfig,
+            MappingConfig,
+            RegistrationConfig,
+        )
+
+        return KISSConfig(
+            data=DataConfig(max_range=self.max_range, min_range=self.min_range, deskew=False),
+            mapping=MappingConfig(voxel_size=self.voxel_size, max_points_per_voxel=self.max_points_per_voxel),
+            registration=RegistrationConfig(
+                max_num_iterations=self.max_num_iterations,
+                convergence_criterion=self.convergence_criterion,
+                max_num_threads=self.max_num_threads,
+            ),
+            adaptive_threshold=AdaptiveThresholdConfig(
+                initial_threshold=self.initial_threshold, min_motion_th=self.min_motion_th
+            ),
+        )
+
+
+def _require_kiss():
+    try:
+        import kiss_icp  # noqa: F401
+    except ModuleNotFoundError:
+        from scenes.errors import InputError
+
+        raise InputError(
+            'the kiss-icp backend needs the kiss-icp package: pip install -e ".[slam]"'
+        ) from None
+
+
+class KissIcpBackend(Backend):
+    """KISS-ICP as a :class:`~slam.backend.Backend` (see the module docstring).
+
+    Parameters
+    ----------
+    config : :class:`KissIcpConfig`, default ``KissIcpConfig()``.
+    """
+
+    name = "kiss-icp"
+
+    def __init__(self, config: KissIcpConfig | None = None):
+        super().__init__(config or KissIcpConfig())
+        _require_kiss()
+
+    def start(self, pose, xy) -> None:
+        from kiss_icp.mapping import get_voxel_hash_map
+        from kiss_icp.preprocess import get_preprocessor
+        from kiss_icp.registration import get_registration
+        from kiss_icp.threshold import get_threshold_estimator
+
+        kc = self.config.kiss_config()
+        self._threshold = get_threshold_estimator(kc)
+        self._preprocessor = get_preprocessor(kc)
+        self._registration = get_registration(kc)
+        self._map = get_voxel_hash_map(kc)
+        self._pose = matrix(np.asarray(pose, dtype=np.float64))
+        self._delta = np.eye(4)
+        self._stale = 0.0  # metres travelled since the last map update
+        frame, _ = self._voxelize(xy)
+        self._map.update(frame, self._pose)
+
+    def _voxelize(self, xy):
+        from kiss_icp.voxelization import voxel_down_sample
+
+        pts = np.zeros((len(xy), 3))
+        pts[:, :2] = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        frame = self._preprocessor.preprocess(pts, np.zeros(len(pts)), np.eye(4))
+        v = self.config.voxel_size
+        frame_down = voxel_down_sample(frame, v * 0.5)
+        return frame_down, voxel_down_sample(frame_down, v * 1.5)
+
+    def step(self, xy, odom_delta, use_scan: bool = True) -> np.ndarray:
+        odom_T = matrix(np.asarray(odom_delta, dtype=np.float64))
+        if not use_scan:
+            new_pose = self._pose @ odom_T
+            self._stale += float(np.hypot(odom_delta[0], odom_delta[1]))
+        else:
+            frame_down, source = self._voxelize(xy)
+            guess = self._pose @ (odom_T if self.config.prior == "odometry" else self._delta)
+            if self._stale + float(np.hypot(odom_delta[0], odom_delta[1])) > self.config.restart_after:
+                self._map.clear()
+                guess = self._pose @ odom_T
+            self._stale = 0.0
+            if len(source) == 0 or self._map.empty():
+                new_pose = guess
+            else:
+                sigma = self._threshold.get_threshold()
+                new_pose = self._registration.align_points_to_map(
+                    points=source,
+                    voxel_map=self._map,
+                    initial_guess=guess,
+                    max_correspondance_distance=3.0 * sigma,
+                    kernel=sigma,
+                )
+                self._threshold.update_model_deviation(np.linalg.inv(guess) @ new_pose)
+            new_pose = matrix(planar(new_pose))
+            self._map.update(frame_down, new_pose)
+        self._delta = np.linalg.inv(self._pose) @ new_pose
+        self._pose = new_pose
+        return planar(new_pose)
