@@ -58,13 +58,42 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _os_message(err: OSError) -> str:
+    """``FILE: reason`` of an OS error, without Python's ``[Errno N]``."""
+    reason = err.strerror or str(err)
+    where = err.filename if err.filename is not None else ""
+    if err.filename2 is not None:
+        where = f"{where} -> {err.filename2}"
+    return f"{where}: {reason}" if where else reason
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """Show a warning as one ``slamfd: warning: ...`` line on stderr, without the source line."""
+    print(f"slamfd: warning: {message}", file=file or sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``slamfd`` with ``argv`` (default ``sys.argv[1:]``) and return the exit code."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return EXIT_ERROR
+    import warnings
+
+    from scenes.errors import SlamfdWarning
+
+    with warnings.catch_warnings():  # restores the warning display on return
+        warnings.simplefilter("default", SlamfdWarning)
+        warnings.showwarning = _show_warning
+        try:
+            parser = build_parser()
+            args = parser.parse_args(argv)
+        except KeyboardInterrupt:  # Ctrl-C while the packages load: one line, no traceback
+            print("slamfd: interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return EXIT_ERROR
+        return _run(args)
+
+
+def _run(args) -> int:
     try:
         code = args.func(args)
     except BrokenPipeError:
@@ -74,8 +103,11 @@ def main(argv: list[str] | None = None) -> int:
     except SlamfdError as err:
         print(f"slamfd {args.command}: error: {err}", file=sys.stderr)
         return EXIT_ERROR
-    except (OSError, ValueError) as err:
-        print(f"slamfd {args.command}: error: {type(err).__name__}: {err}", file=sys.stderr)
+    except OSError as err:
+        print(f"slamfd {args.command}: error: {_os_message(err)}", file=sys.stderr)
+        return EXIT_ERROR
+    except ValueError as err:
+        print(f"slamfd {args.command}: error: {err}", file=sys.stderr)
         return EXIT_ERROR
     except KeyboardInterrupt:
         print(f"slamfd {args.command}: interrupted", file=sys.stderr)

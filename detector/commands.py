@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import argparse
+
+import numpy as np
+
 from scenes.errors import InputError
 
 from .config import DetectorConfig
@@ -41,15 +45,54 @@ def describe_dataset(
         return len(ds)
 
 
+def decision_summary(values: np.ndarray, labels: np.ndarray | None = None) -> str:
+    """One line on what the paper's rules decide for descriptors ``values`` (F, 20): how many frames they
+    flag as failures, and, given the frames' ``labels`` (+1/-1), how often they agree with them."""
+    from .rules import apply_rules
+
+    decided = apply_rules(np.asarray(values, dtype=np.float64)) if len(values) else np.zeros(0, int)
+    n, flagged = len(decided), int(np.sum(decided == -1))
+    line = f"rules: {flagged} of {n} frames flagged as failures ({100 * flagged / max(n, 1):.1f} %)"
+    if labels is not None and n:
+        labels = np.asarray(labels)
+        agree = int(np.sum(decided == labels))
+        fails = int(np.sum(labels == -1))
+        caught = int(np.sum((decided == -1) & (labels == -1)))
+        line += (f"; they agree with the stored labels on {agree} ({100 * agree / n:.1f} %) and flag "
+                 f"{caught} of the {fails} labeled failures")
+    return line
+
+
 def _describe(args) -> int:
+    from pathlib import Path
+
     cfg = DetectorConfig()
     if args.config:
-        with open(args.config) as fh:
-            cfg = DetectorConfig.from_yaml(fh.read())
+        path = Path(args.config)
+        try:
+            text = path.read_text()
+        except OSError as err:
+            raise InputError(f"{path}: cannot read the detector config: {err.strerror or err}") from None
+        cfg = DetectorConfig.from_yaml(text, str(path))
     n = describe_dataset(args.dataset, cfg, batch=args.batch, progress=not args.quiet)
     if not args.quiet:
-        print(f"described {n} frames of {args.dataset}")
+        from simulator.dataset import open_dataset
+
+        with open_dataset(args.dataset) as ds:
+            desc = ds.descriptors
+            print(f"described {n} frames of {args.dataset}")
+            print(decision_summary(desc.values, ds.frames["label"]))
     return 0
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, but was {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, but was {value}")
+    return value
 
 
 def register(subparsers) -> None:
@@ -60,12 +103,15 @@ def register(subparsers) -> None:
         "describe",
         help="compute the 20 scene descriptors of a dataset and store them in it",
         description="Compute the paper's 20 scene descriptors for every frame of DATASET and store them in "
-        "/descriptors, tagged with the detector config that made them.",
+        "/descriptors, tagged with the detector config that made them; then print one line on the "
+        "decisions of the paper's rules against the stored labels.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
-    p.add_argument("dataset", metavar="DATASET", help="dataset file or shard directory")
-    p.add_argument("--config", help="detector config YAML (DetectorConfig keys)")
-    p.add_argument("--batch", type=int, default=512, help="frames per batch (default 512)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar or summary")
+    p.add_argument("dataset", metavar="DATASET", help="dataset file or shard directory (changed in place)")
+    p.add_argument("--config", metavar="CONFIG.yaml",
+                   help="detector config YAML (DetectorConfig keys; default: the paper's settings)")
+    p.add_argument("--batch", type=_positive_int, default=512, help="frames read at a time")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.set_defaults(func=_describe)
 
     render = subparsers.choices.get("render")

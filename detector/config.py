@@ -131,18 +131,27 @@ class DetectorConfig:
         return asdict(self)
 
     @classmethod
-    def from_dict(cls, data: dict) -> DetectorConfig:
-        """Build a config from a dict; an unknown key raises :class:`~scenes.errors.InputError` naming it."""
+    def from_dict(cls, data: dict, source: str = "detector config") -> DetectorConfig:
+        """Build a config from a dict; a bad or unknown key raises :class:`~scenes.errors.InputError`
+        naming ``source`` (the file, for a config file) and the key, with the nearest valid key."""
+        from scenes.errors import did_you_mean
+
         if not isinstance(data, dict):
-            raise InputError(f"detector config: must be a mapping, but was {data!r}")
+            raise InputError(f"{source}: must be a mapping, but was {data!r}")
         known = {f.name for f in fields(cls)}
         for key in data:
             if key not in known:
                 raise InputError(
-                    f"detector config: {key}: unknown key, but was {data[key]!r}; "
-                    f"valid keys: {', '.join(sorted(known))}"
+                    f"{source}: {key}: unknown key ({did_you_mean(key, sorted(known))}valid keys: "
+                    f"{', '.join(sorted(known))}), but was {data[key]!r}"
                 )
-        return cls(**data)
+        try:
+            return cls(**data)
+        except InputError as err:
+            text = str(err)
+            if source != "detector config" and text.startswith("detector config"):
+                text = source + text[len("detector config"):]
+            raise InputError(text) from None
 
     def to_yaml(self) -> str:
         """Return the config as a YAML mapping (what ``slamfd describe`` stores with the descriptors)."""
@@ -151,14 +160,18 @@ class DetectorConfig:
         return yaml.safe_dump({"detector": self.to_dict()}, sort_keys=False)
 
     @classmethod
-    def from_yaml(cls, text: str) -> DetectorConfig:
-        """Inverse of :meth:`to_yaml` (also accepts a bare mapping without the ``detector`` key)."""
+    def from_yaml(cls, text: str, source: str = "detector config") -> DetectorConfig:
+        """Inverse of :meth:`to_yaml` (also accepts a bare mapping without the ``detector`` key); errors
+        name ``source``."""
         import yaml
 
-        data = yaml.safe_load(text) or {}
+        try:
+            data = yaml.safe_load(text) or {}
+        except yaml.YAMLError as err:
+            raise InputError(f"{source}: not valid YAML: {' '.join(str(err).split())}") from None
         if isinstance(data, dict) and "detector" in data:
             data = data["detector"]
-        return cls.from_dict(data)
+        return cls.from_dict(data, source)
 
 
 #: Lower bound of every key, and whether the bound is strict.

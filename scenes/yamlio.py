@@ -384,7 +384,8 @@ def scene_from_dict(d, source: str = "<scene>") -> Scene:
         kw["trajectory"] = _trajectory(r, d["trajectory"], "trajectory")
     else:
         warnings.warn(f"{source}: no trajectory: the vehicle drives the default "
-                      f"{{type: line, start: [0, 0, 0], speed: 10.0, frames: 50}}", SlamfdWarning, stacklevel=2)
+                      f"{{type: line, start: [0, 0, 0], speed: 10.0, frames: 50}}", SlamfdWarning,
+                      stacklevel=2)
     for key in ("sensor", "params"):
         value = d.get(key)
         if value is not None and not isinstance(value, dict):
@@ -393,7 +394,8 @@ def scene_from_dict(d, source: str = "<scene>") -> Scene:
     family = d.get("family")
     if family is not None:
         _check_family(r, family, kw.get("params", {}), static or volumes or mobile)
-    scene = Scene(name=name, static=static, volumes=volumes, mobile=mobile, family=family, source=source, **kw)
+    scene = Scene(name=name, static=static, volumes=volumes, mobile=mobile, family=family, source=source,
+                  **kw)
     _check_sensor(r, scene)
     return scene
 

@@ -13,13 +13,31 @@ def load(name_or_path: str, seed: int = 0):
 
 
 def _render(args) -> int:
-    from .render import render_png
+    from .render import is_dataset_path, render_dataset_png, render_png
 
-    scene = load(args.scene, seed=args.seed)
     overlay = args.overlay_factory if getattr(args, "detector", False) else None
+    _check_out(args.out)
+    if is_dataset_path(args.scene):
+        rec = render_dataset_png(args.scene, args.frame, args.out, overlay=overlay, extent=args.extent)
+        decision = "" if rec["decision"] is None else f", rules {rec['decision']:+d}"
+        print(f"{args.out}: {args.scene} frame {args.frame} ({rec['sequence']}), {len(rec['xy'])} returns, "
+              f"label {rec['label']:+d}{decision}")
+        return 0
+    scene = load(args.scene, seed=args.seed)
     f = render_png(scene, args.out, seed=args.seed, frame=args.frame, overlay=overlay, extent=args.extent)
     print(f"{args.out}: {scene.name}, frame {f.index} (t = {f.t:.2f} s), {f.n} returns")
     return 0
+
+
+def _check_out(out) -> None:
+    """Refuse an output file whose folder does not exist (rather than an OS error after the work)."""
+    from pathlib import Path
+
+    from scenes.errors import InputError
+
+    parent = Path(out).parent
+    if not parent.is_dir():
+        raise InputError(f"--out {out}: the folder {parent} does not exist")
 
 
 def _positive_float(text: str) -> float:
@@ -40,15 +58,23 @@ def register(subparsers) -> None:
     """Add ``render`` to the ``slamfd`` subcommands."""
     p = subparsers.add_parser(
         "render",
-        help="draw a scene, the rig, the trajectory and one frame's returns to a PNG",
-        description="Draw a scene family or a YAML scene, the five-Lux rig, the trajectory and the returns "
-        "of one frame (coloured by kind) into a PNG file.",
+        help="draw a scene or a stored dataset frame, with its returns, to a PNG",
+        description="Draw a scene family or a YAML scene (the geometry, the rig, the trajectory and the "
+        "returns of one frame, coloured by kind), or frame K of a dataset (its stored returns in the "
+        "vehicle frame, its label, the signal that fails and the label signals) into a PNG file. "
+        "--detector adds the detector's clusters and fits (and, for a dataset frame, the rules' decision).",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument(
-        "scene", metavar="FAMILY_OR_YAML", help="a family name (see `slamfd scenes`) or a YAML scene file"
+        "scene", metavar="FAMILY_YAML_OR_DATASET",
+        help="a family or circuit name (see `slamfd scenes`), a YAML scene file, or a dataset (.h5 file or "
+        "shard directory)",
     )
-    p.add_argument("--seed", type=_non_negative, default=0, help="scene and simulation seed (default 0)")
-    p.add_argument("--frame", type=_non_negative, default=0, help="frame number to draw (default 0)")
-    p.add_argument("--extent", type=_positive_float, default=None, help="half width of the view in metres")
+    p.add_argument("--seed", type=_non_negative, default=0,
+                   help="scene and simulation seed (not for a dataset)")
+    p.add_argument("--frame", type=int, default=0, metavar="K",
+                   help="frame to draw (of a dataset: its frame number there; negative counts from the end)")
+    p.add_argument("--extent", type=_positive_float, default=None, metavar="M",
+                   help="half width of the view in metres (default: fit the returns, at most 120)")
     p.add_argument("--out", required=True, metavar="FILE.png", help="output PNG file")
     p.set_defaults(func=_render)

@@ -150,3 +150,122 @@ def render_png(
     fig.savefig(out, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return f
+
+
+def is_dataset_path(path) -> bool:
+    """Whether ``path`` names a dataset (an HDF5 file or a shard directory with ``manifest.json``) rather
+    than a scene file or a family name."""
+    p = Path(path)
+    if p.is_dir():
+        return (p / "manifest.json").exists() or p.with_name(p.name + ".parts").is_dir()
+    if p.suffix.lower() in (".h5", ".hdf5"):
+        return True
+    if p.is_file():
+        import h5py
+
+        return bool(h5py.is_hdf5(p))
+    return False
+
+
+def dataset_frame_title(path, k: int) -> tuple[str, dict]:
+    """The two title lines of frame ``k`` of a dataset (where it comes from; its label and signals), and
+    the frame's record ``{"xy", "kind", "sensor", "pose", "label", "signals", "failing", "mounts"}``."""
+    from .dataset import open_dataset
+    from .labels import LabelRule
+
+    with open_dataset(path) as ds:
+        n = len(ds)
+        if not -n <= k < n:
+            from scenes.errors import DatasetError
+
+            raise DatasetError(f"{path}: frame {k} is outside the dataset's {n} frames (0 to {n - 1})")
+        k = k % n
+        beams = ds.frame(k, ("xy", "kind", "sensor"))
+        seq = ds.sequences[int(ds.frames["sequence"][k])]
+        signals = {name: float(v[k]) for name, v in ds.signals.items()}
+        rule = LabelRule.from_yaml(ds.attrs.get("label_rule", "") or "{}", f"{path}: label_rule")
+        failing = [g for g, bad in rule.failures(signals).items() if bool(bad)]
+        label = int(ds.frames["label"][k])
+        record = {"xy": beams["xy"].astype(np.float64), "kind": beams["kind"], "sensor": beams["sensor"],
+                  "pose": ds.frames["pose"][k], "label": label, "signals": signals, "failing": failing,
+                  "mounts": np.asarray(ds.sensors.get("mount_poses", np.zeros((1, 3))), dtype=np.float64),
+                  "index": int(ds.frames["index"][k]), "t": float(ds.frames["t"][k]),
+                  "family": str(ds.frames["family"][k]), "sequence": seq["name"]}
+    head = (f"{Path(path).name}: frame {k} (sequence {record['sequence']}, family {record['family']}, "
+            f"frame {record['index']}, t = {record['t']:.2f} s), {len(record['xy'])} returns")
+    from .labels import SIGMA_CAP
+
+    s = signals
+    cap = " (the cap: unobservable)" if s["crb_sigma_xy"] >= SIGMA_CAP * 0.999 else ""
+    sig = (f"label {label:+d} ({'failure: ' + ', '.join(failing) if label < 0 else 'favorable'}); "
+           f"crb_sigma_xy {s['crb_sigma_xy']:.3g} m{cap}, "
+           f"crb_sigma_yaw {np.degrees(s['crb_sigma_yaw']):.3g} deg, "
+           f"ambiguity {s['ambiguity']:.3g}, match {s['match_translation']:.3g} m / "
+           f"{np.degrees(s['match_rotation']):.3g} deg")
+    return f"{head}\n{sig}", record
+
+
+def render_dataset_png(path, k: int, out, overlay=None, extent: float | None = None) -> dict:
+    """Draw frame ``k`` of a stored dataset (simulated or imported) into the PNG file ``out``.
+
+    Drawn, in the vehicle frame (the dataset stores the returns, not the scene): the returns coloured by
+    their ground-truth kind, the sensor mounts, and in the title the frame's label, which signal group
+    fails the stored rule, and the label signals. With ``overlay`` (``slamfd render --detector``), the
+    detector's clusters and fits are drawn and the paper's rules' decision on this scan is added to the
+    title.
+
+    Parameters
+    ----------
+    path : dataset file or shard directory.
+    k : frame number in the dataset (negative counts from the end).
+    out : PNG file to write.
+    overlay : optional ``overlay(ax, frame, to_world)`` returning a
+        :class:`detector.descriptors.SceneAnalysis` (its ``descriptors`` give the decision).
+    extent : half width of the view, metres; default: fit the returns (at most 120 m).
+
+    Returns
+    -------
+    dict
+        The frame's record (see :func:`dataset_frame_title`), with ``decision`` (+1/-1 or None).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from types import SimpleNamespace
+
+    import matplotlib.pyplot as plt
+
+    title, rec = dataset_frame_title(path, k)
+    xy, kind = rec["xy"], rec["kind"]
+    fig, ax = plt.subplots(figsize=(10, 10))
+    for code in np.unique(kind):
+        m = kind == code
+        name = KINDS[code] if 0 <= code < len(KINDS) else "none"
+        ax.scatter(xy[m, 0], xy[m, 1], s=3, color=KIND_COLORS.get(name, "0.5"), label=f"{name} ({m.sum()})",
+                   zorder=3)
+    for j, m in enumerate(rec["mounts"].reshape(-1, 3)):
+        ax.plot(m[0], m[1], "k^" if j == 0 else "k.", ms=6, zorder=5)
+    rec["decision"] = None
+    if overlay is not None:
+        analysis = overlay(ax, SimpleNamespace(xy=xy), None)
+        descriptors = getattr(analysis, "descriptors", None)
+        if descriptors is not None:
+            from detector.rules import apply_rules
+
+            rec["decision"] = int(apply_rules(np.asarray(descriptors, dtype=np.float64).reshape(1, -1))[0])
+            word = "favorable" if rec["decision"] > 0 else "failure"
+            agree = "agrees with" if rec["decision"] == rec["label"] else "disagrees with"
+            title += f"\nrules: {rec['decision']:+d} ({word}), {agree} the label"
+    if extent is None:
+        extent = float(min(120.0, max(20.0, np.abs(xy).max() + 5.0))) if len(xy) else 120.0
+    ax.set_xlim(-extent, extent)
+    ax.set_ylim(-extent, extent)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m, vehicle frame)")
+    ax.set_ylabel("y (m, vehicle frame)")
+    ax.set_title(title, fontsize=9)
+    ax.legend(loc="upper right", fontsize=7, markerscale=3)
+    ax.grid(alpha=0.2)
+    fig.savefig(Path(out), dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return rec

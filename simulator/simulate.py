@@ -378,8 +378,9 @@ class Simulator:
         have = self.route_frames
         if have is not None and stop > have:
             traj = self.scene.trajectory
-            raise SceneError(f"{self.scene.source or self.scene.name}: frame {stop - 1} is past the end of the "
-                             f"waypoint route ({traj.length:.1f} m at {traj.speed:g} m/s, one frame every "
+            where = self.scene.source or self.scene.name
+            raise SceneError(f"{where}: frame {stop - 1} is past the end of the waypoint route"
+                             f" ({traj.length:.1f} m at {traj.speed:g} m/s, one frame every "
                              f"{self.period:g} s: frames 0 to {have - 1})")
 
     def _frames(self, seed: int, start: int, stop: int) -> Iterator[Frame]:

@@ -1,0 +1,124 @@
+"""Command-line inputs that crashed or showed a Python type (issue 11): one line naming the problem."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+
+from detector import cli
+from detector.config import DetectorConfig
+from scenes.errors import InputError
+from simulator.dataset import open_dataset
+from simulator.factory import generate
+
+SPEC = {"name": "tiny", "sequences": [{"scene": "tunnel", "frames": 3, "seed": 1, "split": "train"},
+                                      {"scene": "roadside", "frames": 3, "seed": 2, "split": "test"}]}
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    d = tmp_path_factory.mktemp("tiny")
+    (d / "spec.yaml").write_text(yaml.safe_dump(SPEC))
+    generate(d / "spec.yaml", d / "tiny.h5", progress=False)
+    return d / "tiny.h5"
+
+
+def _error(capsys, argv) -> str:
+    code = cli.main(argv)
+    err = capsys.readouterr().err
+    assert code == cli.EXIT_ERROR, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    return lines[0]
+
+
+def _usage_error(capsys, argv) -> str:
+    with pytest.raises(SystemExit) as exc:
+        cli.main(argv)
+    assert exc.value.code == 2
+    return capsys.readouterr().err.strip().splitlines()[-1]
+
+
+def test_describe_batch_zero_is_a_usage_error(tiny, capsys):
+    line = _usage_error(capsys, ["describe", str(tiny), "--batch", "0"])
+    assert line.endswith("argument --batch: must be >= 1, but was 0")
+
+
+def test_describe_config_errors_name_the_file_and_suggest_the_key(tiny, tmp_path, capsys):
+    bad = tmp_path / "det.yaml"
+    bad.write_text("detector: {tau_1: 0.1}\n")
+    line = _error(capsys, ["describe", str(tiny), "--config", str(bad)])
+    assert line.startswith(f"slamfd describe: error: {bad}: tau_1: unknown key (did you mean 'tau1'?")
+    bad.write_text("sigma: -1\n")
+    assert f"{bad}: sigma: must be > 0" in _error(capsys, ["describe", str(tiny), "--config", str(bad)])
+    with pytest.raises(InputError, match=r"^detector config: tau3: unknown key \(did you mean 'tau2'\? "):
+        DetectorConfig.from_dict({"tau3": 1})
+    with pytest.raises(InputError, match="^x.yaml: not valid YAML"):
+        DetectorConfig.from_yaml("a: [1", "x.yaml")
+
+
+def test_describe_ends_with_the_rules_summary(tiny, capsys):
+    assert cli.main(["describe", str(tiny), "--batch", "2"]) == 0
+    out = capsys.readouterr().out.strip().splitlines()
+    from detector.rules import apply_rules
+
+    with open_dataset(tiny) as ds:
+        decided = apply_rules(ds.descriptors.values)
+        labels = ds.frames["label"]
+    flagged, agree = int(np.sum(decided == -1)), int(np.sum(decided == labels))
+    assert out[-1].startswith(f"rules: {flagged} of 6 frames flagged as failures")
+    assert f"agree with the stored labels on {agree} " in out[-1]
+
+
+def test_value_and_os_errors_show_no_python_type(capsys, monkeypatch):
+    def boom(args):
+        raise ValueError("--thing must be >= 1, but was 0")
+
+    def missing(args):
+        open("/nonexistent-folder/x.csv", "w")
+
+    import argparse
+
+    for func, want in ((boom, "slamfd x: error: --thing must be >= 1, but was 0"),
+                       (missing, "slamfd x: error: /nonexistent-folder/x.csv: No such file or directory")):
+        monkeypatch.setattr(argparse.ArgumentParser, "parse_args",
+                            lambda self, argv=None, f=func: argparse.Namespace(command="x", func=f))
+        assert _error(capsys, ["x"]) == want
+
+
+def test_ctrl_c_while_loading_is_one_line(capsys, monkeypatch):
+    def interrupted():
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "build_parser", interrupted)
+    assert cli.main(["scenes"]) == cli.EXIT_INTERRUPTED
+    assert capsys.readouterr().err == "slamfd: interrupted\n"
+
+
+def test_render_a_dataset_frame_with_label_signals_and_decision(tiny, tmp_path, capsys):
+    from simulator.render import dataset_frame_title, render_dataset_png
+
+    title, rec = dataset_frame_title(tiny, 4)
+    with open_dataset(tiny) as ds:
+        np.testing.assert_array_equal(rec["xy"], ds.frame(4)["xy"].astype(np.float64))
+        assert rec["label"] == ds.frames["label"][4] and rec["sequence"] == "roadside"
+        assert rec["signals"]["match_translation"] == ds.frames["match_error"][4, 0]
+    assert "frame 4 (sequence roadside, family roadside, frame 1," in title
+    assert f"label {rec['label']:+d}" in title
+    out = tmp_path / "f.png"
+    from detector.overlay import draw
+
+    rec = render_dataset_png(tiny, -1, out, overlay=draw)
+    assert out.read_bytes()[:4] == b"\x89PNG"
+    from detector import RuleClassifier, SceneDescriptors
+
+    want = RuleClassifier().predict(SceneDescriptors().transform([rec["xy"]]))[0]
+    assert rec["decision"] == want
+    assert cli.main(["render", str(tiny), "--frame", "2", "--out", str(out)]) == 0
+    assert "frame 2 (tunnel)" in capsys.readouterr().out
+    line = _error(capsys, ["render", str(tiny), "--frame", "6", "--out", str(out)])
+    assert line.endswith("frame 6 is outside the dataset's 6 frames (0 to 5)")
+    line = _error(capsys, ["render", "tunnel", "--out", str(tmp_path / "no" / "f.png")])
+    assert line == f"slamfd render: error: --out {tmp_path / 'no' / 'f.png'}: the folder {tmp_path / 'no'} " \
+                   "does not exist"
