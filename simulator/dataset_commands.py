@@ -41,14 +41,19 @@ def register(subparsers) -> None:
 
 
 def _generate(args: argparse.Namespace) -> int:
-    from .factory import DEFAULT_SHARD_FRAMES, generate
+    from .factory import DEFAULT_SHARD_FRAMES, GenerationInterrupted, generate
 
     if args.workers < 1:
         raise ValueError(f"--workers must be >= 1, but was {args.workers}")
-    report = generate(args.spec, args.out, seed=args.seed, workers=args.workers, scheduler=args.scheduler,
-                      resume=args.resume, scale=args.scale, progress=not args.no_progress,
-                      shard_frames=args.shard_frames or DEFAULT_SHARD_FRAMES,
-                      compression=None if args.compression == "none" else args.compression)
+    try:
+        report = generate(args.spec, args.out, seed=args.seed, workers=args.workers,
+                          scheduler=args.scheduler, resume=args.resume, scale=args.scale,
+                          progress=not args.no_progress,
+                          shard_frames=args.shard_frames or DEFAULT_SHARD_FRAMES,
+                          compression=None if args.compression == "none" else args.compression)
+    except GenerationInterrupted as err:  # the shell's convention: 128 + the signal number
+        print(f"slamfd generate: {err}", file=sys.stderr)
+        return 128 + err.signum
     print(f"{report.path}: {report.frames} frames, {report.beams} returns, {report.shards_run} of "
           f"{report.shards} shards made in {report.seconds:.1f} s")
     return 0

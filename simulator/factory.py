@@ -29,11 +29,14 @@ window), the ``sensor`` column of ``/sequences`` and the rig in ``/sensors`` all
 
 from __future__ import annotations
 
+import errno
 import fcntl
 import json
 import os
 import shutil
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field, replace
@@ -48,14 +51,17 @@ from scenes.yamlio import scene_to_dict
 
 from .dataset import (
     BEAM_COLUMNS,
+    DATASET_REVISION,
     DEFAULT_COMPRESSION,
     MANIFEST,
     DatasetWriter,
+    dataset_revision,
     dumps_yaml,
     merge_parts,
     open_dataset,
     write_manifest,
 )
+from .progress import progress_bar
 from .spec import DatasetSpec, SequenceSpec, load_spec, parse_rule
 
 DEFAULT_SHARD_FRAMES = 250
@@ -242,7 +248,7 @@ def run_shard(job: ShardJob) -> ShardResult:
     attrs = dict(job.attrs, shard_sequence=shard.sequence, shard_start=shard.start, shard_stop=shard.stop)
     path = Path(job.directory) / shard.file
     with DatasetWriter(path, attrs, [row], _sensors_of(scene), compression=job.compression,
-                       size_hint=(len(counts), int(sum(counts)))) as w:
+                       size_hint=(len(counts), int(sum(counts))), memory=True) as w:
         w.append(frames, flat, np.asarray(counts))
     t3 = time.perf_counter()
     seconds = {"scene": t1 - t0, "label": t2 - t1, "write": t3 - t2}
@@ -281,9 +287,15 @@ def _accepts_profile(fn: Callable) -> bool:
 # -------------------------------------------------------------------------------------------- engines
 
 
-def _worker_init(lock_fd: int | None = None) -> None:
-    """Set up a forked worker: drop its copy of the lock (so only the parent holds it) and use one thread
-    (the workers are the parallelism: no BLAS/OpenMP oversubscription)."""
+def _worker_init(lock_fd: int | None = None, parent: int | None = None) -> None:
+    """Set up a forked worker: tie its life to the parent's, leave Ctrl-C to the parent, drop its copy of
+    the lock (so only the parent holds it) and use one thread (the workers are the parallelism: no
+    BLAS/OpenMP oversubscription)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a terminal's Ctrl-C reaches the whole group: the
+    for sig in _STOP_SIGNALS:                       # parent stops the pool; SIGTERM kills a worker
+        signal.signal(sig, signal.SIG_DFL)
+    if parent is not None:
+        _die_with_parent(parent)
     if lock_fd is not None:
         try:
             os.close(lock_fd)
@@ -296,23 +308,88 @@ def _worker_init(lock_fd: int | None = None) -> None:
     threadpool_limits(1)
 
 
+#: prctl(2) option: the signal this process gets when its parent dies (Linux).
+PR_SET_PDEATHSIG = 1
+#: Seconds between a worker's checks that its parent is alive (where no parent-death signal exists).
+WATCH_PERIOD = 1.0
+
+
+def _die_with_parent(parent: int) -> None:
+    """End this worker when process ``parent`` dies, even by kill -9.
+
+    A worker forked by the pool holds copies of the pool's pipes, so the parent's death never reaches it
+    as an end of file: it would wait on its task pipe forever. On Linux the kernel sends it SIGKILL when
+    the parent dies (``PR_SET_PDEATHSIG``); everywhere a daemon thread also checks ``getppid`` every
+    :data:`WATCH_PERIOD` seconds. A shard in flight leaves only its temporary file, removed by
+    ``--resume``.
+    """
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - a libc without prctl: the watchdog alone
+            pass
+    if os.getppid() != parent:  # the parent died before the signal was armed
+        os._exit(1)
+
+    def watch() -> None:
+        while True:
+            time.sleep(WATCH_PERIOD)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="slamfd-parent-watch", daemon=True).start()
+
+
+def _stop_pool(pool, futures) -> None:
+    """Stop a process pool now: kill the workers (their shards in flight leave only temporary files) and
+    wait for them, so no process outlives the call. The pool then fails every pending future (cancelling
+    them first would make Python 3.11's pool thread trip over the cancelled ones)."""
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    for proc in procs:
+        try:
+            proc.kill()
+        except (OSError, ValueError):  # already gone or closed
+            pass
+    for proc in procs:
+        try:
+            proc.join(timeout=10)
+        except (OSError, ValueError, AssertionError):
+            pass
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
 def _run_local(jobs: list[ShardJob], workers: int, lock_fd: int | None = None) -> Iterator[ShardResult]:
     if workers <= 1:
         for job in jobs:
             yield run_shard(job)
         return
+    import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    with ProcessPoolExecutor(max_workers=min(workers, len(jobs)) or 1, initializer=_worker_init,
-                             initargs=(lock_fd,)) as pool:
+    # fork: the workers start at once with the parent's imports and numba caches loaded
+    ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)) or 1, mp_context=ctx,
+                               initializer=_worker_init, initargs=(lock_fd, os.getpid()))
+    from concurrent.futures.process import BrokenProcessPool
+
+    futures: list = []
+    try:
         futures = [pool.submit(run_shard, job) for job in jobs]
-        try:
-            for fut in as_completed(futures):
+        for fut in as_completed(futures):
+            try:
                 yield fut.result()
-        except BaseException:
-            for fut in futures:
-                fut.cancel()
-            raise
+            except BrokenProcessPool:
+                raise WorkerLost("a worker process died (killed by a signal, or out of memory)") from None
+    except BaseException:  # a failed shard, a lost worker, Ctrl-C, SIGTERM, or the generator closed early
+        _stop_pool(pool, futures)
+        raise
+    pool.shutdown(wait=True)
+
+
+class WorkerLost(SlamfdError):
+    """A worker process of the local pool died without reporting (kill -9, the out-of-memory killer)."""
 
 
 def _run_dask(jobs: list[ShardJob], scheduler) -> Iterator[ShardResult]:
@@ -349,7 +426,9 @@ class GenerationReport:
     shards : number of shards of the plan.
     shards_run : shards made by this call (the rest existed already: resume).
     seconds : wall-clock time of this call.
-    seconds_by_stage : summed worker time per stage (scene, label, write) of the shards made.
+    seconds_by_stage : summed worker time per stage (scene, label, write and the labeler's own stages)
+        of the shards made, and ``merge``: the parent's wall time from the last shard to the finished
+        dataset (manifest, and for a ``.h5`` output the merge into one file).
     """
 
     path: Path
@@ -388,7 +467,7 @@ class _Lock:
 
 
 def _state(spec: DatasetSpec, rule_yaml: str) -> dict:
-    return {"spec": spec.to_yaml(), "seed": spec.seed, "label_rule": rule_yaml}
+    return {"spec": spec.to_yaml(), "seed": spec.seed, "label_rule": rule_yaml, "revision": DATASET_REVISION}
 
 
 def _check_finished(path: Path, state: dict, resume: bool, out: Path) -> bool:
@@ -397,9 +476,88 @@ def _check_finished(path: Path, state: dict, resume: bool, out: Path) -> bool:
         raise DatasetError(f"{out}: already exists; remove it, choose another --out, or pass --resume")
     with open_dataset(path) as ds:
         same = ds.attrs.get("spec") == state["spec"] and int(ds.attrs.get("seed", -1)) == state["seed"]
+        revision = dataset_revision(ds.attrs)
     if not same:
         raise DatasetError(f"{out}: refusing to resume: it was generated from a different spec or seed")
+    _check_revision(revision, out)
     return True
+
+
+def _check_revision(revision: int, out: Path) -> None:
+    if revision != DATASET_REVISION:
+        raise DatasetError(f"{out}: refusing to resume: it was made by dataset revision {revision}, and this "
+                           f"slamfd makes revision {DATASET_REVISION} (the same spec and seed give other "
+                           f"arrays); remove it and generate again, or choose another --out")
+
+
+class GenerationInterrupted(SlamfdError):
+    """A generation stopped by Ctrl-C, SIGTERM or SIGHUP; the message says what is kept and how to resume.
+
+    Attributes
+    ----------
+    signum : the signal number (``signal.SIGINT`` for Ctrl-C).
+    """
+
+    def __init__(self, message: str, signum: int):
+        super().__init__(message)
+        self.signum = int(signum)
+
+    def __reduce__(self):
+        return type(self), (str(self), self.signum)
+
+
+class _Signalled(BaseException):
+    """Raised in the main thread by the SIGTERM/SIGHUP handler, like KeyboardInterrupt for SIGINT."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+#: Signals that stop a generation cleanly (besides SIGINT, which Python turns into KeyboardInterrupt).
+_STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
+
+
+class _stop_signals:
+    """While active (in the main thread): SIGTERM and SIGHUP raise :class:`_Signalled`, and SIGXFSZ is
+    ignored, so a file-size limit gives a write error (reported, resumable) instead of killing us."""
+
+    def __enter__(self):
+        self._old = {}
+        if threading.current_thread() is not threading.main_thread():
+            return self
+        for sig in _STOP_SIGNALS:
+            self._old[sig] = signal.signal(sig, self._raise)
+        if hasattr(signal, "SIGXFSZ"):
+            self._old[signal.SIGXFSZ] = signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        return self
+
+    @staticmethod
+    def _raise(signum, frame):
+        raise _Signalled(signum)
+
+    def __exit__(self, *exc):
+        for sig, handler in self._old.items():
+            signal.signal(sig, handler)
+
+
+def _out_of_space(err: OSError) -> bool:
+    """Whether ``err`` (an OSError, or h5py's wrapping of one) means a full disk or a file-size limit."""
+    if getattr(err, "errno", None) in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT):
+        return True
+    text = str(err)
+    return any(f"errno = {e}," in text for e in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)) or any(
+        m in text for m in ("No space left", "File too large", "Disk quota exceeded"))
+
+
+def _resume_command(spec_or_preset, out, seed, scale) -> str:
+    spec = str(spec_or_preset) if isinstance(spec_or_preset, (str, os.PathLike)) else "SPEC"
+    cmd = f"slamfd generate {spec} --out {out}"
+    if seed is not None:
+        cmd += f" --seed {seed}"
+    if scale != 1.0:
+        cmd += f" --scale {scale:g}"
+    return cmd + " --resume"
 
 
 def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, scheduler=None,
@@ -416,9 +574,10 @@ def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, sch
     seed : the dataset seed (overrides the spec's).
     workers : local worker processes (1: in this process).
     scheduler : a Dask scheduler address (or ``Client``); then ``workers`` is ignored.
-    resume : complete an interrupted generation of the same spec and seed.
+    resume : complete an interrupted generation of the same spec, seed and dataset revision.
     scale : frame-count factor for the spec (at least one frame per sequence).
-    progress : show a progress bar on stderr (only when stderr is a terminal).
+    progress : show a progress bar on stderr (only when stderr is a terminal, see
+        :func:`simulator.progress.progress_bar`).
     labeler : ``labeler(scene, seed, start, stop, rule=rule)`` yielding ``(frame, signals)``; default
         :func:`simulator.labels.labeled_frames`. Must be picklable for workers > 1 or Dask.
     scene_maker : ``scene_maker(scene, seed=..., **params)``; default :func:`scenes.make_scene`.
@@ -434,22 +593,65 @@ def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, sch
     SpecError
         A bad spec (one line naming the key and value).
     DatasetError
-        The output is locked by another generation, exists (without ``resume``), or was started with a
-        different spec or seed.
+        The output is locked by another generation, exists (without ``resume``), was started with a
+        different spec, seed or dataset revision, or the disk is full (the finished shards are kept).
+    GenerationInterrupted
+        Ctrl-C, SIGTERM or SIGHUP (in the main thread): the pool is stopped (no worker outlives it), the
+        shards in flight are dropped, the finished ones kept, and the message gives the command that
+        completes the dataset.
     """
+    out = Path(out)
+    status: dict = {}
+    with _stop_signals():
+        try:
+            return _generate(spec_or_preset, out, seed, workers, scheduler, resume, scale, progress,
+                             labeler, scene_maker, shard_frames, compression, status)
+        except (KeyboardInterrupt, _Signalled) as err:
+            signum = getattr(err, "signum", signal.SIGINT)
+            raise GenerationInterrupted(_stopped(out, f"interrupted by {signal.Signals(signum).name}",
+                                                 status, spec_or_preset, seed, scale), signum) from None
+        except WorkerLost as err:
+            raise DatasetError(_stopped(out, str(err), status, spec_or_preset, seed, scale)) from None
+        except OSError as err:
+            if not _out_of_space(err):
+                raise
+            raise DatasetError(_stopped(out, f"no space left to write (disk full or file size limit: "
+                                             f"{_first_line(err)})", status, spec_or_preset, seed,
+                                        scale)) from None
+
+
+def _stopped(out: Path, why: str, status: dict, spec_or_preset, seed, scale) -> str:
+    """The one line saying why a generation stopped, what it kept and how to complete it."""
+    work = status.get("work")
+    if work is None or not Path(work).is_dir():
+        return f"{out}: {why}; nothing was kept, run the command again"
+    done = _count_shards(Path(work))
+    total = status.get("shards", "?")
+    return (f"{out}: {why}; {done} of {total} shards are finished and kept in {work}; complete the dataset "
+            f"with: {_resume_command(spec_or_preset, out, seed, scale)}")
+
+
+def _first_line(err: BaseException) -> str:
+    text = str(err).strip().splitlines()
+    return text[0] if text else type(err).__name__
+
+
+def _generate(spec_or_preset, out: Path, seed, workers, scheduler, resume, scale, progress, labeler,
+              scene_maker, shard_frames, compression, status: dict) -> GenerationReport:
     start_time = time.perf_counter()
     spec = load_spec(spec_or_preset, seed=seed, scale=scale)
     rule_yaml = parse_rule(spec.label_rule, f"{spec.source}: label_rule").to_yaml()  # with defaults
     state = _state(spec, rule_yaml)
-    out = Path(out)
     single = out.suffix.lower() in H5_SUFFIXES
     work = out.with_name(out.name + ".parts") if single else out
-    if single and out.exists() and not work.exists() and _check_finished(out, state, resume, out):
+    if int(shard_frames) < 1:
+        raise SpecError(f"shard_frames must be >= 1, but was {shard_frames}")
+    if single and out.exists() and _check_finished(out, state, resume, out):
+        if work.is_dir():  # killed after the merge, while removing the parts: finish that
+            _remove_parts(work, out)
         return _report(out, plan_shards(spec, shard_frames), 0, start_time, {})
     if work.exists() and not work.is_dir():
         raise DatasetError(f"{work}: exists and is not a directory")
-    if int(shard_frames) < 1:
-        raise SpecError(f"shard_frames must be >= 1, but was {shard_frames}")
     fresh = not work.exists()
     work.mkdir(parents=True, exist_ok=True)
     try:
@@ -458,18 +660,26 @@ def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, sch
         if fresh:
             shutil.rmtree(work, ignore_errors=True)
         raise
+    status["work"] = work
     try:
         state_path = work / STATE_FILE
         if (work / MANIFEST).exists() and not single:
             _check_finished(work, state, resume, out)
             return _report(out, plan_shards(spec, shard_frames), 0, start_time, {})
         if state_path.exists():
-            old = json.loads(state_path.read_text())
+            try:
+                old = json.loads(state_path.read_text())
+            except ValueError as err:
+                raise DatasetError(f"{state_path}: not valid JSON ({err}); remove {work} and generate "
+                                   f"again") from None
             if not resume:
                 raise DatasetError(f"{out}: holds an unfinished generation; pass --resume to complete it, "
                                    f"or choose another --out")
+            if not isinstance(old, dict):
+                raise DatasetError(f"{state_path}: not a generation state (a JSON object was expected)")
+            _check_revision(int(old.pop("revision", 0)), out)
             shard_frames = int(old.pop("shard_frames", shard_frames))  # the plan of the first run
-            if old != state:
+            if old != {k: v for k, v in state.items() if k != "revision"}:
                 raise DatasetError(f"{out}: refusing to resume: it was started with a different spec, "
                                    f"seed or label rule (seed {old.get('seed')} vs {state['seed']})")
         else:
@@ -480,38 +690,41 @@ def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, sch
             tmp.write_text(json.dumps({**state, "shard_frames": shard_frames}, indent=1))
             os.replace(tmp, state_path)
         (work / SHARD_DIR).mkdir(exist_ok=True)
-        for stale in (work / SHARD_DIR).glob("*.tmp-*"):  # temp files of killed workers
-            stale.unlink()
+        _remove_temporary(work)
         shards = plan_shards(spec, shard_frames)
+        status["shards"] = len(shards)
         todo = [s for s in shards if not (work / s.file).exists()]
         attrs = {"seed": spec.seed, "spec": state["spec"], "label_rule": rule_yaml}
         jobs = [ShardJob(s, spec.sequences[s.sequence], str(work), attrs, spec.label_rule,
                          f"{spec.source}: label_rule", labeler, scene_maker, compression) for s in todo]
         stages: dict[str, float] = {}
-        bar = _progress_bar(spec.total_frames, sum(s.frames for s in shards) - sum(s.frames for s in todo),
-                            progress)
+        bar = progress_bar(spec.total_frames, "generate", progress,
+                           initial=sum(s.frames for s in shards) - sum(s.frames for s in todo))
+        runner = _run_dask(jobs, scheduler) if scheduler is not None else _run_local(jobs, workers, lock.fd)
         try:
-            if scheduler is not None:
-                runner = _run_dask(jobs, scheduler)
-            else:
-                runner = _run_local(jobs, workers, lock.fd)
             for res in runner:
                 for k, v in res.seconds.items():
                     stages[k] = stages.get(k, 0.0) + v
                 if bar is not None:
                     bar.update(res.frames)
         finally:
+            runner.close()  # an interrupted loop stops the pool here, not at garbage collection
             if bar is not None:
                 bar.close()
+        t_merge = time.perf_counter()
         _finalize(work, spec, attrs, shards)
         if single:
             for stale in out.parent.glob(f"{out.name}.tmp-*"):  # a merge that was killed
                 stale.unlink()
+            _check_room(work, out)
             merge_parts(work, out, compression=compression)
             shutil.rmtree(work)
+        stages["merge"] = time.perf_counter() - t_merge
     except BaseException:
         # a run that failed before writing any shard (a bad scene file, an unreachable scheduler, ...)
         # leaves nothing behind, so the corrected command starts afresh instead of asking for --resume
+        if work.is_dir():
+            _remove_temporary(work)
         if fresh and not _has_shards(work):
             lock.release()
             lock = None
@@ -521,6 +734,49 @@ def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, sch
         if lock is not None:
             lock.release()
     return _report(out, shards, len(todo), start_time, stages)
+
+
+def _check_room(work: Path, out: Path) -> None:
+    """Refuse to start a merge that cannot fit: the free space of ``out``'s file system and the
+    process's file-size limit against the size of the parts (a merge stopped midway by a full disk fails
+    inside HDF5's buffered writes, which h5py cannot report cleanly).
+
+    Raises
+    ------
+    OSError
+        ``ENOSPC`` or ``EFBIG``, naming the sizes.
+    """
+    import resource
+
+    needed = int(1.02 * sum(p.stat().st_size for p in (work / SHARD_DIR).glob("*.h5"))) + 65536
+    free = shutil.disk_usage(out.parent).free
+    if needed > free:
+        raise OSError(errno.ENOSPC, f"the merged file needs about {needed / 1e6:.1f} MB and "
+                                    f"{free / 1e6:.1f} MB are free")
+    soft, _ = resource.getrlimit(resource.RLIMIT_FSIZE)
+    if soft != resource.RLIM_INFINITY and needed > soft:
+        raise OSError(errno.EFBIG, f"the merged file needs about {needed / 1e6:.1f} MB, over the file size "
+                                   f"limit of {soft / 1e6:.1f} MB (ulimit -f)")
+
+
+def _remove_temporary(work: Path) -> None:
+    """Remove the temporary files of shards in flight when their worker was killed (under the lock)."""
+    for stale in (work / SHARD_DIR).glob("*.tmp-*"):
+        stale.unlink(missing_ok=True)
+
+
+def _remove_parts(work: Path, out: Path) -> None:
+    """Remove the work directory of a merged ``out`` (under its lock, so never under a running job)."""
+    lock = _Lock(work, out)
+    try:
+        shutil.rmtree(work)
+    finally:
+        lock.release()
+
+
+def _count_shards(work: Path) -> int:
+    shard_dir = work / SHARD_DIR
+    return sum(".tmp-" not in p.name for p in shard_dir.iterdir()) if shard_dir.is_dir() else 0
 
 
 def _has_shards(work: Path) -> bool:
@@ -562,12 +818,3 @@ def _report(out: Path, shards: list[Shard], run: int, start_time: float, stages:
     with open_dataset(out) as ds:
         frames, beams = len(ds), ds.n_beams
     return GenerationReport(out, frames, beams, len(shards), run, time.perf_counter() - start_time, stages)
-
-
-def _progress_bar(total: int, initial: int, enabled: bool):
-    if not enabled or not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, initial=initial, unit="frame", unit_scale=True, dynamic_ncols=True,
-                desc="generate", file=sys.stderr)

@@ -111,11 +111,9 @@ def compute_descriptors(ds, config: DetectorConfig, batch: int = 512, progress: 
     values = np.zeros((len(ds), len(DESCRIPTOR_NAMES)))
     it = ds.iter_scans(batch=batch)
     sensors = ds.iter_scans(batch=batch, column="sensor") if origins is not None else None
-    bar = None
-    if progress:
-        from tqdm import tqdm
+    from simulator.progress import progress_bar
 
-        bar = tqdm(total=len(ds), unit="frame", desc=f"describe {Path(str(ds.path)).name}", leave=False)
+    bar = progress_bar(len(ds), f"describe {Path(str(ds.path)).name}", progress, leave=False)
     try:
         for start, scans in it:
             ids = None if sensors is None else next(sensors)[1]
@@ -165,11 +163,9 @@ def dataset_physics(ds, progress: bool = False) -> np.ndarray:
         pass
     tr = PhysicsDescriptors(sigma_r=sigma_r)
     out = np.zeros((len(ds), 3))
-    bar = None
-    if progress:
-        from tqdm import tqdm
+    from simulator.progress import progress_bar
 
-        bar = tqdm(total=len(ds), unit="frame", desc="physics", leave=False)
+    bar = progress_bar(len(ds), "physics", progress, leave=False)
     for start, scans in ds.iter_scans(batch=512):
         out[start : start + len(scans)] = tr.transform(scans, [origin] * len(scans))
         if bar is not None:
