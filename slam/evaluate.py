@@ -55,7 +55,8 @@ class Sequence:
 
     Attributes
     ----------
-    t : (F,) seconds. pose, odom : (F, 3) true and wheel-odometry poses, world frame.
+    t : (F,) seconds, on one clock (each sequence after the previous one). pose, odom : (F, 3) true and
+        wheel-odometry poses, world frame.
     first : (F,) bool, True on the first frame of each sequence.
     scans : list of F arrays (N_k, 2) float64, metres, vehicle frame.
     """
@@ -82,7 +83,20 @@ def load_frames(path) -> Sequence:
     if len(t) < 2:
         raise InputError(f"{path}: slam-eval needs at least 2 frames, but the dataset has {len(t)}")
     first = np.r_[True, seq[1:] != seq[:-1]]
-    return Sequence(t, pose, odom, first, scans)
+    return Sequence(_one_clock(t, first), pose, odom, first, scans)
+
+
+def _one_clock(t, first) -> np.ndarray:
+    """Timestamps (F,) on one clock: each sequence starts one frame period after the previous one ends
+    (every sequence of a dataset starts at t = 0, and a TUM file needs increasing times)."""
+    t = t.copy()
+    starts = np.flatnonzero(first)
+    ends = np.r_[starts[1:], len(t)]
+    steps = np.diff(t)[~first[1:]]
+    period = float(np.median(steps)) if len(steps) else 1.0
+    for a, b in zip(starts[1:], ends[1:], strict=True):
+        t[a:b] += t[a - 1] + period - t[a]
+    return t
 
 
 def run_backend(backend: Backend, frames: Sequence, gate=None):
@@ -160,28 +174,35 @@ def _baseline_model(name: str):
     return resolve_model(name)
 
 
-def decide(path, model=None, name: str | None = None, progress: bool = False) -> Detector:
-    """Decide every frame of the dataset at ``path`` with ``model`` (see :func:`_baseline_model`; None is
-    the shipped default model)."""
+def resolve_detector(model=None):
+    """The detector's :class:`detector.learn.modelfile.Model`: None is the shipped default model; else
+    see :func:`_baseline_model`."""
+    from detector.learn.predict import resolve_model
+
+    return resolve_model(None) if model is None else _baseline_model(str(model))
+
+
+def decide(path, model, label: str, name: str | None = None, progress: bool = False) -> Detector:
+    """Decide every frame of the dataset at ``path`` with the resolved ``model``; ``label`` says which
+    model was asked for (``default``, a method or a file)."""
     from detector.learn.data import spec_hash
-    from detector.learn.predict import predict_dataset, resolve_model
+    from detector.learn.predict import predict_dataset
     from simulator.dataset import open_dataset
 
-    m = resolve_model(None) if model is None else _baseline_model(str(model))
-    pred = predict_dataset(path, m, progress=progress)
+    pred = predict_dataset(path, model, progress=progress)
     with open_dataset(path) as ds:
         own_hash = spec_hash(str(ds.attrs.get("spec", "")))
     about = {
-        "model": "default" if model is None else str(model),
-        "method": m.method,
-        "trained_on": m.trained_on.get("name", "nothing (no training)")
-        if m.trained_on
-        else "nothing (no training)",
-        "trained_on_this_dataset": bool(m.spec_hash) and m.spec_hash == own_hash,
+        "model": label,
+        "method": model.method,
+        "trained_on": (model.trained_on or {}).get("name", "nothing (no training)"),
+        "trained_on_this_dataset": bool(model.spec_hash) and model.spec_hash == own_hash,
     }
-    label = name or ("default model" if model is None else str(model))
     return Detector(
-        label, np.asarray(pred.decision, dtype=np.int64), np.asarray(pred.score, dtype=np.float64), about
+        name or label,
+        np.asarray(pred.decision, dtype=np.int64),
+        np.asarray(pred.score, dtype=np.float64),
+        about,
     )
 
 
@@ -262,14 +283,16 @@ def slam_eval(
 
     out = Path(out)
     bks = make_backends(list(backends))
+    detector_model = resolve_detector(model)  # bad names fail here, before any work
+    baseline_models = [resolve_detector(str(b)) for b in baselines]
     out.mkdir(parents=True, exist_ok=True)
     frames = load_frames(dataset)
     F = len(frames.t)
     say(f"{dataset}: {F} frames, {int(frames.first.sum())} sequence(s)")
-    det = decide(dataset, model, progress=progress)
+    det = decide(dataset, detector_model, "default" if model is None else str(model), progress=progress)
     comps = []
-    for b in baselines:
-        comps.append(decide(dataset, b, name=str(b), progress=progress))
+    for b, m in zip(baselines, baseline_models, strict=True):
+        comps.append(decide(dataset, m, str(b), progress=progress))
         say(f"baseline {b}: {int((comps[-1].decision == -1).sum())} of {F} frames flagged")
     flagged = det.decision == -1
     keep = keep_rule(det.decision, frames.first)

@@ -46,7 +46,7 @@ def keep_rule(decision, first=None) -> np.ndarray:
     bad = ~np.isin(d, (FAVORABLE, FAILURE))
     if bad.any():
         k = int(np.flatnonzero(bad)[0])
-        raise InputError(f"keep rule: decisions must be +1 or -1, but frame {k} has {d[k]!r}")
+        raise InputError(f"keep rule: decisions must be +1 or -1, but frame {k} has {d[k].item()!r}")
     fav = d == FAVORABLE
     keep = np.zeros(len(d), dtype=bool)
     keep[1:] = fav[1:] & fav[:-1]

@@ -1,0 +1,145 @@
+"""``slamfd slam-eval`` end to end on a small two-sequence dataset: the files, their counts recounted
+independently, the keep rule across the sequence boundary, and bad input."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from detector.cli import main
+from slam.displacement import read_tum
+from slam.metrics import TABLE4_COLUMNS, TOLERANCES_CM, ape_rmse
+
+SPEC = {
+    "name": "slam-tiny",
+    "seed": 3,
+    "sequences": [
+        {"scene": "urban", "frames": 14, "split": "test", "name": "urban-0"},
+        {"scene": "parallel-walls", "frames": 12, "split": "test", "name": "walls-0"},
+    ],
+}
+
+
+@pytest.fixture(scope="module")
+def evaluated(tmp_path_factory):
+    from simulator.factory import generate
+
+    d = tmp_path_factory.mktemp("slam")
+    data = d / "tiny.h5"
+    generate(SPEC, data, progress=False)
+    out = d / "out"
+    code = main(["slam-eval", str(data), "--model", "rules", "--out", str(out), "--quiet"])
+    assert code == 0
+    return data, out
+
+
+def _rows(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_table4_csv_has_the_contract_columns_and_one_row_per_backend_and_tolerance(evaluated):
+    _, out = evaluated
+    with open(out / "table4.csv", newline="") as fh:
+        header = next(csv.reader(fh))
+    assert tuple(header) == TABLE4_COLUMNS
+    rows = _rows(out / "table4.csv")
+    assert [(r["backend"], int(r["tolerance_cm"])) for r in rows] == [
+        (b, t) for b in ("kiss-icp", "small-gicp") for t in TOLERANCES_CM
+    ]
+
+
+def test_counts_match_a_recount_of_the_per_frame_errors(evaluated):
+    _, out = evaluated
+    frames = _rows(out / "errors.csv")
+    assert len(frames) == 26
+    for r in _rows(out / "table4.csv"):
+        b, tol = r["backend"], int(r["tolerance_cm"])
+        err = [float(f[f"{b}_translation"]) for f in frames]
+        kept = [f["kept"] == "1" for f in frames]
+        valid = [e == e for e in err]  # NaN on the first frame of each sequence
+        slam = sum(v and e * 100 > tol for e, v in zip(err, valid, strict=True))
+        slam_fd = sum(v and k and e * 100 > tol for e, v, k in zip(err, valid, kept, strict=True))
+        assert int(r["slam"]) == slam and int(r["slam_fd"]) == slam_fd
+        assert int(r["kept"]) == sum(kept) and int(r["total"]) == 24 == sum(valid)
+
+
+def test_keep_column_is_the_keep_rule_per_sequence(evaluated):
+    _, out = evaluated
+    frames = _rows(out / "errors.csv")
+    d = [int(f["decision"]) for f in frames]
+    for k, f in enumerate(frames):
+        expected = k not in (0, 14) and d[k] == 1 and d[k - 1] == 1
+        assert (f["kept"] == "1") == expected
+    assert np.isnan(float(frames[14]["kiss-icp_translation"]))
+
+
+def test_trajectories_summary_and_configs(evaluated):
+    from simulator.dataset import open_dataset
+
+    data, out = evaluated
+    with open_dataset(data) as ds:
+        pose = np.asarray(ds.frames["pose"])
+    t, truth = read_tum(out / "truth.tum")
+    assert np.allclose(truth[:, :2], pose[:, :2], atol=1e-8)
+    s = json.loads((out / "summary.json").read_text())
+    for b in ("kiss-icp", "small-gicp"):
+        _, gated = read_tum(out / f"{b}-gated.tum")
+        assert s["backends"][b]["ape_gated_m"] == pytest.approx(ape_rmse(t, gated, truth), abs=1e-6)
+        _, plain = read_tum(out / f"{b}-plain.tum")
+        assert np.allclose(plain[[0, 14], :2], pose[[0, 14], :2], atol=1e-8)  # each sequence anchored
+    cfg = json.loads((out / "config.json").read_text())
+    assert [c["backend"] for c in cfg["backends"]] == ["kiss-icp", "small-gicp"]
+    assert cfg["backends"][0]["voxel_size"] == 0.5 and cfg["detector"]["method"] == "rules"
+    assert (out / "figure3.png").stat().st_size > 0 and (out / "report.md").read_text().count("Table IV") == 2
+    baselines = _rows(out / "baselines.csv")
+    assert {r["detector"] for r in baselines} == {"observability"} and len(baselines) == 18
+
+
+def test_same_input_gives_identical_outputs(evaluated, tmp_path):
+    data, out = evaluated
+    code = main(
+        [
+            "slam-eval",
+            str(data),
+            "--model",
+            "rules",
+            "--out",
+            str(tmp_path),
+            "--quiet",
+            "--backend",
+            "small-gicp",
+            "--baseline",
+            "none",
+        ]
+    )
+    assert code == 0
+    assert (tmp_path / "small-gicp-plain.tum").read_text() == (out / "small-gicp-plain.tum").read_text()
+    assert (tmp_path / "small-gicp-gated.tum").read_text() == (out / "small-gicp-gated.tum").read_text()
+    ours = [r for r in _rows(out / "table4.csv") if r["backend"] == "small-gicp"]
+    assert _rows(tmp_path / "table4.csv") == ours
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["slam-eval", "nope.h5", "--out", "x"], "nope.h5: no such dataset"),
+        (["slam-eval", "{data}", "--out", "{tmp}", "--baseline", "degeneracy"], "fits its threshold"),
+        (["slam-eval", "{data}", "--out", "{tmp}", "--model", "nothing.skops"], "nothing.skops"),
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(evaluated, tmp_path, capsys, args, message):
+    data, _ = evaluated
+    args = [a.format(data=data, tmp=tmp_path) for a in args]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0] and err[0].startswith("slamfd slam-eval: error:")
+
+
+def test_unknown_backend_is_refused_by_the_parser(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["slam-eval", "x.h5", "--out", "y", "--backend", "pml"])
+    assert exc.value.code == 2 and "invalid choice: 'pml'" in capsys.readouterr().err
