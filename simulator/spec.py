@@ -282,7 +282,16 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
             raise _err(source, f"{path}.scene", scene,
                        f"unknown scene family ({did_you_mean(scene, families)}valid: {', '.join(families)}; "
                        f"or a scene .yaml file)")
-    frames = entry.get("frames")
+    if "frames" not in entry and scene not in families:  # a scene file: its own trajectory's length
+        from scenes.yamlio import load_scene
+
+        frames = load_scene(scene).trajectory.frames
+    elif "frames" not in entry:
+        raise SpecError(f"{source}: {path}.frames: is required for a family (the number of frames to "
+                        f"simulate, a positive integer); a scene file's own trajectory.frames is taken "
+                        f"when it is left out")
+    else:
+        frames = entry["frames"]
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames <= 0:
         raise _err(source, f"{path}.frames", frames, "must be a positive integer")
     seed = entry.get("seed", derived_seed)
