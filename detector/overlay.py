@@ -8,8 +8,11 @@ from .characterize import CIRCLE, CLASS_NAMES, LINE
 from .config import DetectorConfig
 from .descriptors import extract
 
-#: Matplotlib colour of every class code (isolated points first).
-CLASS_COLORS = ("0.6", "tab:blue", "tab:orange", "tab:green", "tab:olive", "tab:red")
+#: Matplotlib colour of every class code (isolated points first): none of them near a kind colour of
+#: ``simulator.render.KIND_COLORS`` (the returns under the overlay), so every legend entry differs.
+CLASS_COLORS = ("black", "mediumblue", "gold", "lime", "aqua", "lightcoral")
+#: The class points' marker: squares, where the returns coloured by kind are dots.
+CLASS_MARKER = "s"
 
 
 def draw(ax, frame, to_world=None, config: DetectorConfig | None = None):
@@ -35,7 +38,7 @@ def draw(ax, frame, to_world=None, config: DetectorConfig | None = None):
     iso = analysis.labels < 0
     if iso.any():
         w = tw(analysis.xy[iso])
-        ax.scatter(w[:, 0], w[:, 1], s=2, c=CLASS_COLORS[0], label="isolated", zorder=3)
+        ax.scatter(w[:, 0], w[:, 1], s=2, c=CLASS_COLORS[0], marker=CLASS_MARKER, label="isolated", zorder=3)
     seen = set()
     for j in range(len(el)):
         code = int(el.cls[j])
@@ -44,7 +47,7 @@ def draw(ax, frame, to_world=None, config: DetectorConfig | None = None):
         label = None if code in seen else CLASS_NAMES[code]
         seen.add(code)
         color = CLASS_COLORS[code]
-        ax.scatter(w[:, 0], w[:, 1], s=4, color=color, label=label, zorder=3)
+        ax.scatter(w[:, 0], w[:, 1], s=4, color=color, marker=CLASS_MARKER, label=label, zorder=3)
         if code == LINE:
             cx, cy, th = el.line[j]
             u = np.array([np.cos(th), np.sin(th)])

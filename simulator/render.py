@@ -12,9 +12,11 @@ from scenes.model import Box, Circle, Polygon, Scene
 
 from .simulate import Frame, Simulator
 
-#: Matplotlib colour of every kind, by name.
+#: Matplotlib colour of every kind, by name. Every colour here and in the detector overlay's class colours
+#: (``detector.overlay.CLASS_COLORS``) is at least 20 CIE76 units from every other, so that every legend
+#: entry of ``slamfd render --detector`` can be told apart.
 KIND_COLORS = {
-    "none": "0.5",
+    "none": "0.8",
     "wall": "tab:blue",
     "building": "tab:purple",
     "pole": "tab:orange",
