@@ -382,10 +382,7 @@ def scene_from_dict(d, source: str = "<scene>") -> Scene:
     kw: dict = {}
     if d.get("trajectory") is not None:
         kw["trajectory"] = _trajectory(r, d["trajectory"], "trajectory")
-    else:
-        warnings.warn(f"{source}: no trajectory: the vehicle drives the default "
-                      f"{{type: line, start: [0, 0, 0], speed: 10.0, frames: 50}}", SlamfdWarning,
-                      stacklevel=2)
+
     for key in ("sensor", "params"):
         value = d.get(key)
         if value is not None and not isinstance(value, dict):
@@ -397,6 +394,10 @@ def scene_from_dict(d, source: str = "<scene>") -> Scene:
     scene = Scene(name=name, static=static, volumes=volumes, mobile=mobile, family=family, source=source,
                   **kw)
     _check_sensor(r, scene)
+    if d.get("trajectory") is None:  # valid otherwise: say it, once the scene is known to load
+        warnings.warn(f"{source}: no trajectory: the vehicle drives the default "
+                      f"{{type: line, start: [0, 0, 0], speed: 10.0, frames: 50}}", SlamfdWarning,
+                      stacklevel=2)
     return scene
 
 

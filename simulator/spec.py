@@ -161,9 +161,8 @@ class DatasetSpec:
         frame count): the same sections, each shortened, rather than only the first few (see
         :mod:`scenes.circuits`). Grown, a circuit gets more sections, and its ``scale`` goes up to 1 at most.
         """
+        check_scale(scale)
         scale = float(scale)
-        if not np.isfinite(scale) or scale <= 0:
-            raise SpecError(f"{self.source}: scale: must be > 0, but was {scale!r}")
         if scale == 1.0:
             return self
         circuits = circuit_names()
@@ -176,6 +175,18 @@ class DatasetSpec:
                 params = {**params, "scale": min(1.0, factor)}
             seqs.append(replace(s, frames=frames, params=params))
         return replace(self, sequences=tuple(seqs))
+
+
+def check_scale(scale) -> float:
+    """The frame-count factor ``scale`` as a float; a :class:`SpecError` when it is not a number > 0 (the
+    error names the scale, not the spec: the scale comes from the caller, ``--scale`` on the command line)."""
+    try:
+        value = float(scale)
+    except (TypeError, ValueError):
+        raise SpecError(f"scale: must be > 0 (the frame-count factor, --scale), but was {scale!r}") from None
+    if not np.isfinite(value) or value <= 0:
+        raise SpecError(f"scale: must be > 0 (the frame-count factor, --scale), but was {scale!r}")
+    return value
 
 
 def load_spec(spec_or_preset, seed: int | None = None, scale: float = 1.0) -> DatasetSpec:
@@ -194,6 +205,7 @@ def load_spec(spec_or_preset, seed: int | None = None, scale: float = 1.0) -> Da
     SpecError
         One line naming the file, key and value of the first problem.
     """
+    check_scale(scale)
     if isinstance(spec_or_preset, DatasetSpec):
         spec = spec_or_preset if seed is None else _reseed(spec_or_preset, seed)
         return spec.scaled(scale)
@@ -247,6 +259,7 @@ def parse_spec(doc, source: str, base_dir: Path, seed: int | None = None) -> Dat
                                      int(derived[i].generate_state(1)[0]))
         out.append(seq)
         blocks.append(block)
+    _check_unique_names(out, source)
     if any(s.sensor is not None for s in out):
         _check_one_rig(blocks, source)
     rule = doc.get("label_rule", {}) or {}
@@ -316,6 +329,19 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
     seq = SequenceSpec(scene=scene, frames=int(frames), seed=int(seed), params=dict(params), split=split,
                        name=name, sensor=_plain(sensor), platform=_plain(platform))
     return seq, block
+
+
+def _check_unique_names(seqs: list[SequenceSpec], source: str) -> None:
+    """Refuse two sequences given the same ``name:`` (their rows of ``/sequences`` could not be told apart);
+    unnamed sequences are named after their scene and may repeat it."""
+    seen: dict[str, int] = {}
+    for i, s in enumerate(seqs):
+        if not s.name:
+            continue
+        if s.name in seen:
+            raise _err(source, f"sequences[{i}].name", s.name,
+                       f"the name of sequences[{seen[s.name]}] already; sequence names must be unique")
+        seen[s.name] = i
 
 
 def _check_one_rig(blocks: list[dict], source: str) -> None:
