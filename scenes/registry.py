@@ -57,8 +57,11 @@ def _poles_label(params: dict) -> int:
 
 
 def _corridor_label(params: dict) -> int:
-    # flush doors are only a change of remission; recessed ones show jambs that fix the position
-    return 1 if params.get("doors", False) and params.get("door_depth", 0.0) > 0 else -1
+    # flush doors are only a change of remission; recessed ones show jambs that fix the position, unless
+    # the doors repeat within the motion-prior reach (then a shift by one pitch fits as well: the poles)
+    recessed = params.get("doors", False) and params.get("door_depth", 0.0) > 0
+    within = params.get("door_spacing", 0.0) <= pole_window(params.get("speed", 1.0))
+    return 1 if recessed and not within else -1
 
 
 def _hall_label(params: dict) -> int:
@@ -132,7 +135,7 @@ FAMILIES: dict[str, Family] = {
                _always(1), "+1"),
         Family("corridor", families.corridor, families.CORRIDOR,
                "indoor: a long corridor, two parallel walls, maybe flush doors at a regular pitch",
-               _corridor_label, "-1; +1 with recessed doors (door_depth > 0)"),
+               _corridor_label, "-1; +1 with recessed doors (door_depth > 0) beyond the prior reach"),
         Family("office", families.office, families.OFFICE,
                "indoor: a corridor lined with side rooms, doorways, corners and furniture",
                _always(1), "+1"),

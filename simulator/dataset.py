@@ -70,8 +70,10 @@ MANIFEST = "manifest.json"
 #:   compares their revision with this one.
 #:
 #: Revisions: 0, datasets written before the attribute existed (read as 0 when it is missing);
-#: 1, the first recorded revision (the arrays of the factory of slamfd 0.1.0 as of this attribute).
-DATASET_REVISION = 1
+#: 1, the first recorded revision (the arrays of the factory of slamfd 0.1.0 as of this attribute);
+#: 2, the local map of the ambiguity and match signals spread over 3.2 m of travel
+#: (:mod:`simulator.localmap`): the labels of frames slower than 0.8 m a frame change.
+DATASET_REVISION = 2
 #: The oldest revision readers still open. Raise it only when a change makes older files unreadable.
 OLDEST_READABLE_REVISION = 0
 REVISION_ATTR = "dataset_revision"

@@ -12,9 +12,10 @@ Figure 1 readings (``scenes.registry``):
 - ``corridor``: two parallel walls, optionally with doors at a regular pitch. Doors flush with the wall
   (``door_depth`` 0, the default) differ from it only in remission, which neither the Cramer-Rao bound
   nor a geometric matcher uses: nothing fixes the position along the corridor, -1. Recessed doors
-  (``door_depth`` > 0, even 2 cm) show jambs across the corridor axis and make it +1: measured with the
-  simulator's labels, the jambs bound the position along the corridor (crb) and a shift by one door
-  pitch is not ambiguous, because the visible stretch of wall ends where the incidence grazes.
+  (``door_depth`` > 0, even 2 cm) show jambs across the corridor axis that bound the position along it
+  (crb): +1 when the door pitch is beyond the motion-prior reach, -1 within it, where a shift by one pitch
+  fits the scan as well as the truth (the repetitive-poles logic; the default pitch of 2.2-2.8 m is within
+  the car prior's 2.97 m at 1 m/s, a robot platform's prior is far shorter).
 - ``office``: a corridor with side rooms whose doorways and furniture show corners: +1.
 - ``hall``: a large open room; -1 when nothing static is within :data:`ROBOT_SCANNER_RANGE` (30 m) of the
   route (no pillars and every wall farther), +1 otherwise.

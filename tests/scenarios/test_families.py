@@ -1,6 +1,7 @@
 """Figure 1 expectations on the scene families of :mod:`scenes` (the generators the datasets use).
 
 Same majority rule as ``test_figure1.py``: at least 80 % of a 25-frame sequence carries the expected label.
+The sequences are simulated and labeled by the kit's ``slamfd_scene`` fixture (:mod:`simulator.testing`).
 Each case pins the family parameters that make it the Figure 1 case (for example the spacing of the
 poles against the 2.9 m prior window) and leaves the rest to the family's random draw.
 """
@@ -9,8 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from simulator.labels import labeled_frames
 
 scenes = pytest.importorskip("scenes")
 if not hasattr(scenes, "make_scene"):
@@ -36,7 +35,10 @@ FAMILY_CASES = {
     # with the default Lux rig their objective labels disagree with their Figure 1 readings
     "corridor": ("corridor", {}, -1),
     "corridor-flush-doors": ("corridor", {"doors": True}, -1),
-    "corridor-recessed-doors": ("corridor", {"doors": True, "door_depth": 0.05}, 1),
+    # recessed doors fix the position along the corridor, unless they repeat within the prior reach
+    # (the default pitch of 2.2-2.8 m, inside the car prior's 2.97 m at 1 m/s): a shift by one pitch
+    "corridor-recessed-doors": ("corridor", {"doors": True, "door_depth": 0.05, "door_spacing": 3.5}, 1),
+    "corridor-recessed-doors-close": ("corridor", {"doors": True, "door_depth": 0.05, "door_spacing": 2.4}, -1),
     "office": ("office", {}, 1),
     "hall-pillars": ("hall", {"pillars": True}, 1),
     "warehouse-wide": ("warehouse-aisles", {"spacing": 3.5}, 1),
@@ -44,11 +46,12 @@ FAMILY_CASES = {
 
 
 @pytest.mark.parametrize("case", list(FAMILY_CASES))
-def test_family_case_gets_expected_label(case):
+def test_family_case_gets_expected_label(case, slamfd_scene):
     family, params, expected = FAMILY_CASES[case]
     scene = scenes.make_scene(family, seed=1, **params)
-    labels = np.array([s["label"] for _, s in labeled_frames(scene, 0, 0, FRAMES)])
-    assert len(labels) == FRAMES
+    kit = slamfd_scene(scene, expected=expected, frames=FRAMES, seed=0)
+    labels = kit.labels
+    assert len(labels) == FRAMES and kit.expected == expected
     share = np.mean(labels == expected)
     assert share >= MAJORITY, f"{case} ({family} {params}): {share:.0%} of frames labeled {expected:+d}"
     # the objective label agrees with the family's semantic (Figure 1) label

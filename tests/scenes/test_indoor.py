@@ -98,7 +98,9 @@ def test_corridor_doors_are_regular_flush_by_default_and_recessed_on_request():
     recessed = make_scene("corridor", seed=2, doors=True, door_depth=0.05)
     ys = np.unique(np.round(np.abs(all_points(recessed)[:, 1] + recessed.params["offset"]), 9))
     np.testing.assert_allclose(ys, [p["width"] / 2, p["width"] / 2 + 0.05], atol=1e-9)
-    assert semantic_label(recessed) == 1
+    # recessed doors at the default pitch (2.2-2.8 m) repeat within the car prior's reach (2.97 m at 1 m/s)
+    assert semantic_label(recessed) == -1
+    assert semantic_label(make_scene("corridor", seed=2, doors=True, door_depth=0.05, door_spacing=3.5)) == 1
 
 
 def test_corridor_rejects_a_width_the_robot_does_not_fit_in():

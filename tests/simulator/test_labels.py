@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from scenes import make_scene
 from scenes.errors import SpecError
 from scenes.kinds import KIND_CODE
 from simulator.labels import (
@@ -21,6 +22,7 @@ from simulator.labels import (
     crb_sigmas,
     default_rule,
     fisher_information,
+    labeled_frames,
     static_mask,
 )
 from simulator.localmap import LocalMap
@@ -410,3 +412,62 @@ def test_rule_from_yaml_bad_text_and_file(tmp_path):
         LabelRule.load(path)
     with pytest.raises(SpecError, match="missing.yaml"):
         LabelRule.load(tmp_path / "missing.yaml")
+
+
+# ------------------------------------------------------------------------- local map over a distance
+
+
+@pytest.mark.parametrize("step, behind", [
+    (0.08, [3.2, 2.4, 1.6, 0.8, 0.0]),    # a robot at 1 m/s: every tenth frame
+    (0.4, [3.2, 2.4, 1.6, 0.8, 0.0]),     # 5 m/s: every other frame
+    (0.8, [3.2, 2.4, 1.6, 0.8, 0.0]),     # the car at 10 m/s: the last five frames, as before
+    (0.96, [3.84, 2.88, 1.92, 0.96, 0.0]),  # faster than the spacing: still the last five frames
+])
+def test_local_map_spreads_its_frames_over_a_distance(step, behind):
+    from simulator.localmap import map_buffer
+
+    lm = LocalMap(5, 0.8, map_buffer(step))
+    for k in range(100):
+        lm.add([step * k, 0.0, 0.0], [[0.0, 0.0]])
+    xs = lm.points_world()[:, 0]
+    np.testing.assert_allclose(xs[-1] - xs, behind, atol=1e-9)
+    assert len(lm) == 5
+
+
+def test_a_short_buffer_keeps_the_last_frames():
+    lm = LocalMap(5)   # buffer = frames: no choice, the last five whatever the spacing
+    for k in range(9):
+        lm.add([0.08 * k, 0.0, 0.0], [[0.0, 0.0]])
+    np.testing.assert_allclose(lm.points_world()[:, 0], [0.32, 0.4, 0.48, 0.56, 0.64])
+    with pytest.raises(ValueError, match="buffer"):
+        LocalMap(5, 0.8, 4)
+
+
+def test_slow_frames_do_not_depend_on_where_a_shard_begins():
+    scene = make_scene("corridor", seed=3, doors=True, door_depth=0.05, frames=40)   # 1 m/s
+    whole = list(labeled_frames(scene, 2, 0, 40))
+    shard = list(labeled_frames(scene, 2, 31, 40))
+    for (fa, sa), (fb, sb) in zip(whole[31:], shard, strict=True):
+        assert fa.index == fb.index
+        assert sa["ambiguity"] == sb["ambiguity"]
+        np.testing.assert_array_equal(sa["match_error"], sb["match_error"])
+
+
+def test_the_same_aisle_in_the_same_prior_window_is_ambiguous_at_any_speed():
+    # rack uprights every 1.35 m before their back panels, a 180 deg / 1 deg scanner with 30 m range, the
+    # car's 2.9 m prior window: a shift by one pitch fits. With a map of the last five frames the robot
+    # at 1 m/s saw only 0.3 m of aisle behind it and got 0.15-0.45 (favorable); over 3.2 m it fails too.
+    import dataclasses
+
+    from simulator.profiles import PROFILES
+
+    sick = {**PROFILES["sick-lms"], "max_range": 30.0, "rate": 12.5}
+    shares = {}
+    for speed in (12.0, 1.0):
+        amb = []
+        for seed in range(3):
+            scene = make_scene("warehouse-aisles", seed=seed, spacing=1.35, speed=speed, frames=8)
+            scene = dataclasses.replace(scene, sensor=sick)
+            amb += [s["ambiguity"] for _, s in labeled_frames(scene, 1, 2, 8)]
+        shares[speed] = np.mean(np.asarray(amb) > default_rule().ambiguity)
+    assert shares[12.0] >= 0.8 and shares[1.0] >= 0.6, shares
