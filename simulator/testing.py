@@ -70,7 +70,8 @@ def _decide(detector, case: ScenarioCase, inputs: str) -> np.ndarray:
                              f"frames of {case.name}")
     bad = ~np.isin(decisions, (1, -1))
     if bad.any():
-        raise AssertionError(f"{_name(detector)} gave {decisions[bad][0]!r} for a frame of {case.name}: "
+        value = decisions[bad][0].item()
+        raise AssertionError(f"{_name(detector)} gave {value!r} for a frame of {case.name}: "
                              f"decisions are +1 (favorable) or -1 (failure)")
     return decisions.astype(np.int64)
 
@@ -246,6 +247,9 @@ def pytest_addoption(parser) -> None:
 def pytest_configure(config) -> None:
     config.addinivalue_line("markers", "slamfd_cases(*names): the Figure 1 cases figure1_case and "
                                        "degenerate_case run for this test")
+    # bad settings are a usage error at start-up, before any test runs
+    settings_of(config)
+    _check_names(_configured_cases(config))
 
 
 def settings_of(config) -> KitSettings:
@@ -267,14 +271,20 @@ def settings_of(config) -> KitSettings:
     return s
 
 
+def _configured_cases(config) -> list[str]:
+    option = config.getoption("slamfd_cases")
+    if option:
+        return [n.strip() for n in option.split(",") if n.strip()]
+    return list(config.getini("slamfd_cases")) or list(CASES)
+
+
 def _chosen_cases(metafunc) -> list[str]:
     marker = metafunc.definition.get_closest_marker("slamfd_cases")
-    if marker is not None:
-        names = list(marker.args)
-    elif metafunc.config.getoption("slamfd_cases"):
-        names = [n.strip() for n in metafunc.config.getoption("slamfd_cases").split(",") if n.strip()]
-    else:
-        names = list(metafunc.config.getini("slamfd_cases")) or list(CASES)
+    names = list(marker.args) if marker is not None else _configured_cases(metafunc.config)
+    return _check_names(names)
+
+
+def _check_names(names: list[str]) -> list[str]:
     unknown = [n for n in names if n not in CASES]
     if unknown:
         raise pytest.UsageError(f"slamfd kit: no Figure 1 case {unknown[0]!r}; the cases are: "
