@@ -55,7 +55,23 @@ def build_parser() -> argparse.ArgumentParser:
                 raise
             continue  # that package has no commands yet
         module.register(sub)
+    for command in sub.choices.values():  # every command shows its defaults the same way
+        command.formatter_class = HelpFormatter
     return parser
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """Help that shows each option's default, ``(default: X)``, unless its text already says it or there
+    is none (None, False: a switch)."""
+
+    def _get_help_string(self, action) -> str:
+        text = action.help or ""
+        if "%(default)" in text or "default" in text.lower() or not action.option_strings:
+            return text
+        default = action.default
+        if action.nargs == 0 or default is None or default is False or default is argparse.SUPPRESS:
+            return text
+        return f"{text} (default: %(default)s)"
 
 
 def _os_message(err: OSError) -> str:

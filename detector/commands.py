@@ -105,7 +105,6 @@ def register(subparsers) -> None:
         description="Compute the paper's 20 scene descriptors for every frame of DATASET and store them in "
         "/descriptors, tagged with the detector config that made them; then print one line on the "
         "decisions of the paper's rules against the stored labels.",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("dataset", metavar="DATASET", help="dataset file or shard directory (changed in place)")
     p.add_argument("--config", metavar="CONFIG.yaml",

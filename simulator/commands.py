@@ -63,7 +63,6 @@ def register(subparsers) -> None:
         "returns of one frame, coloured by kind), or frame K of a dataset (its stored returns in the "
         "vehicle frame, its label, the signal that fails and the label signals) into a PNG file. "
         "--detector adds the detector's clusters and fits (and, for a dataset frame, the rules' decision).",
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument(
         "scene", metavar="FAMILY_YAML_OR_DATASET",

@@ -40,9 +40,8 @@ def register(subparsers) -> None:
     """Add the dataset subcommands to the ``slamfd`` parser."""
     from .spec import presets
 
-    fmt = argparse.ArgumentDefaultsHelpFormatter
     p = subparsers.add_parser(
-        "generate", help="generate a labeled HDF5 dataset from a spec file or preset", formatter_class=fmt,
+        "generate", help="generate a labeled HDF5 dataset from a spec file or preset",
         description="Generate a labeled dataset. An --out ending in .h5/.hdf5 gives one file; any other path "
                     "gives a shard directory. Its folder must exist. See docs/dataset-spec.md for the spec "
                     "format and docs/dataset-layout.md for what the dataset holds.")
@@ -68,7 +67,6 @@ def register(subparsers) -> None:
 
     p = subparsers.add_parser(
         "info", help="Table I-style counts, label rule and label-signal distribution of a dataset",
-        formatter_class=fmt,
         description="Print a dataset's counts of favorable and failure frames per split, family and "
                     "sequence, its stored label rule, whether descriptors are stored, and the distribution "
                     "of every label signal (quantiles, NaN count, frames failing the rule).")
@@ -80,7 +78,6 @@ def register(subparsers) -> None:
 
     p = subparsers.add_parser(
         "relabel", help="re-apply a label rule to the stored signals (no simulation; changes DATASET)",
-        formatter_class=fmt,
         description="Re-apply label thresholds to the stored label signals, without re-simulating. The "
                     "dataset is changed in place: /frames/label and its label_rule attribute. RULE.yaml "
                     "gives some or all thresholds (crb_sigma_xy, crb_sigma_yaw_deg, ambiguity, "
