@@ -240,7 +240,7 @@ def run_shard(job: ShardJob) -> ShardResult:
     frames = {c: np.asarray(v) for c, v in cols.items()}
     frames["sequence"] = np.full(len(counts), shard.sequence, np.int32)
     flat = {c: np.concatenate(v) if v else np.zeros(0) for c, v in beams.items()}
-    row = {"name": seq.name or scene.name, "family": scene.family or "", "split": seq.split,
+    row = {"name": seq.name or scene.name, "family": scene.family or scene.name or "", "split": seq.split,
            "scene": seq.scene, "seed": seq.seed, "frames": seq.frames, "params": dumps_yaml(scene.params),
            "sensor": dumps_yaml(dict(scene.sensor or {})),
            # a scene file can move or change: keep the scene itself (a family rebuilds from seed + params)
