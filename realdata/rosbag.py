@@ -95,6 +95,8 @@ BAG_SCHEMA = "slamfd-bag/1"
 STORAGES = ("mcap", "sqlite3")
 SCAN_TYPES = (LASER_SCAN, MULTI_ECHO)
 POSE_TYPES = (ODOMETRY, POSE_STAMPED, POSE_COV_STAMPED)
+#: Seconds a frame's bag time is held after the previous frame's when its own time does not increase.
+MIN_STEP = 1e-6
 #: The sequence family of imported bags.
 FAMILY = "real"
 
@@ -322,7 +324,9 @@ def _body_twist(odom: np.ndarray, t: np.ndarray) -> np.ndarray:
 
 def bag_times(t: np.ndarray, sequence: np.ndarray) -> np.ndarray:
     """Bag times (s) of frames: each sequence's own times, shifted so that the sequences follow each other
-    one frame period apart (every sequence of a dataset starts at t = 0; a bag's clock runs once)."""
+    one frame period apart (every sequence of a dataset starts at t = 0; a bag's clock runs once), and
+    held :data:`MIN_STEP` after the previous frame where a log's times do not increase (a bag plays in time
+    order; the frame records keep the true times)."""
     t = np.asarray(t, dtype=np.float64)
     out = t.copy()
     if len(t) < 2:
@@ -336,7 +340,8 @@ def bag_times(t: np.ndarray, sequence: np.ndarray) -> np.ndarray:
         if i:
             shift = out[a - 1] + period - t[a]
         out[a:b] = t[a:b] + shift
-    return out
+    ramp = MIN_STEP * np.arange(len(out))
+    return np.maximum.accumulate(out - ramp) + ramp
 
 
 def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = None,
@@ -387,7 +392,13 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
         fr = {k: ds.frames[k] for k in ("t", "sequence", "index", "pose", "odom", "label", "semantic",
                                         "family", *SIGNALS)}
         F = len(ds)
-        multi = any(int(e.max(initial=0)) > 0 for _, batch in ds.iter_scans(4096, "echo") for e in batch)
+        bag_t = bag_times(fr["t"], fr["sequence"])
+        period = float(np.median(np.diff(bag_t))) if F > 1 else 0.0
+        keep = np.ones(F, bool) if sequence is None else fr["sequence"] == sequence
+        if sequence is not None and not keep.any():
+            raise InputError(f"{dataset}: no sequence {sequence} (the dataset has {len(ds.sequences)}: "
+                             f"0 to {len(ds.sequences) - 1})")
+        multi = any(int(e.max(initial=0)) > 0 for _, (e,) in _frame_returns(ds, keep, ("echo",)))
         settings = yaml.safe_load(sensors.get("settings", "") or "") or {}
         min_range = float(settings.get("min_range", 0.0)) if isinstance(settings, dict) else 0.0
         max_range = float(settings.get("max_range", 0.0)) if isinstance(settings, dict) else 0.0
@@ -399,13 +410,11 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
                   "scans": [{"topic": SCAN_PREFIX + tok, "echo_topic": ECHO_PREFIX + tok if multi else "",
                              "frame_id": LASER_FRAME_PREFIX + tok, "sensor": i, "name": names[i],
                              "table": tables[i].to_dict()} for i, tok in enumerate(tokens)]}
-        bag_t = bag_times(fr["t"], fr["sequence"])
-        period = float(np.median(np.diff(bag_t))) if F > 1 else 0.0
-        keep = np.ones(F, bool) if sequence is None else fr["sequence"] == sequence
-        if sequence is not None and not keep.any():
-            raise InputError(f"{dataset}: no sequence {sequence} (the dataset has {len(ds.sequences)}: "
-                             f"0 to {len(ds.sequences) - 1})")
         record["frames"] = int(keep.sum())
+        held = int(np.sum(np.diff(fr["t"])[np.diff(fr["sequence"]) == 0] <= 0))
+        if held:
+            say(f"{held} frames have a time not after the previous frame's: their bag time is held "
+                f"{MIN_STEP:g} s after it (their frame records keep the dataset's times)")
         twist = _body_twist(fr["odom"], fr["t"])
         writer = Writer(out, version=Writer.VERSION_LATEST,
                         storage_plugin=StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3)
@@ -438,77 +447,70 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
                     label=",".join(LABEL_FIELDS), size=len(LABEL_FIELDS), stride=len(LABEL_FIELDS))],
                 data_offset=0)
             cols = ("range", "angle", "sensor", "echo", "stamp")
-            iters = [ds.iter_scans(256, c) for c in cols]
-            for batches in zip(*iters, strict=True):
-                start = batches[0][0]
-                for j in range(len(batches[0][1])):
-                    k = start + j
-                    if not keep[k]:
-                        continue
-                    r, a, s, e, st = (b[1][j] for b in batches)
-                    # t: the frame's own time (beam stamps); shift: where its sequence lies in the bag
-                    t, ns = float(fr["t"][k]), to_ns(bag_t[k])
-                    shift = float(bag_t[k] - fr["t"][k])
-                    exact = True
-                    for i in range(S):
-                        tab = tables[i]
-                        m = s == i
-                        ri, ai, ei, sti = r[m], a[m], e[m], st[m]
-                        slot = _slots_of(tab, ai)
-                        if slot is None or not np.array_equal(t + tab.slot_offset[slot], sti):
-                            exact = False
-                        if slot is None:
-                            raise DatasetError(f"{dataset}: frame {k}: a return of sensor {names[i]} has an "
-                                               f"angle off its beam table")
-                        ranges = np.full(tab.n, np.inf, np.float32)
-                        first = ei == 0
-                        ranges[slot[first]] = ri[first]
-                        valid = np.isfinite(tab.slot_offset)
-                        off0 = float(tab.slot_offset[0]) if tab.n and valid[0] else 0.0
-                        dt = _time_increment(tab)
-                        rmin = float(min(min_range, ri.min(initial=np.inf)))
-                        rmax = float(max(max_range, ri.max(initial=0.0)))
-                        hdr = _header(ts, to_ns(shift + (t + off0)), LASER_FRAME_PREFIX + tokens[i])
-                        msg = T[LASER_SCAN](header=hdr, angle_min=tab.angle_min,
-                                            angle_max=tab.angle_min + (tab.n - 1) * tab.angle_increment,
-                                            angle_increment=tab.angle_increment, time_increment=dt,
-                                            scan_time=period, range_min=rmin, range_max=rmax, ranges=ranges,
-                                            intensities=np.zeros(0, np.float32))
-                        writer.write(c_scan[i], ns, ser(msg, LASER_SCAN))
-                        if multi:
-                            echoes = [[] for _ in range(tab.n)]
-                            for sl, rv in zip(slot.tolist(), ri.tolist(), strict=True):
-                                echoes[sl].append(rv)
-                            le = T["sensor_msgs/msg/LaserEcho"]
-                            em = T[MULTI_ECHO](header=hdr, angle_min=msg.angle_min, angle_max=msg.angle_max,
-                                               angle_increment=msg.angle_increment, time_increment=dt,
-                                               scan_time=period, range_min=rmin, range_max=rmax,
-                                               ranges=[le(echoes=np.array(x, np.float32)) for x in echoes],
-                                               intensities=[])
-                            writer.write(c_echo[i], ns, ser(em, MULTI_ECHO))
-                            messages += 1
-                    odom, pose = fr["odom"][k], fr["pose"][k]
-                    writer.write(c_odom, ns, ser(_odometry(ts, ns, ODOM_FRAME, BASE_FRAME, odom, twist[k]),
-                                                 ODOMETRY))
-                    tfm = T[TF_MESSAGE](transforms=[_transform(ts, ns, ODOM_FRAME, BASE_FRAME, *odom)])
-                    writer.write(c_tf, ns, ser(tfm, TF_MESSAGE))
-                    writer.write(c_gt, ns, ser(_odometry(ts, ns, MAP_FRAME, BASE_FRAME, pose), ODOMETRY))
-                    me = fr["match_error"][k]
-                    values = [fr["label"][k], fr["semantic"][k], fr["crb_sigma_xy"][k],
-                              fr["crb_sigma_yaw"][k], fr["ambiguity"][k], me[0], me[1]]
-                    writer.write(c_label, ns, ser(T[FLOAT64_ARRAY](layout=layout,
-                                                                    data=np.array(values, np.float64)),
-                                                  FLOAT64_ARRAY))
-                    fam = fr["family"][k]
-                    row = {"frame": k, "t": t, "sequence": int(fr["sequence"][k]),
-                           "index": int(fr["index"][k]), "pose": [float(v) for v in pose],
-                           "odom": [float(v) for v in odom],
-                           "family": fam.decode() if isinstance(fam, bytes) else str(fam)}
-                    if not exact:  # stamps the beam table does not give: carried one by one
-                        row["stamps"] = st.tolist()
-                        carried += 1
-                    writer.write(c_frame, ns, ser(T[STRING](data=json.dumps(row)), STRING))
-                    messages += S + 5
+            for k, (r, a, s, e, st) in _frame_returns(ds, keep, cols):
+                # t: the frame's own time (beam stamps); shift: where its sequence lies in the bag
+                t, ns = float(fr["t"][k]), to_ns(bag_t[k])
+                shift = float(bag_t[k] - fr["t"][k])
+                exact = True
+                for i in range(S):
+                    tab = tables[i]
+                    m = s == i
+                    ri, ai, ei, sti = r[m], a[m], e[m], st[m]
+                    slot = _slots_of(tab, ai)
+                    if slot is None or not np.array_equal(t + tab.slot_offset[slot], sti):
+                        exact = False
+                    if slot is None:
+                        raise DatasetError(f"{dataset}: frame {k}: a return of sensor {names[i]} has an "
+                                           f"angle off its beam table")
+                    ranges = np.full(tab.n, np.inf, np.float32)
+                    first = ei == 0
+                    ranges[slot[first]] = ri[first]
+                    valid = np.isfinite(tab.slot_offset)
+                    off0 = float(tab.slot_offset[0]) if tab.n and valid[0] else 0.0
+                    dt = _time_increment(tab)
+                    rmin = float(min(min_range, ri.min(initial=np.inf)))
+                    rmax = float(max(max_range, ri.max(initial=0.0)))
+                    hdr = _header(ts, to_ns(shift + (t + off0)), LASER_FRAME_PREFIX + tokens[i])
+                    msg = T[LASER_SCAN](header=hdr, angle_min=tab.angle_min,
+                                        angle_max=tab.angle_min + (tab.n - 1) * tab.angle_increment,
+                                        angle_increment=tab.angle_increment, time_increment=dt,
+                                        scan_time=period, range_min=rmin, range_max=rmax, ranges=ranges,
+                                        intensities=np.zeros(0, np.float32))
+                    writer.write(c_scan[i], ns, ser(msg, LASER_SCAN))
+                    if multi:
+                        echoes = [[] for _ in range(tab.n)]
+                        for sl, rv in zip(slot.tolist(), ri.tolist(), strict=True):
+                            echoes[sl].append(rv)
+                        le = T["sensor_msgs/msg/LaserEcho"]
+                        em = T[MULTI_ECHO](header=hdr, angle_min=msg.angle_min, angle_max=msg.angle_max,
+                                           angle_increment=msg.angle_increment, time_increment=dt,
+                                           scan_time=period, range_min=rmin, range_max=rmax,
+                                           ranges=[le(echoes=np.array(x, np.float32)) for x in echoes],
+                                           intensities=[])
+                        writer.write(c_echo[i], ns, ser(em, MULTI_ECHO))
+                        messages += 1
+                odom, pose = fr["odom"][k], fr["pose"][k]
+                writer.write(c_odom, ns, ser(_odometry(ts, ns, ODOM_FRAME, BASE_FRAME, odom, twist[k]),
+                                             ODOMETRY))
+                tfm = T[TF_MESSAGE](transforms=[_transform(ts, ns, ODOM_FRAME, BASE_FRAME, *odom)])
+                writer.write(c_tf, ns, ser(tfm, TF_MESSAGE))
+                writer.write(c_gt, ns, ser(_odometry(ts, ns, MAP_FRAME, BASE_FRAME, pose), ODOMETRY))
+                me = fr["match_error"][k]
+                values = [fr["label"][k], fr["semantic"][k], fr["crb_sigma_xy"][k],
+                          fr["crb_sigma_yaw"][k], fr["ambiguity"][k], me[0], me[1]]
+                writer.write(c_label, ns, ser(T[FLOAT64_ARRAY](layout=layout,
+                                                                data=np.array(values, np.float64)),
+                                              FLOAT64_ARRAY))
+                fam = fr["family"][k]
+                row = {"frame": k, "t": t, "sequence": int(fr["sequence"][k]),
+                       "index": int(fr["index"][k]), "pose": [float(v) for v in pose],
+                       "odom": [float(v) for v in odom],
+                       "family": fam.decode() if isinstance(fam, bytes) else str(fam)}
+                if not exact:  # stamps the beam table does not give: carried one by one
+                    row["stamps"] = st.tolist()
+                    carried += 1
+                writer.write(c_frame, ns, ser(T[STRING](data=json.dumps(row)), STRING))
+                messages += S + 5
             writer.close()
         except BaseException:
             writer.close() if writer.storage is not None else None
@@ -523,6 +525,22 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
     size = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
     return {"path": out, "frames": int(keep.sum()), "messages": messages, "bytes": size, "seconds": seconds,
             "topics": [SCAN_PREFIX + tok for tok in tokens], "storage": storage}
+
+
+def _frame_returns(ds, keep: np.ndarray, columns: Sequence[str]):
+    """Yield ``(k, [column arrays])`` of the frames ``k`` where ``keep`` is set: in batches over the whole
+    dataset when most frames are kept, frame by frame otherwise (one sequence of a large dataset)."""
+    if keep.mean() > 0.5:
+        iters = [ds.iter_scans(256, c) for c in columns]
+        for batches in zip(*iters, strict=True):
+            start = batches[0][0]
+            for j in range(len(batches[0][1])):
+                if keep[start + j]:
+                    yield start + j, [b[1][j] for b in batches]
+    else:
+        for k in np.flatnonzero(keep):
+            f = ds.frame(int(k), columns)
+            yield int(k), [f[c] for c in columns]
 
 
 def _slots_of(tab: BeamTable, angles: np.ndarray) -> np.ndarray | None:

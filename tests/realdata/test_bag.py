@@ -148,6 +148,10 @@ def test_bag_times_put_sequences_one_after_the_other():
     seq = np.array([0, 0, 0, 1, 1, 2])
     np.testing.assert_allclose(bag_times(t, seq), [0.0, 0.1, 0.2, 0.3, 0.4, 0.5])
     assert np.array_equal(bag_times(t[:3], seq[:3]), t[:3])
+    # a log whose time steps back (or repeats) plays in order: held one MIN_STEP after the previous frame
+    back = bag_times(np.array([1.0, 2.0, 1.5, 2.0, 3.0]), np.zeros(5, int))
+    np.testing.assert_allclose(back, [1.0, 2.0, 2.0 + 1e-6, 2.0 + 2e-6, 3.0])
+    assert np.all(np.diff(back) > 0)
 
 
 def test_bag_info_lists_the_topics_as_ros2_bag_info(dataset, exported):
@@ -200,10 +204,18 @@ def test_import_of_the_laserscans_gives_the_nearest_echoes(dataset, exported, tm
 
 def test_carmen_dataset_round_trip_with_beam_tables_from_the_returns(tmp_path):
     log, *_ = room_log(tmp_path)
+    # the third scan's time steps back before the second's, as some real logs' do
+    lines = log.read_text().splitlines()
+    (i,) = [j for j, line in enumerate(lines) if line.startswith("FLASER") and line.endswith(" 11.0 h 11.0")]
+    lines[i] = lines[i][: -len(" 11.0 h 11.0")] + " 10.25 h 10.25"
+    log.write_text("\n".join(lines) + "\n")
     ds_path = import_carmen(log, tmp_path / "room.h5")
-    export_bag(ds_path, tmp_path / "room-bag", storage="sqlite3")
+    notes = []
+    export_bag(ds_path, tmp_path / "room-bag", storage="sqlite3", say=notes.append)
+    assert any("1 frames have a time not after the previous frame's" in n for n in notes)
     with open_dataset(ds_path) as ds:
         (name,) = ds.sensors["names"]
+        assert ds.frames["t"].tolist() == [10.0, 10.5, 10.25, 20.0]
     out = import_bag(tmp_path / "room-bag", tmp_path / "back.h5", scans=[f"/scan/{rosbag.ros_name(name)}"])
     _same_frames(ds_path, out)
 
