@@ -13,6 +13,7 @@ import yaml
 from detector import cli
 from scenes.errors import SpecError
 from simulator.dataset import (
+    BEAM_COLUMNS,
     FRAME_COLUMNS,
     SIGNAL_UNITS,
     Descriptors,
@@ -70,6 +71,25 @@ def test_a_scene_file_sequence_has_one_family_in_sequences_and_frames(data):
         for i, row in enumerate(ds.sequences):
             assert set(fam[seq == i].tolist()) == {row["family"]}
         assert ds.sequences[1]["family"] == "my-room"
+    import h5py
+
+    with h5py.File(data / "api.h5", "r") as f:  # written so, not only read so
+        assert f["sequences/family"][1].decode() == "my-room"
+
+
+def test_a_dataset_written_with_a_blank_scene_file_family_reads_its_frames_family(tmp_path):
+    from simulator.dataset import DatasetWriter
+
+    n = 3
+    frames = {c: np.zeros((n, *shape), dtype=dt) for c, (dt, shape) in FRAME_COLUMNS.items()}
+    frames["family"] = np.array([b"room"] * n)
+    frames["label"] = np.ones(n)
+    beams = {c: np.zeros((0, *shape), dtype=dt) for c, (dt, shape) in BEAM_COLUMNS.items()}
+    row = {"name": "room", "family": "", "split": "", "scene": "/x/room.yaml", "seed": 0, "frames": n}
+    with DatasetWriter(tmp_path / "old.h5", {"seed": 0, "spec": "", "label_rule": ""}, [row]) as w:
+        w.append(frames, beams, np.zeros(n, int))
+    with open_dataset(tmp_path / "old.h5") as ds:
+        assert ds.sequences[0]["family"] == "room" == ds.frames["family"][0]
 
 
 def test_one_name_per_signal(data):
