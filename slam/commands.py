@@ -58,7 +58,8 @@ def register(sub) -> None:
         "--baseline",
         action="append",
         metavar="DETECTOR",
-        help="a comparison detector: observability, rules or a model file (repeatable; default "
+        help="a comparison detector: observability, degeneracy@TRAIN_DATASET[:SPLIT], rules or a model "
+        "file (repeatable; default "
         "observability; 'none' for none)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines")

@@ -156,7 +156,7 @@ class Detector:
 
 def _baseline_model(name: str):
     """A comparison detector as a :class:`detector.learn.modelfile.Model`: ``observability`` (learns
-    nothing), ``rules``, or a model file (for example ``slamfd train DATA --method degeneracy``)."""
+    nothing), ``degeneracy@DATASET[:SPLIT]`` (its threshold fitted there), ``rules``, or a model file."""
     from detector.config import DetectorConfig
     from detector.learn.modelfile import Model, package_version
     from detector.learn.predict import resolve_model
@@ -168,10 +168,30 @@ def _baseline_model(name: str):
         return Model(est, "observability", est.columns, DetectorConfig().to_yaml(), version=package_version())
     if name == "degeneracy":
         raise InputError(
-            "the degeneracy baseline fits its threshold: train it on another dataset first "
-            "(slamfd train DATA --method degeneracy --out DEG.skops) and give DEG.skops"
+            "the degeneracy baseline fits its threshold on a training set: give degeneracy@DATASET "
+            "or degeneracy@DATASET:train (never the dataset under test)"
         )
+    if name.startswith("degeneracy@"):
+        return _fit_degeneracy(name.partition("@")[2])
     return resolve_model(name)
+
+
+def _fit_degeneracy(text: str):
+    """Zhang's degeneracy baseline with its threshold fitted on ``PATH`` or ``PATH:SPLIT`` (the physics
+    descriptors of every frame there are computed, about 50 ms a frame)."""
+    from dataclasses import replace
+
+    from detector.learn.commands import dataset_arg
+    from detector.learn.data import load_learning_set
+    from detector.learn.train import fit_method
+
+    path, split = dataset_arg(text)
+    if not Path(path).exists():
+        raise InputError(f"degeneracy@{text}: no such dataset {path}")
+    ls = load_learning_set(path, physics=True)
+    if split:
+        ls = replace(ls.of_split(split), name=f"{ls.name} {split}")
+    return fit_method(ls.select(("degeneracy",)), "degeneracy")
 
 
 def resolve_detector(model=None):
@@ -480,17 +500,19 @@ def _figures(out, results, keep, det, frames) -> None:
     for ax, r in zip(axes[0], results, strict=True):
         e = 100.0 * r.errors[:, 0]
         ok = np.isfinite(e)
-        bins = np.r_[0.0, np.geomspace(0.5, max(200.0, float(np.nanmax(e)) * 1.01), 40)]
-        ax.hist(np.clip(e[ok], 0, None), bins=bins, histtype="step", lw=1.5, label=f"SLAM ({int(ok.sum())})")
+        low = 0.1  # cm: smaller errors are drawn in the first bin
+        bins = np.geomspace(low, max(200.0, float(np.nanmax(e)) * 1.01), 50)
+        shown = np.clip(e, low, None)
+        ax.hist(shown[ok], bins=bins, histtype="step", lw=1.5, label=f"SLAM ({int(ok.sum())} frames)")
         ax.hist(
-            e[ok & keep],
+            shown[ok & keep],
             bins=bins,
             histtype="stepfilled",
             alpha=0.5,
             label=f"SLAM+FD ({int((ok & keep).sum())} kept)",
         )
-        ax.axvline(HEADLINE_CM, color="k", ls="--", lw=0.8)
-        ax.set_xscale("symlog", linthresh=1.0)
+        ax.axvline(HEADLINE_CM, color="k", ls="--", lw=0.8, label=f"{HEADLINE_CM} cm")
+        ax.set_xscale("log")
         ax.set_xlabel("displacement translation error (cm)")
         ax.set_ylabel("frames")
         ax.set_title(f"{r.name}")

@@ -31,7 +31,8 @@ def evaluated(tmp_path_factory):
     data = d / "tiny.h5"
     generate(SPEC, data, progress=False)
     out = d / "out"
-    code = main(["slam-eval", str(data), "--model", "rules", "--out", str(out), "--quiet"])
+    args = ["slam-eval", str(data), "--model", "rules", "--out", str(out), "--quiet"]
+    code = main([*args, "--baseline", "observability", "--baseline", f"degeneracy@{data}"])
     assert code == 0
     return data, out
 
@@ -96,7 +97,28 @@ def test_trajectories_summary_and_configs(evaluated):
     assert cfg["backends"][0]["voxel_size"] == 0.5 and cfg["detector"]["method"] == "rules"
     assert (out / "figure3.png").stat().st_size > 0 and (out / "report.md").read_text().count("Table IV") == 2
     baselines = _rows(out / "baselines.csv")
-    assert {r["detector"] for r in baselines} == {"observability"} and len(baselines) == 18
+    assert [r["detector"] for r in baselines[:10:9]] == ["observability", f"degeneracy@{data}"]
+    assert len(baselines) == 36
+
+
+def test_baseline_counts_follow_their_own_decisions(evaluated):
+    from detector.learn.data import load_learning_set
+    from detector.physics import DegeneracyClassifier
+    from slam.metrics import keep_rule
+
+    data, out = evaluated
+    ls = load_learning_set(data, physics=True).select(("degeneracy",))
+    decision = DegeneracyClassifier().fit(ls.X, ls.y).predict(ls.X)
+    first = np.zeros(len(decision), dtype=bool)
+    first[[0, 14]] = True
+    keep = keep_rule(decision, first)
+    frames = _rows(out / "errors.csv")
+    for r in _rows(out / "baselines.csv"):
+        if r["detector"] != f"degeneracy@{data}":
+            continue
+        err = np.array([float(f[f"{r['backend']}_translation"]) for f in frames])
+        bad = np.nan_to_num(err, nan=0.0) * 100 > int(r["tolerance_cm"])
+        assert int(r["kept"]) == keep.sum() and int(r["slam_fd"]) == (bad & keep).sum()
 
 
 def test_same_input_gives_identical_outputs(evaluated, tmp_path):
@@ -127,7 +149,7 @@ def test_same_input_gives_identical_outputs(evaluated, tmp_path):
     ("args", "message"),
     [
         (["slam-eval", "nope.h5", "--out", "x"], "nope.h5: no such dataset"),
-        (["slam-eval", "{data}", "--out", "{tmp}", "--baseline", "degeneracy"], "fits its threshold"),
+        (["slam-eval", "{data}", "--out", "{tmp}", "--baseline", "degeneracy"], "degeneracy@DATASET"),
         (["slam-eval", "{data}", "--out", "{tmp}", "--model", "nothing.skops"], "nothing.skops"),
     ],
 )
