@@ -15,11 +15,12 @@ def _export(args: argparse.Namespace) -> int:
     from .rosbag import export_bag
 
     res = export_bag(args.dataset, args.out, storage=args.storage, sequence=args.sequence,
-                     say=_say("export-bag"))
+                     merged=not args.no_merged, say=_say("export-bag"))
     per = res["seconds"] / res["frames"] * 1e3 if res["frames"] else 0.0
     print(f"{res['path']}: {res['frames']} frames, {res['messages']} messages, {res['bytes'] / 1e6:.2f} MB "
           f"({res['bytes'] / max(res['frames'], 1) / 1e3:.1f} kB a frame), {res['storage']}; "
-          f"{res['seconds']:.1f} s ({per:.2f} ms a frame); scans on {', '.join(res['topics'])}")
+          f"{res['seconds']:.1f} s ({per:.2f} ms a frame); scans on {', '.join(res['topics'])}"
+          f"{' and /scan (merged)' if res['merged'] else ''}")
     return 0
 
 
@@ -64,6 +65,9 @@ def register(subparsers) -> None:
                    help="write only sequence N (0-based, as slamfd info lists them); default: every "
                         "sequence, "
                         "one after the other on the bag's clock")
+    p.add_argument("--no-merged", action="store_true",
+                   help="leave out /scan, the rig's nearest echoes as one 360-degree LaserScan in base_link "
+                        "(written for a rig of several sensors, for slam_toolbox)")
     p.set_defaults(func=_export)
 
     p = subparsers.add_parser(

@@ -75,6 +75,7 @@ ODOM_TOPIC = "/odom"
 GROUND_TRUTH_TOPIC = "/ground_truth"
 SCAN_PREFIX = "/scan/"
 ECHO_PREFIX = "/echoes/"
+MERGED_TOPIC = "/scan"
 LABEL_TOPIC = "/slamfd/label"
 FRAME_TOPIC = "/slamfd/frame"
 DATASET_TOPIC = "/slamfd/dataset"
@@ -344,7 +345,7 @@ def bag_times(t: np.ndarray, sequence: np.ndarray) -> np.ndarray:
     return np.maximum.accumulate(out - ramp) + ramp
 
 
-def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = None,
+def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = None, merged: bool = True,
                say: Callable[[str], None] | None = None) -> dict:
     """Write dataset ``dataset`` as a ROS 2 bag directory ``out`` (see the module docstring).
 
@@ -355,6 +356,9 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
     storage : ``"mcap"`` (default) or ``"sqlite3"``.
     sequence : int, optional, write only this sequence (index into the sequence table); by default every
         sequence, one after the other on the bag's clock (:func:`bag_times`).
+    merged : bool, also write ``/scan``, every sensor's nearest echoes as one 360-degree LaserScan in
+        ``base_link`` (:func:`merged_ranges`), for SLAM systems that take one scan (slam_toolbox); only for a
+        rig of several sensors.
     say : optional callable told a sentence about choices made (frames whose stamps are carried one by one).
 
     Returns
@@ -411,6 +415,9 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
                              "frame_id": LASER_FRAME_PREFIX + tok, "sensor": i, "name": names[i],
                              "table": tables[i].to_dict()} for i, tok in enumerate(tokens)]}
         record["frames"] = int(keep.sum())
+        merged = merged and S > 1
+        merged_inc = min((tab.angle_increment for tab in tables if tab.angle_increment > 0), default=0.0)
+        merged = merged and merged_inc > 0
         held = int(np.sum(np.diff(fr["t"])[np.diff(fr["sequence"]) == 0] <= 0))
         if held:
             say(f"{held} frames have a time not after the previous frame's: their bag time is held "
@@ -431,6 +438,7 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
             c_dataset = conn(DATASET_TOPIC, STRING, True)
             c_scan = [conn(SCAN_PREFIX + tok, LASER_SCAN) for tok in tokens]
             c_echo = [conn(ECHO_PREFIX + tok, MULTI_ECHO) for tok in tokens] if multi else []
+            c_merged = conn(MERGED_TOPIC, LASER_SCAN) if merged else None
             c_odom, c_tf = conn(ODOM_TOPIC, ODOMETRY), conn(TF, TF_MESSAGE)
             c_gt = conn(GROUND_TRUTH_TOPIC, ODOMETRY)
             c_label, c_frame = conn(LABEL_TOPIC, FLOAT64_ARRAY), conn(FRAME_TOPIC, STRING)
@@ -446,49 +454,28 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
                 dim=[T["std_msgs/msg/MultiArrayDimension"](
                     label=",".join(LABEL_FIELDS), size=len(LABEL_FIELDS), stride=len(LABEL_FIELDS))],
                 data_offset=0)
-            cols = ("range", "angle", "sensor", "echo", "stamp")
-            for k, (r, a, s, e, st) in _frame_returns(ds, keep, cols):
+            cols = ("xy", "range", "angle", "sensor", "echo", "stamp")
+            for k, (xy, r, a, s, e, st) in _frame_returns(ds, keep, cols):
                 # t: the frame's own time (beam stamps); shift: where its sequence lies in the bag
                 t, ns = float(fr["t"][k]), to_ns(bag_t[k])
                 shift = float(bag_t[k] - fr["t"][k])
                 exact = True
                 for i in range(S):
-                    tab = tables[i]
                     m = s == i
-                    ri, ai, ei, sti = r[m], a[m], e[m], st[m]
-                    slot = _slots_of(tab, ai)
-                    if slot is None or not np.array_equal(t + tab.slot_offset[slot], sti):
-                        exact = False
+                    slot = _slots_of(tables[i], a[m])
                     if slot is None:
                         raise DatasetError(f"{dataset}: frame {k}: a return of sensor {names[i]} has an "
                                            f"angle off its beam table")
-                    ranges = np.full(tab.n, np.inf, np.float32)
-                    first = ei == 0
-                    ranges[slot[first]] = ri[first]
-                    valid = np.isfinite(tab.slot_offset)
-                    off0 = float(tab.slot_offset[0]) if tab.n and valid[0] else 0.0
-                    dt = _time_increment(tab)
-                    rmin = float(min(min_range, ri.min(initial=np.inf)))
-                    rmax = float(max(max_range, ri.max(initial=0.0)))
-                    hdr = _header(ts, to_ns(shift + (t + off0)), LASER_FRAME_PREFIX + tokens[i])
-                    msg = T[LASER_SCAN](header=hdr, angle_min=tab.angle_min,
-                                        angle_max=tab.angle_min + (tab.n - 1) * tab.angle_increment,
-                                        angle_increment=tab.angle_increment, time_increment=dt,
-                                        scan_time=period, range_min=rmin, range_max=rmax, ranges=ranges,
-                                        intensities=np.zeros(0, np.float32))
+                    exact &= bool(np.array_equal(t + tables[i].slot_offset[slot], st[m]))
+                    laser = _Laser(tables[i], slot, r[m], e[m], LASER_FRAME_PREFIX + tokens[i], period,
+                                   min_range, max_range)
+                    msg = laser.scan(ts, to_ns(shift + (t + laser.first_offset)))
                     writer.write(c_scan[i], ns, ser(msg, LASER_SCAN))
                     if multi:
-                        echoes = [[] for _ in range(tab.n)]
-                        for sl, rv in zip(slot.tolist(), ri.tolist(), strict=True):
-                            echoes[sl].append(rv)
-                        le = T["sensor_msgs/msg/LaserEcho"]
-                        em = T[MULTI_ECHO](header=hdr, angle_min=msg.angle_min, angle_max=msg.angle_max,
-                                           angle_increment=msg.angle_increment, time_increment=dt,
-                                           scan_time=period, range_min=rmin, range_max=rmax,
-                                           ranges=[le(echoes=np.array(x, np.float32)) for x in echoes],
-                                           intensities=[])
-                        writer.write(c_echo[i], ns, ser(em, MULTI_ECHO))
-                        messages += 1
+                        writer.write(c_echo[i], ns, ser(laser.echoes(ts, msg), MULTI_ECHO))
+                if merged:
+                    msg = _merged_scan(ts, ns, xy, e, merged_inc, period, max_range)
+                    writer.write(c_merged, ns, ser(msg, LASER_SCAN))
                 odom, pose = fr["odom"][k], fr["pose"][k]
                 writer.write(c_odom, ns, ser(_odometry(ts, ns, ODOM_FRAME, BASE_FRAME, odom, twist[k]),
                                              ODOMETRY))
@@ -510,7 +497,7 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
                     row["stamps"] = st.tolist()
                     carried += 1
                 writer.write(c_frame, ns, ser(T[STRING](data=json.dumps(row)), STRING))
-                messages += S + 5
+                messages += S * (2 if multi else 1) + 5 + int(merged)
             writer.close()
         except BaseException:
             writer.close() if writer.storage is not None else None
@@ -524,7 +511,90 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
     seconds = time.perf_counter() - t0
     size = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
     return {"path": out, "frames": int(keep.sum()), "messages": messages, "bytes": size, "seconds": seconds,
-            "topics": [SCAN_PREFIX + tok for tok in tokens], "storage": storage}
+            "topics": [SCAN_PREFIX + tok for tok in tokens], "storage": storage, "merged": merged}
+
+
+@dataclass(frozen=True)
+class _Laser:
+    """One sensor's returns of one frame, on its beam table, as ROS messages."""
+
+    table: BeamTable
+    slot: np.ndarray
+    range: np.ndarray
+    echo: np.ndarray
+    frame_id: str
+    period: float
+    min_range: float
+    max_range: float
+
+    @property
+    def first_offset(self) -> float:
+        """Seconds from the frame time to the time of slot 0 (0 when slot 0 is no beam)."""
+        off = self.table.slot_offset
+        return float(off[0]) if self.table.n and np.isfinite(off[0]) else 0.0
+
+    def _fields(self, ts, ns: int) -> dict:
+        tab = self.table
+        # the limits hold every stored range, so that a reader's range test keeps them all
+        return {"header": _header(ts, ns, self.frame_id), "angle_min": tab.angle_min,
+                "angle_max": tab.angle_min + (tab.n - 1) * tab.angle_increment,
+                "angle_increment": tab.angle_increment, "time_increment": _time_increment(tab),
+                "scan_time": self.period,
+                "range_min": float(min(self.min_range, self.range.min(initial=np.inf))),
+                "range_max": float(max(self.max_range, self.range.max(initial=0.0)))}
+
+    def scan(self, ts, ns: int):
+        """The LaserScan: each beam's nearest echo, +inf for no return; header stamp ``ns``."""
+        ranges = np.full(self.table.n, np.inf, np.float32)
+        first = self.echo == 0
+        ranges[self.slot[first]] = self.range[first]
+        return ts.types[LASER_SCAN](**self._fields(ts, ns), ranges=ranges,
+                                    intensities=np.zeros(0, np.float32))
+
+    def echoes(self, ts, scan):
+        """The MultiEchoLaserScan with the header and grid of ``scan``: every echo of every beam."""
+        per_slot = [[] for _ in range(self.table.n)]
+        for sl, rv in zip(self.slot.tolist(), self.range.tolist(), strict=True):
+            per_slot[sl].append(rv)
+        le = ts.types["sensor_msgs/msg/LaserEcho"]
+        fields = {f: getattr(scan, f) for f in ("header", "angle_min", "angle_max", "angle_increment",
+                                                 "time_increment", "scan_time", "range_min", "range_max")}
+        return ts.types[MULTI_ECHO](**fields, ranges=[le(echoes=np.array(x, np.float32)) for x in per_slot],
+                                    intensities=[])
+
+
+def merged_ranges(xy: np.ndarray, echo: np.ndarray, increment: float) -> tuple[np.ndarray, float, float]:
+    """A 360-degree scan of the nearest echoes of a frame, seen from the vehicle origin.
+
+    Parameters
+    ----------
+    xy : (N, 2) returns, vehicle frame, metres; echo : (N,) their echo index (only echo 0 is taken).
+    increment : radians, the wanted bin width; rounded so that a whole number of bins covers 360 degrees.
+
+    Returns
+    -------
+    ranges (n,) float32 (+inf for an empty bin; the nearest return of a bin otherwise), angle_min (-pi)
+    and the increment used: bin i is centred on ``angle_min + i * increment``.
+    """
+    n = max(1, int(round(2 * math.pi / increment)))
+    inc = 2 * math.pi / n
+    p = np.asarray(xy, dtype=np.float64)[np.asarray(echo) == 0]
+    r = np.hypot(p[:, 0], p[:, 1]).astype(np.float32)
+    idx = np.floor((np.arctan2(p[:, 1], p[:, 0]) + math.pi) / inc + 0.5).astype(np.int64) % n
+    ranges = np.full(n, np.inf, np.float32)
+    np.minimum.at(ranges, idx, r)
+    return ranges, -math.pi, inc
+
+
+def _merged_scan(ts, ns: int, xy, echo, increment: float, period: float, max_range: float):
+    ranges, amin, inc = merged_ranges(xy, echo, increment)
+    finite = ranges[np.isfinite(ranges)]
+    # time_increment 0: a bin holds returns of several sensors (their own topics give the beam times)
+    return ts.types[LASER_SCAN](header=_header(ts, ns, BASE_FRAME), angle_min=amin,
+                                angle_max=amin + (len(ranges) - 1) * inc, angle_increment=inc,
+                                time_increment=0.0, scan_time=period, range_min=0.0,
+                                range_max=float(max(max_range, finite.max(initial=0.0))), ranges=ranges,
+                                intensities=np.zeros(0, np.float32))
 
 
 def _frame_returns(ds, keep: np.ndarray, columns: Sequence[str]):

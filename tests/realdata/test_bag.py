@@ -165,12 +165,42 @@ def test_bag_info_lists_the_topics_as_ros2_bag_info(dataset, exported):
             "/slamfd/label": ("std_msgs/msg/Float64MultiArray", F)}
     want.update({f"/scan/{n}": ("sensor_msgs/msg/LaserScan", F) for n in NAMES})
     want.update({f"/echoes/{n}": ("sensor_msgs/msg/MultiEchoLaserScan", F) for n in NAMES})
+    want["/scan"] = ("sensor_msgs/msg/LaserScan", F)
     assert {k: v[:2] for k, v in info["topics"].items()} == want
     assert info["messages"] == res["messages"] == sum(n for _, n in want.values())
     assert info["storage"] == res["storage"] and info["bytes"] <= res["bytes"]
     text = format_bag_info(info)
     line = "Topic: /scan/front | Type: sensor_msgs/msg/LaserScan | Count: 7 | Serialization Format: cdr"
     assert line in text
+
+
+def test_merged_scan_is_the_nearest_return_of_every_bearing(dataset, exported):
+    bag, res = exported
+    assert res["merged"]
+    with open_dataset(dataset) as ds:
+        beams = [ds.frame(k) for k in range(len(ds))]
+    for (_, msg), b in zip(_messages(bag, "/scan"), beams, strict=True):
+        assert msg.header.frame_id == "base_link" and msg.angle_min == pytest.approx(-math.pi)
+        n = len(msg.ranges)
+        assert n == 1440 and msg.angle_increment == pytest.approx(2 * math.pi / n)  # the Lux's 0.25 degree
+        first = b["echo"] == 0
+        xy = b["xy"][first].astype(np.float64)
+        r = np.hypot(xy[:, 0], xy[:, 1]).astype(np.float32)
+        bins = np.rint((np.arctan2(xy[:, 1], xy[:, 0]) + math.pi) / (2 * math.pi / n)).astype(int) % n
+        nearest = {}
+        for i, v in zip(bins.tolist(), r.tolist(), strict=True):
+            nearest[i] = min(v, nearest.get(i, np.inf))
+        ranges = np.asarray(msg.ranges)
+        assert {i: float(v) for i, v in enumerate(ranges) if np.isfinite(v)} == pytest.approx(nearest)
+
+
+def test_merged_ranges_on_points_at_known_bearings():
+    xy = np.array([[1.0, 0.0], [0.0, 2.0], [0.0, 1.5], [-3.0, 0.0], [5.0, 0.0]])
+    echo = np.array([0, 0, 0, 0, 1])  # the second echo at 0 degrees is not the nearest return
+    ranges, amin, inc = rosbag.merged_ranges(xy, echo, math.radians(90))
+    assert (amin, inc) == (-math.pi, math.pi / 2)
+    # bins centred on -180, -90, 0 and 90 degrees
+    assert ranges.tolist() == [3.0, np.inf, 1.0, 1.5]
 
 
 def test_export_of_one_sequence(dataset, tmp_path):
