@@ -38,6 +38,7 @@ readers outside Python without the lzf plugin, generate with ``compression="gzip
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from collections.abc import Iterator, Mapping
@@ -77,6 +78,14 @@ DATASET_REVISION = 2
 #: The oldest revision readers still open. Raise it only when a change makes older files unreadable.
 OLDEST_READABLE_REVISION = 0
 REVISION_ATTR = "dataset_revision"
+#: Root attribute of a dataset file (and key of a manifest): the SHA-256 of its metadata (see
+#: :func:`content_digest`); the arrays carry HDF5's fletcher32 checksum per chunk. Together they make a
+#: file with flipped bytes fail to open or to read, never read as other values.
+DIGEST_ATTR = "digest"
+#: HDF5 file format of written files: 1.10 (object headers, chunk indexes and the superblock checksummed).
+LIBVER = ("v110", "latest")
+#: Errors h5py raises on a damaged file (besides OSError): all mean "corrupt", never a bug of the caller.
+_H5_DAMAGE = (OSError, RuntimeError, KeyError, ValueError, TypeError, IndexError, AttributeError)
 DESCRIPTORS_FILE = "descriptors.h5"
 
 #: Per-frame columns: name -> (dtype, trailing shape). ``beam_offset`` (F + 1) is handled apart.
@@ -131,12 +140,13 @@ def slamfd_version() -> str:
 
 
 def _compression_kwargs(compression: str | None) -> dict:
+    """Filters of every written array: the compression, and a fletcher32 checksum of every chunk."""
     if compression is None:
-        return {}
+        return {"fletcher32": True}
     if compression == "gzip":
-        return {"compression": "gzip", "compression_opts": 2, "shuffle": True}
+        return {"compression": "gzip", "compression_opts": 2, "shuffle": True, "fletcher32": True}
     if compression == "lzf":
-        return {"compression": "lzf", "shuffle": True}
+        return {"compression": "lzf", "shuffle": True, "fletcher32": True}
     raise ValueError(f"compression must be 'gzip', 'lzf' or None, but was {compression!r}")
 
 
@@ -173,9 +183,9 @@ class DatasetWriter:
         self._kw = _compression_kwargs(compression)
         self._memory = bool(memory)
         if self._memory:
-            self._f = h5py.File(self._tmp, "w", driver="core", backing_store=False)
+            self._f = h5py.File(self._tmp, "w", driver="core", backing_store=False, libver=LIBVER)
         else:
-            self._f = h5py.File(self._tmp, "w")
+            self._f = h5py.File(self._tmp, "w", libver=LIBVER)
         f = self._f
         f.attrs["schema"] = SCHEMA
         f.attrs["slamfd_version"] = slamfd_version()
@@ -228,6 +238,7 @@ class DatasetWriter:
 
     def close(self) -> Path:
         """Flush, close and atomically move the file to its final path; return that path."""
+        seal(self._f)
         if self._memory:
             self._f.flush()
             image = self._f.id.get_file_image()
@@ -301,11 +312,44 @@ def write_manifest(directory, attrs: Mapping, sequences: list[dict], parts: list
            **_jsonable(attrs),
            "frames": int(sum(p["frames"] for p in parts)), "beams": int(sum(p["beams"] for p in parts)),
            "sequences": sequences, "parts": parts}
+    doc.pop(DIGEST_ATTR, None)
+    doc[DIGEST_ATTR] = _manifest_digest(doc)
     path = directory / MANIFEST
     tmp = directory / f".{MANIFEST}.tmp-{os.getpid()}"
     tmp.write_text(json.dumps(doc, indent=1))
     os.replace(tmp, path)
     return path
+
+
+def _manifest_digest(doc: Mapping) -> str:
+    """SHA-256 (hex) of a manifest's content, every key but the digest itself."""
+    body = {k: v for k, v in doc.items() if k != DIGEST_ATTR}
+    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+
+
+def content_digest(f: h5py.File) -> str:
+    """SHA-256 (hex) of the metadata of an open dataset file: its root attributes (but the digest), the
+    ``/sensors`` attributes, the ``/sequences`` table, the descriptors' names and config, and the shape
+    and type of every array (the array values are covered by their fletcher32 chunk checksums)."""
+
+    def plain(v):
+        v = _attr(v)
+        return v.tolist() if isinstance(v, np.ndarray) else v
+
+    doc: dict = {"attrs": {k: plain(v) for k, v in f.attrs.items() if k != DIGEST_ATTR}}
+    for name in ("sensors", "descriptors"):
+        if name in f:
+            doc[name] = {k: plain(v) for k, v in f[name].attrs.items()}
+    if "sequences" in f:
+        doc["sequences"] = {c: [plain(v) for v in f["sequences"][c][()]] for c in f["sequences"]}
+    doc["arrays"] = {f"{g}/{n}": [list(d.shape), d.dtype.str] for g in ("frames", "beams", "descriptors")
+                     if g in f for n, d in f[g].items()}
+    return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def seal(f: h5py.File) -> None:
+    """Store the :func:`content_digest` of an open, writable dataset file (after any change of it)."""
+    f.attrs[DIGEST_ATTR] = np.bytes_(content_digest(f))
 
 
 def _jsonable(attrs: Mapping) -> dict:
@@ -320,7 +364,7 @@ def _jsonable(attrs: Mapping) -> dict:
 def merge_parts(directory, out, compression: str | None = DEFAULT_COMPRESSION) -> Path:
     """Merge a finished shard directory into one dataset file ``out`` (streamed one shard at a time)."""
     with open_dataset(directory) as ds:
-        attrs = {k: ds.attrs[k] for k in ds.attrs if k not in ("schema", "slamfd_version")}
+        attrs = {k: ds.attrs[k] for k in ds.attrs if k not in ("schema", "slamfd_version", DIGEST_ATTR)}
         attrs[REVISION_ATTR] = dataset_revision(ds.attrs)
         with DatasetWriter(out, attrs, ds.sequences, ds.sensors, compression=compression) as w:
             for part in ds._parts:
@@ -348,26 +392,32 @@ class _Part:
         except OSError as err:
             raise DatasetError(f"{path}: not a readable HDF5 file (truncated or foreign): "
                                f"{_first_line(err)}") from None
-        f = self.file
-        schema = f.attrs.get("schema")
-        if schema is None:
-            self.file.close()
-            raise DatasetError(f"{path}: not a slamfd dataset (no 'schema' attribute)")
-        if _text(schema) != SCHEMA:
-            self.file.close()
-            raise DatasetError(f"{path}: unsupported schema {_text(schema)!r} (expected {SCHEMA!r})")
         try:
-            dataset_revision(f.attrs, path)
+            self._check(path, whole)
         except DatasetError:
             self.file.close()
             raise
+        except _H5_DAMAGE as err:  # h5py trips over damaged metadata
+            self.file.close()
+            raise DatasetError(f"{path}: corrupt dataset file: {_first_line(err)}") from None
+        self._dsets: dict[str, h5py.Dataset] = {}
+        self.frame0 = frame0
+        self.beam0 = beam0
+
+    def _check(self, path: Path, whole: bool) -> None:
+        f = self.file
+        schema = f.attrs.get("schema")
+        if schema is None:
+            raise DatasetError(f"{path}: not a slamfd dataset (no 'schema' attribute)")
+        if _text(schema) != SCHEMA:
+            raise DatasetError(f"{path}: unsupported schema {_text(schema)!r} (expected {SCHEMA!r})")
+        dataset_revision(f.attrs, path)
         required = [f"frames/{c}" for c in FRAME_COLUMNS] + ["frames/beam_offset"]
         required += [f"beams/{c}" for c in BEAM_COLUMNS]
         if whole:
             required += [f"sequences/{c}" for c in SEQUENCE_STR_COLUMNS]
         missing = [r for r in required if r not in f]
         if missing:
-            self.file.close()
             raise DatasetError(f"{path}: truncated or incomplete dataset: missing /{missing[0]}")
         try:
             self.offset = f["frames/beam_offset"][()]
@@ -375,17 +425,23 @@ class _Part:
             bad = [c for c in FRAME_COLUMNS if f["frames"][c].shape[0] != n]
             bad += [c for c in BEAM_COLUMNS if f["beams"][c].shape[0] != nb]
         except OSError as err:
-            self.file.close()
             raise DatasetError(f"{path}: truncated or corrupt dataset: {_first_line(err)}") from None
-        if bad or self.offset[-1] != nb:
-            self.file.close()
+        if bad or self.offset.ndim != 1 or len(self.offset) < 1 or self.offset[-1] != nb or (
+                len(self.offset) and (self.offset[0] != 0 or np.any(np.diff(self.offset) < 0))):
             raise DatasetError(f"{path}: inconsistent dataset: column lengths disagree "
                                f"({', '.join(bad) or 'beam_offset'})")
         self.frames = n
         self.beams = nb
-        self._dsets: dict[str, h5py.Dataset] = {}
-        self.frame0 = frame0
-        self.beam0 = beam0
+
+    def verify(self) -> None:
+        """Check the file's metadata against its stored digest (files written before it have none)."""
+        try:
+            stored = self.file.attrs.get(DIGEST_ATTR)
+            same = stored is None or _text(stored) == content_digest(self.file)
+        except _H5_DAMAGE as err:
+            raise DatasetError(f"{self.path}: corrupt dataset file: {_first_line(err)}") from None
+        if not same:
+            raise DatasetError(f"{self.path}: corrupt dataset file: its metadata does not match its digest")
 
     def release(self) -> None:
         """Drop the cached dataset objects (and with them their chunk caches)."""
@@ -398,8 +454,25 @@ class _Part:
             if dset is None:  # keep the dataset object: its chunk cache lives with it
                 dset = self._dsets[key] = self.file[key]
             return dset[sl]
-        except OSError as err:
+        except _H5_DAMAGE as err:
             raise DatasetError(f"{self.path}: corrupt data in /{group}/{col}: {_first_line(err)}") from None
+
+
+def _check_manifest(doc, manifest: Path) -> None:
+    """Refuse a manifest that is not one: wrong schema, a digest that does not match, or malformed tables."""
+    if not isinstance(doc, dict) or doc.get("schema") != SCHEMA:
+        schema = doc.get("schema") if isinstance(doc, dict) else None
+        raise DatasetError(f"{manifest}: unsupported schema {schema!r} (expected {SCHEMA!r})")
+    if DIGEST_ATTR in doc and doc[DIGEST_ATTR] != _manifest_digest(doc):
+        raise DatasetError(f"{manifest}: corrupt manifest: its content does not match its digest")
+    seqs, parts = doc.get("sequences"), doc.get("parts")
+    if not isinstance(seqs, list) or not all(isinstance(r, dict) for r in seqs):
+        raise DatasetError(f"{manifest}: corrupt manifest: 'sequences' must be a list of mappings")
+    if not isinstance(parts, list) or not all(
+            isinstance(e, dict) and isinstance(e.get("file"), str) and isinstance(e.get("frames"), int)
+            for e in parts):
+        raise DatasetError(f"{manifest}: corrupt manifest: 'parts' must be a list of mappings with a 'file' "
+                           f"and a 'frames' count")
 
 
 def dataset_revision(attrs: Mapping, where=None) -> int:
@@ -563,9 +636,7 @@ class Dataset:
                 doc = json.loads(manifest.read_text())
             except ValueError as err:
                 raise DatasetError(f"{manifest}: not valid JSON: {err}") from None
-            if not isinstance(doc, dict) or doc.get("schema") != SCHEMA:
-                schema = doc.get("schema") if isinstance(doc, dict) else None
-                raise DatasetError(f"{manifest}: unsupported schema {schema!r} (expected {SCHEMA!r})")
+            _check_manifest(doc, manifest)
             self.attrs = {k: doc[k] for k in ROOT_ATTRS if k in doc}
             self.attrs[REVISION_ATTR] = dataset_revision(doc, manifest)
             blank = dict.fromkeys(SEQUENCE_STR_COLUMNS, "")
@@ -587,9 +658,13 @@ class Dataset:
             part = _Part(self.path, h5mode, 0, 0, whole=True)
             self._parts.append(part)
             f = part.file
-            self.attrs = {k: _attr(f.attrs[k]) for k in f.attrs}
+            try:
+                self.attrs = {k: _attr(f.attrs[k]) for k in f.attrs}
+                self.sequences = _read_sequences(f["sequences"])
+            except _H5_DAMAGE as err:
+                part.file.close()
+                raise DatasetError(f"{self.path}: corrupt dataset file: {_first_line(err)}") from None
             self.attrs.setdefault(REVISION_ATTR, 0)
-            self.sequences = _read_sequences(f["sequences"])
             self._desc_path = self.path
         elif self.path.with_name(self.path.name + ".parts").is_dir():
             raise DatasetError(f"{self.path}: not finished: its generation was interrupted (the shards made "
@@ -602,6 +677,8 @@ class Dataset:
         self.frames = FrameTable(self)
         try:
             self._check_tables()
+            for part in self._parts:  # last, so that a file changed by hand gets the more precise message
+                part.verify()
         except BaseException:
             self.close()
             raise
@@ -735,6 +812,8 @@ class Dataset:
         for part in self._parts:
             part.file["frames/label"][...] = labels[part.frame0:part.frame0 + part.frames]
             part.file.attrs["label_rule"] = rule_yaml
+            if DIGEST_ATTR in part.file.attrs:
+                seal(part.file)
             part.file.flush()
         self.attrs["label_rule"] = rule_yaml
         if self.path.is_dir():
@@ -769,6 +848,8 @@ class Dataset:
             if "descriptors" in f:
                 del f["descriptors"]
             _put_descriptors(f, values, names, config_yaml)
+            if DIGEST_ATTR in f.attrs:
+                seal(f)
             f.flush()
 
     @property
