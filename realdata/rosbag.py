@@ -841,11 +841,8 @@ def import_bag(bag, out, *, scans: Sequence[str], odom: str | None = None, pose:
         reader.close()
 
 
-def _import(reader, bag, out, scan_topics, odom_topic, pose_topic, base_frame, split, name, labeler,
-            compression, say, rule) -> Path:
-    types = [_check_topic(reader, bag, "--scan", t, SCAN_TYPES) for t in scan_topics]
-    odom_type = _check_topic(reader, bag, "--odom", odom_topic, POSE_TYPES) if odom_topic else None
-    pose_type = _check_topic(reader, bag, "--pose", pose_topic, POSE_TYPES) if pose_topic else None
+def _slamfd_record(reader, bag: Path) -> dict | None:
+    """The ``/slamfd/dataset`` record of a bag written by :func:`export_bag`, or None."""
     record = None
     if DATASET_TOPIC in reader.topics:
         for _, msg in _messages(reader, DATASET_TOPIC):
@@ -853,35 +850,26 @@ def _import(reader, bag, out, scan_topics, odom_topic, pose_topic, base_frame, s
         if record is not None and record.get("schema") != BAG_SCHEMA:
             raise DatasetError(f"{bag}: {DATASET_TOPIC} has schema {record.get('schema')!r}, expected "
                                f"{BAG_SCHEMA!r}")
-    slamfd_scans = {s["topic"]: s for s in record["scans"]} if record else {}
-    slamfd_scans.update({s["echo_topic"]: s for s in (record or {}).get("scans", []) if s.get("echo_topic")})
-    read = [_read_scans(reader, t, typ) for t, typ in zip(scan_topics, types, strict=True)]
-    ref = read[0]
-    F = len(ref)
-    rows = None
-    if record is not None and scan_topics[0] in slamfd_scans:
-        by_time = {}
-        for logtime, msg in _messages(reader, FRAME_TOPIC):
-            by_time[int(logtime)] = json.loads(msg.data)
-        labels_by_time = {int(lt): np.asarray(m.data, np.float64) for lt, m in _messages(reader, LABEL_TOPIC)}
-        try:
-            rows = [by_time[s.logtime] for s in ref]
-            label_rows = np.array([labels_by_time[s.logtime] for s in ref]).reshape(F, len(LABEL_FIELDS))
-        except KeyError:
-            raise DatasetError(f"{bag}: a message of {scan_topics[0]} has no {FRAME_TOPIC} record at its "
-                               f"time") from None
-        t = np.array([r["t"] for r in rows], dtype=np.float64)
-    else:
-        t = np.array([s.stamp for s in ref], dtype=np.float64)
+    return record
 
-    # mounts from /tf_static
+
+def _slamfd_rows(reader, bag: Path, topic: str, ref: list[_Scan]) -> tuple[list[dict], np.ndarray]:
+    """The ``/slamfd/frame`` rows and ``/slamfd/label`` values (F, 7) of the frames ``ref`` (logged at the
+    same times)."""
+    rows = {int(lt): json.loads(m.data) for lt, m in _messages(reader, FRAME_TOPIC)}
+    labels = {int(lt): np.asarray(m.data, np.float64) for lt, m in _messages(reader, LABEL_TOPIC)}
+    try:
+        return ([rows[s.logtime] for s in ref],
+                np.array([labels[s.logtime] for s in ref]).reshape(len(ref), len(LABEL_FIELDS)))
+    except KeyError:
+        raise DatasetError(f"{bag}: a message of {topic} has no {FRAME_TOPIC} and {LABEL_TOPIC} record "
+                           f"at its time") from None
+
+
+def _mounts(reader, bag: Path, scan_topics, read, base: str, say) -> list[np.ndarray]:
+    """The 4x4 mount (``base <- scan frame``) of every scan topic, from ``/tf_static``."""
     tree = _static_tree(reader)
-    if base_frame is None and odom_type == ODOMETRY:
-        for _, msg in _messages(reader, odom_topic):
-            base_frame = msg.child_frame_id.lstrip("/") or None
-            break
-    base = base_frame or BASE_FRAME
-    mounts4 = []
+    mounts = []
     for topic, scans in zip(scan_topics, read, strict=True):
         frame_id = next((s.frame_id for s in scans), "")
         m = mount_of(tree, base, frame_id) if frame_id != base else np.eye(4)
@@ -894,54 +882,55 @@ def _import(reader, bag, out, scan_topics, odom_topic, pose_topic, base_frame, s
             say(f"{topic}: no {TF_STATIC} mount from {base} to {frame_id!r}: the scan is taken at the robot "
                 f"origin")
             m = np.eye(4)
-        mounts4.append(m)
+        mounts.append(m)
+    return mounts
 
-    # match the other topics' messages to the frames
-    period = float(np.median(np.diff(t))) if F > 1 else math.inf
-    matched = [list(range(F))]
-    for topic, scans in zip(scan_topics[1:], read[1:], strict=True):
-        st = np.array([s.stamp for s in scans])
-        ref_st = np.array([s.stamp for s in ref])
-        pick = []
-        missing = 0
-        for x in ref_st:
-            j = int(np.argmin(np.abs(st - x))) if len(st) else -1
-            if j < 0 or abs(st[j] - x) > period / 2:
-                pick.append(-1)
-                missing += 1
-            else:
-                pick.append(j)
-        if missing:
-            say(f"{topic}: {missing} of {F} frames have no message within half a period ({period / 2:g} s)")
-        matched.append(pick)
 
-    # returns
+def nearest_within(ref: np.ndarray, stamps: np.ndarray, tolerance: float) -> np.ndarray:
+    """For every time of ``ref``, the index of the nearest time of ``stamps`` (sorted or not), or -1 when
+    none lies within ``tolerance`` seconds."""
+    ref = np.asarray(ref, dtype=np.float64)
+    stamps = np.asarray(stamps, dtype=np.float64)
+    if len(stamps) == 0:
+        return np.full(len(ref), -1, np.int64)
+    order = np.argsort(stamps, kind="stable")
+    st = stamps[order]
+    hi = np.clip(np.searchsorted(st, ref), 0, len(st) - 1)
+    lo = np.clip(hi - 1, 0, len(st) - 1)
+    pick = np.where(np.abs(st[lo] - ref) <= np.abs(st[hi] - ref), lo, hi)
+    out = order[pick]
+    out[np.abs(st[pick] - ref) > tolerance] = -1
+    return out
+
+
+def _place(r, a, mount: np.ndarray) -> np.ndarray:
+    """(N, 2) robot-frame points of ranges ``r`` at angles ``a`` of a sensor with the 4x4 ``mount``."""
+    a64 = a.astype(np.float64)
+    local = np.c_[r * np.cos(a64), r * np.sin(a64), np.zeros(len(r))]
+    return (local @ mount[:3, :3].T + mount[:3, 3])[:, :2]
+
+
+def _merge(scan_topics, read, matched, mounts, t, tables, rows):
+    """Every frame's returns, merged over the scan topics: (counts (F,), beams dict, scans_xy list)."""
+    F = len(t)
     counts = np.zeros(F, np.int64)
     cols = {c: [] for c in ("xy", "range", "angle", "sensor", "echo", "stamp")}
     scans_xy = []
     for k in range(F):
         parts = []
-        for si, (topic, scans) in enumerate(zip(scan_topics, read, strict=True)):
+        for si, scans in enumerate(read):
             j = matched[si][k]
             if j < 0:
                 continue
-            info = slamfd_scans.get(topic) if rows is not None else None
-            table = BeamTable.from_dict(info["table"]) if info else None
-            r, a, st, e = _returns(scans[j], table, t[k], exact=info is not None)
-            m = mounts4[si]
-            a64 = a.astype(np.float64)
-            local = np.c_[r * np.cos(a64), r * np.sin(a64), np.zeros(len(r))]
-            xy = (local @ m[:3, :3].T + m[:3, 3])[:, :2]
-            parts.append((xy, r, a, np.full(len(r), si, np.int8), e, st))
+            r, a, st, e = _returns(scans[j], tables[si], t[k], exact=tables[si] is not None)
+            parts.append((_place(r, a, mounts[si]), r, a, np.full(len(r), si, np.int8), e, st))
         if parts:
             xy, r, a, s, e, st = (np.concatenate(p) for p in zip(*parts, strict=True))
         else:
             xy, r, a, s, e, st = (np.zeros((0, 2)), np.zeros(0, np.float32), np.zeros(0, np.float32),
                                   np.zeros(0, np.int8), np.zeros(0, np.int8), np.zeros(0))
-        if rows is not None and "stamps" in rows[k]:
-            carried = np.asarray(rows[k]["stamps"], dtype=np.float64)
-            if len(carried) == len(st):
-                st = carried
+        if rows is not None and "stamps" in rows[k] and len(rows[k]["stamps"]) == len(st):
+            st = np.asarray(rows[k]["stamps"], dtype=np.float64)  # stamps the beam tables do not give
         counts[k] = len(r)
         scans_xy.append(xy)
         for c, v in zip(cols, (xy, r, a, s, e, st), strict=True):
@@ -950,83 +939,139 @@ def _import(reader, bag, out, scan_topics, odom_topic, pose_topic, base_frame, s
     beams = {c: (np.concatenate(v) if v else np.zeros((0, 2) if c == "xy" else 0)) for c, v in cols.items()}
     beams.update({"object": np.full(B, -1, np.int32), "kind": np.zeros(B, np.int16),
                   "normal": np.full((B, 2), np.nan, np.float32), "incidence": np.full(B, np.nan, np.float32)})
+    return counts, beams, scans_xy
 
-    # poses, odometry, labels
-    names = [slamfd_scans[tp]["name"] if tp in slamfd_scans else (scans[0].frame_id if scans else tp)
-             for tp, scans in zip(scan_topics, read, strict=True)]
-    mount_poses = np.array([[m[0, 3], m[1, 3], math.atan2(m[1, 0], m[0, 0])] for m in mounts4])
-    if rows is not None and pose_topic is None and odom_topic is None:
-        poses = np.array([r["pose"] for r in rows], dtype=np.float64).reshape(F, 3)
-        odometry = np.array([r["odom"] for r in rows], dtype=np.float64).reshape(F, 3)
-        signals = {"crb_sigma_xy": label_rows[:, 2], "crb_sigma_yaw": label_rows[:, 3],
-                   "ambiguity": label_rows[:, 4], "match_error": label_rows[:, 5:7]}
-        labels = label_rows[:, 0].astype(np.int8)
-        semantic = label_rows[:, 1].astype(np.int8)
-        family = np.array([r["family"].encode()[:32] for r in rows], dtype="S32")
-        sequence = np.array([r["sequence"] for r in rows], np.int32)
-        index = np.array([r["index"] for r in rows], np.int32)
-        attrs = {k: record["attrs"][k] for k in ("seed", "spec", "label_rule") if k in record["attrs"]}
-        sequences = record["sequences"]
-        settings = record["sensors"].get("settings", "")
-        names = [record["scans"][[s["topic"] for s in record["scans"]].index(tp)]["name"]
-                 if tp in [s["topic"] for s in record["scans"]] else n for tp, n in zip(scan_topics, names,
-                                                                                      strict=True)]
-        labels_note = "the bag's own (slamfd) labels"
+
+def _check_signals(out, F: int, who: str) -> dict[str, np.ndarray]:
+    if not isinstance(out, Mapping):
+        raise SlamfdError(f"labeler {who} gave a {type(out).__name__}, not a dict of label signals")
+    signals = {}
+    for key in SIGNALS:
+        if key not in out:
+            raise SlamfdError(f"labeler {who} gave no {key!r} (it must give {', '.join(SIGNALS)})")
+        shape = (F, 2) if key == "match_error" else (F,)
+        value = np.asarray(out[key], dtype=np.float64)
+        if value.shape != shape:
+            raise SlamfdError(f"labeler {who}: {key} has shape {value.shape}, but {F} frames need {shape}")
+        signals[key] = value
+    return signals
+
+
+def _import(reader, bag, out, scan_topics, odom_topic, pose_topic, base_frame, split, name, labeler,
+            compression, say, rule) -> Path:
+    types = [_check_topic(reader, bag, "--scan", t, SCAN_TYPES) for t in scan_topics]
+    odom_type = _check_topic(reader, bag, "--odom", odom_topic, POSE_TYPES) if odom_topic else None
+    pose_type = _check_topic(reader, bag, "--pose", pose_topic, POSE_TYPES) if pose_topic else None
+    record = _slamfd_record(reader, bag)
+    # a slamfd bag's scan topics (and their echo topics) have exact beam tables
+    known = {}
+    for entry in (record or {}).get("scans", []):
+        known[entry["topic"]] = entry
+        if entry.get("echo_topic"):
+            known[entry["echo_topic"]] = entry
+    read = [_read_scans(reader, t, typ) for t, typ in zip(scan_topics, types, strict=True)]
+    ref = read[0]
+    F = len(ref)
+    rows = label_rows = None
+    if scan_topics[0] in known:
+        rows, label_rows = _slamfd_rows(reader, bag, scan_topics[0], ref)
+        t = np.array([r["t"] for r in rows], dtype=np.float64)
     else:
-        odometry = poses = None
-        if odom_topic:
-            odometry, outside = _poses_at(reader, odom_topic, odom_type, t)
-            if outside:
-                say(f"{odom_topic}: {outside} of {F} frames lie outside its time span: held at its ends")
-        if pose_topic:
-            poses, outside = _poses_at(reader, pose_topic, pose_type, t)
-            if outside:
-                say(f"{pose_topic}: {outside} of {F} frames lie outside its time span: held at its ends")
-        if poses is None and odometry is None:
-            say("no --pose and no --odom: every pose is the origin")
-            poses = odometry = np.zeros((F, 3))
-        elif poses is None:
-            say("no --pose: the reference poses are the odometry")
-            poses = odometry.copy()
-        elif odometry is None:
-            say("no --odom: the odometry is the reference pose")
-            odometry = poses.copy()
-        if labeler is not None:
-            origin = mount_poses[0, :2]
-            signals = dict(labeler([x.astype(np.float64) for x in scans_xy], poses.copy(), odometry.copy(),
-                                   t.copy(), origin=origin))
-            labels_note = f"{getattr(labeler, '__module__', '')}.{getattr(labeler, '__qualname__', '')}"
-        else:
-            signals = {k: np.full((F, 2) if k == "match_error" else F, np.nan) for k in SIGNALS}
-            labels_note = "none: the label signals are NaN and every label +1"
-        labels = np.asarray(rule.apply(signals), dtype=np.int8).reshape(F)
-        semantic = np.zeros(F, np.int8)
-        seq_name = str(name or (bag.stem if bag.is_file() else bag.name))
-        family = np.full(F, seq_name.encode()[:32], dtype="S32")
-        sequence, index = np.zeros(F, np.int32), np.arange(F, dtype=np.int32)
-        settings = dumps_yaml({"source": "rosbag", "scans": [
-            {"topic": tp, "frame_id": sc[0].frame_id if sc else "",
-             "angle_min": sc[0].angle_min if sc else 0.0,
-             "angle_increment": sc[0].angle_increment if sc else 0.0}
-            for tp, sc in zip(scan_topics, read, strict=True)]})
-        spec = {"name": seq_name, "source": "rosbag", "bag": bag.name, "path": str(bag.resolve()),
-                "scans": list(scan_topics), "odom": odom_topic, "pose": pose_topic, "base_frame": base,
-                "frames": F, "returns": B, "labels": labels_note, "split": split}
-        attrs = {"seed": 0, "spec": dumps_yaml(spec), "label_rule": rule.to_yaml()}
-        sequences = [{"name": seq_name, "family": FAMILY, "split": split, "scene": bag.name, "seed": 0,
-                      "frames": F, "params": dumps_yaml({"scans": list(scan_topics), "odom": odom_topic,
-                                                          "pose": pose_topic}),
-                      "sensor": settings, "scene_yaml": ""}]
-    frames = {"t": t, "sequence": sequence, "index": index, "pose": poses, "odom": odometry, "label": labels,
-              **signals, "family": family, "semantic": semantic}
+        t = np.array([s.stamp for s in ref], dtype=np.float64)
+    tables = [BeamTable.from_dict(known[tp]["table"]) if rows is not None and tp in known else None
+              for tp in scan_topics]
+
+    if base_frame is None and odom_type == ODOMETRY:
+        base_frame = next((m.child_frame_id.lstrip("/") for _, m in _messages(reader, odom_topic)), None)
+        base_frame = base_frame or None
+    base = base_frame or BASE_FRAME
+    mounts = _mounts(reader, bag, scan_topics, read, base, say)
+
+    # the other topics' messages nearest to each frame, by their header stamps
+    ref_st = np.array([s.stamp for s in ref])
+    period = float(np.median(np.diff(ref_st))) if F > 1 else math.inf
+    matched = [np.arange(F)]
+    for topic, scans in zip(scan_topics[1:], read[1:], strict=True):
+        pick = nearest_within(ref_st, np.array([s.stamp for s in scans]), period / 2)
+        if (pick < 0).any():
+            say(f"{topic}: {int((pick < 0).sum())} of {F} frames have no message within half a period "
+                f"({period / 2:g} s)")
+        matched.append(pick)
+    counts, beams, scans_xy = _merge(scan_topics, read, matched, mounts, t, tables, rows)
+    B = int(counts.sum())
+
+    names = [known[tp]["name"] if tp in known else (scans[0].frame_id if scans else tp)
+             for tp, scans in zip(scan_topics, read, strict=True)]
+    mount_poses = np.array([[m[0, 3], m[1, 3], math.atan2(m[1, 0], m[0, 0])] for m in mounts])
+    if rows is not None and pose_topic is None and odom_topic is None:
+        # a slamfd bag as it was written: its frame rows, labels, sequences and rig
+        frames = {"t": t, "sequence": np.array([r["sequence"] for r in rows], np.int32),
+                  "index": np.array([r["index"] for r in rows], np.int32),
+                  "pose": np.array([r["pose"] for r in rows], dtype=np.float64).reshape(F, 3),
+                  "odom": np.array([r["odom"] for r in rows], dtype=np.float64).reshape(F, 3),
+                  "label": label_rows[:, 0].astype(np.int8), "semantic": label_rows[:, 1].astype(np.int8),
+                  "crb_sigma_xy": label_rows[:, 2], "crb_sigma_yaw": label_rows[:, 3],
+                  "ambiguity": label_rows[:, 4], "match_error": label_rows[:, 5:7],
+                  "family": np.array([r["family"].encode()[:32] for r in rows], dtype="S32")}
+        attrs = {k: record["attrs"][k] for k in ("seed", "spec", "label_rule") if k in record["attrs"]}
+        sequences, settings = record["sequences"], record["sensors"].get("settings", "")
+    else:
+        frames, attrs, sequences, settings = _recording_tables(
+            reader, bag, t, scan_topics, read, odom_topic, odom_type, pose_topic, pose_type, base, split,
+            name, labeler, rule, scans_xy, mount_poses, B, say)
     sensors = {"mount_poses": mount_poses, "names": names, "settings": settings}
     try:
-        with DatasetWriter(out, attrs, sequences, sensors, compression=compression,
-                           size_hint=(F, B)) as w:
+        with DatasetWriter(out, attrs, sequences, sensors, compression=compression, size_hint=(F, B)) as w:
             w.append(frames, beams, counts)
     except OSError as err:
         raise DatasetError(f"{out}: cannot write the dataset ({err.strerror or err})") from None
     return out
+
+
+def _recording_tables(reader, bag, t, scan_topics, read, odom_topic, odom_type, pose_topic, pose_type,
+                      base, split, name, labeler, rule, scans_xy, mount_poses, B, say):
+    """The frame columns, root attributes, sequence table and rig settings of a user's recording."""
+    F = len(t)
+    odometry = poses = None
+    for topic, typ, which in ((odom_topic, odom_type, "odom"), (pose_topic, pose_type, "pose")):
+        if topic:
+            values, outside = _poses_at(reader, topic, typ, t)
+            if outside:
+                say(f"{topic}: {outside} of {F} frames lie outside its time span: held at its ends")
+            odometry, poses = (values, poses) if which == "odom" else (odometry, values)
+    if poses is None and odometry is None:
+        say("no --pose and no --odom: every pose is the origin")
+        poses = odometry = np.zeros((F, 3))
+    elif poses is None:
+        say("no --pose: the reference poses are the odometry")
+        poses = odometry.copy()
+    elif odometry is None:
+        say("no --odom: the odometry is the reference pose")
+        odometry = poses.copy()
+    if labeler is not None:
+        who = f"{getattr(labeler, '__module__', '')}.{getattr(labeler, '__qualname__', '')}".lstrip(".")
+        out = labeler([x.astype(np.float64) for x in scans_xy], poses.copy(), odometry.copy(), t.copy(),
+                      origin=mount_poses[0, :2])
+        signals, labels_note = _check_signals(out, F, who), who
+    else:
+        signals = {k: np.full((F, 2) if k == "match_error" else F, np.nan) for k in SIGNALS}
+        labels_note = "none: the label signals are NaN and every label +1"
+    seq_name = str(name or (bag.stem if bag.is_file() else bag.name))
+    frames = {"t": t, "sequence": np.zeros(F, np.int32), "index": np.arange(F, dtype=np.int32), "pose": poses,
+              "odom": odometry, "label": np.asarray(rule.apply(signals), dtype=np.int8).reshape(F), **signals,
+              "family": np.full(F, seq_name.encode()[:32], dtype="S32"), "semantic": np.zeros(F, np.int8)}
+    settings = dumps_yaml({"source": "rosbag", "scans": [
+        {"topic": tp, "frame_id": sc[0].frame_id if sc else "", "angle_min": sc[0].angle_min if sc else 0.0,
+         "angle_increment": sc[0].angle_increment if sc else 0.0}
+        for tp, sc in zip(scan_topics, read, strict=True)]})
+    spec = {"name": seq_name, "source": "rosbag", "bag": bag.name, "path": str(bag.resolve()),
+            "scans": list(scan_topics), "odom": odom_topic, "pose": pose_topic, "base_frame": base,
+            "frames": F, "returns": B, "labels": labels_note, "split": split}
+    attrs = {"seed": 0, "spec": dumps_yaml(spec), "label_rule": rule.to_yaml()}
+    params = dumps_yaml({"scans": list(scan_topics), "odom": odom_topic, "pose": pose_topic})
+    sequences = [{"name": seq_name, "family": FAMILY, "split": split, "scene": bag.name, "seed": 0,
+                  "frames": F, "params": params, "sensor": settings, "scene_yaml": ""}]
+    return frames, attrs, sequences, settings
 
 
 # ------------------------------------------------------------------------------------------ bag info

@@ -392,6 +392,34 @@ def test_a_single_scan_without_mount_sits_at_the_robot_origin(tmp_path):
         import_bag(bag, tmp_path / "b.h5", scans=["/laser_a/scan", "/laser_b/scan"])
 
 
+def test_nearest_within_picks_the_closest_time_or_none():
+    stamps = np.array([0.30, 0.10, 0.20, 0.52])  # unsorted
+    got = rosbag.nearest_within(np.array([0.0, 0.11, 0.26, 0.41, 0.9]), stamps, 0.05)
+    assert got.tolist() == [-1, 1, 0, -1, -1]
+    assert rosbag.nearest_within(np.array([0.5, 0.55]), stamps, 0.05).tolist() == [3, 3]
+    assert rosbag.nearest_within(np.array([1.0]), np.zeros(0), 1.0).tolist() == [-1]
+
+
+def test_labeler_signals_are_checked(tmp_path):
+    bag = write_recording(tmp_path / "rec.bag", ros1=True)
+
+    def short(scans, poses, odom, t, origin):
+        return {"crb_sigma_xy": np.zeros(2), "crb_sigma_yaw": np.zeros(3), "ambiguity": np.zeros(3),
+                "match_error": np.zeros((3, 2))}
+
+    with pytest.raises(rosbag.SlamfdError, match=r"crb_sigma_xy has shape \(2,\), but 3 frames need \(3,\)"):
+        import_bag(bag, tmp_path / "x.h5", scans=["/laser_a/scan"], labeler=short)
+
+    def origin_seen(scans, poses, odom, t, origin):
+        assert len(scans) == 3 and np.allclose(origin, [1.0, 0.0])
+        return {"crb_sigma_xy": np.array([0.0, 1.0, 0.0]), "crb_sigma_yaw": np.zeros(3),
+                "ambiguity": np.zeros(3), "match_error": np.zeros((3, 2))}
+
+    out = import_bag(bag, tmp_path / "y.h5", scans=["/laser_a/scan", "/laser_b/scan"], labeler=origin_seen)
+    with open_dataset(out) as ds:
+        assert ds.frames["label"].tolist() == [1, -1, 1]  # 1 m of crb sigma fails the default rule
+
+
 def test_bad_topics_list_the_topics_the_bag_has(tmp_path, capsys):
     bag = write_recording(tmp_path / "rec.bag", ros1=True)
     listing = "/laser_a/scan (sensor_msgs/msg/LaserScan, 3)"
