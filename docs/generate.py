@@ -75,7 +75,7 @@ SCENE_KEYS = {
     "radius": ("number > 0", "radius, metres"),
     "reflectivity": ("number in [0, 1]", "remission; sets the reflectivity-limited range of the sensor"),
     "kind": ("kind name", "what the object is (ground truth, see the kinds table)"),
-    "density": ("number > 0", "returns the volume scatters, per metre along a beam"),
+    "density": ("number > 0", "extinction coefficient, 1/m: the rate a beam is stopped per metre inside"),
     "size": ("[length, width]", "box size, metres"),
     "pose": ("[x, y, yaw]", "box centre (m) and heading (rad) at t = 0"),
     "velocity": ("[vx, vy]", "constant velocity, m/s, world frame"),
