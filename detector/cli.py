@@ -34,7 +34,19 @@ EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130
 
 
-def build_parser() -> argparse.ArgumentParser:
+#: Commands whose module is loaded alone when the command line names them: ``slamfd generate`` then starts
+#: without importing the detector and learning stack (scikit-learn, about a second on 2 cores).
+FAST_COMMANDS = {"generate": "simulator.dataset_commands", "info": "simulator.dataset_commands",
+                 "relabel": "simulator.dataset_commands"}
+
+
+def _command_of(argv: list[str]) -> str | None:
+    """The subcommand named by ``argv`` (its first argument when that is not an option), or None."""
+    return argv[0] if argv and not argv[0].startswith("-") else None
+
+
+def build_parser(modules=COMMAND_MODULES) -> argparse.ArgumentParser:
+    """The ``slamfd`` parser with the subcommands of ``modules`` (default: every command module)."""
     from importlib.metadata import PackageNotFoundError, version
 
     try:
@@ -47,7 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"slamfd {ver}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMAND_MODULES:
+    for name in modules:
         try:
             module = importlib.import_module(name)
         except ModuleNotFoundError as err:
@@ -97,8 +109,10 @@ def main(argv: list[str] | None = None) -> int:
     with warnings.catch_warnings():  # restores the warning display on return
         warnings.simplefilter("default", SlamfdWarning)
         warnings.showwarning = _show_warning
+        argv = sys.argv[1:] if argv is None else list(argv)
+        fast = FAST_COMMANDS.get(_command_of(argv))
         try:
-            parser = build_parser()
+            parser = build_parser((fast,) if fast else COMMAND_MODULES)
             args = parser.parse_args(argv)
         except KeyboardInterrupt:  # Ctrl-C while the packages load: one line, no traceback
             print("slamfd: interrupted", file=sys.stderr)
