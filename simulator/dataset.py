@@ -8,8 +8,9 @@ reader opens as one dataset. Both have the same logical content:
 - ``/frames``, one row a frame: ``t`` (s), ``sequence`` (index into ``/sequences``), ``index`` (frame
   index within its sequence), ``pose`` and ``odom`` (F, 3) world frame, ``label`` (int8, +1 favorable,
   -1 failure), the label signals ``crb_sigma_xy`` (m), ``crb_sigma_yaw`` (rad), ``ambiguity``,
-  ``match_error`` (F, 2: metres, radians), ``family`` (the scene family of the frame, a circuit's
-  section family, bytes), ``semantic`` (int8, the family's Figure 1 label, +1 / -1, 0 for none:
+  ``match_error`` (F, 2: metres, radians; the reader also gives its columns as ``match_translation`` and
+  ``match_rotation``), ``family`` (the scene family of the frame, a circuit's section family, a scene
+  file's name; stored as bytes, read as str), ``semantic`` (int8, the family's Figure 1 label, +1 / -1, 0 for none:
   for comparison with the objective ``label``) and ``beam_offset`` (F + 1: the returns of frame k
   are rows ``beam_offset[k]:beam_offset[k+1]`` of ``/beams``);
 - ``/beams``, flat, one row a return: ``xy`` (float32, vehicle frame at the scan's reference time, m),
@@ -614,9 +615,13 @@ _FrameTable = FrameTable
 class Dataset:
     """An open dataset (one file or a shard directory), read lazily.
 
-    Use :func:`open_dataset`. ``len(ds)`` frames; ``ds.frames[col]`` a whole per-frame column;
-    ``ds.frame(k)`` the returns of frame k; ``ds.iter_scans(batch)`` batches of scans; ``ds.sequences``
-    the sequence table (list of dicts); ``ds.attrs`` the root attributes; ``ds.sensors`` the rig.
+    Use :func:`open_dataset`. ``len(ds)`` frames. Attributes: ``ds.frames`` the per-frame table
+    (:class:`FrameTable`: ``ds.frames[col]`` a whole column, str for string columns,
+    ``len(ds.frames) == len(ds)``); ``ds.signals`` the label signals by name; ``ds.sequences`` the
+    sequence table (list of dicts); ``ds.descriptors`` the stored :class:`Descriptors` or None;
+    ``ds.attrs`` the root attributes; ``ds.label_rule`` the stored rule; ``ds.sensors`` the rig. Methods,
+    as they take arguments: ``ds.frame(k)`` the returns of frame k; ``ds.iter_scans(batch)`` batches of
+    scans. docs/dataset-layout.md describes every column.
     """
 
     def __init__(self, path, mode: str = "r"):
