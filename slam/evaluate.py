@@ -202,14 +202,27 @@ def resolve_detector(model=None):
     return resolve_model(None) if model is None else _baseline_model(str(model))
 
 
-def decide(path, model, label: str, name: str | None = None, progress: bool = False) -> Detector:
+def decide(
+    path, model, label: str, name: str | None = None, progress: bool = False, physics_cache=None
+) -> Detector:
     """Decide every frame of the dataset at ``path`` with the resolved ``model``; ``label`` says which
-    model was asked for (``default``, a method or a file)."""
-    from detector.learn.data import spec_hash
-    from detector.learn.predict import predict_dataset
+    model was asked for (``default``, a method or a file). A model that reads only physics descriptors
+    takes them from ``physics_cache`` (a dict, filled on first use), so that two baselines compute them
+    once."""
+    from detector.learn.data import column_indices, dataset_physics, spec_hash
+    from detector.learn.predict import Predictions, predict_dataset
+    from detector.physics import PHYSICS_NAMES
     from simulator.dataset import open_dataset
 
-    pred = predict_dataset(path, model, progress=progress)
+    physics_only = physics_cache is not None and all(c in PHYSICS_NAMES for c in model.columns)
+    if physics_only:
+        if "X" not in physics_cache:
+            with open_dataset(path) as ds:
+                physics_cache["X"] = dataset_physics(ds, progress=progress)
+        X = physics_cache["X"][:, column_indices(model.columns, PHYSICS_NAMES)]
+        pred = Predictions(model.predict(X), model.score(X), model.method)
+    else:
+        pred = predict_dataset(path, model, progress=progress)
     with open_dataset(path) as ds:
         own_hash = spec_hash(str(ds.attrs.get("spec", "")))
     about = {
@@ -310,9 +323,9 @@ def slam_eval(
     F = len(frames.t)
     say(f"{dataset}: {F} frames, {int(frames.first.sum())} sequence(s)")
     det = decide(dataset, detector_model, "default" if model is None else str(model), progress=progress)
-    comps = []
+    comps, physics = [], {}
     for b, m in zip(baselines, baseline_models, strict=True):
-        comps.append(decide(dataset, m, str(b), progress=progress))
+        comps.append(decide(dataset, m, str(b), progress=progress, physics_cache=physics))
         say(f"baseline {b}: {int((comps[-1].decision == -1).sum())} of {F} frames flagged")
     flagged = det.decision == -1
     keep = keep_rule(det.decision, frames.first)
