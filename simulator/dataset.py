@@ -10,8 +10,8 @@ reader opens as one dataset. Both have the same logical content:
   -1 failure), the label signals ``crb_sigma_xy`` (m), ``crb_sigma_yaw`` (rad), ``ambiguity``,
   ``match_error`` (F, 2: metres, radians; the reader also gives its columns as ``match_translation`` and
   ``match_rotation``), ``family`` (the scene family of the frame, a circuit's section family, a scene
-  file's name; stored as bytes, read as str), ``semantic`` (int8, the family's Figure 1 label, +1 / -1, 0 for none:
-  for comparison with the objective ``label``) and ``beam_offset`` (F + 1: the returns of frame k
+  file's name; stored as bytes, read as str), ``semantic`` (int8, the family's Figure 1 label, +1 / -1,
+  0 for none: for comparison with the objective ``label``) and ``beam_offset`` (F + 1: the returns of frame k
   are rows ``beam_offset[k]:beam_offset[k+1]`` of ``/beams``);
 - ``/beams``, flat, one row a return: ``xy`` (float32, vehicle frame at the scan's reference time, m),
   ``range`` (m), ``angle`` (rad, sensor frame), ``sensor``, ``echo``, ``stamp`` (s), ground truth
