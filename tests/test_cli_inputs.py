@@ -88,7 +88,7 @@ def test_value_and_os_errors_show_no_python_type(capsys, monkeypatch):
 
 
 def test_ctrl_c_while_loading_is_one_line(capsys, monkeypatch):
-    def interrupted():
+    def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
     monkeypatch.setattr(cli, "build_parser", interrupted)
