@@ -282,13 +282,14 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
     if not isinstance(scene, str) or not scene:
         raise _err(source, f"{path}.scene", scene, "must be a family name or a scene file")
     base: dict = {}
+    scene_obj = None
     if scene not in families:
         candidate = Path(scene)
         if not candidate.is_absolute():
             candidate = base_dir / candidate
         if candidate.suffix in (".yaml", ".yml") and candidate.is_file():
             scene = str(candidate.resolve())
-            base = _check_scene_file(scene)
+            scene_obj, base = _check_scene_file(scene)
         elif candidate.suffix in (".yaml", ".yml"):
             raise _err(source, f"{path}.scene", entry["scene"], f"no such scene file ({candidate})")
         else:
@@ -326,6 +327,8 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
     from .profiles import sequence_sensor
 
     block = sequence_sensor(sensor, platform, base, source, path)  # SpecError: file, key path and value
+    if scene_obj is not None:
+        _check_route(scene_obj, int(frames), block, f"{path}.frames", source)
     seq = SequenceSpec(scene=scene, frames=int(frames), seed=int(seed), params=dict(params), split=split,
                        name=name, sensor=_plain(sensor), platform=_plain(platform))
     return seq, block
@@ -368,16 +371,30 @@ def _plain(value):
     return value
 
 
-def _check_scene_file(path: str) -> dict:
+def _check_scene_file(path: str):
     """Load a scene file and check its ``sensor:`` block now, so a bad file fails the spec, not a worker;
-    returns that block."""
+    returns the scene and that block."""
     from scenes.yamlio import load_scene
 
     from .simulate import Simulator
 
     scene = load_scene(path)
     Simulator(scene)  # SceneError names the file, the key path and the value
-    return dict(scene.sensor or {})
+    return scene, dict(scene.sensor or {})
+
+
+def _check_route(scene, frames: int, block: dict, path: str, source: str) -> None:
+    """Refuse more frames than a scene file's waypoint route holds at the sequence's sensor rate (the
+    simulator would refuse them in a worker)."""
+    from .sensor import LuxConfig
+
+    period = LuxConfig.from_dict(block or None, source, path).period
+    have = scene.trajectory.route_frames(period)
+    if have is not None and frames > have:
+        traj = scene.trajectory
+        raise _err(source, path, frames, f"the route of {Path(scene.source or scene.name).name} "
+                                         f"({traj.length:.1f} m at {traj.speed:g} m/s, one frame every "
+                                         f"{period:g} s) holds only {have} frames")
 
 
 def _check_params(family: str, params: dict, path: str, source: str) -> None:

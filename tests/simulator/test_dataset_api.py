@@ -203,3 +203,20 @@ def test_generate_refuses_resume_of_nothing_and_missing_folders(data, tmp_path, 
         with pytest.raises(SystemExit):
             cli.main(["generate", spec, "--out", str(out), *argv])
         assert capsys.readouterr().err.strip().endswith(want)
+
+
+def test_spec_refuses_more_frames_than_a_scene_files_route_holds(tmp_path):
+    (tmp_path / "route.yaml").write_text(
+        "static:\n  - {type: polyline, points: [[-50, 4], [50, 4]]}\n"
+        "trajectory: {type: waypoints, points: [[0, 0], [8, 0]], speed: 10.0, frames: 5}\n")
+    spec = tmp_path / "s.yaml"
+    # 8 m at 10 m/s: 11 frames at 12.5 Hz, 21 at 25 Hz
+    spec.write_text("sequences:\n  - {scene: route.yaml, frames: 11}\n")
+    assert load_spec(spec).sequences[0].frames == 11
+    spec.write_text("sequences:\n  - {scene: route.yaml, frames: 12}\n")
+    want = (r"s\.yaml: sequences\[0\]\.frames: the route of route\.yaml \(8\.0 m at 10 m/s, one frame every "
+            r"0\.08 s\) holds only 11 frames, but was 12")
+    with pytest.raises(SpecError, match=want):
+        load_spec(spec)
+    spec.write_text("sequences:\n  - {scene: route.yaml, frames: 21, sensor: {rate: 25}}\n")
+    assert load_spec(spec).sequences[0].frames == 21
