@@ -15,6 +15,10 @@ Without a dataset, the ``kitti01`` preset at scale 0.25 (275 frames) is generate
 from __future__ import annotations
 
 import os
+import sys
+
+# this file is named like the package it measures: import the package, not this script
+sys.path = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
 
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
     os.environ.setdefault(_var, "1")

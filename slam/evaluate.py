@@ -11,7 +11,8 @@ For a dataset (``kitti01``: a highway with traffic, where the true displacement 
    (:mod:`slam.metrics`); Figure 3, the histogram of errors with and without FD.
 4. Detector-gated odometry: the same backend, where the frames the detector flags do not use the scan
    matcher (the pose follows the wheel odometry, the map is not updated). Its APE beside the plain run's
-   and beside the wheel odometry alone.
+   and beside the wheel odometry alone; and, as a bound, the run gated by the truth (the frames where
+   the plain run was aberrant at 15 cm are skipped).
 5. A plain small-gicp pair registration (:func:`slam.gicp.pair_registration`) is timed on consecutive
    scan pairs in the same run, as the yardstick of the backends' per-frame times.
 
@@ -271,6 +272,7 @@ class BackendResult:
     pr: list
     ape_plain: float
     ape_gated: float
+    ape_oracle: float
     baseline_rows: dict = field(default_factory=dict)
 
 
@@ -345,6 +347,8 @@ def slam_eval(
         gated, gsec, _ = run_backend(b, frames, gate=flagged)
         err = displacement_errors(plain, frames.pose, frames.first)
         gerr = displacement_errors(gated, frames.pose, frames.first)
+        # the same gate drawn from the truth: the plain run's aberrant frames (a bound, not a detector)
+        oracle, _, _ = run_backend(b, frames, gate=np.nan_to_num(err[:, 0]) > HEADLINE_CM / 100.0)
         r = BackendResult(
             name=b.name,
             config=b.describe(),
@@ -358,6 +362,7 @@ def slam_eval(
             pr=precision_recall(err, keep),
             ape_plain=ape_rmse(frames.t, plain, frames.pose),
             ape_gated=ape_rmse(frames.t, gated, frames.pose),
+            ape_oracle=ape_rmse(frames.t, oracle, frames.pose),
         )
         for c in comps:
             r.baseline_rows[c.name] = table4(b.name, err, keep_rule(c.decision, frames.first))
@@ -428,6 +433,7 @@ def _summary(dataset, det, comps, results, ape_odom, pair_sec, keep, flagged) ->
             "aberrant_kept_share": h.slam_fd / h.slam if h.slam else float("nan"),
             "ape_plain_m": r.ape_plain,
             "ape_gated_m": r.ape_gated,
+            "ape_gated_by_truth_m": r.ape_oracle,
             "ms_per_frame": {
                 "mean": 1000 * float(r.seconds[1:].mean()),
                 "median": 1000 * float(np.median(r.seconds[1:])),
@@ -604,9 +610,16 @@ def _report(out, summary, results, comps) -> None:
         )
     rows = [["wheel odometry", "", summary["ape_odometry_m"]]]
     for r in results:
-        rows += [[r.name, "plain", r.ape_plain], [r.name, "gated", r.ape_gated]]
+        rows += [
+            [r.name, "plain", r.ape_plain],
+            [r.name, "gated by the detector", r.ape_gated],
+            [r.name, f"gated by the truth (its aberrant frames at {HEADLINE_CM} cm; a bound)", r.ape_oracle],
+        ]
     rep.add(
         "Detector-gated odometry",
+        f"Flagged frames ({summary['flagged']} of {summary['frames']}) do not use the scan matcher: the "
+        "pose follows the wheel odometry and the map is not updated. The run gated by the truth skips "
+        "the frames where the plain run was aberrant: what a perfect detector could give.",
         Table("APE (translation RMSE, m, no alignment)", ["backend", "run", "APE"], rows),
     )
     pr = summary["pair_registration_ms"]

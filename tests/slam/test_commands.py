@@ -92,6 +92,17 @@ def test_trajectories_summary_and_configs(evaluated):
         assert s["backends"][b]["ape_gated_m"] == pytest.approx(ape_rmse(t, gated, truth), abs=1e-6)
         _, plain = read_tum(out / f"{b}-plain.tum")
         assert np.allclose(plain[[0, 14], :2], pose[[0, 14], :2], atol=1e-8)  # each sequence anchored
+    # the bound: the same backend gated on the frames its plain run got wrong by more than 15 cm
+    from slam.evaluate import load_frames, make_backends, run_backend
+
+    frames = load_frames(data)
+    rows = _rows(out / "errors.csv")
+    for b in make_backends(["kiss-icp", "small-gicp"]):
+        err = np.array([float(f[f"{b.name}_translation"]) for f in rows])
+        oracle, _, used = run_backend(b, frames, gate=np.nan_to_num(err) > 0.15)
+        assert s["backends"][b.name]["ape_gated_by_truth_m"] == pytest.approx(
+            ape_rmse(t, oracle, truth), abs=1e-6
+        )
     cfg = json.loads((out / "config.json").read_text())
     assert [c["backend"] for c in cfg["backends"]] == ["kiss-icp", "small-gicp"]
     assert cfg["backends"][0]["voxel_size"] == 0.5 and cfg["detector"]["method"] == "rules"
