@@ -165,11 +165,13 @@ def evaluate(
 
 def _columns_for(method: str, train: LearningSet, tests: list[LearningSet]):
     """The training set and the test sets (by name) with the columns ``method`` reads: a physics baseline's
-    own (:data:`detector.learn.methods.METHOD_COLUMNS`), every other method all but the physics columns."""
+    own (:data:`detector.learn.methods.METHOD_COLUMNS`), every other method its learner columns
+    (:attr:`detector.learn.data.LearningSet.learner_columns`)."""
+    from ..descriptors import DESCRIPTOR_NAMES
     from ..learn.methods import METHOD_COLUMNS
-    from ..physics import PHYSICS_NAMES
 
-    cols = METHOD_COLUMNS.get(method) or tuple(c for c in train.columns if c not in PHYSICS_NAMES)
+    own = {**METHOD_COLUMNS, "rules": DESCRIPTOR_NAMES}
+    cols = own.get(method) or train.learner_columns
     missing = [c for c in cols if c not in train.columns]
     if missing:
         raise InputError(

@@ -21,25 +21,26 @@ def dataset_arg(text: str):
     return path, split
 
 
+COLUMNS_HELP = ("descriptor columns, or a column set: paper (the 20, default) or transfer "
+                "(sensor-normalized, "
+                "with the physics descriptors)")
+
+
 def load_set(text: str, columns=None, progress: bool = False, physics: bool = False):
     """Load ``PATH[:SPLIT]`` as a learning set named after the dataset (and the split)."""
     from dataclasses import replace
 
-    from .data import load_learning_set
+    from .data import expand_columns, load_learning_set, needs_physics
 
     path, split = dataset_arg(text)
-    ls = load_learning_set(path, progress=progress, physics=physics)
-    if columns is not None:
-        from ..physics import PHYSICS_NAMES
-
-        ls = ls.select([*_split_columns(columns), *(PHYSICS_NAMES if physics else ())])
+    chosen = expand_columns(columns)
+    ls = load_learning_set(path, progress=progress, physics=physics or needs_physics(chosen))
+    if chosen is not None:
+        # the learners read the chosen columns; the rules and the physics baselines keep their own
+        ls = replace(ls, features=tuple(ls.select(chosen).columns))
     if split:
         ls = replace(ls.of_split(split), name=f"{ls.name} {split}")
     return ls
-
-
-def _split_columns(columns) -> list[str]:
-    return [c.strip() for c in columns.split(",")] if isinstance(columns, str) else list(columns)
 
 
 def _train(args) -> int:
@@ -47,6 +48,7 @@ def _train(args) -> int:
     from .train import fit_method, tune
 
     ls = load_set(args.dataset, args.columns, progress=not args.quiet)
+    ls = ls.select(ls.learner_columns)
     params = {}
     if args.tune:
         result = tune(ls, args.method)
@@ -145,7 +147,7 @@ def register(subparsers) -> None:
     )
     p.add_argument("--method", required=True, choices=LEARNERS, help="the learner")
     p.add_argument("--out", required=True, metavar="MODEL.skops", help="model file to write")
-    p.add_argument("--columns", default=None, metavar="d1,d5,...", help="descriptor columns (default all 20)")
+    p.add_argument("--columns", default=None, metavar="d1,d5,...", help=COLUMNS_HELP)
     p.add_argument(
         "--tune",
         action="store_true",
@@ -192,7 +194,7 @@ def register(subparsers) -> None:
     p.add_argument(
         "--methods", default=None, metavar="M1,M2", help=f"methods (default all: {','.join(METHODS)})"
     )
-    p.add_argument("--columns", default=None, metavar="d1,d5,...", help="descriptor columns (default all 20)")
+    p.add_argument("--columns", default=None, metavar="d1,d5,...", help=COLUMNS_HELP)
     p.add_argument(
         "--baselines",
         action="store_true",

@@ -7,7 +7,7 @@ requested detector config; otherwise they are computed here, in memory (the data
 from __future__ import annotations
 
 import hashlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +36,7 @@ class LearningSet:
     split : (F,) str, ``train``, ``test`` or empty.
     spec_hash : SHA-256 of the dataset's stored spec YAML (hex), which identifies the training data.
     config_yaml : the detector config that computed ``X``.
+    features : the columns a learner reads, when they were chosen (see :attr:`learner_columns`).
     """
 
     name: str
@@ -49,6 +50,15 @@ class LearningSet:
     split: np.ndarray
     spec_hash: str
     config_yaml: str
+    features: tuple[str, ...] | None = None
+
+    @property
+    def learner_columns(self) -> tuple[str, ...]:
+        """The columns a learner reads: the chosen ``features``, or every column but the physics ones
+        (loaded only for the physics baselines)."""
+        if self.features is not None:
+            return self.features
+        return tuple(c for c in self.columns if c not in PHYSICS_NAMES and c not in DERIVED_COLUMNS)
 
     def __len__(self) -> int:
         return len(self.y)
@@ -79,6 +89,46 @@ class LearningSet:
 
         idx = column_indices(columns, self.columns)
         return replace(self, X=self.X[:, idx], columns=tuple(self.columns[i] for i in idx))
+
+
+#: The sensor-normalized *transfer* columns, derived from the 20 descriptors and the physics descriptors.
+#: The paper's cardinals count points, so they scale with the beam count and field of view of one sensor;
+#: divided by ``d3`` (the points of the scan) they become shares that another scanner sees alike. The
+#: element counts (d5, d7, ... d19) and the two geometric spreads (d1, d2) are kept as they are, the
+#: degeneracy factor (a sum over returns) is taken per return, and the Cramer-Rao bounds are physical
+#: already. ``--columns transfer`` selects them (docs/real-logs.md measures what they buy).
+SHARE_COLUMNS: tuple[str, ...] = tuple(f"d{k}/d3" for k in (4, 6, 8, 10, 12, 14, 16, 18, 20))
+TRANSFER_COLUMNS: tuple[str, ...] = (
+    ("d1", "d2") + tuple(f"d{k}" for k in (5, 7, 9, 11, 13, 15, 17, 19)) + SHARE_COLUMNS
+    + ("crb_xy", "crb_yaw", "degeneracy/d3")
+)
+#: Columns computed from the descriptors and the physics descriptors (loaded with ``physics=True``).
+DERIVED_COLUMNS: tuple[str, ...] = SHARE_COLUMNS + ("degeneracy/d3",)
+#: Named column sets that ``columns`` accepts instead of a list.
+COLUMN_SETS: dict[str, tuple[str, ...]] = {"paper": DESCRIPTOR_NAMES, "transfer": TRANSFER_COLUMNS}
+
+
+def derived_columns(descriptors: np.ndarray, physics: np.ndarray) -> np.ndarray:
+    """The :data:`DERIVED_COLUMNS` (F, 10) of descriptors (F, 20) and physics descriptors (F, 3)."""
+    descriptors = np.asarray(descriptors, dtype=np.float64).reshape(-1, len(DESCRIPTOR_NAMES))
+    physics = np.asarray(physics, dtype=np.float64).reshape(-1, len(PHYSICS_NAMES))
+    points = np.maximum(descriptors[:, 2], 1.0)  # d3; an empty scan has shares of 0
+    shares = descriptors[:, [k - 1 for k in (4, 6, 8, 10, 12, 14, 16, 18, 20)]] / points[:, None]
+    return np.c_[shares, physics[:, 2] - np.log10(points)]
+
+
+def expand_columns(columns) -> list[str] | None:
+    """A column list (list or comma-separated string, or a set name of :data:`COLUMN_SETS`) as names."""
+    if columns is None:
+        return None
+    if isinstance(columns, str) and columns.strip() in COLUMN_SETS:
+        return list(COLUMN_SETS[columns.strip()])
+    return [c.strip() for c in (columns.split(",") if isinstance(columns, str) else columns)]
+
+
+def needs_physics(columns) -> bool:
+    """Whether ``columns`` (names) read the physics descriptors or columns derived from them."""
+    return any(c in PHYSICS_NAMES or c in DERIVED_COLUMNS for c in (columns or ()))
 
 
 def column_indices(columns, available) -> list[int]:
@@ -188,7 +238,8 @@ def load_learning_set(
     columns : descriptor column names to keep (a list, or a comma-separated string); default all 20.
     progress : show a progress bar while computing descriptors.
     physics : also compute the physics descriptors (:data:`detector.physics.PHYSICS_NAMES`, for the
-        physics baselines) and append them as columns.
+        physics baselines) and the columns derived from them (:data:`DERIVED_COLUMNS`), and append them.
+        Implied when ``columns`` names any of them (``columns="transfer"``).
 
     Raises
     ------
@@ -198,10 +249,13 @@ def load_learning_set(
     from simulator.dataset import open_dataset
 
     cfg = config or DetectorConfig()
+    columns = expand_columns(columns)
+    physics = physics or needs_physics(columns)
     with open_dataset(path) as ds:
         X = dataset_descriptors(ds, cfg, progress=progress)
         if physics:
-            X = np.c_[X, dataset_physics(ds, progress=progress)]
+            phys = dataset_physics(ds, progress=progress)
+            X = np.c_[X, phys, derived_columns(X, phys)]
         y = np.asarray(ds.frames["label"], dtype=np.int64)
         seq = np.asarray(ds.frames["sequence"], dtype=np.int64)
         family = np.array([_text(f) for f in ds.frames["family"]], dtype=object)
@@ -224,7 +278,7 @@ def load_learning_set(
         path=str(path),
         X=X,
         y=y,
-        columns=DESCRIPTOR_NAMES + (PHYSICS_NAMES if physics else ()),
+        columns=DESCRIPTOR_NAMES + (PHYSICS_NAMES + DERIVED_COLUMNS if physics else ()),
         groups=seq,
         sequence_names=names,
         family=family,
@@ -232,7 +286,10 @@ def load_learning_set(
         spec_hash=spec_hash(spec),
         config_yaml=cfg.to_yaml(),
     )
-    return ls if columns is None else ls.select(columns)
+    if columns is None:
+        return ls
+    chosen = ls.select(columns)
+    return replace(chosen, features=chosen.columns)
 
 
 def _text(v) -> str:

@@ -100,13 +100,15 @@ def predict_dataset(path, model: Model, progress: bool = False) -> Predictions:
     from simulator.dataset import open_dataset
 
     from ..physics import PHYSICS_NAMES
-    from .data import dataset_physics
+    from .data import DERIVED_COLUMNS, dataset_physics, derived_columns, needs_physics
 
     with open_dataset(path) as ds:
         X = dataset_descriptors(ds, model.config, progress=progress)
         names = DESCRIPTOR_NAMES
-        if any(c in PHYSICS_NAMES for c in model.columns):
-            X, names = np.c_[X, dataset_physics(ds, progress=progress)], DESCRIPTOR_NAMES + PHYSICS_NAMES
+        if needs_physics(model.columns):
+            phys = dataset_physics(ds, progress=progress)
+            X = np.c_[X, phys, derived_columns(X, phys)]
+            names = DESCRIPTOR_NAMES + PHYSICS_NAMES + DERIVED_COLUMNS
     X = X[:, column_indices(model.columns, names)]
     return Predictions(model.predict(X), model.score(X), model.method)
 

@@ -287,3 +287,47 @@ def test_recall_at_a_flag_rate_breaks_ties_by_expectation():
     r, p = at_flag_rate(y, binary, 0.2)
     assert p == pytest.approx(1.0) and r == pytest.approx(100 / np.sum(y == -1))
     assert np.isnan(at_flag_rate(np.ones(5), np.zeros(5), 0.2)[0])  # no failure: undefined
+
+
+def test_derived_transfer_columns_are_shares_of_the_scan_and_degeneracy_per_return():
+    from detector.learn.data import DERIVED_COLUMNS, TRANSFER_COLUMNS, derived_columns, expand_columns
+
+    d = np.zeros((2, 20))
+    d[0, 2], d[0, 3], d[0, 5], d[0, 19] = 50.0, 5.0, 45.0, 10.0   # d3 = 50 points: d4, d6, d20
+    phys = np.array([[-2.0, -3.0, 4.0], [3.0, 3.0, -12.0]])          # log10 of the factors
+    out = derived_columns(d, phys)
+    assert out.shape == (2, len(DERIVED_COLUMNS))
+    np.testing.assert_allclose(out[0, :9], [0.1, 0.9, 0, 0, 0, 0, 0, 0, 0.2])
+    np.testing.assert_allclose(out[:, 9], [4.0 - np.log10(50.0), -12.0])   # an empty scan: d3 counts as 1
+    assert expand_columns("transfer") == list(TRANSFER_COLUMNS)
+    assert expand_columns(" d1, d5") == ["d1", "d5"]
+    # no column of the transfer set counts the points of one sensor
+    assert not {"d3", "d4", "d6", "degeneracy"} & set(TRANSFER_COLUMNS)
+
+
+def test_transfer_columns_train_predict_and_evaluate_round_trip(tiny_dataset, tmp_path):
+    from detector.learn.data import TRANSFER_COLUMNS
+
+    ls = load_learning_set(tiny_dataset, columns="transfer")
+    assert ls.columns == TRANSFER_COLUMNS and ls.learner_columns == TRANSFER_COLUMNS
+    full = load_learning_set(tiny_dataset, physics=True)
+    k = full.columns.index("d8/d3")
+    np.testing.assert_allclose(full.X[:, k], full.X[:, 7] / np.maximum(full.X[:, 2], 1))
+    model = tmp_path / "t.skops"
+    argv = ["train", f"{tiny_dataset}:train", "--method", "forest", "--columns", "transfer", "--out",
+            str(model), "--quiet"]
+    assert main(argv) == 0
+    m = load_model(model)
+    assert m.columns == TRANSFER_COLUMNS
+    out = tmp_path / "p.csv"
+    assert main(["predict", str(model), str(tiny_dataset), "--out", str(out), "--quiet"]) == 0
+    with open(out) as fh:
+        decisions = [int(r[1]) for r in list(csv.reader(fh))[1:]]
+    np.testing.assert_array_equal(decisions, m.predict(ls.X))
+    # evaluate: the learners read the transfer columns, the rules their 20 and the baselines their own
+    rep = tmp_path / "rep"
+    assert main(["evaluate", "--train", f"{tiny_dataset}:train", "--test", f"{tiny_dataset}:test", "--out",
+                 str(rep), "--methods", "rules,forest", "--baselines", "--columns", "transfer",
+                 "--quiet"]) == 0
+    rows = list(csv.DictReader(open(rep / "roc_auc.csv")))
+    assert {r["method"] for r in rows} == {"rules", "forest", "observability", "degeneracy"}

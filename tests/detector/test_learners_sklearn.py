@@ -60,6 +60,7 @@ EXPECTED_FAILED = {
             _EARLY_STOPPING,
         ),
         "check_sample_weights_not_an_array": _EARLY_STOPPING,
+        "check_sample_weights_pandas_series": _EARLY_STOPPING,  # run only where pandas is installed
         "check_sample_weight_equivalence_on_dense_data": _WEIGHTS,
         "check_sample_weight_equivalence_on_sparse_data": _WEIGHTS,
     },
