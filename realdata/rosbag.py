@@ -12,6 +12,9 @@ Export (:func:`export_bag`, ``slamfd export-bag``), one ROS 2 bag (``mcap`` or `
    for a sensor that sweeps clockwise, as the Lux does: its rightmost beam is its last), ``scan_time`` the
    period between scans. A dataset with multi-echo returns also gets ``/echoes/<name>``
    (``sensor_msgs/msg/MultiEchoLaserScan``, every echo of every beam, nearest first; Cartographer reads it).
+   A rig of several sensors also gets ``/scan``: the nearest return of every bearing seen from
+   ``base_link``, one 360-degree LaserScan at the finest beam step (:func:`merged_ranges`), for SLAM
+   systems that take one scan (slam_toolbox).
 3. ``/odom`` (``nav_msgs/msg/Odometry``, ``odom -> base_link``, the twist from consecutive odometry poses)
    and the same transform on ``/tf``; ``/ground_truth`` (``nav_msgs/msg/Odometry``, ``map -> base_link``,
    the true pose, never on ``/tf``, so that a SLAM system owns ``map -> odom``).
@@ -24,7 +27,8 @@ Export (:func:`export_bag`, ``slamfd export-bag``), one ROS 2 bag (``mcap`` or `
    float64 seconds through integer nanoseconds, a beam angle through ``angle_min + i * angle_increment``),
    so that a slamfd bag reads back exactly; ROS tools ignore them.
 
-Every message of frame ``k`` is logged at the frame time ``t`` (integer nanoseconds, :func:`to_ns`).
+Every message of a frame is logged at the frame's bag time (:func:`bag_times`: its time, the sequences one
+after the other on one clock; integer nanoseconds, :func:`to_ns`).
 
 Import (:func:`import_bag`, ``slamfd import-bag``), any ROS 1 (``.bag``) or ROS 2 bag (directory):
 
