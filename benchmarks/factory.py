@@ -16,6 +16,19 @@ Timings are wall clock on the machine it runs on, the fastest of ``--repeat`` ru
 compiled (and cached) by a warm-up run first, which is not timed. On a machine shared with other work
 the wall-clock efficiency is bounded by the free cores, so the CPU time per frame (self + workers) and
 its ratio between 1 and 2 workers are reported too, with the load average.
+
+``--command`` measures the whole command as a user runs it instead: ``slamfd generate SPEC --out X.h5
+--workers 2`` as a process, on a mixed spec of urban, roadside, repetitive-poles and mobile-objects
+(``--command-frames`` a family), writing one ``.h5``, in two states:
+
+1. cold: the first run after a fresh install (an empty numba cache and bytecode cache: every kernel
+   compiles), whose excess over the warm run is the first-run compile time;
+2. warm: the caches filled (the fastest of ``--repeat`` runs). Target: >= 250 labeled frames/s.
+
+It also reports where the time goes: the per-frame stages of the same spec and of urban alone with 1
+worker (in this process), the start-up overhead (the command's wall time outside its generation: imports,
+argument parsing, exit), the pool start-up (two forked workers up and running), the per-process numba
+cache load, and the merge of the shards into one file.
 """
 
 from __future__ import annotations
@@ -40,6 +53,113 @@ def bench_spec(frames: int, sequences: int = 16) -> dict:
     return {"name": f"bench-{frames}", "sequences": [
         {"scene": FAMILIES[i % len(FAMILIES)], "frames": per + (1 if i < extra else 0)}
         for i in range(sequences) if per + (1 if i < extra else 0) > 0]}
+
+
+COMMAND_FAMILIES = ("urban", "roadside", "repetitive-poles", "mobile-objects")
+
+
+def command_spec(frames: int) -> dict:
+    """The mixed spec of the whole-command benchmark: ``frames`` frames of each command family."""
+    return {"name": f"command-{frames}", "sequences": [
+        {"scene": f, "frames": frames, "seed": i + 1} for i, f in enumerate(COMMAND_FAMILIES)]}
+
+
+def run_command(spec: Path, out: Path, workers: int, env: dict) -> dict:
+    """``slamfd generate SPEC --out OUT --workers W`` as a process: wall time, and the generation's own
+    time as the command reports it (``... made in S s``)."""
+    import re
+
+    exe = shutil.which("slamfd")
+    cmd = [exe] if exe else [sys.executable, "-m", "detector.cli"]
+    cmd += ["generate", str(spec), "--out", str(out), "--workers", str(workers), "--no-progress"]
+    if out.exists():
+        out.unlink()
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
+    wall = time.perf_counter() - t0
+    m = re.search(r": (\d+) frames, .* made in ([0-9.]+) s", proc.stdout)
+    frames, inner = int(m.group(1)), float(m.group(2))
+    return {"frames": frames, "wall": wall, "fps": frames / wall, "generation": inner,
+            "outside": wall - inner}
+
+
+def pool_startup(workers: int = 2) -> float:
+    """Seconds for the factory's local pool to fork ``workers`` workers and run a trivial task on each."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from simulator.factory import _worker_init
+
+    t0 = time.perf_counter()
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
+                             initializer=_worker_init, initargs=(None, os.getpid())) as pool:
+        list(pool.map(os.getpid, range(workers)))
+    return time.perf_counter() - t0
+
+
+def numba_load(env: dict) -> float:
+    """Seconds a fresh process spends on its first labeled frame beyond a later one (the numba cache load)."""
+    code = "\n".join([
+        "import time",
+        "from scenes import make_scene",
+        "from simulator.labels import labeled_frames",
+        "scene = make_scene('urban', seed=1, frames=8)",
+        "t0 = time.perf_counter(); list(labeled_frames(scene, 1, 6, 7)); t1 = time.perf_counter()",
+        "list(labeled_frames(scene, 1, 7, 8)); t2 = time.perf_counter()",
+        "print((t1 - t0) - (t2 - t1))",
+    ])
+    out = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def command_bench(frames: int, repeat: int, root: Path) -> dict:
+    """The whole ``slamfd generate`` command, cold and warm, and where its time goes."""
+    import yaml
+
+    from simulator.factory import generate
+
+    spec = root / "command.yaml"
+    spec.write_text(yaml.safe_dump(command_spec(frames), sort_keys=False))
+    cache = root / "fresh-caches"
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache / "numba"), PYTHONPYCACHEPREFIX=str(cache / "pyc"))
+    res = {"load_average": os.getloadavg(), "frames_per_family": frames}
+    res["cold"] = run_command(spec, root / "cold.h5", 2, env)
+    warm = [run_command(spec, root / "warm.h5", 2, env) for _ in range(repeat)]
+    res["warm"] = min(warm, key=lambda r: r["wall"])
+    res["compile_seconds"] = res["cold"]["wall"] - res["warm"]["wall"]
+    res["pool_startup"] = min(pool_startup() for _ in range(3))
+    res["numba_load"] = numba_load(env)
+    stages = {}
+    urban = {"name": "urban", "sequences": [{"scene": "urban", "frames": frames, "seed": 1}]}
+    mixed = command_spec(frames)
+    runs = (("mixed-1w", mixed, 1), ("mixed-2w", mixed, 2), ("urban-1w", urban, 1))
+    for name, sp, workers in runs:
+        out = root / f"{name}.h5"
+        rep = generate(sp, out, workers=workers, progress=False)
+        stages[name] = {"frames": rep.frames, "seconds": rep.seconds, "fps": rep.frames / rep.seconds,
+                        "ms_per_frame": {k: 1e3 * v / rep.frames for k, v in rep.seconds_by_stage.items()},
+                        "merge": rep.seconds_by_stage.get("merge", 0.0)}
+        out.unlink()
+    res["stages"] = stages
+    return res
+
+
+def print_command(res: dict) -> None:
+    c, w = res["cold"], res["warm"]
+    load = ", ".join(f"{v:.2f}" for v in res["load_average"])
+    print(f"slamfd generate (process, 2 workers, one .h5, {w['frames']} frames of "
+          f"{', '.join(COMMAND_FAMILIES)}); load average before {load}")
+    print(f"  warm: {w['fps']:.0f} labeled frames/s ({w['wall']:.2f} s; generation {w['generation']:.2f} s, "
+          f"outside it {w['outside']:.2f} s)  [target >= 250]")
+    print(f"  cold (first run after a fresh install): {c['fps']:.0f} frames/s ({c['wall']:.2f} s); "
+          f"first-run compile time {res['compile_seconds']:.2f} s")
+    print(f"  pool start-up (2 forked workers) {res['pool_startup'] * 1e3:.0f} ms; numba cache load per "
+          f"process {res['numba_load'] * 1e3:.0f} ms")
+    for name, st in res["stages"].items():
+        ms = st["ms_per_frame"]
+        parts = ", ".join(f"{k} {v:.2f}" for k, v in ms.items() if k not in ("label", "merge"))
+        print(f"  {name}: {st['fps']:.0f} frames/s in process; ms/frame (summed over workers): {parts}; "
+              f"merge {st['merge']:.2f} s")
 
 
 def _cpu_seconds() -> float:
@@ -125,8 +245,19 @@ def main(argv=None) -> int:
     ap.add_argument("--rss-frames", type=int, default=100, help="N of the N / 10 N memory runs (100)")
     ap.add_argument("--no-rss", action="store_true", help="skip the memory runs")
     ap.add_argument("--json", type=Path, default=None, help="also write the results to this JSON file")
+    ap.add_argument("--command", action="store_true", help="measure the whole slamfd generate command")
+    ap.add_argument("--command-frames", type=int, default=250, help="frames a family of --command (250)")
     args = ap.parse_args(argv)
     root = Path(tempfile.mkdtemp(prefix="slamfd-bench-"))
+    if args.command:
+        try:
+            res = command_bench(args.command_frames, args.repeat, root)
+        finally:
+            shutil.rmtree(root, ignore_errors=True)
+        print_command(res)
+        if args.json:
+            args.json.write_text(json.dumps(res, indent=1, default=str))
+        return 0
     try:
         run_generate(16, 1, root)  # warm-up: numba compilation and caches, not timed
         res = {"load_average": os.getloadavg(),

@@ -212,6 +212,7 @@ def run_shard(job: ShardJob) -> ShardResult:
     extra = {"profile": profile} if _accepts_profile(labeler) else {}
     frames_iter = labeler(scene, sim_seed(seq.seed), shard.start, shard.stop, rule=rule, **extra)
     for j, (frame, sig) in enumerate(frames_iter):
+        _check_stop()  # a stop signal swallowed by a finalizer (in this process: workers=1)
         k = shard.start + j
         if int(getattr(frame, "index", k)) != k:
             raise SlamfdError(f"labeler gave frame {frame.index} where frame {k} of sequence "
@@ -366,22 +367,28 @@ def _run_local(jobs: list[ShardJob], workers: int, lock_fd: int | None = None) -
             yield run_shard(job)
         return
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures import ProcessPoolExecutor
 
     # fork: the workers start at once with the parent's imports and numba caches loaded
     ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
     pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)) or 1, mp_context=ctx,
                                initializer=_worker_init, initargs=(lock_fd, os.getpid()))
+    from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
 
     futures: list = []
     try:
         futures = [pool.submit(run_shard, job) for job in jobs]
-        for fut in as_completed(futures):
-            try:
-                yield fut.result()
-            except BrokenProcessPool:
-                raise WorkerLost("a worker process died (killed by a signal, or out of memory)") from None
+        pending = set(futures)
+        while pending:
+            done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+            _check_stop()
+            for fut in sorted(done, key=futures.index):
+                try:
+                    result = fut.result()
+                except BrokenProcessPool:
+                    raise WorkerLost("a worker process died (killed by a signal, or out of memory)") from None
+                yield result
     except BaseException:  # a failed shard, a lost worker, Ctrl-C, SIGTERM, or the generator closed early
         _stop_pool(pool, futures)
         raise
@@ -518,27 +525,58 @@ class _Signalled(BaseException):
 _STOP_SIGNALS = (signal.SIGTERM, signal.SIGHUP)
 
 
+#: The stop signal received by the running generation (None: none), see :class:`_stop_signals`.
+_RECEIVED: int | None = None
+
+
 class _stop_signals:
-    """While active (in the main thread): SIGTERM and SIGHUP raise :class:`_Signalled`, and SIGXFSZ is
-    ignored, so a file-size limit gives a write error (reported, resumable) instead of killing us."""
+    """While active (in the main thread): SIGINT raises KeyboardInterrupt and SIGTERM and SIGHUP raise
+    :class:`_Signalled`, and SIGXFSZ is ignored, so a file-size limit gives a write error (reported,
+    resumable) instead of killing us.
+
+    A signal's exception can land in a finalizer or a weakref callback, where Python swallows it ("Exception
+    ignored in ..."): so the signal is also remembered, the swallowed exception is not printed, and
+    :func:`_check_stop` raises it again at the next safe point (each frame, each finished shard, and every
+    half second while the pool works)."""
 
     def __enter__(self):
+        global _RECEIVED
+        _RECEIVED = None
         self._old = {}
         if threading.current_thread() is not threading.main_thread():
             return self
-        for sig in _STOP_SIGNALS:
+        for sig in (signal.SIGINT, *_STOP_SIGNALS):
             self._old[sig] = signal.signal(sig, self._raise)
         if hasattr(signal, "SIGXFSZ"):
             self._old[signal.SIGXFSZ] = signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        self._hook = sys.unraisablehook
+        sys.unraisablehook = self._unraisable
         return self
 
     @staticmethod
     def _raise(signum, frame):
-        raise _Signalled(signum)
+        global _RECEIVED
+        _RECEIVED = signum
+        raise KeyboardInterrupt if signum == signal.SIGINT else _Signalled(signum)
+
+    def _unraisable(self, info) -> None:
+        if _RECEIVED is not None and isinstance(info.exc_value, (KeyboardInterrupt, _Signalled)):
+            return  # raised again by _check_stop
+        self._hook(info)
 
     def __exit__(self, *exc):
+        global _RECEIVED
+        _RECEIVED = None
         for sig, handler in self._old.items():
             signal.signal(sig, handler)
+        if self._old:
+            sys.unraisablehook = self._hook
+
+
+def _check_stop() -> None:
+    """Raise the stop signal received (if any): KeyboardInterrupt for SIGINT, else :class:`_Signalled`."""
+    if _RECEIVED is not None:
+        raise KeyboardInterrupt if _RECEIVED == signal.SIGINT else _Signalled(_RECEIVED)
 
 
 def _out_of_space(err: OSError) -> bool:
@@ -608,6 +646,9 @@ def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, sch
                              labeler, scene_maker, shard_frames, compression, status)
         except (KeyboardInterrupt, _Signalled) as err:
             signum = getattr(err, "signum", signal.SIGINT)
+            finished = _finished(out, status)
+            if finished is not None:  # the signal came after the dataset was complete
+                return finished
             raise GenerationInterrupted(_stopped(out, f"interrupted by {signal.Signals(signum).name}",
                                                  status, spec_or_preset, seed, scale), signum) from None
         except WorkerLost as err:
@@ -620,8 +661,23 @@ def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, sch
                                         scale)) from None
 
 
+def _finished(out: Path, status: dict) -> GenerationReport | None:
+    """The report of a generation whose dataset is complete (a ``.h5`` renamed into place, or a shard
+    directory with its manifest) although a stop signal came: its leftover parts are removed. None when
+    the dataset is not complete."""
+    single = out.suffix.lower() in H5_SUFFIXES
+    if "shards" not in status or not (out.is_file() if single else (out / MANIFEST).is_file()):
+        return None
+    work = out.with_name(out.name + ".parts")
+    if single and work.is_dir():
+        _remove_parts(work, out)
+    return _report(out, status["plan"], status.get("run", 0), status["start"], status.get("stages", {}))
+
+
 def _stopped(out: Path, why: str, status: dict, spec_or_preset, seed, scale) -> str:
     """The one line saying why a generation stopped, what it kept and how to complete it."""
+    if out.suffix.lower() in H5_SUFFIXES and out.is_file():  # renamed into place only when complete
+        return f"{out}: {why}; the dataset {out} is complete"
     work = status.get("work")
     if work is None or not Path(work).is_dir():
         return f"{out}: {why}; nothing was kept, run the command again"
@@ -638,7 +694,7 @@ def _first_line(err: BaseException) -> str:
 
 def _generate(spec_or_preset, out: Path, seed, workers, scheduler, resume, scale, progress, labeler,
               scene_maker, shard_frames, compression, status: dict) -> GenerationReport:
-    start_time = time.perf_counter()
+    start_time = status["start"] = time.perf_counter()
     spec = load_spec(spec_or_preset, seed=seed, scale=scale)
     rule_yaml = parse_rule(spec.label_rule, f"{spec.source}: label_rule").to_yaml()  # with defaults
     state = _state(spec, rule_yaml)
@@ -691,18 +747,20 @@ def _generate(spec_or_preset, out: Path, seed, workers, scheduler, resume, scale
             os.replace(tmp, state_path)
         (work / SHARD_DIR).mkdir(exist_ok=True)
         _remove_temporary(work)
-        shards = plan_shards(spec, shard_frames)
+        shards = status["plan"] = plan_shards(spec, shard_frames)
         status["shards"] = len(shards)
         todo = [s for s in shards if not (work / s.file).exists()]
+        status["run"] = len(todo)
         attrs = {"seed": spec.seed, "spec": state["spec"], "label_rule": rule_yaml}
         jobs = [ShardJob(s, spec.sequences[s.sequence], str(work), attrs, spec.label_rule,
                          f"{spec.source}: label_rule", labeler, scene_maker, compression) for s in todo]
-        stages: dict[str, float] = {}
+        stages: dict[str, float] = status.setdefault("stages", {})
         bar = progress_bar(spec.total_frames, "generate", progress,
                            initial=sum(s.frames for s in shards) - sum(s.frames for s in todo))
         runner = _run_dask(jobs, scheduler) if scheduler is not None else _run_local(jobs, workers, lock.fd)
         try:
             for res in runner:
+                _check_stop()
                 for k, v in res.seconds.items():
                     stages[k] = stages.get(k, 0.0) + v
                 if bar is not None:
@@ -711,6 +769,7 @@ def _generate(spec_or_preset, out: Path, seed, workers, scheduler, resume, scale
             runner.close()  # an interrupted loop stops the pool here, not at garbage collection
             if bar is not None:
                 bar.close()
+        _check_stop()
         t_merge = time.perf_counter()
         _finalize(work, spec, attrs, shards)
         if single:

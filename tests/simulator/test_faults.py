@@ -21,7 +21,7 @@ import yaml
 
 from scenes.errors import DatasetError
 from simulator.dataset import open_dataset
-from simulator.factory import SHARD_DIR, generate
+from simulator.factory import SHARD_DIR, GenerationInterrupted, generate
 
 ROOT = Path(__file__).resolve().parents[2]
 SHARD_FRAMES = 5
@@ -218,3 +218,26 @@ def test_killed_while_removing_the_parts_the_merged_file_stands(reference, spec_
         generate(spec_file, out, shard_frames=SHARD_FRAMES, progress=False)
     report = generate(spec_file, out, resume=True, progress=False)
     assert report.shards_run == 0 and _sha(out) == reference and not parts.parent.exists()
+
+
+def _swallowing_labeler(scene, seed, start, stop, rule=None):
+    """The default labeler, but SIGTERM arrives at frame 2 and its exception is swallowed, as Python does
+    when a signal lands in a finalizer or a weakref callback."""
+    from simulator.labels import labeled_frames
+
+    for k, item in enumerate(labeled_frames(scene, seed, start, stop, rule=rule)):
+        if k == 2:
+            try:
+                os.kill(os.getpid(), signal.SIGTERM)
+                time.sleep(0.01)
+            except BaseException:  # noqa: B036 - what a finalizer does to the signal's exception
+                pass
+        yield item
+
+
+def test_a_stop_signal_swallowed_by_a_finalizer_still_stops_the_generation(spec_file, tmp_path):
+    out = tmp_path / "swallowed"
+    with pytest.raises(GenerationInterrupted, match="interrupted by SIGTERM") as err:
+        generate(spec_file, out, shard_frames=SHARD_FRAMES, labeler=_swallowing_labeler, progress=False)
+    assert err.value.signum == signal.SIGTERM
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL and not (out / "manifest.json").exists()
