@@ -33,6 +33,7 @@ from scenes.errors import InputError
 
 from .backend import Backend, dead_reckoning, run_odometry
 from .displacement import displacement_errors, write_tum
+from .gicp import PAIR_DOWNSAMPLING
 from .metrics import (
     HEADLINE_CM,
     TABLE4_COLUMNS,
@@ -294,10 +295,11 @@ def slam_eval(
     out : output folder (created).
     model : the detector: a model file, ``rules``, or None for the shipped default model.
     backends : backend names (:data:`slam.BACKENDS`).
-    baselines : comparison detectors (``observability``, ``rules`` or model files); their Table IV counts
-        go to ``baselines.csv``.
+    baselines : comparison detectors (``observability``, ``degeneracy@TRAIN[:SPLIT]``, ``rules`` or model
+        files); their Table IV counts go to ``baselines.csv``.
     pair_pairs : consecutive scan pairs timed with the plain small-gicp pair registration.
-    progress : unused by the library beyond ``log``; ``log`` (callable taking a str) reports each stage.
+    progress : show progress bars while descriptors are computed.
+    log : optional callable taking a str: one line at each stage, with the elapsed time.
 
     Returns
     -------
@@ -389,7 +391,7 @@ def slam_eval(
                 "pair_registration": {
                     "pairs": int(len(pair_sec)),
                     "registration": "GICP",
-                    "downsampling": 0.4,
+                    "downsampling": PAIR_DOWNSAMPLING,
                 },
             },
             indent=2,

@@ -139,8 +139,12 @@ def _extruded(xy) -> np.ndarray:
     return pts
 
 
+#: Metres: the downsampling of :func:`pair_registration` (the label matcher's).
+PAIR_DOWNSAMPLING = match.DOWNSAMPLING
+
+
 def pair_registration(
-    target_xy, source_xy, prior_delta=(0.0, 0.0, 0.0), downsampling: float = 0.4
+    target_xy, source_xy, prior_delta=(0.0, 0.0, 0.0), downsampling: float = PAIR_DOWNSAMPLING
 ) -> np.ndarray:
     """One plain small-gicp GICP registration of a scan (N, 2) against another (M, 2).
 

@@ -121,3 +121,12 @@ def test_run_odometry_checks_its_inputs(short_run):
         run_odometry(BACKENDS["kiss-icp"](), scans, odom[:-1], start)
     with pytest.raises(InputError, match="one entry a frame"):
         run_odometry(BACKENDS["kiss-icp"](), scans, odom, start, gate=np.zeros(3, dtype=bool))
+
+
+def test_plain_pair_registration_recovers_the_urban_displacement():
+    from slam.gicp import pair_registration
+
+    scans, odom, start, true = _pair("urban", 1)
+    est = pair_registration(scans[0], scans[1], relative(odom[0], odom[1]))
+    e = relative(true, est)
+    assert np.hypot(e[0], e[1]) < URBAN_TOLERANCE[0] and abs(e[2]) < URBAN_TOLERANCE[1]
