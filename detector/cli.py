@@ -13,8 +13,6 @@ import importlib
 import os
 import sys
 
-from scenes.errors import SlamfdError
-
 #: Modules that contribute subcommands, in the order their commands are listed.
 COMMAND_MODULES = (
     "scenes.commands",
@@ -104,14 +102,14 @@ def main(argv: list[str] | None = None) -> int:
     """Run ``slamfd`` with ``argv`` (default ``sys.argv[1:]``) and return the exit code."""
     import warnings
 
-    from scenes.errors import SlamfdWarning
-
     with warnings.catch_warnings():  # restores the warning display on return
-        warnings.simplefilter("default", SlamfdWarning)
         warnings.showwarning = _show_warning
         argv = sys.argv[1:] if argv is None else list(argv)
         fast = FAST_COMMANDS.get(_command_of(argv))
-        try:
+        try:  # the packages load here (not at import time), so Ctrl-C while they do is one line too
+            from scenes.errors import SlamfdWarning
+
+            warnings.simplefilter("default", SlamfdWarning)
             parser = build_parser((fast,) if fast else COMMAND_MODULES)
             args = parser.parse_args(argv)
         except KeyboardInterrupt:  # Ctrl-C while the packages load: one line, no traceback
@@ -124,6 +122,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args) -> int:
+    from scenes.errors import SlamfdError
+
     try:
         code = args.func(args)
     except BrokenPipeError:

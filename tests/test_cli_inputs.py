@@ -122,3 +122,15 @@ def test_render_a_dataset_frame_with_label_signals_and_decision(tiny, tmp_path, 
     line = _error(capsys, ["render", "tunnel", "--out", str(tmp_path / "no" / "f.png")])
     assert line == f"slamfd render: error: --out {tmp_path / 'no' / 'f.png'}: the folder {tmp_path / 'no'} " \
                    "does not exist"
+
+
+def test_the_entry_point_loads_the_packages_inside_main():
+    # the console script imports detector.cli before calling main(): anything heavy imported there would
+    # print a traceback on Ctrl-C; it must all load inside main(), under its KeyboardInterrupt handler
+    import subprocess
+    import sys
+
+    code = ("import sys, detector.cli; "
+            "print(sorted(m for m in ('scenes', 'simulator', 'numpy') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
