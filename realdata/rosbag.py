@@ -98,6 +98,9 @@ LABEL_FIELDS = ("label", "semantic", "crb_sigma_xy", "crb_sigma_yaw", "ambiguity
 #: ``schema`` of the ``/slamfd/dataset`` record.
 BAG_SCHEMA = "slamfd-bag/1"
 STORAGES = ("mcap", "sqlite3")
+#: rosbag2 format version of exported bags: the oldest the rosbags writer makes (8 or 9), so that the most
+#: ROS 2 releases read them.
+BAG_VERSION = 8
 SCAN_TYPES = (LASER_SCAN, MULTI_ECHO)
 POSE_TYPES = (ODOMETRY, POSE_STAMPED, POSE_COV_STAMPED)
 #: Seconds a frame's bag time is held after the previous frame's when its own time does not increase.
@@ -427,7 +430,7 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
             say(f"{held} frames have a time not after the previous frame's: their bag time is held "
                 f"{MIN_STEP:g} s after it (their frame records keep the dataset's times)")
         twist = _body_twist(fr["odom"], fr["t"])
-        writer = Writer(out, version=Writer.VERSION_LATEST,
+        writer = Writer(out, version=BAG_VERSION,
                         storage_plugin=StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3)
         messages = 0
         carried = 0
