@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 
 pytest.importorskip("rosbags")
 
@@ -169,6 +170,9 @@ def test_bag_info_lists_the_topics_as_ros2_bag_info(dataset, exported):
     assert {k: v[:2] for k, v in info["topics"].items()} == want
     assert info["messages"] == res["messages"] == sum(n for _, n in want.values())
     assert info["storage"] == res["storage"] and info["bytes"] <= res["bytes"]
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["version"] == rosbag.BAG_VERSION == 8 and meta["message_count"] == info["messages"]
+    assert meta["storage_identifier"] == res["storage"]
     text = format_bag_info(info)
     line = "Topic: /scan/front | Type: sensor_msgs/msg/LaserScan | Count: 7 | Serialization Format: cdr"
     assert line in text
