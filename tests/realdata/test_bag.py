@@ -440,4 +440,11 @@ def test_bad_topics_list_the_topics_the_bag_has(tmp_path, capsys):
     assert cli_main(["import-bag", str(tmp_path / "missing.bag"), "--scan", "/s", "--out",
                      str(tmp_path / "x.h5")]) == 2
     assert "no such bag" in capsys.readouterr().err
+    (tmp_path / "junk.bag").write_bytes(b"#ROSBAG V2.0\nnot a bag")
+    assert cli_main(["bag-info", str(tmp_path / "junk.bag")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "junk.bag: not a readable ROS bag" in err[0]
+    info = bag_info(bag)
+    assert info["storage"] == "rosbag1" and info["messages"] == 15
+    assert info["topics"]["/laser_a/scan"] == ("sensor_msgs/msg/LaserScan", 3, "ros1")
     assert not (tmp_path / "x.h5").exists()
