@@ -138,3 +138,14 @@ def test_progress_switch_has_one_name():
     for name, p in choices.items():
         opts = {s for a in p._actions for s in a.option_strings}
         assert not ({"--no-progress", "--progress"} & opts) or "--quiet" in opts, name
+
+
+def test_readme_command_table_lists_every_command_and_its_options():
+    _, choices = _subcommands()
+    rows = dict(re.findall(r"^\| `slamfd ([a-z0-9-]+)([^`]*)` \|", (ROOT / "README.md").read_text(), re.M))
+    assert set(rows) == set(choices), "README command table: commands missing or unknown"
+    for name, usage in rows.items():
+        listed = set(re.findall(r"--[a-z][a-z0-9-]*", usage))
+        longs = [[s for s in a.option_strings if s.startswith("--")][:1] for a in choices[name]._actions]
+        options = {s for names in longs for s in names}
+        assert listed == options - {"--help", "--quiet"}, f"README row of slamfd {name}"
