@@ -427,6 +427,32 @@ def dataset_tables() -> str:
 # -------------------------------------------------------------------------------------------------- CLI
 
 
+def usage_line(name: str, p: argparse.ArgumentParser) -> str:
+    """``slamfd NAME POSITIONALS OPTIONS``, built from the parser's arguments (argparse's own usage text
+    differs between Python versions)."""
+    parts, positionals = [], []
+    for a in p._actions:
+        if isinstance(a, argparse._HelpAction):
+            continue
+        if not a.option_strings:
+            meta = a.metavar or a.dest
+            if isinstance(meta, tuple):
+                meta = " ".join(meta)
+            if a.choices and not a.metavar:
+                meta = "{" + ",".join(map(str, a.choices)) + "}"
+            positionals.append(f"[{meta}]" if a.nargs in ("?", "*") else meta)
+            continue
+        opt = next((o for o in a.option_strings if o.startswith("--")), a.option_strings[0])
+        if a.nargs == 0:
+            text = opt
+        elif a.choices:
+            text = f"{opt} {{{','.join(map(str, a.choices))}}}"
+        else:
+            text = f"{opt} {a.metavar or a.dest.upper()}"
+        parts.append(text if a.required else f"[{text}]")
+    return " ".join(["slamfd", name, *positionals, *parts])
+
+
 def cli_reference() -> str:
     from detector.cli import build_parser
 
@@ -441,9 +467,7 @@ def cli_reference() -> str:
     ]
     for name, p in sub.choices.items():
         out.append(f"### slamfd {name}\n\n")
-        usage = " ".join(p.format_usage().split())
-        usage = usage.replace("usage: ", "", 1)
-        out.append(f"```text\n{usage}\n```\n\n")
+        out.append(f"```text\n{usage_line(name, p)}\n```\n\n")
         if p.description:
             out.append(" ".join(p.description.split()) + "\n\n")
         rows = []
