@@ -29,6 +29,7 @@ import difflib
 import math
 import re
 import warnings
+from collections.abc import Hashable
 from pathlib import Path
 
 import numpy as np
@@ -84,6 +85,11 @@ class _Loader(yaml.SafeLoader):
         seen = set()
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=deep)
+            if not isinstance(key, Hashable):  # [a]: 1 (PyYAML's own check comes after ours)
+                raise yaml.constructor.ConstructorError(
+                    "while reading a mapping", node.start_mark, f"found a key that is a {type(key).__name__}",
+                    key_node.start_mark,
+                )
             if key in seen:
                 raise yaml.constructor.ConstructorError(
                     "while reading a mapping", node.start_mark, f"found duplicate key {key!r}",
@@ -204,7 +210,7 @@ class _Reader:
         return pts
 
     def choice(self, value, path: str, valid) -> str:
-        if value not in valid:
+        if not isinstance(value, str) or value not in valid:
             raise self.error(path, value, f"must be one of {', '.join(sorted(valid))}")
         return value
 

@@ -476,6 +476,42 @@ def _check_manifest(doc, manifest: Path) -> None:
                            f"and a 'frames' count")
 
 
+#: Manifests of this revision and later always carry their digest (older ones may not).
+DIGEST_SINCE = 2
+
+
+def _agree(doc: dict, parts: list, manifest: Path) -> None:
+    """Check a manifest against its shard files (whose metadata their own digests protect): the root
+    attributes, each sequence row, and the parts in dataset order, each sequence's frames covered once."""
+    bad = f"{manifest}: corrupt manifest"
+    if DIGEST_ATTR not in doc and dataset_revision(doc) >= DIGEST_SINCE:
+        raise DatasetError(f"{bad}: it has no digest")
+    following: dict[int, int] = {}
+    last_seq = -1
+    for entry, part in zip(doc["parts"], parts, strict=True):
+        a = part.file.attrs
+        for key in ("seed", "spec", "label_rule", REVISION_ATTR):
+            if key in a and _attr(a[key]) != doc.get(key, 0 if key == REVISION_ATTR else None):
+                raise DatasetError(f"{bad}: its {key!r} differs from that of {part.path.name}")
+        if not all(k in a for k in ("shard_sequence", "shard_start", "shard_stop")):
+            continue  # a shard of an older factory
+        seq, start, stop = int(a["shard_sequence"]), int(a["shard_start"]), int(a["shard_stop"])
+        if (entry.get("sequence"), entry.get("start"), entry.get("stop")) != (seq, start, stop):
+            raise DatasetError(f"{bad}: its entry of {part.path.name} names other frames than the file holds")
+        if seq < last_seq or following.get(seq, 0) != start or not 0 <= seq < len(doc["sequences"]):
+            raise DatasetError(f"{bad}: the parts are not in dataset order ({part.path.name})")
+        row = _read_sequences(part.file["sequences"])[0] if "sequences" in part.file else None
+        mine = doc["sequences"][seq]
+        if row is not None and any(str(mine.get(c, "")) != str(row[c]) for c in SEQUENCE_STR_COLUMNS) or (
+                row is not None and any(mine.get(c) != row[c] for c in SEQUENCE_INT_COLUMNS)):
+            raise DatasetError(f"{bad}: its sequence {seq} differs from that of {part.path.name}")
+        following[seq], last_seq = stop, seq
+    for seq, stop in following.items():
+        frames = doc["sequences"][seq].get("frames")
+        if isinstance(frames, int) and stop != frames:
+            raise DatasetError(f"{bad}: sequence {seq} has {frames} frames, but its parts end at {stop}")
+
+
 def dataset_revision(attrs: Mapping, where=None) -> int:
     """The dataset revision of root attributes ``attrs`` (0 when they have none, written before it existed).
 
@@ -655,6 +691,7 @@ class Dataset:
                                            f"says {entry['frames']}")
                     self._parts.append(part)
                     f0, b0 = f0 + part.frames, b0 + part.beams
+                _agree(doc, self._parts, manifest)
             except BaseException:
                 self.close()
                 raise
@@ -826,6 +863,41 @@ class Dataset:
             write_manifest(self.path, {"seed": doc["seed"], "spec": doc["spec"], "label_rule": rule_yaml,
                                        REVISION_ATTR: dataset_revision(doc)}, doc["sequences"], doc["parts"])
         self.frames._invalidate("label")
+
+    def write_signals(self, signals: Mapping, labels: np.ndarray, rule_yaml: str,
+                      attrs: Mapping | None = None) -> None:
+        """Replace the stored label signals (:data:`SIGNALS`: ``crb_sigma_xy`` (F,), ``crb_sigma_yaw``
+        (F,), ``ambiguity`` (F,), ``match_error`` (F, 2)), the labels and the ``label_rule`` attribute, and
+        set the root attributes ``attrs`` (for example where the signals come from)."""
+        self._require_append()
+        if self.path.is_dir():
+            raise DatasetError(f"{self.path}: new label signals are written into one .h5 file; merge the "
+                               f"shard directory first")
+        F = len(self)
+        arrays = {}
+        for k in SIGNALS:
+            shape = (F, 2) if k == "match_error" else (F,)
+            arrays[k] = np.asarray(signals[k], dtype=np.float64)
+            if arrays[k].shape != shape:
+                raise ValueError(f"signal {k} must have shape {shape}, but had shape {arrays[k].shape}")
+        labels = np.asarray(labels, dtype=np.int8)
+        if labels.shape != (F,):
+            raise ValueError(f"labels must have shape ({F},), but had shape {labels.shape}")
+        for part in self._parts:
+            rows = slice(part.frame0, part.frame0 + part.frames)
+            for k, v in arrays.items():
+                part.file[f"frames/{k}"][...] = v[rows]
+            part.file["frames/label"][...] = labels[rows]
+            part.file.attrs["label_rule"] = rule_yaml
+            for key, value in (attrs or {}).items():
+                part.file.attrs[key] = value
+            if DIGEST_ATTR in part.file.attrs:
+                seal(part.file)
+            part.file.flush()
+        self.attrs["label_rule"] = rule_yaml
+        self.attrs.update(dict(attrs or {}))
+        for k in (*SIGNALS, *SIGNAL_UNITS, "label"):
+            self.frames._invalidate(k)
 
     def write_descriptors(self, values: np.ndarray, names, config_yaml: str) -> None:
         """Store the detector's descriptors: ``/descriptors/values`` (F, D) with ``names`` and ``config``.

@@ -404,3 +404,42 @@ def test_shard_directory_manifest_missing_or_corrupt(made, data, tmp_path_factor
     else:
         (bad / MANIFEST).write_text(json.dumps(data.draw(mutated(_manifest_doc(src)))))
     _run(f"manifest-{op}", lambda: _everything(bad), _dataset_check(original))
+
+
+# ------------------------------------------------------------------------------------- found by the campaign
+
+@pytest.mark.parametrize("text", [
+    "name: x\nstatic:\n  - {type: circle, center: [0, 5], radius: 0.2, kind: [1]}\n",
+    "name: x\nstatic:\n  - {type: [polyline], points: [[0, 5], [10, 5]]}\n",
+    "name: x\ntrajectory: {type: [line], start: [0, 0, 0], speed: 10.0, frames: 5}\n",
+    "[a]: 1\n",
+])
+def test_scene_yaml_found_by_the_campaign(text, tmp_path):
+    """Inputs the 300-a-surface campaign found raising TypeError (a list where a name or a key belongs)."""
+    with pytest.raises(SlamfdError) as err:
+        _load_text(text, tmp_path)
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("change", ["seed", "order", "frames", "sequence"])
+def test_a_manifest_without_its_digest_is_checked_against_its_shards(made, change, tmp_path):
+    """The campaign's two 'lost' manifests had lost their digest too: the shards' own metadata decides."""
+    from simulator.dataset import DIGEST_ATTR, REVISION_ATTR
+
+    src, _ = made["dir"]
+    bad = tmp_path / "dir"
+    shutil.copytree(src, bad)
+    doc = _manifest_doc(src)
+    doc.pop(DIGEST_ATTR)
+    doc.pop(REVISION_ATTR)  # as an old manifest, which need not have a digest
+    if change == "seed":
+        doc["seed"] += 1
+    elif change == "order":
+        doc["parts"][0], doc["parts"][1] = doc["parts"][1], doc["parts"][0]
+    elif change == "frames":
+        doc["sequences"][0]["frames"] += 1
+    else:
+        doc["sequences"][1]["name"] = "renamed"
+    (bad / MANIFEST).write_text(json.dumps(doc))
+    with pytest.raises(SlamfdError, match="corrupt manifest"):
+        open_dataset(bad)
