@@ -219,7 +219,8 @@ def load_spec(spec_or_preset, seed: int | None = None, scale: float = 1.0) -> Da
         elif path.suffix in (".yaml", ".yml") or path.parent != Path("."):
             raise SpecError(f"{text}: no such spec file")
         else:
-            raise SpecError(f"{text!r} is neither a spec file nor a preset; presets: {', '.join(presets())}")
+            raise SpecError(f"{text!r} is neither a spec file nor a preset; {did_you_mean(text, presets())}"
+                            f"presets: {', '.join(presets())}")
     source = f"preset:{path.stem}" if path.parent == PRESET_DIR else str(path)
     try:
         doc = yaml.safe_load(path.read_text())
