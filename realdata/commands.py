@@ -1,5 +1,6 @@
 """``slamfd import-carmen``: a real CARMEN log into a dataset file, a thin handler over
-:func:`realdata.importer.import_carmen`."""
+:func:`realdata.importer.import_carmen`; ``slamfd label-as-log``: a simulated dataset labeled the way a
+real log is (:func:`realdata.aslog.label_as_log`)."""
 
 from __future__ import annotations
 
@@ -71,8 +72,35 @@ def _import(args: argparse.Namespace) -> int:
     return 0
 
 
+def _label_as_log(args: argparse.Namespace) -> int:
+    from .aslog import label_as_log
+
+    t0 = time.perf_counter()
+    r = label_as_log(args.dataset, args.out, force=args.force, progress=not args.quiet)
+    print(f"{r['out']}: {r['frames']} frames labeled as a real log: {r['failure']} failure, "
+          f"{r['changed']} labels changed from {args.dataset}; {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
 def register(subparsers) -> None:
-    """Add ``import-carmen`` to the ``slamfd`` subcommands."""
+    """Add ``import-carmen`` and ``label-as-log`` to the ``slamfd`` subcommands."""
+    p = subparsers.add_parser(
+        "label-as-log",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        help="copy a dataset with the label signals a real log gets (to train for real logs)",
+        description="Write a copy of DATASET whose label signals are computed as import-carmen computes a "
+                    "real "
+                    "log's: each sequence taken as a log, its true poses as the corrected poses and its "
+                    "odometry as the odometry; crb from normals estimated on the scan, ambiguity over the "
+                    "robot prior window, match by small-gicp with indoor voxels. The dataset's label rule "
+                    "decides them. Train on the copy for the failures the real labels count.",
+    )
+    p.add_argument("dataset", metavar="DATASET", help="a dataset .h5 file (simulated or imported)")
+    p.add_argument("--out", required=True, metavar="OUT.h5", help="the new dataset file")
+    p.add_argument("--force", action="store_true", help="replace OUT if it exists")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_label_as_log)
+
     p = subparsers.add_parser(
         "import-carmen",
         help="import a real CARMEN laser log as a dataset file (frames, returns, rig)",

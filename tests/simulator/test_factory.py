@@ -275,8 +275,9 @@ def test_plan_shards_covers_every_frame_once():
 
 
 def test_presets_are_sized_like_table_1():
-    assert presets() == ("amsterdam", "fd", "indoor", "kitti01", "mixed", "plaisir")
-    sizes = {name: load_spec(name).total_frames for name in presets() if name not in ("mixed", "indoor")}
+    assert presets() == ("amsterdam", "fd", "indoor", "indoor-logs", "kitti01", "mixed", "plaisir")
+    sizes = {name: load_spec(name).total_frames for name in presets()
+             if name not in ("mixed", "indoor", "indoor-logs")}
     assert sizes == {"fd": 18971, "plaisir": 20501, "amsterdam": 15911, "kitti01": 1101}
     assert [s.scene for s in load_spec("plaisir").sequences] == ["plaisir-like"]
     assert [s.scene for s in load_spec("amsterdam").sequences] == ["amsterdam-like"]
@@ -347,3 +348,27 @@ def test_fd_preset_splits_environments_four_fifths_one_fifth():
     assert {s.scene for s in test} == families  # every kind of environment is tested
     small = load_spec("fd", scale=0.001)
     assert all(s.frames >= 1 for s in small.sequences) and small.total_frames == len(fd.sequences)
+
+
+def test_indoor_logs_preset_scans_every_0_67_m_with_a_logged_robots_odometry(tmp_path):
+    from simulator.dataset import open_dataset
+    from simulator.factory import generate
+    from simulator.match import relative
+
+    spec, indoor = load_spec("indoor-logs"), load_spec("indoor")
+    assert [s.scene for s in spec.sequences] == [s.scene for s in indoor.sequences]
+    assert [s.split for s in spec.sequences] == [s.split for s in indoor.sequences]
+    others = {s.seed for name in presets() if name != "indoor-logs" for s in load_spec(name).sequences}
+    assert not {s.seed for s in spec.sequences} & others
+    out = tmp_path / "logs.h5"
+    generate(load_spec("indoor-logs", scale=3 / 40), out, progress=False)   # 3 frames a sequence
+    with open_dataset(out) as ds:
+        pose, odom, t = (np.asarray(ds.frames[c]) for c in ("pose", "odom", "t"))
+        seq = np.asarray(ds.frames["sequence"])
+    same = seq[1:] == seq[:-1]
+    np.testing.assert_allclose(np.diff(t)[same], 1 / 1.5)
+    steps = np.hypot(*np.diff(pose[:, :2], axis=0).T)[same]
+    np.testing.assert_allclose(steps, 1.0 / 1.5, rtol=2e-4)   # 1 m/s, one scan every 0.67 m (chords of arcs)
+    yaw_err = [relative(odom[k - 1], odom[k])[2] - relative(pose[k - 1], pose[k])[2]
+               for k in np.flatnonzero(same) + 1]
+    assert 0.02 < np.std(yaw_err) < 0.1   # 0.086 rad a metre over 0.67 m: 0.057 rad

@@ -1,0 +1,76 @@
+"""``slamfd label-as-log``: a simulated dataset labeled the way a real log is (realdata/aslog.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from detector.cli import main
+from realdata.aslog import LABEL_SOURCE, LABEL_SOURCE_ATTR, label_as_log
+from realdata.labels import RealLabelConfig, label_signals
+from simulator.dataset import open_dataset
+from simulator.factory import generate
+from simulator.labels import default_rule
+
+SPEC = {
+    "name": "aslog",
+    "seed": 12,
+    "sequences": [
+        {"scene": "corridor", "frames": 6, "name": "corridor", "sensor": {"profile": "sick-lms", "rate": 1.5},
+         "platform": "indoor-robot"},
+        {"scene": "office", "frames": 6, "name": "office", "sensor": {"profile": "sick-lms", "rate": 1.5},
+         "platform": "indoor-robot"},
+    ],
+}
+
+
+@pytest.fixture(scope="module")
+def sim(tmp_path_factory):
+    path = tmp_path_factory.mktemp("aslog") / "sim.h5"
+    generate(SPEC, path, progress=False)
+    return path
+
+
+def _table(path):
+    with open_dataset(path) as ds:
+        return {c: np.asarray(ds.frames[c]).copy() for c in ds.frames}, dict(ds.attrs), ds.n_beams
+
+
+def test_the_copy_holds_the_signals_of_the_log_labeler_and_the_rest_unchanged(sim, tmp_path):
+    out = tmp_path / "log.h5"
+    r = label_as_log(sim, out)
+    src, _, beams = _table(sim)
+    got, attrs, beams_out = _table(out)
+    assert r["frames"] == 12 and beams_out == beams
+    with open_dataset(sim) as ds:   # the log labeler run by hand, sequence by sequence
+        scans = [np.asarray(xy, dtype=np.float64) for _, b in ds.iter_scans(batch=64) for xy in b]
+        origin = np.asarray(ds.sensors["mount_poses"])[0, :2]
+    for s in (0, 1):
+        rows = np.flatnonzero(src["sequence"] == s)
+        want = label_signals([scans[k] for k in rows], src["pose"][rows], src["odom"][rows], src["t"][rows],
+                             RealLabelConfig(), origin)
+        for k, v in want.items():
+            np.testing.assert_array_equal(got[k][rows], v, err_msg=k)
+    with open_dataset(out) as ds:
+        np.testing.assert_array_equal(got["label"], default_rule().apply(ds.signals))
+    assert r["failure"] == int(np.sum(got["label"] == -1))
+    assert r["changed"] == int(np.sum(got["label"] != src["label"]))
+    for c in ("pose", "odom", "t", "sequence", "beam_offset"):
+        np.testing.assert_array_equal(got[c], src[c])
+    assert attrs[LABEL_SOURCE_ATTR] == LABEL_SOURCE and "map_distance" in attrs["real_label_config"]
+    assert np.isnan(got["ambiguity"][0]) and np.isnan(got["ambiguity"][6])   # each sequence starts anew
+    _, src_attrs, _ = _table(sim)
+    assert LABEL_SOURCE_ATTR not in src_attrs   # the source is not touched
+
+
+def test_the_command_refuses_an_existing_output_and_a_missing_dataset(sim, tmp_path, capsys):
+    out = tmp_path / "log.h5"
+    assert main(["label-as-log", str(sim), "--out", str(out), "--quiet"]) == 0
+    assert f"{out}: 12 frames labeled as a real log" in capsys.readouterr().out
+    assert main(["label-as-log", str(sim), "--out", str(out), "--quiet"]) == 2
+    assert "exists; pass --force" in capsys.readouterr().err
+    assert main(["label-as-log", str(tmp_path / "none.h5"), "--out", str(tmp_path / "x.h5")]) == 2
+    assert "no such dataset file" in capsys.readouterr().err
+    assert main(["label-as-log", str(sim), "--out", str(sim), "--force"]) == 2
+    assert "must be a new file" in capsys.readouterr().err
+    assert not list(tmp_path.glob(".*tmp*"))
