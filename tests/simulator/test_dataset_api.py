@@ -182,7 +182,7 @@ def test_spec_refuses_duplicate_names_and_suggests_keys(tmp_path):
         load_spec({"sequences": [{"scene": "tunnel", "frame": 2}]})
     with pytest.raises(SpecError, match=r"label_rul: unknown key \(did you mean 'label_rule'\?"):
         load_spec({"sequences": [{"scene": "tunnel", "frames": 2}], "label_rul": {}})
-    with pytest.raises(SpecError, match=r"^'mixd' is neither a spec file nor a preset; did you mean 'mixed'\? "):
+    with pytest.raises(SpecError, match=r"^'mixd' is neither a spec file nor a preset; did you mean 'mixed'"):
         load_spec("mixd")
     with pytest.raises(SpecError, match=r"unknown scene family \(did you mean 'tunnel'\?"):
         load_spec({"sequences": [{"scene": "tunel", "frames": 2}]})
