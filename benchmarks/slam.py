@@ -59,6 +59,7 @@ def main() -> None:
             odom=frames.odom[:n],
             first=frames.first[:n],
             scans=frames.scans[:n],
+            family=None if frames.family is None else frames.family[:n],
         )
     print(f"{len(frames.t)} frames, {np.mean([len(s) for s in frames.scans]):.0f} returns a frame")
     print(f"{'':34s} {'mean ms':>8s} {'median ms':>10s} {'aberrant@15cm':>14s} {'APE m':>8s}")

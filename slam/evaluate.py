@@ -47,6 +47,16 @@ from .metrics import (
 
 #: Comparison detectors run by default (they need no training): the physics baseline of Censi's bound.
 DEFAULT_BASELINES: tuple[str, ...] = ("observability",)
+#: Columns of ``by_family.csv``: per backend and family (circuit section), frame counts at 15 cm.
+BY_FAMILY_COLUMNS: tuple[str, ...] = (
+    "backend",
+    "family",
+    "frames",
+    "flagged",
+    "kept",
+    f"aberrant_{HEADLINE_CM}cm",
+    f"aberrant_kept_{HEADLINE_CM}cm",
+)
 #: Consecutive scan pairs timed with the plain small-gicp pair registration (spread over the dataset).
 PAIR_TIMING_PAIRS = 200
 
@@ -61,6 +71,7 @@ class Sequence:
         wheel-odometry poses, world frame.
     first : (F,) bool, True on the first frame of each sequence.
     scans : list of F arrays (N_k, 2) float64, metres, vehicle frame.
+    family : (F,) str, the family (circuit section) of every frame, or None.
     """
 
     t: np.ndarray
@@ -68,6 +79,7 @@ class Sequence:
     odom: np.ndarray
     first: np.ndarray
     scans: list
+    family: np.ndarray | None = None
 
 
 def load_frames(path) -> Sequence:
@@ -79,13 +91,14 @@ def load_frames(path) -> Sequence:
         pose = np.asarray(ds.frames["pose"], dtype=np.float64)
         odom = np.asarray(ds.frames["odom"], dtype=np.float64)
         seq = np.asarray(ds.frames["sequence"], dtype=np.int64)
+        family = np.array([str(f) for f in ds.frames["family"]]) if "family" in ds.frames else None
         scans = []
         for _, batch in ds.iter_scans(batch=512):
             scans += [np.asarray(s, dtype=np.float64) for s in batch]
     if len(t) < 2:
         raise InputError(f"{path}: slam-eval needs at least 2 frames, but the dataset has {len(t)}")
     first = np.r_[True, seq[1:] != seq[:-1]]
-    return Sequence(_one_clock(t, first), pose, odom, first, scans)
+    return Sequence(_one_clock(t, first), pose, odom, first, scans, family)
 
 
 def _one_clock(t, first) -> np.ndarray:
@@ -493,7 +506,25 @@ def _write_tables(out, det, comps, results, frames, keep) -> None:
         th, kept, ab = kept_curve(r.errors, det.score, frames.first)
         rows += [[r.name, _g(float(a)), int(b), int(c)] for a, b, c in zip(th, kept, ab, strict=True)]
     _csv(out / "curve.csv", ("backend", "threshold", "kept", f"aberrant_kept_{HEADLINE_CM}cm"), rows)
-    header = ["frame", "decision", "score", "kept"]
+    fam = frames.family if frames.family is not None else np.full(len(keep), "")
+    rows = []
+    for r in results:
+        ab = np.nan_to_num(r.errors[:, 0]) > HEADLINE_CM / 100.0
+        for f in dict.fromkeys(fam.tolist()):
+            m = fam == f
+            rows.append(
+                [
+                    r.name,
+                    f,
+                    int(m.sum()),
+                    int((det.decision[m] == -1).sum()),
+                    int(keep[m].sum()),
+                    int(ab[m].sum()),
+                    int((ab & keep)[m].sum()),
+                ]
+            )
+    _csv(out / "by_family.csv", BY_FAMILY_COLUMNS, rows)
+    header = ["frame", "family", "decision", "score", "kept"]
     for r in results:
         header += [
             f"{r.name}_translation",
@@ -503,7 +534,7 @@ def _write_tables(out, det, comps, results, frames, keep) -> None:
         ]
     body = []
     for k in range(len(keep)):
-        row = [k, int(det.decision[k]), _g(float(det.score[k])), int(keep[k])]
+        row = [k, fam[k], int(det.decision[k]), _g(float(det.score[k])), int(keep[k])]
         for r in results:
             row += [_g(float(v)) for v in (*r.errors[k], *r.gated_errors[k])]
         body.append(row)
@@ -593,6 +624,18 @@ def _report(out, summary, results, comps) -> None:
                 ["tolerance (cm)", "aberrant", "dropped", "precision", "recall"],
                 [[p["tolerance_cm"], p["aberrant"], p["dropped"], p["precision"], p["recall"]] for p in r.pr],
                 files=("precision_recall.csv",),
+            ),
+        )
+    with open(out / "by_family.csv", newline="") as fh:
+        fam_rows = list(csv.reader(fh))[1:]
+    if fam_rows:
+        rep.add(
+            "By section",
+            Table(
+                f"Flagged, kept and aberrant ({HEADLINE_CM} cm) frames per family",
+                ["backend", "family", "frames", "flagged", "kept", "aberrant", "aberrant kept"],
+                fam_rows,
+                files=("by_family.csv",),
             ),
         )
     if comps:

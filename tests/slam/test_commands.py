@@ -176,3 +176,20 @@ def test_unknown_backend_is_refused_by_the_parser(capsys):
     with pytest.raises(SystemExit) as exc:
         main(["slam-eval", "x.h5", "--out", "y", "--backend", "pml"])
     assert exc.value.code == 2 and "invalid choice: 'pml'" in capsys.readouterr().err
+
+
+def test_by_family_counts_match_a_recount(evaluated):
+    _, out = evaluated
+    frames = _rows(out / "errors.csv")
+    rows = _rows(out / "by_family.csv")
+    assert [(r["backend"], r["family"]) for r in rows] == [
+        (b, f) for b in ("kiss-icp", "small-gicp") for f in ("urban", "parallel-walls")
+    ]
+    for r in rows:
+        mine = [f for f in frames if f["family"] == r["family"]]
+        bad = [f for f in mine if float(f[f"{r['backend']}_translation"] or "nan") > 0.15]
+        assert int(r["frames"]) == len(mine) == (14 if r["family"] == "urban" else 12)
+        assert int(r["flagged"]) == sum(f["decision"] == "-1" for f in mine)
+        assert int(r["kept"]) == sum(f["kept"] == "1" for f in mine)
+        assert int(r["aberrant_15cm"]) == len(bad)
+        assert int(r["aberrant_kept_15cm"]) == sum(f["kept"] == "1" for f in bad)
