@@ -76,7 +76,7 @@ def _predict(args) -> int:
         raise InputError(
             f"predict takes [METHOD_OR_MODEL] DATASET, but was given {len(positional)} arguments"
         )
-    model = resolve_model(model_arg)
+    model = resolve_model(model_arg, dataset=dataset if model_arg is None else None)
     pred = predict_dataset(dataset, model, progress=not args.quiet)
     pred.write_csv(args.out)
     flagged = int((pred.decision == -1).sum())
@@ -106,12 +106,13 @@ def _evaluate(args) -> int:
 
 
 def _train_default(args) -> int:
-    from .predict import DEFAULT_MODEL, train_default_model
+    from .predict import DEFAULT_MODEL, DEFAULT_SCANNER_MODEL, train_default_model
 
     log = None if args.quiet else (lambda m: print(m, file=sys.stderr))
-    out = args.out or DEFAULT_MODEL
+    out = args.out or (DEFAULT_SCANNER_MODEL if args.scanner else DEFAULT_MODEL)
     model = train_default_model(
-        args.data, out, scale=args.scale, workers=args.workers, progress=not args.quiet, log=log
+        args.data, out, scale=args.scale, workers=args.workers, progress=not args.quiet, log=log,
+        scanner=args.scanner,
     )
     print(
         f"{out}: {model.method} trained on {model.trained_on['frames']} frames of {model.trained_on['name']}"
@@ -213,6 +214,12 @@ def register(subparsers) -> None:
         "model file).",
     )
     p.add_argument("--data", default="slamfd-data", metavar="DIR", help="folder for the generated dataset")
+    p.add_argument(
+        "--scanner",
+        action="store_true",
+        help="remake the single-scanner default model instead (preset 'indoor-logs' labeled as a real log, "
+        "forest on the transfer columns), the one predict uses for a dataset seen by one scanner",
+    )
     p.add_argument("--scale", type=float, default=None, metavar="F", help="shrink the training mix")
     p.add_argument("--workers", type=int, default=2, metavar="W", help="generation worker processes")
     p.add_argument(

@@ -25,6 +25,13 @@ from .modelfile import Model, load_model, package_version
 DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "data" / "default-model.skops"
 #: How the default model is made: ``slamfd train-default`` runs exactly this recipe.
 DEFAULT_RECIPE = {"preset": "mixed", "scale": 1.0, "seed": None, "split": "train", "method": "adaboost"}
+#: The default model of a dataset seen by ONE scanner (an imported robot log, a user's own 2D lidar): the
+#: car model above reads a 180-beam scan as a sparse, failing car scene and flags nearly every frame.
+DEFAULT_SCANNER_MODEL = DEFAULT_MODEL.with_name("default-scanner-model.skops")
+#: How the single-scanner default model is made (``slamfd train-default --scanner``): the indoor-logs
+#: preset labeled as a real log (:func:`realdata.aslog.label_as_log`), the transfer columns.
+DEFAULT_SCANNER_RECIPE = {"preset": "indoor-logs", "scale": 1.0, "seed": None, "split": "train",
+                          "method": "forest", "columns": "transfer", "label_as_log": True}
 #: Columns of the CSV that ``slamfd predict`` writes (one home for them).
 PREDICTION_COLUMNS = ("frame", "decision", "score")
 
@@ -40,15 +47,34 @@ def rules_model() -> Model:
     )
 
 
-def resolve_model(method_or_model=None) -> Model:
-    """A model from a model file path, the method name ``rules``, or None for the shipped default model."""
+def single_scanner(dataset) -> bool:
+    """Whether the dataset at ``dataset`` is seen by one scanner (its rig has one sensor)."""
+    from simulator.dataset import open_dataset
+
+    with open_dataset(dataset) as ds:
+        try:
+            return len(np.asarray(ds.sensors.get("mount_poses"), dtype=np.float64).reshape(-1, 3)) == 1
+        except (TypeError, ValueError):
+            return False
+
+
+def default_model_path(dataset=None) -> Path:
+    """The shipped default model for ``dataset``: :data:`DEFAULT_SCANNER_MODEL` for a single-scanner
+    dataset, :data:`DEFAULT_MODEL` (the car rig's) otherwise or when no dataset is given."""
+    return DEFAULT_SCANNER_MODEL if dataset is not None and single_scanner(dataset) else DEFAULT_MODEL
+
+
+def resolve_model(method_or_model=None, dataset=None) -> Model:
+    """A model from a model file path, the method name ``rules``, or None for the shipped default model
+    (the one for ``dataset``'s rig when a dataset is given: :func:`default_model_path`)."""
     if method_or_model is None:
-        if not DEFAULT_MODEL.is_file():
+        path = default_model_path(dataset)
+        if not path.is_file():
             raise InputError(
-                f"the default model {DEFAULT_MODEL} is missing from this installation; give a "
+                f"the default model {path} is missing from this installation; give a "
                 f"model file (slamfd train) or the method 'rules'"
             )
-        return load_model(DEFAULT_MODEL)
+        return load_model(path)
     text = str(method_or_model)
     if text == "rules":
         return rules_model()
@@ -114,21 +140,30 @@ def predict_dataset(path, model: Model, progress: bool = False) -> Predictions:
 
 
 def train_default_model(
-    data_dir, out=DEFAULT_MODEL, scale: float | None = None, workers: int = 1, progress: bool = True, log=None
+    data_dir, out=None, scale: float | None = None, workers: int = 1, progress: bool = True, log=None,
+    scanner: bool = False,
 ) -> Model:
-    """Train the default model by :data:`DEFAULT_RECIPE` (at ``scale`` if given) and save it to ``out``."""
+    """Train the default model by :data:`DEFAULT_RECIPE` (or, with ``scanner``, the single-scanner one by
+    :data:`DEFAULT_SCANNER_RECIPE`), at ``scale`` if given, and save it to ``out``."""
     from ..experiments.paper import ensure_dataset
     from .data import load_learning_set
     from .modelfile import save_model
     from .train import fit_method
 
-    r = dict(DEFAULT_RECIPE)
+    r = dict(DEFAULT_SCANNER_RECIPE if scanner else DEFAULT_RECIPE)
     if scale is not None:
         r["scale"] = float(scale)
     path = ensure_dataset(r["preset"], data_dir, r["scale"], r["seed"], workers, progress, log=log)
-    ls = load_learning_set(path).of_split(r["split"])
+    if r.get("label_as_log"):
+        from realdata.aslog import label_as_log
+
+        logged = path.with_name(f"{path.stem}-aslog{path.suffix}")
+        if not logged.exists() or logged.stat().st_mtime < path.stat().st_mtime:
+            label_as_log(path, logged, force=True, progress=progress)
+        path = logged
+    ls = load_learning_set(path, columns=r.get("columns")).of_split(r["split"])
     model = fit_method(ls, r["method"])
     model.trained_on["recipe"] = r
     model.trained_on["path"] = path.name  # not this machine's folder: the recipe says how to remake it
-    save_model(model, out)
+    save_model(model, out or (DEFAULT_SCANNER_MODEL if scanner else DEFAULT_MODEL))
     return model
