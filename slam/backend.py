@@ -51,6 +51,8 @@ class Backend(ABC):
     """
 
     name: str = ""
+    #: The frozen config dataclass the backend takes.
+    config_type: type = object
 
     def __init__(self, config):
         self.config = config
@@ -68,6 +70,25 @@ class Backend(ABC):
     def describe(self) -> dict:
         """The backend's name and its config as plain data (written beside the results)."""
         return {"backend": self.name, **asdict(self.config)}
+
+
+def config_from_dict(config_type, values, where: str = "config"):
+    """A backend config from plain data (``values``, a mapping of field names to values); an unknown
+    field is an error that lists the valid ones."""
+    if values is None:
+        return config_type()
+    if not isinstance(values, dict):
+        raise InputError(f"{where}: should be a mapping of {config_type.__name__} fields, but was {values!r}")
+    names = [f.name for f in fields(config_type)]
+    unknown = [k for k in values if k not in names]
+    if unknown:
+        raise InputError(
+            f"{where}: unknown field {unknown[0]!r}; {config_type.__name__} fields: {', '.join(names)}"
+        )
+    try:
+        return config_type(**values)
+    except InputError as err:
+        raise InputError(f"{where}: {err}") from None
 
 
 def planar(T) -> np.ndarray:

@@ -17,7 +17,15 @@ def _slam_eval(args) -> int:
     backends = args.backend or list(BACKENDS)
     baselines = DEFAULT_BASELINES if args.baseline is None else tuple(b for b in args.baseline if b != "none")
     log = None if args.quiet else (lambda s: print(s, file=sys.stderr, flush=True))
-    s = slam_eval(args.dataset, args.out, model=args.model, backends=backends, baselines=baselines, log=log)
+    s = slam_eval(
+        args.dataset,
+        args.out,
+        model=args.model,
+        backends=backends,
+        baselines=baselines,
+        backend_config=args.config,
+        log=log,
+    )
     for name, b in s["backends"].items():
         h = next(r for r in b["table4"] if r["tolerance_cm"] == 15)
         print(
@@ -61,6 +69,13 @@ def register(sub) -> None:
         help="a comparison detector: observability, degeneracy@TRAIN_DATASET[:SPLIT], rules or a model "
         "file (repeatable; default "
         "observability; 'none' for none)",
+    )
+    p.add_argument(
+        "--config",
+        metavar="BACKENDS.yaml",
+        default=None,
+        help="backend settings: a YAML mapping of backend name to config fields, e.g. "
+        "'kiss-icp: {restart_after: 30}' (default: each backend's defaults; all written to config.json)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=_slam_eval)

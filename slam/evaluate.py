@@ -254,15 +254,39 @@ def decide(
     )
 
 
-def make_backends(names) -> list[Backend]:
-    """Backends by name (:data:`slam.BACKENDS`), each with its default config."""
-    from . import BACKENDS
+def make_backends(names, config=None) -> list[Backend]:
+    """Backends by name (:data:`slam.BACKENDS`).
 
+    ``config``: optional mapping of backend name to a mapping of its config fields (the rest keep their
+    defaults), or the path of a YAML file holding one, for example
+    ``{"kiss-icp": {"restart_after": 30.0}, "small-gicp": {"max_correspondence": 1.0}}``.
+    """
+    from . import BACKENDS
+    from .backend import config_from_dict
+
+    where = "backend config"
+    if config is not None and not isinstance(config, dict):
+        import yaml
+
+        where = str(config)
+        if not Path(config).is_file():
+            raise InputError(f"{config}: no such backend config file")
+        try:
+            config = yaml.safe_load(Path(config).read_text()) or {}
+        except yaml.YAMLError as err:
+            raise InputError(f"{where}: not YAML ({str(err).splitlines()[0]})") from None
+        if not isinstance(config, dict):
+            raise InputError(f"{where}: should map backend names to their settings, but was {config!r}")
+    config = config or {}
+    for key in config:
+        if key not in BACKENDS:
+            raise InputError(f"{where}: unknown backend {key!r}; backends: {', '.join(BACKENDS)}")
     out = []
     for n in names:
         if n not in BACKENDS:
             raise InputError(f"unknown backend {n!r}; backends: {', '.join(BACKENDS)}")
-        out.append(BACKENDS[n]())
+        cls = BACKENDS[n]
+        out.append(cls(config_from_dict(cls.config_type, config.get(n), f"{where}: {n}")))
     if not out:
         raise InputError("slam-eval needs at least one backend")
     if len(set(names)) != len(names):
@@ -296,6 +320,7 @@ def slam_eval(
     model=None,
     backends=("kiss-icp", "small-gicp"),
     baselines=DEFAULT_BASELINES,
+    backend_config=None,
     pair_pairs: int = PAIR_TIMING_PAIRS,
     progress: bool = False,
     log=None,
@@ -308,6 +333,8 @@ def slam_eval(
     out : output folder (created).
     model : the detector: a model file, ``rules``, or None for the shipped default model.
     backends : backend names (:data:`slam.BACKENDS`).
+    backend_config : optional per-backend config fields, a mapping or a YAML file (see
+        :func:`make_backends`); every config used is written to ``config.json``.
     baselines : comparison detectors (``observability``, ``degeneracy@TRAIN[:SPLIT]``, ``rules`` or model
         files); their Table IV counts go to ``baselines.csv``.
     pair_pairs : consecutive scan pairs timed with the plain small-gicp pair registration.
@@ -332,7 +359,7 @@ def slam_eval(
         _log(f"[{time.perf_counter() - t_start:6.1f} s] {text}")
 
     out = Path(out)
-    bks = make_backends(list(backends))
+    bks = make_backends(list(backends), backend_config)
     detector_model = resolve_detector(model)  # bad names fail here, before any work
     baseline_models = [resolve_detector(str(b)) for b in baselines]
     out.mkdir(parents=True, exist_ok=True)

@@ -78,6 +78,7 @@ class SmallGicpBackend(Backend):
     """
 
     name = "small-gicp"
+    config_type = SmallGicpConfig
 
     def __init__(self, config: SmallGicpConfig | None = None):
         super().__init__(config or SmallGicpConfig())

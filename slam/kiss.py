@@ -129,6 +129,7 @@ class KissIcpBackend(Backend):
     """
 
     name = "kiss-icp"
+    config_type = KissIcpConfig
 
     def __init__(self, config: KissIcpConfig | None = None):
         super().__init__(config or KissIcpConfig())

@@ -3,6 +3,8 @@ tunnel's axis, detector-gated odometry, configs and the registry."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -130,3 +132,41 @@ def test_plain_pair_registration_recovers_the_urban_displacement():
     est = pair_registration(scans[0], scans[1], relative(odom[0], odom[1]))
     e = relative(true, est)
     assert np.hypot(e[0], e[1]) < URBAN_TOLERANCE[0] and abs(e[2]) < URBAN_TOLERANCE[1]
+
+
+def test_backend_settings_from_a_mapping_or_a_yaml_file(tmp_path):
+    kiss, gicp = make_backends(
+        ["kiss-icp", "small-gicp"], {"kiss-icp": {"restart_after": 30.0, "prior": "constant-velocity"}}
+    )
+    assert kiss.config == KissIcpConfig(restart_after=30.0, prior="constant-velocity")
+    assert gicp.config == SmallGicpConfig()
+    f = tmp_path / "b.yaml"
+    f.write_text("small-gicp: {max_correspondence: 1.0, lru_horizon: 4}\n")
+    (gicp,) = make_backends(["small-gicp"], f)
+    assert gicp.config == SmallGicpConfig(max_correspondence=1.0, lru_horizon=4)
+
+
+@pytest.mark.parametrize(
+    ("config", "message"),
+    [
+        ({"kiss-icp": {"voxel": 1.0}}, "kiss-icp: unknown field 'voxel'; KissIcpConfig fields: voxel_size, "),
+        ({"pml": {}}, "unknown backend 'pml'; backends: kiss-icp, small-gicp"),
+        (
+            {"small-gicp": {"lru_horizon": 0}},
+            "small-gicp: SmallGicpConfig.lru_horizon should be >= 1, but was 0",
+        ),
+        ({"kiss-icp": [1, 2]}, "should be a mapping of KissIcpConfig fields"),
+    ],
+)
+def test_bad_backend_settings_are_named(config, message):
+    with pytest.raises(InputError, match=re.escape(message)):
+        make_backends(["kiss-icp", "small-gicp"], config)
+
+
+def test_backend_settings_file_errors(tmp_path):
+    with pytest.raises(InputError, match="no such backend config file"):
+        make_backends(["kiss-icp"], tmp_path / "none.yaml")
+    f = tmp_path / "b.yaml"
+    f.write_text("- kiss-icp\n")
+    with pytest.raises(InputError, match="should map backend names to their settings"):
+        make_backends(["kiss-icp"], f)

@@ -193,3 +193,14 @@ def test_by_family_counts_match_a_recount(evaluated):
         assert int(r["kept"]) == sum(f["kept"] == "1" for f in mine)
         assert int(r["aberrant_15cm"]) == len(bad)
         assert int(r["aberrant_kept_15cm"]) == sum(f["kept"] == "1" for f in bad)
+
+
+def test_backend_settings_file_reaches_the_run_and_config_json(evaluated, tmp_path):
+    data, _ = evaluated
+    cfg = tmp_path / "backends.yaml"
+    cfg.write_text("kiss-icp: {restart_after: 30.0, voxel_size: 1.0}\n")
+    out = tmp_path / "out"
+    args = ["slam-eval", str(data), "--model", "rules", "--out", str(out), "--quiet", "--baseline", "none"]
+    assert main([*args, "--backend", "kiss-icp", "--config", str(cfg)]) == 0
+    written = json.loads((out / "config.json").read_text())["backends"]
+    assert [(c["backend"], c["voxel_size"], c["restart_after"]) for c in written] == [("kiss-icp", 1.0, 30.0)]
