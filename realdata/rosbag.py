@@ -33,7 +33,8 @@ after the other on one clock; integer nanoseconds, :func:`to_ns`).
 Import (:func:`import_bag`, ``slamfd import-bag``), any ROS 1 (``.bag``) or ROS 2 bag (directory):
 
 1. The first ``--scan`` topic makes the frames, one per message; every other scan topic gives each frame
-   its message nearest in time (within half the first topic's median period), else nothing.
+   its message nearest in time (header stamps, within half the first topic's median period), else nothing;
+   in a slamfd bag, the message logged with the frame.
 2. Each scan is placed in the robot frame with its mount from ``/tf_static`` (the chain from the base frame,
    ``base_link`` or the odometry's ``child_frame_id``, to the scan's ``header.frame_id``, in 3D, so an
    upside-down laser is mirrored correctly); a single scan topic without a mount is taken at the robot
@@ -334,7 +335,7 @@ def bag_times(t: np.ndarray, sequence: np.ndarray) -> np.ndarray:
     """Bag times (s) of frames: each sequence's own times, shifted so that the sequences follow each other
     one frame period apart (every sequence of a dataset starts at t = 0; a bag's clock runs once), and
     held :data:`MIN_STEP` after the previous frame where a log's times do not increase (a bag plays in time
-    order; the frame records keep the true times)."""
+    order; the frame records keep the true times); all shifted to start at 0 when the first is negative."""
     t = np.asarray(t, dtype=np.float64)
     out = t.copy()
     if len(t) < 2:
@@ -349,7 +350,8 @@ def bag_times(t: np.ndarray, sequence: np.ndarray) -> np.ndarray:
             shift = out[a - 1] + period - t[a]
         out[a:b] = t[a:b] + shift
     ramp = MIN_STEP * np.arange(len(out))
-    return np.maximum.accumulate(out - ramp) + ramp
+    out = np.maximum.accumulate(out - ramp) + ramp
+    return out - min(float(out[0]), 0.0)  # a bag's clock starts at 0 at the earliest
 
 
 def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = None, merged: bool = True,
@@ -994,12 +996,17 @@ def _import(reader, bag, out, scan_topics, odom_topic, pose_topic, base_frame, s
     base = base_frame or BASE_FRAME
     mounts = _mounts(reader, bag, scan_topics, read, base, say)
 
-    # the other topics' messages nearest to each frame, by their header stamps
+    # the other topics' messages of each frame: in a slamfd bag those logged with it, else the nearest by
+    # their header stamps (sensors of a rig stamp their sweeps apart)
     ref_st = np.array([s.stamp for s in ref])
     period = float(np.median(np.diff(ref_st))) if F > 1 else math.inf
     matched = [np.arange(F)]
     for topic, scans in zip(scan_topics[1:], read[1:], strict=True):
-        pick = nearest_within(ref_st, np.array([s.stamp for s in scans]), period / 2)
+        if rows is not None:
+            at = {sc.logtime: j for j, sc in enumerate(scans)}
+            pick = np.array([at.get(sc.logtime, -1) for sc in ref], np.int64)
+        else:
+            pick = nearest_within(ref_st, np.array([s.stamp for s in scans]), period / 2)
         if (pick < 0).any():
             say(f"{topic}: {int((pick < 0).sum())} of {F} frames have no message within half a period "
                 f"({period / 2:g} s)")

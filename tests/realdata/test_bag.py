@@ -153,6 +153,8 @@ def test_bag_times_put_sequences_one_after_the_other():
     back = bag_times(np.array([1.0, 2.0, 1.5, 2.0, 3.0]), np.zeros(5, int))
     np.testing.assert_allclose(back, [1.0, 2.0, 2.0 + 1e-6, 2.0 + 2e-6, 3.0])
     assert np.all(np.diff(back) > 0)
+    # a bag's clock cannot start before 0: negative times (a log's filled times) move forward together
+    np.testing.assert_allclose(bag_times(np.array([-0.5, 0.0, 0.5]), np.zeros(3, int)), [0.0, 0.5, 1.0])
 
 
 def test_bag_info_lists_the_topics_as_ros2_bag_info(dataset, exported):
