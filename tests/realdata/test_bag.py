@@ -144,6 +144,39 @@ def test_rosbags_reader_gives_back_ranges_angles_stamps_poses_labels(dataset, ex
     assert times == [rosbag.to_ns(x) for x in bag_times(fr["t"], fr["sequence"])]
 
 
+def test_mcap_bag_reads_in_the_official_mcap_library(dataset, tmp_path):
+    # an independent reader: the MCAP project's own library and its ROS 2 decoder (what rosbag2's mcap
+    # storage writes and reads), not rosbags
+    pytest.importorskip("mcap_ros2")
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    bag = tmp_path / "b"
+    export_bag(dataset, bag, storage="mcap")
+    (path,) = bag.glob("*.mcap")
+    with open_dataset(dataset) as ds:
+        beams = [ds.frame(k) for k in range(len(ds))]
+        pose = ds.frames["pose"]
+    with path.open("rb") as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        kinds = {c.topic: (summary.schemas[c.schema_id].name, summary.schemas[c.schema_id].encoding,
+                           c.message_encoding) for c in summary.channels.values()}
+        assert kinds["/scan/front"] == ("sensor_msgs/msg/LaserScan", "ros2msg", "cdr")
+        assert kinds["/echoes/rear_left"] == ("sensor_msgs/msg/MultiEchoLaserScan", "ros2msg", "cdr")
+        assert kinds["/tf_static"] == ("tf2_msgs/msg/TFMessage", "ros2msg", "cdr")
+        scans = [m for _, _, _, m in reader.iter_decoded_messages(topics=["/scan/front"])]
+        fh.seek(0)
+        gt = [m for _, _, _, m in make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
+            topics=["/ground_truth"])]
+    assert len(scans) == len(gt) == len(beams)
+    for msg, b in zip(scans, beams, strict=True):
+        first = (b["sensor"] == 0) & (b["echo"] == 0)
+        ranges = np.asarray(msg.ranges, dtype=np.float32)
+        assert np.array_equal(np.sort(ranges[np.isfinite(ranges)]), np.sort(b["range"][first]))
+    assert [(m.pose.pose.position.x, m.pose.pose.position.y) for m in gt] == [tuple(p[:2]) for p in pose]
+
+
 def test_bag_times_put_sequences_one_after_the_other():
     t = np.array([0.0, 0.1, 0.2, 0.0, 0.1, 0.0])
     seq = np.array([0, 0, 0, 1, 1, 2])
