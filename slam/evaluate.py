@@ -11,7 +11,7 @@ For a dataset (``kitti01``: a highway with traffic, where the true displacement 
    (:mod:`slam.metrics`); Figure 3, the histogram of errors with and without FD.
 4. Detector-gated odometry: the same backend, where the frames the detector flags do not use the scan
    matcher (the pose follows the wheel odometry, the map is not updated). Its APE beside the plain run's
-   and beside the wheel odometry alone; and, as a bound, the run gated by the truth (the frames where
+   and beside the wheel odometry alone; and, as a reference, the run gated by the truth (the frames where
    the plain run was aberrant at 15 cm are skipped).
 5. A plain small-gicp pair registration (:func:`slam.gicp.pair_registration`) is timed on consecutive
    scan pairs in the same run, as the yardstick of the backends' per-frame times.
@@ -389,7 +389,7 @@ def slam_eval(
         gated, gsec, _ = run_backend(b, frames, gate=flagged)
         err = displacement_errors(plain, frames.pose, frames.first)
         gerr = displacement_errors(gated, frames.pose, frames.first)
-        # the same gate drawn from the truth: the plain run's aberrant frames (a bound, not a detector)
+        # the same gate drawn from the truth: the plain run's aberrant frames (a reference, not a detector)
         oracle, _, _ = run_backend(b, frames, gate=np.nan_to_num(err[:, 0]) > HEADLINE_CM / 100.0)
         r = BackendResult(
             name=b.name,
@@ -685,13 +685,17 @@ def _report(out, summary, results, comps) -> None:
         rows += [
             [r.name, "plain", r.ape_plain],
             [r.name, "gated by the detector", r.ape_gated],
-            [r.name, f"gated by the truth (its aberrant frames at {HEADLINE_CM} cm; a bound)", r.ape_oracle],
+            [
+                r.name,
+                f"gated by the truth (its aberrant frames at {HEADLINE_CM} cm; a reference)",
+                r.ape_oracle,
+            ],
         ]
     rep.add(
         "Detector-gated odometry",
         f"Flagged frames ({summary['flagged']} of {summary['frames']}) do not use the scan matcher: the "
         "pose follows the wheel odometry and the map is not updated. The run gated by the truth skips "
-        "the frames where the plain run was aberrant: what a perfect detector could give.",
+        "the frames where the plain run was aberrant: what a detector that knew the truth would give.",
         Table("APE (translation RMSE, m, no alignment)", ["backend", "run", "APE"], rows),
     )
     pr = summary["pair_registration_ms"]

@@ -92,7 +92,7 @@ def test_trajectories_summary_and_configs(evaluated):
         assert s["backends"][b]["ape_gated_m"] == pytest.approx(ape_rmse(t, gated, truth), abs=1e-6)
         _, plain = read_tum(out / f"{b}-plain.tum")
         assert np.allclose(plain[[0, 14], :2], pose[[0, 14], :2], atol=1e-8)  # each sequence anchored
-    # the bound: the same backend gated on the frames its plain run got wrong by more than 15 cm
+    # the reference: the same backend gated on the frames its plain run got wrong by more than 15 cm
     from slam.evaluate import load_frames, make_backends, run_backend
 
     frames = load_frames(data)
