@@ -1103,7 +1103,7 @@ def bag_info(bag) -> dict:
     try:
         files = sorted(p for p in ([bag] if bag.is_file() else bag.iterdir()) if p.is_file())
         if bag.is_file():
-            storage = "rosbag1"
+            storage = {".bag": "rosbag1", ".mcap": "mcap", ".db3": "sqlite3"}.get(bag.suffix, bag.suffix)
         else:
             storage = "mcap" if any(p.suffix == ".mcap" for p in files) else "sqlite3"
         topics = {}

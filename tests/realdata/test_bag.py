@@ -208,6 +208,9 @@ def test_bag_info_lists_the_topics_as_ros2_bag_info(dataset, exported):
     meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert meta["version"] == rosbag.BAG_VERSION == 8 and meta["message_count"] == info["messages"]
     assert meta["storage_identifier"] == res["storage"]
+    if res["storage"] == "mcap":  # a ROS 2 bag's .mcap file alone reads too
+        (alone,) = bag.glob("*.mcap")
+        assert bag_info(alone)["storage"] == "mcap" and bag_info(alone)["topics"] == info["topics"]
     text = format_bag_info(info)
     line = "Topic: /scan/front | Type: sensor_msgs/msg/LaserScan | Count: 7 | Serialization Format: cdr"
     assert line in text
