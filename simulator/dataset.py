@@ -165,7 +165,8 @@ class DatasetWriter:
     attrs : root attributes (``seed``, ``spec``, ``label_rule``, and any extra); ``schema`` and
         ``slamfd_version`` are added.
     sequences : list of dicts with the keys of :data:`SEQUENCE_STR_COLUMNS` and
-        :data:`SEQUENCE_INT_COLUMNS`.
+        :data:`SEQUENCE_INT_COLUMNS`; None: ``/sequences`` and ``/sensors`` are written later by
+        :meth:`write_tables` (a merge that starts before the last shard is made).
     sensors : dict of rig attributes (arrays or scalars or strings) for ``/sensors``.
     compression : ``"gzip"``, ``"lzf"`` or None.
     size_hint : optional (frames, returns) the file will hold, so that a small file (a shard) gets
@@ -193,10 +194,8 @@ class DatasetWriter:
         f.attrs[REVISION_ATTR] = DATASET_REVISION  # a merge keeps the revision of its parts (in attrs)
         for key, value in attrs.items():
             f.attrs[key] = value
-        _write_sequences(f.create_group("sequences"), sequences)
-        sens = f.create_group("sensors")
-        for key, value in (sensors or {}).items():
-            sens.attrs[key] = value
+        if sequences is not None:
+            self.write_tables(sequences, sensors)
         fchunk, bchunk = FRAME_CHUNK, BEAM_CHUNK
         if size_hint is not None:
             fchunk = max(1, min(FRAME_CHUNK, int(size_hint[0]) + 1))
@@ -213,6 +212,18 @@ class DatasetWriter:
                               chunks=(bchunk, *shape), **self._kw)
         self.frames = 0
         self.beams = 0
+
+    def write_tables(self, sequences: list[dict], sensors: Mapping | None = None,
+                     attrs: Mapping | None = None) -> None:
+        """Write ``/sequences``, ``/sensors`` and more root attributes (of a writer made with
+        ``sequences=None``)."""
+        f = self._f
+        _write_sequences(f.create_group("sequences"), sequences)
+        sens = f.create_group("sensors")
+        for key, value in (sensors or {}).items():
+            sens.attrs[key] = value
+        for key, value in (attrs or {}).items():
+            f.attrs[key] = value
 
     def append(self, frames: Mapping[str, np.ndarray], beams: Mapping[str, np.ndarray],
                counts: np.ndarray) -> None:
@@ -365,14 +376,50 @@ def _jsonable(attrs: Mapping) -> dict:
 def merge_parts(directory, out, compression: str | None = DEFAULT_COMPRESSION) -> Path:
     """Merge a finished shard directory into one dataset file ``out`` (streamed one shard at a time)."""
     with open_dataset(directory) as ds:
+        merger = PartMerger(out, compression)
+        try:
+            for part in ds._parts:
+                merger.add(part.path)
+            return merger.close(ds)
+        except BaseException:
+            merger.abort()
+            raise
+
+
+class PartMerger:
+    """Merge shard files into one dataset file ``out``, one at a time and in dataset order; the tables and
+    root attributes come last, from the finished shard directory. So a merge can run while the last shards
+    are still being made, and it gives the bytes of :func:`merge_parts` of the finished directory.
+
+    The file is written as ``<out>.tmp-<pid>`` and renamed to ``out`` by :meth:`close`.
+    """
+
+    def __init__(self, out, compression: str | None = DEFAULT_COMPRESSION):
+        self.writer = DatasetWriter(out, {}, None, compression=compression)
+        self.parts = 0
+
+    def add(self, path) -> None:
+        """Append the frames and returns of the shard file ``path`` (the next one in dataset order)."""
+        with h5py.File(path, "r") as f:
+            frames = {c: f["frames"][c][()] for c in FRAME_COLUMNS}
+            beams = {c: f["beams"][c][()] for c in BEAM_COLUMNS}
+            counts = np.diff(f["frames/beam_offset"][()])
+        self.writer.append(frames, beams, counts)
+        self.parts += 1
+
+    def close(self, ds: Dataset) -> Path:
+        """Write the tables and attributes of the finished shard directory ``ds`` (open), and move the
+        file into place; return its path."""
+        if self.parts != len(ds._parts):
+            raise DatasetError(f"{ds.path}: merged {self.parts} of its {len(ds._parts)} shard files")
         attrs = {k: ds.attrs[k] for k in ds.attrs if k not in ("schema", "slamfd_version", DIGEST_ATTR)}
         attrs[REVISION_ATTR] = dataset_revision(ds.attrs)
-        with DatasetWriter(out, attrs, ds.sequences, ds.sensors, compression=compression) as w:
-            for part in ds._parts:
-                frames = {c: part.file["frames"][c][()] for c in FRAME_COLUMNS}
-                beams = {c: part.file["beams"][c][()] for c in BEAM_COLUMNS}
-                w.append(frames, beams, np.diff(part.file["frames/beam_offset"][()]))
-    return Path(out)
+        self.writer.write_tables(ds.sequences, ds.sensors, attrs)
+        return self.writer.close()
+
+    def abort(self) -> None:
+        """Drop the temporary file."""
+        self.writer.abort()
 
 
 # ------------------------------------------------------------------------------------------------ reader

@@ -57,7 +57,6 @@ from .dataset import (
     DatasetWriter,
     dataset_revision,
     dumps_yaml,
-    merge_parts,
     open_dataset,
     write_manifest,
 )
@@ -758,6 +757,8 @@ def _generate(spec_or_preset, out: Path, seed, workers, scheduler, resume, scale
         bar = progress_bar(spec.total_frames, "generate", progress,
                            initial=sum(s.frames for s in shards) - sum(s.frames for s in todo))
         runner = _run_dask(jobs, scheduler) if scheduler is not None else _run_local(jobs, workers, lock.fd)
+        merge = _Merge(work, out, shards, compression) if single else None
+        status["merge"] = merge
         try:
             for res in runner:
                 _check_stop()
@@ -765,6 +766,8 @@ def _generate(spec_or_preset, out: Path, seed, workers, scheduler, resume, scale
                     stages[k] = stages.get(k, 0.0) + v
                 if bar is not None:
                     bar.update(res.frames)
+                if merge is not None:  # merge the shards done so far, in order, while the rest are made
+                    merge.advance(res.shard)
         finally:
             runner.close()  # an interrupted loop stops the pool here, not at garbage collection
             if bar is not None:
@@ -772,14 +775,13 @@ def _generate(spec_or_preset, out: Path, seed, workers, scheduler, resume, scale
         _check_stop()
         t_merge = time.perf_counter()
         _finalize(work, spec, attrs, shards)
-        if single:
-            for stale in out.parent.glob(f"{out.name}.tmp-*"):  # a merge that was killed
-                stale.unlink()
-            _check_room(work, out)
-            merge_parts(work, out, compression=compression)
+        if merge is not None:
+            merge.finish()
             shutil.rmtree(work)
         stages["merge"] = time.perf_counter() - t_merge
     except BaseException:
+        if status.get("merge") is not None:
+            status["merge"].abort()
         # a run that failed before writing any shard (a bad scene file, an unreachable scheduler, ...)
         # leaves nothing behind, so the corrected command starts afresh instead of asking for --resume
         if work.is_dir():
@@ -795,10 +797,49 @@ def _generate(spec_or_preset, out: Path, seed, workers, scheduler, resume, scale
     return _report(out, shards, len(todo), start_time, stages)
 
 
-def _check_room(work: Path, out: Path) -> None:
+class _Merge:
+    """The merge of a ``.h5`` output's shards into one file, run as the shards arrive (in plan order, so
+    that the file is the one :func:`simulator.dataset.merge_parts` makes of the finished directory: a
+    resumed run gives the same bytes)."""
+
+    def __init__(self, work: Path, out: Path, shards: list[Shard], compression):
+        self.work, self.out, self.shards, self.compression = work, out, shards, compression
+        self.done = {s for s in shards if (work / s.file).exists()}
+        self.merger = None
+        self.next = 0
+
+    def advance(self, shard: Shard | None = None) -> None:
+        """Note ``shard`` as made and merge every shard whose turn has come."""
+        from .dataset import PartMerger
+
+        if shard is not None:
+            self.done.add(shard)
+        while self.next < len(self.shards) and self.shards[self.next] in self.done:
+            if self.merger is None:
+                for stale in self.out.parent.glob(f"{self.out.name}.tmp-*"):  # a merge that was killed
+                    stale.unlink()
+                _check_room(self.work, self.out, self.shards)
+                self.merger = PartMerger(self.out, self.compression)
+            self.merger.add(self.work / self.shards[self.next].file)
+            self.next += 1
+
+    def finish(self) -> None:
+        """Merge what is left and move the file into place (after the manifest is written)."""
+        self.advance()
+        with open_dataset(self.work) as ds:
+            self.merger.close(ds)
+        self.merger = None
+
+    def abort(self) -> None:
+        if self.merger is not None:
+            self.merger.abort()
+            self.merger = None
+
+
+def _check_room(work: Path, out: Path, shards: list[Shard]) -> None:
     """Refuse to start a merge that cannot fit: the free space of ``out``'s file system and the
-    process's file-size limit against the size of the parts (a merge stopped midway by a full disk fails
-    inside HDF5's buffered writes, which h5py cannot report cleanly).
+    process's file-size limit against the size of the parts made so far, scaled to every frame (a merge
+    stopped midway by a full disk fails inside HDF5's buffered writes, which h5py cannot report cleanly).
 
     Raises
     ------
@@ -807,7 +848,10 @@ def _check_room(work: Path, out: Path) -> None:
     """
     import resource
 
-    needed = int(1.02 * sum(p.stat().st_size for p in (work / SHARD_DIR).glob("*.h5"))) + 65536
+    made = [s for s in shards if (work / s.file).exists()]
+    size = sum((work / s.file).stat().st_size for s in made)
+    scale = sum(s.frames for s in shards) / max(1, sum(s.frames for s in made))
+    needed = int(1.02 * size * scale) + 65536
     free = shutil.disk_usage(out.parent).free
     if needed > free:
         raise OSError(errno.ENOSPC, f"the merged file needs about {needed / 1e6:.1f} MB and "

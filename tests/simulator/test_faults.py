@@ -109,15 +109,17 @@ def _alive(p: psutil.Process) -> bool:
 
 
 def _assert_resumes_to(reference: str, spec_file: Path, out: Path) -> None:
-    """Nothing finished-looking is left, and ``--resume`` completes the dataset with the reference bytes."""
+    """Nothing finished-looking is left (a kill -9 during the merge, which runs while the shards are made,
+    leaves its temporary file, never ``out``), and ``--resume`` completes the dataset with the reference
+    bytes and removes every temporary file."""
     parts = out.with_name(out.name + ".parts")
-    assert not list(out.parent.glob(f"{out.name}.tmp-*"))
     if parts.exists() and not out.exists():
         with pytest.raises(DatasetError, match="--resume"):
             open_dataset(out)
     report = generate(spec_file, out, resume=True, workers=2, shard_frames=SHARD_FRAMES, progress=False)
     assert report.frames == 80 and report.shards == SHARDS
     assert _sha(out) == reference and not parts.exists()
+    assert not list(out.parent.glob(f"{out.name}.tmp-*"))
 
 
 def test_kill_9_of_the_parent_leaves_no_worker_and_resumes_to_the_same_bytes(reference, spec_file, tmp_path):
@@ -163,12 +165,13 @@ def test_kill_9_during_the_merge_resumes_to_the_same_bytes(reference, spec_file,
     proc = _start(spec_file, out, sys.executable, "-c", hook)
     proc.communicate(timeout=120)
     assert proc.returncode == -signal.SIGKILL
-    assert _shards(out) == SHARDS and not out.exists()
+    assert 3 <= _shards(out) <= SHARDS and not out.exists()
     assert list(out.parent.glob(f"{out.name}.tmp-*"))  # the killed merge's file: never the dataset
     with pytest.raises(DatasetError, match="--resume"):
         open_dataset(out)
+    done = _shards(out)
     report = generate(spec_file, out, resume=True, progress=False)
-    assert report.shards_run == 0 and _sha(out) == reference
+    assert report.shards_run == SHARDS - done and _sha(out) == reference
     assert not list(out.parent.glob(f"{out.name}.tmp-*"))
 
 
@@ -191,7 +194,8 @@ def test_sigterm_and_ctrl_c_stop_the_pool_and_say_how_to_resume(reference, spec_
 @pytest.mark.parametrize("limit", [60_000, 600_000])
 def test_a_file_size_limit_is_one_clear_line_and_resume_completes(reference, spec_file, tmp_path, limit):
     """60 kB: every shard's write fails (nothing is kept, the run starts afresh); 600 kB: the shards fit,
-    the merge into one file does not and is refused before it starts."""
+    the merge into one file does not and is refused before it starts (at the first shard, from the size
+    the shards made so far take)."""
     out = tmp_path / f"full-{limit}.h5"
     proc = _start(spec_file, out, limit=limit)
     _, err = proc.communicate(timeout=180)
@@ -200,7 +204,7 @@ def test_a_file_size_limit_is_one_clear_line_and_resume_completes(reference, spe
     assert not out.exists() and not list(out.parent.glob(f"{out.name}.tmp-*"))
     parts = out.with_name(out.name + ".parts")
     if limit == 600_000:
-        assert _shards(out) == SHARDS and not list(parts.rglob("*.tmp-*"))
+        assert _shards(out) >= 1 and not list(parts.rglob("*.tmp-*"))
         assert f"slamfd generate {spec_file} --out {out} --resume" in err
     else:
         assert "nothing was kept" in err and not parts.exists()
