@@ -209,12 +209,12 @@ def _fit_degeneracy(text: str):
     return fit_method(ls.select(("degeneracy",)), "degeneracy")
 
 
-def resolve_detector(model=None):
-    """The detector's :class:`detector.learn.modelfile.Model`: None is the shipped default model; else
-    see :func:`_baseline_model`."""
+def resolve_detector(model=None, dataset=None):
+    """The detector's :class:`detector.learn.modelfile.Model`: None is the shipped default model for
+    ``dataset``'s rig (:func:`detector.learn.predict.resolve_model`); else see :func:`_baseline_model`."""
     from detector.learn.predict import resolve_model
 
-    return resolve_model(None) if model is None else _baseline_model(str(model))
+    return resolve_model(None, dataset) if model is None else _baseline_model(str(model))
 
 
 def decide(
@@ -360,7 +360,7 @@ def slam_eval(
 
     out = Path(out)
     bks = make_backends(list(backends), backend_config)
-    detector_model = resolve_detector(model)  # bad names fail here, before any work
+    detector_model = resolve_detector(model, dataset)  # bad names fail here, before any work
     baseline_models = [resolve_detector(str(b)) for b in baselines]
     out.mkdir(parents=True, exist_ok=True)
     frames = load_frames(dataset)
