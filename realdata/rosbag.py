@@ -339,7 +339,7 @@ def bag_times(t: np.ndarray, sequence: np.ndarray) -> np.ndarray:
     t = np.asarray(t, dtype=np.float64)
     out = t.copy()
     if len(t) < 2:
-        return out
+        return out - min(float(out[0]), 0.0) if len(out) else out
     steps = np.diff(t)[np.diff(sequence) == 0]
     period = float(np.median(steps)) if len(steps) else 1.0
     starts = np.flatnonzero(np.r_[True, np.diff(sequence) != 0])
@@ -427,7 +427,8 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
         merged = merged and S > 1
         merged_inc = min((tab.angle_increment for tab in tables if tab.angle_increment > 0), default=0.0)
         merged = merged and merged_inc > 0
-        held = int(np.sum(np.diff(fr["t"])[np.diff(fr["sequence"]) == 0] <= 0))
+        steps_back = np.r_[False, (np.diff(fr["t"]) <= 0) & (np.diff(fr["sequence"]) == 0)]
+        held = int(np.sum(steps_back & keep))
         if held:
             say(f"{held} frames have a time not after the previous frame's: their bag time is held "
                 f"{MIN_STEP:g} s after it (their frame records keep the dataset's times)")

@@ -188,6 +188,8 @@ def test_bag_times_put_sequences_one_after_the_other():
     assert np.all(np.diff(back) > 0)
     # a bag's clock cannot start before 0: negative times (a log's filled times) move forward together
     np.testing.assert_allclose(bag_times(np.array([-0.5, 0.0, 0.5]), np.zeros(3, int)), [0.0, 0.5, 1.0])
+    assert bag_times(np.array([-2.0]), np.zeros(1, int)).tolist() == [0.0]
+    assert bag_times(np.zeros(0), np.zeros(0, int)).tolist() == []
 
 
 def test_bag_info_lists_the_topics_as_ros2_bag_info(dataset, exported):
