@@ -49,7 +49,7 @@ def ensure_dataset(
     -------
     Path of the dataset file.
     """
-    from simulator.dataset import open_dataset
+    from simulator.dataset import DATASET_REVISION, dataset_revision, open_dataset
     from simulator.factory import generate
     from simulator.spec import load_spec
 
@@ -65,11 +65,17 @@ def ensure_dataset(
         with open_dataset(path) as ds:
             stored = str(ds.attrs.get("spec", ""))
             desc = ds.descriptors
+            revision = dataset_revision(ds.attrs)
         has_desc = desc is not None and same_config(desc[2], cfg)
         if stored != spec.to_yaml():
             raise DatasetError(
                 f"{path}: made from another spec than {preset} at scale {scale:g}; delete it "
                 f"or choose another data folder"
+            )
+        if revision != DATASET_REVISION:  # the same spec gives other arrays now: not the data asked for
+            raise DatasetError(
+                f"{path}: made by dataset revision {revision}, and this slamfd makes revision "
+                f"{DATASET_REVISION}; delete it (it is generated again) or choose another data folder"
             )
     else:
         resume = path.with_name(path.name + ".parts").is_dir()

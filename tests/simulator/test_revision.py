@@ -164,3 +164,17 @@ def test_a_sequence_without_frames(tmp_path):
     spec = tmp_path / "spec.yaml"
     spec.write_text(yaml.safe_dump({"name": "x", "sequences": [{"scene": "corridor.yaml"}]}))
     assert load_spec(str(spec)).sequences[0].frames == 7
+
+
+def test_a_cached_experiment_dataset_of_another_revision_is_not_reused(tmp_path):
+    from detector.experiments.paper import ensure_dataset
+
+    spec = tmp_path / "tiny.yaml"
+    spec.write_text(yaml.safe_dump(SPEC))
+    path = ensure_dataset(str(spec), tmp_path / "data", progress=False)
+    assert ensure_dataset(str(spec), tmp_path / "data", progress=False) == path  # same revision: reused
+    old = DATASET_REVISION - 1
+    _strip(path, old)
+    with pytest.raises(DatasetError, match=f"made by dataset revision {old}, and this slamfd makes revision "
+                                           f"{DATASET_REVISION}"):
+        ensure_dataset(str(spec), tmp_path / "data", progress=False)
