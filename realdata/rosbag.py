@@ -563,13 +563,13 @@ class _Laser:
 
     def echoes(self, ts, scan):
         """The MultiEchoLaserScan with the header and grid of ``scan``: every echo of every beam."""
-        per_slot = [[] for _ in range(self.table.n)]
-        for sl, rv in zip(self.slot.tolist(), self.range.tolist(), strict=True):
-            per_slot[sl].append(rv)
+        order = np.argsort(self.slot, kind="stable")  # a beam's echoes stay nearest first
+        counts = np.bincount(self.slot, minlength=self.table.n)
+        per_slot = np.split(self.range[order].astype(np.float32), np.cumsum(counts)[:-1])
         le = ts.types["sensor_msgs/msg/LaserEcho"]
         fields = {f: getattr(scan, f) for f in ("header", "angle_min", "angle_max", "angle_increment",
                                                  "time_increment", "scan_time", "range_min", "range_max")}
-        return ts.types[MULTI_ECHO](**fields, ranges=[le(echoes=np.array(x, np.float32)) for x in per_slot],
+        return ts.types[MULTI_ECHO](**fields, ranges=[le(echoes=x) for x in per_slot],
                                     intensities=[])
 
 
