@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import re
+from pathlib import Path
 
 import pytest
 import yaml
@@ -27,8 +28,13 @@ def _examples():
             yield pytest.param(page.name, m.group(1), id=f"{page.stem}-{i}")
 
 
-def _worked_scene() -> str:
-    """The scene file reference's worked example, written wherever a spec example names a scene file."""
+def _scene_for(page: str, file: str) -> str:
+    """The scene a spec example's ``scene: FILE`` means: the scene example of the same page named after
+    the file, else the scene file reference's worked example."""
+    for block in YAML_BLOCK.findall((DOCS / page).read_text(encoding="utf-8")):
+        doc = yaml.safe_load(block)
+        if isinstance(doc, dict) and doc.get("name") == Path(file).stem and "static" in doc:
+            return block
     return YAML_BLOCK.search((DOCS / "scene-file.md").read_text(encoding="utf-8")).group(1)
 
 
@@ -71,7 +77,7 @@ def test_yaml_example_loads(page, text, tmp_path):
             if str(seq["scene"]).endswith((".yaml", ".yml")):
                 target = tmp_path / seq["scene"]
                 target.parent.mkdir(parents=True, exist_ok=True)
-                target.write_text(_worked_scene())
+                target.write_text(_scene_for(page, seq["scene"]))
         path = tmp_path / "spec.yaml"
         path.write_text(text)
         spec = load_spec(path)
