@@ -1,6 +1,6 @@
 """The paper's failure detector: clusters -> elements -> descriptors -> decision, and the experiments.
 
-Contract (DESIGN.md section 7): ``from detector import SceneDescriptors, RuleClassifier``.
+Contract: ``from detector import SceneDescriptors, RuleClassifier``.
 """
 
 import importlib

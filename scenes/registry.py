@@ -21,7 +21,7 @@ from .model import Scene
 from .yamlio import load_scene
 
 #: Fastest the vehicle may go, m/s (130 km/h): the motion-prior window of the ``ambiguity`` label signal
-#: (DESIGN 5.2) is a disc of radius ``V_MAX * FRAME_DT`` around the previous pose. This is its one home:
+#: (docs/labels.md) is a disc of radius ``V_MAX * FRAME_DT`` around the previous pose. This is its one home:
 #: ``simulator.labels`` imports it.
 V_MAX = 130.0 / 3.6
 #: Converging roadsides at a smaller angle than this (degrees) are as good as parallel.

@@ -1,6 +1,6 @@
 """Scene YAML files: read and validate them into a :class:`~scenes.model.Scene`, and write a scene back.
 
-The format is the contract of DESIGN.md section 3::
+The format (docs/scene-file.md describes every key)::
 
     name: my-corridor
     static:

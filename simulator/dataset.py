@@ -1,4 +1,4 @@
-"""Labeled HDF5 datasets: the writer and the reader of the layout of DESIGN.md section 6.
+"""Labeled HDF5 datasets: the writer and the reader of the layout of docs/dataset-layout.md.
 
 A dataset is either one HDF5 file, or a directory of shard files with a ``manifest.json`` that the
 reader opens as one dataset. Both have the same logical content:

@@ -1,4 +1,4 @@
-"""Objective frame labels from ground truth (DESIGN.md section 5): label signals, the label rule, the labeler.
+"""Objective frame labels from ground truth (docs/labels.md): label signals, the label rule, the labeler.
 
 Three signals are computed for every frame t; the frame is a SLAM failure (-1) when ANY of them exceeds its
 threshold in the :class:`LabelRule`, and favorable (+1) otherwise.

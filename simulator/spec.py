@@ -1,6 +1,6 @@
 """Dataset specs: what to generate, parsed and validated into a typed :class:`DatasetSpec`.
 
-The minimal form (DESIGN.md section 6, contract)::
+The minimal form (docs/dataset-spec.md describes every key)::
 
     name: my-set
     sequences:
