@@ -10,14 +10,26 @@ Output (the finalization choice):
 - ``out`` without an HDF5 suffix is a **shard directory**: ``shards/*.h5``, ``generation.json`` (the
   spec and seed it was started with), ``.lock`` and, once every shard is done, ``manifest.json``, which
   makes it a dataset that :func:`simulator.dataset.open_dataset` opens as one.
-- ``out`` ending in ``.h5`` or ``.hdf5`` is generated in the shard directory ``<out>.parts`` and then
-  merged, one shard at a time, into the single file ``out``; the parts are removed afterwards.
+- ``out`` ending in ``.h5`` or ``.hdf5`` is generated in the shard directory ``<out>.parts`` and
+  merged, one shard at a time and in plan order as the shards arrive (while the rest are made), into
+  ``<out>.tmp-<pid>``, renamed to ``out`` when complete; the parts are removed afterwards. A resumed run
+  merges the same way, so it writes the bytes of an uninterrupted one.
 
 A second generation into the same output is refused while the first holds the lock (``fcntl.flock``
 on ``.lock``). Shards run in this process for ``workers=1``, on a local process pool for more, or on a
 Dask distributed cluster when ``scheduler`` (an address, or a ``dask.distributed.Client``) is given;
 Dask workers must see the output directory (a shared file system). The arrays are identical whatever
 the engine and the worker count.
+
+Faults (see ``tests/simulator/test_faults.py`` and ``benchmarks/faults.py``):
+
+- the pool's workers die with this process, even by kill -9 (``PR_SET_PDEATHSIG`` and a watchdog);
+- Ctrl-C, SIGTERM and SIGHUP stop the pool at once (workers killed, their shards in flight dropped) and
+  raise :class:`GenerationInterrupted`, whose one line gives the ``--resume`` command;
+- a worker that dies, a full disk or a file-size limit is one :class:`~scenes.errors.DatasetError` line;
+  the shards are built in memory and written in one piece, so a full disk never fails inside HDF5;
+- ``--resume`` refuses a generation of another spec, seed, label rule or
+  :data:`~simulator.dataset.DATASET_REVISION`.
 
 Seeds: the scene of a sequence is ``make_scene(scene, seed=sequence_seed, **params)``; the simulation
 and labeling seed is derived from it, ``SeedSequence(sequence_seed).spawn(1)[0]``.
