@@ -111,10 +111,15 @@ def trial(fault: str, spec: Path, root: Path, reference: str, rng: random.Random
                             preexec_fn=preexec)
     seen: list[psutil.Process] = []
     delay = rng.uniform(0.5, 6.0)
+    if fault == "kill-worker":  # the random point is counted from the moment the workers are up
+        while proc.poll() is None and len(_tree(proc.pid)) < 2 and time.monotonic() - t0 < 120:
+            time.sleep(0.02)
+        delay = time.monotonic() - t0 + rng.uniform(0.0, 3.0)
     while proc.poll() is None and time.monotonic() - t0 < delay:
         seen += [p for p in _tree(proc.pid) if p.pid not in {q.pid for q in seen}]
         time.sleep(0.02)
     note = f"at {time.monotonic() - t0:.2f} s"
+    injected = fault in ("kill-merge", "disk-full") or proc.poll() is None  # (those two act from inside)
     if proc.poll() is None:
         if fault == "kill-parent":
             proc.kill()
@@ -124,6 +129,7 @@ def trial(fault: str, spec: Path, root: Path, reference: str, rng: random.Random
                 rng.choice(kids).kill()
             else:
                 note += " (no worker yet)"
+                injected = False
         elif fault == "sigterm":
             proc.send_signal(signal.SIGTERM)
         elif fault == "sigint":
@@ -136,7 +142,10 @@ def trial(fault: str, spec: Path, root: Path, reference: str, rng: random.Random
         proc.kill()
         return {"fault": fault, "outcome": "crashed", "detail": "hang"}
     left = _left(seen)
-    result = {"fault": fault, "returncode": proc.returncode, "note": note, "limit": limit}
+    if fault in ("kill-merge", "disk-full"):  # they act from inside the command: did they?
+        injected = proc.returncode != 0
+    result = {"fault": fault, "returncode": proc.returncode, "note": note, "limit": limit,
+              "injected": injected}
     lines = [ln for ln in err.splitlines() if ln.strip()]
     if left:
         return {**result, "outcome": "crashed", "detail": f"processes left: {left}"}
@@ -170,7 +179,12 @@ def main(argv=None) -> int:
     ap.add_argument("--trials", type=int, default=30, help="faults injected, spread over the kinds (30)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the random fault points (0)")
     ap.add_argument("--json", type=Path, default=None, help="also write every trial to this JSON file")
+    ap.add_argument("--faults", default=",".join(FAULTS), help=f"kinds, in turn ({','.join(FAULTS)})")
     args = ap.parse_args(argv)
+    kinds = [k for k in args.faults.split(",") if k]
+    unknown = [k for k in kinds if k not in FAULTS]
+    if unknown or not kinds:
+        ap.error(f"unknown fault kind {unknown[0] if unknown else ''!r}; kinds: {', '.join(FAULTS)}")
     rng = random.Random(args.seed)
     root = Path(tempfile.mkdtemp(prefix="slamfd-faults-"))
     try:
@@ -180,19 +194,21 @@ def main(argv=None) -> int:
         subprocess.run(_cmd(spec, ref), cwd=ROOT, check=True, capture_output=True)
         reference = [_sha(ref)]
         n_parts = sum(-(-s["frames"] // SHARD_FRAMES) for s in SPEC["sequences"])
-        trials = [trial(FAULTS[i % len(FAULTS)], spec, root, reference, rng, n_parts)
+        trials = [trial(kinds[i % len(kinds)], spec, root, reference, rng, n_parts)
                   for i in range(args.trials)]
     finally:
         shutil.rmtree(root, ignore_errors=True)
     counts = collections.defaultdict(collections.Counter)
     for t in trials:
         counts[t["fault"]][t["outcome"]] += 1
-    print(f"{'fault':<12} {'injected':>8} {'handled':>8} {'lost':>6} {'crashed':>8}")
-    for fault in FAULTS:
+    print(f"{'fault':<12} {'trials':>7} {'injected':>8} {'handled':>8} {'lost':>6} {'crashed':>8}")
+    for fault in kinds:
         c = counts[fault]
-        print(f"{fault:<12} {sum(c.values()):>8} {c['handled']:>8} {c['lost']:>6} {c['crashed']:>8}")
+        hit = sum(t["fault"] == fault and t.get("injected", True) for t in trials)
+        print(f"{fault:<12} {sum(c.values()):>7} {hit:>8} {c['handled']:>8} {c['lost']:>6} {c['crashed']:>8}")
     tot = collections.Counter(t["outcome"] for t in trials)
-    print(f"{'all':<12} {len(trials):>8} {tot['handled']:>8} {tot['lost']:>6} {tot['crashed']:>8}")
+    hit = sum(t.get("injected", True) for t in trials)
+    print(f"{'all':<12} {len(trials):>7} {hit:>8} {tot['handled']:>8} {tot['lost']:>6} {tot['crashed']:>8}")
     for t in trials:
         if t["outcome"] != "handled":
             print(f"  {t['fault']} {t['outcome']} {t.get('note', '')}: {t['detail']}")
