@@ -21,20 +21,21 @@ def dataset_arg(text: str):
     return path, split
 
 
-COLUMNS_HELP = ("descriptor columns, or a column set: paper (the 20, default) or transfer "
-                "(sensor-normalized, "
-                "with the physics descriptors)")
+COLUMNS_HELP = ("descriptor columns, or a column set: paper (the 20, default), transfer "
+                "(sensor-normalized, with the physics descriptors) or transfer-reg (transfer and the "
+                "registration descriptors)")
 
 
 def load_set(text: str, columns=None, progress: bool = False, physics: bool = False):
     """Load ``PATH[:SPLIT]`` as a learning set named after the dataset (and the split)."""
     from dataclasses import replace
 
-    from .data import expand_columns, load_learning_set, needs_physics
+    from .data import expand_columns, load_learning_set, needs_physics, needs_registration
 
     path, split = dataset_arg(text)
     chosen = expand_columns(columns)
-    ls = load_learning_set(path, progress=progress, physics=physics or needs_physics(chosen))
+    ls = load_learning_set(path, progress=progress, physics=physics or needs_physics(chosen),
+                           registration=needs_registration(chosen))
     if chosen is not None:
         # the learners read the chosen columns; the rules and the physics baselines keep their own
         ls = replace(ls, features=tuple(ls.select(chosen).columns))

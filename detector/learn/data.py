@@ -17,6 +17,7 @@ from scenes.errors import InputError
 from ..config import DetectorConfig
 from ..descriptors import DESCRIPTOR_NAMES
 from ..physics import PHYSICS_NAMES
+from ..registration import REGISTRATION_NAMES
 
 
 @dataclass(frozen=True)
@@ -58,7 +59,8 @@ class LearningSet:
         (loaded only for the physics baselines)."""
         if self.features is not None:
             return self.features
-        return tuple(c for c in self.columns if c not in PHYSICS_NAMES and c not in DERIVED_COLUMNS)
+        extra = (*PHYSICS_NAMES, *DERIVED_COLUMNS, *REGISTRATION_NAMES)
+        return tuple(c for c in self.columns if c not in extra)
 
     def __len__(self) -> int:
         return len(self.y)
@@ -104,8 +106,13 @@ TRANSFER_COLUMNS: tuple[str, ...] = (
 )
 #: Columns computed from the descriptors and the physics descriptors (loaded with ``physics=True``).
 DERIVED_COLUMNS: tuple[str, ...] = SHARE_COLUMNS + ("degeneracy/d3",)
+#: The transfer columns and the registration descriptors (:mod:`detector.registration`), which read the
+#: previous scan and the odometry increment too.
+TRANSFER_REG_COLUMNS: tuple[str, ...] = TRANSFER_COLUMNS + REGISTRATION_NAMES
 #: Named column sets that ``columns`` accepts instead of a list.
-COLUMN_SETS: dict[str, tuple[str, ...]] = {"paper": DESCRIPTOR_NAMES, "transfer": TRANSFER_COLUMNS}
+COLUMN_SETS: dict[str, tuple[str, ...]] = {
+    "paper": DESCRIPTOR_NAMES, "transfer": TRANSFER_COLUMNS, "transfer-reg": TRANSFER_REG_COLUMNS,
+}
 
 
 def derived_columns(descriptors: np.ndarray, physics: np.ndarray) -> np.ndarray:
@@ -129,6 +136,40 @@ def expand_columns(columns) -> list[str] | None:
 def needs_physics(columns) -> bool:
     """Whether ``columns`` (names) read the physics descriptors or columns derived from them."""
     return any(c in PHYSICS_NAMES or c in DERIVED_COLUMNS for c in (columns or ()))
+
+
+def needs_registration(columns) -> bool:
+    """Whether ``columns`` (names) read the registration descriptors."""
+    return any(c in REGISTRATION_NAMES for c in (columns or ()))
+
+
+def dataset_registration(ds, progress: bool = False) -> np.ndarray:
+    """The registration descriptors (F, 6) of the open dataset ``ds`` (:mod:`detector.registration`)."""
+    from simulator.progress import progress_bar
+
+    from ..registration import registration_descriptors
+
+    scans = [xy for _, batch in ds.iter_scans(batch=512) for xy in batch]
+    bar = progress_bar(len(ds), "registration", progress, leave=False)
+    out = registration_descriptors(scans, np.asarray(ds.frames["odom"]), np.asarray(ds.frames["sequence"]),
+                                   progress=(lambda _k: bar.update(1)) if bar is not None else None)
+    if bar is not None:
+        bar.close()
+    return out
+
+
+def feature_matrix(ds, X, physics: bool, registration: bool, progress: bool = False):
+    """The descriptors ``X`` (F, 20) of the open dataset ``ds`` with the physics and derived columns and the
+    registration descriptors appended as asked: ``(matrix, column names)``."""
+    names = DESCRIPTOR_NAMES
+    if physics:
+        phys = dataset_physics(ds, progress=progress)
+        X = np.c_[X, phys, derived_columns(X, phys)]
+        names = names + PHYSICS_NAMES + DERIVED_COLUMNS
+    if registration:
+        X = np.c_[X, dataset_registration(ds, progress=progress)]
+        names = names + REGISTRATION_NAMES
+    return X, names
 
 
 def column_indices(columns, available) -> list[int]:
@@ -226,7 +267,8 @@ def dataset_physics(ds, progress: bool = False) -> np.ndarray:
 
 
 def load_learning_set(
-    path, config: DetectorConfig | None = None, columns=None, progress: bool = False, physics: bool = False
+    path, config: DetectorConfig | None = None, columns=None, progress: bool = False, physics: bool = False,
+    registration: bool = False,
 ) -> LearningSet:
     """Open a dataset and return it as a :class:`LearningSet`.
 
@@ -240,6 +282,8 @@ def load_learning_set(
     physics : also compute the physics descriptors (:data:`detector.physics.PHYSICS_NAMES`, for the
         physics baselines) and the columns derived from them (:data:`DERIVED_COLUMNS`), and append them.
         Implied when ``columns`` names any of them (``columns="transfer"``).
+    registration : also compute the registration descriptors (:data:`REGISTRATION_NAMES`); implied when
+        ``columns`` names any of them (``columns="transfer-reg"``).
 
     Raises
     ------
@@ -251,11 +295,10 @@ def load_learning_set(
     cfg = config or DetectorConfig()
     columns = expand_columns(columns)
     physics = physics or needs_physics(columns)
+    registration = registration or needs_registration(columns)
     with open_dataset(path) as ds:
-        X = dataset_descriptors(ds, cfg, progress=progress)
-        if physics:
-            phys = dataset_physics(ds, progress=progress)
-            X = np.c_[X, phys, derived_columns(X, phys)]
+        X, column_names = feature_matrix(ds, dataset_descriptors(ds, cfg, progress=progress), physics,
+                                         registration, progress)
         y = np.asarray(ds.frames["label"], dtype=np.int64)
         seq = np.asarray(ds.frames["sequence"], dtype=np.int64)
         family = np.array([_text(f) for f in ds.frames["family"]], dtype=object)
@@ -278,7 +321,7 @@ def load_learning_set(
         path=str(path),
         X=X,
         y=y,
-        columns=DESCRIPTOR_NAMES + (PHYSICS_NAMES + DERIVED_COLUMNS if physics else ()),
+        columns=column_names,
         groups=seq,
         sequence_names=names,
         family=family,

@@ -29,9 +29,9 @@ DEFAULT_RECIPE = {"preset": "mixed", "scale": 1.0, "seed": None, "split": "train
 #: car model above reads a 180-beam scan as a sparse, failing car scene and flags nearly every frame.
 DEFAULT_SCANNER_MODEL = DEFAULT_MODEL.with_name("default-scanner-model.skops")
 #: How the single-scanner default model is made (``slamfd train-default --scanner``): the indoor-logs
-#: preset labeled as a real log (:func:`realdata.aslog.label_as_log`), the transfer columns.
+#: preset labeled as a real log (:func:`realdata.aslog.label_as_log`), the transfer and registration columns.
 DEFAULT_SCANNER_RECIPE = {"preset": "indoor-logs", "scale": 1.0, "seed": None, "split": "train",
-                          "method": "forest", "columns": "transfer", "label_as_log": True}
+                          "method": "forest", "columns": "transfer-reg", "label_as_log": True}
 #: Columns of the CSV that ``slamfd predict`` writes (one home for them).
 PREDICTION_COLUMNS = ("frame", "decision", "score")
 
@@ -125,16 +125,11 @@ def predict_dataset(path, model: Model, progress: bool = False) -> Predictions:
     """
     from simulator.dataset import open_dataset
 
-    from ..physics import PHYSICS_NAMES
-    from .data import DERIVED_COLUMNS, dataset_physics, derived_columns, needs_physics
+    from .data import feature_matrix, needs_physics, needs_registration
 
     with open_dataset(path) as ds:
-        X = dataset_descriptors(ds, model.config, progress=progress)
-        names = DESCRIPTOR_NAMES
-        if needs_physics(model.columns):
-            phys = dataset_physics(ds, progress=progress)
-            X = np.c_[X, phys, derived_columns(X, phys)]
-            names = DESCRIPTOR_NAMES + PHYSICS_NAMES + DERIVED_COLUMNS
+        X, names = feature_matrix(ds, dataset_descriptors(ds, model.config, progress=progress),
+                                  needs_physics(model.columns), needs_registration(model.columns), progress)
     X = X[:, column_indices(model.columns, names)]
     return Predictions(model.predict(X), model.score(X), model.method)
 

@@ -331,3 +331,17 @@ def test_transfer_columns_train_predict_and_evaluate_round_trip(tiny_dataset, tm
                  "--quiet"]) == 0
     rows = list(csv.DictReader(open(rep / "roc_auc.csv")))
     assert {r["method"] for r in rows} == {"rules", "forest", "observability", "degeneracy"}
+
+
+def test_transfer_reg_columns_read_the_registration_of_each_frame_onto_the_previous(tiny_dataset):
+    from detector.learn.data import TRANSFER_REG_COLUMNS
+    from detector.registration import REGISTRATION_NAMES, registration_descriptors
+    from simulator.dataset import open_dataset
+
+    ls = load_learning_set(tiny_dataset, columns="transfer-reg")
+    assert ls.columns == TRANSFER_REG_COLUMNS
+    with open_dataset(tiny_dataset) as ds:
+        scans = [xy for _, b in ds.iter_scans(batch=64) for xy in b]
+        odom, seq = np.asarray(ds.frames["odom"]), np.asarray(ds.frames["sequence"])
+    want = registration_descriptors(scans, odom, seq)
+    np.testing.assert_array_equal(ls.X[:, -len(REGISTRATION_NAMES):], want)

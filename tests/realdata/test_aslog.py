@@ -77,7 +77,7 @@ def test_the_command_refuses_an_existing_output_and_a_missing_dataset(sim, tmp_p
 
 
 def test_predict_takes_the_single_scanner_default_model_for_a_one_scanner_dataset(sim, tmp_path, capsys):
-    from detector.learn.data import TRANSFER_COLUMNS
+    from detector.learn.data import TRANSFER_REG_COLUMNS
     from detector.learn.predict import (
         DEFAULT_MODEL,
         DEFAULT_SCANNER_MODEL,
@@ -88,7 +88,7 @@ def test_predict_takes_the_single_scanner_default_model_for_a_one_scanner_datase
 
     assert default_model_path(sim) == DEFAULT_SCANNER_MODEL and default_model_path() == DEFAULT_MODEL
     model = resolve_model(None, dataset=sim)
-    assert model.method == DEFAULT_SCANNER_RECIPE["method"] and model.columns == TRANSFER_COLUMNS
+    assert model.method == DEFAULT_SCANNER_RECIPE["method"] and model.columns == TRANSFER_REG_COLUMNS
     assert model.trained_on["recipe"] == DEFAULT_SCANNER_RECIPE
     assert resolve_model(None).method == "adaboost"   # the car rig's default
     out = tmp_path / "p.csv"
