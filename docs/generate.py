@@ -73,7 +73,7 @@ SCENE_KEYS = {
     "points": ("list of [x, y]", "vertices, metres, world frame"),
     "center": ("[x, y]", "centre, metres, world frame"),
     "radius": ("number > 0", "radius, metres"),
-    "reflectivity": ("number in [0, 1]", "remission; sets the reflectivity-limited range of the sensor"),
+    "reflectivity": ("number in (0, 1]", "remission; sets the reflectivity-limited range of the sensor"),
     "kind": ("kind name", "what the object is (ground truth, see the kinds table)"),
     "density": ("number > 0", "extinction coefficient, 1/m: the rate a beam is stopped per metre inside"),
     "size": ("[length, width]", "box size, metres"),
