@@ -36,7 +36,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
-from scipy.spatial import cKDTree
 
 from .errors import key_error
 from .families import _base as base
@@ -233,6 +232,8 @@ class _Builder:
         # the ring, with openings where the roads come in and go out
         rim = arcs.ring(center, outer)[:-1]
         access = np.vstack([[x, y], parts[1], parts[3], route[-1:]])
+        from scipy.spatial import cKDTree  # here: a spec without circuits never loads scipy
+
         near = cKDTree(base.densify(access, 0.5)).query(rim)[0]
         refl = ring.reflectivity
         params = {"radii": [float(inner), float(outer)], "drive_radius": float(drive),
@@ -296,6 +297,8 @@ def _clear_route(objects: list, route: np.ndarray, discs: list, clearance: float
     the way are cut, polygons, circles and vegetation in the way are dropped; dust may cover the road, but
     not another section's roundabout.
     """
+    from scipy.spatial import cKDTree
+
     objs = [o for o, _ in objects]
     section = np.array([sec for _, sec in objects], dtype=np.int64)
     circle = np.array([isinstance(o, Circle) for o in objs], dtype=bool)
