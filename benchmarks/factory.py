@@ -21,8 +21,8 @@ its ratio between 1 and 2 workers are reported too, with the load average.
 --workers 2`` as a process, on a mixed spec of urban, roadside, repetitive-poles and mobile-objects
 (``--command-frames`` a family), writing one ``.h5``, in two states:
 
-1. cold: the first run after a fresh install (an empty numba cache and bytecode cache: every kernel
-   compiles), whose excess over the warm run is the first-run compile time;
+1. cold: the first run after a fresh install (an empty numba cache: every kernel compiles; pip has
+   compiled the bytecode at install), whose excess over the warm run is the first-run compile time;
 2. warm: the caches filled (the fastest of ``--repeat`` runs). Target: >= 250 labeled frames/s.
 
 It also reports where the time goes: the per-frame stages of the same spec and of urban alone with 1
@@ -83,6 +83,10 @@ def run_command(spec: Path, out: Path, workers: int, env: dict) -> dict:
             "outside": wall - inner}
 
 
+def _pid(_) -> int:
+    return os.getpid()
+
+
 def pool_startup(workers: int = 2) -> float:
     """Seconds for the factory's local pool to fork ``workers`` workers and run a trivial task on each."""
     import multiprocessing
@@ -93,7 +97,7 @@ def pool_startup(workers: int = 2) -> float:
     t0 = time.perf_counter()
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
                              initializer=_worker_init, initargs=(None, os.getpid())) as pool:
-        list(pool.map(os.getpid, range(workers)))
+        list(pool.map(_pid, range(workers)))
     return time.perf_counter() - t0
 
 
@@ -121,7 +125,8 @@ def command_bench(frames: int, repeat: int, root: Path) -> dict:
     spec = root / "command.yaml"
     spec.write_text(yaml.safe_dump(command_spec(frames), sort_keys=False))
     cache = root / "fresh-caches"
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache / "numba"), PYTHONPYCACHEPREFIX=str(cache / "pyc"))
+    # pip compiles the bytecode at install time: a fresh install lacks only the numba cache
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache / "numba"))
     res = {"load_average": os.getloadavg(), "frames_per_family": frames}
     res["cold"] = run_command(spec, root / "cold.h5", 2, env)
     warm = [run_command(spec, root / "warm.h5", 2, env) for _ in range(repeat)]
@@ -141,6 +146,14 @@ def command_bench(frames: int, repeat: int, root: Path) -> dict:
                         "merge": rep.seconds_by_stage.get("merge", 0.0)}
         out.unlink()
     res["stages"] = stages
+    # the merge's own work, which the factory does while the last shards are made: a finished shard
+    # directory of the same spec merged into one file
+    from simulator.dataset import merge_parts
+
+    generate(mixed, root / "parts", workers=2, progress=False)
+    t0, c0 = time.perf_counter(), time.process_time()
+    merge_parts(root / "parts", root / "merged.h5")
+    res["merge_work"] = {"seconds": time.perf_counter() - t0, "cpu": time.process_time() - c0}
     return res
 
 
@@ -156,10 +169,15 @@ def print_command(res: dict) -> None:
     print(f"  pool start-up (2 forked workers) {res['pool_startup'] * 1e3:.0f} ms; numba cache load per "
           f"process {res['numba_load'] * 1e3:.0f} ms")
     for name, st in res["stages"].items():
-        ms = st["ms_per_frame"]
+        ms = dict(st["ms_per_frame"])
+        inner = sum(ms.get(k, 0.0) for k in ("simulate", "crb+map", "ambiguity", "match"))
+        ms["labeler other"] = ms.get("label", 0.0) - inner
         parts = ", ".join(f"{k} {v:.2f}" for k, v in ms.items() if k not in ("label", "merge"))
         print(f"  {name}: {st['fps']:.0f} frames/s in process; ms/frame (summed over workers): {parts}; "
-              f"merge {st['merge']:.2f} s")
+              f"merge after the last shard {st['merge']:.2f} s")
+    m = res["merge_work"]
+    print(f"  merge work of the {w['frames']} frames (done while the last shards are made): "
+          f"{m['seconds']:.2f} s ({m['cpu']:.2f} s CPU)")
 
 
 def _cpu_seconds() -> float:
