@@ -110,7 +110,7 @@ def trial(fault: str, spec: Path, root: Path, reference: str, rng: random.Random
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
                             preexec_fn=preexec)
     seen: list[psutil.Process] = []
-    delay = rng.uniform(0.5, 6.0)
+    delay = rng.uniform(0.3, 3.5)  # the whole command takes about 3.5 s on 2 free cores
     if fault == "kill-worker":  # the random point is counted from the moment the workers are up
         while proc.poll() is None and len(_tree(proc.pid)) < 2 and time.monotonic() - t0 < 120:
             time.sleep(0.02)
