@@ -101,7 +101,11 @@ def _label_signals(labeler: Labeler, clog: CarmenLog, poses, odom, t, mount) -> 
     scans = [s.xy for s in clog.scans]
     extra = {"origin": np.asarray(mount[:2], dtype=np.float64)} if _accepts(labeler, "origin") else {}
     out = labeler(scans, poses.copy(), odom.copy(), t.copy(), **extra)
-    who = getattr(labeler, "__qualname__", type(labeler).__name__)
+    return check_signals(out, F, getattr(labeler, "__qualname__", type(labeler).__name__))
+
+
+def check_signals(out, F: int, who: str) -> dict[str, np.ndarray]:
+    """A labeler's output ``out`` checked: the four signals, (F,) and ``match_error`` (F, 2), float64."""
     if not isinstance(out, Mapping):
         raise SlamfdError(f"labeler {who} gave a {type(out).__name__}, not a dict of label signals")
     signals = {}

@@ -66,6 +66,8 @@ import yaml
 from scenes.errors import DatasetError, InputError, SlamfdError
 from simulator.dataset import DEFAULT_COMPRESSION, SIGNALS, DatasetWriter, dumps_yaml, open_dataset
 
+from .importer import check_signals
+
 # ------------------------------------------------------------------------------------------ names (one home)
 
 #: Frame names.
@@ -952,21 +954,6 @@ def _merge(scan_topics, read, matched, mounts, t, tables, rows):
     return counts, beams, scans_xy
 
 
-def _check_signals(out, F: int, who: str) -> dict[str, np.ndarray]:
-    if not isinstance(out, Mapping):
-        raise SlamfdError(f"labeler {who} gave a {type(out).__name__}, not a dict of label signals")
-    signals = {}
-    for key in SIGNALS:
-        if key not in out:
-            raise SlamfdError(f"labeler {who} gave no {key!r} (it must give {', '.join(SIGNALS)})")
-        shape = (F, 2) if key == "match_error" else (F,)
-        value = np.asarray(out[key], dtype=np.float64)
-        if value.shape != shape:
-            raise SlamfdError(f"labeler {who}: {key} has shape {value.shape}, but {F} frames need {shape}")
-        signals[key] = value
-    return signals
-
-
 def _import(reader, bag, out, scan_topics, odom_topic, pose_topic, base_frame, split, name, labeler,
             compression, say, rule) -> Path:
     types = [_check_topic(reader, bag, "--scan", t, SCAN_TYPES) for t in scan_topics]
@@ -1067,7 +1054,7 @@ def _recording_tables(reader, bag, t, scan_topics, read, odom_topic, odom_type, 
         who = f"{getattr(labeler, '__module__', '')}.{getattr(labeler, '__qualname__', '')}".lstrip(".")
         out = labeler([x.astype(np.float64) for x in scans_xy], poses.copy(), odometry.copy(), t.copy(),
                       origin=mount_poses[0, :2])
-        signals, labels_note = _check_signals(out, F, who), who
+        signals, labels_note = check_signals(out, F, who), who
     else:
         signals = {k: np.full((F, 2) if k == "match_error" else F, np.nan) for k in SIGNALS}
         labels_note = "none: the label signals are NaN and every label +1"
