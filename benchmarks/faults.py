@@ -92,7 +92,8 @@ def _alive(p: psutil.Process) -> bool:
         return False
 
 
-def trial(fault: str, spec: Path, root: Path, reference: str, rng: random.Random, n_parts: int) -> dict:
+def trial(fault: str, spec: Path, root: Path, reference: list, rng: random.Random, n_parts: int,
+          span: float) -> dict:
     out = root / f"{fault}-{rng.randrange(10**9)}.h5"
     env = dict(os.environ)
     limit = None
@@ -110,11 +111,11 @@ def trial(fault: str, spec: Path, root: Path, reference: str, rng: random.Random
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
                             preexec_fn=preexec)
     seen: list[psutil.Process] = []
-    delay = rng.uniform(0.3, 3.5)  # the whole command takes about 3.5 s on 2 free cores
+    delay = rng.uniform(0.05, 1.0) * span  # a random point of the time an uninterrupted run takes
     if fault == "kill-worker":  # the random point is counted from the moment the workers are up
         while proc.poll() is None and len(_tree(proc.pid)) < 2 and time.monotonic() - t0 < 120:
             time.sleep(0.02)
-        delay = time.monotonic() - t0 + rng.uniform(0.0, 3.0)
+        delay = time.monotonic() - t0 + rng.uniform(0.0, 0.5) * span
     while proc.poll() is None and time.monotonic() - t0 < delay:
         seen += [p for p in _tree(proc.pid) if p.pid not in {q.pid for q in seen}]
         time.sleep(0.02)
@@ -191,10 +192,12 @@ def main(argv=None) -> int:
         spec = root / "spec.yaml"
         spec.write_text(yaml.safe_dump(SPEC, sort_keys=False))
         ref = root / "reference.h5"
+        t0 = time.monotonic()
         subprocess.run(_cmd(spec, ref), cwd=ROOT, check=True, capture_output=True)
+        span = time.monotonic() - t0
         reference = [_sha(ref)]
         n_parts = sum(-(-s["frames"] // SHARD_FRAMES) for s in SPEC["sequences"])
-        trials = [trial(kinds[i % len(kinds)], spec, root, reference, rng, n_parts)
+        trials = [trial(kinds[i % len(kinds)], spec, root, reference, rng, n_parts, span)
                   for i in range(args.trials)]
     finally:
         shutil.rmtree(root, ignore_errors=True)
