@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import argparse
-
 import numpy as np
 
+from scenes.cliargs import positive_int as _positive_int
 from scenes.errors import InputError
 
 from .config import DetectorConfig
@@ -83,16 +82,6 @@ def _describe(args) -> int:
             print(f"described {n} frames of {args.dataset}")
             print(decision_summary(desc.values, ds.frames["label"]))
     return 0
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, but was {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, but was {value}")
-    return value
 
 
 def register(subparsers) -> None:
