@@ -77,6 +77,9 @@ def _predict(args) -> int:
         raise InputError(
             f"predict takes [METHOD_OR_MODEL] DATASET, but was given {len(positional)} arguments"
         )
+    out_dir = Path(args.out).parent
+    if not out_dir.is_dir():  # before any work
+        raise InputError(f"{args.out}: the folder {out_dir} does not exist")
     model = resolve_model(model_arg, dataset=dataset if model_arg is None else None)
     pred = predict_dataset(dataset, model, progress=not args.quiet)
     pred.write_csv(args.out)
