@@ -43,16 +43,29 @@ import tempfile
 import time
 from pathlib import Path
 
-FAMILIES = ("parallel-walls", "tunnel", "urban", "converging-roadsides", "roadside", "repetitive-poles",
-            "vegetation", "concentric-arcs")
+FAMILIES = (
+    "parallel-walls",
+    "tunnel",
+    "urban",
+    "converging-roadsides",
+    "roadside",
+    "repetitive-poles",
+    "vegetation",
+    "concentric-arcs",
+)
 
 
 def bench_spec(frames: int, sequences: int = 16) -> dict:
     """A spec of ``frames`` frames over ``sequences`` static-family sequences."""
     per, extra = divmod(frames, sequences)
-    return {"name": f"bench-{frames}", "sequences": [
-        {"scene": FAMILIES[i % len(FAMILIES)], "frames": per + (1 if i < extra else 0)}
-        for i in range(sequences) if per + (1 if i < extra else 0) > 0]}
+    return {
+        "name": f"bench-{frames}",
+        "sequences": [
+            {"scene": FAMILIES[i % len(FAMILIES)], "frames": per + (1 if i < extra else 0)}
+            for i in range(sequences)
+            if per + (1 if i < extra else 0) > 0
+        ],
+    }
 
 
 COMMAND_FAMILIES = ("urban", "roadside", "repetitive-poles", "mobile-objects")
@@ -60,8 +73,10 @@ COMMAND_FAMILIES = ("urban", "roadside", "repetitive-poles", "mobile-objects")
 
 def command_spec(frames: int) -> dict:
     """The mixed spec of the whole-command benchmark: ``frames`` frames of each command family."""
-    return {"name": f"command-{frames}", "sequences": [
-        {"scene": f, "frames": frames, "seed": i + 1} for i, f in enumerate(COMMAND_FAMILIES)]}
+    return {
+        "name": f"command-{frames}",
+        "sequences": [{"scene": f, "frames": frames, "seed": i + 1} for i, f in enumerate(COMMAND_FAMILIES)],
+    }
 
 
 def run_command(spec: Path, out: Path, workers: int, env: dict) -> dict:
@@ -79,8 +94,13 @@ def run_command(spec: Path, out: Path, workers: int, env: dict) -> dict:
     wall = time.perf_counter() - t0
     m = re.search(r": (\d+) frames, .* made in ([0-9.]+) s", proc.stdout)
     frames, inner = int(m.group(1)), float(m.group(2))
-    return {"frames": frames, "wall": wall, "fps": frames / wall, "generation": inner,
-            "outside": wall - inner}
+    return {
+        "frames": frames,
+        "wall": wall,
+        "fps": frames / wall,
+        "generation": inner,
+        "outside": wall - inner,
+    }
 
 
 def _pid(_) -> int:
@@ -95,23 +115,29 @@ def pool_startup(workers: int = 2) -> float:
     from simulator.factory import _worker_init
 
     t0 = time.perf_counter()
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"),
-                             initializer=_worker_init, initargs=(None, os.getpid())) as pool:
+    with ProcessPoolExecutor(
+        workers,
+        mp_context=multiprocessing.get_context("fork"),
+        initializer=_worker_init,
+        initargs=(None, os.getpid()),
+    ) as pool:
         list(pool.map(_pid, range(workers)))
     return time.perf_counter() - t0
 
 
 def numba_load(env: dict) -> float:
     """Seconds a fresh process spends on its first labeled frame beyond a later one (the numba cache load)."""
-    code = "\n".join([
-        "import time",
-        "from scenes import make_scene",
-        "from simulator.labels import labeled_frames",
-        "scene = make_scene('urban', seed=1, frames=8)",
-        "t0 = time.perf_counter(); list(labeled_frames(scene, 1, 6, 7)); t1 = time.perf_counter()",
-        "list(labeled_frames(scene, 1, 7, 8)); t2 = time.perf_counter()",
-        "print((t1 - t0) - (t2 - t1))",
-    ])
+    code = "\n".join(
+        [
+            "import time",
+            "from scenes import make_scene",
+            "from simulator.labels import labeled_frames",
+            "scene = make_scene('urban', seed=1, frames=8)",
+            "t0 = time.perf_counter(); list(labeled_frames(scene, 1, 6, 7)); t1 = time.perf_counter()",
+            "list(labeled_frames(scene, 1, 7, 8)); t2 = time.perf_counter()",
+            "print((t1 - t0) - (t2 - t1))",
+        ]
+    )
     out = subprocess.run([sys.executable, "-c", code], env=env, check=True, capture_output=True, text=True)
     return float(out.stdout.strip().splitlines()[-1])
 
@@ -141,9 +167,13 @@ def command_bench(frames: int, repeat: int, root: Path) -> dict:
     for name, sp, workers in runs:
         out = root / f"{name}.h5"
         rep = generate(sp, out, workers=workers, progress=False)
-        stages[name] = {"frames": rep.frames, "seconds": rep.seconds, "fps": rep.frames / rep.seconds,
-                        "ms_per_frame": {k: 1e3 * v / rep.frames for k, v in rep.seconds_by_stage.items()},
-                        "merge": rep.seconds_by_stage.get("merge", 0.0)}
+        stages[name] = {
+            "frames": rep.frames,
+            "seconds": rep.seconds,
+            "fps": rep.frames / rep.seconds,
+            "ms_per_frame": {k: 1e3 * v / rep.frames for k, v in rep.seconds_by_stage.items()},
+            "merge": rep.seconds_by_stage.get("merge", 0.0),
+        }
         out.unlink()
     res["stages"] = stages
     # the merge's own work, which the factory does while the last shards are made: a finished shard
@@ -160,24 +190,36 @@ def command_bench(frames: int, repeat: int, root: Path) -> dict:
 def print_command(res: dict) -> None:
     c, w = res["cold"], res["warm"]
     load = ", ".join(f"{v:.2f}" for v in res["load_average"])
-    print(f"slamfd generate (process, 2 workers, one .h5, {w['frames']} frames of "
-          f"{', '.join(COMMAND_FAMILIES)}); load average before {load}")
-    print(f"  warm: {w['fps']:.0f} labeled frames/s ({w['wall']:.2f} s; generation {w['generation']:.2f} s, "
-          f"outside it {w['outside']:.2f} s)  [target >= 250]")
-    print(f"  cold (first run after a fresh install): {c['fps']:.0f} frames/s ({c['wall']:.2f} s); "
-          f"first-run compile time {res['compile_seconds']:.2f} s")
-    print(f"  pool start-up (2 forked workers) {res['pool_startup'] * 1e3:.0f} ms; numba cache load per "
-          f"process {res['numba_load'] * 1e3:.0f} ms")
+    print(
+        f"slamfd generate (process, 2 workers, one .h5, {w['frames']} frames of "
+        f"{', '.join(COMMAND_FAMILIES)}); load average before {load}"
+    )
+    print(
+        f"  warm: {w['fps']:.0f} labeled frames/s ({w['wall']:.2f} s; generation {w['generation']:.2f} s, "
+        f"outside it {w['outside']:.2f} s)  [target >= 250]"
+    )
+    print(
+        f"  cold (first run after a fresh install): {c['fps']:.0f} frames/s ({c['wall']:.2f} s); "
+        f"first-run compile time {res['compile_seconds']:.2f} s"
+    )
+    print(
+        f"  pool start-up (2 forked workers) {res['pool_startup'] * 1e3:.0f} ms; numba cache load per "
+        f"process {res['numba_load'] * 1e3:.0f} ms"
+    )
     for name, st in res["stages"].items():
         ms = dict(st["ms_per_frame"])
         inner = sum(ms.get(k, 0.0) for k in ("simulate", "crb+map", "ambiguity", "match"))
         ms["labeler other"] = ms.get("label", 0.0) - inner
         parts = ", ".join(f"{k} {v:.2f}" for k, v in ms.items() if k not in ("label", "merge"))
-        print(f"  {name}: {st['fps']:.0f} frames/s in process; ms/frame (summed over workers): {parts}; "
-              f"merge after the last shard {st['merge']:.2f} s")
+        print(
+            f"  {name}: {st['fps']:.0f} frames/s in process; ms/frame (summed over workers): {parts}; "
+            f"merge after the last shard {st['merge']:.2f} s"
+        )
     m = res["merge_work"]
-    print(f"  merge work of the {w['frames']} frames (done while the last shards are made): "
-          f"{m['seconds']:.2f} s ({m['cpu']:.2f} s CPU)")
+    print(
+        f"  merge work of the {w['frames']} frames (done while the last shards are made): "
+        f"{m['seconds']:.2f} s ({m['cpu']:.2f} s CPU)"
+    )
 
 
 def _cpu_seconds() -> float:
@@ -198,9 +240,16 @@ def run_generate(frames: int, workers: int, root: Path, compression: str = "lzf"
         wall, cpu = time.perf_counter() - t0, _cpu_seconds() - cpu0
         size = sum(p.stat().st_size for p in out.rglob("*.h5"))
         shutil.rmtree(out, ignore_errors=True)
-        res = {"frames": report.frames, "workers": workers, "seconds": wall, "fps": report.frames / wall,
-               "cpu_ms_per_frame": 1e3 * cpu / report.frames, "stages": report.seconds_by_stage,
-               "bytes": size, "beams": report.beams}
+        res = {
+            "frames": report.frames,
+            "workers": workers,
+            "seconds": wall,
+            "fps": report.frames / wall,
+            "cpu_ms_per_frame": 1e3 * cpu / report.frames,
+            "stages": report.seconds_by_stage,
+            "bytes": size,
+            "beams": report.beams,
+        }
         if best is None or res["seconds"] < best["seconds"]:
             best = res
     return best
@@ -208,16 +257,18 @@ def run_generate(frames: int, workers: int, root: Path, compression: str = "lzf"
 
 def peak_rss_mb(frames: int, workers: int, root: Path) -> float:
     """Peak RSS (MB) of a fresh process generating ``frames`` frames: max of itself and its workers."""
-    code = "\n".join([
-        "import json, resource, sys",
-        f"sys.path.insert(0, {str(Path(__file__).parent)!r})",
-        "from pathlib import Path",
-        "from factory import run_generate",
-        f"run_generate({frames}, {workers}, Path({str(root)!r}))",
-        "me = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss",
-        "kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss",
-        "print(json.dumps([me, kids]))",
-    ])
+    code = "\n".join(
+        [
+            "import json, resource, sys",
+            f"sys.path.insert(0, {str(Path(__file__).parent)!r})",
+            "from pathlib import Path",
+            "from factory import run_generate",
+            f"run_generate({frames}, {workers}, Path({str(root)!r}))",
+            "me = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss",
+            "kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss",
+            "print(json.dumps([me, kids]))",
+        ]
+    )
     out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True).stdout
     me, kids = json.loads(out.strip().splitlines()[-1])
     return max(me, kids) / 1024.0
@@ -249,9 +300,11 @@ def compression_costs(frames: int, root: Path) -> dict:
             for _ in ds.iter_scans(batch=64):
                 pass
         t2 = time.perf_counter()
-        out[str(comp)] = {"write_ms_per_frame": 1e3 * (t1 - t0) / len(counts),
-                          "read_ms_per_frame": 1e3 * (t2 - t1) / len(counts),
-                          "bytes_per_frame": path.stat().st_size / len(counts)}
+        out[str(comp)] = {
+            "write_ms_per_frame": 1e3 * (t1 - t0) / len(counts),
+            "read_ms_per_frame": 1e3 * (t2 - t1) / len(counts),
+            "bytes_per_frame": path.stat().st_size / len(counts),
+        }
     shutil.rmtree(src, ignore_errors=True)
     return out
 
@@ -278,9 +331,11 @@ def main(argv=None) -> int:
         return 0
     try:
         run_generate(16, 1, root)  # warm-up: numba compilation and caches, not timed
-        res = {"load_average": os.getloadavg(),
-               "w1": run_generate(args.frames, 1, root, repeat=args.repeat),
-               "w2": run_generate(args.frames, 2, root, repeat=args.repeat)}
+        res = {
+            "load_average": os.getloadavg(),
+            "w1": run_generate(args.frames, 1, root, repeat=args.repeat),
+            "w2": run_generate(args.frames, 2, root, repeat=args.repeat),
+        }
         res["efficiency"] = res["w2"]["fps"] / (2.0 * res["w1"]["fps"])
         # CPU work per frame is what parallelism cannot hide; its ratio does not depend on other load
         res["cpu_efficiency"] = res["w1"]["cpu_ms_per_frame"] / res["w2"]["cpu_ms_per_frame"]
@@ -293,30 +348,40 @@ def main(argv=None) -> int:
         shutil.rmtree(root, ignore_errors=True)
 
     w1, w2 = res["w1"], res["w2"]
-    print(f"labeled frames/s: 1 worker {w1['fps']:.1f} ({w1['frames']} frames in {w1['seconds']:.1f} s), "
-          f"2 workers {w2['fps']:.1f} ({w2['seconds']:.1f} s); "
-          f"parallel efficiency {100 * res['efficiency']:.0f} %"
-          f"  [targets: >= 300 frames/s, >= 85 %]")
-    print(f"  CPU time per frame: 1 worker {w1['cpu_ms_per_frame']:.1f} ms, 2 workers "
-          f"{w2['cpu_ms_per_frame']:.1f} ms (CPU efficiency {100 * res['cpu_efficiency']:.0f} %); "
-          f"load average before the runs "
-          f"{', '.join(f'{v:.2f}' for v in res['load_average'])} (other processes share the cores)")
+    print(
+        f"labeled frames/s: 1 worker {w1['fps']:.1f} ({w1['frames']} frames in {w1['seconds']:.1f} s), "
+        f"2 workers {w2['fps']:.1f} ({w2['seconds']:.1f} s); "
+        f"parallel efficiency {100 * res['efficiency']:.0f} %"
+        f"  [targets: >= 300 frames/s, >= 85 %]"
+    )
+    print(
+        f"  CPU time per frame: 1 worker {w1['cpu_ms_per_frame']:.1f} ms, 2 workers "
+        f"{w2['cpu_ms_per_frame']:.1f} ms (CPU efficiency {100 * res['cpu_efficiency']:.0f} %); "
+        f"load average before the runs "
+        f"{', '.join(f'{v:.2f}' for v in res['load_average'])} (other processes share the cores)"
+    )
     total = sum(w1["stages"].get(k, 0.0) for k in ("scene", "label", "write"))
     per = 1e3 * total / w1["frames"]
     print(f"where the time goes (1 worker, {w1['frames']} frames, {per:.1f} ms/frame):")
     for key in ("scene", "simulate", "crb+map", "ambiguity", "match", "write"):
         v = w1["stages"].get(key, 0.0)
         print(f"  {key:<10} {1e3 * v / w1['frames']:8.2f} ms/frame  {100 * v / total:5.1f} %")
-    print(f"  returns per frame {w1['beams'] / w1['frames']:.0f}, "
-          f"stored {w1['bytes'] / w1['frames'] / 1e3:.1f} kB/frame (lzf)")
+    print(
+        f"  returns per frame {w1['beams'] / w1['frames']:.0f}, "
+        f"stored {w1['bytes'] / w1['frames'] / 1e3:.1f} kB/frame (lzf)"
+    )
     if "rss_mb" in res:
         (n, a), (m, b) = res["rss_mb"].items()
-        print(f"peak RSS: {n} frames {a:.0f} MB, {m} frames {b:.0f} MB, ratio {res['rss_ratio']:.2f} "
-              f"[target <= 1.2]")
+        print(
+            f"peak RSS: {n} frames {a:.0f} MB, {m} frames {b:.0f} MB, ratio {res['rss_ratio']:.2f} "
+            f"[target <= 1.2]"
+        )
     print("compression (one shard's arrays):")
     for comp, c in res["compression"].items():
-        print(f"  {comp:<5} write {c['write_ms_per_frame']:.2f} ms/frame, read {c['read_ms_per_frame']:.2f} "
-              f"ms/frame, {c['bytes_per_frame'] / 1e3:.1f} kB/frame")
+        print(
+            f"  {comp:<5} write {c['write_ms_per_frame']:.2f} ms/frame, read {c['read_ms_per_frame']:.2f} "
+            f"ms/frame, {c['bytes_per_frame'] / 1e3:.1f} kB/frame"
+        )
     if args.json:
         args.json.write_text(json.dumps(res, indent=1, default=str))
     return 0

@@ -37,12 +37,15 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARD_FRAMES = 5
-SPEC = {"name": "faults", "sequences": [
-    {"scene": "urban", "frames": 25, "seed": 1},
-    {"scene": "roadside", "frames": 20, "seed": 2},
-    {"scene": "repetitive-poles", "frames": 20, "seed": 3},
-    {"scene": "mobile-objects", "frames": 15, "seed": 4},
-]}
+SPEC = {
+    "name": "faults",
+    "sequences": [
+        {"scene": "urban", "frames": 25, "seed": 1},
+        {"scene": "roadside", "frames": 20, "seed": 2},
+        {"scene": "repetitive-poles", "frames": 20, "seed": 3},
+        {"scene": "mobile-objects", "frames": 15, "seed": 4},
+    ],
+}
 FAULTS = ("kill-parent", "kill-worker", "kill-merge", "sigterm", "sigint", "disk-full")
 MERGE_HOOK = """import os, signal, sys
 import simulator.dataset as d
@@ -65,8 +68,21 @@ def _sha(path: Path) -> str:
 
 def _cmd(spec: Path, out: Path, resume: bool = False, hook: bool = False) -> list[str]:
     head = [sys.executable, "-c", MERGE_HOOK] if hook else [sys.executable, "-m", "detector.cli"]
-    return head + ["generate", str(spec), "--out", str(out), "--workers", "2", "--no-progress",
-                   "--shard-frames", str(SHARD_FRAMES)] + (["--resume"] if resume else [])
+    return (
+        head
+        + [
+            "generate",
+            str(spec),
+            "--out",
+            str(out),
+            "--workers",
+            "2",
+            "--no-progress",
+            "--shard-frames",
+            str(SHARD_FRAMES),
+        ]
+        + (["--resume"] if resume else [])
+    )
 
 
 def _tree(pid: int) -> list[psutil.Process]:
@@ -92,8 +108,9 @@ def _alive(p: psutil.Process) -> bool:
         return False
 
 
-def trial(fault: str, spec: Path, root: Path, reference: list, rng: random.Random, n_parts: int,
-          span: float) -> dict:
+def trial(
+    fault: str, spec: Path, root: Path, reference: list, rng: random.Random, n_parts: int, span: float
+) -> dict:
     out = root / f"{fault}-{rng.randrange(10**9)}.h5"
     env = dict(os.environ)
     limit = None
@@ -107,9 +124,16 @@ def trial(fault: str, spec: Path, root: Path, reference: list, rng: random.Rando
             resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
 
     t0 = time.monotonic()
-    proc = subprocess.Popen(_cmd(spec, out, hook=fault == "kill-merge"), cwd=ROOT, env=env, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
-                            preexec_fn=preexec)
+    proc = subprocess.Popen(
+        _cmd(spec, out, hook=fault == "kill-merge"),
+        cwd=ROOT,
+        env=env,
+        text=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+        preexec_fn=preexec,
+    )
     seen: list[psutil.Process] = []
     delay = rng.uniform(0.05, 1.0) * span  # a random point of the time an uninterrupted run takes
     if fault == "kill-worker":  # the random point is counted from the moment the workers are up
@@ -145,8 +169,13 @@ def trial(fault: str, spec: Path, root: Path, reference: list, rng: random.Rando
     left = _left(seen)
     if fault in ("kill-merge", "disk-full"):  # they act from inside the command: did they?
         injected = proc.returncode != 0
-    result = {"fault": fault, "returncode": proc.returncode, "note": note, "limit": limit,
-              "injected": injected}
+    result = {
+        "fault": fault,
+        "returncode": proc.returncode,
+        "note": note,
+        "limit": limit,
+        "injected": injected,
+    }
     lines = [ln for ln in err.splitlines() if ln.strip()]
     if left:
         return {**result, "outcome": "crashed", "detail": f"processes left: {left}"}
@@ -197,8 +226,10 @@ def main(argv=None) -> int:
         span = time.monotonic() - t0
         reference = [_sha(ref)]
         n_parts = sum(-(-s["frames"] // SHARD_FRAMES) for s in SPEC["sequences"])
-        trials = [trial(kinds[i % len(kinds)], spec, root, reference, rng, n_parts, span)
-                  for i in range(args.trials)]
+        trials = [
+            trial(kinds[i % len(kinds)], spec, root, reference, rng, n_parts, span)
+            for i in range(args.trials)
+        ]
     finally:
         shutil.rmtree(root, ignore_errors=True)
     counts = collections.defaultdict(collections.Counter)

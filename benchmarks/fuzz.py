@@ -37,10 +37,24 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path, default=None, help="also write the counts to this JSON file")
     args = ap.parse_args(argv)
     log = Path(tempfile.mkdtemp(prefix="slamfd-fuzz-")) / "outcomes.jsonl"
-    env = dict(os.environ, SLAMFD_FUZZ_EXAMPLES=str(args.examples), SLAMFD_FUZZ_LOG=str(log),
-               SLAMFD_FUZZ_RECORD_ONLY="1")
-    cmd = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-n", str(args.workers),
-           f"--timeout={args.timeout}", str(ROOT / "tests" / "test_fuzz.py")]
+    env = dict(
+        os.environ,
+        SLAMFD_FUZZ_EXAMPLES=str(args.examples),
+        SLAMFD_FUZZ_LOG=str(log),
+        SLAMFD_FUZZ_RECORD_ONLY="1",
+    )
+    cmd = [
+        sys.executable,
+        "-m",
+        "pytest",
+        "-q",
+        "-p",
+        "no:cacheprovider",
+        "-n",
+        str(args.workers),
+        f"--timeout={args.timeout}",
+        str(ROOT / "tests" / "test_fuzz.py"),
+    ]
     run = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
     counts: dict = collections.defaultdict(collections.Counter)
     examples: dict = collections.defaultdict(list)
@@ -60,8 +74,10 @@ def main(argv=None) -> int:
         print(f"{surface:<18} {sum(c.values()):>7} " + " ".join(f"{c.get(k, 0):>13}" for k in kinds))
     print(f"{'all':<18} {sum(total.values()):>7} " + " ".join(f"{total.get(k, 0):>13}" for k in kinds))
     handled = total["error"] + total["correct"]
-    print(f"handled {handled} of {sum(total.values())}; lost data {total['lost']}; crashed "
-          f"{total['crash'] + total['unclear-error'] + total['hang']}; pytest exit {run.returncode}")
+    print(
+        f"handled {handled} of {sum(total.values())}; lost data {total['lost']}; crashed "
+        f"{total['crash'] + total['unclear-error'] + total['hang']}; pytest exit {run.returncode}"
+    )
     for (surface, outcome), details in sorted(examples.items()):
         for d in details:
             print(f"  {surface} {outcome}: {d}")

@@ -58,8 +58,11 @@ def urban_scene(seed: int = 0, buildings: int = 125, poles: int = 50, frames: in
             x += w + rng.uniform(1.0, 6.0)
     for _ in range(poles):
         static.append(
-            Circle([rng.uniform(-120.0, x), rng.choice([-1, 1]) * rng.uniform(5.0, 6.5)],
-                   float(rng.uniform(0.08, 0.3)), kind="pole")
+            Circle(
+                [rng.uniform(-120.0, x), rng.choice([-1, 1]) * rng.uniform(5.0, 6.5)],
+                float(rng.uniform(0.08, 0.3)),
+                kind="pole",
+            )
         )
     static.append(Polyline([[-130.0, -4.5], [x + 10.0, -4.5]], reflectivity=0.3, kind="curb"))
     volumes = (
@@ -67,15 +70,24 @@ def urban_scene(seed: int = 0, buildings: int = 125, poles: int = 50, frames: in
         Volume("dust", [[-20, -4], [60, -4], [60, 4], [-20, 4]], density=0.02),
     )
     mobile = tuple(
-        Box([4.5, 1.8], [rng.uniform(-60, 120), rng.choice([-2.0, 2.0]), 0.0],
-            [rng.uniform(-15, 15), 0.0], kind="car")
+        Box(
+            [4.5, 1.8],
+            [rng.uniform(-60, 120), rng.choice([-2.0, 2.0]), 0.0],
+            [rng.uniform(-15, 15), 0.0],
+            kind="car",
+        )
         for _ in range(6)
     ) + tuple(
         Disc(0.3, [rng.uniform(-40, 80), rng.uniform(-5.5, 5.5)], [0.0, rng.uniform(-1.5, 1.5)])
         for _ in range(4)
     )
-    return Scene("urban-bench", tuple(static), volumes, mobile,
-                 LineTrajectory([-40.0, 0.0, 0.0], speed=10.0, frames=frames))
+    return Scene(
+        "urban-bench",
+        tuple(static),
+        volumes,
+        mobile,
+        LineTrajectory([-40.0, 0.0, 0.0], speed=10.0, frames=frames),
+    )
 
 
 def numpy_cast(ox, oy, dx, dy, seg, circ):
@@ -151,9 +163,11 @@ def bench(scene: Scene, frames: int, ks=(0, 60, 120), shapely_repeat: int = 2) -
         t_np += best_time(lambda rays=rays: numpy_cast(*rays, idx.seg, idx.circle), 2, 3)
         t_sh += best_time(lambda rays=rays: shapely_cast(*rays, static, quad_segs=8), 1, shapely_repeat)
     per = len(ks)
-    print(f"== {scene.name}: {n_seg} segments, {n_circ} circles, {len(scene.volumes)} volumes, "
-          f"{len(scene.mobile)} mobile; {n_rays // per} beams a frame "
-          f"({sim.rig.n} sensors x {len(sim.angles)}); frames {ks}")
+    print(
+        f"== {scene.name}: {n_seg} segments, {n_circ} circles, {len(scene.volumes)} volumes, "
+        f"{len(scene.mobile)} mobile; {n_rays // per} beams a frame "
+        f"({sim.rig.n} sensors x {len(sim.angles)}); frames {ks}"
+    )
     print(f"max |ours - numpy| on the reported beams: {agree:.2e} m")
     for name, t in (("slamfd numba", t_ours), ("numpy brute force", t_np), ("shapely 2 reference", t_sh)):
         print(f"{name:22s} {t / per * 1e3:10.3f} ms/frame  {n_rays / t / 1e6:10.3f} M rays/s")
@@ -163,30 +177,39 @@ def bench(scene: Scene, frames: int, ks=(0, 60, 120), shapely_repeat: int = 2) -
     # complete frames: noise, volumes, mobile objects, odometry, Frame objects
     full = Simulator(scene)
     n = sum(f.n for f in full.frames(seed=0, frames=frames))
+
     def run():
         return sum(1 for _ in full.frames(seed=0, frames=frames))
 
     dt, dw = (x / frames for x in best_times(run, 1, 5))
-    poses = [(full.pose(k * full.period), full.pose(k * full.period + full.sweep), k * full.period)
-             for k in range(frames)]
+    poses = [
+        (full.pose(k * full.period), full.pose(k * full.period + full.sweep), k * full.period)
+        for k in range(frames)
+    ]
 
     def kernels():
         for p0, p1, t0 in poses:
             cast_frame(p0, p1, t0, full.sweep, *full._tables, 12345)
 
     t_kernel, w_kernel = (x / frames for x in best_times(kernels, 1, 5))
-    print(f"full frame through simulate(): {dt * 1e3:.3f} ms thread CPU, {dw * 1e3:.3f} ms wall "
-          f"({1 / dt:.0f} frames/s, {n / frames:.0f} returns a frame, mean of {frames} frames)"
-          f"   (target <= 0.25 ms)")
-    print(f"full frame, compiled kernel only: {t_kernel * 1e3:.3f} ms thread CPU, "
-          f"{w_kernel * 1e3:.3f} ms wall")
+    print(
+        f"full frame through simulate(): {dt * 1e3:.3f} ms thread CPU, {dw * 1e3:.3f} ms wall "
+        f"({1 / dt:.0f} frames/s, {n / frames:.0f} returns a frame, mean of {frames} frames)"
+        f"   (target <= 0.25 ms)"
+    )
+    print(
+        f"full frame, compiled kernel only: {t_kernel * 1e3:.3f} ms thread CPU, {w_kernel * 1e3:.3f} ms wall"
+    )
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=100, help="frames for the full-frame timing")
-    ap.add_argument("--family", action="store_true",
-                    help="also benchmark make_scene('urban') (the scene family, much larger)")
+    ap.add_argument(
+        "--family",
+        action="store_true",
+        help="also benchmark make_scene('urban') (the scene family, much larger)",
+    )
     args = ap.parse_args(argv)
     bench(urban_scene(frames=max(args.frames, 121)), args.frames)
     if args.family:

@@ -54,21 +54,27 @@ def main() -> None:
         res = results[storage] = export_bag(args.dataset, bag, storage=storage, sequence=args.sequence)
         cpu = time.process_time() - cpu
         F = res["frames"]
-        print(f"export {storage:7s}: {F} frames, {res['messages']} messages, {res['bytes'] / 1e6:.2f} MB, "
-              f"{res['bytes'] / F / 1e3:.1f} kB a frame, {res['seconds']:.2f} s, "
-              f"{res['seconds'] / F * 1e3:.2f} ms a frame ({cpu / F * 1e3:.2f} ms CPU)")
+        print(
+            f"export {storage:7s}: {F} frames, {res['messages']} messages, {res['bytes'] / 1e6:.2f} MB, "
+            f"{res['bytes'] / F / 1e3:.1f} kB a frame, {res['seconds']:.2f} s, "
+            f"{res['seconds'] / F * 1e3:.2f} ms a frame ({cpu / F * 1e3:.2f} ms CPU)"
+        )
     bag = out / "bag-mcap"
     info = bag_info(bag)
     # the rig's order (import-bag numbers the sensors in --scan order); every echo when there are echoes
-    scans = [t.replace("/scan/", "/echoes/") if "/echoes/" + t[len("/scan/"):] in info["topics"] else t
-             for t in results["mcap"]["topics"]]
+    scans = [
+        t.replace("/scan/", "/echoes/") if "/echoes/" + t[len("/scan/") :] in info["topics"] else t
+        for t in results["mcap"]["topics"]
+    ]
     back = out / "back.h5"
     t0, cpu = time.perf_counter(), time.process_time()
     import_bag(bag, back, scans=scans, force=True)
     sec, cpu = time.perf_counter() - t0, time.process_time() - cpu
-    print(f"import mcap   : {sec:.2f} s, {sec / F * 1e3:.2f} ms a frame ({cpu / F * 1e3:.2f} ms CPU), "
-          f"frames exact: "
-          f"{same_frames(args.dataset, back, args.sequence)}")
+    print(
+        f"import mcap   : {sec:.2f} s, {sec / F * 1e3:.2f} ms a frame ({cpu / F * 1e3:.2f} ms CPU), "
+        f"frames exact: "
+        f"{same_frames(args.dataset, back, args.sequence)}"
+    )
     print(format_bag_info(info))
 
 

@@ -34,8 +34,11 @@ EXIT_INTERRUPTED = 130
 
 #: Commands whose module is loaded alone when the command line names them: ``slamfd generate`` then starts
 #: without importing the detector and learning stack (scikit-learn, about a second on 2 cores).
-FAST_COMMANDS = {"generate": "simulator.dataset_commands", "info": "simulator.dataset_commands",
-                 "relabel": "simulator.dataset_commands"}
+FAST_COMMANDS = {
+    "generate": "simulator.dataset_commands",
+    "info": "simulator.dataset_commands",
+    "relabel": "simulator.dataset_commands",
+}
 
 
 def _command_of(argv: list[str]) -> str | None:

@@ -57,8 +57,10 @@ def decision_summary(values: np.ndarray, labels: np.ndarray | None = None) -> st
         agree = int(np.sum(decided == labels))
         fails = int(np.sum(labels == -1))
         caught = int(np.sum((decided == -1) & (labels == -1)))
-        line += (f"; they agree with the stored labels on {agree} ({100 * agree / n:.1f} %) and flag "
-                 f"{caught} of the {fails} labeled failures")
+        line += (
+            f"; they agree with the stored labels on {agree} ({100 * agree / n:.1f} %) and flag "
+            f"{caught} of the {fails} labeled failures"
+        )
     return line
 
 
@@ -96,8 +98,11 @@ def register(subparsers) -> None:
         "decisions of the paper's rules against the stored labels.",
     )
     p.add_argument("dataset", metavar="DATASET", help="dataset file or shard directory (changed in place)")
-    p.add_argument("--config", metavar="CONFIG.yaml",
-                   help="detector config YAML (DetectorConfig keys; default: the paper's settings)")
+    p.add_argument(
+        "--config",
+        metavar="CONFIG.yaml",
+        help="detector config YAML (DetectorConfig keys; default: the paper's settings)",
+    )
     p.add_argument("--batch", type=_positive_int, default=512, help="frames read at a time")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.set_defaults(func=_describe)

@@ -150,7 +150,7 @@ class DetectorConfig:
         except InputError as err:
             text = str(err)
             if source != "detector config" and text.startswith("detector config"):
-                text = source + text[len("detector config"):]
+                text = source + text[len("detector config") :]
             raise InputError(text) from None
 
     def to_yaml(self) -> str:

@@ -38,11 +38,20 @@ from simulator.match import _matrix, _pose, prepare, relative, wrap
 
 #: Column names of the registration descriptors, in order (their one home).
 REGISTRATION_NAMES: tuple[str, ...] = (
-    "reg_lambda_xy", "reg_lambda_yaw", "reg_condition", "reg_inliers", "reg_spread_xy", "reg_spread_yaw",
+    "reg_lambda_xy",
+    "reg_lambda_yaw",
+    "reg_condition",
+    "reg_inliers",
+    "reg_spread_xy",
+    "reg_spread_yaw",
 )
 #: Perturbations of the odometry prior (x m, y m, yaw rad) for the spread of the solutions.
-PERTURBATIONS = ((0.3, 0.0, 0.0), (0.0, 0.3, 0.0), (0.0, 0.0, math.radians(5.0)),
-                 (0.0, 0.0, -math.radians(5.0)))
+PERTURBATIONS = (
+    (0.3, 0.0, 0.0),
+    (0.0, 0.3, 0.0),
+    (0.0, 0.0, math.radians(5.0)),
+    (0.0, 0.0, -math.radians(5.0)),
+)
 #: The descriptors of a registration with nothing to register.
 DEGENERATE = np.array([-9.0, -9.0, 9.0, 0.0, 1.0, 1.0])
 _TINY = 1e-9
@@ -53,8 +62,13 @@ def _align(source, target, prior):
 
     voxels = small_gicp.GaussianVoxelMap(0.5)
     voxels.insert(target)
-    return small_gicp.align(voxels, source, init_T_target_source=_matrix(prior),
-                            max_correspondence_distance=1.0, max_iterations=30)
+    return small_gicp.align(
+        voxels,
+        source,
+        init_T_target_source=_matrix(prior),
+        max_correspondence_distance=1.0,
+        max_iterations=30,
+    )
 
 
 def pair_descriptors(source, target, prior) -> np.ndarray:
@@ -76,14 +90,16 @@ def pair_descriptors(source, target, prior) -> np.ndarray:
     ev = np.linalg.eigvalsh(H[1:, 1:])
     spread_xy = float(np.max(np.hypot(P[:, 0] - P[0, 0], P[:, 1] - P[0, 1])))
     spread_yaw = float(np.max(np.abs(wrap(P[:, 2] - P[0, 2]))))
-    return np.array([
-        math.log10(max(ev[0], _TINY) / n),
-        math.log10(max(H[0, 0], _TINY) / n),
-        math.log10(max(ev[1], _TINY) / max(ev[0], _TINY)),
-        first.num_inliers / max(source.size(), 1),
-        math.log10(1e-4 + spread_xy),
-        math.log10(1e-5 + spread_yaw),
-    ])
+    return np.array(
+        [
+            math.log10(max(ev[0], _TINY) / n),
+            math.log10(max(H[0, 0], _TINY) / n),
+            math.log10(max(ev[1], _TINY) / max(ev[0], _TINY)),
+            first.num_inliers / max(source.size(), 1),
+            math.log10(1e-4 + spread_xy),
+            math.log10(1e-5 + spread_yaw),
+        ]
+    )
 
 
 def registration_descriptors(scans, odom, sequence=None, progress=None) -> np.ndarray:

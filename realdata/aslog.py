@@ -57,8 +57,11 @@ def label_as_log(path, out, config=None, force: bool = False, progress: bool = F
 
     path, out = Path(path), Path(out)
     if not path.is_file():
-        raise InputError(f"{path}: no such dataset file" if not path.exists() else
-                         f"{path}: label-as-log reads one .h5 dataset file, not a shard directory")
+        raise InputError(
+            f"{path}: no such dataset file"
+            if not path.exists()
+            else f"{path}: label-as-log reads one .h5 dataset file, not a shard directory"
+        )
     if out.resolve() == path.resolve():
         raise InputError(f"{out}: the output must be a new file, not the dataset itself")
     if out.exists() and not force:
@@ -74,8 +77,12 @@ def label_as_log(path, out, config=None, force: bool = False, progress: bool = F
         old = np.asarray(ds.frames["label"]).copy()
         origin = _origin(ds)
         rule_text = ds.attrs.get("label_rule", "") or ""
-        signals = {"crb_sigma_xy": np.full(F, np.nan), "crb_sigma_yaw": np.full(F, np.nan),
-                   "ambiguity": np.full(F, np.nan), "match_error": np.full((F, 2), np.nan)}
+        signals = {
+            "crb_sigma_xy": np.full(F, np.nan),
+            "crb_sigma_yaw": np.full(F, np.nan),
+            "ambiguity": np.full(F, np.nan),
+            "match_error": np.full((F, 2), np.nan),
+        }
         every = [np.asarray(xy, dtype=np.float64) for _, batch in ds.iter_scans(batch=512) for xy in batch]
         bar = progress_bar(F, "label-as-log", progress, leave=False)
         for s in np.unique(seq):
@@ -95,13 +102,22 @@ def label_as_log(path, out, config=None, force: bool = False, progress: bool = F
     try:
         shutil.copyfile(path, tmp)
         with open_dataset(tmp, mode="a") as ds:
-            ds.write_signals(signals, labels, rule.to_yaml(), {
-                LABEL_SOURCE_ATTR: LABEL_SOURCE,
-                "real_label_config": yaml.safe_dump(cfg.to_dict(), sort_keys=False),
-            })
+            ds.write_signals(
+                signals,
+                labels,
+                rule.to_yaml(),
+                {
+                    LABEL_SOURCE_ATTR: LABEL_SOURCE,
+                    "real_label_config": yaml.safe_dump(cfg.to_dict(), sort_keys=False),
+                },
+            )
         os.replace(tmp, out)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
-    return {"frames": F, "failure": int(np.sum(labels == -1)), "changed": int(np.sum(labels != old)),
-            "out": str(out)}
+    return {
+        "frames": F,
+        "failure": int(np.sum(labels == -1)),
+        "changed": int(np.sum(labels != old)),
+        "out": str(out),
+    }

@@ -73,9 +73,16 @@ RAW_TYPES = ("RAWLASER1", "RAWLASER2", "RAWLASER3", "RAWLASER4")
 #: Every laser record type read.
 RECORD_TYPES = OLD_TYPES + ROBOT_TYPES + RAW_TYPES
 #: The laser each record type describes.
-LASER_OF = {"FLASER": "front", "ROBOTLASER1": "front", "RAWLASER1": "front",
-            "RLASER": "rear", "ROBOTLASER2": "rear", "RAWLASER2": "rear",
-            "RAWLASER3": "laser3", "RAWLASER4": "laser4"}
+LASER_OF = {
+    "FLASER": "front",
+    "ROBOTLASER1": "front",
+    "RAWLASER1": "front",
+    "RLASER": "rear",
+    "ROBOTLASER2": "rear",
+    "RAWLASER2": "rear",
+    "RAWLASER3": "laser3",
+    "RAWLASER4": "laser4",
+}
 #: Lasers in the order ``record=None`` looks for them.
 LASERS = ("front", "rear", "laser3", "laser4")
 _MOUNT_PARAMS = {"front": "robot_frontlaser", "rear": "robot_rearlaser"}
@@ -242,9 +249,11 @@ class CarmenLog:
         for k in range(1, len(out)):
             out[k] = compose(out[k - 1], relative(poses[k - 1], interp[k]))
             out[k, 2] = float(_wrap(out[k, 2]))
-        return out, (f"the ODOM records restart at every scan's pose in this log: their motion since the "
-                     f"previous scan, interpolated at the scan times, chained into one odometry "
-                     f"trajectory{gaps}")
+        return out, (
+            f"the ODOM records restart at every scan's pose in this log: their motion since the "
+            f"previous scan, interpolated at the scan times, chained into one odometry "
+            f"trajectory{gaps}"
+        )
 
 
 # ------------------------------------------------------------------------------------------------ poses
@@ -289,8 +298,7 @@ def _lines(path: Path) -> Iterator[tuple[int, bytes]]:
             yield from enumerate(fh, start=1)
     elif magic == b"PK\x03\x04":
         with zipfile.ZipFile(path) as zf:
-            members = [i for i in zf.infolist()
-                       if not i.is_dir() and not i.filename.startswith("__MACOSX/")]
+            members = [i for i in zf.infolist() if not i.is_dir() and not i.filename.startswith("__MACOSX/")]
             if len(members) != 1:
                 names = ", ".join(i.filename for i in members) or "nothing"
                 raise DatasetError(f"{path}: a zip archive must hold one CARMEN log, but holds {names}")
@@ -324,7 +332,7 @@ def _tail_time(fields: list, at: int) -> float:
     """The optional timestamp at field ``at`` (NaN when the line ends before it)."""
     if len(fields) <= at:
         return math.nan
-    return float(_floats(fields[at:at + 1])[0])
+    return float(_floats(fields[at : at + 1])[0])
 
 
 @dataclass(frozen=True)
@@ -355,11 +363,11 @@ def _parse_new(rtype: str, fields: list, line: int) -> _Record:
     int(fields[7])  # remission_mode
     n = _count(fields[8], "reading count")
     _need(fields, 9 + n + 1, f"{n} readings and the remission count")
-    ranges = _floats(fields[9:9 + n])
+    ranges = _floats(fields[9 : 9 + n])
     k = _count(fields[9 + n], "remission count")
     at = 10 + n + k
     _need(fields, at, f"{n} readings and {k} remissions")
-    _floats(fields[10 + n:at])
+    _floats(fields[10 + n : at])
     start, fov, res, max_range = (float(v) for v in geom[:4])
     if not max_range > 0:
         raise ValueError(f"maximum_range must be > 0, but was {max_range}")
@@ -367,9 +375,12 @@ def _parse_new(rtype: str, fields: list, line: int) -> _Record:
         raise ValueError("angular_resolution is 0")
     laser = robot = None
     if rtype in ROBOT_TYPES:
-        _need(fields, at + 11, f"{n} readings, {k} remissions, the laser and robot poses and the 5 motion "
-                               f"fields")
-        poses = _floats(fields[at:at + 11])
+        _need(
+            fields,
+            at + 11,
+            f"{n} readings, {k} remissions, the laser and robot poses and the 5 motion fields",
+        )
+        poses = _floats(fields[at : at + 11])
         laser, robot = poses[0:3].copy(), poses[3:6].copy()
         at += 11
     return _Record(rtype, line, ranges, (start, fov, res, max_range), laser, robot, _tail_time(fields, at))
@@ -404,8 +415,9 @@ def _choose(counts: dict) -> tuple[str, ...]:
     return ()
 
 
-def read_log(path, record: str | None = None, fov: float = np.pi,
-             max_range: float | None = None) -> CarmenLog:
+def read_log(
+    path, record: str | None = None, fov: float = np.pi, max_range: float | None = None
+) -> CarmenLog:
     """Read the scans of one laser of a CARMEN log (plain text, ``.gz`` or a one-file ``.zip``).
 
     Parameters
@@ -486,8 +498,9 @@ def read_log(path, record: str | None = None, fov: float = np.pi,
     else:
         chosen = _choose(counts)
         if not chosen:
-            raise DatasetError(f"{path}: no laser record in this CARMEN log (looked for "
-                               f"{', '.join(RECORD_TYPES)})")
+            raise DatasetError(
+                f"{path}: no laser record in this CARMEN log (looked for {', '.join(RECORD_TYPES)})"
+            )
     records = [r for r in records if r.rtype in chosen]
     laser = LASER_OF[chosen[0]]
 
@@ -495,9 +508,20 @@ def read_log(path, record: str | None = None, fov: float = np.pi,
     order = sorted(range(len(timed)), key=lambda i: timed[i][0])
     odom_t = np.array([timed[i][0] for i in order], dtype=np.float64)
     odom_pose = np.array([timed[i][1] for i in order], dtype=np.float64).reshape(-1, 3)
-    clog = CarmenLog(path=path, scans=[], record="+".join(chosen), laser=laser, counts=counts, odom_t=odom_t,
-                     odom_pose=odom_pose, odom_records=len(odom), params=params, fov=fov,
-                     max_range=max_range, old_max_range=None)
+    clog = CarmenLog(
+        path=path,
+        scans=[],
+        record="+".join(chosen),
+        laser=laser,
+        counts=counts,
+        odom_t=odom_t,
+        odom_pose=odom_pose,
+        odom_records=len(odom),
+        params=params,
+        fov=fov,
+        max_range=max_range,
+        old_max_range=None,
+    )
 
     old = [r.ranges.max() for r in records if r.geom is None and r.ranges.size]
     old_max = max_range if max_range is not None else (float(max(old)) if old else math.inf)
@@ -519,11 +543,15 @@ def read_log(path, record: str | None = None, fov: float = np.pi,
             pose, odo, lpose = compose(rec.laser_pose, inverse(mount)), rec.robot_pose, rec.laser_pose
         else:
             if len(odom_t) == 0:
-                raise DatasetError(f"{path}:{rec.line}: {rec.rtype} records carry no pose and this log has "
-                                   f"no timed ODOM record to take it from")
+                raise DatasetError(
+                    f"{path}:{rec.line}: {rec.rtype} records carry no pose and this log has "
+                    f"no timed ODOM record to take it from"
+                )
             if not (math.isfinite(rec.t) and rec.t > 0):
-                raise DatasetError(f"{path}:{rec.line}: this {rec.rtype} record has no timestamp, so no pose "
-                                   f"can be interpolated from the ODOM records")
+                raise DatasetError(
+                    f"{path}:{rec.line}: this {rec.rtype} record has no timestamp, so no pose "
+                    f"can be interpolated from the ODOM records"
+                )
             mount = param_mount
             pose = clog.odom_at(rec.t, clamp=True)[0]
             odo, lpose = pose.copy(), compose(pose, mount)
@@ -532,12 +560,25 @@ def read_log(path, record: str | None = None, fov: float = np.pi,
         px, py = r * np.cos(a), r * np.sin(a)
         c, s = math.cos(mount[2]), math.sin(mount[2])
         xy = np.column_stack([mount[0] + c * px - s * py, mount[1] + s * px + c * py])
-        clog.scans.append(CarmenScan(xy=xy, range=r, angle=a, pose=np.asarray(pose, dtype=np.float64),
-                                     odom=np.asarray(odo, dtype=np.float64), t=float(rec.t), line=rec.line,
-                                     record=rec.rtype, laser_pose=np.asarray(lpose, dtype=np.float64),
-                                     mount=np.asarray(mount, dtype=np.float64), start_angle=float(start),
-                                     resolution=float(res), fov=float(span), max_range=float(rmax),
-                                     readings=int(n)))
+        clog.scans.append(
+            CarmenScan(
+                xy=xy,
+                range=r,
+                angle=a,
+                pose=np.asarray(pose, dtype=np.float64),
+                odom=np.asarray(odo, dtype=np.float64),
+                t=float(rec.t),
+                line=rec.line,
+                record=rec.rtype,
+                laser_pose=np.asarray(lpose, dtype=np.float64),
+                mount=np.asarray(mount, dtype=np.float64),
+                start_angle=float(start),
+                resolution=float(res),
+                fov=float(span),
+                max_range=float(rmax),
+                readings=int(n),
+            )
+        )
     if any(r.geom is None for r in records):
         object.__setattr__(clog, "old_max_range", float(old_max))
     same = sum(1 for sc in clog.scans if sc.line in follow and _same_pose(follow[sc.line], sc.pose))
@@ -546,12 +587,15 @@ def read_log(path, record: str | None = None, fov: float = np.pi,
 
 
 def _same_pose(a, b, tol: float = 1e-6) -> bool:
-    return bool(np.all(np.abs(np.asarray(a)[:2] - np.asarray(b)[:2]) <= tol)
-                and abs(float(_wrap(float(a[2]) - float(b[2])))) <= tol)
+    return bool(
+        np.all(np.abs(np.asarray(a)[:2] - np.asarray(b)[:2]) <= tol)
+        and abs(float(_wrap(float(a[2]) - float(b[2])))) <= tol
+    )
 
 
-def read_carmen(path, fov: float = np.pi, max_range: float | None = None,
-                record: str | None = None) -> list[CarmenScan]:
+def read_carmen(
+    path, fov: float = np.pi, max_range: float | None = None, record: str | None = None
+) -> list[CarmenScan]:
     """The scans of a CARMEN log: ``read_log(path, record, fov, max_range).scans`` (see :func:`read_log`).
 
     Parameters

@@ -46,10 +46,20 @@ def _import(args: argparse.Namespace) -> int:
     labeler = None if args.no_labels else default_labeler()
     say = lambda msg: print(f"slamfd import-carmen: note: {msg}", file=sys.stderr)  # noqa: E731
     t0 = time.perf_counter()
-    out = import_carmen(args.log, args.out, record=args.record, fov=math.radians(args.fov),
-                        max_range=args.max_range, split=args.split, odometry=args.odometry,
-                        period=args.period, labeler=labeler, force=args.force,
-                        compression=None if args.compression == "none" else args.compression, say=say)
+    out = import_carmen(
+        args.log,
+        args.out,
+        record=args.record,
+        fov=math.radians(args.fov),
+        max_range=args.max_range,
+        split=args.split,
+        odometry=args.odometry,
+        period=args.period,
+        labeler=labeler,
+        force=args.force,
+        compression=None if args.compression == "none" else args.compression,
+        say=say,
+    )
     seconds = time.perf_counter() - t0
     from simulator.dataset import open_dataset
 
@@ -62,13 +72,16 @@ def _import(args: argparse.Namespace) -> int:
 
     block = yaml.safe_load(record) or {}
     if labeler is None:
-        labels = "no label signals (NaN), every label +1" + ("" if args.no_labels else
-                                                             ": realdata.labels is not available")
+        labels = "no label signals (NaN), every label +1" + (
+            "" if args.no_labels else ": realdata.labels is not available"
+        )
     else:
         labels = f"labeled by the default rule: {flagged} failure"
-    print(f"{out}: {frames} frames, {returns} returns of {block.get('record', '?')} "
-          f"({block.get('laser', '?')} laser) from {args.log}, sequence {seq['name']!r} "
-          f"[{seq['split'] or '-'}]; {labels}; {seconds:.1f} s")
+    print(
+        f"{out}: {frames} frames, {returns} returns of {block.get('record', '?')} "
+        f"({block.get('laser', '?')} laser) from {args.log}, sequence {seq['name']!r} "
+        f"[{seq['split'] or '-'}]; {labels}; {seconds:.1f} s"
+    )
     return 0
 
 
@@ -77,8 +90,10 @@ def _label_as_log(args: argparse.Namespace) -> int:
 
     t0 = time.perf_counter()
     r = label_as_log(args.dataset, args.out, force=args.force, progress=not args.quiet)
-    print(f"{r['out']}: {r['frames']} frames labeled as a real log: {r['failure']} failure, "
-          f"{r['changed']} labels changed from {args.dataset}; {time.perf_counter() - t0:.1f} s")
+    print(
+        f"{r['out']}: {r['frames']} frames labeled as a real log: {r['failure']} failure, "
+        f"{r['changed']} labels changed from {args.dataset}; {time.perf_counter() - t0:.1f} s"
+    )
     return 0
 
 
@@ -89,11 +104,11 @@ def register(subparsers) -> None:
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
         help="copy a dataset with the label signals a real log gets (to train for real logs)",
         description="Write a copy of DATASET whose label signals are computed as import-carmen computes a "
-                    "real "
-                    "log's: each sequence taken as a log, its true poses as the corrected poses and its "
-                    "odometry as the odometry; crb from normals estimated on the scan, ambiguity over the "
-                    "robot prior window, match by small-gicp with indoor voxels. The dataset's label rule "
-                    "decides them. Train on the copy for the failures the real labels count.",
+        "real "
+        "log's: each sequence taken as a log, its true poses as the corrected poses and its "
+        "odometry as the odometry; crb from normals estimated on the scan, ambiguity over the "
+        "robot prior window, match by small-gicp with indoor voxels. The dataset's label rule "
+        "decides them. Train on the copy for the failures the real labels count.",
     )
     p.add_argument("dataset", metavar="DATASET", help="a dataset .h5 file (simulated or imported)")
     p.add_argument("--out", required=True, metavar="OUT.h5", help="the new dataset file")
@@ -105,29 +120,58 @@ def register(subparsers) -> None:
         "import-carmen",
         help="import a real CARMEN laser log as a dataset file (frames, returns, rig)",
         description="Write the laser scans of a real CARMEN log (plain, .gz or one-file .zip) as a dataset "
-                    "file of the simulated schema, one frame a laser record, so that info, describe, predict "
-                    "and evaluate work on it. Records: FLASER, RLASER (old format), ROBOTLASER1/2, "
-                    "RAWLASER1-4 (new format); ODOM gives the odometry. By default the front laser is taken "
-                    "(FLASER and ROBOTLASER1, else RAWLASER1), else the rear one.")
+        "file of the simulated schema, one frame a laser record, so that info, describe, predict "
+        "and evaluate work on it. Records: FLASER, RLASER (old format), ROBOTLASER1/2, "
+        "RAWLASER1-4 (new format); ODOM gives the odometry. By default the front laser is taken "
+        "(FLASER and ROBOTLASER1, else RAWLASER1), else the rear one.",
+    )
     p.add_argument("log", metavar="LOG", help="the CARMEN log file")
     p.add_argument("--out", required=True, metavar="DATASET", help="dataset file to write (e.g. intel.h5)")
-    p.add_argument("--record", choices=RECORD_TYPES, default=None, metavar="TYPE",
-                   help=f"take only this record type ({', '.join(RECORD_TYPES)}); default: the front laser")
-    p.add_argument("--fov", type=_fov, default=180.0, metavar="DEG",
-                   help="field of view of FLASER/RLASER records, degrees, first beam on the right at -FOV/2 "
-                        "(default 180: 180 beams one degree apart; give 181 for 181 beams over 180 degrees)")
-    p.add_argument("--max-range", type=_positive, default=None, metavar="M",
-                   help="readings at or above it are no return (default: the record's maximum_range, or "
-                        "the largest reading of an old-format log)")
-    p.add_argument("--split", choices=("train", "test", ""), default="test",
-                   help="split of the sequence (default test)")
-    p.add_argument("--odometry", choices=ODOMETRY_MODES, default="auto",
-                   help="odometry source: ODOM records interpolated at the scan times (auto: chained into "
-                        "one trajectory where they restart at every scan), or the records' own fields")
-    p.add_argument("--period", type=_positive, default=None, metavar="S",
-                   help="seconds a frame for records without a timestamp (default: their median interval)")
-    p.add_argument("--no-labels", action="store_true",
-                   help="leave the label signals NaN (every label +1) instead of computing them")
+    p.add_argument(
+        "--record",
+        choices=RECORD_TYPES,
+        default=None,
+        metavar="TYPE",
+        help=f"take only this record type ({', '.join(RECORD_TYPES)}); default: the front laser",
+    )
+    p.add_argument(
+        "--fov",
+        type=_fov,
+        default=180.0,
+        metavar="DEG",
+        help="field of view of FLASER/RLASER records, degrees, first beam on the right at -FOV/2 "
+        "(default 180: 180 beams one degree apart; give 181 for 181 beams over 180 degrees)",
+    )
+    p.add_argument(
+        "--max-range",
+        type=_positive,
+        default=None,
+        metavar="M",
+        help="readings at or above it are no return (default: the record's maximum_range, or "
+        "the largest reading of an old-format log)",
+    )
+    p.add_argument(
+        "--split", choices=("train", "test", ""), default="test", help="split of the sequence (default test)"
+    )
+    p.add_argument(
+        "--odometry",
+        choices=ODOMETRY_MODES,
+        default="auto",
+        help="odometry source: ODOM records interpolated at the scan times (auto: chained into "
+        "one trajectory where they restart at every scan), or the records' own fields",
+    )
+    p.add_argument(
+        "--period",
+        type=_positive,
+        default=None,
+        metavar="S",
+        help="seconds a frame for records without a timestamp (default: their median interval)",
+    )
+    p.add_argument(
+        "--no-labels",
+        action="store_true",
+        help="leave the label signals NaN (every label +1) instead of computing them",
+    )
     p.add_argument("--force", action="store_true", help="replace an existing --out")
     p.add_argument("--compression", choices=("lzf", "gzip", "none"), default="lzf", help="HDF5 compression")
     p.set_defaults(func=_import)

@@ -133,19 +133,34 @@ def _geometry(clog: CarmenLog) -> dict:
             source = "the largest reading of the log's old laser records"
         else:
             source = "the records' maximum_range"
-        geo[s.record] = {"readings": s.readings, "start_angle_deg": math.degrees(s.start_angle),
-                         "resolution_deg": math.degrees(s.resolution), "fov_deg": math.degrees(s.fov),
-                         "geometry_from": "the fov option" if old else "the record",
-                         "max_range": s.max_range, "max_range_from": source}
+        geo[s.record] = {
+            "readings": s.readings,
+            "start_angle_deg": math.degrees(s.start_angle),
+            "resolution_deg": math.degrees(s.resolution),
+            "fov_deg": math.degrees(s.fov),
+            "geometry_from": "the fov option" if old else "the record",
+            "max_range": s.max_range,
+            "max_range_from": source,
+        }
     return geo
 
 
-def import_carmen(log, out, *, record: str | None = None, fov: float = math.pi,
-                  max_range: float | None = None, split: str = "test", name: str | None = None,
-                  odometry: str = "auto",
-                  period: float | None = None, labeler: Labeler | None = None, force: bool = False,
-                  compression: str | None = DEFAULT_COMPRESSION,
-                  say: Callable[[str], None] | None = None) -> Path:
+def import_carmen(
+    log,
+    out,
+    *,
+    record: str | None = None,
+    fov: float = math.pi,
+    max_range: float | None = None,
+    split: str = "test",
+    name: str | None = None,
+    odometry: str = "auto",
+    period: float | None = None,
+    labeler: Labeler | None = None,
+    force: bool = False,
+    compression: str | None = DEFAULT_COMPRESSION,
+    say: Callable[[str], None] | None = None,
+) -> Path:
     """Write the scans of a CARMEN log as a dataset file (see the module docstring); return its path.
 
     Parameters
@@ -211,8 +226,10 @@ def import_carmen(log, out, *, record: str | None = None, fov: float = math.pi,
     raw_t = np.array([s.t for s in scans], dtype=np.float64)
     t, filled, used_period = fill_times(raw_t, period)
     if filled:
-        time_note = (f"{filled} of {F} records have no timestamp (0 or missing): their times follow their "
-                     f"index, {used_period:g} s a frame")
+        time_note = (
+            f"{filled} of {F} records have no timestamp (0 or missing): their times follow their "
+            f"index, {used_period:g} s a frame"
+        )
         say(time_note)
     else:
         time_note = "the records' timestamps"
@@ -222,8 +239,10 @@ def import_carmen(log, out, *, record: str | None = None, fov: float = math.pi,
     mount = mounts[0]
     spread = float(np.max(np.abs(mounts - mount))) if F else 0.0
     if spread > 1e-3:
-        say(f"the laser mount varies along the log by up to {spread:.3g} (m or rad); /sensors holds the "
-            f"first record's, each scan's returns use their own")
+        say(
+            f"the laser mount varies along the log by up to {spread:.3g} (m or rad); /sensors holds the "
+            f"first record's, each scan's returns use their own"
+        )
 
     if labeler is not None:
         signals = _label_signals(labeler, clog, poses, odom, t, mount)
@@ -237,35 +256,82 @@ def import_carmen(log, out, *, record: str | None = None, fov: float = math.pi,
 
     counts = np.array([s.range.size for s in scans], dtype=np.int64)
     B = int(counts.sum())
-    frames = {"t": t, "sequence": np.zeros(F, np.int32), "index": np.arange(F, dtype=np.int32), "pose": poses,
-              "odom": odom, "label": labels, **signals,
-              "family": np.full(F, name.encode()[:32], dtype="S32"), "semantic": np.zeros(F, np.int8)}
+    frames = {
+        "t": t,
+        "sequence": np.zeros(F, np.int32),
+        "index": np.arange(F, dtype=np.int32),
+        "pose": poses,
+        "odom": odom,
+        "label": labels,
+        **signals,
+        "family": np.full(F, name.encode()[:32], dtype="S32"),
+        "semantic": np.zeros(F, np.int8),
+    }
+
     def cat(arrs, width=None):
         return np.concatenate(arrs) if arrs else np.zeros((0, width) if width else 0)
 
-    beams = {"xy": cat([s.xy for s in scans], 2), "range": cat([s.range for s in scans]),
-             "angle": cat([s.angle for s in scans]), "sensor": np.zeros(B, np.int8),
-             "echo": np.zeros(B, np.int8),
-             "stamp": np.repeat(t, counts), "object": np.full(B, -1, np.int32), "kind": np.zeros(B, np.int16),
-             "normal": np.full((B, 2), np.nan, np.float32), "incidence": np.full(B, np.nan, np.float32)}
+    beams = {
+        "xy": cat([s.xy for s in scans], 2),
+        "range": cat([s.range for s in scans]),
+        "angle": cat([s.angle for s in scans]),
+        "sensor": np.zeros(B, np.int8),
+        "echo": np.zeros(B, np.int8),
+        "stamp": np.repeat(t, counts),
+        "object": np.full(B, -1, np.int32),
+        "kind": np.zeros(B, np.int16),
+        "normal": np.full((B, 2), np.nan, np.float32),
+        "incidence": np.full(B, np.nan, np.float32),
+    }
     assert set(beams) == set(BEAM_COLUMNS)
 
     geometry = _geometry(clog)
     mount_row = [float(mount[0]), float(mount[1]), math.degrees(float(mount[2]))]
     sensor_block = {"record": clog.record, "laser": clog.laser, "mount": mount_row, "geometry": geometry}
-    options = {"record": record, "fov_deg": math.degrees(fov), "max_range": max_range, "odometry": odometry,
-               "period": period, "split": split}
-    spec = {"name": name, "source": "carmen", "log": log.name, "path": str(log.resolve()),
-            "record": clog.record, "laser": clog.laser,
-            "records": {k: v for k, v in clog.counts.items() if v}, "odom_records": clog.odom_records,
-            "frames": F, "returns": B, "fov_deg": math.degrees(fov),
-            "max_range": clog.max_range if clog.max_range is not None else clog.old_max_range,
-            "geometry": geometry, "mount": mount_row, "time": time_note, "odometry": odom_note,
-            "labels": labels_note, "split": split}
-    row = {"name": name, "family": FAMILY, "split": split, "scene": log.name, "seed": 0, "frames": F,
-           "params": dumps_yaml(options), "sensor": dumps_yaml(sensor_block), "scene_yaml": ""}
-    sensors = {"mount_poses": mount.reshape(1, 3), "names": [clog.laser],
-               "settings": dumps_yaml(sensor_block)}
+    options = {
+        "record": record,
+        "fov_deg": math.degrees(fov),
+        "max_range": max_range,
+        "odometry": odometry,
+        "period": period,
+        "split": split,
+    }
+    spec = {
+        "name": name,
+        "source": "carmen",
+        "log": log.name,
+        "path": str(log.resolve()),
+        "record": clog.record,
+        "laser": clog.laser,
+        "records": {k: v for k, v in clog.counts.items() if v},
+        "odom_records": clog.odom_records,
+        "frames": F,
+        "returns": B,
+        "fov_deg": math.degrees(fov),
+        "max_range": clog.max_range if clog.max_range is not None else clog.old_max_range,
+        "geometry": geometry,
+        "mount": mount_row,
+        "time": time_note,
+        "odometry": odom_note,
+        "labels": labels_note,
+        "split": split,
+    }
+    row = {
+        "name": name,
+        "family": FAMILY,
+        "split": split,
+        "scene": log.name,
+        "seed": 0,
+        "frames": F,
+        "params": dumps_yaml(options),
+        "sensor": dumps_yaml(sensor_block),
+        "scene_yaml": "",
+    }
+    sensors = {
+        "mount_poses": mount.reshape(1, 3),
+        "names": [clog.laser],
+        "settings": dumps_yaml(sensor_block),
+    }
     attrs = {"seed": 0, "spec": dumps_yaml(spec), "label_rule": rule.to_yaml()}
     try:
         with DatasetWriter(out, attrs, [row], sensors, compression=compression, size_hint=(F, B)) as w:

@@ -170,8 +170,9 @@ def estimate_normals(xy, origin=(0.0, 0.0), config: RealLabelConfig | None = Non
     thin = xy[first]
     tree = cKDTree(thin)
     surface = _surfaces(thin, origin, cfg.link_max)
-    nrm, ok, var = _pca_normals(thin, tree, surface, cfg.normal_radius, int(cfg.neighbours),
-                                int(cfg.min_neighbours), cfg.max_flatness)
+    nrm, ok, var = _pca_normals(
+        thin, tree, surface, cfg.normal_radius, int(cfg.neighbours), int(cfg.min_neighbours), cfg.max_flatness
+    )
     if not ok.all():  # small or curved objects (poles, corners, clutter): a normal from a close neighbourhood
         rest = np.flatnonzero(~ok)
         n2, ok2, var2 = _pca_normals(thin, tree, surface, cfg.small_radius, 8, 3, cfg.max_flatness, rows=rest)
@@ -215,8 +216,6 @@ def estimated_crb(xy, origin=(0.0, 0.0), config: RealLabelConfig | None = None) 
     return sigmas_of(bound_of(info))
 
 
-
-
 def _surfaces(xy: np.ndarray, origin, link_max: float) -> np.ndarray:
     """Connected components (N,) of the returns, linked within the eq. 1 window capped at ``link_max``."""
     from detector.cluster import cluster_points, windows
@@ -250,8 +249,9 @@ def _same_poses(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and bool(np.allclose(a, b, atol=1e-9))
 
 
-def label_signals(scans, poses, odom, t=None, config: RealLabelConfig | None = None, origin=(0.0, 0.0),
-                  progress=None) -> dict[str, np.ndarray]:
+def label_signals(
+    scans, poses, odom, t=None, config: RealLabelConfig | None = None, origin=(0.0, 0.0), progress=None
+) -> dict[str, np.ndarray]:
     """The three label signals of every frame of a real log.
 
     Parameters
@@ -275,13 +275,18 @@ def label_signals(scans, poses, odom, t=None, config: RealLabelConfig | None = N
     odom = np.asarray(odom, dtype=np.float64).reshape(-1, 3)
     F = len(scans)
     if len(poses) != F or len(odom) != F:
-        raise ValueError(f"{F} scans need {F} poses and odometry poses, but there were {len(poses)} and "
-                         f"{len(odom)}")
+        raise ValueError(
+            f"{F} scans need {F} poses and odometry poses, but there were {len(poses)} and {len(odom)}"
+        )
     times = np.asarray(t, dtype=np.float64) if t is not None else np.arange(F) * cfg.period
     perturb = _same_poses(poses, odom)
     rng = np.random.default_rng(cfg.seed)
-    out = {"crb_sigma_xy": np.full(F, np.nan), "crb_sigma_yaw": np.full(F, np.nan),
-           "ambiguity": np.full(F, np.nan), "match_error": np.full((F, 2), np.nan)}
+    out = {
+        "crb_sigma_xy": np.full(F, np.nan),
+        "crb_sigma_yaw": np.full(F, np.nan),
+        "ambiguity": np.full(F, np.nan),
+        "match_error": np.full((F, 2), np.nan),
+    }
     clouds = [None] * F
     # travelled distance along the reference path, for the distance-bounded map
     steps = np.r_[0.0, np.hypot(*np.diff(poses[:, :2], axis=0).T)]
@@ -298,8 +303,12 @@ def label_signals(scans, poses, odom, t=None, config: RealLabelConfig | None = N
         while first > 0 and k - first < cfg.map_frames and path[k - 1] - path[first - 1] <= cfg.map_distance:
             first -= 1
         ref = poses[k - 1]
-        map_xy = np.concatenate([transform(relative(ref, poses[j]), np.asarray(scans[j], dtype=np.float64))
-                                 for j in range(first, k)])
+        map_xy = np.concatenate(
+            [
+                transform(relative(ref, poses[j]), np.asarray(scans[j], dtype=np.float64))
+                for j in range(first, k)
+            ]
+        )
         true_delta = relative(ref, poses[k])
         prior = relative(odom[k - 1], odom[k])
         travel = float(math.hypot(true_delta[0], true_delta[1]))

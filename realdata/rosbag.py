@@ -96,8 +96,15 @@ TF_MESSAGE = "tf2_msgs/msg/TFMessage"
 FLOAT64_ARRAY = "std_msgs/msg/Float64MultiArray"
 STRING = "std_msgs/msg/String"
 #: The fields of ``/slamfd/label``, in order.
-LABEL_FIELDS = ("label", "semantic", "crb_sigma_xy", "crb_sigma_yaw", "ambiguity", "match_translation",
-                "match_rotation")
+LABEL_FIELDS = (
+    "label",
+    "semantic",
+    "crb_sigma_xy",
+    "crb_sigma_yaw",
+    "ambiguity",
+    "match_translation",
+    "match_rotation",
+)
 #: ``schema`` of the ``/slamfd/dataset`` record.
 BAG_SCHEMA = "slamfd-bag/1"
 STORAGES = ("mcap", "sqlite3")
@@ -151,9 +158,13 @@ def _rotation(q) -> np.ndarray:
     x, y, z, w = (float(v) for v in q)
     n = math.sqrt(x * x + y * y + z * z + w * w) or 1.0
     x, y, z, w = x / n, y / n, z / n, w / n
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def _yaw_of(q) -> float:
@@ -188,16 +199,24 @@ class BeamTable:
         def floats(a):
             return [None if not np.isfinite(v) else float(v) for v in a]
 
-        return {"angle_min": float(self.angle_min), "angle_increment": float(self.angle_increment),
-                "slot_angle": floats(self.slot_angle), "slot_offset": floats(self.slot_offset)}
+        return {
+            "angle_min": float(self.angle_min),
+            "angle_increment": float(self.angle_increment),
+            "slot_angle": floats(self.slot_angle),
+            "slot_offset": floats(self.slot_offset),
+        }
 
     @classmethod
     def from_dict(cls, d: Mapping) -> BeamTable:
         def arr(v, dtype):
             return np.array([np.nan if x is None else x for x in v], dtype=dtype)
 
-        return cls(float(d["angle_min"]), float(d["angle_increment"]), arr(d["slot_angle"], np.float32),
-                   arr(d["slot_offset"], np.float64))
+        return cls(
+            float(d["angle_min"]),
+            float(d["angle_increment"]),
+            arr(d["slot_angle"], np.float32),
+            arr(d["slot_offset"], np.float64),
+        )
 
 
 def _grid(angles: np.ndarray, offsets: np.ndarray) -> BeamTable:
@@ -254,8 +273,9 @@ def _observed_tables(ds, n_sensors: int) -> list[BeamTable]:
     """Beam tables from the returns themselves: every distinct angle of a sensor is a beam."""
     t = ds.frames["t"]
     seen: list[dict] = [{} for _ in range(n_sensors)]
-    iters = zip(ds.iter_scans(1024, "angle"), ds.iter_scans(1024, "sensor"), ds.iter_scans(1024, "stamp"),
-                strict=True)
+    iters = zip(
+        ds.iter_scans(1024, "angle"), ds.iter_scans(1024, "sensor"), ds.iter_scans(1024, "stamp"), strict=True
+    )
     for (start, angles), (_, sensors), (_, stamps) in iters:
         for j, (a, s, st) in enumerate(zip(angles, sensors, stamps, strict=True)):
             for si in range(n_sensors):
@@ -283,9 +303,19 @@ def _qos(transient: bool):
     from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
     zero = QosTime(0, 0)
-    return [Qos(QosHistory.KEEP_LAST, 1 if transient else 10, QosReliability.RELIABLE,
-                QosDurability.TRANSIENT_LOCAL if transient else QosDurability.VOLATILE, zero, zero,
-                QosLiveliness.AUTOMATIC, zero, False)]
+    return [
+        Qos(
+            QosHistory.KEEP_LAST,
+            1 if transient else 10,
+            QosReliability.RELIABLE,
+            QosDurability.TRANSIENT_LOCAL if transient else QosDurability.VOLATILE,
+            zero,
+            zero,
+            QosLiveliness.AUTOMATIC,
+            zero,
+            False,
+        )
+    ]
 
 
 def _header(ts, ns: int, frame_id: str):
@@ -295,25 +325,32 @@ def _header(ts, ns: int, frame_id: str):
 def _transform(ts, ns: int, parent: str, child: str, x: float, y: float, yaw: float):
     T = ts.types
     qx, qy, qz, qw = _quat_yaw(yaw)
-    tf = T["geometry_msgs/msg/Transform"](translation=T["geometry_msgs/msg/Vector3"](x=x, y=y, z=0.0),
-                                          rotation=T["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw))
-    return T["geometry_msgs/msg/TransformStamped"](header=_header(ts, ns, parent), child_frame_id=child,
-                                                   transform=tf)
+    tf = T["geometry_msgs/msg/Transform"](
+        translation=T["geometry_msgs/msg/Vector3"](x=x, y=y, z=0.0),
+        rotation=T["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw),
+    )
+    return T["geometry_msgs/msg/TransformStamped"](
+        header=_header(ts, ns, parent), child_frame_id=child, transform=tf
+    )
 
 
 def _odometry(ts, ns: int, parent: str, child: str, pose, twist=(0.0, 0.0, 0.0)):
     T = ts.types
     qx, qy, qz, qw = _quat_yaw(float(pose[2]))
-    p = T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=float(pose[0]), y=float(pose[1]),
-                                                                          z=0.0),
-                                    orientation=T["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw))
+    p = T["geometry_msgs/msg/Pose"](
+        position=T["geometry_msgs/msg/Point"](x=float(pose[0]), y=float(pose[1]), z=0.0),
+        orientation=T["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw),
+    )
     v3 = T["geometry_msgs/msg/Vector3"]
-    tw = T["geometry_msgs/msg/Twist"](linear=v3(x=float(twist[0]), y=float(twist[1]), z=0.0),
-                                      angular=v3(x=0.0, y=0.0, z=float(twist[2])))
+    tw = T["geometry_msgs/msg/Twist"](
+        linear=v3(x=float(twist[0]), y=float(twist[1]), z=0.0), angular=v3(x=0.0, y=0.0, z=float(twist[2]))
+    )
     return T["nav_msgs/msg/Odometry"](
-        header=_header(ts, ns, parent), child_frame_id=child,
+        header=_header(ts, ns, parent),
+        child_frame_id=child,
         pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=p, covariance=np.zeros(36)),
-        twist=T["geometry_msgs/msg/TwistWithCovariance"](twist=tw, covariance=np.zeros(36)))
+        twist=T["geometry_msgs/msg/TwistWithCovariance"](twist=tw, covariance=np.zeros(36)),
+    )
 
 
 def _body_twist(odom: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -356,8 +393,15 @@ def bag_times(t: np.ndarray, sequence: np.ndarray) -> np.ndarray:
     return out - min(float(out[0]), 0.0)  # a bag's clock starts at 0 at the earliest
 
 
-def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = None, merged: bool = True,
-               say: Callable[[str], None] | None = None) -> dict:
+def export_bag(
+    dataset,
+    out,
+    *,
+    storage: str = "mcap",
+    sequence: int | None = None,
+    merged: bool = True,
+    say: Callable[[str], None] | None = None,
+) -> dict:
     """Write dataset ``dataset`` as a ROS 2 bag directory ``out`` (see the module docstring).
 
     Parameters
@@ -404,27 +448,45 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
         tables = _lux_tables(sensors.get("settings", ""), S)
         if tables is None or not _fits(ds, tables):
             tables = _observed_tables(ds, S)
-        fr = {k: ds.frames[k] for k in ("t", "sequence", "index", "pose", "odom", "label", "semantic",
-                                        "family", *SIGNALS)}
+        fr = {
+            k: ds.frames[k]
+            for k in ("t", "sequence", "index", "pose", "odom", "label", "semantic", "family", *SIGNALS)
+        }
         F = len(ds)
         bag_t = bag_times(fr["t"], fr["sequence"])
         period = float(np.median(np.diff(bag_t))) if F > 1 else 0.0
         keep = np.ones(F, bool) if sequence is None else fr["sequence"] == sequence
         if sequence is not None and not keep.any():
-            raise InputError(f"{dataset}: no sequence {sequence} (the dataset has {len(ds.sequences)}: "
-                             f"0 to {len(ds.sequences) - 1})")
+            raise InputError(
+                f"{dataset}: no sequence {sequence} (the dataset has {len(ds.sequences)}: "
+                f"0 to {len(ds.sequences) - 1})"
+            )
         multi = any(int(e.max(initial=0)) > 0 for _, (e,) in _frame_returns(ds, keep, ("echo",)))
         settings = yaml.safe_load(sensors.get("settings", "") or "") or {}
         min_range = float(settings.get("min_range", 0.0)) if isinstance(settings, dict) else 0.0
         max_range = float(settings.get("max_range", 0.0)) if isinstance(settings, dict) else 0.0
-        record = {"schema": BAG_SCHEMA, "frames": F,
-                  "attrs": {k: (v.item() if isinstance(v, np.generic) else v) for k, v in ds.attrs.items()},
-                  "sequences": ds.sequences,
-                  "sensors": {"names": names, "mount_poses": mounts.tolist(),
-                              "settings": sensors.get("settings", "")},
-                  "scans": [{"topic": SCAN_PREFIX + tok, "echo_topic": ECHO_PREFIX + tok if multi else "",
-                             "frame_id": LASER_FRAME_PREFIX + tok, "sensor": i, "name": names[i],
-                             "table": tables[i].to_dict()} for i, tok in enumerate(tokens)]}
+        record = {
+            "schema": BAG_SCHEMA,
+            "frames": F,
+            "attrs": {k: (v.item() if isinstance(v, np.generic) else v) for k, v in ds.attrs.items()},
+            "sequences": ds.sequences,
+            "sensors": {
+                "names": names,
+                "mount_poses": mounts.tolist(),
+                "settings": sensors.get("settings", ""),
+            },
+            "scans": [
+                {
+                    "topic": SCAN_PREFIX + tok,
+                    "echo_topic": ECHO_PREFIX + tok if multi else "",
+                    "frame_id": LASER_FRAME_PREFIX + tok,
+                    "sensor": i,
+                    "name": names[i],
+                    "table": tables[i].to_dict(),
+                }
+                for i, tok in enumerate(tokens)
+            ],
+        }
         record["frames"] = int(keep.sum())
         merged = merged and S > 1
         merged_inc = min((tab.angle_increment for tab in tables if tab.angle_increment > 0), default=0.0)
@@ -432,19 +494,25 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
         steps_back = np.r_[False, (np.diff(fr["t"]) <= 0) & (np.diff(fr["sequence"]) == 0)]
         held = int(np.sum(steps_back & keep))
         if held:
-            say(f"{held} frames have a time not after the previous frame's: their bag time is held "
-                f"{MIN_STEP:g} s after it (their frame records keep the dataset's times)")
+            say(
+                f"{held} frames have a time not after the previous frame's: their bag time is held "
+                f"{MIN_STEP:g} s after it (their frame records keep the dataset's times)"
+            )
         twist = _body_twist(fr["odom"], fr["t"])
-        writer = Writer(out, version=BAG_VERSION,
-                        storage_plugin=StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3)
+        writer = Writer(
+            out,
+            version=BAG_VERSION,
+            storage_plugin=StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3,
+        )
         messages = 0
         carried = 0
         try:
             writer.open()
 
             def conn(topic, msgtype, transient=False):
-                return writer.add_connection(topic, msgtype, typestore=ts,
-                                             offered_qos_profiles=_qos(transient))
+                return writer.add_connection(
+                    topic, msgtype, typestore=ts, offered_qos_profiles=_qos(transient)
+                )
 
             c_static = conn(TF_STATIC, TF_MESSAGE, True)
             c_dataset = conn(DATASET_TOPIC, STRING, True)
@@ -457,15 +525,21 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
             ser = ts.serialize_cdr
             T = ts.types
             ns0 = to_ns(bag_t[keep][0]) if keep.any() else 0
-            statics = [_transform(ts, ns0, BASE_FRAME, LASER_FRAME_PREFIX + tok, *mounts[i])
-                       for i, tok in enumerate(tokens)]
+            statics = [
+                _transform(ts, ns0, BASE_FRAME, LASER_FRAME_PREFIX + tok, *mounts[i])
+                for i, tok in enumerate(tokens)
+            ]
             writer.write(c_static, ns0, ser(T[TF_MESSAGE](transforms=statics), TF_MESSAGE))
             writer.write(c_dataset, ns0, ser(T[STRING](data=json.dumps(record)), STRING))
             messages += 2
             layout = T["std_msgs/msg/MultiArrayLayout"](
-                dim=[T["std_msgs/msg/MultiArrayDimension"](
-                    label=",".join(LABEL_FIELDS), size=len(LABEL_FIELDS), stride=len(LABEL_FIELDS))],
-                data_offset=0)
+                dim=[
+                    T["std_msgs/msg/MultiArrayDimension"](
+                        label=",".join(LABEL_FIELDS), size=len(LABEL_FIELDS), stride=len(LABEL_FIELDS)
+                    )
+                ],
+                data_offset=0,
+            )
             cols = ("xy", "range", "angle", "sensor", "echo", "stamp")
             for k, (xy, r, a, s, e, st) in _frame_returns(ds, keep, cols):
                 # t: the frame's own time (beam stamps); shift: where its sequence lies in the bag
@@ -476,11 +550,21 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
                     m = s == i
                     slot = _slots_of(tables[i], a[m])
                     if slot is None:
-                        raise DatasetError(f"{dataset}: frame {k}: a return of sensor {names[i]} has an "
-                                           f"angle off its beam table")
+                        raise DatasetError(
+                            f"{dataset}: frame {k}: a return of sensor {names[i]} has an "
+                            f"angle off its beam table"
+                        )
                     exact &= bool(np.array_equal(t + tables[i].slot_offset[slot], st[m]))
-                    laser = _Laser(tables[i], slot, r[m], e[m], LASER_FRAME_PREFIX + tokens[i], period,
-                                   min_range, max_range)
+                    laser = _Laser(
+                        tables[i],
+                        slot,
+                        r[m],
+                        e[m],
+                        LASER_FRAME_PREFIX + tokens[i],
+                        period,
+                        min_range,
+                        max_range,
+                    )
                     msg = laser.scan(ts, to_ns(shift + (t + laser.first_offset)))
                     writer.write(c_scan[i], ns, ser(msg, LASER_SCAN))
                     if multi:
@@ -489,22 +573,37 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
                     msg = _merged_scan(ts, ns, xy, e, merged_inc, period, max_range)
                     writer.write(c_merged, ns, ser(msg, LASER_SCAN))
                 odom, pose = fr["odom"][k], fr["pose"][k]
-                writer.write(c_odom, ns, ser(_odometry(ts, ns, ODOM_FRAME, BASE_FRAME, odom, twist[k]),
-                                             ODOMETRY))
+                writer.write(
+                    c_odom, ns, ser(_odometry(ts, ns, ODOM_FRAME, BASE_FRAME, odom, twist[k]), ODOMETRY)
+                )
                 tfm = T[TF_MESSAGE](transforms=[_transform(ts, ns, ODOM_FRAME, BASE_FRAME, *odom)])
                 writer.write(c_tf, ns, ser(tfm, TF_MESSAGE))
                 writer.write(c_gt, ns, ser(_odometry(ts, ns, MAP_FRAME, BASE_FRAME, pose), ODOMETRY))
                 me = fr["match_error"][k]
-                values = [fr["label"][k], fr["semantic"][k], fr["crb_sigma_xy"][k],
-                          fr["crb_sigma_yaw"][k], fr["ambiguity"][k], me[0], me[1]]
-                writer.write(c_label, ns, ser(T[FLOAT64_ARRAY](layout=layout,
-                                                                data=np.array(values, np.float64)),
-                                              FLOAT64_ARRAY))
+                values = [
+                    fr["label"][k],
+                    fr["semantic"][k],
+                    fr["crb_sigma_xy"][k],
+                    fr["crb_sigma_yaw"][k],
+                    fr["ambiguity"][k],
+                    me[0],
+                    me[1],
+                ]
+                writer.write(
+                    c_label,
+                    ns,
+                    ser(T[FLOAT64_ARRAY](layout=layout, data=np.array(values, np.float64)), FLOAT64_ARRAY),
+                )
                 fam = fr["family"][k]
-                row = {"frame": k, "t": t, "sequence": int(fr["sequence"][k]),
-                       "index": int(fr["index"][k]), "pose": [float(v) for v in pose],
-                       "odom": [float(v) for v in odom],
-                       "family": fam.decode() if isinstance(fam, bytes) else str(fam)}
+                row = {
+                    "frame": k,
+                    "t": t,
+                    "sequence": int(fr["sequence"][k]),
+                    "index": int(fr["index"][k]),
+                    "pose": [float(v) for v in pose],
+                    "odom": [float(v) for v in odom],
+                    "family": fam.decode() if isinstance(fam, bytes) else str(fam),
+                }
                 if not exact:  # stamps the beam table does not give: carried one by one
                     row["stamps"] = st.tolist()
                     carried += 1
@@ -518,12 +617,22 @@ def export_bag(dataset, out, *, storage: str = "mcap", sequence: int | None = No
             shutil.rmtree(out, ignore_errors=True)
             raise
     if carried:
-        say(f"{carried} of {F} frames have beam stamps their sensor's beam table does not give: the frame "
-            f"records carry them one by one")
+        say(
+            f"{carried} of {F} frames have beam stamps their sensor's beam table does not give: the frame "
+            f"records carry them one by one"
+        )
     seconds = time.perf_counter() - t0
     size = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
-    return {"path": out, "frames": int(keep.sum()), "messages": messages, "bytes": size, "seconds": seconds,
-            "topics": [SCAN_PREFIX + tok for tok in tokens], "storage": storage, "merged": merged}
+    return {
+        "path": out,
+        "frames": int(keep.sum()),
+        "messages": messages,
+        "bytes": size,
+        "seconds": seconds,
+        "topics": [SCAN_PREFIX + tok for tok in tokens],
+        "storage": storage,
+        "merged": merged,
+    }
 
 
 @dataclass(frozen=True)
@@ -548,20 +657,25 @@ class _Laser:
     def _fields(self, ts, ns: int) -> dict:
         tab = self.table
         # the limits hold every stored range, so that a reader's range test keeps them all
-        return {"header": _header(ts, ns, self.frame_id), "angle_min": tab.angle_min,
-                "angle_max": tab.angle_min + (tab.n - 1) * tab.angle_increment,
-                "angle_increment": tab.angle_increment, "time_increment": _time_increment(tab),
-                "scan_time": self.period,
-                "range_min": float(min(self.min_range, self.range.min(initial=np.inf))),
-                "range_max": float(max(self.max_range, self.range.max(initial=0.0)))}
+        return {
+            "header": _header(ts, ns, self.frame_id),
+            "angle_min": tab.angle_min,
+            "angle_max": tab.angle_min + (tab.n - 1) * tab.angle_increment,
+            "angle_increment": tab.angle_increment,
+            "time_increment": _time_increment(tab),
+            "scan_time": self.period,
+            "range_min": float(min(self.min_range, self.range.min(initial=np.inf))),
+            "range_max": float(max(self.max_range, self.range.max(initial=0.0))),
+        }
 
     def scan(self, ts, ns: int):
         """The LaserScan: each beam's nearest echo, +inf for no return; header stamp ``ns``."""
         ranges = np.full(self.table.n, np.inf, np.float32)
         first = self.echo == 0
         ranges[self.slot[first]] = self.range[first]
-        return ts.types[LASER_SCAN](**self._fields(ts, ns), ranges=ranges,
-                                    intensities=np.zeros(0, np.float32))
+        return ts.types[LASER_SCAN](
+            **self._fields(ts, ns), ranges=ranges, intensities=np.zeros(0, np.float32)
+        )
 
     def echoes(self, ts, scan):
         """The MultiEchoLaserScan with the header and grid of ``scan``: every echo of every beam."""
@@ -569,10 +683,20 @@ class _Laser:
         counts = np.bincount(self.slot, minlength=self.table.n)
         per_slot = np.split(self.range[order].astype(np.float32), np.cumsum(counts)[:-1])
         le = ts.types["sensor_msgs/msg/LaserEcho"]
-        fields = {f: getattr(scan, f) for f in ("header", "angle_min", "angle_max", "angle_increment",
-                                                 "time_increment", "scan_time", "range_min", "range_max")}
-        return ts.types[MULTI_ECHO](**fields, ranges=[le(echoes=x) for x in per_slot],
-                                    intensities=[])
+        fields = {
+            f: getattr(scan, f)
+            for f in (
+                "header",
+                "angle_min",
+                "angle_max",
+                "angle_increment",
+                "time_increment",
+                "scan_time",
+                "range_min",
+                "range_max",
+            )
+        }
+        return ts.types[MULTI_ECHO](**fields, ranges=[le(echoes=x) for x in per_slot], intensities=[])
 
 
 def merged_ranges(xy: np.ndarray, echo: np.ndarray, increment: float) -> tuple[np.ndarray, float, float]:
@@ -602,11 +726,18 @@ def _merged_scan(ts, ns: int, xy, echo, increment: float, period: float, max_ran
     ranges, amin, inc = merged_ranges(xy, echo, increment)
     finite = ranges[np.isfinite(ranges)]
     # time_increment 0: a bin holds returns of several sensors (their own topics give the beam times)
-    return ts.types[LASER_SCAN](header=_header(ts, ns, BASE_FRAME), angle_min=amin,
-                                angle_max=amin + (len(ranges) - 1) * inc, angle_increment=inc,
-                                time_increment=0.0, scan_time=period, range_min=0.0,
-                                range_max=float(max(max_range, finite.max(initial=0.0))), ranges=ranges,
-                                intensities=np.zeros(0, np.float32))
+    return ts.types[LASER_SCAN](
+        header=_header(ts, ns, BASE_FRAME),
+        angle_min=amin,
+        angle_max=amin + (len(ranges) - 1) * inc,
+        angle_increment=inc,
+        time_increment=0.0,
+        scan_time=period,
+        range_min=0.0,
+        range_max=float(max(max_range, finite.max(initial=0.0))),
+        ranges=ranges,
+        intensities=np.zeros(0, np.float32),
+    )
 
 
 def _frame_returns(ds, keep: np.ndarray, columns: Sequence[str]):
@@ -684,8 +815,10 @@ def _check_topic(reader, bag: Path, option: str, topic: str, types: Sequence[str
         raise InputError(f"{bag}: {option} {topic}: no such topic; the bag has: {_topic_list(reader)}")
     msgtype = topics[topic][0]
     if msgtype not in types:
-        raise InputError(f"{bag}: {option} {topic} holds {msgtype}, not {' or '.join(types)}; the bag has: "
-                         f"{_topic_list(reader)}")
+        raise InputError(
+            f"{bag}: {option} {topic} holds {msgtype}, not {' or '.join(types)}; the bag has: "
+            f"{_topic_list(reader)}"
+        )
     if topics[topic][1] == 0:
         raise InputError(f"{bag}: {option} {topic} has no messages; the bag has: {_topic_list(reader)}")
     return msgtype
@@ -750,9 +883,19 @@ def _read_scans(reader, topic: str, msgtype: str) -> list[_Scan]:
             echoes = r
         else:
             echoes = [np.asarray(e.echoes, dtype=np.float32) for e in msg.ranges]
-        out.append(_Scan(_seconds(msg.header.stamp), int(logtime), msg.header.frame_id.lstrip("/"),
-                         float(msg.angle_min), float(msg.angle_increment), float(msg.time_increment),
-                         float(msg.range_min), float(msg.range_max), echoes))
+        out.append(
+            _Scan(
+                _seconds(msg.header.stamp),
+                int(logtime),
+                msg.header.frame_id.lstrip("/"),
+                float(msg.angle_min),
+                float(msg.angle_increment),
+                float(msg.time_increment),
+                float(msg.range_min),
+                float(msg.range_max),
+                echoes,
+            )
+        )
     return out
 
 
@@ -801,10 +944,21 @@ def _poses_at(reader, topic: str, msgtype: str, t: np.ndarray) -> tuple[np.ndarr
     return out, outside
 
 
-def import_bag(bag, out, *, scans: Sequence[str], odom: str | None = None, pose: str | None = None,
-               base_frame: str | None = None, split: str = "test", name: str | None = None,
-               labeler=None, force: bool = False, compression: str | None = DEFAULT_COMPRESSION,
-               say: Callable[[str], None] | None = None) -> Path:
+def import_bag(
+    bag,
+    out,
+    *,
+    scans: Sequence[str],
+    odom: str | None = None,
+    pose: str | None = None,
+    base_frame: str | None = None,
+    split: str = "test",
+    name: str | None = None,
+    labeler=None,
+    force: bool = False,
+    compression: str | None = DEFAULT_COMPRESSION,
+    say: Callable[[str], None] | None = None,
+) -> Path:
     """Write the laser scans (and odometry) of a ROS 1 or ROS 2 bag as a dataset file; return its path.
 
     Parameters
@@ -847,8 +1001,21 @@ def import_bag(bag, out, *, scans: Sequence[str], odom: str | None = None, pose:
         raise DatasetError(f"{out}: no such directory {out.parent}")
     reader = _open_reader(bag)
     try:
-        return _import(reader, bag, out, scans, odom, pose, base_frame, split, name, labeler, compression,
-                       say, default_rule())
+        return _import(
+            reader,
+            bag,
+            out,
+            scans,
+            odom,
+            pose,
+            base_frame,
+            split,
+            name,
+            labeler,
+            compression,
+            say,
+            default_rule(),
+        )
     finally:
         reader.close()
 
@@ -860,8 +1027,9 @@ def _slamfd_record(reader, bag: Path) -> dict | None:
         for _, msg in _messages(reader, DATASET_TOPIC):
             record = json.loads(msg.data)
         if record is not None and record.get("schema") != BAG_SCHEMA:
-            raise DatasetError(f"{bag}: {DATASET_TOPIC} has schema {record.get('schema')!r}, expected "
-                               f"{BAG_SCHEMA!r}")
+            raise DatasetError(
+                f"{bag}: {DATASET_TOPIC} has schema {record.get('schema')!r}, expected {BAG_SCHEMA!r}"
+            )
     return record
 
 
@@ -871,11 +1039,14 @@ def _slamfd_rows(reader, bag: Path, topic: str, ref: list[_Scan]) -> tuple[list[
     rows = {int(lt): json.loads(m.data) for lt, m in _messages(reader, FRAME_TOPIC)}
     labels = {int(lt): np.asarray(m.data, np.float64) for lt, m in _messages(reader, LABEL_TOPIC)}
     try:
-        return ([rows[s.logtime] for s in ref],
-                np.array([labels[s.logtime] for s in ref]).reshape(len(ref), len(LABEL_FIELDS)))
+        return (
+            [rows[s.logtime] for s in ref],
+            np.array([labels[s.logtime] for s in ref]).reshape(len(ref), len(LABEL_FIELDS)),
+        )
     except KeyError:
-        raise DatasetError(f"{bag}: a message of {topic} has no {FRAME_TOPIC} and {LABEL_TOPIC} record "
-                           f"at its time") from None
+        raise DatasetError(
+            f"{bag}: a message of {topic} has no {FRAME_TOPIC} and {LABEL_TOPIC} record at its time"
+        ) from None
 
 
 def _mounts(reader, bag: Path, scan_topics, read, base: str, say) -> list[np.ndarray]:
@@ -888,11 +1059,15 @@ def _mounts(reader, bag: Path, scan_topics, read, base: str, say) -> list[np.nda
         if m is None:
             if len(scan_topics) > 1:
                 frames = sorted(set(tree) | {p for p, _ in tree.values()})
-                raise InputError(f"{bag}: no {TF_STATIC} chain from {base} to {frame_id!r} (the frame of "
-                                 f"{topic}); {TF_STATIC} has the frames: {', '.join(frames) or 'none'}; give "
-                                 f"--base-frame")
-            say(f"{topic}: no {TF_STATIC} mount from {base} to {frame_id!r}: the scan is taken at the robot "
-                f"origin")
+                raise InputError(
+                    f"{bag}: no {TF_STATIC} chain from {base} to {frame_id!r} (the frame of "
+                    f"{topic}); {TF_STATIC} has the frames: {', '.join(frames) or 'none'}; give "
+                    f"--base-frame"
+                )
+            say(
+                f"{topic}: no {TF_STATIC} mount from {base} to {frame_id!r}: the scan is taken at the robot "
+                f"origin"
+            )
             m = np.eye(4)
         mounts.append(m)
     return mounts
@@ -939,8 +1114,14 @@ def _merge(scan_topics, read, matched, mounts, t, tables, rows):
         if parts:
             xy, r, a, s, e, st = (np.concatenate(p) for p in zip(*parts, strict=True))
         else:
-            xy, r, a, s, e, st = (np.zeros((0, 2)), np.zeros(0, np.float32), np.zeros(0, np.float32),
-                                  np.zeros(0, np.int8), np.zeros(0, np.int8), np.zeros(0))
+            xy, r, a, s, e, st = (
+                np.zeros((0, 2)),
+                np.zeros(0, np.float32),
+                np.zeros(0, np.float32),
+                np.zeros(0, np.int8),
+                np.zeros(0, np.int8),
+                np.zeros(0),
+            )
         if rows is not None and "stamps" in rows[k] and len(rows[k]["stamps"]) == len(st):
             st = np.asarray(rows[k]["stamps"], dtype=np.float64)  # stamps the beam tables do not give
         counts[k] = len(r)
@@ -949,13 +1130,32 @@ def _merge(scan_topics, read, matched, mounts, t, tables, rows):
             cols[c].append(v)
     B = int(counts.sum())
     beams = {c: (np.concatenate(v) if v else np.zeros((0, 2) if c == "xy" else 0)) for c, v in cols.items()}
-    beams.update({"object": np.full(B, -1, np.int32), "kind": np.zeros(B, np.int16),
-                  "normal": np.full((B, 2), np.nan, np.float32), "incidence": np.full(B, np.nan, np.float32)})
+    beams.update(
+        {
+            "object": np.full(B, -1, np.int32),
+            "kind": np.zeros(B, np.int16),
+            "normal": np.full((B, 2), np.nan, np.float32),
+            "incidence": np.full(B, np.nan, np.float32),
+        }
+    )
     return counts, beams, scans_xy
 
 
-def _import(reader, bag, out, scan_topics, odom_topic, pose_topic, base_frame, split, name, labeler,
-            compression, say, rule) -> Path:
+def _import(
+    reader,
+    bag,
+    out,
+    scan_topics,
+    odom_topic,
+    pose_topic,
+    base_frame,
+    split,
+    name,
+    labeler,
+    compression,
+    say,
+    rule,
+) -> Path:
     types = [_check_topic(reader, bag, "--scan", t, SCAN_TYPES) for t in scan_topics]
     odom_type = _check_topic(reader, bag, "--odom", odom_topic, POSE_TYPES) if odom_topic else None
     pose_type = _check_topic(reader, bag, "--pose", pose_topic, POSE_TYPES) if pose_topic else None
@@ -975,8 +1175,10 @@ def _import(reader, bag, out, scan_topics, odom_topic, pose_topic, base_frame, s
         t = np.array([r["t"] for r in rows], dtype=np.float64)
     else:
         t = np.array([s.stamp for s in ref], dtype=np.float64)
-    tables = [BeamTable.from_dict(known[tp]["table"]) if rows is not None and tp in known else None
-              for tp in scan_topics]
+    tables = [
+        BeamTable.from_dict(known[tp]["table"]) if rows is not None and tp in known else None
+        for tp in scan_topics
+    ]
 
     if base_frame is None and odom_type == ODOMETRY:
         base_frame = next((m.child_frame_id.lstrip("/") for _, m in _messages(reader, odom_topic)), None)
@@ -996,31 +1198,58 @@ def _import(reader, bag, out, scan_topics, odom_topic, pose_topic, base_frame, s
         else:
             pick = nearest_within(ref_st, np.array([s.stamp for s in scans]), period / 2)
         if (pick < 0).any():
-            say(f"{topic}: {int((pick < 0).sum())} of {F} frames have no message within half a period "
-                f"({period / 2:g} s)")
+            say(
+                f"{topic}: {int((pick < 0).sum())} of {F} frames have no message within half a period "
+                f"({period / 2:g} s)"
+            )
         matched.append(pick)
     counts, beams, scans_xy = _merge(scan_topics, read, matched, mounts, t, tables, rows)
     B = int(counts.sum())
 
-    names = [known[tp]["name"] if tp in known else (scans[0].frame_id if scans else tp)
-             for tp, scans in zip(scan_topics, read, strict=True)]
+    names = [
+        known[tp]["name"] if tp in known else (scans[0].frame_id if scans else tp)
+        for tp, scans in zip(scan_topics, read, strict=True)
+    ]
     mount_poses = np.array([[m[0, 3], m[1, 3], math.atan2(m[1, 0], m[0, 0])] for m in mounts])
     if rows is not None and pose_topic is None and odom_topic is None:
         # a slamfd bag as it was written: its frame rows, labels, sequences and rig
-        frames = {"t": t, "sequence": np.array([r["sequence"] for r in rows], np.int32),
-                  "index": np.array([r["index"] for r in rows], np.int32),
-                  "pose": np.array([r["pose"] for r in rows], dtype=np.float64).reshape(F, 3),
-                  "odom": np.array([r["odom"] for r in rows], dtype=np.float64).reshape(F, 3),
-                  "label": label_rows[:, 0].astype(np.int8), "semantic": label_rows[:, 1].astype(np.int8),
-                  "crb_sigma_xy": label_rows[:, 2], "crb_sigma_yaw": label_rows[:, 3],
-                  "ambiguity": label_rows[:, 4], "match_error": label_rows[:, 5:7],
-                  "family": np.array([r["family"].encode()[:32] for r in rows], dtype="S32")}
+        frames = {
+            "t": t,
+            "sequence": np.array([r["sequence"] for r in rows], np.int32),
+            "index": np.array([r["index"] for r in rows], np.int32),
+            "pose": np.array([r["pose"] for r in rows], dtype=np.float64).reshape(F, 3),
+            "odom": np.array([r["odom"] for r in rows], dtype=np.float64).reshape(F, 3),
+            "label": label_rows[:, 0].astype(np.int8),
+            "semantic": label_rows[:, 1].astype(np.int8),
+            "crb_sigma_xy": label_rows[:, 2],
+            "crb_sigma_yaw": label_rows[:, 3],
+            "ambiguity": label_rows[:, 4],
+            "match_error": label_rows[:, 5:7],
+            "family": np.array([r["family"].encode()[:32] for r in rows], dtype="S32"),
+        }
         attrs = {k: record["attrs"][k] for k in ("seed", "spec", "label_rule") if k in record["attrs"]}
         sequences, settings = record["sequences"], record["sensors"].get("settings", "")
     else:
         frames, attrs, sequences, settings = _recording_tables(
-            reader, bag, t, scan_topics, read, odom_topic, odom_type, pose_topic, pose_type, base, split,
-            name, labeler, rule, scans_xy, mount_poses, B, say)
+            reader,
+            bag,
+            t,
+            scan_topics,
+            read,
+            odom_topic,
+            odom_type,
+            pose_topic,
+            pose_type,
+            base,
+            split,
+            name,
+            labeler,
+            rule,
+            scans_xy,
+            mount_poses,
+            B,
+            say,
+        )
     sensors = {"mount_poses": mount_poses, "names": names, "settings": settings}
     try:
         with DatasetWriter(out, attrs, sequences, sensors, compression=compression, size_hint=(F, B)) as w:
@@ -1030,8 +1259,26 @@ def _import(reader, bag, out, scan_topics, odom_topic, pose_topic, base_frame, s
     return out
 
 
-def _recording_tables(reader, bag, t, scan_topics, read, odom_topic, odom_type, pose_topic, pose_type,
-                      base, split, name, labeler, rule, scans_xy, mount_poses, B, say):
+def _recording_tables(
+    reader,
+    bag,
+    t,
+    scan_topics,
+    read,
+    odom_topic,
+    odom_type,
+    pose_topic,
+    pose_type,
+    base,
+    split,
+    name,
+    labeler,
+    rule,
+    scans_xy,
+    mount_poses,
+    B,
+    say,
+):
     """The frame columns, root attributes, sequence table and rig settings of a user's recording."""
     F = len(t)
     odometry = poses = None
@@ -1052,27 +1299,72 @@ def _recording_tables(reader, bag, t, scan_topics, read, odom_topic, odom_type, 
         odometry = poses.copy()
     if labeler is not None:
         who = f"{getattr(labeler, '__module__', '')}.{getattr(labeler, '__qualname__', '')}".lstrip(".")
-        out = labeler([x.astype(np.float64) for x in scans_xy], poses.copy(), odometry.copy(), t.copy(),
-                      origin=mount_poses[0, :2])
+        out = labeler(
+            [x.astype(np.float64) for x in scans_xy],
+            poses.copy(),
+            odometry.copy(),
+            t.copy(),
+            origin=mount_poses[0, :2],
+        )
         signals, labels_note = check_signals(out, F, who), who
     else:
         signals = {k: np.full((F, 2) if k == "match_error" else F, np.nan) for k in SIGNALS}
         labels_note = "none: the label signals are NaN and every label +1"
     seq_name = str(name or (bag.stem if bag.is_file() else bag.name))
-    frames = {"t": t, "sequence": np.zeros(F, np.int32), "index": np.arange(F, dtype=np.int32), "pose": poses,
-              "odom": odometry, "label": np.asarray(rule.apply(signals), dtype=np.int8).reshape(F), **signals,
-              "family": np.full(F, seq_name.encode()[:32], dtype="S32"), "semantic": np.zeros(F, np.int8)}
-    settings = dumps_yaml({"source": "rosbag", "scans": [
-        {"topic": tp, "frame_id": sc[0].frame_id if sc else "", "angle_min": sc[0].angle_min if sc else 0.0,
-         "angle_increment": sc[0].angle_increment if sc else 0.0}
-        for tp, sc in zip(scan_topics, read, strict=True)]})
-    spec = {"name": seq_name, "source": "rosbag", "bag": bag.name, "path": str(bag.resolve()),
-            "scans": list(scan_topics), "odom": odom_topic, "pose": pose_topic, "base_frame": base,
-            "frames": F, "returns": B, "labels": labels_note, "split": split}
+    frames = {
+        "t": t,
+        "sequence": np.zeros(F, np.int32),
+        "index": np.arange(F, dtype=np.int32),
+        "pose": poses,
+        "odom": odometry,
+        "label": np.asarray(rule.apply(signals), dtype=np.int8).reshape(F),
+        **signals,
+        "family": np.full(F, seq_name.encode()[:32], dtype="S32"),
+        "semantic": np.zeros(F, np.int8),
+    }
+    settings = dumps_yaml(
+        {
+            "source": "rosbag",
+            "scans": [
+                {
+                    "topic": tp,
+                    "frame_id": sc[0].frame_id if sc else "",
+                    "angle_min": sc[0].angle_min if sc else 0.0,
+                    "angle_increment": sc[0].angle_increment if sc else 0.0,
+                }
+                for tp, sc in zip(scan_topics, read, strict=True)
+            ],
+        }
+    )
+    spec = {
+        "name": seq_name,
+        "source": "rosbag",
+        "bag": bag.name,
+        "path": str(bag.resolve()),
+        "scans": list(scan_topics),
+        "odom": odom_topic,
+        "pose": pose_topic,
+        "base_frame": base,
+        "frames": F,
+        "returns": B,
+        "labels": labels_note,
+        "split": split,
+    }
     attrs = {"seed": 0, "spec": dumps_yaml(spec), "label_rule": rule.to_yaml()}
     params = dumps_yaml({"scans": list(scan_topics), "odom": odom_topic, "pose": pose_topic})
-    sequences = [{"name": seq_name, "family": FAMILY, "split": split, "scene": bag.name, "seed": 0,
-                  "frames": F, "params": params, "sensor": settings, "scene_yaml": ""}]
+    sequences = [
+        {
+            "name": seq_name,
+            "family": FAMILY,
+            "split": split,
+            "scene": bag.name,
+            "seed": 0,
+            "frames": F,
+            "params": params,
+            "sensor": settings,
+            "scene_yaml": "",
+        }
+    ]
     return frames, attrs, sequences, settings
 
 
@@ -1096,13 +1388,23 @@ def bag_info(bag) -> dict:
             storage = "mcap" if any(p.suffix == ".mcap" for p in files) else "sqlite3"
         topics = {}
         for topic, info in sorted(reader.topics.items()):
-            fmt = "ros1" if storage == "rosbag1" else getattr(info.connections[0].ext, "serialization_format",
-                                                             "cdr")
+            fmt = (
+                "ros1"
+                if storage == "rosbag1"
+                else getattr(info.connections[0].ext, "serialization_format", "cdr")
+            )
             topics[topic] = (info.msgtype or "?", int(info.msgcount), fmt)
-        return {"path": str(bag), "storage": storage, "files": [p.name for p in files],
-                "bytes": int(sum(p.stat().st_size for p in files)), "duration": reader.duration / 1e9,
-                "start": int(reader.start_time), "end": int(reader.end_time),
-                "messages": int(reader.message_count), "topics": topics}
+        return {
+            "path": str(bag),
+            "storage": storage,
+            "files": [p.name for p in files],
+            "bytes": int(sum(p.stat().st_size for p in files)),
+            "duration": reader.duration / 1e9,
+            "start": int(reader.start_time),
+            "end": int(reader.end_time),
+            "messages": int(reader.message_count),
+            "topics": topics,
+        }
     finally:
         reader.close()
 
@@ -1112,13 +1414,15 @@ def format_bag_info(info: dict) -> str:
     size = info["bytes"]
     unit = "KiB" if size < 1 << 20 else "MiB"
     value = size / (1 << 10) if unit == "KiB" else size / (1 << 20)
-    lines = [f"Files:             {', '.join(info['files'])}",
-             f"Bag size:          {value:.1f} {unit}",
-             f"Storage id:        {info['storage']}",
-             f"Duration:          {info['duration']:.9f}s",
-             f"Start:             {info['start'] / 1e9:.9f}",
-             f"End:               {info['end'] / 1e9:.9f}",
-             f"Messages:          {info['messages']}"]
+    lines = [
+        f"Files:             {', '.join(info['files'])}",
+        f"Bag size:          {value:.1f} {unit}",
+        f"Storage id:        {info['storage']}",
+        f"Duration:          {info['duration']:.9f}s",
+        f"Start:             {info['start'] / 1e9:.9f}",
+        f"End:               {info['end'] / 1e9:.9f}",
+        f"Messages:          {info['messages']}",
+    ]
     first = True
     for topic, (typ, count, fmt) in info["topics"].items():
         head = "Topic information: " if first else " " * 19

@@ -144,8 +144,9 @@ def _draw_ring(rng: np.random.Generator, heading: float) -> _Ring:
     rho = rng.uniform(6.0, 12.0)
     beta = math.atan2(rho, math.sqrt(drive**2 + 2.0 * drive * rho))
     exit_heading = _exit_heading(rng, heading, beta)
-    return _Ring(float(inner), float(outer), float(drive), float(rho), float(rng.uniform(0.2, 0.8)),
-                 exit_heading)
+    return _Ring(
+        float(inner), float(outer), float(drive), float(rho), float(rng.uniform(0.2, 0.8)), exit_heading
+    )
 
 
 class _Builder:
@@ -171,15 +172,28 @@ class _Builder:
     def _record(self, family: str, length: float, params: dict, **extra) -> int:
         from .registry import FAMILIES  # the registry imports this module
 
-        self.sections.append({
-            "family": family, "start": self.s, "end": self.s + length,
-            "label": int(FAMILIES[family].label(params)), **extra, "params": params,
-        })
+        self.sections.append(
+            {
+                "family": family,
+                "start": self.s,
+                "end": self.s + length,
+                "label": int(FAMILIES[family].label(params)),
+                **extra,
+                "params": params,
+            }
+        )
         self.s += length
         return len(self.sections) - 1
 
-    def road_section(self, family: str, length: float, curvature: float, overrides: dict,
-                     traffic_spec: traffic.Traffic | None, rng: np.random.Generator) -> None:
+    def road_section(
+        self,
+        family: str,
+        length: float,
+        curvature: float,
+        overrides: dict,
+        traffic_spec: traffic.Traffic | None,
+        rng: np.random.Generator,
+    ) -> None:
         """Lay out ``family`` (its parameters and geometry drawn from the section's own ``rng``)."""
         layout, spec = _LAYOUTS[family]
         p = spec.resolve(rng, {**overrides, "speed": self.speed})  # the labels may depend on it
@@ -190,8 +204,9 @@ class _Builder:
         s_start = self.s
         poly_len = self._append_route(route)
         del p["frames"]  # the circuit's
-        index = self._record(family, poly_len, p, curvature=curvature,
-                             traffic=traffic_spec.density if traffic_spec else 0.0)
+        index = self._record(
+            family, poly_len, p, curvature=curvature, traffic=traffic_spec.density if traffic_spec else 0.0
+        )
         self.objects += [(o, index) for o in base.map_objects([*parts.static, *parts.volumes], frame)]
         self.road.append((s_start, poly_len, frame, traffic_spec))
         self.pose = frame.end
@@ -236,8 +251,12 @@ class _Builder:
 
         near = cKDTree(base.densify(access, 0.5)).query(rim)[0]
         refl = ring.reflectivity
-        params = {"radii": [float(inner), float(outer)], "drive_radius": float(drive),
-                  "turn": float(math.degrees(sweep)), "reflectivity": refl}
+        params = {
+            "radii": [float(inner), float(outer)],
+            "drive_radius": float(drive),
+            "turn": float(math.degrees(sweep)),
+            "reflectivity": refl,
+        }
         index = self._record("concentric-arcs", poly_len, params, curvature=1.0 / drive, traffic=0.0)
         self.objects.append((Circle(center, inner, refl, "curb"), index))
         for piece in _runs(rim, near > road_half_width + 1.0):
@@ -324,8 +343,10 @@ def _clear_route(objects: list, route: np.ndarray, discs: list, clearance: float
         if k not in blocked:
             out.append((obj, sec))
         elif isinstance(obj, Polyline):  # cut out the parts in the way; drop anything else
-            out += [(piece, sec) for piece in _cut(obj, k, owner, on_road, near, samples, discs, section,
-                                                   clearance)]
+            out += [
+                (piece, sec)
+                for piece in _cut(obj, k, owner, on_road, near, samples, discs, section, clearance)
+            ]
     return out
 
 
@@ -366,13 +387,22 @@ def _fit_to_road(family: str, lanes: traffic.Lanes, rng: np.random.Generator) ->
         lo, hi = (0.8, 1.5) if family == "tunnel" else (1.0, 6.0)
         return {"left": left + shoulder(lo, hi), "right": right + shoulder(lo, hi)}
     if family == "repetitive-poles":
-        return {"side": side, "offset": edge + shoulder(), "offset2": other + shoulder(),
-                "roadside_offset": other + shoulder(2.0, 8.0)}
+        return {
+            "side": side,
+            "offset": edge + shoulder(),
+            "offset2": other + shoulder(),
+            "roadside_offset": other + shoulder(2.0, 8.0),
+        }
     if family == "vegetation":
         return {"hedge_offset": max(left, right) + shoulder(1.0, 3.0)}
     if family == "mobile-objects":
-        return {"lanes": lanes.same, "oncoming": lanes.oncoming, "lane_width": lanes.width,
-                "median": lanes.median, "ego_lane": lanes.ego}
+        return {
+            "lanes": lanes.same,
+            "oncoming": lanes.oncoming,
+            "lane_width": lanes.width,
+            "median": lanes.median,
+            "ego_lane": lanes.ego,
+        }
     return {}
 
 
@@ -505,8 +535,15 @@ def _least_frames(steps: list[_Step], full: int, step: float) -> int:
     return lo
 
 
-def build_circuit(name: str, rng: np.random.Generator, plan: Plan, p: dict, lanes: traffic.Lanes,
-                  density: float, truck_fraction: float = 0.15) -> Scene:
+def build_circuit(
+    name: str,
+    rng: np.random.Generator,
+    plan: Plan,
+    p: dict,
+    lanes: traffic.Lanes,
+    density: float,
+    truck_fraction: float = 0.15,
+) -> Scene:
     """Lay out the sections of ``plan`` that a full-size circuit of ``round(frames / scale)`` frames drives
     through, shrunk to ``p["frames"]`` frames at ``p["speed"]`` (``p["scale"]``, default 1).
 
@@ -525,15 +562,22 @@ def build_circuit(name: str, rng: np.random.Generator, plan: Plan, p: dict, lane
     course = _shrink(steps, frames, full, step)
     if course is None:
         least = _least_frames(steps, full, step)
-        raise key_error(name, "params.scale", p.get("scale"),
-                        f"the {len(steps)} sections of the full-size circuit ({full} frames) do not fit in "
-                        f"{frames} frames with {MIN_SECTION_FRAMES} frames or more each; they need at least "
-                        f"{least} frames (scale >= {least / full:.3g})")
+        raise key_error(
+            name,
+            "params.scale",
+            p.get("scale"),
+            f"the {len(steps)} sections of the full-size circuit ({full} frames) do not fit in "
+            f"{frames} frames with {MIN_SECTION_FRAMES} frames or more each; they need at least "
+            f"{least} frames (scale >= {least / full:.3g})",
+        )
     need = frames * step + ROUTE_TAIL
     b = _Builder(speed)
     road_traffic = traffic.Traffic(lanes, density, truck_fraction)
-    dense = (traffic.Traffic(lanes, min(4.0 * density + 20.0, 80.0), truck_fraction) if plan.dense
-             else road_traffic)
+    dense = (
+        traffic.Traffic(lanes, min(4.0 * density + 20.0, 80.0), truck_fraction)
+        if plan.dense
+        else road_traffic
+    )
     half_width = max(lanes.left_edge, -lanes.right_edge)
     for i, (st, (length, turn, heading)) in enumerate(zip(steps, course, strict=True)):
         reach = need if i == len(steps) - 1 else 0.0  # the last section runs on to the end of the route
@@ -555,13 +599,25 @@ def build_circuit(name: str, rng: np.random.Generator, plan: Plan, p: dict, lane
     volumes = tuple(o for o, _ in objects if isinstance(o, Volume))
     mobile = _traffic_boxes(rng, b.road, speed, frames * FRAME_DT)
     params = {**p, "lanes": _lanes_dict(lanes), "sections": b.sections}
-    return Scene(name=name, static=static, volumes=volumes, mobile=tuple(mobile),
-                 trajectory=WaypointTrajectory(route, speed=speed, frames=frames), family=name, params=params)
+    return Scene(
+        name=name,
+        static=static,
+        volumes=volumes,
+        mobile=tuple(mobile),
+        trajectory=WaypointTrajectory(route, speed=speed, frames=frames),
+        family=name,
+        params=params,
+    )
 
 
 def _lanes_dict(lanes: traffic.Lanes) -> dict:
-    return {"same": lanes.same, "ego": lanes.ego, "oncoming": lanes.oncoming, "width": lanes.width,
-            "median": lanes.median}
+    return {
+        "same": lanes.same,
+        "ego": lanes.ego,
+        "oncoming": lanes.oncoming,
+        "width": lanes.width,
+        "median": lanes.median,
+    }
 
 
 def _traffic_boxes(rng: np.random.Generator, road: list, speed: float, duration: float) -> list:
@@ -588,10 +644,22 @@ def _circuit_params(frames: int, speed: float, density: tuple, extra=()) -> tupl
     return (
         Param("frames", "frames to drive", int, default=frames, ge=1),
         Param("speed", "vehicle speed", float, default=speed, gt=0, unit="m/s"),
-        Param("traffic", "traffic density on the roads that carry traffic", low=density[0], high=density[1],
-              ge=0, unit="vehicles/km/lane"),
-        Param("scale", "shrink factor: the full-size circuit of round(frames / scale) frames, every section "
-              "shortened", float, default=1.0, gt=0, le=1),
+        Param(
+            "traffic",
+            "traffic density on the roads that carry traffic",
+            low=density[0],
+            high=density[1],
+            ge=0,
+            unit="vehicles/km/lane",
+        ),
+        Param(
+            "scale",
+            "shrink factor: the full-size circuit of round(frames / scale) frames, every section shortened",
+            float,
+            default=1.0,
+            gt=0,
+            le=1,
+        ),
         *extra,
     )
 
@@ -602,43 +670,85 @@ PLAISIR = ParamSpec("plaisir-like", _circuit_params(20501, 8.5, (2.0, 8.0)))
 AMSTERDAM = ParamSpec("amsterdam-like", _circuit_params(15911, 22.0, (8.0, 30.0), (_LANES,)))
 KITTI01 = ParamSpec("kitti01-like", _circuit_params(1101, 22.0, (8.0, 25.0), (_LANES,)))
 
-_RURAL = frozenset({"roadside", "converging-roadsides", "parallel-walls", "repetitive-poles", "vegetation",
-                    "mobile-objects"})
-_HIGHWAY = frozenset({"roadside", "converging-roadsides", "parallel-walls", "tunnel", "repetitive-poles",
-                      "mobile-objects"})
+_RURAL = frozenset(
+    {"roadside", "converging-roadsides", "parallel-walls", "repetitive-poles", "vegetation", "mobile-objects"}
+)
+_HIGHWAY = frozenset(
+    {"roadside", "converging-roadsides", "parallel-walls", "tunnel", "repetitive-poles", "mobile-objects"}
+)
 
 _PLAISIR_PLAN = Plan(
     start=("urban", {"carpark_fraction": 0.8, "rows": 1}),
-    weights={"roadside": 0.28, "vegetation": 0.18, "concentric-arcs": 0.15, "urban": 0.10,
-             "parallel-walls": 0.08, "converging-roadsides": 0.08, "repetitive-poles": 0.07,
-             "mobile-objects": 0.06},
-    lengths={"roadside": (300, 1200), "vegetation": (200, 800), "urban": (250, 700),
-             "parallel-walls": (200, 600), "converging-roadsides": (150, 400), "repetitive-poles": (150, 400),
-             "mobile-objects": (200, 600)},
-    bend=0.5, radius=(150.0, 1200.0), traffic_families=_RURAL, dense=True,
-    overrides={"roadside": lambda r: {"boulder": bool(r.random() < 0.3)},
-               "vegetation": lambda r: {"dust": bool(r.random() < 0.6)},
-               "mobile-objects": lambda r: {"static_in_range": bool(r.random() < 0.5)}},
+    weights={
+        "roadside": 0.28,
+        "vegetation": 0.18,
+        "concentric-arcs": 0.15,
+        "urban": 0.10,
+        "parallel-walls": 0.08,
+        "converging-roadsides": 0.08,
+        "repetitive-poles": 0.07,
+        "mobile-objects": 0.06,
+    },
+    lengths={
+        "roadside": (300, 1200),
+        "vegetation": (200, 800),
+        "urban": (250, 700),
+        "parallel-walls": (200, 600),
+        "converging-roadsides": (150, 400),
+        "repetitive-poles": (150, 400),
+        "mobile-objects": (200, 600),
+    },
+    bend=0.5,
+    radius=(150.0, 1200.0),
+    traffic_families=_RURAL,
+    dense=True,
+    overrides={
+        "roadside": lambda r: {"boulder": bool(r.random() < 0.3)},
+        "vegetation": lambda r: {"dust": bool(r.random() < 0.6)},
+        "mobile-objects": lambda r: {"static_in_range": bool(r.random() < 0.5)},
+    },
 )
 
 _AMSTERDAM_PLAN = Plan(
     start=None,
-    weights={"mobile-objects": 0.35, "parallel-walls": 0.2, "roadside": 0.2, "converging-roadsides": 0.15,
-             "tunnel": 0.05, "repetitive-poles": 0.05},
-    lengths={"mobile-objects": (600, 3000), "parallel-walls": (400, 1500), "roadside": (400, 1500),
-             "converging-roadsides": (200, 500), "tunnel": (300, 1200), "repetitive-poles": (200, 600)},
-    bend=0.5, radius=(500.0, 3000.0), traffic_families=_HIGHWAY,
-    overrides={"mobile-objects": lambda r: {"static_in_range": bool(r.random() < 0.5)},
-               "roadside": lambda r: {"kind": "guardrail"},
-               "parallel-walls": lambda r: {"kind": "guardrail"}},
+    weights={
+        "mobile-objects": 0.35,
+        "parallel-walls": 0.2,
+        "roadside": 0.2,
+        "converging-roadsides": 0.15,
+        "tunnel": 0.05,
+        "repetitive-poles": 0.05,
+    },
+    lengths={
+        "mobile-objects": (600, 3000),
+        "parallel-walls": (400, 1500),
+        "roadside": (400, 1500),
+        "converging-roadsides": (200, 500),
+        "tunnel": (300, 1200),
+        "repetitive-poles": (200, 600),
+    },
+    bend=0.5,
+    radius=(500.0, 3000.0),
+    traffic_families=_HIGHWAY,
+    overrides={
+        "mobile-objects": lambda r: {"static_in_range": bool(r.random() < 0.5)},
+        "roadside": lambda r: {"kind": "guardrail"},
+        "parallel-walls": lambda r: {"kind": "guardrail"},
+    },
 )
 
 _KITTI_PLAN = Plan(
     start=None,
     weights={"mobile-objects": 0.45, "converging-roadsides": 0.3, "roadside": 0.15, "parallel-walls": 0.1},
-    lengths={"mobile-objects": (200, 600), "converging-roadsides": (150, 350), "roadside": (150, 400),
-             "parallel-walls": (150, 400)},
-    bend=0.4, radius=(400.0, 2000.0), traffic_families=_HIGHWAY,
+    lengths={
+        "mobile-objects": (200, 600),
+        "converging-roadsides": (150, 350),
+        "roadside": (150, 400),
+        "parallel-walls": (150, 400),
+    },
+    bend=0.4,
+    radius=(400.0, 2000.0),
+    traffic_families=_HIGHWAY,
     overrides={"mobile-objects": lambda r: {"static_in_range": bool(r.random() < 0.4)}},
 )
 
@@ -658,8 +768,9 @@ def plaisir_like(rng: np.random.Generator, **params) -> Scene:
 def amsterdam_like(rng: np.random.Generator, **params) -> Scene:
     """Highways with traffic, guardrails, exits and the odd tunnel."""
     p = AMSTERDAM.resolve(rng, params)
-    return build_circuit("amsterdam-like", rng, _AMSTERDAM_PLAN, p, _highway_lanes(rng, p["lanes"]),
-                         p["traffic"])
+    return build_circuit(
+        "amsterdam-like", rng, _AMSTERDAM_PLAN, p, _highway_lanes(rng, p["lanes"]), p["traffic"]
+    )
 
 
 def kitti01_like(rng: np.random.Generator, **params) -> Scene:
@@ -668,5 +779,12 @@ def kitti01_like(rng: np.random.Generator, **params) -> Scene:
     return build_circuit("kitti01-like", rng, _KITTI_PLAN, p, _highway_lanes(rng, p["lanes"]), p["traffic"])
 
 
-__all__ = ["AMSTERDAM", "KITTI01", "PLAISIR", "amsterdam_like", "build_circuit", "kitti01_like",
-           "plaisir_like"]
+__all__ = [
+    "AMSTERDAM",
+    "KITTI01",
+    "PLAISIR",
+    "amsterdam_like",
+    "build_circuit",
+    "kitti01_like",
+    "plaisir_like",
+]

@@ -64,10 +64,16 @@ _STATIC = {
 }
 _VOLUME_KEYS = ("type", "points", "density", "reflectivity")
 _MOBILE = {
-    "box": (Box, ("type", "size", "pose", "velocity", "yaw_rate", "reflectivity", "kind", "active"),
-            ("size", "pose")),
-    "disc": (Disc, ("type", "radius", "center", "velocity", "reflectivity", "kind", "active"),
-             ("radius", "center")),
+    "box": (
+        Box,
+        ("type", "size", "pose", "velocity", "yaw_rate", "reflectivity", "kind", "active"),
+        ("size", "pose"),
+    ),
+    "disc": (
+        Disc,
+        ("type", "radius", "center", "velocity", "reflectivity", "kind", "active"),
+        ("radius", "center"),
+    ),
 }
 _TRAJECTORY = {
     "line": (LineTrajectory, ("type", "start", "speed", "frames"), ("start",)),
@@ -87,12 +93,16 @@ class _Loader(yaml.SafeLoader):
             key = self.construct_object(key_node, deep=deep)
             if not isinstance(key, Hashable):  # [a]: 1 (PyYAML's own check comes after ours)
                 raise yaml.constructor.ConstructorError(
-                    "while reading a mapping", node.start_mark, f"found a key that is a {type(key).__name__}",
+                    "while reading a mapping",
+                    node.start_mark,
+                    f"found a key that is a {type(key).__name__}",
                     key_node.start_mark,
                 )
             if key in seen:
                 raise yaml.constructor.ConstructorError(
-                    "while reading a mapping", node.start_mark, f"found duplicate key {key!r}",
+                    "while reading a mapping",
+                    node.start_mark,
+                    f"found duplicate key {key!r}",
                     key_node.start_mark,
                 )
             seen.add(key)
@@ -162,8 +172,7 @@ class _Reader:
             if key not in valid:
                 close = difflib.get_close_matches(str(key), valid, n=1)
                 hint = f"did you mean {close[0]!r}? " if close else ""
-                raise self.error(path, key,
-                                 f"unknown key ({hint}valid keys: {', '.join(sorted(valid))})")
+                raise self.error(path, key, f"unknown key ({hint}valid keys: {', '.join(sorted(valid))})")
         for key in required:
             if key not in value:
                 raise self.error(_join(path, key), None, "is required")
@@ -340,8 +349,12 @@ def _check_yaw(r: _Reader, vec, path: str, value) -> None:
     """A pose's yaw is in radians: refuse one beyond a full turn, most likely degrees."""
     yaw = float(vec[2])
     if abs(yaw) > 2 * math.pi + 1e-9:
-        raise r.error(path, value, f"yaw is in radians and must be within [-2 pi, 2 pi] (degrees? "
-                                   f"{yaw:g} degrees is {math.radians(yaw):.6g} rad)")
+        raise r.error(
+            path,
+            value,
+            f"yaw is in radians and must be within [-2 pi, 2 pi] (degrees? "
+            f"{yaw:g} degrees is {math.radians(yaw):.6g} rad)",
+        )
 
 
 def _check_sensor(r: _Reader, scene: Scene) -> None:
@@ -357,10 +370,13 @@ def _check_sensor(r: _Reader, scene: Scene) -> None:
     traj = scene.trajectory
     have = traj.route_frames(config.period)
     if have is not None and traj.frames > have:
-        raise r.error("trajectory.frames", traj.frames,
-                      f"the route ({traj.length:.1f} m at {traj.speed:g} m/s, one frame every "
-                      f"{config.period:g} s) holds only {have} frames: shorten frames, slow down or lengthen "
-                      f"the route")
+        raise r.error(
+            "trajectory.frames",
+            traj.frames,
+            f"the route ({traj.length:.1f} m at {traj.speed:g} m/s, one frame every "
+            f"{config.period:g} s) holds only {have} frames: shorten frames, slow down or lengthen "
+            f"the route",
+        )
 
 
 def scene_from_dict(d, source: str = "<scene>") -> Scene:
@@ -397,13 +413,17 @@ def scene_from_dict(d, source: str = "<scene>") -> Scene:
     family = d.get("family")
     if family is not None:
         _check_family(r, family, kw.get("params", {}), static or volumes or mobile)
-    scene = Scene(name=name, static=static, volumes=volumes, mobile=mobile, family=family, source=source,
-                  **kw)
+    scene = Scene(
+        name=name, static=static, volumes=volumes, mobile=mobile, family=family, source=source, **kw
+    )
     _check_sensor(r, scene)
     if d.get("trajectory") is None:  # valid otherwise: say it, once the scene is known to load
-        warnings.warn(f"{source}: no trajectory: the vehicle drives the default "
-                      f"{{type: line, start: [0, 0, 0], speed: 10.0, frames: 50}}", SlamfdWarning,
-                      stacklevel=2)
+        warnings.warn(
+            f"{source}: no trajectory: the vehicle drives the default "
+            f"{{type: line, start: [0, 0, 0], speed: 10.0, frames: 50}}",
+            SlamfdWarning,
+            stacklevel=2,
+        )
     return scene
 
 
@@ -419,11 +439,18 @@ def _check_family(r: _Reader, family, params: dict, has_geometry) -> None:
         raise r.error("family", family, f"must be one of {', '.join(FAMILIES)}")
     for key in params:
         if key not in entry.param_keys:
-            raise r.error(f"params.{key}", params[key],
-                          f"is not a parameter of {family} (valid: {', '.join(sorted(entry.param_keys))})")
+            raise r.error(
+                f"params.{key}",
+                params[key],
+                f"is not a parameter of {family} (valid: {', '.join(sorted(entry.param_keys))})",
+            )
     if not has_geometry:
-        raise r.error("family", family, "tags a scene with no static, volume or mobile geometry; "
-                      "build the family with make_scene or give the geometry")
+        raise r.error(
+            "family",
+            family,
+            "tags a scene with no static, volume or mobile geometry; "
+            "build the family with make_scene or give the geometry",
+        )
 
 
 # ------------------------------------------------------------------------------------------- writing

@@ -20,8 +20,10 @@ def _render(args) -> int:
     if is_dataset_path(args.scene):
         rec = render_dataset_png(args.scene, args.frame, args.out, overlay=overlay, extent=args.extent)
         decision = "" if rec["decision"] is None else f", rules {rec['decision']:+d}"
-        print(f"{args.out}: {args.scene} frame {args.frame} ({rec['sequence']}), {len(rec['xy'])} returns, "
-              f"label {rec['label']:+d}{decision}")
+        print(
+            f"{args.out}: {args.scene} frame {args.frame} ({rec['sequence']}), {len(rec['xy'])} returns, "
+            f"label {rec['label']:+d}{decision}"
+        )
         return 0
     scene = load(args.scene, seed=args.seed)
     f = render_png(scene, args.out, seed=args.seed, frame=args.frame, overlay=overlay, extent=args.extent)
@@ -65,15 +67,27 @@ def register(subparsers) -> None:
         "--detector adds the detector's clusters and fits (and, for a dataset frame, the rules' decision).",
     )
     p.add_argument(
-        "scene", metavar="FAMILY_YAML_OR_DATASET",
+        "scene",
+        metavar="FAMILY_YAML_OR_DATASET",
         help="a family or circuit name (see `slamfd scenes`), a YAML scene file, or a dataset (.h5 file or "
         "shard directory)",
     )
-    p.add_argument("--seed", type=_non_negative, default=0,
-                   help="scene and simulation seed (not for a dataset)")
-    p.add_argument("--frame", type=int, default=0, metavar="K",
-                   help="frame to draw (of a dataset: its frame number there; negative counts from the end)")
-    p.add_argument("--extent", type=_positive_float, default=None, metavar="M",
-                   help="half width of the view in metres (default: fit the returns, at most 120)")
+    p.add_argument(
+        "--seed", type=_non_negative, default=0, help="scene and simulation seed (not for a dataset)"
+    )
+    p.add_argument(
+        "--frame",
+        type=int,
+        default=0,
+        metavar="K",
+        help="frame to draw (of a dataset: its frame number there; negative counts from the end)",
+    )
+    p.add_argument(
+        "--extent",
+        type=_positive_float,
+        default=None,
+        metavar="M",
+        help="half width of the view in metres (default: fit the returns, at most 120)",
+    )
     p.add_argument("--out", required=True, metavar="FILE.png", help="output PNG file")
     p.set_defaults(func=_render)

@@ -177,9 +177,16 @@ class DatasetWriter:
         its objects, and which can crash the process).
     """
 
-    def __init__(self, path, attrs: Mapping, sequences: list[dict], sensors: Mapping | None = None,
-                 compression: str | None = DEFAULT_COMPRESSION, size_hint: tuple[int, int] | None = None,
-                 memory: bool = False):
+    def __init__(
+        self,
+        path,
+        attrs: Mapping,
+        sequences: list[dict],
+        sensors: Mapping | None = None,
+        compression: str | None = DEFAULT_COMPRESSION,
+        size_hint: tuple[int, int] | None = None,
+        memory: bool = False,
+    ):
         self.path = Path(path)
         self._tmp = self.path.with_name(f"{self.path.name}.tmp-{os.getpid()}")
         self._kw = _compression_kwargs(compression)
@@ -202,19 +209,33 @@ class DatasetWriter:
             bchunk = max(1, min(BEAM_CHUNK, int(size_hint[1])))
         fr = f.create_group("frames")
         for name, (dtype, shape) in FRAME_COLUMNS.items():
-            fr.create_dataset(name, shape=(0, *shape), maxshape=(None, *shape), dtype=dtype,
-                              chunks=(fchunk, *shape), **self._kw)
-        fr.create_dataset("beam_offset", data=np.zeros(1, np.int64), maxshape=(None,),
-                          chunks=(fchunk,), **self._kw)
+            fr.create_dataset(
+                name,
+                shape=(0, *shape),
+                maxshape=(None, *shape),
+                dtype=dtype,
+                chunks=(fchunk, *shape),
+                **self._kw,
+            )
+        fr.create_dataset(
+            "beam_offset", data=np.zeros(1, np.int64), maxshape=(None,), chunks=(fchunk,), **self._kw
+        )
         bm = f.create_group("beams")
         for name, (dtype, shape) in BEAM_COLUMNS.items():
-            bm.create_dataset(name, shape=(0, *shape), maxshape=(None, *shape), dtype=dtype,
-                              chunks=(bchunk, *shape), **self._kw)
+            bm.create_dataset(
+                name,
+                shape=(0, *shape),
+                maxshape=(None, *shape),
+                dtype=dtype,
+                chunks=(bchunk, *shape),
+                **self._kw,
+            )
         self.frames = 0
         self.beams = 0
 
-    def write_tables(self, sequences: list[dict], sensors: Mapping | None = None,
-                     attrs: Mapping | None = None) -> None:
+    def write_tables(
+        self, sequences: list[dict], sensors: Mapping | None = None, attrs: Mapping | None = None
+    ) -> None:
         """Write ``/sequences``, ``/sensors`` and more root attributes (of a writer made with
         ``sequences=None``)."""
         f = self._f
@@ -225,8 +246,9 @@ class DatasetWriter:
         for key, value in (attrs or {}).items():
             f.attrs[key] = value
 
-    def append(self, frames: Mapping[str, np.ndarray], beams: Mapping[str, np.ndarray],
-               counts: np.ndarray) -> None:
+    def append(
+        self, frames: Mapping[str, np.ndarray], beams: Mapping[str, np.ndarray], counts: np.ndarray
+    ) -> None:
         """Append frames and their returns.
 
         Parameters
@@ -294,15 +316,18 @@ def _append(dset: h5py.Dataset, arr: np.ndarray) -> None:
 def _write_sequences(group: h5py.Group, sequences: list[dict]) -> None:
     str_dt = h5py.string_dtype()
     for col in SEQUENCE_STR_COLUMNS:
-        group.create_dataset(col, data=np.array([str(s.get(col, "")) for s in sequences], dtype=object),
-                             dtype=str_dt)
+        group.create_dataset(
+            col, data=np.array([str(s.get(col, "")) for s in sequences], dtype=object), dtype=str_dt
+        )
     for col in SEQUENCE_INT_COLUMNS:
         group.create_dataset(col, data=np.array([int(s.get(col, 0)) for s in sequences], dtype=np.int64))
 
 
 def _read_sequences(group: h5py.Group) -> list[dict]:
-    cols = {c: [v.decode() if isinstance(v, bytes) else str(v) for v in group[c][()]]
-            for c in SEQUENCE_STR_COLUMNS}
+    cols = {
+        c: [v.decode() if isinstance(v, bytes) else str(v) for v in group[c][()]]
+        for c in SEQUENCE_STR_COLUMNS
+    }
     cols.update({c: [int(v) for v in group[c][()]] for c in SEQUENCE_INT_COLUMNS})
     n = len(cols["name"])
     return [{c: cols[c][i] for c in cols} for i in range(n)]
@@ -320,10 +345,16 @@ def write_manifest(directory, attrs: Mapping, sequences: list[dict], parts: list
         ``directory``.
     """
     directory = Path(directory)
-    doc = {"schema": SCHEMA, "slamfd_version": slamfd_version(), REVISION_ATTR: DATASET_REVISION,
-           **_jsonable(attrs),
-           "frames": int(sum(p["frames"] for p in parts)), "beams": int(sum(p["beams"] for p in parts)),
-           "sequences": sequences, "parts": parts}
+    doc = {
+        "schema": SCHEMA,
+        "slamfd_version": slamfd_version(),
+        REVISION_ATTR: DATASET_REVISION,
+        **_jsonable(attrs),
+        "frames": int(sum(p["frames"] for p in parts)),
+        "beams": int(sum(p["beams"] for p in parts)),
+        "sequences": sequences,
+        "parts": parts,
+    }
     doc.pop(DIGEST_ATTR, None)
     doc[DIGEST_ATTR] = _manifest_digest(doc)
     path = directory / MANIFEST
@@ -354,8 +385,12 @@ def content_digest(f: h5py.File) -> str:
             doc[name] = {k: plain(v) for k, v in f[name].attrs.items()}
     if "sequences" in f:
         doc["sequences"] = {c: [plain(v) for v in f["sequences"][c][()]] for c in f["sequences"]}
-    doc["arrays"] = {f"{g}/{n}": [list(d.shape), d.dtype.str] for g in ("frames", "beams", "descriptors")
-                     if g in f for n, d in f[g].items()}
+    doc["arrays"] = {
+        f"{g}/{n}": [list(d.shape), d.dtype.str]
+        for g in ("frames", "beams", "descriptors")
+        if g in f
+        for n, d in f[g].items()
+    }
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()
 
 
@@ -438,8 +473,9 @@ class _Part:
         except FileNotFoundError:
             raise DatasetError(f"{path}: no such dataset file") from None
         except OSError as err:
-            raise DatasetError(f"{path}: not a readable HDF5 file (truncated or foreign): "
-                               f"{_first_line(err)}") from None
+            raise DatasetError(
+                f"{path}: not a readable HDF5 file (truncated or foreign): {_first_line(err)}"
+            ) from None
         try:
             self._check(path, whole)
         except DatasetError:
@@ -474,10 +510,16 @@ class _Part:
             bad += [c for c in BEAM_COLUMNS if f["beams"][c].shape[0] != nb]
         except OSError as err:
             raise DatasetError(f"{path}: truncated or corrupt dataset: {_first_line(err)}") from None
-        if bad or self.offset.ndim != 1 or len(self.offset) < 1 or self.offset[-1] != nb or (
-                len(self.offset) and (self.offset[0] != 0 or np.any(np.diff(self.offset) < 0))):
-            raise DatasetError(f"{path}: inconsistent dataset: column lengths disagree "
-                               f"({', '.join(bad) or 'beam_offset'})")
+        if (
+            bad
+            or self.offset.ndim != 1
+            or len(self.offset) < 1
+            or self.offset[-1] != nb
+            or (len(self.offset) and (self.offset[0] != 0 or np.any(np.diff(self.offset) < 0)))
+        ):
+            raise DatasetError(
+                f"{path}: inconsistent dataset: column lengths disagree ({', '.join(bad) or 'beam_offset'})"
+            )
         self.frames = n
         self.beams = nb
 
@@ -517,10 +559,13 @@ def _check_manifest(doc, manifest: Path) -> None:
     if not isinstance(seqs, list) or not all(isinstance(r, dict) for r in seqs):
         raise DatasetError(f"{manifest}: corrupt manifest: 'sequences' must be a list of mappings")
     if not isinstance(parts, list) or not all(
-            isinstance(e, dict) and isinstance(e.get("file"), str) and isinstance(e.get("frames"), int)
-            for e in parts):
-        raise DatasetError(f"{manifest}: corrupt manifest: 'parts' must be a list of mappings with a 'file' "
-                           f"and a 'frames' count")
+        isinstance(e, dict) and isinstance(e.get("file"), str) and isinstance(e.get("frames"), int)
+        for e in parts
+    ):
+        raise DatasetError(
+            f"{manifest}: corrupt manifest: 'parts' must be a list of mappings with a 'file' "
+            f"and a 'frames' count"
+        )
 
 
 #: Manifests of this revision and later always carry their digest (older ones may not).
@@ -549,8 +594,11 @@ def _agree(doc: dict, parts: list, manifest: Path) -> None:
             raise DatasetError(f"{bad}: the parts are not in dataset order ({part.path.name})")
         row = _read_sequences(part.file["sequences"])[0] if "sequences" in part.file else None
         mine = doc["sequences"][seq]
-        if row is not None and any(str(mine.get(c, "")) != str(row[c]) for c in SEQUENCE_STR_COLUMNS) or (
-                row is not None and any(mine.get(c) != row[c] for c in SEQUENCE_INT_COLUMNS)):
+        if (
+            row is not None
+            and any(str(mine.get(c, "")) != str(row[c]) for c in SEQUENCE_STR_COLUMNS)
+            or (row is not None and any(mine.get(c) != row[c] for c in SEQUENCE_INT_COLUMNS))
+        ):
             raise DatasetError(f"{bad}: its sequence {seq} differs from that of {part.path.name}")
         following[seq], last_seq = stop, seq
     for seq, stop in following.items():
@@ -574,14 +622,19 @@ def dataset_revision(attrs: Mapping, where=None) -> int:
         if revision != float(value):
             raise ValueError(value)
     except (TypeError, ValueError):
-        raise DatasetError(f"{where}: bad {REVISION_ATTR} attribute {value!r} (an integer was expected)") \
-            from None
+        raise DatasetError(
+            f"{where}: bad {REVISION_ATTR} attribute {value!r} (an integer was expected)"
+        ) from None
     if where is not None and revision > DATASET_REVISION:
-        raise DatasetError(f"{where}: written with dataset revision {revision}, newer than this slamfd reads "
-                           f"(revision {DATASET_REVISION}); upgrade slamfd to read it")
+        raise DatasetError(
+            f"{where}: written with dataset revision {revision}, newer than this slamfd reads "
+            f"(revision {DATASET_REVISION}); upgrade slamfd to read it"
+        )
     if where is not None and revision < OLDEST_READABLE_REVISION:
-        raise DatasetError(f"{where}: written with dataset revision {revision}, older than this slamfd reads "
-                           f"(revisions {OLDEST_READABLE_REVISION} to {DATASET_REVISION}); generate it again")
+        raise DatasetError(
+            f"{where}: written with dataset revision {revision}, older than this slamfd reads "
+            f"(revisions {OLDEST_READABLE_REVISION} to {DATASET_REVISION}); generate it again"
+        )
     return revision
 
 
@@ -601,8 +654,13 @@ DERIVED_COLUMNS: dict[str, tuple[str, int]] = {
     "match_rotation": ("match_error", 1),
 }
 #: The label signals by name, as :attr:`Dataset.signals` returns them: name -> unit.
-SIGNAL_UNITS = {"crb_sigma_xy": "m", "crb_sigma_yaw": "rad", "ambiguity": "",
-                "match_translation": "m", "match_rotation": "rad"}
+SIGNAL_UNITS = {
+    "crb_sigma_xy": "m",
+    "crb_sigma_yaw": "rad",
+    "ambiguity": "",
+    "match_translation": "m",
+    "match_rotation": "rad",
+}
 
 
 class Descriptors(NamedTuple):
@@ -718,8 +776,10 @@ class Dataset:
         if self.path.is_dir():
             manifest = self.path / MANIFEST
             if not manifest.exists():
-                raise DatasetError(f"{self.path}: not a finished dataset directory (no {MANIFEST}; "
-                                   f"an interrupted generation completes with slamfd generate --resume)")
+                raise DatasetError(
+                    f"{self.path}: not a finished dataset directory (no {MANIFEST}; "
+                    f"an interrupted generation completes with slamfd generate --resume)"
+                )
             try:
                 doc = json.loads(manifest.read_text())
             except ValueError as err:
@@ -734,8 +794,10 @@ class Dataset:
                 for entry in doc["parts"]:
                     part = _Part(self.path / entry["file"], h5mode, f0, b0, whole=False)
                     if part.frames != entry["frames"]:
-                        raise DatasetError(f"{part.path}: holds {part.frames} frames, but the manifest "
-                                           f"says {entry['frames']}")
+                        raise DatasetError(
+                            f"{part.path}: holds {part.frames} frames, but the manifest "
+                            f"says {entry['frames']}"
+                        )
                     self._parts.append(part)
                     f0, b0 = f0 + part.frames, b0 + part.beams
                 _agree(doc, self._parts, manifest)
@@ -756,9 +818,11 @@ class Dataset:
             self.attrs.setdefault(REVISION_ATTR, 0)
             self._desc_path = self.path
         elif self.path.with_name(self.path.name + ".parts").is_dir():
-            raise DatasetError(f"{self.path}: not finished: its generation was interrupted (the shards made "
-                               f"so far are in {self.path.name}.parts); complete it with slamfd generate "
-                               f"--resume")
+            raise DatasetError(
+                f"{self.path}: not finished: its generation was interrupted (the shards made "
+                f"so far are in {self.path.name}.parts); complete it with slamfd generate "
+                f"--resume"
+            )
         else:
             raise DatasetError(f"{self.path}: no such dataset")
         self._frame0 = np.array([p.frame0 for p in self._parts] + [sum(p.frames for p in self._parts)])
@@ -794,8 +858,10 @@ class Dataset:
         seq = self.frames["sequence"]
         if len(seq) and (seq.min() < 0 or seq.max() >= len(self.sequences)):
             bad = int(seq[(seq < 0) | (seq >= len(self.sequences))][0])
-            raise DatasetError(f"{self.path}: inconsistent dataset: /frames/sequence holds {bad}, but there "
-                               f"are {len(self.sequences)} sequences")
+            raise DatasetError(
+                f"{self.path}: inconsistent dataset: /frames/sequence holds {bad}, but there "
+                f"are {len(self.sequences)} sequences"
+            )
 
     # ------------------------------------------------------------------------------------ basics
     def __len__(self) -> int:
@@ -877,7 +943,7 @@ class Dataset:
                 take = min(batch - len(pending), part.frames - j)
                 lo, hi = int(part.offset[j]), int(part.offset[j + take])
                 block = part.read("beams", column, slice(lo, hi))
-                cuts = part.offset[j + 1:j + take] - lo
+                cuts = part.offset[j + 1 : j + take] - lo
                 pending.extend(np.split(block, cuts))
                 j += take
                 if len(pending) == batch:
@@ -899,7 +965,7 @@ class Dataset:
         if labels.shape != (len(self),):
             raise ValueError(f"labels must have shape ({len(self)},), but had shape {labels.shape}")
         for part in self._parts:
-            part.file["frames/label"][...] = labels[part.frame0:part.frame0 + part.frames]
+            part.file["frames/label"][...] = labels[part.frame0 : part.frame0 + part.frames]
             part.file.attrs["label_rule"] = rule_yaml
             if DIGEST_ATTR in part.file.attrs:
                 seal(part.file)
@@ -907,19 +973,31 @@ class Dataset:
         self.attrs["label_rule"] = rule_yaml
         if self.path.is_dir():
             doc = json.loads((self.path / MANIFEST).read_text())
-            write_manifest(self.path, {"seed": doc["seed"], "spec": doc["spec"], "label_rule": rule_yaml,
-                                       REVISION_ATTR: dataset_revision(doc)}, doc["sequences"], doc["parts"])
+            write_manifest(
+                self.path,
+                {
+                    "seed": doc["seed"],
+                    "spec": doc["spec"],
+                    "label_rule": rule_yaml,
+                    REVISION_ATTR: dataset_revision(doc),
+                },
+                doc["sequences"],
+                doc["parts"],
+            )
         self.frames._invalidate("label")
 
-    def write_signals(self, signals: Mapping, labels: np.ndarray, rule_yaml: str,
-                      attrs: Mapping | None = None) -> None:
+    def write_signals(
+        self, signals: Mapping, labels: np.ndarray, rule_yaml: str, attrs: Mapping | None = None
+    ) -> None:
         """Replace the stored label signals (:data:`SIGNALS`: ``crb_sigma_xy`` (F,), ``crb_sigma_yaw``
         (F,), ``ambiguity`` (F,), ``match_error`` (F, 2)), the labels and the ``label_rule`` attribute, and
         set the root attributes ``attrs`` (for example where the signals come from)."""
         self._require_append()
         if self.path.is_dir():
-            raise DatasetError(f"{self.path}: new label signals are written into one .h5 file; merge the "
-                               f"shard directory first")
+            raise DatasetError(
+                f"{self.path}: new label signals are written into one .h5 file; merge the "
+                f"shard directory first"
+            )
         F = len(self)
         arrays = {}
         for k in SIGNALS:
@@ -959,8 +1037,9 @@ class Dataset:
         values = np.asarray(values, dtype=np.float64)
         names = [str(n) for n in names]
         if values.ndim != 2 or values.shape[0] != len(self) or values.shape[1] != len(names):
-            raise ValueError(f"descriptors must have shape ({len(self)}, {len(names)}), "
-                             f"but had shape {values.shape}")
+            raise ValueError(
+                f"descriptors must have shape ({len(self)}, {len(names)}), but had shape {values.shape}"
+            )
         if self.path.is_dir():
             tmp = self._desc_path.with_name(f".{DESCRIPTORS_FILE}.tmp-{os.getpid()}")
             with h5py.File(tmp, "w") as f:
@@ -1004,8 +1083,12 @@ class Dataset:
 
 def _put_descriptors(f: h5py.File, values: np.ndarray, names: list[str], config_yaml: str) -> None:
     g = f.create_group("descriptors")
-    g.create_dataset("values", data=values, chunks=(min(FRAME_CHUNK, max(1, len(values))), values.shape[1]),
-                     **_compression_kwargs(DEFAULT_COMPRESSION))
+    g.create_dataset(
+        "values",
+        data=values,
+        chunks=(min(FRAME_CHUNK, max(1, len(values))), values.shape[1]),
+        **_compression_kwargs(DEFAULT_COMPRESSION),
+    )
     g.attrs["names"] = np.array(names, dtype=h5py.string_dtype())
     g.attrs["config"] = config_yaml
 
@@ -1107,23 +1190,33 @@ def dataset_info(path) -> dict:
         rule = LabelRule.from_yaml(rule_yaml or "{}", f"{path}: label_rule")
         desc = ds.descriptors
         seed = ds.attrs.get("seed")
-        info = {"path": str(ds.path), "frames": len(ds), "beams": ds.n_beams,
-                "seed": int(seed) if seed is not None else None, "label_rule": rule.to_dict(),
-                "label_rule_yaml": rule_yaml,
-                "descriptors": None if desc is None else {"names": list(desc.names), "config": desc.config},
-                "all": _counts(labels)}
-        info["splits"] = {(s or "-"): _counts(labels[split == s]) for s in ("train", "test", "")
-                          if np.any(split == s)}
+        info = {
+            "path": str(ds.path),
+            "frames": len(ds),
+            "beams": ds.n_beams,
+            "seed": int(seed) if seed is not None else None,
+            "label_rule": rule.to_dict(),
+            "label_rule_yaml": rule_yaml,
+            "descriptors": None if desc is None else {"names": list(desc.names), "config": desc.config},
+            "all": _counts(labels),
+        }
+        info["splits"] = {
+            (s or "-"): _counts(labels[split == s]) for s in ("train", "test", "") if np.any(split == s)
+        }
         info["families"] = {f: _counts(labels[fam == f]) for f in sorted(set(fam.tolist()))}
-        info["sequences"] = [{"name": row["name"], "family": row["family"], "split": row["split"],
-                              **_counts(labels[seq == i])} for i, row in enumerate(ds.sequences)]
+        info["sequences"] = [
+            {"name": row["name"], "family": row["family"], "split": row["split"], **_counts(labels[seq == i])}
+            for i, row in enumerate(ds.sequences)
+        ]
         info["signals"] = {}
         for name, v in sig.items():
             ok = v[np.isfinite(v)]
             q = np.quantile(ok, QUANTILES) if len(ok) else np.full(len(QUANTILES), np.nan)
-            info["signals"][name] = {"unit": SIGNAL_UNITS[name],
-                                     "q": dict(zip(QUANTILES, q.tolist(), strict=True)),
-                                     "nan": int(len(v) - len(ok))}
+            info["signals"][name] = {
+                "unit": SIGNAL_UNITS[name],
+                "q": dict(zip(QUANTILES, q.tolist(), strict=True)),
+                "nan": int(len(v) - len(ok)),
+            }
         info["failing"] = {k: int(np.sum(v)) for k, v in rule.failures(sig).items()}
     return info
 
@@ -1144,8 +1237,13 @@ def info_json(info: dict) -> str:
 
 
 #: The signal group of each label signal (the keys of :meth:`simulator.labels.LabelRule.failures`).
-SIGNAL_GROUPS = {"crb_sigma_xy": "crb", "crb_sigma_yaw": "crb", "ambiguity": "ambiguity",
-                 "match_translation": "match", "match_rotation": "match"}
+SIGNAL_GROUPS = {
+    "crb_sigma_xy": "crb",
+    "crb_sigma_yaw": "crb",
+    "ambiguity": "ambiguity",
+    "match_translation": "match",
+    "match_rotation": "match",
+}
 
 
 def format_info(info: dict, by: str = "sequence") -> str:
@@ -1165,8 +1263,10 @@ def format_info(info: dict, by: str = "sequence") -> str:
             out.append(f"{name:<{w}}  {c['failure']:>9}  {c['favorable']:>9}  {c['total']:>9}")
         return out + (extra or []) + [""]
 
-    lines = [f"dataset {info['path']}: {info['frames']} frames, {info['beams']} returns, "
-             f"{len(info['sequences'])} sequences, seed {info['seed']}"]
+    lines = [
+        f"dataset {info['path']}: {info['frames']} frames, {info['beams']} returns, "
+        f"{len(info['sequences'])} sequences, seed {info['seed']}"
+    ]
     rule = info["label_rule"]
     lines.append("label rule: " + ", ".join(f"{k} {v:g}" for k, v in rule.items()))
     desc = info["descriptors"]
@@ -1174,8 +1274,11 @@ def format_info(info: dict, by: str = "sequence") -> str:
         lines.append("descriptors: not stored (slamfd describe stores them)")
     else:
         names = desc["names"]
-        lines.append(f"descriptors: stored, {len(names)} columns ({names[0]} ... {names[-1]})" if names
-                     else "descriptors: stored, no columns")
+        lines.append(
+            f"descriptors: stored, {len(names)} columns ({names[0]} ... {names[-1]})"
+            if names
+            else "descriptors: stored, no columns"
+        )
     lines.append("")
     rows = [(k, v) for k, v in info["splits"].items()] + [("all", info["all"])]
     lines += table("split", rows)
@@ -1186,8 +1289,9 @@ def format_info(info: dict, by: str = "sequence") -> str:
     elif by == "family":
         groups: dict[str, dict] = {}
         for s in info["sequences"]:
-            g = groups.setdefault(s["family"] or s["name"],
-                                  {"failure": 0, "favorable": 0, "total": 0, "n": 0})
+            g = groups.setdefault(
+                s["family"] or s["name"], {"failure": 0, "favorable": 0, "total": 0, "n": 0}
+            )
             for c in ("failure", "favorable", "total"):
                 g[c] += s[c]
             g["n"] += 1
@@ -1200,8 +1304,10 @@ def format_info(info: dict, by: str = "sequence") -> str:
         failing = info["failing"].get(SIGNAL_GROUPS[name], "")
         label = f"{name} ({s['unit']})" if s["unit"] else name
         lines.append(f"{label:<22}  {vals}  {s['nan']:>6}  {failing:>7}")
-    lines.append("('failing' counts frames whose signal group (crb, ambiguity, match) exceeds the stored "
-                 "rule; a crb sigma of 1000 is the cap: unobservable)")
+    lines.append(
+        "('failing' counts frames whose signal group (crb, ambiguity, match) exceeds the stored "
+        "rule; a crb sigma of 1000 is the cap: unobservable)"
+    )
     return "\n".join(lines)
 
 

@@ -24,50 +24,90 @@ def register(subparsers) -> None:
     from .spec import presets
 
     p = subparsers.add_parser(
-        "generate", help="generate a labeled HDF5 dataset from a spec file or preset",
+        "generate",
+        help="generate a labeled HDF5 dataset from a spec file or preset",
         description="Generate a labeled dataset. An --out ending in .h5/.hdf5 gives one file; any other path "
-                    "gives a shard directory. Its folder must exist. See docs/dataset-spec.md for the spec "
-                    "format and docs/dataset-layout.md for what the dataset holds.")
-    p.add_argument("spec", metavar="SPEC_OR_PRESET",
-                   help=f"a dataset spec YAML file, or a preset: {', '.join(presets())}")
+        "gives a shard directory. Its folder must exist. See docs/dataset-spec.md for the spec "
+        "format and docs/dataset-layout.md for what the dataset holds.",
+    )
+    p.add_argument(
+        "spec",
+        metavar="SPEC_OR_PRESET",
+        help=f"a dataset spec YAML file, or a preset: {', '.join(presets())}",
+    )
     p.add_argument("--out", required=True, metavar="PATH", help="output file (.h5) or shard directory")
-    p.add_argument("--seed", type=_non_negative_int, default=None,
-                   help="dataset seed (overrides the spec's seed, which defaults to 0)")
+    p.add_argument(
+        "--seed",
+        type=_non_negative_int,
+        default=None,
+        help="dataset seed (overrides the spec's seed, which defaults to 0)",
+    )
     p.add_argument("--workers", type=_positive_int, default=1, metavar="W", help="local worker processes")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="Dask scheduler address, e.g. tcp://host:8786 (needs slamfd[distributed])")
-    p.add_argument("--resume", action="store_true",
-                   help="complete an interrupted generation into the same --out (which must exist)")
-    p.add_argument("--scale", type=_scale, default=1.0, metavar="F",
-                   help="multiply every sequence's frame count by F (at least 1 frame each)")
-    p.add_argument("--shard-frames", type=_positive_int, default=None, metavar="N",
-                   help="frames per shard (default 250)")
-    p.add_argument("--compression", choices=("lzf", "gzip", "none"), default="lzf",
-                   help="HDF5 compression (lzf: fastest; gzip: smaller and readable everywhere)")
-    p.add_argument("--quiet", "--no-progress", dest="quiet", action="store_true",
-                   help="no progress bar (--no-progress is the former name)")
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="Dask scheduler address, e.g. tcp://host:8786 (needs slamfd[distributed])",
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="complete an interrupted generation into the same --out (which must exist)",
+    )
+    p.add_argument(
+        "--scale",
+        type=_scale,
+        default=1.0,
+        metavar="F",
+        help="multiply every sequence's frame count by F (at least 1 frame each)",
+    )
+    p.add_argument(
+        "--shard-frames", type=_positive_int, default=None, metavar="N", help="frames per shard (default 250)"
+    )
+    p.add_argument(
+        "--compression",
+        choices=("lzf", "gzip", "none"),
+        default="lzf",
+        help="HDF5 compression (lzf: fastest; gzip: smaller and readable everywhere)",
+    )
+    p.add_argument(
+        "--quiet",
+        "--no-progress",
+        dest="quiet",
+        action="store_true",
+        help="no progress bar (--no-progress is the former name)",
+    )
     p.set_defaults(func=_generate)
 
     p = subparsers.add_parser(
-        "info", help="Table I-style counts, label rule and label-signal distribution of a dataset",
+        "info",
+        help="Table I-style counts, label rule and label-signal distribution of a dataset",
         description="Print a dataset's counts of favorable and failure frames per split, family and "
-                    "sequence, its stored label rule, whether descriptors are stored, and the distribution "
-                    "of every label signal (quantiles, NaN count, frames failing the rule).")
+        "sequence, its stored label rule, whether descriptors are stored, and the distribution "
+        "of every label signal (quantiles, NaN count, frames failing the rule).",
+    )
     p.add_argument("dataset", metavar="DATASET", help="dataset file (.h5) or shard directory")
-    p.add_argument("--by", choices=("sequence", "family", "none"), default="sequence",
-                   help="the last counts table: one row a sequence, one row a sequence family, or none")
+    p.add_argument(
+        "--by",
+        choices=("sequence", "family", "none"),
+        default="sequence",
+        help="the last counts table: one row a sequence, one row a sequence family, or none",
+    )
     p.add_argument("--json", action="store_true", help="print everything as one JSON document instead")
     p.set_defaults(func=_info)
 
     p = subparsers.add_parser(
-        "relabel", help="re-apply a label rule to the stored signals (no simulation; changes DATASET)",
+        "relabel",
+        help="re-apply a label rule to the stored signals (no simulation; changes DATASET)",
         description="Re-apply label thresholds to the stored label signals, without re-simulating. The "
-                    "dataset is changed in place: /frames/label and its label_rule attribute. RULE.yaml "
-                    "gives some or all thresholds (crb_sigma_xy, crb_sigma_yaw_deg, ambiguity, "
-                    "match_translation, match_rotation_deg; or a spec-like {label_rule: {...}}); the ones it "
-                    "does not give keep the dataset's current value. See docs/labels.md.")
-    p.add_argument("dataset", metavar="DATASET",
-                   help="dataset file (.h5) or shard directory, changed in place")
+        "dataset is changed in place: /frames/label and its label_rule attribute. RULE.yaml "
+        "gives some or all thresholds (crb_sigma_xy, crb_sigma_yaw_deg, ambiguity, "
+        "match_translation, match_rotation_deg; or a spec-like {label_rule: {...}}); the ones it "
+        "does not give keep the dataset's current value. See docs/labels.md.",
+    )
+    p.add_argument(
+        "dataset", metavar="DATASET", help="dataset file (.h5) or shard directory, changed in place"
+    )
     p.add_argument("--rule", required=True, metavar="RULE.yaml", help="label rule YAML file (thresholds)")
     p.set_defaults(func=_relabel)
 
@@ -82,8 +122,10 @@ def _check_output(out: str, resume: bool) -> None:
     if not path.parent.is_dir():
         raise InputError(f"--out {out}: the folder {path.parent} does not exist (create it first)")
     if resume and not (path.exists() or path.with_name(path.name + ".parts").exists()):
-        raise InputError(f"--resume: nothing to resume at {out} (no such dataset or interrupted generation); "
-                         f"leave out --resume to start it")
+        raise InputError(
+            f"--resume: nothing to resume at {out} (no such dataset or interrupted generation); "
+            f"leave out --resume to start it"
+        )
 
 
 def _generate(args: argparse.Namespace) -> int:
@@ -91,16 +133,25 @@ def _generate(args: argparse.Namespace) -> int:
 
     _check_output(args.out, args.resume)
     try:
-        report = generate(args.spec, args.out, seed=args.seed, workers=args.workers,
-                          scheduler=args.scheduler, resume=args.resume, scale=args.scale,
-                          progress=not args.quiet,
-                          shard_frames=args.shard_frames or DEFAULT_SHARD_FRAMES,
-                          compression=None if args.compression == "none" else args.compression)
+        report = generate(
+            args.spec,
+            args.out,
+            seed=args.seed,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            resume=args.resume,
+            scale=args.scale,
+            progress=not args.quiet,
+            shard_frames=args.shard_frames or DEFAULT_SHARD_FRAMES,
+            compression=None if args.compression == "none" else args.compression,
+        )
     except GenerationInterrupted as err:  # the shell's convention: 128 + the signal number
         print(f"slamfd generate: {err}", file=sys.stderr)
         return 128 + err.signum
-    print(f"{report.path}: {report.frames} frames, {report.beams} returns, {report.shards_run} of "
-          f"{report.shards} shards made in {report.seconds:.1f} s")
+    print(
+        f"{report.path}: {report.frames} frames, {report.beams} returns, {report.shards_run} of "
+        f"{report.shards} shards made in {report.seconds:.1f} s"
+    )
     return 0
 
 
@@ -118,6 +169,9 @@ def _relabel(args: argparse.Namespace) -> int:
 
     counts = relabel(args.dataset, read_rule_file(args.rule))
     rule = ", ".join(f"{k} {v:g}" for k, v in counts["rule"].items())
-    print(f"{args.dataset}: relabeled {counts['total']} frames ({counts['failure']} failure, "
-          f"{counts['favorable']} favorable; {counts['changed']} changed) with {rule}", file=sys.stdout)
+    print(
+        f"{args.dataset}: relabeled {counts['total']} frames ({counts['failure']} failure, "
+        f"{counts['favorable']} favorable; {counts['changed']} changed) with {rule}",
+        file=sys.stdout,
+    )
     return 0

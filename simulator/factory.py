@@ -214,9 +214,22 @@ def run_shard(job: ShardJob) -> ShardResult:
     scene = _scene_cached(maker, seq.scene, seq.seed, dumps_yaml(family_params(seq)), _sensor_yaml(seq))
     rule = _rule_cached(dumps_yaml(job.rule), job.rule_source)
     t1 = time.perf_counter()
-    cols: dict[str, list] = {c: [] for c in ("t", "index", "pose", "odom", "label", "crb_sigma_xy",
-                                             "crb_sigma_yaw", "ambiguity", "match_error", "family",
-                                             "semantic")}
+    cols: dict[str, list] = {
+        c: []
+        for c in (
+            "t",
+            "index",
+            "pose",
+            "odom",
+            "label",
+            "crb_sigma_xy",
+            "crb_sigma_yaw",
+            "ambiguity",
+            "match_error",
+            "family",
+            "semantic",
+        )
+    }
     beams: dict[str, list] = {c: [] for c in BEAM_COLUMNS}
     counts = []
     profile: dict = {}
@@ -226,8 +239,10 @@ def run_shard(job: ShardJob) -> ShardResult:
         _check_stop()  # a stop signal swallowed by a finalizer (in this process: workers=1)
         k = shard.start + j
         if int(getattr(frame, "index", k)) != k:
-            raise SlamfdError(f"labeler gave frame {frame.index} where frame {k} of sequence "
-                              f"{shard.sequence} ({seq.scene}) was expected")
+            raise SlamfdError(
+                f"labeler gave frame {frame.index} where frame {k} of sequence "
+                f"{shard.sequence} ({seq.scene}) was expected"
+            )
         n = len(frame.xy)
         counts.append(n)
         cols["t"].append(frame.t)
@@ -246,21 +261,37 @@ def run_shard(job: ShardJob) -> ShardResult:
                 value = np.full((n, 2) if c == "normal" else n, np.nan)
             beams[c].append(value)
     if len(counts) != shard.frames:
-        raise SlamfdError(f"labeler gave {len(counts)} frames for frames {shard.start}..{shard.stop - 1} "
-                          f"of sequence {shard.sequence} ({seq.scene}), expected {shard.frames}")
+        raise SlamfdError(
+            f"labeler gave {len(counts)} frames for frames {shard.start}..{shard.stop - 1} "
+            f"of sequence {shard.sequence} ({seq.scene}), expected {shard.frames}"
+        )
     t2 = time.perf_counter()
     frames = {c: np.asarray(v) for c, v in cols.items()}
     frames["sequence"] = np.full(len(counts), shard.sequence, np.int32)
     flat = {c: np.concatenate(v) if v else np.zeros(0) for c, v in beams.items()}
-    row = {"name": seq.name or scene.name, "family": scene.family or scene.name or "", "split": seq.split,
-           "scene": seq.scene, "seed": seq.seed, "frames": seq.frames, "params": dumps_yaml(scene.params),
-           "sensor": dumps_yaml(dict(scene.sensor or {})),
-           # a scene file can move or change: keep the scene itself (a family rebuilds from seed + params)
-           "scene_yaml": dumps_yaml(scene_to_dict(scene)) if _is_scene_file(seq.scene) else ""}
+    row = {
+        "name": seq.name or scene.name,
+        "family": scene.family or scene.name or "",
+        "split": seq.split,
+        "scene": seq.scene,
+        "seed": seq.seed,
+        "frames": seq.frames,
+        "params": dumps_yaml(scene.params),
+        "sensor": dumps_yaml(dict(scene.sensor or {})),
+        # a scene file can move or change: keep the scene itself (a family rebuilds from seed + params)
+        "scene_yaml": dumps_yaml(scene_to_dict(scene)) if _is_scene_file(seq.scene) else "",
+    }
     attrs = dict(job.attrs, shard_sequence=shard.sequence, shard_start=shard.start, shard_stop=shard.stop)
     path = Path(job.directory) / shard.file
-    with DatasetWriter(path, attrs, [row], _sensors_of(scene), compression=job.compression,
-                       size_hint=(len(counts), int(sum(counts))), memory=True) as w:
+    with DatasetWriter(
+        path,
+        attrs,
+        [row],
+        _sensors_of(scene),
+        compression=job.compression,
+        size_hint=(len(counts), int(sum(counts))),
+        memory=True,
+    ) as w:
         w.append(frames, flat, np.asarray(counts))
     t3 = time.perf_counter()
     seconds = {"scene": t1 - t0, "label": t2 - t1, "write": t3 - t2}
@@ -304,7 +335,7 @@ def _worker_init(lock_fd: int | None = None, parent: int | None = None) -> None:
     the lock (so only the parent holds it) and use one thread (the workers are the parallelism: no
     BLAS/OpenMP oversubscription)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # a terminal's Ctrl-C reaches the whole group: the
-    for sig in _STOP_SIGNALS:                       # parent stops the pool; SIGTERM kills a worker
+    for sig in _STOP_SIGNALS:  # parent stops the pool; SIGTERM kills a worker
         signal.signal(sig, signal.SIG_DFL)
     if parent is not None:
         _die_with_parent(parent)
@@ -397,8 +428,12 @@ def _run_local(jobs: list[ShardJob], workers: int, lock_fd: int | None = None) -
     ctx = multiprocessing.get_context("fork") if "fork" in multiprocessing.get_all_start_methods() else None
     if ctx is not None and jobs:
         _prewarm(jobs[0])
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(jobs)) or 1, mp_context=ctx,
-                               initializer=_worker_init, initargs=(lock_fd, os.getpid()))
+    pool = ProcessPoolExecutor(
+        max_workers=min(workers, len(jobs)) or 1,
+        mp_context=ctx,
+        initializer=_worker_init,
+        initargs=(lock_fd, os.getpid()),
+    )
     from concurrent.futures import FIRST_COMPLETED, wait
     from concurrent.futures.process import BrokenProcessPool
 
@@ -485,8 +520,10 @@ class _Lock:
             fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             os.close(self._fd)
-            raise DatasetError(f"{out}: another slamfd generate is writing into it (lock {self.path} is "
-                               f"held); wait for it to finish or choose another --out") from None
+            raise DatasetError(
+                f"{out}: another slamfd generate is writing into it (lock {self.path} is "
+                f"held); wait for it to finish or choose another --out"
+            ) from None
         os.ftruncate(self._fd, 0)
         os.write(self._fd, f"{os.getpid()}\n".encode())
 
@@ -518,9 +555,11 @@ def _check_finished(path: Path, state: dict, resume: bool, out: Path) -> bool:
 
 def _check_revision(revision: int, out: Path) -> None:
     if revision != DATASET_REVISION:
-        raise DatasetError(f"{out}: refusing to resume: it was made by dataset revision {revision}, and this "
-                           f"slamfd makes revision {DATASET_REVISION} (the same spec and seed give other "
-                           f"arrays); remove it and generate again, or choose another --out")
+        raise DatasetError(
+            f"{out}: refusing to resume: it was made by dataset revision {revision}, and this "
+            f"slamfd makes revision {DATASET_REVISION} (the same spec and seed give other "
+            f"arrays); remove it and generate again, or choose another --out"
+        )
 
 
 class GenerationInterrupted(SlamfdError):
@@ -611,7 +650,8 @@ def _out_of_space(err: OSError) -> bool:
         return True
     text = str(err)
     return any(f"errno = {e}," in text for e in (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)) or any(
-        m in text for m in ("No space left", "File too large", "Disk quota exceeded"))
+        m in text for m in ("No space left", "File too large", "Disk quota exceeded")
+    )
 
 
 def _resume_command(spec_or_preset, out, seed, scale) -> str:
@@ -624,11 +664,21 @@ def _resume_command(spec_or_preset, out, seed, scale) -> str:
     return cmd + " --resume"
 
 
-def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, scheduler=None,
-             resume: bool = False, scale: float = 1.0, progress: bool = True, *,
-             labeler: Callable | None = None, scene_maker: Callable | None = None,
-             shard_frames: int = DEFAULT_SHARD_FRAMES,
-             compression: str | None = DEFAULT_COMPRESSION) -> GenerationReport:
+def generate(
+    spec_or_preset,
+    out,
+    seed: int | None = None,
+    workers: int = 1,
+    scheduler=None,
+    resume: bool = False,
+    scale: float = 1.0,
+    progress: bool = True,
+    *,
+    labeler: Callable | None = None,
+    scene_maker: Callable | None = None,
+    shard_frames: int = DEFAULT_SHARD_FRAMES,
+    compression: str | None = DEFAULT_COMPRESSION,
+) -> GenerationReport:
     """Generate a labeled dataset from a spec or preset into ``out``.
 
     Parameters
@@ -668,23 +718,47 @@ def generate(spec_or_preset, out, seed: int | None = None, workers: int = 1, sch
     status: dict = {}
     with _stop_signals():
         try:
-            return _generate(spec_or_preset, out, seed, workers, scheduler, resume, scale, progress,
-                             labeler, scene_maker, shard_frames, compression, status)
+            return _generate(
+                spec_or_preset,
+                out,
+                seed,
+                workers,
+                scheduler,
+                resume,
+                scale,
+                progress,
+                labeler,
+                scene_maker,
+                shard_frames,
+                compression,
+                status,
+            )
         except (KeyboardInterrupt, _Signalled) as err:
             signum = getattr(err, "signum", signal.SIGINT)
             finished = _finished(out, status)
             if finished is not None:  # the signal came after the dataset was complete
                 return finished
-            raise GenerationInterrupted(_stopped(out, f"interrupted by {signal.Signals(signum).name}",
-                                                 status, spec_or_preset, seed, scale), signum) from None
+            raise GenerationInterrupted(
+                _stopped(
+                    out, f"interrupted by {signal.Signals(signum).name}", status, spec_or_preset, seed, scale
+                ),
+                signum,
+            ) from None
         except WorkerLost as err:
             raise DatasetError(_stopped(out, str(err), status, spec_or_preset, seed, scale)) from None
         except OSError as err:
             if not _out_of_space(err):
                 raise
-            raise DatasetError(_stopped(out, f"no space left to write (disk full or file size limit: "
-                                             f"{_first_line(err)})", status, spec_or_preset, seed,
-                                        scale)) from None
+            raise DatasetError(
+                _stopped(
+                    out,
+                    f"no space left to write (disk full or file size limit: {_first_line(err)})",
+                    status,
+                    spec_or_preset,
+                    seed,
+                    scale,
+                )
+            ) from None
 
 
 def _finished(out: Path, status: dict) -> GenerationReport | None:
@@ -709,8 +783,10 @@ def _stopped(out: Path, why: str, status: dict, spec_or_preset, seed, scale) -> 
         return f"{out}: {why}; nothing was kept, run the command again"
     done = _count_shards(Path(work))
     total = status.get("shards", "?")
-    return (f"{out}: {why}; {done} of {total} shards are finished and kept in {work}; complete the dataset "
-            f"with: {_resume_command(spec_or_preset, out, seed, scale)}")
+    return (
+        f"{out}: {why}; {done} of {total} shards are finished and kept in {work}; complete the dataset "
+        f"with: {_resume_command(spec_or_preset, out, seed, scale)}"
+    )
 
 
 def _first_line(err: BaseException) -> str:
@@ -718,8 +794,21 @@ def _first_line(err: BaseException) -> str:
     return text[0] if text else type(err).__name__
 
 
-def _generate(spec_or_preset, out: Path, seed, workers, scheduler, resume, scale, progress, labeler,
-              scene_maker, shard_frames, compression, status: dict) -> GenerationReport:
+def _generate(
+    spec_or_preset,
+    out: Path,
+    seed,
+    workers,
+    scheduler,
+    resume,
+    scale,
+    progress,
+    labeler,
+    scene_maker,
+    shard_frames,
+    compression,
+    status: dict,
+) -> GenerationReport:
     start_time = status["start"] = time.perf_counter()
     spec = load_spec(spec_or_preset, seed=seed, scale=scale)
     rule_yaml = parse_rule(spec.label_rule, f"{spec.source}: label_rule").to_yaml()  # with defaults
@@ -752,18 +841,23 @@ def _generate(spec_or_preset, out: Path, seed, workers, scheduler, resume, scale
             try:
                 old = json.loads(state_path.read_text())
             except ValueError as err:
-                raise DatasetError(f"{state_path}: not valid JSON ({err}); remove {work} and generate "
-                                   f"again") from None
+                raise DatasetError(
+                    f"{state_path}: not valid JSON ({err}); remove {work} and generate again"
+                ) from None
             if not resume:
-                raise DatasetError(f"{out}: holds an unfinished generation; pass --resume to complete it, "
-                                   f"or choose another --out")
+                raise DatasetError(
+                    f"{out}: holds an unfinished generation; pass --resume to complete it, "
+                    f"or choose another --out"
+                )
             if not isinstance(old, dict):
                 raise DatasetError(f"{state_path}: not a generation state (a JSON object was expected)")
             _check_revision(int(old.pop("revision", 0)), out)
             shard_frames = int(old.pop("shard_frames", shard_frames))  # the plan of the first run
             if old != {k: v for k, v in state.items() if k != "revision"}:
-                raise DatasetError(f"{out}: refusing to resume: it was started with a different spec, "
-                                   f"seed or label rule (seed {old.get('seed')} vs {state['seed']})")
+                raise DatasetError(
+                    f"{out}: refusing to resume: it was started with a different spec, "
+                    f"seed or label rule (seed {old.get('seed')} vs {state['seed']})"
+                )
         else:
             foreign = [p.name for p in work.iterdir() if p.name != LOCK_FILE]
             if foreign:
@@ -778,11 +872,27 @@ def _generate(spec_or_preset, out: Path, seed, workers, scheduler, resume, scale
         todo = [s for s in shards if not (work / s.file).exists()]
         status["run"] = len(todo)
         attrs = {"seed": spec.seed, "spec": state["spec"], "label_rule": rule_yaml}
-        jobs = [ShardJob(s, spec.sequences[s.sequence], str(work), attrs, spec.label_rule,
-                         f"{spec.source}: label_rule", labeler, scene_maker, compression) for s in todo]
+        jobs = [
+            ShardJob(
+                s,
+                spec.sequences[s.sequence],
+                str(work),
+                attrs,
+                spec.label_rule,
+                f"{spec.source}: label_rule",
+                labeler,
+                scene_maker,
+                compression,
+            )
+            for s in todo
+        ]
         stages: dict[str, float] = status.setdefault("stages", {})
-        bar = progress_bar(spec.total_frames, "generate", progress,
-                           initial=sum(s.frames for s in shards) - sum(s.frames for s in todo))
+        bar = progress_bar(
+            spec.total_frames,
+            "generate",
+            progress,
+            initial=sum(s.frames for s in shards) - sum(s.frames for s in todo),
+        )
         runner = _run_dask(jobs, scheduler) if scheduler is not None else _run_local(jobs, workers, lock.fd)
         merge = _Merge(work, out, shards, compression) if single else None
         status["merge"] = merge
@@ -881,12 +991,17 @@ def _check_room(work: Path, out: Path, shards: list[Shard]) -> None:
     needed = int(1.02 * size * scale) + 65536
     free = shutil.disk_usage(out.parent).free
     if needed > free:
-        raise OSError(errno.ENOSPC, f"the merged file needs about {needed / 1e6:.1f} MB and "
-                                    f"{free / 1e6:.1f} MB are free")
+        raise OSError(
+            errno.ENOSPC,
+            f"the merged file needs about {needed / 1e6:.1f} MB and {free / 1e6:.1f} MB are free",
+        )
     soft, _ = resource.getrlimit(resource.RLIMIT_FSIZE)
     if soft != resource.RLIM_INFINITY and needed > soft:
-        raise OSError(errno.EFBIG, f"the merged file needs about {needed / 1e6:.1f} MB, over the file size "
-                                   f"limit of {soft / 1e6:.1f} MB (ulimit -f)")
+        raise OSError(
+            errno.EFBIG,
+            f"the merged file needs about {needed / 1e6:.1f} MB, over the file size "
+            f"limit of {soft / 1e6:.1f} MB (ulimit -f)",
+        )
 
 
 def _remove_temporary(work: Path) -> None:
@@ -930,8 +1045,16 @@ def _finalize(work: Path, spec: DatasetSpec, attrs: dict, shards: list[Shard]) -
             if s.sequence not in rows:
                 g = f["sequences"]
                 rows[s.sequence] = {c: _scalar(g[c][0]) for c in g}
-        parts.append({"file": s.file, "sequence": s.sequence, "start": s.start, "stop": s.stop,
-                      "frames": n, "beams": nb})
+        parts.append(
+            {
+                "file": s.file,
+                "sequence": s.sequence,
+                "start": s.start,
+                "stop": s.stop,
+                "frames": n,
+                "beams": nb,
+            }
+        )
     sequences = [rows[i] for i in range(len(spec.sequences))]
     write_manifest(work, attrs, sequences, parts)
 

@@ -543,12 +543,13 @@ def ambiguity(
     cand[:, :, :2] = off_in
     cand[:, :, 2] = yaws[:, None] + along[None, :]
     scores = np.full((len(yaws), len(offsets)), -np.inf)
-    scores[:, inside] = _scores(grid, x0, y0, resolution, cx_, cy_, d[0], d[1],
-                                cand.reshape(-1, 3)).reshape(len(yaws), -1)
+    scores[:, inside] = _scores(grid, x0, y0, resolution, cx_, cy_, d[0], d[1], cand.reshape(-1, 3)).reshape(
+        len(yaws), -1
+    )
     is_far = inside & (dist > far)
     near = np.where((inside & ~is_far)[None, :], scores, -np.inf)
     an, on = np.unravel_index(int(np.argmax(near)), near.shape)
-    near_cand = np.vstack([candidates(offsets[on:on + 1], yaws[an]), np.zeros((1, 3))])
+    near_cand = np.vstack([candidates(offsets[on : on + 1], yaws[an]), np.zeros((1, 3))])
     near_best = float(_scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], near_cand).max())
     # a competitor is a far candidate that is a local maximum over its neighbours in x, y and yaw: a
     # second mode, not a point on the flank of the truth's own peak (a weak gradient, as along two
@@ -561,7 +562,7 @@ def ambiguity(
     fine = _disc_offsets_cached(0.5 * step, 0.25 * step) + offsets[o]
     r = np.hypot(fine[:, 0], fine[:, 1])
     fine = fine[(r > far) & (np.hypot(fine[:, 0] + d[0], fine[:, 1] + d[1]) <= window + 1e-9)]
-    fine = np.vstack([offsets[o:o + 1], fine])
+    fine = np.vstack([offsets[o : o + 1], fine])
     far_best = float(_scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], candidates(fine, yaws[a])).max())
     # the scores are means over the scored points: scale to all occupied cells, so that thinning to
     # max_points does not change the evidence
@@ -730,8 +731,14 @@ def trajectory_step(sim) -> float:
     return float(np.hypot(*(xy[1] - xy[0])))
 
 
-def frame_signals(frame, local_map: LocalMap, prev_odom, profile: dict | None = None, cloud=None,
-                  window: float = PRIOR_WINDOW) -> dict:
+def frame_signals(
+    frame,
+    local_map: LocalMap,
+    prev_odom,
+    profile: dict | None = None,
+    cloud=None,
+    window: float = PRIOR_WINDOW,
+) -> dict:
     """Label signals of one frame against the map of the frames before it (no ``label`` key).
 
     ``frame`` needs ``xy``, ``normal``, ``incidence``, ``kind``, ``pose`` and ``odom``; ``prev_odom`` is the
@@ -747,8 +754,12 @@ def frame_signals(frame, local_map: LocalMap, prev_odom, profile: dict | None = 
     sxy, syaw = crb_sigmas(frame.xy[static], frame.normal[static], frame.incidence[static])
     if len(local_map) == 0:
         _add(profile, "crb+map", clock() - t0)
-        return {"crb_sigma_xy": sxy, "crb_sigma_yaw": syaw, "ambiguity": float("nan"),
-                "match_error": np.full(2, np.nan)}
+        return {
+            "crb_sigma_xy": sxy,
+            "crb_sigma_yaw": syaw,
+            "ambiguity": float("nan"),
+            "match_error": np.full(2, np.nan),
+        }
     true_delta = relative(local_map.last_pose, frame.pose)
     prior = relative(prev_odom, frame.odom)
     map_xy = local_map.points()
@@ -766,8 +777,14 @@ def frame_signals(frame, local_map: LocalMap, prev_odom, profile: dict | None = 
 
 
 def labeled_frames(
-    scene, seed: int, start: int, stop: int, rule: LabelRule | None = None, warmup: int | None = None,
-    *, profile: dict | None = None,
+    scene,
+    seed: int,
+    start: int,
+    stop: int,
+    rule: LabelRule | None = None,
+    warmup: int | None = None,
+    *,
+    profile: dict | None = None,
 ) -> Iterator[tuple]:
     """Simulate frames ``start .. stop-1`` of ``scene`` and yield each with its label signals.
 
@@ -814,8 +831,9 @@ def labeled_frames(
     local_map = LocalMap(MAP_FRAMES, MAP_SPACING, buffer)
     prev_odom = None
     head = max(first, 0)
-    frames = itertools.chain(sim.preroll(seed, head - first),
-                             sim.frames(seed, frames=stop - head, start=head))
+    frames = itertools.chain(
+        sim.preroll(seed, head - first), sim.frames(seed, frames=stop - head, start=head)
+    )
     for _ in range(stop - first):
         t0 = clock()
         try:

@@ -126,8 +126,13 @@ def prepare(xy, max_points: int | None = MAX_POINTS, downsampling: float = DOWNS
     return cloud
 
 
-def register_clouds(source, targets, prior_delta, voxel_resolution: float = VOXEL_RESOLUTION,
-                    max_correspondence: float = MAX_CORRESPONDENCE) -> np.ndarray:
+def register_clouds(
+    source,
+    targets,
+    prior_delta,
+    voxel_resolution: float = VOXEL_RESOLUTION,
+    max_correspondence: float = MAX_CORRESPONDENCE,
+) -> np.ndarray:
     """Register a prepared scan against prepared map clouds placed at their poses (VGICP).
 
     Parameters

@@ -79,15 +79,31 @@ PROFILES: dict[str, dict] = {
     "lux": {},
     "sick-lms": {
         "mounts": [[0.2, 0.0, 0.0]],
-        "fov_left": 90.0, "fov_right": -90.0, "resolution": 1.0, "rate": 75.0,
-        "min_range": 0.01, "max_range": 80.0, "range_at_10": 30.0,
-        "range_noise": 0.01, "quantization": 0.01, "dropout": 0.0, "max_echoes": 1,
+        "fov_left": 90.0,
+        "fov_right": -90.0,
+        "resolution": 1.0,
+        "rate": 75.0,
+        "min_range": 0.01,
+        "max_range": 80.0,
+        "range_at_10": 30.0,
+        "range_noise": 0.01,
+        "quantization": 0.01,
+        "dropout": 0.0,
+        "max_echoes": 1,
     },
     "hokuyo-utm": {
         "mounts": [[0.2, 0.0, 0.0]],
-        "fov_left": 135.0, "fov_right": -135.0, "resolution": 0.25, "rate": 40.0,
-        "min_range": 0.1, "max_range": 30.0, "range_at_10": 10.0,
-        "range_noise": 0.03, "quantization": 0.001, "dropout": 0.0, "max_echoes": 1,
+        "fov_left": 135.0,
+        "fov_right": -135.0,
+        "resolution": 0.25,
+        "rate": 40.0,
+        "min_range": 0.1,
+        "max_range": 30.0,
+        "range_at_10": 10.0,
+        "range_noise": 0.03,
+        "quantization": 0.001,
+        "dropout": 0.0,
+        "max_echoes": 1,
     },
 }
 
@@ -177,4 +193,3 @@ def _check_block(block: dict, source: str, path: str) -> None:
 
     _scene_error(LuxConfig.from_dict, block, source, path)
     _scene_error(Rig.from_dict, block, source, path)
-

@@ -10,8 +10,9 @@ from __future__ import annotations
 import sys
 
 
-def progress_bar(total: int, desc: str, enabled: bool = True, *, initial: int = 0, leave: bool = True,
-                 unit: str = "frame"):
+def progress_bar(
+    total: int, desc: str, enabled: bool = True, *, initial: int = 0, leave: bool = True, unit: str = "frame"
+):
     """A tqdm bar of ``total`` units on stderr, or None when ``enabled`` is false or stderr is not a terminal.
 
     Parameters
@@ -33,8 +34,16 @@ def progress_bar(total: int, desc: str, enabled: bool = True, *, initial: int = 
         return None
     from tqdm import tqdm
 
-    return tqdm(total=total, initial=initial, unit=unit, unit_scale=True, dynamic_ncols=True, desc=desc,
-                leave=leave, file=stream)
+    return tqdm(
+        total=total,
+        initial=initial,
+        unit=unit,
+        unit_scale=True,
+        dynamic_ncols=True,
+        desc=desc,
+        leave=leave,
+        file=stream,
+    )
 
 
 def _is_terminal(stream) -> bool:

@@ -197,11 +197,21 @@ def _build_grid(seg: np.ndarray, circ: np.ndarray):
     boxes = np.vstack(
         [
             np.column_stack(
-                [np.minimum(seg[:, 0], seg[:, 2]), np.minimum(seg[:, 1], seg[:, 3]),
-                 np.maximum(seg[:, 0], seg[:, 2]), np.maximum(seg[:, 1], seg[:, 3])]
+                [
+                    np.minimum(seg[:, 0], seg[:, 2]),
+                    np.minimum(seg[:, 1], seg[:, 3]),
+                    np.maximum(seg[:, 0], seg[:, 2]),
+                    np.maximum(seg[:, 1], seg[:, 3]),
+                ]
             ),
-            np.column_stack([circ[:, 0] - circ[:, 2], circ[:, 1] - circ[:, 2],
-                             circ[:, 0] + circ[:, 2], circ[:, 1] + circ[:, 2]]),
+            np.column_stack(
+                [
+                    circ[:, 0] - circ[:, 2],
+                    circ[:, 1] - circ[:, 2],
+                    circ[:, 0] + circ[:, 2],
+                    circ[:, 1] + circ[:, 2],
+                ]
+            ),
         ]
     ).reshape(-1, 4)
     if len(boxes) == 0:
@@ -489,11 +499,26 @@ def _acos01(x):
     z = (1.0 - x) * 0.5
     if not hi:
         z = x * x
-    p = z * (1.66666666666666657415e-01 + z * (-3.25565818622400915405e-01 + z * (
-        2.01212532134862925881e-01 + z * (-4.00555345006794114027e-02 + z * (
-            7.91534994289814532176e-04 + z * 3.47933107596021167570e-05)))))
-    q = 1.0 + z * (-2.40339491173441421878e00 + z * (2.02094576023350569471e00 + z * (
-        -6.88283971605453293030e-01 + z * 7.70381505559019352791e-02)))
+    p = z * (
+        1.66666666666666657415e-01
+        + z
+        * (
+            -3.25565818622400915405e-01
+            + z
+            * (
+                2.01212532134862925881e-01
+                + z
+                * (
+                    -4.00555345006794114027e-02
+                    + z * (7.91534994289814532176e-04 + z * 3.47933107596021167570e-05)
+                )
+            )
+        )
+    )
+    q = 1.0 + z * (
+        -2.40339491173441421878e00
+        + z * (2.02094576023350569471e00 + z * (-6.88283971605453293030e-01 + z * 7.70381505559019352791e-02))
+    )
     r = p / q
     s = math.sqrt(z)
     a = 2.0 * (s + s * r)
@@ -597,13 +622,35 @@ def _ray_box(ox, oy, dx, dy, x, y, c, s, hl, hw):
 
 @njit(cache=True, error_model="numpy")
 def cast_frame(
-    pose0, pose1, t0, sweep,
-    mounts, vcos, vsin, beam_angle, frac,
+    pose0,
+    pose1,
+    t0,
+    sweep,
+    mounts,
+    vcos,
+    vsin,
+    beam_angle,
+    frac,
     params,
-    seg, seg_object, seg_facing, circle, circle_object, grid, cell_start, cell_items,
-    vseg, vol_start, vol_bbox, vol_density, vol_object,
-    box, box_object, disc, disc_object,
-    object_kind, object_rmax,
+    seg,
+    seg_object,
+    seg_facing,
+    circle,
+    circle_object,
+    grid,
+    cell_start,
+    cell_items,
+    vseg,
+    vol_start,
+    vol_bbox,
+    vol_density,
+    vol_object,
+    box,
+    box_object,
+    disc,
+    disc_object,
+    object_kind,
+    object_rmax,
     seed,
 ):
     """Render one frame of the whole rig. See the module docstring for the model.
@@ -993,7 +1040,9 @@ def cast_frame(
                 iv_obj[0] = vol_object[inside_list[0]]
                 niv = 1
             elif (
-                n == 1 and not overflow[i] and vol_state[cross_v[i, 0]] != 2
+                n == 1
+                and not overflow[i]
+                and vol_state[cross_v[i, 0]] != 2
                 and (n_inside == 0 or (n_inside == 1 and cross_v[i, 0] == inside_list[0]))
             ):
                 # fast path: one crossing of a known volume, leaving the one the sensor is in or entering
@@ -1171,9 +1220,17 @@ def cast_frame(
     for q in range(m):  # a separate pass, so that it vectorizes
         out_inc[q] = _acos01(out_inc[q])
     return (
-        out_xy[:m].copy(), out_r[:m].copy(), out_a[:m].copy(), out_s[:m].copy(),
-        out_b[:m].copy(), out_e[:m].copy(), out_t[:m].copy(), out_o[:m].copy(), out_k[:m].copy(),
-        out_n[:m].copy(), out_inc[:m].copy(),
+        out_xy[:m].copy(),
+        out_r[:m].copy(),
+        out_a[:m].copy(),
+        out_s[:m].copy(),
+        out_b[:m].copy(),
+        out_e[:m].copy(),
+        out_t[:m].copy(),
+        out_o[:m].copy(),
+        out_k[:m].copy(),
+        out_n[:m].copy(),
+        out_inc[:m].copy(),
     )
 
 

@@ -188,22 +188,35 @@ def dataset_frame_title(path, k: int) -> tuple[str, dict]:
         rule = LabelRule.from_yaml(ds.attrs.get("label_rule", "") or "{}", f"{path}: label_rule")
         failing = [g for g, bad in rule.failures(signals).items() if bool(bad)]
         label = int(ds.frames["label"][k])
-        record = {"xy": beams["xy"].astype(np.float64), "kind": beams["kind"], "sensor": beams["sensor"],
-                  "pose": ds.frames["pose"][k], "label": label, "signals": signals, "failing": failing,
-                  "mounts": np.asarray(ds.sensors.get("mount_poses", np.zeros((1, 3))), dtype=np.float64),
-                  "index": int(ds.frames["index"][k]), "t": float(ds.frames["t"][k]),
-                  "family": str(ds.frames["family"][k]), "sequence": seq["name"]}
-    head = (f"{Path(path).name}: frame {k} (sequence {record['sequence']}, family {record['family']}, "
-            f"frame {record['index']}, t = {record['t']:.2f} s), {len(record['xy'])} returns")
+        record = {
+            "xy": beams["xy"].astype(np.float64),
+            "kind": beams["kind"],
+            "sensor": beams["sensor"],
+            "pose": ds.frames["pose"][k],
+            "label": label,
+            "signals": signals,
+            "failing": failing,
+            "mounts": np.asarray(ds.sensors.get("mount_poses", np.zeros((1, 3))), dtype=np.float64),
+            "index": int(ds.frames["index"][k]),
+            "t": float(ds.frames["t"][k]),
+            "family": str(ds.frames["family"][k]),
+            "sequence": seq["name"],
+        }
+    head = (
+        f"{Path(path).name}: frame {k} (sequence {record['sequence']}, family {record['family']}, "
+        f"frame {record['index']}, t = {record['t']:.2f} s), {len(record['xy'])} returns"
+    )
     from .labels import SIGMA_CAP
 
     s = signals
     cap = " (the cap: unobservable)" if s["crb_sigma_xy"] >= SIGMA_CAP * 0.999 else ""
-    sig = (f"label {label:+d} ({'failure: ' + ', '.join(failing) if label < 0 else 'favorable'}); "
-           f"crb_sigma_xy {s['crb_sigma_xy']:.3g} m{cap}, "
-           f"crb_sigma_yaw {np.degrees(s['crb_sigma_yaw']):.3g} deg, "
-           f"ambiguity {s['ambiguity']:.3g}, match {s['match_translation']:.3g} m / "
-           f"{np.degrees(s['match_rotation']):.3g} deg")
+    sig = (
+        f"label {label:+d} ({'failure: ' + ', '.join(failing) if label < 0 else 'favorable'}); "
+        f"crb_sigma_xy {s['crb_sigma_xy']:.3g} m{cap}, "
+        f"crb_sigma_yaw {np.degrees(s['crb_sigma_yaw']):.3g} deg, "
+        f"ambiguity {s['ambiguity']:.3g}, match {s['match_translation']:.3g} m / "
+        f"{np.degrees(s['match_rotation']):.3g} deg"
+    )
     return f"{head}\n{sig}", record
 
 
@@ -243,8 +256,9 @@ def render_dataset_png(path, k: int, out, overlay=None, extent: float | None = N
     for code in np.unique(kind):
         m = kind == code
         name = KINDS[code] if 0 <= code < len(KINDS) else "none"
-        ax.scatter(xy[m, 0], xy[m, 1], s=3, color=KIND_COLORS.get(name, "0.5"), label=f"{name} ({m.sum()})",
-                   zorder=3)
+        ax.scatter(
+            xy[m, 0], xy[m, 1], s=3, color=KIND_COLORS.get(name, "0.5"), label=f"{name} ({m.sum()})", zorder=3
+        )
     for j, m in enumerate(rec["mounts"].reshape(-1, 3)):
         ax.plot(m[0], m[1], "k^" if j == 0 else "k.", ms=6, zorder=5)
     rec["decision"] = None

@@ -84,8 +84,12 @@ class Rig:
         if not isinstance(rows, (list, tuple)) or not rows or len(rows) > 127:
             raise key_error(source, f"{path}.mounts", rows, "must be a list of 1 to 127 [x, y, yaw_deg]")
         for i, row in enumerate(rows):
-            ok = isinstance(row, (list, tuple)) and len(row) == 3 and all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in row
+            ok = (
+                isinstance(row, (list, tuple))
+                and len(row) == 3
+                and all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in row
+                )
             )
             if not ok:
                 raise key_error(source, f"{path}.mounts[{i}]", row, "must be [x, y, yaw_deg] (3 numbers)")

@@ -37,30 +37,41 @@ def roadside_boulder():
     beside the stretch driven."""
     a = np.arange(8) * np.pi / 4 + 0.2
     boulder = Polygon(np.c_[10.0 + 1.2 * np.cos(a), -5.5 + 1.2 * np.sin(a)], kind="boulder")
-    return Scene("roadside-boulder", static=(Polyline([[-150, 5], [250, 5]], kind="curb"), boulder),
-                 trajectory=_line()), 1
+    return Scene(
+        "roadside-boulder", static=(Polyline([[-150, 5], [250, 5]], kind="curb"), boulder), trajectory=_line()
+    ), 1
 
 
 def converging():
     """Fig. 1b: two roadsides that close in at 15 degrees."""
     slope = np.tan(np.deg2rad(15.0))
     right = [[-60, -3 - slope * 120], [60, -3]]
-    return Scene("converging", static=(Polyline([[-150, 5], [250, 5]], kind="curb"),
-                                       Polyline(right, kind="curb")), trajectory=_line()), 1
+    return Scene(
+        "converging",
+        static=(Polyline([[-150, 5], [250, 5]], kind="curb"), Polyline(right, kind="curb")),
+        trajectory=_line(),
+    ), 1
 
 
 def parallel_walls():
     """Fig. 1c: two parallel roadsides."""
-    return Scene("parallel-walls", static=(Polyline([[-150, 5], [250, 5]], kind="wall"),
-                                           Polyline([[-150, -4], [250, -4]], kind="wall")),
-                 trajectory=_line()), -1
+    return Scene(
+        "parallel-walls",
+        static=(Polyline([[-150, 5], [250, 5]], kind="wall"), Polyline([[-150, -4], [250, -4]], kind="wall")),
+        trajectory=_line(),
+    ), -1
 
 
 def tunnel():
     """A straight tunnel: close smooth walls on both sides, beyond the sensor range both ways."""
-    return Scene("tunnel", static=(Polyline([[-300, 3.5], [300, 3.5]], kind="wall"),
-                                   Polyline([[-300, -3.5], [300, -3.5]], kind="wall")),
-                 trajectory=_line()), -1
+    return Scene(
+        "tunnel",
+        static=(
+            Polyline([[-300, 3.5], [300, 3.5]], kind="wall"),
+            Polyline([[-300, -3.5], [300, -3.5]], kind="wall"),
+        ),
+        trajectory=_line(),
+    ), -1
 
 
 def _arc(center, radius, a0, a1, n):
@@ -101,8 +112,10 @@ def poles_wide():
 
 def vegetation():
     """Fig. 1f: hedges on both sides and nothing solid."""
-    vols = (Volume("vegetation", np.array([[-80, 4], [120, 4], [120, 7], [-80, 7]]), density=2.0),
-            Volume("vegetation", np.array([[-80, -7], [120, -7], [120, -4], [-80, -4]]), density=2.0))
+    vols = (
+        Volume("vegetation", np.array([[-80, 4], [120, 4], [120, 7], [-80, 7]]), density=2.0),
+        Volume("vegetation", np.array([[-80, -7], [120, -7], [120, -4], [-80, -4]]), density=2.0),
+    )
     return Scene("vegetation", volumes=vols, trajectory=_line()), -1
 
 
@@ -115,8 +128,14 @@ def dense_traffic():
             truck = rng.uniform() < 0.3
             size = (12.0, 2.5) if truck else (4.5, 1.8)
             v = SPEED + rng.uniform(-3, 3) if lane < 2 else -SPEED
-            mobile.append(Box(np.array(size), np.array([x + rng.uniform(-1, 1), y, 0.0 if v > 0 else np.pi]),
-                              np.array([v, 0.0]), kind="truck" if truck else "car"))
+            mobile.append(
+                Box(
+                    np.array(size),
+                    np.array([x + rng.uniform(-1, 1), y, 0.0 if v > 0 else np.pi]),
+                    np.array([v, 0.0]),
+                    kind="truck" if truck else "car",
+                )
+            )
     return Scene("dense-traffic", mobile=tuple(mobile), trajectory=_line()), -1
 
 
@@ -212,8 +231,9 @@ class ScenarioCase:
         return self.signals["label"]
 
     def __repr__(self) -> str:
-        return (f"ScenarioCase({self.name!r}, expected={self.expected:+d}, frames={len(self)}, "
-                f"seed={self.seed})")
+        return (
+            f"ScenarioCase({self.name!r}, expected={self.expected:+d}, frames={len(self)}, seed={self.seed})"
+        )
 
 
 def _simulate(name: str, scene, expected: int, reason, frames: int, seed: int, rule) -> ScenarioCase:
@@ -262,8 +282,14 @@ def _cached_case(name: str, frames: int, seed: int) -> ScenarioCase:
     return _simulate(name, scene, expected, REASON.get(name), frames, seed, None)
 
 
-def scene_case(scene, expected: int | None = None, frames: int | None = None, seed: int = 0, rule=None,
-               name: str | None = None) -> ScenarioCase:
+def scene_case(
+    scene,
+    expected: int | None = None,
+    frames: int | None = None,
+    seed: int = 0,
+    rule=None,
+    name: str | None = None,
+) -> ScenarioCase:
     """Simulate any scene (a :class:`scenes.model.Scene`, a scene YAML file, or a family name) as a case.
 
     Parameters

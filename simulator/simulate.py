@@ -205,8 +205,19 @@ def _make_frame(k, t, pose, odom, out) -> Frame:
     d["t"] = t
     d["pose"] = pose
     d["odom"] = odom
-    (d["xy"], d["range"], d["angle"], d["sensor"], d["beam"], d["echo"], d["stamp"], d["object"],
-     d["kind"], d["normal"], d["incidence"]) = out
+    (
+        d["xy"],
+        d["range"],
+        d["angle"],
+        d["sensor"],
+        d["beam"],
+        d["echo"],
+        d["stamp"],
+        d["object"],
+        d["kind"],
+        d["normal"],
+        d["incidence"],
+    ) = out
     return f
 
 
@@ -246,19 +257,45 @@ class Simulator:
         reach = float(self.object_rmax.max()) if len(self.object_rmax) else 0.0
         self.params = np.array(
             [
-                cfg.min_range, cfg.range_noise, cfg.quantization, cfg.dropout,
+                cfg.min_range,
+                cfg.range_noise,
+                cfg.quantization,
+                cfg.dropout,
                 math.cos(math.radians(cfg.grazing_limit)) if cfg.grazing_limit < 90.0 else -1.0,
-                cfg.max_echoes, cfg.echo_gap, reach, cfg.max_range, 0.0 if cfg.focused else 1.0,
+                cfg.max_echoes,
+                cfg.echo_gap,
+                reach,
+                cfg.max_range,
+                0.0 if cfg.focused else 1.0,
             ],
             dtype=np.float64,
         )
         self._tables = (
-            m, self.vcos, self.vsin, self.angles, self.frac, self.params,
-            index.seg, index.seg_object, index.seg_facing, index.circle, index.circle_object,
-            index.grid, index.cell_start, index.cell_items,
-            index.vseg, index.vol_start, index.vol_bbox, index.vol_density, index.vol_object,
-            index.box, index.box_object, index.disc, index.disc_object,
-            index.object_kind, self.object_rmax,
+            m,
+            self.vcos,
+            self.vsin,
+            self.angles,
+            self.frac,
+            self.params,
+            index.seg,
+            index.seg_object,
+            index.seg_facing,
+            index.circle,
+            index.circle_object,
+            index.grid,
+            index.cell_start,
+            index.cell_items,
+            index.vseg,
+            index.vol_start,
+            index.vol_bbox,
+            index.vol_density,
+            index.vol_object,
+            index.box,
+            index.box_object,
+            index.disc,
+            index.disc_object,
+            index.object_kind,
+            self.object_rmax,
         )
         self._keys: dict[int, np.ndarray] = {}
 
@@ -379,9 +416,11 @@ class Simulator:
         if have is not None and stop > have:
             traj = self.scene.trajectory
             where = self.scene.source or self.scene.name
-            raise SceneError(f"{where}: frame {stop - 1} is past the end of the waypoint route"
-                             f" ({traj.length:.1f} m at {traj.speed:g} m/s, one frame every "
-                             f"{self.period:g} s: frames 0 to {have - 1})")
+            raise SceneError(
+                f"{where}: frame {stop - 1} is past the end of the waypoint route"
+                f" ({traj.length:.1f} m at {traj.speed:g} m/s, one frame every "
+                f"{self.period:g} s: frames 0 to {have - 1})"
+            )
 
     def _frames(self, seed: int, start: int, stop: int) -> Iterator[Frame]:
         if start >= stop:
@@ -400,7 +439,6 @@ class Simulator:
                 p0 = pose0[i]
                 out = cast_frame(p0, pose1[i], t0, sweep, *tables, streams[i])
                 yield _make_frame(k, t0, p0, odometry[i], out)
-
 
     def preroll(self, seed: int, n: int) -> Iterator[Frame]:
         """Frames ``-n .. -1``: the route as driven before frame 0, at times ``k / rate < 0``.
@@ -430,8 +468,9 @@ def _check_int(name: str, value) -> int:
     return int(value)
 
 
-def simulate(scene: Scene | str | os.PathLike, seed: int = 0, frames: int | None = None,
-             start: int = 0) -> Iterator[Frame]:
+def simulate(
+    scene: Scene | str | os.PathLike, seed: int = 0, frames: int | None = None, start: int = 0
+) -> Iterator[Frame]:
     """Render the scene's trajectory through the five-Lux rig, one :class:`Frame` at a time.
 
     Parameters
@@ -452,6 +491,7 @@ def simulate(scene: Scene | str | os.PathLike, seed: int = 0, frames: int | None
 
         scene = make_scene(os.fspath(scene), seed=_check_int("seed", seed))
     elif not isinstance(scene, Scene):
-        raise TypeError(f"simulate() takes a Scene, a family name or a scene file path, not "
-                        f"{type(scene).__name__}")
+        raise TypeError(
+            f"simulate() takes a Scene, a family name or a scene file path, not {type(scene).__name__}"
+        )
     return Simulator(scene).frames(seed=seed, frames=frames, start=start)

@@ -31,8 +31,18 @@ from scenes.errors import SpecError, did_you_mean
 PRESET_DIR = Path(__file__).resolve().parent / "presets"
 #: The contract family and circuit names, used when the scene registry cannot be imported.
 CONTRACT_FAMILIES = (
-    "roadside", "converging-roadsides", "parallel-walls", "tunnel", "concentric-arcs", "repetitive-poles",
-    "vegetation", "mobile-objects", "urban", "plaisir-like", "amsterdam-like", "kitti01-like",
+    "roadside",
+    "converging-roadsides",
+    "parallel-walls",
+    "tunnel",
+    "concentric-arcs",
+    "repetitive-poles",
+    "vegetation",
+    "mobile-objects",
+    "urban",
+    "plaisir-like",
+    "amsterdam-like",
+    "kitti01-like",
 )
 SPLITS = ("train", "test", "")
 _TOP_KEYS = ("name", "description", "seed", "sequences", "label_rule")
@@ -219,8 +229,10 @@ def load_spec(spec_or_preset, seed: int | None = None, scale: float = 1.0) -> Da
         elif path.suffix in (".yaml", ".yml") or path.parent != Path("."):
             raise SpecError(f"{text}: no such spec file")
         else:
-            raise SpecError(f"{text!r} is neither a spec file nor a preset; {did_you_mean(text, presets())}"
-                            f"presets: {', '.join(presets())}")
+            raise SpecError(
+                f"{text!r} is neither a spec file nor a preset; {did_you_mean(text, presets())}"
+                f"presets: {', '.join(presets())}"
+            )
     source = f"preset:{path.stem}" if path.parent == PRESET_DIR else str(path)
     try:
         doc = yaml.safe_load(path.read_text())
@@ -240,8 +252,12 @@ def parse_spec(doc, source: str, base_dir: Path, seed: int | None = None) -> Dat
         raise _err(source, "<root>", type(doc).__name__, "a spec must be a mapping")
     for key in doc:
         if key not in _TOP_KEYS:
-            raise _err(source, str(key), doc[key],
-                       f"unknown key ({did_you_mean(key, _TOP_KEYS)}valid: {', '.join(_TOP_KEYS)})")
+            raise _err(
+                source,
+                str(key),
+                doc[key],
+                f"unknown key ({did_you_mean(key, _TOP_KEYS)}valid: {', '.join(_TOP_KEYS)})",
+            )
     name = doc.get("name", Path(source).stem)
     if not isinstance(name, str) or not name:
         raise _err(source, "name", name, "must be a non-empty string")
@@ -256,8 +272,9 @@ def parse_spec(doc, source: str, base_dir: Path, seed: int | None = None) -> Dat
     families = valid_families()
     out, blocks = [], []
     for i, entry in enumerate(seqs):
-        seq, block = _parse_sequence(entry, f"sequences[{i}]", source, base_dir, families,
-                                     int(derived[i].generate_state(1)[0]))
+        seq, block = _parse_sequence(
+            entry, f"sequences[{i}]", source, base_dir, families, int(derived[i].generate_state(1)[0])
+        )
         out.append(seq)
         blocks.append(block)
     _check_unique_names(out, source)
@@ -268,8 +285,14 @@ def parse_spec(doc, source: str, base_dir: Path, seed: int | None = None) -> Dat
         raise _err(source, "label_rule", rule, "must be a mapping of thresholds")
     parse_rule(rule, f"{source}: label_rule")
     desc = doc.get("description", "")
-    return DatasetSpec(name=name, seed=int(seed), sequences=tuple(out), label_rule=rule, source=source,
-                       description=str(desc or ""))
+    return DatasetSpec(
+        name=name,
+        seed=int(seed),
+        sequences=tuple(out),
+        label_rule=rule,
+        source=source,
+        description=str(desc or ""),
+    )
 
 
 def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, derived_seed: int):
@@ -277,8 +300,12 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
         raise _err(source, path, entry, "must be a mapping with 'scene' and 'frames'")
     for key in entry:
         if key not in _SEQ_KEYS:
-            raise _err(source, f"{path}.{key}", entry[key],
-                       f"unknown key ({did_you_mean(key, _SEQ_KEYS)}valid: {', '.join(_SEQ_KEYS)})")
+            raise _err(
+                source,
+                f"{path}.{key}",
+                entry[key],
+                f"unknown key ({did_you_mean(key, _SEQ_KEYS)}valid: {', '.join(_SEQ_KEYS)})",
+            )
     scene = entry.get("scene")
     if not isinstance(scene, str) or not scene:
         raise _err(source, f"{path}.scene", scene, "must be a family name or a scene file")
@@ -294,17 +321,23 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
         elif candidate.suffix in (".yaml", ".yml"):
             raise _err(source, f"{path}.scene", entry["scene"], f"no such scene file ({candidate})")
         else:
-            raise _err(source, f"{path}.scene", scene,
-                       f"unknown scene family ({did_you_mean(scene, families)}valid: {', '.join(families)}; "
-                       f"or a scene .yaml file)")
+            raise _err(
+                source,
+                f"{path}.scene",
+                scene,
+                f"unknown scene family ({did_you_mean(scene, families)}valid: {', '.join(families)}; "
+                f"or a scene .yaml file)",
+            )
     if "frames" not in entry and scene not in families:  # a scene file: its own trajectory's length
         from scenes.yamlio import load_scene
 
         frames = load_scene(scene).trajectory.frames
     elif "frames" not in entry:
-        raise SpecError(f"{source}: {path}.frames: is required for a family (the number of frames to "
-                        f"simulate, a positive integer); a scene file's own trajectory.frames is taken "
-                        f"when it is left out")
+        raise SpecError(
+            f"{source}: {path}.frames: is required for a family (the number of frames to "
+            f"simulate, a positive integer); a scene file's own trajectory.frames is taken "
+            f"when it is left out"
+        )
     else:
         frames = entry["frames"]
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames <= 0:
@@ -330,8 +363,16 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
     block = sequence_sensor(sensor, platform, base, source, path)  # SpecError: file, key path and value
     if scene_obj is not None:
         _check_route(scene_obj, int(frames), block, f"{path}.frames", source)
-    seq = SequenceSpec(scene=scene, frames=int(frames), seed=int(seed), params=dict(params), split=split,
-                       name=name, sensor=_plain(sensor), platform=_plain(platform))
+    seq = SequenceSpec(
+        scene=scene,
+        frames=int(frames),
+        seed=int(seed),
+        params=dict(params),
+        split=split,
+        name=name,
+        sensor=_plain(sensor),
+        platform=_plain(platform),
+    )
     return seq, block
 
 
@@ -343,8 +384,12 @@ def _check_unique_names(seqs: list[SequenceSpec], source: str) -> None:
         if not s.name:
             continue
         if s.name in seen:
-            raise _err(source, f"sequences[{i}].name", s.name,
-                       f"the name of sequences[{seen[s.name]}] already; sequence names must be unique")
+            raise _err(
+                source,
+                f"sequences[{i}].name",
+                s.name,
+                f"the name of sequences[{seen[s.name]}] already; sequence names must be unique",
+            )
         seen[s.name] = i
 
 
@@ -358,9 +403,13 @@ def _check_one_rig(blocks: list[dict], source: str) -> None:
     for i, block in enumerate(blocks[1:], start=1):
         rig = Rig.from_dict(block, source)
         if rig.mounts.shape != first.mounts.shape or not np.allclose(rig.mounts, first.mounts):
-            raise _err(source, f"sequences[{i}].sensor", block.get("mounts", "five Lux"),
-                       f"its rig ({rig.n} sensors) differs from that of sequences[0] ({first.n}); a dataset "
-                       f"holds one rig (/sensors), generate the two as separate datasets")
+            raise _err(
+                source,
+                f"sequences[{i}].sensor",
+                block.get("mounts", "five Lux"),
+                f"its rig ({rig.n} sensors) differs from that of sequences[0] ({first.n}); a dataset "
+                f"holds one rig (/sensors), generate the two as separate datasets",
+            )
 
 
 def _plain(value):
@@ -393,9 +442,14 @@ def _check_route(scene, frames: int, block: dict, path: str, source: str) -> Non
     have = scene.trajectory.route_frames(period)
     if have is not None and frames > have:
         traj = scene.trajectory
-        raise _err(source, path, frames, f"the route of {Path(scene.source or scene.name).name} "
-                                         f"({traj.length:.1f} m at {traj.speed:g} m/s, one frame every "
-                                         f"{period:g} s) holds only {have} frames")
+        raise _err(
+            source,
+            path,
+            frames,
+            f"the route of {Path(scene.source or scene.name).name} "
+            f"({traj.length:.1f} m at {traj.speed:g} m/s, one frame every "
+            f"{period:g} s) holds only {have} frames",
+        )
 
 
 def _check_params(family: str, params: dict, path: str, source: str) -> None:
@@ -412,8 +466,12 @@ def _check_params(family: str, params: dict, path: str, source: str) -> None:
     known = {p.name: p for p in spec.params}
     for key, value in params.items():
         if key not in known:
-            raise _err(source, f"{path}.{key}", value,
-                       f"unknown parameter of {family} ({did_you_mean(key, known)}valid: {', '.join(known)})")
+            raise _err(
+                source,
+                f"{path}.{key}",
+                value,
+                f"unknown parameter of {family} ({did_you_mean(key, known)}valid: {', '.join(known)})",
+            )
         try:
             known[key].check(value, family)
         except SceneError as err:

@@ -66,13 +66,16 @@ def _decide(detector, case: ScenarioCase, inputs: str) -> np.ndarray:
         raise TypeError(f"the detector must be callable or have a predict method, but was {detector!r}")
     decisions = np.asarray(fn(data)).reshape(-1)
     if decisions.shape != (len(case),):
-        raise AssertionError(f"{_name(detector)} gave {decisions.shape[0]} decisions for the {len(case)} "
-                             f"frames of {case.name}")
+        raise AssertionError(
+            f"{_name(detector)} gave {decisions.shape[0]} decisions for the {len(case)} frames of {case.name}"
+        )
     bad = ~np.isin(decisions, (1, -1))
     if bad.any():
         value = decisions[bad][0].item()
-        raise AssertionError(f"{_name(detector)} gave {value!r} for a frame of {case.name}: "
-                             f"decisions are +1 (favorable) or -1 (failure)")
+        raise AssertionError(
+            f"{_name(detector)} gave {value!r} for a frame of {case.name}: "
+            f"decisions are +1 (favorable) or -1 (failure)"
+        )
     return decisions.astype(np.int64)
 
 
@@ -116,7 +119,8 @@ def assert_detector(detector, case: ScenarioCase, share: float = DEFAULT_SHARE, 
         reason = f", failing on {case.reason}" if case.reason else ""
         raise AssertionError(
             f"{_name(detector)} {what} {got:.0%} of the {len(case)} frames of {case.name} (a "
-            f"{'failure' if case.expected == -1 else 'favorable'} case{reason}); the kit asks {share:.0%}")
+            f"{'failure' if case.expected == -1 else 'favorable'} case{reason}); the kit asks {share:.0%}"
+        )
     return decisions
 
 
@@ -148,8 +152,9 @@ def _offsets_run(matcher, case: ScenarioCase, offset: float, axis=None):
         est = matcher(np.asarray(source.xy), np.asarray(target.xy), guess.copy())
         est = np.asarray(est, dtype=np.float64)
         if est.shape != (3,):
-            raise AssertionError(f"{_name(matcher)} gave an estimate of shape {est.shape}, not (3,) x, y, "
-                                 f"yaw")
+            raise AssertionError(
+                f"{_name(matcher)} gave an estimate of shape {est.shape}, not (3,) x, y, yaw"
+            )
         err = est[:2] - truth[:2]
         along.append(abs(float(err @ d)))
         across.append(abs(float(err @ n)))
@@ -157,8 +162,14 @@ def _offsets_run(matcher, case: ScenarioCase, offset: float, axis=None):
     return np.array(along), np.array(across), np.array(axes)
 
 
-def assert_matcher_degenerate(matcher, case: ScenarioCase, offset: float = DEFAULT_OFFSET,
-                              share: float = DEFAULT_SHARE, kept: float = 0.5, converged: float = 0.1):
+def assert_matcher_degenerate(
+    matcher,
+    case: ScenarioCase,
+    offset: float = DEFAULT_OFFSET,
+    share: float = DEFAULT_SHARE,
+    kept: float = 0.5,
+    converged: float = 0.1,
+):
     """Assert that ``matcher`` fails along the unobservable axis of a degenerate case, and only there.
 
     For every consecutive pair of frames the matcher registers frame k (source) against frame k-1
@@ -191,18 +202,25 @@ def assert_matcher_degenerate(matcher, case: ScenarioCase, offset: float = DEFAU
         raise AssertionError(
             f"{name} does not converge across the road axis of {case.name}: error across it "
             f"{np.median(across):.3f} m (median) from a {offset:g} m offset, within "
-            f"{converged * offset:.3f} m on {np.mean(ok_across):.0%} of the pairs; the kit asks {share:.0%}")
+            f"{converged * offset:.3f} m on {np.mean(ok_across):.0%} of the pairs; the kit asks {share:.0%}"
+        )
     if np.mean(ok_along) + 1e-12 < share:
         raise AssertionError(
             f"{name} recovers the offset along the unobservable road axis of {case.name}: error along it "
             f"{np.median(along):.3f} m (median) from {offset:g} m, at least {kept * offset:.3f} m on only "
             f"{np.mean(ok_along):.0%} of the pairs (the kit asks {share:.0%}); the scans cannot give that "
-            f"correction: does the matcher use odometry or a motion model?")
+            f"correction: does the matcher use odometry or a motion model?"
+        )
     return along, across
 
 
-def assert_matcher_recovers(matcher, case: ScenarioCase, offset: float = DEFAULT_OFFSET,
-                            share: float = DEFAULT_SHARE, converged: float = 0.1):
+def assert_matcher_recovers(
+    matcher,
+    case: ScenarioCase,
+    offset: float = DEFAULT_OFFSET,
+    share: float = DEFAULT_SHARE,
+    converged: float = 0.1,
+):
     """Assert that ``matcher`` recovers an ``offset`` along and across x on a salient case (errors at most
     ``converged * offset`` on at least ``share`` of the pairs); same matcher interface as
     :func:`assert_matcher_degenerate`. Returns (along, across)."""
@@ -213,7 +231,8 @@ def assert_matcher_recovers(matcher, case: ScenarioCase, offset: float = DEFAULT
         raise AssertionError(
             f"{_name(matcher)} does not recover a {offset:g} m offset on {case.name}: median errors "
             f"{np.median(along):.3f} m along x, {np.median(across):.3f} m across, within "
-            f"{converged * offset:.3f} m on {np.mean(ok):.0%} of the pairs; the kit asks {share:.0%}")
+            f"{converged * offset:.3f} m on {np.mean(ok):.0%} of the pairs; the kit asks {share:.0%}"
+        )
     return along, across
 
 
@@ -233,20 +252,30 @@ def pytest_addoption(parser) -> None:
     group = parser.getgroup("slamfd", "slamfd scenario kit")
     group.addoption("--slamfd-frames", type=int, default=None, help="frames per scenario case (default 25)")
     group.addoption("--slamfd-seed", type=int, default=None, help="simulation seed of the cases (default 0)")
-    group.addoption("--slamfd-share", type=float, default=None,
-                    help="share of frames a detector must get right (default 0.8)")
+    group.addoption(
+        "--slamfd-share",
+        type=float,
+        default=None,
+        help="share of frames a detector must get right (default 0.8)",
+    )
     group.addoption("--slamfd-cases", default=None, help="comma-separated Figure 1 cases to run")
     parser.addini("slamfd_frames", "frames per scenario case", default=str(FRAMES))
     parser.addini("slamfd_seed", "simulation seed of the scenario cases", default="0")
     parser.addini("slamfd_share", "share of frames a detector must get right", default=str(DEFAULT_SHARE))
     parser.addini("slamfd_cases", "Figure 1 cases figure1_case runs (default: all)", type="args", default=[])
-    parser.addini("slamfd_scenes", "scene files scene_file_case runs (PATH or PATH:+1 / PATH:-1)",
-                  type="args", default=[])
+    parser.addini(
+        "slamfd_scenes",
+        "scene files scene_file_case runs (PATH or PATH:+1 / PATH:-1)",
+        type="args",
+        default=[],
+    )
 
 
 def pytest_configure(config) -> None:
-    config.addinivalue_line("markers", "slamfd_cases(*names): the Figure 1 cases figure1_case and "
-                                       "degenerate_case run for this test")
+    config.addinivalue_line(
+        "markers",
+        "slamfd_cases(*names): the Figure 1 cases figure1_case and degenerate_case run for this test",
+    )
     # bad settings are a usage error at start-up, before any test runs
     settings_of(config)
     _check_names(_configured_cases(config))
@@ -263,11 +292,16 @@ def settings_of(config) -> KitSettings:
         except (TypeError, ValueError):
             raise pytest.UsageError(f"{ini} must be a {kind.__name__}, but was {raw!r}") from None
 
-    s = KitSettings(pick("slamfd_frames", "slamfd_frames", int), pick("slamfd_seed", "slamfd_seed", int),
-                    pick("slamfd_share", "slamfd_share", float))
+    s = KitSettings(
+        pick("slamfd_frames", "slamfd_frames", int),
+        pick("slamfd_seed", "slamfd_seed", int),
+        pick("slamfd_share", "slamfd_share", float),
+    )
     if s.frames < 1 or s.seed < 0 or not 0 < s.share <= 1:
-        raise pytest.UsageError(f"slamfd kit: frames must be >= 1, seed >= 0 and share in (0, 1], but were "
-                                f"{s.frames}, {s.seed} and {s.share}")
+        raise pytest.UsageError(
+            f"slamfd kit: frames must be >= 1, seed >= 0 and share in (0, 1], but were "
+            f"{s.frames}, {s.seed} and {s.share}"
+        )
     return s
 
 
@@ -287,8 +321,9 @@ def _chosen_cases(metafunc) -> list[str]:
 def _check_names(names: list[str]) -> list[str]:
     unknown = [n for n in names if n not in CASES]
     if unknown:
-        raise pytest.UsageError(f"slamfd kit: no Figure 1 case {unknown[0]!r}; the cases are: "
-                                f"{', '.join(CASES)}")
+        raise pytest.UsageError(
+            f"slamfd kit: no Figure 1 case {unknown[0]!r}; the cases are: {', '.join(CASES)}"
+        )
     return names
 
 
@@ -336,8 +371,9 @@ def slamfd_case(slamfd_settings):
     :class:`simulator.scenarios.ScenarioCase` (defaults: the kit's frames and seed)."""
 
     def make(name: str, frames: int | None = None, seed: int | None = None, rule=None) -> ScenarioCase:
-        return make_case(name, frames or slamfd_settings.frames,
-                         slamfd_settings.seed if seed is None else seed, rule=rule)
+        return make_case(
+            name, frames or slamfd_settings.frames, slamfd_settings.seed if seed is None else seed, rule=rule
+        )
 
     return make
 
@@ -349,12 +385,21 @@ def slamfd_scene(slamfd_settings):
     :func:`simulator.scenarios.scene_case`; defaults: the kit's frames and seed)."""
     cache: dict = {}
 
-    def make(scene, expected: int | None = None, frames: int | None = None, seed: int | None = None,
-             rule=None, name: str | None = None) -> ScenarioCase:
+    def make(
+        scene,
+        expected: int | None = None,
+        frames: int | None = None,
+        seed: int | None = None,
+        rule=None,
+        name: str | None = None,
+    ) -> ScenarioCase:
         frames = frames or slamfd_settings.frames
         seed = slamfd_settings.seed if seed is None else seed
-        key = (str(scene), expected, frames, seed, name) if isinstance(scene, (str, Path)) and rule is None \
+        key = (
+            (str(scene), expected, frames, seed, name)
+            if isinstance(scene, (str, Path)) and rule is None
             else None
+        )
         if key is not None and key in cache:
             return cache[key]
         case = scene_case(scene, expected=expected, frames=frames, seed=seed, rule=rule, name=name)

@@ -12,8 +12,13 @@ from scenes.errors import InputError
 from simulator.dataset import open_dataset
 from simulator.factory import generate
 
-SPEC = {"name": "tiny", "sequences": [{"scene": "tunnel", "frames": 3, "seed": 1, "split": "train"},
-                                      {"scene": "roadside", "frames": 3, "seed": 2, "split": "test"}]}
+SPEC = {
+    "name": "tiny",
+    "sequences": [
+        {"scene": "tunnel", "frames": 3, "seed": 1, "split": "train"},
+        {"scene": "roadside", "frames": 3, "seed": 2, "split": "test"},
+    ],
+}
 
 
 @pytest.fixture(scope="module")
@@ -80,10 +85,15 @@ def test_value_and_os_errors_show_no_python_type(capsys, monkeypatch):
 
     import argparse
 
-    for func, want in ((boom, "slamfd x: error: --thing must be >= 1, but was 0"),
-                       (missing, "slamfd x: error: /nonexistent-folder/x.csv: No such file or directory")):
-        monkeypatch.setattr(argparse.ArgumentParser, "parse_args",
-                            lambda self, argv=None, f=func: argparse.Namespace(command="x", func=f))
+    for func, want in (
+        (boom, "slamfd x: error: --thing must be >= 1, but was 0"),
+        (missing, "slamfd x: error: /nonexistent-folder/x.csv: No such file or directory"),
+    ):
+        monkeypatch.setattr(
+            argparse.ArgumentParser,
+            "parse_args",
+            lambda self, argv=None, f=func: argparse.Namespace(command="x", func=f),
+        )
         assert _error(capsys, ["x"]) == want
 
 
@@ -120,8 +130,10 @@ def test_render_a_dataset_frame_with_label_signals_and_decision(tiny, tmp_path, 
     line = _error(capsys, ["render", str(tiny), "--frame", "6", "--out", str(out)])
     assert line.endswith("frame 6 is outside the dataset's 6 frames (0 to 5)")
     line = _error(capsys, ["render", "tunnel", "--out", str(tmp_path / "no" / "f.png")])
-    assert line == f"slamfd render: error: --out {tmp_path / 'no' / 'f.png'}: the folder {tmp_path / 'no'} " \
-                   "does not exist"
+    assert (
+        line == f"slamfd render: error: --out {tmp_path / 'no' / 'f.png'}: the folder {tmp_path / 'no'} "
+        "does not exist"
+    )
 
 
 def test_the_entry_point_loads_the_packages_inside_main():
@@ -130,7 +142,9 @@ def test_the_entry_point_loads_the_packages_inside_main():
     import subprocess
     import sys
 
-    code = ("import sys, detector.cli; "
-            "print(sorted(m for m in ('scenes', 'simulator', 'numpy') if m in sys.modules))")
+    code = (
+        "import sys, detector.cli; "
+        "print(sorted(m for m in ('scenes', 'simulator', 'numpy') if m in sys.modules))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"

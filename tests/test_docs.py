@@ -41,10 +41,15 @@ def _scene_for(page: str, file: str) -> str:
 @pytest.mark.parametrize("page", [p.name for p in PAGES])
 def test_generated_parts_match_the_code(page):
     text = (DOCS / page).read_text(encoding="utf-8")
-    stale = [m.group("name") for m in generate.MARK.finditer(text)
-             if m.group("body") != generate.PARTS[m.group("name")]()]
-    assert not stale, f"docs/{page}: the generated part(s) {', '.join(stale)} no longer match the code: " \
-                      f"run python docs/generate.py and commit the page"
+    stale = [
+        m.group("name")
+        for m in generate.MARK.finditer(text)
+        if m.group("body") != generate.PARTS[m.group("name")]()
+    ]
+    assert not stale, (
+        f"docs/{page}: the generated part(s) {', '.join(stale)} no longer match the code: "
+        f"run python docs/generate.py and commit the page"
+    )
     assert generate.regenerate(text) == text
 
 

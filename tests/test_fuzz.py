@@ -40,8 +40,13 @@ from simulator.spec import load_spec, parse_rule
 EXAMPLES = int(os.environ.get("SLAMFD_FUZZ_EXAMPLES", "25"))
 LOG = os.environ.get("SLAMFD_FUZZ_LOG")
 RECORD_ONLY = bool(os.environ.get("SLAMFD_FUZZ_RECORD_ONLY"))
-FUZZ = settings(max_examples=EXAMPLES, deadline=None, database=None, derandomize=not RECORD_ONLY,
-                suppress_health_check=list(HealthCheck))
+FUZZ = settings(
+    max_examples=EXAMPLES,
+    deadline=None,
+    database=None,
+    derandomize=not RECORD_ONLY,
+    suppress_health_check=list(HealthCheck),
+)
 
 
 def _record(surface: str, outcome: str, detail: str = "") -> None:
@@ -80,9 +85,14 @@ def _run(surface: str, action, check) -> None:
 # ------------------------------------------------------------------------------------- mutations
 
 NASTY = st.one_of(
-    st.none(), st.booleans(), st.integers(-(10**12), 10**12), st.sampled_from([0, -1, 1, 2**63, -(2**63)]),
-    st.floats(allow_nan=True, allow_infinity=True), st.sampled_from([0.0, -0.0, 1e-300, 1e300, -1e300]),
-    st.text(max_size=12), st.sampled_from(["", "nan", "inf", "-1", "tunnel", "wall", "x" * 200]),
+    st.none(),
+    st.booleans(),
+    st.integers(-(10**12), 10**12),
+    st.sampled_from([0, -1, 1, 2**63, -(2**63)]),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from([0.0, -0.0, 1e-300, 1e300, -1e300]),
+    st.text(max_size=12),
+    st.sampled_from(["", "nan", "inf", "-1", "tunnel", "wall", "x" * 200]),
     st.lists(st.floats(-1e3, 1e3), max_size=4),
     st.lists(st.lists(st.floats(-50, 50), max_size=3), max_size=4),
     st.dictionaries(st.text(max_size=5), st.integers(-5, 5), max_size=2),
@@ -156,15 +166,17 @@ def text_mutated(draw, text: str):
 # ------------------------------------------------------------------------------------- scene YAML
 
 
-
 def _small(doc: dict, keep: int = 12) -> dict:
     """A family scene cut to its first few objects of each list (PyYAML parses thousands slowly)."""
     return {k: (v[:keep] if isinstance(v, list) else v) for k, v in doc.items()}
 
 
-SCENE_BASES = [_small(scene_to_dict(make_scene(f, seed=1)))
-               for f in ("urban", "repetitive-poles", "vegetation", "mobile-objects")]
-SCENE_BASES.append(yaml.safe_load("""
+SCENE_BASES = [
+    _small(scene_to_dict(make_scene(f, seed=1)))
+    for f in ("urban", "repetitive-poles", "vegetation", "mobile-objects")
+]
+SCENE_BASES.append(
+    yaml.safe_load("""
 name: my-corridor
 static:
   - {type: polyline, points: [[-100, 4], [300, 4]], reflectivity: 0.5, kind: wall}
@@ -176,7 +188,8 @@ mobile:
   - {type: box, size: [4.5, 1.8], pose: [30, 1.5, 0.0], velocity: [12.0, 0.0]}
 trajectory: {type: line, start: [0, 0, 0], speed: 10.0, frames: 50}
 sensor: {range_noise: 0.04, dropout: 0.01}
-"""))
+""")
+)
 
 
 def _scene_check(scene):
@@ -209,11 +222,16 @@ def test_scene_yaml(data, tmp_path_factory):
 
 # ------------------------------------------------------------------------------------- specs, rules
 
-SPEC_BASE = {"name": "fuzz", "seed": 2, "sequences": [
-    {"scene": "tunnel", "frames": 5, "seed": 1, "split": "train"},
-    {"scene": "roadside", "frames": 3, "params": {"boulder": True}, "split": "test"},
-    {"scene": "repetitive-poles", "frames": 2, "sensor": "sick-lms", "platform": "indoor-robot"},
-], "label_rule": {"match_translation": 0.15, "match_rotation_deg": 1.0}}
+SPEC_BASE = {
+    "name": "fuzz",
+    "seed": 2,
+    "sequences": [
+        {"scene": "tunnel", "frames": 5, "seed": 1, "split": "train"},
+        {"scene": "roadside", "frames": 3, "params": {"boulder": True}, "split": "test"},
+        {"scene": "repetitive-poles", "frames": 2, "sensor": "sick-lms", "platform": "indoor-robot"},
+    ],
+    "label_rule": {"match_translation": 0.15, "match_rotation_deg": 1.0},
+}
 
 
 def _spec_check(spec):
@@ -242,11 +260,20 @@ def test_dataset_spec_text(text, tmp_path_factory):
     _run("dataset-spec", lambda: load_spec(str(path)), _spec_check)
 
 
-RULE_BASE = {"crb_sigma_xy": 0.05, "crb_sigma_yaw_deg": 0.33, "ambiguity": 0.9, "match_translation": 0.15,
-             "match_rotation_deg": 1.0}
-SIGNALS = {"crb_sigma_xy": np.array([0.0, 0.1, np.nan, 1000.0]), "crb_sigma_yaw": np.array([0, 0.01, 0, 1.0]),
-           "ambiguity": np.array([0, 1, 0.5, np.nan]), "match_translation": np.array([0, 0.2, 0.1, 0]),
-           "match_rotation": np.array([0, 0, 0.1, 0])}
+RULE_BASE = {
+    "crb_sigma_xy": 0.05,
+    "crb_sigma_yaw_deg": 0.33,
+    "ambiguity": 0.9,
+    "match_translation": 0.15,
+    "match_rotation_deg": 1.0,
+}
+SIGNALS = {
+    "crb_sigma_xy": np.array([0.0, 0.1, np.nan, 1000.0]),
+    "crb_sigma_yaw": np.array([0, 0.01, 0, 1.0]),
+    "ambiguity": np.array([0, 1, 0.5, np.nan]),
+    "match_translation": np.array([0, 0.2, 0.1, 0]),
+    "match_rotation": np.array([0, 0, 0.1, 0]),
+}
 
 
 def _rule_check(rule):
@@ -273,8 +300,25 @@ CARMEN_LINES = [
     "1.2 0.0 0.0 1.0 0.0 0.0 0.1 0.2 0.3 0.4 0.5 100.25 host 0.5",
     "FLASER 3 1.0 1.5 2.5 1.1 2.1 0.0 1.0 2.0 0.0 0.3 11.5 host 11.6",
 ]
-TOKENS = st.sampled_from(["nan", "inf", "-inf", "-1", "0", "1e400", "", "abc", "99999999", "3.5", "-0",
-                          "FLASER", "ODOM", "\x00", "1e-320"])
+TOKENS = st.sampled_from(
+    [
+        "nan",
+        "inf",
+        "-inf",
+        "-1",
+        "0",
+        "1e400",
+        "",
+        "abc",
+        "99999999",
+        "3.5",
+        "-0",
+        "FLASER",
+        "ODOM",
+        "\x00",
+        "1e-320",
+    ]
+)
 
 
 @st.composite
@@ -318,8 +362,13 @@ def test_carmen_lines(text, tmp_path_factory):
 
 # ------------------------------------------------------------------------------------- datasets
 
-DATA_SPEC = {"name": "fuzz-data", "sequences": [{"scene": "parallel-walls", "frames": 3, "seed": 3},
-                                                 {"scene": "urban", "frames": 2, "split": "test"}]}
+DATA_SPEC = {
+    "name": "fuzz-data",
+    "sequences": [
+        {"scene": "parallel-walls", "frames": 3, "seed": 3},
+        {"scene": "urban", "frames": 2, "split": "test"},
+    ],
+}
 
 
 def _everything(path) -> dict:
@@ -327,8 +376,13 @@ def _everything(path) -> dict:
     with open_dataset(path) as ds:
         attrs = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in ds.attrs.items()}
         sensors = {k: np.asarray(v).tolist() for k, v in ds.sensors.items()}
-        out = {"attrs": attrs, "sequences": ds.sequences, "sensors": sensors, "len": len(ds),
-               "beams": ds.n_beams}
+        out = {
+            "attrs": attrs,
+            "sequences": ds.sequences,
+            "sensors": sensors,
+            "len": len(ds),
+            "beams": ds.n_beams,
+        }
         for c in ds.frames:
             out[f"frames/{c}"] = np.asarray(ds.frames[c]).copy()
         for c in BEAM_COLUMNS:
@@ -408,12 +462,16 @@ def test_shard_directory_manifest_missing_or_corrupt(made, data, tmp_path_factor
 
 # ------------------------------------------------------------------------------------- found by the campaign
 
-@pytest.mark.parametrize("text", [
-    "name: x\nstatic:\n  - {type: circle, center: [0, 5], radius: 0.2, kind: [1]}\n",
-    "name: x\nstatic:\n  - {type: [polyline], points: [[0, 5], [10, 5]]}\n",
-    "name: x\ntrajectory: {type: [line], start: [0, 0, 0], speed: 10.0, frames: 5}\n",
-    "[a]: 1\n",
-])
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "name: x\nstatic:\n  - {type: circle, center: [0, 5], radius: 0.2, kind: [1]}\n",
+        "name: x\nstatic:\n  - {type: [polyline], points: [[0, 5], [10, 5]]}\n",
+        "name: x\ntrajectory: {type: [line], start: [0, 0, 0], speed: 10.0, frames: 5}\n",
+        "[a]: 1\n",
+    ],
+)
 def test_scene_yaml_found_by_the_campaign(text, tmp_path):
     """Inputs the 300-a-surface campaign found raising TypeError (a list where a name or a key belongs)."""
     with pytest.raises(SlamfdError) as err:

@@ -17,10 +17,11 @@ from simulator.scenarios import CASES, make_case, scene_case
 from simulator.testing import assert_detector, assert_matcher_degenerate, assert_matcher_recovers
 
 #: The cases of the user project: the four geometric failures and four favorable cases.
-USER_CASES = ("roadside roadside-boulder converging-roadsides parallel-walls tunnel concentric-arcs "
-              "poles-wide urban")
+USER_CASES = (
+    "roadside roadside-boulder converging-roadsides parallel-walls tunnel concentric-arcs poles-wide urban"
+)
 
-USER_TEST = '''
+USER_TEST = """
 import os
 
 import numpy as np
@@ -46,7 +47,7 @@ def test_my_scene_files(scene_file_case):
     assert len(scene_file_case) == 6
     assert np.mean(scene_file_case.labels == scene_file_case.expected) >= 0.8
     assert scene_file_case.expected == (-1 if scene_file_case.name == "my-tunnel" else 1)
-'''
+"""
 
 TUNNEL_YAML = """\
 name: my-tunnel
@@ -55,25 +56,34 @@ static:
   - {type: polyline, points: [[-300, -3.5], [300, -3.5]], kind: wall}
 trajectory: {type: line, start: [0, 0, 0], speed: 10.0, frames: 50}
 """
-BLOCKS_YAML = """\
+BLOCKS_YAML = (
+    """\
 name: my-street
 static:
-""" + "".join(f"  - {{type: polygon, points: [[{x}, 6], [{x + 15}, 6], [{x + 15}, 20], [{x}, 20]], "
-              f"kind: building}}\n  - {{type: polygon, points: [[{x + 5}, -20], [{x + 19}, -20], "
-              f"[{x + 19}, -7], [{x + 5}, -7]], kind: building}}\n" for x in (-30, -8, 14, 36)) + """\
+"""
+    + "".join(
+        f"  - {{type: polygon, points: [[{x}, 6], [{x + 15}, 6], [{x + 15}, 20], [{x}, 20]], "
+        f"kind: building}}\n  - {{type: polygon, points: [[{x + 5}, -20], [{x + 19}, -20], "
+        f"[{x + 19}, -7], [{x + 5}, -7]], kind: building}}\n"
+        for x in (-30, -8, 14, 36)
+    )
+    + """\
 trajectory: {type: line, start: [0, 0, 0], speed: 10.0, frames: 50}
 """
+)
 
 
 @pytest.fixture(scope="module")
 def user_project(tmp_path_factory):
     root = tmp_path_factory.mktemp("user-project")
-    (root / "pytest.ini").write_text(textwrap.dedent(f"""\
+    (root / "pytest.ini").write_text(
+        textwrap.dedent(f"""\
         [pytest]
         slamfd_frames = 6
         slamfd_cases = {USER_CASES}
         slamfd_scenes = my_scenes/my-tunnel.yaml:-1 my_scenes/my-street.yaml
-        """))
+        """)
+    )
     (root / "my_scenes").mkdir()  # a root folder scenes/ would shadow slamfd's package (editable install)
     (root / "my_scenes" / "my-tunnel.yaml").write_text(TUNNEL_YAML)
     (root / "my_scenes" / "my-street.yaml").write_text(BLOCKS_YAML)

@@ -21,9 +21,11 @@ def dataset_arg(text: str):
     return path, split
 
 
-COLUMNS_HELP = ("descriptor columns, or a column set: paper (the 20, default), transfer "
-                "(sensor-normalized, with the physics descriptors) or transfer-reg (transfer and the "
-                "registration descriptors)")
+COLUMNS_HELP = (
+    "descriptor columns, or a column set: paper (the 20, default), transfer "
+    "(sensor-normalized, with the physics descriptors) or transfer-reg (transfer and the "
+    "registration descriptors)"
+)
 
 
 def load_set(text: str, columns=None, progress: bool = False, physics: bool = False):
@@ -34,8 +36,12 @@ def load_set(text: str, columns=None, progress: bool = False, physics: bool = Fa
 
     path, split = dataset_arg(text)
     chosen = expand_columns(columns)
-    ls = load_learning_set(path, progress=progress, physics=physics or needs_physics(chosen),
-                           registration=needs_registration(chosen))
+    ls = load_learning_set(
+        path,
+        progress=progress,
+        physics=physics or needs_physics(chosen),
+        registration=needs_registration(chosen),
+    )
     if chosen is not None:
         # the learners read the chosen columns; the rules and the physics baselines keep their own
         ls = replace(ls, features=tuple(ls.select(chosen).columns))
@@ -115,7 +121,12 @@ def _train_default(args) -> int:
     log = None if args.quiet else (lambda m: print(m, file=sys.stderr))
     out = args.out or (DEFAULT_SCANNER_MODEL if args.scanner else DEFAULT_MODEL)
     model = train_default_model(
-        args.data, out, scale=args.scale, workers=args.workers, progress=not args.quiet, log=log,
+        args.data,
+        out,
+        scale=args.scale,
+        workers=args.workers,
+        progress=not args.quiet,
+        log=log,
         scanner=args.scanner,
     )
     print(

@@ -101,7 +101,9 @@ class LearningSet:
 #: already. ``--columns transfer`` selects them (docs/real-logs.md measures what they buy).
 SHARE_COLUMNS: tuple[str, ...] = tuple(f"d{k}/d3" for k in (4, 6, 8, 10, 12, 14, 16, 18, 20))
 TRANSFER_COLUMNS: tuple[str, ...] = (
-    ("d1", "d2") + tuple(f"d{k}" for k in (5, 7, 9, 11, 13, 15, 17, 19)) + SHARE_COLUMNS
+    ("d1", "d2")
+    + tuple(f"d{k}" for k in (5, 7, 9, 11, 13, 15, 17, 19))
+    + SHARE_COLUMNS
     + ("crb_xy", "crb_yaw", "degeneracy/d3")
 )
 #: Columns computed from the descriptors and the physics descriptors (loaded with ``physics=True``).
@@ -111,7 +113,9 @@ DERIVED_COLUMNS: tuple[str, ...] = SHARE_COLUMNS + ("degeneracy/d3",)
 TRANSFER_REG_COLUMNS: tuple[str, ...] = TRANSFER_COLUMNS + REGISTRATION_NAMES
 #: Named column sets that ``columns`` accepts instead of a list.
 COLUMN_SETS: dict[str, tuple[str, ...]] = {
-    "paper": DESCRIPTOR_NAMES, "transfer": TRANSFER_COLUMNS, "transfer-reg": TRANSFER_REG_COLUMNS,
+    "paper": DESCRIPTOR_NAMES,
+    "transfer": TRANSFER_COLUMNS,
+    "transfer-reg": TRANSFER_REG_COLUMNS,
 }
 
 
@@ -151,8 +155,12 @@ def dataset_registration(ds, progress: bool = False) -> np.ndarray:
 
     scans = [xy for _, batch in ds.iter_scans(batch=512) for xy in batch]
     bar = progress_bar(len(ds), "registration", progress, leave=False)
-    out = registration_descriptors(scans, np.asarray(ds.frames["odom"]), np.asarray(ds.frames["sequence"]),
-                                   progress=(lambda _k: bar.update(1)) if bar is not None else None)
+    out = registration_descriptors(
+        scans,
+        np.asarray(ds.frames["odom"]),
+        np.asarray(ds.frames["sequence"]),
+        progress=(lambda _k: bar.update(1)) if bar is not None else None,
+    )
     if bar is not None:
         bar.close()
     return out
@@ -267,7 +275,11 @@ def dataset_physics(ds, progress: bool = False) -> np.ndarray:
 
 
 def load_learning_set(
-    path, config: DetectorConfig | None = None, columns=None, progress: bool = False, physics: bool = False,
+    path,
+    config: DetectorConfig | None = None,
+    columns=None,
+    progress: bool = False,
+    physics: bool = False,
     registration: bool = False,
 ) -> LearningSet:
     """Open a dataset and return it as a :class:`LearningSet`.
@@ -297,8 +309,9 @@ def load_learning_set(
     physics = physics or needs_physics(columns)
     registration = registration or needs_registration(columns)
     with open_dataset(path) as ds:
-        X, column_names = feature_matrix(ds, dataset_descriptors(ds, cfg, progress=progress), physics,
-                                         registration, progress)
+        X, column_names = feature_matrix(
+            ds, dataset_descriptors(ds, cfg, progress=progress), physics, registration, progress
+        )
         y = np.asarray(ds.frames["label"], dtype=np.int64)
         seq = np.asarray(ds.frames["sequence"], dtype=np.int64)
         family = np.array([_text(f) for f in ds.frames["family"]], dtype=object)

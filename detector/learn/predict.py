@@ -30,8 +30,15 @@ DEFAULT_RECIPE = {"preset": "mixed", "scale": 1.0, "seed": None, "split": "train
 DEFAULT_SCANNER_MODEL = DEFAULT_MODEL.with_name("default-scanner-model.skops")
 #: How the single-scanner default model is made (``slamfd train-default --scanner``): the indoor-logs
 #: preset labeled as a real log (:func:`realdata.aslog.label_as_log`), the transfer and registration columns.
-DEFAULT_SCANNER_RECIPE = {"preset": "indoor-logs", "scale": 1.0, "seed": None, "split": "train",
-                          "method": "forest", "columns": "transfer-reg", "label_as_log": True}
+DEFAULT_SCANNER_RECIPE = {
+    "preset": "indoor-logs",
+    "scale": 1.0,
+    "seed": None,
+    "split": "train",
+    "method": "forest",
+    "columns": "transfer-reg",
+    "label_as_log": True,
+}
 #: Columns of the CSV that ``slamfd predict`` writes (one home for them).
 PREDICTION_COLUMNS = ("frame", "decision", "score")
 
@@ -128,14 +135,24 @@ def predict_dataset(path, model: Model, progress: bool = False) -> Predictions:
     from .data import feature_matrix, needs_physics, needs_registration
 
     with open_dataset(path) as ds:
-        X, names = feature_matrix(ds, dataset_descriptors(ds, model.config, progress=progress),
-                                  needs_physics(model.columns), needs_registration(model.columns), progress)
+        X, names = feature_matrix(
+            ds,
+            dataset_descriptors(ds, model.config, progress=progress),
+            needs_physics(model.columns),
+            needs_registration(model.columns),
+            progress,
+        )
     X = X[:, column_indices(model.columns, names)]
     return Predictions(model.predict(X), model.score(X), model.method)
 
 
 def train_default_model(
-    data_dir, out=None, scale: float | None = None, workers: int = 1, progress: bool = True, log=None,
+    data_dir,
+    out=None,
+    scale: float | None = None,
+    workers: int = 1,
+    progress: bool = True,
+    log=None,
     scanner: bool = False,
 ) -> Model:
     """Train the default model by :data:`DEFAULT_RECIPE` (or, with ``scanner``, the single-scanner one by

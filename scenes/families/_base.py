@@ -72,8 +72,11 @@ class Param:
 
     @property
     def random(self) -> bool:
-        return self.low is not None or self.p is not None or self.draw is not None or (
-            self.type is str and self.default is None and bool(self.choices)
+        return (
+            self.low is not None
+            or self.p is not None
+            or self.draw is not None
+            or (self.type is str and self.default is None and bool(self.choices))
         )
 
     def sample(self, rng: np.random.Generator):
@@ -112,8 +115,11 @@ class Param:
     def check(self, value, family: str):
         """Return ``value`` as this parameter's type, or raise :class:`SceneError` naming it."""
         path = f"params.{self.name}"
-        if (value is None or (isinstance(value, str) and value == "auto")) and self.default is None \
-                and not self.random:
+        if (
+            (value is None or (isinstance(value, str) and value == "auto"))
+            and self.default is None
+            and not self.random
+        ):
             return None  # "auto" (as ``slamfd scenes`` lists it) or None: the family derives it
 
         def fail(problem):
@@ -218,8 +224,9 @@ class Parts:
     mobile: list = field(default_factory=list)
 
 
-def straight_scene(family: str, spec: ParamSpec, layout: Callable, rng: np.random.Generator,
-                   params: dict) -> Scene:
+def straight_scene(
+    family: str, spec: ParamSpec, layout: Callable, rng: np.random.Generator, params: dict
+) -> Scene:
     """A standalone family scene: ``layout`` over the straight route from (0, 0) heading +x, plus margins."""
     from .traffic import standalone_boxes  # the traffic module builds on this one
 
@@ -243,8 +250,9 @@ def straight_scene(family: str, spec: ParamSpec, layout: Callable, rng: np.rando
 # -------------------------------------------------------------------------------------------- shapes
 
 
-def star_polygon(rng: np.random.Generator, center, radius: float, jitter: float = 0.3,
-                 n: tuple[int, int] = (7, 12)) -> np.ndarray:
+def star_polygon(
+    rng: np.random.Generator, center, radius: float, jitter: float = 0.3, n: tuple[int, int] = (7, 12)
+) -> np.ndarray:
     """An irregular star-shaped (hence simple) polygon (M, 2) around ``center``, mean radius ``radius``."""
     m = int(rng.integers(n[0], n[1] + 1))
     ang = np.sort(rng.uniform(0.0, 2.0 * np.pi, m))
@@ -267,8 +275,9 @@ def line(x0: float, x1: float, y: float) -> np.ndarray:
     return np.array([[x0, y], [x1, y]], dtype=np.float64)
 
 
-def regular_positions(rng: np.random.Generator, x0: float, x1: float, spacing: float,
-                      jitter: float = 0.0) -> np.ndarray:
+def regular_positions(
+    rng: np.random.Generator, x0: float, x1: float, spacing: float, jitter: float = 0.0
+) -> np.ndarray:
     """Positions every ``spacing`` in [x0, x1] from a random phase, each moved by up to ``jitter``."""
     xs = np.arange(x0 + rng.uniform(0.0, spacing), x1, spacing)
     if jitter:

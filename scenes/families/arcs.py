@@ -24,16 +24,33 @@ def _draw_radii(rng: np.random.Generator) -> list[float]:
     return [float(inner), float(inner + rng.uniform(6.0, 12.0))]
 
 
-ARCS = ParamSpec("concentric-arcs", (
-    FRAMES, SPEED,
-    Param("radii", "increasing ring radii: the island, then the outer wall(s)", list, draw=_draw_radii, gt=0,
-          unit="m", text="[logU(6, 120), +U(6, 12)]"),
-    Param("drive", "where the vehicle drives between the first two rings, 0 = island, 1 = outer wall",
-          low=0.35, high=0.65, gt=0, le=1),
-    Param("clockwise", "drive clockwise (else counter-clockwise)", bool, p=0.3),
-    Param("reflectivity", "remission of the rings", low=0.2, high=0.9, gt=0, le=1),
-    Param("kind", "what the rings are", str, choices=("curb", "wall")),
-))
+ARCS = ParamSpec(
+    "concentric-arcs",
+    (
+        FRAMES,
+        SPEED,
+        Param(
+            "radii",
+            "increasing ring radii: the island, then the outer wall(s)",
+            list,
+            draw=_draw_radii,
+            gt=0,
+            unit="m",
+            text="[logU(6, 120), +U(6, 12)]",
+        ),
+        Param(
+            "drive",
+            "where the vehicle drives between the first two rings, 0 = island, 1 = outer wall",
+            low=0.35,
+            high=0.65,
+            gt=0,
+            le=1,
+        ),
+        Param("clockwise", "drive clockwise (else counter-clockwise)", bool, p=0.3),
+        Param("reflectivity", "remission of the rings", low=0.2, high=0.9, gt=0, le=1),
+        Param("kind", "what the rings are", str, choices=("curb", "wall")),
+    ),
+)
 
 
 def arc_step(radius: float, tolerance: float = ARC_TOLERANCE) -> float:
@@ -55,8 +72,12 @@ def _check_radii(p: dict) -> tuple[list[float], float]:
     drive = radii[0] + p["drive"] * (radii[1] - radii[0])
     if drive - radii[0] < CLEARANCE or radii[1] - drive < CLEARANCE:
         rings = f"radii {radii[0]:g}, {radii[1]:g}"
-        raise key_error("concentric-arcs", "params.drive", p["drive"],
-                        f"must keep the vehicle {CLEARANCE:g} m from both rings ({rings})")
+        raise key_error(
+            "concentric-arcs",
+            "params.drive",
+            p["drive"],
+            f"must keep the vehicle {CLEARANCE:g} m from both rings ({rings})",
+        )
     return radii, drive
 
 

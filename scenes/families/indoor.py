@@ -48,32 +48,70 @@ def _mirror(pts: np.ndarray, side: float) -> np.ndarray:
 
 # --------------------------------------------------------------------------------------------- corridor
 
-CORRIDOR = ParamSpec("corridor", (
-    FRAMES, SPEED,
-    Param("width", "wall-to-wall width of the corridor", low=1.5, high=4.0, gt=2 * ROBOT_CLEARANCE, unit="m"),
-    Param("offset", "lateral offset of the route from the corridor's centre line (+ left)", low=-0.2,
-          high=0.2, unit="m"),
-    Param("reflectivity", "remission of the walls", low=0.3, high=0.9, gt=0, le=1),
-    Param("doors", "recessed doors in both walls at a regular pitch", bool, p=0.5),
-    Param("door_spacing", "pitch of the doors along each wall (two 1.1-1.4 m planning modules)", low=2.2,
-          high=2.8, gt=0, unit="m"),
-    Param("door_width", "width of a door", low=0.85, high=1.0, gt=0, unit="m"),
-    Param("door_reflectivity", "remission of the door leaves", low=0.1, high=0.9, gt=0, le=1),
-    Param("door_depth", "how far the door leaves are recessed into the wall (0: flush doors)", default=0.0,
-          ge=0, unit="m"),
-    Param("phase_left", "position of the first left door, as a fraction of the pitch", low=0.0, high=1.0,
-          ge=0, le=1),
-    Param("phase_right", "position of the first right door, as a fraction of the pitch", low=0.0, high=1.0,
-          ge=0, le=1),
-))
+CORRIDOR = ParamSpec(
+    "corridor",
+    (
+        FRAMES,
+        SPEED,
+        Param(
+            "width", "wall-to-wall width of the corridor", low=1.5, high=4.0, gt=2 * ROBOT_CLEARANCE, unit="m"
+        ),
+        Param(
+            "offset",
+            "lateral offset of the route from the corridor's centre line (+ left)",
+            low=-0.2,
+            high=0.2,
+            unit="m",
+        ),
+        Param("reflectivity", "remission of the walls", low=0.3, high=0.9, gt=0, le=1),
+        Param("doors", "recessed doors in both walls at a regular pitch", bool, p=0.5),
+        Param(
+            "door_spacing",
+            "pitch of the doors along each wall (two 1.1-1.4 m planning modules)",
+            low=2.2,
+            high=2.8,
+            gt=0,
+            unit="m",
+        ),
+        Param("door_width", "width of a door", low=0.85, high=1.0, gt=0, unit="m"),
+        Param("door_reflectivity", "remission of the door leaves", low=0.1, high=0.9, gt=0, le=1),
+        Param(
+            "door_depth",
+            "how far the door leaves are recessed into the wall (0: flush doors)",
+            default=0.0,
+            ge=0,
+            unit="m",
+        ),
+        Param(
+            "phase_left",
+            "position of the first left door, as a fraction of the pitch",
+            low=0.0,
+            high=1.0,
+            ge=0,
+            le=1,
+        ),
+        Param(
+            "phase_right",
+            "position of the first right door, as a fraction of the pitch",
+            low=0.0,
+            high=1.0,
+            ge=0,
+            le=1,
+        ),
+    ),
+)
 
 
 def _check_clear(family: str, p: dict, half_left: float, half_right: float) -> None:
     for name, half in (("width", half_left), ("width", half_right)):
         if half < ROBOT_CLEARANCE - 1e-9:
-            raise key_error(family, f"params.{name}", p[name],
-                            f"must keep the robot {ROBOT_CLEARANCE:g} m from the walls (offset "
-                            f"{p.get('offset', 0.0):g} m)")
+            raise key_error(
+                family,
+                f"params.{name}",
+                p[name],
+                f"must keep the robot {ROBOT_CLEARANCE:g} m from the walls (offset "
+                f"{p.get('offset', 0.0):g} m)",
+            )
 
 
 def corridor_walls(p: dict, x0: float, x1: float) -> list[Polyline]:
@@ -88,8 +126,12 @@ def corridor_walls(p: dict, x0: float, x1: float) -> list[Polyline]:
             walls.append(Polyline(line(x0, x1, side * half), p["reflectivity"], "wall"))
             continue
         if p["door_width"] >= p["door_spacing"]:
-            raise key_error("corridor", "params.door_width", p["door_width"],
-                            f"must be less than door_spacing ({p['door_spacing']:g} m)")
+            raise key_error(
+                "corridor",
+                "params.door_width",
+                p["door_width"],
+                f"must be less than door_spacing ({p['door_spacing']:g} m)",
+            )
         xs = np.arange(x0 + phase * p["door_spacing"], x1 - p["door_width"], p["door_spacing"])
         xs = xs[xs > x0]
         depth = half + p["door_depth"]
@@ -97,8 +139,11 @@ def corridor_walls(p: dict, x0: float, x1: float) -> list[Polyline]:
         for a in xs:
             b = a + p["door_width"]
             walls.append(Polyline(_mirror(line(start, a, half), side), p["reflectivity"], "wall"))
-            leaf = line(a, b, half) if p["door_depth"] == 0 else np.array(
-                [[a, half], [a, depth], [b, depth], [b, half]])
+            leaf = (
+                line(a, b, half)
+                if p["door_depth"] == 0
+                else np.array([[a, half], [a, depth], [b, depth], [b, half]])
+            )
             walls.append(Polyline(_mirror(leaf, side), p["door_reflectivity"], "wall"))
             start = b
         walls.append(Polyline(_mirror(line(start, x1, half), side), p["reflectivity"], "wall"))
@@ -117,19 +162,43 @@ def corridor(rng: np.random.Generator, **params) -> Scene:
 
 # ----------------------------------------------------------------------------------------------- office
 
-OFFICE = ParamSpec("office", (
-    FRAMES, SPEED,
-    Param("width", "wall-to-wall width of the corridor", low=1.8, high=3.0, gt=2 * ROBOT_CLEARANCE, unit="m"),
-    Param("reflectivity", "remission of the walls", low=0.3, high=0.9, gt=0, le=1),
-    Param("room_width", "mean width of a side room along the corridor (each room varies by +-30 %)",
-          low=3.0, high=6.0, gt=1.5, unit="m"),
-    Param("room_depth", "mean depth of a side room (each room varies by +-25 %)", low=3.0, high=6.0, gt=2.0,
-          unit="m"),
-    Param("door_width", "width of a doorway", low=0.8, high=1.2, gt=0, unit="m"),
-    Param("wall_gap", "mean plain corridor wall between two rooms (each gap drawn in [0.2, 2] x this)",
-          low=0.5, high=2.5, gt=0, unit="m"),
-    Param("furniture", "most furniture boxes (desks, cabinets) per room", int, low=1, high=3, ge=0, le=6),
-))
+OFFICE = ParamSpec(
+    "office",
+    (
+        FRAMES,
+        SPEED,
+        Param(
+            "width", "wall-to-wall width of the corridor", low=1.8, high=3.0, gt=2 * ROBOT_CLEARANCE, unit="m"
+        ),
+        Param("reflectivity", "remission of the walls", low=0.3, high=0.9, gt=0, le=1),
+        Param(
+            "room_width",
+            "mean width of a side room along the corridor (each room varies by +-30 %)",
+            low=3.0,
+            high=6.0,
+            gt=1.5,
+            unit="m",
+        ),
+        Param(
+            "room_depth",
+            "mean depth of a side room (each room varies by +-25 %)",
+            low=3.0,
+            high=6.0,
+            gt=2.0,
+            unit="m",
+        ),
+        Param("door_width", "width of a doorway", low=0.8, high=1.2, gt=0, unit="m"),
+        Param(
+            "wall_gap",
+            "mean plain corridor wall between two rooms (each gap drawn in [0.2, 2] x this)",
+            low=0.5,
+            high=2.5,
+            gt=0,
+            unit="m",
+        ),
+        Param("furniture", "most furniture boxes (desks, cabinets) per room", int, low=1, high=3, ge=0, le=6),
+    ),
+)
 
 
 def _rooms(rng: np.random.Generator, p: dict, x0: float, x1: float, half: float, side: float):
@@ -145,8 +214,13 @@ def _rooms(rng: np.random.Generator, p: dict, x0: float, x1: float, half: float,
         dw = min(p["door_width"], w - 0.6)
         da = x + rng.uniform(0.3, w - dw - 0.3)
         db = da + dw
-        rooms.append(Polyline(_mirror(np.array([[x, half], [x, half + d], [x + w, half + d], [x + w, half]]),
-                                      side), p["reflectivity"], "wall"))
+        rooms.append(
+            Polyline(
+                _mirror(np.array([[x, half], [x, half + d], [x + w, half + d], [x + w, half]]), side),
+                p["reflectivity"],
+                "wall",
+            )
+        )
         pieces.append(Polyline(_mirror(line(wall_from, da, half), side), p["reflectivity"], "wall"))
         wall_from = db
         placed = []
@@ -187,18 +261,40 @@ def office(rng: np.random.Generator, **params) -> Scene:
 
 # ------------------------------------------------------------------------------------------------- hall
 
-HALL = ParamSpec("hall", (
-    FRAMES, SPEED,
-    Param("width", "wall-to-wall width of the hall, across the route (the route runs on its centre line)",
-          low=40.0, high=120.0, gt=2 * ROBOT_CLEARANCE, unit="m"),
-    Param("length", "wall-to-wall length of the hall along the route (at least the route plus the width)",
-          low=40.0, high=120.0, gt=0, unit="m"),
-    Param("reflectivity", "remission of the walls", low=0.3, high=0.9, gt=0, le=1),
-    Param("pillars", "a square grid of pillars, the route between two rows", bool, p=0.3),
-    Param("pillar_spacing", "pitch of the pillar grid", low=8.0, high=16.0, gt=2 * ROBOT_CLEARANCE + 1.0,
-          unit="m"),
-    Param("pillar_size", "side of a square pillar", low=0.4, high=0.8, gt=0, le=1.0, unit="m"),
-))
+HALL = ParamSpec(
+    "hall",
+    (
+        FRAMES,
+        SPEED,
+        Param(
+            "width",
+            "wall-to-wall width of the hall, across the route (the route runs on its centre line)",
+            low=40.0,
+            high=120.0,
+            gt=2 * ROBOT_CLEARANCE,
+            unit="m",
+        ),
+        Param(
+            "length",
+            "wall-to-wall length of the hall along the route (at least the route plus the width)",
+            low=40.0,
+            high=120.0,
+            gt=0,
+            unit="m",
+        ),
+        Param("reflectivity", "remission of the walls", low=0.3, high=0.9, gt=0, le=1),
+        Param("pillars", "a square grid of pillars, the route between two rows", bool, p=0.3),
+        Param(
+            "pillar_spacing",
+            "pitch of the pillar grid",
+            low=8.0,
+            high=16.0,
+            gt=2 * ROBOT_CLEARANCE + 1.0,
+            unit="m",
+        ),
+        Param("pillar_size", "side of a square pillar", low=0.4, high=0.8, gt=0, le=1.0, unit="m"),
+    ),
+)
 
 
 def hall_extent(p: dict) -> tuple[float, float, float]:
@@ -221,8 +317,11 @@ def hall_reach(p: dict) -> float:
 def hall_layout(rng: np.random.Generator, p: dict, x0: float, x1: float) -> Parts:
     """A closed rectangular hall around the route, optionally with a square grid of pillars."""
     a, b, half = hall_extent(p)
-    static = [Polyline(np.array([[a, -half], [b, -half], [b, half], [a, half], [a, -half]]),
-                       p["reflectivity"], "wall")]
+    static = [
+        Polyline(
+            np.array([[a, -half], [b, -half], [b, half], [a, half], [a, -half]]), p["reflectivity"], "wall"
+        )
+    ]
     if p["pillars"]:
         s, size = p["pillar_spacing"], p["pillar_size"]
         ys = np.arange(s / 2.0, half - size, s)
@@ -239,20 +338,51 @@ def hall(rng: np.random.Generator, **params) -> Scene:
 
 # ------------------------------------------------------------------------------------- warehouse aisles
 
-WAREHOUSE = ParamSpec("warehouse-aisles", (
-    FRAMES, SPEED,
-    Param("aisle", "width of the aisle, upright face to upright face", low=1.6, high=3.5,
-          gt=2 * ROBOT_CLEARANCE, unit="m"),
-    Param("spacing", "pitch of the rack uprights along the aisle (the bay width)", low=1.2, high=3.6, gt=0.3,
-          unit="m"),
-    Param("upright_size", "side of a square rack upright profile", low=0.08, high=0.12, gt=0, le=0.3,
-          unit="m"),
-    Param("rack_depth", "depth of a rack, upright face to back panel", low=0.8, high=1.2, gt=0.3, unit="m"),
-    Param("phase", "offset of the right row's uprights from the left row's, as a fraction of the pitch",
-          low=0.0, high=1.0, ge=0, le=1),
-    Param("reflectivity", "remission of the uprights (painted steel)", low=0.3, high=0.9, gt=0, le=1),
-    Param("panel_reflectivity", "remission of the back panels", low=0.2, high=0.8, gt=0, le=1),
-))
+WAREHOUSE = ParamSpec(
+    "warehouse-aisles",
+    (
+        FRAMES,
+        SPEED,
+        Param(
+            "aisle",
+            "width of the aisle, upright face to upright face",
+            low=1.6,
+            high=3.5,
+            gt=2 * ROBOT_CLEARANCE,
+            unit="m",
+        ),
+        Param(
+            "spacing",
+            "pitch of the rack uprights along the aisle (the bay width)",
+            low=1.2,
+            high=3.6,
+            gt=0.3,
+            unit="m",
+        ),
+        Param(
+            "upright_size",
+            "side of a square rack upright profile",
+            low=0.08,
+            high=0.12,
+            gt=0,
+            le=0.3,
+            unit="m",
+        ),
+        Param(
+            "rack_depth", "depth of a rack, upright face to back panel", low=0.8, high=1.2, gt=0.3, unit="m"
+        ),
+        Param(
+            "phase",
+            "offset of the right row's uprights from the left row's, as a fraction of the pitch",
+            low=0.0,
+            high=1.0,
+            ge=0,
+            le=1,
+        ),
+        Param("reflectivity", "remission of the uprights (painted steel)", low=0.3, high=0.9, gt=0, le=1),
+        Param("panel_reflectivity", "remission of the back panels", low=0.2, high=0.8, gt=0, le=1),
+    ),
+)
 
 
 def warehouse_layout(rng: np.random.Generator, p: dict, x0: float, x1: float) -> Parts:

@@ -7,19 +7,29 @@ import numpy as np
 from ..model import Circle, Polyline, Scene
 from ._base import FRAMES, SPEED, Param, ParamSpec, Parts, line, straight_scene
 
-POLES = ParamSpec("repetitive-poles", (
-    FRAMES, SPEED,
-    Param("spacing", "distance between consecutive poles", low=1.0, high=25.0, log=True, gt=0, unit="m"),
-    Param("pole_radius", "radius of every pole", low=0.05, high=0.25, gt=0, unit="m"),
-    Param("offset", "distance from the route to the row of poles", low=2.5, high=8.0, gt=0, unit="m"),
-    Param("side", "side of the road of the row", str, choices=("left", "right")),
-    Param("rows", "1: one row; 2: a second, identical row on the other side", int, low=1, high=2, ge=1, le=2),
-    Param("offset2", "distance from the route to the second row", low=2.5, high=8.0, gt=0, unit="m"),
-    Param("reflectivity", "remission of every pole", low=0.3, high=0.9, gt=0, le=1),
-    Param("roadside", "a featureless straight roadside opposite a single row", bool, p=0.5),
-    Param("roadside_offset", "distance from the route to that roadside", low=4.0, high=15.0, gt=0, unit="m"),
-    Param("phase", "position of the first pole, as a fraction of the spacing", low=0.0, high=1.0, ge=0, le=1),
-))
+POLES = ParamSpec(
+    "repetitive-poles",
+    (
+        FRAMES,
+        SPEED,
+        Param("spacing", "distance between consecutive poles", low=1.0, high=25.0, log=True, gt=0, unit="m"),
+        Param("pole_radius", "radius of every pole", low=0.05, high=0.25, gt=0, unit="m"),
+        Param("offset", "distance from the route to the row of poles", low=2.5, high=8.0, gt=0, unit="m"),
+        Param("side", "side of the road of the row", str, choices=("left", "right")),
+        Param(
+            "rows", "1: one row; 2: a second, identical row on the other side", int, low=1, high=2, ge=1, le=2
+        ),
+        Param("offset2", "distance from the route to the second row", low=2.5, high=8.0, gt=0, unit="m"),
+        Param("reflectivity", "remission of every pole", low=0.3, high=0.9, gt=0, le=1),
+        Param("roadside", "a featureless straight roadside opposite a single row", bool, p=0.5),
+        Param(
+            "roadside_offset", "distance from the route to that roadside", low=4.0, high=15.0, gt=0, unit="m"
+        ),
+        Param(
+            "phase", "position of the first pole, as a fraction of the spacing", low=0.0, high=1.0, ge=0, le=1
+        ),
+    ),
+)
 
 
 def poles_layout(rng: np.random.Generator, p: dict, x0: float, x1: float) -> Parts:

@@ -32,16 +32,25 @@ def _sign(side: str) -> float:
 
 # --------------------------------------------------------------------------------------------- roadside
 
-ROADSIDE = ParamSpec("roadside", (
-    FRAMES, SPEED, _SIDE,
-    Param("offset", "distance from the route to the roadside", low=3.0, high=12.0, gt=0, unit="m"),
-    Param("reflectivity", "remission of the roadside", low=0.1, high=0.9, gt=0, le=1),
-    Param("kind", "what the roadside is", str, choices=("wall", "guardrail", "curb")),
-    Param("boulder", "add salient boulders on the other side (Fig. 1a)", bool, default=False),
-    Param("boulder_spacing", "distance between boulders along the road", low=30.0, high=80.0, gt=0, unit="m"),
-    Param("boulder_offset", "distance from the route to the boulders", low=3.0, high=10.0, gt=0, unit="m"),
-    Param("boulder_size", "boulder radius", low=0.6, high=2.0, gt=0, unit="m"),
-))
+ROADSIDE = ParamSpec(
+    "roadside",
+    (
+        FRAMES,
+        SPEED,
+        _SIDE,
+        Param("offset", "distance from the route to the roadside", low=3.0, high=12.0, gt=0, unit="m"),
+        Param("reflectivity", "remission of the roadside", low=0.1, high=0.9, gt=0, le=1),
+        Param("kind", "what the roadside is", str, choices=("wall", "guardrail", "curb")),
+        Param("boulder", "add salient boulders on the other side (Fig. 1a)", bool, default=False),
+        Param(
+            "boulder_spacing", "distance between boulders along the road", low=30.0, high=80.0, gt=0, unit="m"
+        ),
+        Param(
+            "boulder_offset", "distance from the route to the boulders", low=3.0, high=10.0, gt=0, unit="m"
+        ),
+        Param("boulder_size", "boulder radius", low=0.6, high=2.0, gt=0, unit="m"),
+    ),
+)
 
 
 def roadside_layout(rng: np.random.Generator, p: dict, x0: float, x1: float) -> Parts:
@@ -65,20 +74,42 @@ def roadside(rng: np.random.Generator, **params) -> Scene:
 
 # --------------------------------------------------------------------------------- converging roadsides
 
-CONVERGING = ParamSpec("converging-roadsides", (
-    FRAMES, SPEED,
-    Param("straight_side", "side of the straight roadside", str, choices=("left", "right")),
-    Param("near_offset", "distance from the route to the straight roadside", low=3.0, high=8.0, gt=0,
-          unit="m"),
-    Param("angle", "angle between the two roadsides", low=4.0, high=20.0, gt=0, le=60, unit="deg"),
-    Param("min_gap", "least distance from the route to the slanted roadside", low=4.0, high=10.0, gt=0,
-          unit="m"),
-    Param("gap_range", "how far the slanted roadside moves away before it turns back", low=15.0, high=35.0,
-          gt=0, unit="m"),
-    Param("phase", "where along its zig-zag the slanted roadside starts", low=0.0, high=1.0, ge=0, le=1),
-    Param("reflectivity", "remission of the roadsides", low=0.1, high=0.9, gt=0, le=1),
-    Param("kind", "what the roadsides are", str, choices=("wall", "guardrail", "curb")),
-))
+CONVERGING = ParamSpec(
+    "converging-roadsides",
+    (
+        FRAMES,
+        SPEED,
+        Param("straight_side", "side of the straight roadside", str, choices=("left", "right")),
+        Param(
+            "near_offset",
+            "distance from the route to the straight roadside",
+            low=3.0,
+            high=8.0,
+            gt=0,
+            unit="m",
+        ),
+        Param("angle", "angle between the two roadsides", low=4.0, high=20.0, gt=0, le=60, unit="deg"),
+        Param(
+            "min_gap",
+            "least distance from the route to the slanted roadside",
+            low=4.0,
+            high=10.0,
+            gt=0,
+            unit="m",
+        ),
+        Param(
+            "gap_range",
+            "how far the slanted roadside moves away before it turns back",
+            low=15.0,
+            high=35.0,
+            gt=0,
+            unit="m",
+        ),
+        Param("phase", "where along its zig-zag the slanted roadside starts", low=0.0, high=1.0, ge=0, le=1),
+        Param("reflectivity", "remission of the roadsides", low=0.1, high=0.9, gt=0, le=1),
+        Param("kind", "what the roadsides are", str, choices=("wall", "guardrail", "curb")),
+    ),
+)
 
 
 def converging_layout(rng: np.random.Generator, p: dict, x0: float, x1: float) -> Parts:
@@ -98,10 +129,12 @@ def converging_layout(rng: np.random.Generator, p: dict, x0: float, x1: float) -
     xk = np.concatenate([[x0], xs[keep], [x1]])
     gk = np.interp(xk, xs, gaps)
     slanted = np.column_stack([xk, -near * gk])
-    return Parts([
-        Polyline(line(x0, x1, near * p["near_offset"]), p["reflectivity"], p["kind"]),
-        Polyline(slanted, p["reflectivity"], p["kind"]),
-    ])
+    return Parts(
+        [
+            Polyline(line(x0, x1, near * p["near_offset"]), p["reflectivity"], p["kind"]),
+            Polyline(slanted, p["reflectivity"], p["kind"]),
+        ]
+    )
 
 
 def converging_roadsides(rng: np.random.Generator, **params) -> Scene:
@@ -111,22 +144,28 @@ def converging_roadsides(rng: np.random.Generator, **params) -> Scene:
 
 # --------------------------------------------------------------------------------------- parallel walls
 
-PARALLEL = ParamSpec("parallel-walls", (
-    FRAMES, SPEED,
-    Param("left", "distance from the route to the left wall", low=3.0, high=15.0, gt=0, unit="m"),
-    Param("right", "distance from the route to the right wall", low=3.0, high=15.0, gt=0, unit="m"),
-    Param("left_reflectivity", "remission of the left wall", low=0.1, high=0.9, gt=0, le=1),
-    Param("right_reflectivity", "remission of the right wall", low=0.1, high=0.9, gt=0, le=1),
-    Param("kind", "what the walls are", str, choices=("wall", "guardrail", "curb")),
-))
+PARALLEL = ParamSpec(
+    "parallel-walls",
+    (
+        FRAMES,
+        SPEED,
+        Param("left", "distance from the route to the left wall", low=3.0, high=15.0, gt=0, unit="m"),
+        Param("right", "distance from the route to the right wall", low=3.0, high=15.0, gt=0, unit="m"),
+        Param("left_reflectivity", "remission of the left wall", low=0.1, high=0.9, gt=0, le=1),
+        Param("right_reflectivity", "remission of the right wall", low=0.1, high=0.9, gt=0, le=1),
+        Param("kind", "what the walls are", str, choices=("wall", "guardrail", "curb")),
+    ),
+)
 
 
 def parallel_layout(rng: np.random.Generator, p: dict, x0: float, x1: float) -> Parts:
     """Two straight parallel walls along [x0, x1]."""
-    return Parts([
-        Polyline(line(x0, x1, p["left"]), p["left_reflectivity"], p["kind"]),
-        Polyline(line(x0, x1, -p["right"]), p["right_reflectivity"], p["kind"]),
-    ])
+    return Parts(
+        [
+            Polyline(line(x0, x1, p["left"]), p["left_reflectivity"], p["kind"]),
+            Polyline(line(x0, x1, -p["right"]), p["right_reflectivity"], p["kind"]),
+        ]
+    )
 
 
 def parallel_walls(rng: np.random.Generator, **params) -> Scene:
@@ -136,20 +175,26 @@ def parallel_walls(rng: np.random.Generator, **params) -> Scene:
 
 # ---------------------------------------------------------------------------------------------- tunnel
 
-TUNNEL = ParamSpec("tunnel", (
-    FRAMES, SPEED,
-    Param("left", "distance from the route to the left wall", low=2.5, high=5.0, gt=0, unit="m"),
-    Param("right", "distance from the route to the right wall", low=2.5, high=5.0, gt=0, unit="m"),
-    Param("reflectivity", "remission of the walls", low=0.3, high=0.9, gt=0, le=1),
-))
+TUNNEL = ParamSpec(
+    "tunnel",
+    (
+        FRAMES,
+        SPEED,
+        Param("left", "distance from the route to the left wall", low=2.5, high=5.0, gt=0, unit="m"),
+        Param("right", "distance from the route to the right wall", low=2.5, high=5.0, gt=0, unit="m"),
+        Param("reflectivity", "remission of the walls", low=0.3, high=0.9, gt=0, le=1),
+    ),
+)
 
 
 def tunnel_layout(rng: np.random.Generator, p: dict, x0: float, x1: float) -> Parts:
     """Two close concrete walls along [x0, x1], without openings."""
-    return Parts([
-        Polyline(line(x0, x1, p["left"]), p["reflectivity"], "wall"),
-        Polyline(line(x0, x1, -p["right"]), p["reflectivity"], "wall"),
-    ])
+    return Parts(
+        [
+            Polyline(line(x0, x1, p["left"]), p["reflectivity"], "wall"),
+            Polyline(line(x0, x1, -p["right"]), p["reflectivity"], "wall"),
+        ]
+    )
 
 
 def tunnel(rng: np.random.Generator, **params) -> Scene:

@@ -105,8 +105,9 @@ def lane_speeds(rng: np.random.Generator, lanes: Lanes, speed: float) -> np.ndar
     return v
 
 
-def populate(rng: np.random.Generator, traffic: Traffic, speed: float, t_span: tuple[float, float],
-             s_ego0: float = 0.0) -> Cars:
+def populate(
+    rng: np.random.Generator, traffic: Traffic, speed: float, t_span: tuple[float, float], s_ego0: float = 0.0
+) -> Cars:
     """Draw every car that comes within :data:`REACH` of the vehicle during ``t_span`` (seconds).
 
     The vehicle is at road position ``s_ego0 + speed * t``. Cars are a Poisson stream along each lane (a
@@ -154,8 +155,17 @@ def standalone_boxes(rng: np.random.Generator, traffic: Traffic, speed: float, d
     boxes = []
     for i in range(len(cars)):
         forward = cars.v[i] >= 0
-        boxes.append(_box(cars.length[i], cars.width[i], (cars.s0[i], cars.d[i], 0.0 if forward else math.pi),
-                          (cars.v[i], 0.0), 0.0, cars.reflectivity[i], cars.truck[i]))
+        boxes.append(
+            _box(
+                cars.length[i],
+                cars.width[i],
+                (cars.s0[i], cars.d[i], 0.0 if forward else math.pi),
+                (cars.v[i], 0.0),
+                0.0,
+                cars.reflectivity[i],
+                cars.truck[i],
+            )
+        )
     return boxes
 
 
@@ -192,8 +202,9 @@ def section_boxes(cars: Cars, sections, speed: float, t_max: float) -> list[Box]
     return boxes
 
 
-def _section_boxes(cars: Cars, i: np.ndarray, frame, s_start: float, scale: float, t_lo: np.ndarray,
-                   t_hi: np.ndarray) -> list[Box]:
+def _section_boxes(
+    cars: Cars, i: np.ndarray, frame, s_start: float, scale: float, t_lo: np.ndarray, t_hi: np.ndarray
+) -> list[Box]:
     """Boxes of cars ``i`` on ``frame`` during [t_lo, t_hi], their poses referred back to t = 0.
 
     ``scale`` turns route arc length (the chords of the waypoints) into the section's true arc length, so
@@ -215,28 +226,50 @@ def _section_boxes(cars: Cars, i: np.ndarray, frame, s_start: float, scale: floa
     pose = np.column_stack([xy[:, 0] + dx, xy[:, 1] + dy, yaw + w * t])
     vel = np.column_stack([cs * vx - sn * vy, sn * vx + cs * vy])
     return [
-        _box(cars.length[j], cars.width[j], pose[n], vel[n], float(w[n]), cars.reflectivity[j], cars.truck[j],
-             (float(t_lo[n]), float(t_hi[n])))
+        _box(
+            cars.length[j],
+            cars.width[j],
+            pose[n],
+            vel[n],
+            float(w[n]),
+            cars.reflectivity[j],
+            cars.truck[j],
+            (float(t_lo[n]), float(t_hi[n])),
+        )
         for n, j in enumerate(i)
     ]
 
 
 # ------------------------------------------------------------------------------------- mobile-objects
 
-MOBILE = ParamSpec("mobile-objects", (
-    FRAMES, SPEED,
-    Param("lanes", "lanes in the vehicle's direction", int, low=2, high=4, ge=1, le=8),
-    Param("oncoming", "lanes of the oncoming carriageway", int, low=0, high=4, ge=0, le=8),
-    Param("lane_width", "width of a lane", low=3.2, high=3.8, gt=2.5, unit="m"),
-    Param("median", "gap between the carriageways", low=0.5, high=8.0, ge=0, unit="m"),
-    Param("traffic", "traffic density", low=15.0, high=60.0, gt=0, le=200, unit="vehicles/km/lane"),
-    Param("truck_fraction", "share of trucks", low=0.0, high=0.3, ge=0, le=1),
-    Param("static_in_range", "guardrails along the carriageways (else open land: nothing static)", bool,
-          default=False),
-    Param("guardrail_offset", "guardrail distance beyond the outer lane edges", low=0.5, high=3.0, gt=0,
-          unit="m"),
-    Param("ego_lane", "the vehicle's lane, 0 = rightmost", int, default=None, ge=0),
-))
+MOBILE = ParamSpec(
+    "mobile-objects",
+    (
+        FRAMES,
+        SPEED,
+        Param("lanes", "lanes in the vehicle's direction", int, low=2, high=4, ge=1, le=8),
+        Param("oncoming", "lanes of the oncoming carriageway", int, low=0, high=4, ge=0, le=8),
+        Param("lane_width", "width of a lane", low=3.2, high=3.8, gt=2.5, unit="m"),
+        Param("median", "gap between the carriageways", low=0.5, high=8.0, ge=0, unit="m"),
+        Param("traffic", "traffic density", low=15.0, high=60.0, gt=0, le=200, unit="vehicles/km/lane"),
+        Param("truck_fraction", "share of trucks", low=0.0, high=0.3, ge=0, le=1),
+        Param(
+            "static_in_range",
+            "guardrails along the carriageways (else open land: nothing static)",
+            bool,
+            default=False,
+        ),
+        Param(
+            "guardrail_offset",
+            "guardrail distance beyond the outer lane edges",
+            low=0.5,
+            high=3.0,
+            gt=0,
+            unit="m",
+        ),
+        Param("ego_lane", "the vehicle's lane, 0 = rightmost", int, default=None, ge=0),
+    ),
+)
 
 
 def _lanes(rng: np.random.Generator, p: dict) -> Lanes:
@@ -261,4 +294,3 @@ def mobile_layout(rng: np.random.Generator, p: dict, x0: float, x1: float) -> Pa
 def mobile_objects(rng: np.random.Generator, **params) -> Scene:
     """Dense traffic on an open highway (Fig. 1d): most returns are from moving cars and trucks."""
     return straight_scene("mobile-objects", MOBILE, mobile_layout, rng, params)
-

@@ -13,22 +13,39 @@ import numpy as np
 from ..model import Circle, Disc, Polygon, Scene
 from ._base import CLEARANCE, FRAMES, SPEED, Param, ParamSpec, Parts, rectangle, straight_scene
 
-URBAN = ParamSpec("urban", (
-    FRAMES, SPEED,
-    Param("street_width", "facade to facade width of the main street", low=14.0, high=24.0, gt=2 * CLEARANCE,
-          unit="m"),
-    Param("sidewalk", "sidewalk width", low=2.0, high=3.5, ge=0, unit="m"),
-    Param("block_length", "mean length of a block along the street", low=40.0, high=100.0, gt=5, unit="m"),
-    Param("block_depth", "mean depth of a block", low=25.0, high=60.0, gt=5, unit="m"),
-    Param("cross_width", "mean width of the cross streets", low=10.0, high=18.0, gt=0, unit="m"),
-    Param("rows", "rows of blocks on each side", int, low=1, high=3, ge=1, le=6),
-    Param("blocks", "blocks along the street, per side and row (auto: enough to fill the view)", int,
-          default=None, ge=1),
-    Param("carpark_fraction", "share of blocks that are car parks", low=0.0, high=0.35, ge=0, le=1),
-    Param("parked_fraction", "share of kerb slots with a parked car", low=0.2, high=0.9, ge=0, le=1),
-    Param("tree_spacing", "distance between street trees", low=8.0, high=20.0, gt=0, unit="m"),
-    Param("pedestrians", "pedestrians walking on the sidewalks, per 100 m of street", default=0.0, ge=0),
-))
+URBAN = ParamSpec(
+    "urban",
+    (
+        FRAMES,
+        SPEED,
+        Param(
+            "street_width",
+            "facade to facade width of the main street",
+            low=14.0,
+            high=24.0,
+            gt=2 * CLEARANCE,
+            unit="m",
+        ),
+        Param("sidewalk", "sidewalk width", low=2.0, high=3.5, ge=0, unit="m"),
+        Param(
+            "block_length", "mean length of a block along the street", low=40.0, high=100.0, gt=5, unit="m"
+        ),
+        Param("block_depth", "mean depth of a block", low=25.0, high=60.0, gt=5, unit="m"),
+        Param("cross_width", "mean width of the cross streets", low=10.0, high=18.0, gt=0, unit="m"),
+        Param("rows", "rows of blocks on each side", int, low=1, high=3, ge=1, le=6),
+        Param(
+            "blocks",
+            "blocks along the street, per side and row (auto: enough to fill the view)",
+            int,
+            default=None,
+            ge=1,
+        ),
+        Param("carpark_fraction", "share of blocks that are car parks", low=0.0, high=0.35, ge=0, le=1),
+        Param("parked_fraction", "share of kerb slots with a parked car", low=0.2, high=0.9, ge=0, le=1),
+        Param("tree_spacing", "distance between street trees", low=8.0, high=20.0, gt=0, unit="m"),
+        Param("pedestrians", "pedestrians walking on the sidewalks, per 100 m of street", default=0.0, ge=0),
+    ),
+)
 
 _CAR = (4.5, 1.9)
 _SLOT = 6.0  # kerb parking slot length
@@ -66,8 +83,9 @@ def _building(rng: np.random.Generator, xa: float, xb: float, ya: float, yb: flo
     if nb - na < 1.0:
         nb = na + 1.0
     depth = min(h * 0.4, rng.uniform(1.0, 4.0))
-    return np.array([[xa, ya], [na, ya], [na, ya + depth], [nb, ya + depth], [nb, ya], [xb, ya], [xb, yb],
-                     [xa, yb]])
+    return np.array(
+        [[xa, ya], [na, ya], [na, ya + depth], [nb, ya + depth], [nb, ya], [xb, ya], [xb, yb], [xa, yb]]
+    )
 
 
 def _carpark(rng: np.random.Generator, xa: float, xb: float, ya: float, yb: float) -> list:
@@ -109,8 +127,13 @@ def urban_layout(rng: np.random.Generator, p: dict, x0: float, x1: float) -> Par
                         setback = rng.uniform(0.0, 3.0) if rng.random() < 0.5 else 0.0
                         back = near + depth * rng.uniform(0.5, 1.0)
                         if b - a > 3.0 and back - near - setback > 3.0:
-                            parts.append(Polygon(_building(rng, a, b, near + setback, back),
-                                                 rng.uniform(0.2, 0.9), "building"))
+                            parts.append(
+                                Polygon(
+                                    _building(rng, a, b, near + setback, back),
+                                    rng.uniform(0.2, 0.9),
+                                    "building",
+                                )
+                            )
                 for obj in parts:  # mirror to the right side
                     if side < 0:
                         obj = _mirror(obj)
@@ -131,8 +154,9 @@ def _kerbside(rng: np.random.Generator, p: dict, xa: float, xb: float, kerb: flo
     if car_y - _CAR[1] / 2.0 >= CLEARANCE:
         for x in np.arange(xa + _SLOT / 2.0, xb - _SLOT / 2.0, _SLOT):
             if rng.random() < p["parked_fraction"]:
-                corners = rectangle(x + rng.uniform(-0.5, 0.5), side * car_y, _CAR[0], _CAR[1],
-                                    rng.uniform(-0.03, 0.03))
+                corners = rectangle(
+                    x + rng.uniform(-0.5, 0.5), side * car_y, _CAR[0], _CAR[1], rng.uniform(-0.03, 0.03)
+                )
                 out.append(Polygon(corners, rng.uniform(0.2, 0.9), "parked-car"))
     return out
 
@@ -153,8 +177,10 @@ def _pedestrians(rng: np.random.Generator, p: dict, x0: float, x1: float) -> lis
     side = rng.choice([-1.0, 1.0], n)
     y = side * rng.uniform(kerb + 0.4, half - 0.4, n)
     vx = rng.choice([-1.0, 1.0], n) * rng.uniform(0.8, 1.6, n)
-    return [Disc(0.3, (x, yy), (v, 0.0), 0.4, "pedestrian")
-            for x, yy, v in zip(rng.uniform(x0, x1, n), y, vx, strict=True)]
+    return [
+        Disc(0.3, (x, yy), (v, 0.0), 0.4, "pedestrian")
+        for x, yy, v in zip(rng.uniform(x0, x1, n), y, vx, strict=True)
+    ]
 
 
 def urban(rng: np.random.Generator, **params) -> Scene:

@@ -11,24 +11,29 @@ import numpy as np
 from ..model import Scene, Volume
 from ._base import FRAMES, SPEED, Param, ParamSpec, Parts, star_polygon, straight_scene
 
-VEGETATION = ParamSpec("vegetation", (
-    FRAMES, SPEED,
-    Param("hedge_offset", "distance from the route to the hedges", low=2.5, high=6.0, gt=0, unit="m"),
-    Param("hedge_depth", "thickness of a hedge", low=1.0, high=3.0, gt=0, unit="m"),
-    Param("hedge_length", "mean length of a hedge", low=20.0, high=80.0, gt=0, unit="m"),
-    Param("hedge_gap", "mean gap between hedges", low=0.0, high=8.0, ge=0, unit="m"),
-    Param("density", "extinction rate of hedges and bushes", low=1.5, high=6.0, gt=0, unit="1/m"),
-    Param("bushes", "bushes behind the hedges, per 100 m of road and side", low=0.0, high=6.0, ge=0),
-    Param("bush_radius", "mean radius of a bush", low=0.5, high=2.5, gt=0, unit="m"),
-    Param("reflectivity", "remission of the leaves", low=0.15, high=0.5, gt=0, le=1),
-    Param("dust", "dust clouds over the road (a dusty road)", bool, p=0.5),
-    Param("dust_density", "extinction rate of the dust", low=0.05, high=0.4, gt=0, unit="1/m"),
-    Param("dust_length", "mean length of a dust cloud", low=15.0, high=60.0, gt=0, unit="m"),
-))
+VEGETATION = ParamSpec(
+    "vegetation",
+    (
+        FRAMES,
+        SPEED,
+        Param("hedge_offset", "distance from the route to the hedges", low=2.5, high=6.0, gt=0, unit="m"),
+        Param("hedge_depth", "thickness of a hedge", low=1.0, high=3.0, gt=0, unit="m"),
+        Param("hedge_length", "mean length of a hedge", low=20.0, high=80.0, gt=0, unit="m"),
+        Param("hedge_gap", "mean gap between hedges", low=0.0, high=8.0, ge=0, unit="m"),
+        Param("density", "extinction rate of hedges and bushes", low=1.5, high=6.0, gt=0, unit="1/m"),
+        Param("bushes", "bushes behind the hedges, per 100 m of road and side", low=0.0, high=6.0, ge=0),
+        Param("bush_radius", "mean radius of a bush", low=0.5, high=2.5, gt=0, unit="m"),
+        Param("reflectivity", "remission of the leaves", low=0.15, high=0.5, gt=0, le=1),
+        Param("dust", "dust clouds over the road (a dusty road)", bool, p=0.5),
+        Param("dust_density", "extinction rate of the dust", low=0.05, high=0.4, gt=0, unit="1/m"),
+        Param("dust_length", "mean length of a dust cloud", low=15.0, high=60.0, gt=0, unit="m"),
+    ),
+)
 
 
-def _strip(rng: np.random.Generator, xa: float, xb: float, y_in: float, depth: float, side: float,
-           wiggle: float) -> np.ndarray:
+def _strip(
+    rng: np.random.Generator, xa: float, xb: float, y_in: float, depth: float, side: float, wiggle: float
+) -> np.ndarray:
     """A hedge-like band from xa to xb, inner edge near ``y_in`` (> 0), ``depth`` thick, mirrored by side."""
     n = max(2, int((xb - xa) / 4.0) + 1)
     xs = np.linspace(xa, xb, n)

@@ -293,12 +293,12 @@ def test_derived_transfer_columns_are_shares_of_the_scan_and_degeneracy_per_retu
     from detector.learn.data import DERIVED_COLUMNS, TRANSFER_COLUMNS, derived_columns, expand_columns
 
     d = np.zeros((2, 20))
-    d[0, 2], d[0, 3], d[0, 5], d[0, 19] = 50.0, 5.0, 45.0, 10.0   # d3 = 50 points: d4, d6, d20
-    phys = np.array([[-2.0, -3.0, 4.0], [3.0, 3.0, -12.0]])          # log10 of the factors
+    d[0, 2], d[0, 3], d[0, 5], d[0, 19] = 50.0, 5.0, 45.0, 10.0  # d3 = 50 points: d4, d6, d20
+    phys = np.array([[-2.0, -3.0, 4.0], [3.0, 3.0, -12.0]])  # log10 of the factors
     out = derived_columns(d, phys)
     assert out.shape == (2, len(DERIVED_COLUMNS))
     np.testing.assert_allclose(out[0, :9], [0.1, 0.9, 0, 0, 0, 0, 0, 0, 0.2])
-    np.testing.assert_allclose(out[:, 9], [4.0 - np.log10(50.0), -12.0])   # an empty scan: d3 counts as 1
+    np.testing.assert_allclose(out[:, 9], [4.0 - np.log10(50.0), -12.0])  # an empty scan: d3 counts as 1
     assert expand_columns("transfer") == list(TRANSFER_COLUMNS)
     assert expand_columns(" d1, d5") == ["d1", "d5"]
     # no column of the transfer set counts the points of one sensor
@@ -314,8 +314,17 @@ def test_transfer_columns_train_predict_and_evaluate_round_trip(tiny_dataset, tm
     k = full.columns.index("d8/d3")
     np.testing.assert_allclose(full.X[:, k], full.X[:, 7] / np.maximum(full.X[:, 2], 1))
     model = tmp_path / "t.skops"
-    argv = ["train", f"{tiny_dataset}:train", "--method", "forest", "--columns", "transfer", "--out",
-            str(model), "--quiet"]
+    argv = [
+        "train",
+        f"{tiny_dataset}:train",
+        "--method",
+        "forest",
+        "--columns",
+        "transfer",
+        "--out",
+        str(model),
+        "--quiet",
+    ]
     assert main(argv) == 0
     m = load_model(model)
     assert m.columns == TRANSFER_COLUMNS
@@ -326,9 +335,26 @@ def test_transfer_columns_train_predict_and_evaluate_round_trip(tiny_dataset, tm
     np.testing.assert_array_equal(decisions, m.predict(ls.X))
     # evaluate: the learners read the transfer columns, the rules their 20 and the baselines their own
     rep = tmp_path / "rep"
-    assert main(["evaluate", "--train", f"{tiny_dataset}:train", "--test", f"{tiny_dataset}:test", "--out",
-                 str(rep), "--methods", "rules,forest", "--baselines", "--columns", "transfer",
-                 "--quiet"]) == 0
+    assert (
+        main(
+            [
+                "evaluate",
+                "--train",
+                f"{tiny_dataset}:train",
+                "--test",
+                f"{tiny_dataset}:test",
+                "--out",
+                str(rep),
+                "--methods",
+                "rules,forest",
+                "--baselines",
+                "--columns",
+                "transfer",
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     rows = list(csv.DictReader(open(rep / "roc_auc.csv")))
     assert {r["method"] for r in rows} == {"rules", "forest", "observability", "degeneracy"}
 
@@ -344,4 +370,4 @@ def test_transfer_reg_columns_read_the_registration_of_each_frame_onto_the_previ
         scans = [xy for _, b in ds.iter_scans(batch=64) for xy in b]
         odom, seq = np.asarray(ds.frames["odom"]), np.asarray(ds.frames["sequence"])
     want = registration_descriptors(scans, odom, seq)
-    np.testing.assert_array_equal(ls.X[:, -len(REGISTRATION_NAMES):], want)
+    np.testing.assert_array_equal(ls.X[:, -len(REGISTRATION_NAMES) :], want)

@@ -39,7 +39,7 @@ def test_every_kind_and_class_colour_is_far_from_every_other():
     colors.update({f"class {n}": c for n, c in zip(CLASS_NAMES, CLASS_COLORS, strict=True)})
     names = list(colors)
     for i, a in enumerate(names):
-        for b in names[i + 1:]:
+        for b in names[i + 1 :]:
             d = np.linalg.norm(lab(colors[a]) - lab(colors[b]))
             assert d >= MIN_DELTA_E, f"{a} ({colors[a]}) and {b} ({colors[b]}) are {d:.1f} apart"
 
@@ -74,7 +74,7 @@ def test_render_detector_legend_entries_are_distinguishable(family, tmp_path, mo
         assert any(t.startswith("pole") for t in legend) and "circle-arc" in legend
     names = list(entries)
     for i, a in enumerate(names):
-        for b in names[i + 1:]:
+        for b in names[i + 1 :]:
             (ka, ca, ma), (kb, cb, mb) = entries[a], entries[b]
             far = np.linalg.norm(lab(ca) - lab(cb)) >= MIN_DELTA_E
             assert far or ka != kb or ma != mb, f"legend entries {a!r} and {b!r} look the same"

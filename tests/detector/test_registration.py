@@ -19,8 +19,12 @@ def _corridor():
 
 def _room():
     xs, ys = np.linspace(-4.0, 4.0, 300), np.linspace(-3.0, 3.0, 200)
-    return np.r_[np.c_[xs, np.full_like(xs, 3.0)], np.c_[xs, np.full_like(xs, -3.0)],
-                 np.c_[np.full_like(ys, 4.0), ys], np.c_[np.full_like(ys, -4.0), ys]]
+    return np.r_[
+        np.c_[xs, np.full_like(xs, 3.0)],
+        np.c_[xs, np.full_like(xs, -3.0)],
+        np.c_[np.full_like(ys, 4.0), ys],
+        np.c_[np.full_like(ys, -4.0), ys],
+    ]
 
 
 def _pair(world, step=0.3, seed=0):
@@ -31,8 +35,8 @@ def _pair(world, step=0.3, seed=0):
 
 def test_the_solutions_spread_along_a_corridor_and_agree_in_a_room():
     corridor, room = _pair(_corridor()), _pair(_room())
-    assert 10 ** corridor[1, SPREAD] > 0.1   # a 0.3 m perturbation along the walls is not undone
-    assert 10 ** room[1, SPREAD] < 0.05      # the end walls pull every start to the same pose
+    assert 10 ** corridor[1, SPREAD] > 0.1  # a 0.3 m perturbation along the walls is not undone
+    assert 10 ** room[1, SPREAD] < 0.05  # the end walls pull every start to the same pose
     assert corridor[1, INLIERS] > 0.9 and room[1, INLIERS] > 0.9
 
 
@@ -49,6 +53,6 @@ def test_the_first_frame_of_a_sequence_registers_onto_itself():
 def test_too_few_points_are_fully_degenerate_and_bad_odometry_is_refused():
     d = registration_descriptors([np.zeros((2, 2)), _room()], np.zeros((2, 3)))
     np.testing.assert_array_equal(d[0], DEGENERATE)
-    np.testing.assert_array_equal(d[1], DEGENERATE)   # its previous scan had nothing to register onto
+    np.testing.assert_array_equal(d[1], DEGENERATE)  # its previous scan had nothing to register onto
     with pytest.raises(ValueError, match="odometry"):
         registration_descriptors([_room()], np.zeros((2, 3)))

@@ -16,10 +16,20 @@ SPEC = {
     "name": "aslog",
     "seed": 12,
     "sequences": [
-        {"scene": "corridor", "frames": 6, "name": "corridor", "sensor": {"profile": "sick-lms", "rate": 1.5},
-         "platform": "indoor-robot"},
-        {"scene": "office", "frames": 6, "name": "office", "sensor": {"profile": "sick-lms", "rate": 1.5},
-         "platform": "indoor-robot"},
+        {
+            "scene": "corridor",
+            "frames": 6,
+            "name": "corridor",
+            "sensor": {"profile": "sick-lms", "rate": 1.5},
+            "platform": "indoor-robot",
+        },
+        {
+            "scene": "office",
+            "frames": 6,
+            "name": "office",
+            "sensor": {"profile": "sick-lms", "rate": 1.5},
+            "platform": "indoor-robot",
+        },
     ],
 }
 
@@ -42,13 +52,19 @@ def test_the_copy_holds_the_signals_of_the_log_labeler_and_the_rest_unchanged(si
     src, _, beams = _table(sim)
     got, attrs, beams_out = _table(out)
     assert r["frames"] == 12 and beams_out == beams
-    with open_dataset(sim) as ds:   # the log labeler run by hand, sequence by sequence
+    with open_dataset(sim) as ds:  # the log labeler run by hand, sequence by sequence
         scans = [np.asarray(xy, dtype=np.float64) for _, b in ds.iter_scans(batch=64) for xy in b]
         origin = np.asarray(ds.sensors["mount_poses"])[0, :2]
     for s in (0, 1):
         rows = np.flatnonzero(src["sequence"] == s)
-        want = label_signals([scans[k] for k in rows], src["pose"][rows], src["odom"][rows], src["t"][rows],
-                             RealLabelConfig(), origin)
+        want = label_signals(
+            [scans[k] for k in rows],
+            src["pose"][rows],
+            src["odom"][rows],
+            src["t"][rows],
+            RealLabelConfig(),
+            origin,
+        )
         for k, v in want.items():
             np.testing.assert_array_equal(got[k][rows], v, err_msg=k)
     with open_dataset(out) as ds:
@@ -58,9 +74,9 @@ def test_the_copy_holds_the_signals_of_the_log_labeler_and_the_rest_unchanged(si
     for c in ("pose", "odom", "t", "sequence", "beam_offset"):
         np.testing.assert_array_equal(got[c], src[c])
     assert attrs[LABEL_SOURCE_ATTR] == LABEL_SOURCE and "map_distance" in attrs["real_label_config"]
-    assert np.isnan(got["ambiguity"][0]) and np.isnan(got["ambiguity"][6])   # each sequence starts anew
+    assert np.isnan(got["ambiguity"][0]) and np.isnan(got["ambiguity"][6])  # each sequence starts anew
     _, src_attrs, _ = _table(sim)
-    assert LABEL_SOURCE_ATTR not in src_attrs   # the source is not touched
+    assert LABEL_SOURCE_ATTR not in src_attrs  # the source is not touched
 
 
 def test_the_command_refuses_an_existing_output_and_a_missing_dataset(sim, tmp_path, capsys):
@@ -90,7 +106,7 @@ def test_predict_takes_the_single_scanner_default_model_for_a_one_scanner_datase
     model = resolve_model(None, dataset=sim)
     assert model.method == DEFAULT_SCANNER_RECIPE["method"] and model.columns == TRANSFER_REG_COLUMNS
     assert model.trained_on["recipe"] == DEFAULT_SCANNER_RECIPE
-    assert resolve_model(None).method == "adaboost"   # the car rig's default
+    assert resolve_model(None).method == "adaboost"  # the car rig's default
     out = tmp_path / "p.csv"
     assert main(["predict", str(sim), "--out", str(out), "--quiet"]) == 0
     assert "12 frames decided by forest" in capsys.readouterr().out

@@ -24,13 +24,29 @@ from simulator.factory import generate  # noqa: E402
 
 from .test_carmen import room_log  # noqa: E402
 
-SPEC = {"name": "bag-test", "sequences": [
-    {"scene": "vegetation", "frames": 4, "seed": 1, "split": "train"},  # multi-echo returns
-    {"scene": "tunnel", "frames": 3, "seed": 2, "split": "test"},
-]}
+SPEC = {
+    "name": "bag-test",
+    "sequences": [
+        {"scene": "vegetation", "frames": 4, "seed": 1, "split": "train"},  # multi-echo returns
+        {"scene": "tunnel", "frames": 3, "seed": 2, "split": "test"},
+    ],
+}
 NAMES = ("front", "front_left", "rear_left", "rear_right", "front_right")
-FRAME_COLS = ("t", "sequence", "index", "pose", "odom", "label", "crb_sigma_xy", "crb_sigma_yaw", "ambiguity",
-              "match_error", "family", "semantic", "beam_offset")
+FRAME_COLS = (
+    "t",
+    "sequence",
+    "index",
+    "pose",
+    "odom",
+    "label",
+    "crb_sigma_xy",
+    "crb_sigma_yaw",
+    "ambiguity",
+    "match_error",
+    "family",
+    "semantic",
+    "beam_offset",
+)
 BEAM_COLS = ("range", "angle", "sensor", "echo", "stamp")
 
 
@@ -134,8 +150,14 @@ def test_rosbags_reader_gives_back_ranges_angles_stamps_poses_labels(dataset, ex
         assert row["t"] == fr["t"][k] and row["pose"] == fr["pose"][k].tolist()
         assert row["odom"] == fr["odom"][k].tolist() and row["family"] == str(fr["family"][k])
         values = np.asarray(labels[k][1].data)
-        want = [fr["label"][k], fr["semantic"][k], fr["crb_sigma_xy"][k], fr["crb_sigma_yaw"][k],
-                fr["ambiguity"][k], *fr["match_error"][k]]
+        want = [
+            fr["label"][k],
+            fr["semantic"][k],
+            fr["crb_sigma_xy"][k],
+            fr["crb_sigma_yaw"][k],
+            fr["ambiguity"][k],
+            *fr["match_error"][k],
+        ]
         assert np.array_equal(values, np.array(want, np.float64), equal_nan=True)
         assert labels[k][1].layout.dim[0].label == ",".join(rosbag.LABEL_FIELDS)
     # the bag clock runs once: the second sequence follows the first, one period later
@@ -160,15 +182,25 @@ def test_mcap_bag_reads_in_the_official_mcap_library(dataset, tmp_path):
     with path.open("rb") as fh:
         reader = make_reader(fh, decoder_factories=[DecoderFactory()])
         summary = reader.get_summary()
-        kinds = {c.topic: (summary.schemas[c.schema_id].name, summary.schemas[c.schema_id].encoding,
-                           c.message_encoding) for c in summary.channels.values()}
+        kinds = {
+            c.topic: (
+                summary.schemas[c.schema_id].name,
+                summary.schemas[c.schema_id].encoding,
+                c.message_encoding,
+            )
+            for c in summary.channels.values()
+        }
         assert kinds["/scan/front"] == ("sensor_msgs/msg/LaserScan", "ros2msg", "cdr")
         assert kinds["/echoes/rear_left"] == ("sensor_msgs/msg/MultiEchoLaserScan", "ros2msg", "cdr")
         assert kinds["/tf_static"] == ("tf2_msgs/msg/TFMessage", "ros2msg", "cdr")
         scans = [m for _, _, _, m in reader.iter_decoded_messages(topics=["/scan/front"])]
         fh.seek(0)
-        gt = [m for _, _, _, m in make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
-            topics=["/ground_truth"])]
+        gt = [
+            m
+            for _, _, _, m in make_reader(fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages(
+                topics=["/ground_truth"]
+            )
+        ]
     assert len(scans) == len(gt) == len(beams)
     for msg, b in zip(scans, beams, strict=True):
         first = (b["sensor"] == 0) & (b["echo"] == 0)
@@ -197,10 +229,15 @@ def test_bag_info_lists_the_topics_as_ros2_bag_info(dataset, exported):
     info = bag_info(bag)
     with open_dataset(dataset) as ds:
         F = len(ds)
-    want = {"/tf_static": ("tf2_msgs/msg/TFMessage", 1), "/slamfd/dataset": ("std_msgs/msg/String", 1),
-            "/tf": ("tf2_msgs/msg/TFMessage", F), "/odom": ("nav_msgs/msg/Odometry", F),
-            "/ground_truth": ("nav_msgs/msg/Odometry", F), "/slamfd/frame": ("std_msgs/msg/String", F),
-            "/slamfd/label": ("std_msgs/msg/Float64MultiArray", F)}
+    want = {
+        "/tf_static": ("tf2_msgs/msg/TFMessage", 1),
+        "/slamfd/dataset": ("std_msgs/msg/String", 1),
+        "/tf": ("tf2_msgs/msg/TFMessage", F),
+        "/odom": ("nav_msgs/msg/Odometry", F),
+        "/ground_truth": ("nav_msgs/msg/Odometry", F),
+        "/slamfd/frame": ("std_msgs/msg/String", F),
+        "/slamfd/label": ("std_msgs/msg/Float64MultiArray", F),
+    }
     want.update({f"/scan/{n}": ("sensor_msgs/msg/LaserScan", F) for n in NAMES})
     want.update({f"/echoes/{n}": ("sensor_msgs/msg/MultiEchoLaserScan", F) for n in NAMES})
     want["/scan"] = ("sensor_msgs/msg/LaserScan", F)
@@ -339,31 +376,58 @@ def write_recording(path, ros1: bool, tf_static: bool = True):
 
     v3, tr = T["geometry_msgs/msg/Vector3"], T["geometry_msgs/msg/Transform"]
     mounts = {"laser_a": (1.0, 0.0, math.pi / 2, 0.0), "laser_b": (-1.0, 0.0, 0.0, math.pi)}
-    statics = [T["geometry_msgs/msg/TransformStamped"](
-        header=header(0.0, "base_link"), child_frame_id=f,
-        transform=tr(translation=v3(x=x, y=y, z=0.3), rotation=_yaw_q(ts, yaw, roll)))
-        for f, (x, y, yaw, roll) in mounts.items()]
+    statics = [
+        T["geometry_msgs/msg/TransformStamped"](
+            header=header(0.0, "base_link"),
+            child_frame_id=f,
+            transform=tr(translation=v3(x=x, y=y, z=0.3), rotation=_yaw_q(ts, yaw, roll)),
+        )
+        for f, (x, y, yaw, roll) in mounts.items()
+    ]
     scans = {"laser_a": [], "laser_b": []}
     for k in range(3):
         t = 100.0 + 0.1 * k
-        for f, r in (("laser_a", [1.0, 2.0 + k, np.inf, 0.05]), ("laser_b", [3.0, np.nan]),):
+        for f, r in (
+            ("laser_a", [1.0, 2.0 + k, np.inf, 0.05]),
+            ("laser_b", [3.0, np.nan]),
+        ):
             n = len(r)
-            scans[f].append(T["sensor_msgs/msg/LaserScan"](
-                header=header(t + (0.002 if f == "laser_b" else 0.0), f), angle_min=-0.5,
-                angle_max=-0.5 + (n - 1) * 0.25, angle_increment=0.25, time_increment=0.001, scan_time=0.1,
-                range_min=0.1, range_max=30.0, ranges=np.array(r, np.float32),
-                intensities=np.zeros(0, np.float32)))
+            scans[f].append(
+                T["sensor_msgs/msg/LaserScan"](
+                    header=header(t + (0.002 if f == "laser_b" else 0.0), f),
+                    angle_min=-0.5,
+                    angle_max=-0.5 + (n - 1) * 0.25,
+                    angle_increment=0.25,
+                    time_increment=0.001,
+                    scan_time=0.1,
+                    range_min=0.1,
+                    range_max=30.0,
+                    ranges=np.array(r, np.float32),
+                    intensities=np.zeros(0, np.float32),
+                )
+            )
     odoms = []
     for j in range(8):
         t = 99.95 + 0.05 * j
-        pose = T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=t - 100.0, y=2.0, z=0.0),
-                                           orientation=_yaw_q(ts, 0.2))
-        odoms.append((t, T["nav_msgs/msg/Odometry"](
-            header=header(t, "odom"), child_frame_id="base_link",
-            pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=pose, covariance=np.zeros(36)),
-            twist=T["geometry_msgs/msg/TwistWithCovariance"](
-                twist=T["geometry_msgs/msg/Twist"](linear=v3(x=1.0, y=0.0, z=0.0), angular=v3(x=0, y=0, z=0)),
-                covariance=np.zeros(36)))))
+        pose = T["geometry_msgs/msg/Pose"](
+            position=T["geometry_msgs/msg/Point"](x=t - 100.0, y=2.0, z=0.0), orientation=_yaw_q(ts, 0.2)
+        )
+        odoms.append(
+            (
+                t,
+                T["nav_msgs/msg/Odometry"](
+                    header=header(t, "odom"),
+                    child_frame_id="base_link",
+                    pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=pose, covariance=np.zeros(36)),
+                    twist=T["geometry_msgs/msg/TwistWithCovariance"](
+                        twist=T["geometry_msgs/msg/Twist"](
+                            linear=v3(x=1.0, y=0.0, z=0.0), angular=v3(x=0, y=0, z=0)
+                        ),
+                        covariance=np.zeros(36),
+                    ),
+                ),
+            )
+        )
     if ros1:
         from rosbags.rosbag1 import Writer
 
@@ -377,16 +441,20 @@ def write_recording(path, ros1: bool, tf_static: bool = True):
     with writer:
         if tf_static:
             c = writer.add_connection("/tf_static", "tf2_msgs/msg/TFMessage", **kw(0, 0))
-            writer.write(c, int(99.9e9), ser(T["tf2_msgs/msg/TFMessage"](transforms=statics),
-                                             "tf2_msgs/msg/TFMessage"))
+            writer.write(
+                c, int(99.9e9), ser(T["tf2_msgs/msg/TFMessage"](transforms=statics), "tf2_msgs/msg/TFMessage")
+            )
         c_odom = writer.add_connection("/wheel_odom", "nav_msgs/msg/Odometry", **kw(0, 0))
         for t, msg in odoms:
             writer.write(c_odom, int(round(t * 1e9)), ser(msg, "nav_msgs/msg/Odometry"))
         for f in scans:
             c = writer.add_connection(f"/{f}/scan", "sensor_msgs/msg/LaserScan", **kw(0, 0))
             for msg in scans[f]:
-                writer.write(c, msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec,
-                             ser(msg, "sensor_msgs/msg/LaserScan"))
+                writer.write(
+                    c,
+                    msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec,
+                    ser(msg, "sensor_msgs/msg/LaserScan"),
+                )
     return path
 
 
@@ -394,8 +462,13 @@ def write_recording(path, ros1: bool, tf_static: bool = True):
 def test_user_recording_merged_with_tf_static_mounts(tmp_path, ros1):
     bag = write_recording(tmp_path / ("rec.bag" if ros1 else "rec"), ros1)
     notes = []
-    out = import_bag(bag, tmp_path / "rec.h5", scans=["/laser_a/scan", "/laser_b/scan"], odom="/wheel_odom",
-                     say=notes.append)
+    out = import_bag(
+        bag,
+        tmp_path / "rec.h5",
+        scans=["/laser_a/scan", "/laser_b/scan"],
+        odom="/wheel_odom",
+        say=notes.append,
+    )
     with open_dataset(out) as ds:
         assert len(ds) == 3
         t = ds.frames["t"]
@@ -415,8 +488,9 @@ def test_user_recording_merged_with_tf_static_mounts(tmp_path, ros1):
             np.testing.assert_allclose(f["angle"], [-0.5, -0.25, -0.5], atol=1e-7)
             a = np.array([-0.5, -0.25]) + math.pi / 2
             r = np.array([1.0, 2.0 + k])
-            want = np.r_[np.c_[1 + r * np.cos(a), r * np.sin(a)],
-                         [[-1 + 3 * math.cos(0.5), 3 * math.sin(0.5)]]]
+            want = np.r_[
+                np.c_[1 + r * np.cos(a), r * np.sin(a)], [[-1 + 3 * math.cos(0.5), 3 * math.sin(0.5)]]
+            ]
             np.testing.assert_allclose(f["xy"], want, atol=1e-5)
             np.testing.assert_allclose(f["stamp"], t[k] + np.array([0.0, 0.001, 0.002]), atol=1e-9)
 
@@ -427,8 +501,9 @@ def test_a_single_scan_without_mount_sits_at_the_robot_origin(tmp_path):
     out = import_bag(bag, tmp_path / "a.h5", scans=["/laser_a/scan"], say=notes.append)
     with open_dataset(out) as ds:
         f = ds.frame(0)
-        np.testing.assert_allclose(f["xy"], np.c_[[1.0, 2.0] * np.cos([-0.5, -0.25]),
-                                                  [1.0, 2.0] * np.sin([-0.5, -0.25])], atol=1e-6)
+        np.testing.assert_allclose(
+            f["xy"], np.c_[[1.0, 2.0] * np.cos([-0.5, -0.25]), [1.0, 2.0] * np.sin([-0.5, -0.25])], atol=1e-6
+        )
         assert np.all(ds.frames["pose"] == 0)
     assert any("robot origin" in n for n in notes)
     match = r"no /tf_static chain from base_link to 'laser_a'.*frames: none"
@@ -448,16 +523,24 @@ def test_labeler_signals_are_checked(tmp_path):
     bag = write_recording(tmp_path / "rec.bag", ros1=True)
 
     def short(scans, poses, odom, t, origin):
-        return {"crb_sigma_xy": np.zeros(2), "crb_sigma_yaw": np.zeros(3), "ambiguity": np.zeros(3),
-                "match_error": np.zeros((3, 2))}
+        return {
+            "crb_sigma_xy": np.zeros(2),
+            "crb_sigma_yaw": np.zeros(3),
+            "ambiguity": np.zeros(3),
+            "match_error": np.zeros((3, 2)),
+        }
 
     with pytest.raises(rosbag.SlamfdError, match=r"crb_sigma_xy has shape \(2,\), but 3 frames need \(3,\)"):
         import_bag(bag, tmp_path / "x.h5", scans=["/laser_a/scan"], labeler=short)
 
     def origin_seen(scans, poses, odom, t, origin):
         assert len(scans) == 3 and np.allclose(origin, [1.0, 0.0])
-        return {"crb_sigma_xy": np.array([0.0, 1.0, 0.0]), "crb_sigma_yaw": np.zeros(3),
-                "ambiguity": np.zeros(3), "match_error": np.zeros((3, 2))}
+        return {
+            "crb_sigma_xy": np.array([0.0, 1.0, 0.0]),
+            "crb_sigma_yaw": np.zeros(3),
+            "ambiguity": np.zeros(3),
+            "match_error": np.zeros((3, 2)),
+        }
 
     out = import_bag(bag, tmp_path / "y.h5", scans=["/laser_a/scan", "/laser_b/scan"], labeler=origin_seen)
     with open_dataset(out) as ds:
@@ -477,8 +560,12 @@ def test_bad_topics_list_the_topics_the_bag_has(tmp_path, capsys):
     assert cli_main(["import-bag", str(bag), "--scan", "/nope", "--out", str(tmp_path / "x.h5")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "/nope: no such topic" in err[0] and listing in err[0]
-    assert cli_main(["import-bag", str(tmp_path / "missing.bag"), "--scan", "/s", "--out",
-                     str(tmp_path / "x.h5")]) == 2
+    assert (
+        cli_main(
+            ["import-bag", str(tmp_path / "missing.bag"), "--scan", "/s", "--out", str(tmp_path / "x.h5")]
+        )
+        == 2
+    )
     assert "no such bag" in capsys.readouterr().err
     (tmp_path / "junk.bag").write_bytes(b"#ROSBAG V2.0\nnot a bag")
     assert cli_main(["bag-info", str(tmp_path / "junk.bag")]) == 2

@@ -42,10 +42,14 @@ def polar(r, a, mount=(0.0, 0.0, 0.0)):
 
 
 def test_flaser_old_format_with_a_front_laser_offset(tmp_path):
-    log = write(tmp_path, "f.log", "# a comment\n"
-                "PARAM robot_frontlaser_offset 0.5 nohost 0\n"
-                "FLASER 4 1.0 2.0 0.0 5.0 1.0 2.0 1.5707963267948966 9.0 8.0 0.25 10.5 host 10.6\n"
-                "NEFF 15\n")
+    log = write(
+        tmp_path,
+        "f.log",
+        "# a comment\n"
+        "PARAM robot_frontlaser_offset 0.5 nohost 0\n"
+        "FLASER 4 1.0 2.0 0.0 5.0 1.0 2.0 1.5707963267948966 9.0 8.0 0.25 10.5 host 10.6\n"
+        "NEFF 15\n",
+    )
     clog = read_log(log)
     assert clog.record == "FLASER" and clog.laser == "front" and clog.old_max_range == 5.0
     (s,) = clog.scans
@@ -68,9 +72,11 @@ def test_flaser_old_format_with_a_front_laser_offset(tmp_path):
 
 
 def test_rlaser_rear_laser_mount_from_params_and_laser_choice(tmp_path):
-    text = ("PARAM robot_rearlaser_offset -0.3 nohost 0\n"
-            "PARAM robot_rearlaser_angular_offset 3.141592653589793 nohost 0\n"
-            "RLASER 2 1.0 2.0 0 0 0 0 0 0 3.0 h 3.0\n")
+    text = (
+        "PARAM robot_rearlaser_offset -0.3 nohost 0\n"
+        "PARAM robot_rearlaser_angular_offset 3.141592653589793 nohost 0\n"
+        "RLASER 2 1.0 2.0 0 0 0 0 0 0 3.0 h 3.0\n"
+    )
     clog = read_log(write(tmp_path, "r.log", text), fov=math.pi / 2, max_range=5.0)
     assert clog.record == "RLASER" and clog.laser == "rear"  # no front laser: the rear one
     (s,) = clog.scans
@@ -118,10 +124,12 @@ def test_robotlaser1_geometry_and_mount_from_the_record(tmp_path):
 
 
 def test_rawlaser_takes_its_pose_from_interpolated_odom(tmp_path):
-    text = ("ODOM 0 0 3.0 0 0 0 1.0 h 1.0\n"
-            "RAWLASER1 0 -0.5 1.0 0.5 20.0 0.01 0 3 1.0 1.0 25.0 0 2.0 h 2.0\n"
-            "ODOM 2 0 -3.0 0 0 0 3.0 h 3.0\n"
-            "RAWLASER1 0 -0.5 1.0 0.5 20.0 0.01 0 1 1.0 0 7.0 h 7.0\n")
+    text = (
+        "ODOM 0 0 3.0 0 0 0 1.0 h 1.0\n"
+        "RAWLASER1 0 -0.5 1.0 0.5 20.0 0.01 0 3 1.0 1.0 25.0 0 2.0 h 2.0\n"
+        "ODOM 2 0 -3.0 0 0 0 3.0 h 3.0\n"
+        "RAWLASER1 0 -0.5 1.0 0.5 20.0 0.01 0 1 1.0 0 7.0 h 7.0\n"
+    )
     a, b = read_carmen(write(tmp_path, "raw.log", text))
     # halfway in time, halfway in x, and the yaw along the short arc through pi (3.0 -> -3.0 + 2 pi)
     np.testing.assert_allclose(a.pose, [1.0, 0.0, math.pi], atol=1e-12)
@@ -137,8 +145,10 @@ def test_rawlaser_takes_its_pose_from_interpolated_odom(tmp_path):
 
 
 def test_mixed_old_and_new_front_laser_records_in_log_order(tmp_path):
-    text = ("FLASER 2 1.0 2.0 0 0 0 0 0 0 1.0 h 1.0\n"
-            "ROBOTLASER1 0 -1.0 2.0 1.0 10.0 0.01 0 2 1.0 2.0 0 1 0 0 1 0 0 0 0 0 0 0 2.0 h 2.0\n")
+    text = (
+        "FLASER 2 1.0 2.0 0 0 0 0 0 0 1.0 h 1.0\n"
+        "ROBOTLASER1 0 -1.0 2.0 1.0 10.0 0.01 0 2 1.0 2.0 0 1 0 0 1 0 0 0 0 0 0 0 2.0 h 2.0\n"
+    )
     clog = read_log(write(tmp_path, "mix.log", text))
     assert clog.record == "FLASER+ROBOTLASER1"
     assert [(s.record, s.line) for s in clog.scans] == [("FLASER", 1), ("ROBOTLASER1", 2)]
@@ -147,16 +157,18 @@ def test_mixed_old_and_new_front_laser_records_in_log_order(tmp_path):
 
 
 def test_odometry_interpolated_chained_where_odom_restarts_at_every_scan(tmp_path):
-    text = ("ODOM 0 0 0 0 0 0 0.5 h 0.5\n"
-            "ODOM 0.9 0 0 0 0 0 1.0 h 1.0\n"
-            "FLASER 1 1.0 1.0 0 0 1.0 0 0 1.0 h 1.0\n"
-            "ODOM 1.0 0 0 0 0 0 0 h 0\n"          # restarts at the corrected pose, no timestamp
-            "ODOM 2.1 0.1 0 0 0 0 2.0 h 2.0\n"
-            "FLASER 1 1.0 2.0 0 0 2.0 0 0 2.0 h 2.0\n"
-            "ODOM 2.0 0 0 0 0 0 0 h 0\n"
-            "ODOM 2.95 0 0.1 0 0 0 3.0 h 3.0\n"
-            "FLASER 1 1.0 3.0 0 0 3.0 0 0 3.0 h 3.0\n"
-            "ODOM 3.0 0 0 0 0 0 0 h 0\n")
+    text = (
+        "ODOM 0 0 0 0 0 0 0.5 h 0.5\n"
+        "ODOM 0.9 0 0 0 0 0 1.0 h 1.0\n"
+        "FLASER 1 1.0 1.0 0 0 1.0 0 0 1.0 h 1.0\n"
+        "ODOM 1.0 0 0 0 0 0 0 h 0\n"  # restarts at the corrected pose, no timestamp
+        "ODOM 2.1 0.1 0 0 0 0 2.0 h 2.0\n"
+        "FLASER 1 1.0 2.0 0 0 2.0 0 0 2.0 h 2.0\n"
+        "ODOM 2.0 0 0 0 0 0 0 h 0\n"
+        "ODOM 2.95 0 0.1 0 0 0 3.0 h 3.0\n"
+        "FLASER 1 1.0 3.0 0 0 3.0 0 0 3.0 h 3.0\n"
+        "ODOM 3.0 0 0 0 0 0 0 h 0\n"
+    )
     clog = read_log(write(tmp_path, "restart.log", text))
     assert clog.odom_restarts and clog.odom_records == 7 and len(clog.odom_t) == 4
     np.testing.assert_array_equal(clog.odometry("record")[0], [[1, 0, 0], [2, 0, 0], [3, 0, 0]])
@@ -167,8 +179,13 @@ def test_odometry_interpolated_chained_where_odom_restarts_at_every_scan(tmp_pat
     np.testing.assert_allclose(odom, [[0.9, 0, 0], [2.0, 0.1, 0], [2.95, 0.1, 0.1]], atol=1e-12)
     assert "restart" in why
     # a continuous ODOM stream is interpolated as it is
-    plain = read_log(write(tmp_path, "plain.log", "\n".join(
-        line for line in text.splitlines() if not line.endswith(" 0 h 0")) + "\n"))
+    plain = read_log(
+        write(
+            tmp_path,
+            "plain.log",
+            "\n".join(line for line in text.splitlines() if not line.endswith(" 0 h 0")) + "\n",
+        )
+    )
     assert not plain.odom_restarts
     np.testing.assert_array_equal(plain.odometry()[0], clog.odometry("interpolate")[0])
 
@@ -176,20 +193,26 @@ def test_odometry_interpolated_chained_where_odom_restarts_at_every_scan(tmp_pat
 # ----------------------------------------------------------------------------------------------- errors
 
 
-@pytest.mark.parametrize("bad, kind", [
-    ("FLASER 3 1.0 oops", "FLASER"),
-    ("FLASER 3 1.0 2.0 3.0 0 0 0 0 0", "FLASER"),          # one pose field short
-    ("FLASER -1 0 0 0 0 0 0 1", "FLASER"),
-    ("FLASER 2 1.0 nan 0 0 0 0 0 0 1 h 1", "FLASER"),
-    ("RLASER x", "RLASER"),
-    ("ROBOTLASER1 0 -1.0 2.0 0.5 10.0 0.01 0 5 1 2", "ROBOTLASER1"),
-    ("ROBOTLASER1 0 -1.0 2.0 0.5 10.0 0.01 0 1 1 0 0 0 0 0 0 0 0 0", "ROBOTLASER1"),  # motion fields short
-    ("ROBOTLASER1 0 -1.0 2.0 0.5 -1 0.01 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0", "ROBOTLASER1"),  # max range < 0
-    ("RAWLASER2 0 -1.0 2.0 0.5 10.0 0.01 0 2 1 1 3 0.1", "RAWLASER2"),
-    ("ODOM 1 2", "ODOM"),
-    ("ODOM 1 2 x 0 0 0 1 h 1", "ODOM"),
-    ("PARAM robot_frontlaser_offset abc nohost 0", "PARAM"),
-])
+@pytest.mark.parametrize(
+    "bad, kind",
+    [
+        ("FLASER 3 1.0 oops", "FLASER"),
+        ("FLASER 3 1.0 2.0 3.0 0 0 0 0 0", "FLASER"),  # one pose field short
+        ("FLASER -1 0 0 0 0 0 0 1", "FLASER"),
+        ("FLASER 2 1.0 nan 0 0 0 0 0 0 1 h 1", "FLASER"),
+        ("RLASER x", "RLASER"),
+        ("ROBOTLASER1 0 -1.0 2.0 0.5 10.0 0.01 0 5 1 2", "ROBOTLASER1"),
+        (
+            "ROBOTLASER1 0 -1.0 2.0 0.5 10.0 0.01 0 1 1 0 0 0 0 0 0 0 0 0",
+            "ROBOTLASER1",
+        ),  # motion fields short
+        ("ROBOTLASER1 0 -1.0 2.0 0.5 -1 0.01 0 1 1 0 0 0 0 0 0 0 0 0 0 0 0", "ROBOTLASER1"),  # max range < 0
+        ("RAWLASER2 0 -1.0 2.0 0.5 10.0 0.01 0 2 1 1 3 0.1", "RAWLASER2"),
+        ("ODOM 1 2", "ODOM"),
+        ("ODOM 1 2 x 0 0 0 1 h 1", "ODOM"),
+        ("PARAM robot_frontlaser_offset abc nohost 0", "PARAM"),
+    ],
+)
 def test_a_malformed_line_names_the_file_and_its_line(tmp_path, bad, kind):
     text = "# header\nFLASER 1 1.0 0 0 0 0 0 0 1.0 h 1.0\n" + bad + "\nFLASER 1 1.0 0 0 0 0 0 0 2.0 h 2.0\n"
     log = write(tmp_path, "bad.log.gz", text)
@@ -200,8 +223,10 @@ def test_a_malformed_line_names_the_file_and_its_line(tmp_path, bad, kind):
 
 def test_truncated_or_corrupt_gzip_gives_one_clear_line(tmp_path):
     rng = np.random.default_rng(1)
-    lines = [f"FLASER 180 {' '.join(f'{r:.2f}' for r in rng.uniform(0.5, 30, 180))} 0 0 0 0 0 0 {k}.0 h {k}.0"
-             for k in range(1, 101)]
+    lines = [
+        f"FLASER 180 {' '.join(f'{r:.2f}' for r in rng.uniform(0.5, 30, 180))} 0 0 0 0 0 0 {k}.0 h {k}.0"
+        for k in range(1, 101)
+    ]
     good = write(tmp_path, "full.log.gz", "\n".join(lines) + "\n")
     assert len(read_log(good)) == 100
     data = good.read_bytes()
@@ -217,8 +242,11 @@ def test_truncated_or_corrupt_gzip_gives_one_clear_line(tmp_path):
 
 
 def test_logs_without_laser_records_and_missing_logs(tmp_path):
-    empty = write(tmp_path, "empty.log", "# nothing\nPARAM robot_frontlaser_offset 0.0 nohost 0\n"
-                  "ODOM 0 0 0 0 0 0 1.0 h 1.0\nNEFF 15\n")
+    empty = write(
+        tmp_path,
+        "empty.log",
+        "# nothing\nPARAM robot_frontlaser_offset 0.0 nohost 0\nODOM 0 0 0 0 0 0 1.0 h 1.0\nNEFF 15\n",
+    )
     with pytest.raises(DatasetError, match=r"empty\.log: no laser record in this CARMEN log \(looked for FL"):
         read_log(empty)
     with pytest.raises(DatasetError, match="no laser record"):
@@ -255,8 +283,16 @@ def test_simulator_carmen_still_reexports_the_reader():
 
     assert simulator.carmen.read_carmen is realdata.carmen.read_carmen
     assert simulator.carmen.CarmenScan is realdata.carmen.CarmenScan
-    assert set(RECORD_TYPES) == {"FLASER", "RLASER", "ROBOTLASER1", "ROBOTLASER2", "RAWLASER1", "RAWLASER2",
-                                 "RAWLASER3", "RAWLASER4"}
+    assert set(RECORD_TYPES) == {
+        "FLASER",
+        "RLASER",
+        "ROBOTLASER1",
+        "ROBOTLASER2",
+        "RAWLASER1",
+        "RAWLASER2",
+        "RAWLASER3",
+        "RAWLASER4",
+    }
 
 
 # -------------------------------------------------------------------------------------------- real logs
@@ -268,10 +304,13 @@ needs_logs = pytest.mark.skipif(
 
 
 @needs_logs
-@pytest.mark.parametrize("name, scans, returns, no_return", [
-    ("intel-corrected.log.gz", 910, 159628, 81.83),  # 910 * 180 - 4172 readings at 81.83 m (awk count)
-    ("aces-corrected.log.gz", 440, 78580, 50.0),     # 440 * 180 - 620 readings at 50 m
-])
+@pytest.mark.parametrize(
+    "name, scans, returns, no_return",
+    [
+        ("intel-corrected.log.gz", 910, 159628, 81.83),  # 910 * 180 - 4172 readings at 81.83 m (awk count)
+        ("aces-corrected.log.gz", 440, 78580, 50.0),  # 440 * 180 - 620 readings at 50 m
+    ],
+)
 def test_real_radish_logs_scan_and_return_counts(name, scans, returns, no_return):
     clog = read_log(CARMEN / name)
     assert len(clog) == scans and clog.record == "FLASER"
@@ -312,14 +351,17 @@ def room_log(tmp_path, name="room.log") -> tuple:
         lx, ly = x + 0.1 * math.cos(th), y + 0.1 * math.sin(th)
         d = np.c_[np.cos(th + bearings), np.sin(th + bearings)]
         with np.errstate(divide="ignore"):
-            hits = np.stack([(6 - lx) / d[:, 0], (-4 - lx) / d[:, 0],
-                             (3 - ly) / d[:, 1], (-3 - ly) / d[:, 1]])
+            hits = np.stack(
+                [(6 - lx) / d[:, 0], (-4 - lx) / d[:, 0], (3 - ly) / d[:, 1], (-3 - ly) / d[:, 1]]
+            )
         r = np.round(np.where(hits > 0, hits, np.inf).min(axis=0), 2)
         r[[10, 11, 100]] = 81.83  # no return
         ranges.append(r)
         lines.append(f"ODOM {x + 0.01} {y} {th} 0 0 0 {times[k]} h {times[k]}" if k < 3 else "NEFF 1")
-        lines.append(f"FLASER 180 {' '.join(f'{v:.2f}' for v in r)} {lx!r} {ly!r} {th!r} {x!r} {y!r} {th!r} "
-                     f"{times[k]} h {times[k]}")
+        lines.append(
+            f"FLASER 180 {' '.join(f'{v:.2f}' for v in r)} {lx!r} {ly!r} {th!r} {x!r} {y!r} {th!r} "
+            f"{times[k]} h {times[k]}"
+        )
     return write(tmp_path, name, "\n".join(lines) + "\n"), poses, np.array(times), ranges
 
 
@@ -342,8 +384,12 @@ def test_import_round_trip_frames_beams_rig_and_commands(tmp_path, capsys):
         (seq,) = ds.sequences
         assert (seq["name"], seq["family"], seq["split"], seq["frames"]) == ("room", "real", "test", 4)
         spec = yaml.safe_load(ds.attrs["spec"])
-        assert (spec["log"], spec["record"], spec["fov_deg"], spec["max_range"]) == ("room.log", "FLASER",
-                                                                                     180.0, 81.83)
+        assert (spec["log"], spec["record"], spec["fov_deg"], spec["max_range"]) == (
+            "room.log",
+            "FLASER",
+            180.0,
+            81.83,
+        )
         assert spec["name"] == "room" and spec["frames"] == 4
         assert ds.sensors["names"] == ["front"]
         np.testing.assert_allclose(ds.sensors["mount_poses"], [[0.1, 0.0, 0.0]])
@@ -354,8 +400,9 @@ def test_import_round_trip_frames_beams_rig_and_commands(tmp_path, capsys):
             beams = ds.frame(k)
             np.testing.assert_array_equal(beams["range"], ranges[k][keep].astype(np.float32))
             np.testing.assert_array_equal(beams["angle"], bearings[keep].astype(np.float32))
-            np.testing.assert_allclose(beams["xy"], polar(ranges[k][keep], bearings[keep], (0.1, 0, 0)),
-                                       rtol=0, atol=1e-6)
+            np.testing.assert_allclose(
+                beams["xy"], polar(ranges[k][keep], bearings[keep], (0.1, 0, 0)), rtol=0, atol=1e-6
+            )
             np.testing.assert_array_equal(beams["stamp"], np.full(keep.sum(), times[k]))
             assert not beams["sensor"].any() and not beams["echo"].any() and not beams["kind"].any()
             assert (beams["object"] == -1).all() and np.isnan(beams["normal"]).all()
@@ -378,8 +425,12 @@ def test_a_labeler_gives_signals_and_labels_by_the_default_rule(tmp_path):
     def labeler(scans, p, o, t, origin=None):
         seen.update(n=len(scans), poses=p, t=t, origin=origin, first=scans[0])
         F = len(scans)
-        return {"crb_sigma_xy": np.array([0.0, 1.0, 0.0, np.nan]), "crb_sigma_yaw": np.zeros(F),
-                "ambiguity": np.zeros(F), "match_error": np.zeros((F, 2))}
+        return {
+            "crb_sigma_xy": np.array([0.0, 1.0, 0.0, np.nan]),
+            "crb_sigma_yaw": np.zeros(F),
+            "ambiguity": np.zeros(F),
+            "match_error": np.zeros((F, 2)),
+        }
 
     out = import_carmen(log, tmp_path / "l.h5", labeler=labeler, split="train")
     assert seen["n"] == 4 and seen["first"].dtype == np.float64

@@ -39,7 +39,10 @@ FAMILY_CASES = {
     # (the default pitch of 2.2-2.8 m, inside the car prior's 2.97 m at 1 m/s): a shift by one pitch
     "corridor-recessed-doors": ("corridor", {"doors": True, "door_depth": 0.05, "door_spacing": 3.5}, 1),
     "corridor-recessed-doors-close": (
-        "corridor", {"doors": True, "door_depth": 0.05, "door_spacing": 2.4}, -1),
+        "corridor",
+        {"doors": True, "door_depth": 0.05, "door_spacing": 2.4},
+        -1,
+    ),
     "office": ("office", {}, 1),
     "hall-pillars": ("hall", {"pillars": True}, 1),
     "warehouse-wide": ("warehouse-aisles", {"spacing": 3.5}, 1),

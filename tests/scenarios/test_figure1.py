@@ -35,9 +35,17 @@ def test_figure1_case_gets_expected_label(figure1_case):
 def test_expectations_cover_the_issue_table():
     expected = {name: make()[1] for name, make in CASES.items()}
     assert expected == {
-        "roadside": -1, "roadside-boulder": 1, "converging-roadsides": 1, "parallel-walls": -1,
-        "tunnel": -1, "concentric-arcs": -1, "poles-close": -1, "poles-wide": 1, "vegetation": -1,
-        "dense-traffic": -1, "urban": 1,
+        "roadside": -1,
+        "roadside-boulder": 1,
+        "converging-roadsides": 1,
+        "parallel-walls": -1,
+        "tunnel": -1,
+        "concentric-arcs": -1,
+        "poles-close": -1,
+        "poles-wide": 1,
+        "vegetation": -1,
+        "dense-traffic": -1,
+        "urban": 1,
     }
     assert set(REASON) == {name for name, e in expected.items() if e == -1}
 

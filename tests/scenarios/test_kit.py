@@ -17,8 +17,16 @@ from simulator.match import register
 from simulator.testing import assert_detector, assert_matcher_degenerate, assert_matcher_recovers
 
 #: The cases the paper's rules decide right (measured on 25 frames, seed 0).
-RULES_CASES = ("roadside", "roadside-boulder", "converging-roadsides", "parallel-walls", "tunnel",
-               "concentric-arcs", "poles-wide", "urban")
+RULES_CASES = (
+    "roadside",
+    "roadside-boulder",
+    "converging-roadsides",
+    "parallel-walls",
+    "tunnel",
+    "concentric-arcs",
+    "poles-wide",
+    "urban",
+)
 
 
 def paper_rules(scans):

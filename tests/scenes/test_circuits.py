@@ -96,7 +96,11 @@ def test_kitti01_is_about_1100_frames():
     scene = make_scene("kitti01-like", seed=2)
     assert scene.trajectory.frames == 1101 == scene.params["frames"]
     assert {s["family"] for s in scene.params["sections"]} <= {
-        "mobile-objects", "converging-roadsides", "roadside", "parallel-walls"}
+        "mobile-objects",
+        "converging-roadsides",
+        "roadside",
+        "parallel-walls",
+    }
 
 
 @pytest.mark.parametrize("name", CIRCUITS)
@@ -181,8 +185,9 @@ def test_same_seed_same_circuit(name):
     a, b = make_scene(name, seed=3, frames=800), make_scene(name, seed=3, frames=800)
     np.testing.assert_array_equal(a.compile().seg, b.compile().seg)
     np.testing.assert_array_equal(a.trajectory.points, b.trajectory.points)
-    assert [m.pose.tolist() + list(m.active) for m in a.mobile] == [m.pose.tolist() + list(m.active)
-                                                                    for m in b.mobile]
+    assert [m.pose.tolist() + list(m.active) for m in a.mobile] == [
+        m.pose.tolist() + list(m.active) for m in b.mobile
+    ]
     assert a.params == b.params
     assert make_scene(name, seed=4, frames=800).params != a.params
 
@@ -224,8 +229,11 @@ def test_a_scaled_circuit_has_every_section_of_the_full_size_one_each_shortened(
     assert all(sec["end"] <= drive for sec in few[:-1])
     assert all(len(k) >= 2 for k in _seen(small))  # every section is driven through, for 2 frames or more
     # the road sections (the last runs on to the end of the route) are shortened by one factor <= scale
-    ratios = [(a["end"] - a["start"]) / (b["end"] - b["start"])
-              for a, b in zip(few[:-1], big[:-1], strict=True) if a["family"] != "concentric-arcs"]
+    ratios = [
+        (a["end"] - a["start"]) / (b["end"] - b["start"])
+        for a, b in zip(few[:-1], big[:-1], strict=True)
+        if a["family"] != "concentric-arcs"
+    ]
     assert max(ratios) == pytest.approx(min(ratios), rel=1e-3)
     assert ratios[0] <= scale * 1.01 and ratios[0] > 0.2 * scale
     rounds = [(a, b) for a, b in zip(few, big, strict=True) if a["family"] == "concentric-arcs"]
@@ -253,8 +261,10 @@ def test_the_kitti01_preset_scaled_keeps_its_mix_of_sections():
     scene = make_scene(seq.scene, seed=seq.seed, **family_params(seq))
     families = [s["family"] for s in scene.params["sections"]]
     assert len(set(families)) > 1
-    assert families == [s["family"] for s in make_scene(whole.scene, seed=whole.seed,
-                                                        **family_params(whole)).params["sections"]]
+    assert families == [
+        s["family"]
+        for s in make_scene(whole.scene, seed=whole.seed, **family_params(whole)).params["sections"]
+    ]
     assert all(len(k) >= 2 for k in _seen(scene))
     # families are not circuits: they only get fewer frames
     assert all("scale" not in s.params for s in load_spec("fd", scale=0.05).sequences)
@@ -279,5 +289,6 @@ def test_same_seed_and_scale_same_scaled_circuit(name):
     assert a.params["sections"] == b.params["sections"]
     np.testing.assert_array_equal(a.trajectory.points, b.trajectory.points)
     np.testing.assert_array_equal(a.compile().seg, b.compile().seg)
-    assert [m.pose.tolist() + list(m.active) for m in a.mobile] == [m.pose.tolist() + list(m.active)
-                                                                    for m in b.mobile]
+    assert [m.pose.tolist() + list(m.active) for m in a.mobile] == [
+        m.pose.tolist() + list(m.active) for m in b.mobile
+    ]

@@ -107,7 +107,8 @@ def test_fixing_one_parameter_leaves_the_draws_of_the_others():
     free, fixed = make_scene("tunnel", seed=5), make_scene("tunnel", seed=5, left=4.4)
     assert fixed.params["left"] == 4.4
     assert {k: v for k, v in fixed.params.items() if k != "left"} == {
-        k: v for k, v in free.params.items() if k != "left"}
+        k: v for k, v in free.params.items() if k != "left"
+    }
 
 
 # ------------------------------------------------------------------------------------ each family
@@ -315,8 +316,9 @@ def test_urban_is_rich_enough_for_the_raycast_benchmark(seed):
 def test_urban_blocks_param_counts_blocks_along_the_street():
     few = make_scene("urban", seed=0, blocks=2, rows=1, carpark_fraction=0.0)
     many = make_scene("urban", seed=0, blocks=10, rows=1, carpark_fraction=0.0)
-    span = [np.ptp(np.vstack([o.points for o in s.static if o.kind == "building"])[:, 0])
-            for s in (few, many)]
+    span = [
+        np.ptp(np.vstack([o.points for o in s.static if o.kind == "building"])[:, 0]) for s in (few, many)
+    ]
     assert span[1] > 4 * span[0]
 
 

@@ -125,8 +125,11 @@ def test_office_has_doorways_with_corners_rooms_and_furniture(seed):
     assert furniture and all(o.kind == "building" for o in furniture)
     for side in (1, -1):
         # the corridor wall of this side: pieces on y = side * half with gaps (doorways) between them
-        pieces = sorted((o.points[:, 0].min(), o.points[:, 0].max()) for o in walls
-                        if len(o.points) == 2 and np.all(o.points[:, 1] == side * half))
+        pieces = sorted(
+            (o.points[:, 0].min(), o.points[:, 0].max())
+            for o in walls
+            if len(o.points) == 2 and np.all(o.points[:, 1] == side * half)
+        )
         gaps = np.array([b[0] - a[1] for a, b in zip(pieces, pieces[1:], strict=False)])
         near = np.array([abs(a[1]) < 20 for a in pieces[:-1]])
         assert len(gaps) > 50 and np.all(gaps[near] > 0.5)

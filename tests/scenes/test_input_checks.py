@@ -35,8 +35,10 @@ def test_yaw_in_degrees_is_refused_with_the_unit():
 
 def test_sensor_block_is_checked_by_load_scene(tmp_path):
     path = tmp_path / "bad.yaml"
-    path.write_text("static:\n  - {type: polyline, points: [[-50, 4], [50, 4]]}\n"
-                    "trajectory: {type: line, start: [0, 0, 0], frames: 2}\nsensor: {rate: -5}\n")
+    path.write_text(
+        "static:\n  - {type: polyline, points: [[-50, 4], [50, 4]]}\n"
+        "trajectory: {type: line, start: [0, 0, 0], frames: 2}\nsensor: {rate: -5}\n"
+    )
     with pytest.raises(SceneError, match=rf"^{path}: sensor\.rate: .*-5"):
         load_scene(path)
     with pytest.raises(SceneError, match=r"did you mean 'range_noise'\?"):

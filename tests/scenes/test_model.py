@@ -27,8 +27,9 @@ def test_line_trajectory_wraps_its_yaw():
 def test_waypoints_follow_arc_length():
     traj = WaypointTrajectory([[0, 0], [10, 0], [10, 10]], speed=2.0)
     assert traj.length == 20.0
-    np.testing.assert_allclose(traj.point_at_distance([0.0, 4.0, 10.0, 15.0, 20.0]),
-                               [[0, 0], [4, 0], [10, 0], [10, 5], [10, 10]])
+    np.testing.assert_allclose(
+        traj.point_at_distance([0.0, 4.0, 10.0, 15.0, 20.0]), [[0, 0], [4, 0], [10, 0], [10, 5], [10, 10]]
+    )
     np.testing.assert_allclose(traj.pose_at(7.5)[:2], [10, 5])  # 15 m along at 2 m/s
     # past the end it goes on along the last segment
     np.testing.assert_allclose(traj.pose_at(12.5)[:2], [10, 15])

@@ -10,9 +10,24 @@ from scenes import FAMILIES, SceneError, load_scene, make_scene, section_at, sem
 from scenes.registry import UNLABELED, list_scenes
 from tests.common import ROOT
 
-CONTRACT = ("roadside", "converging-roadsides", "parallel-walls", "tunnel", "concentric-arcs",
-            "repetitive-poles", "vegetation", "mobile-objects", "urban", "corridor", "office", "hall",
-            "warehouse-aisles", "plaisir-like", "amsterdam-like", "kitti01-like")
+CONTRACT = (
+    "roadside",
+    "converging-roadsides",
+    "parallel-walls",
+    "tunnel",
+    "concentric-arcs",
+    "repetitive-poles",
+    "vegetation",
+    "mobile-objects",
+    "urban",
+    "corridor",
+    "office",
+    "hall",
+    "warehouse-aisles",
+    "plaisir-like",
+    "amsterdam-like",
+    "kitti01-like",
+)
 
 
 def test_the_registry_holds_exactly_the_contract_names():
@@ -26,24 +41,31 @@ def test_the_registry_holds_exactly_the_contract_names():
 def test_an_unknown_family_lists_the_valid_ones():
     with pytest.raises(SceneError) as exc:
         make_scene("tunel")
-    assert str(exc.value) == ("unknown scene family 'tunel'; valid families: " + ", ".join(CONTRACT)
-                              + "; or give a scene .yaml file")
+    assert str(exc.value) == (
+        "unknown scene family 'tunel'; valid families: "
+        + ", ".join(CONTRACT)
+        + "; or give a scene .yaml file"
+    )
 
 
 def test_an_unknown_parameter_lists_the_valid_ones():
     with pytest.raises(SceneError) as exc:
         make_scene("tunnel", widht=3.0)
-    assert str(exc.value) == ("tunnel: unknown parameter 'widht'; valid parameters: frames, speed, left, "
-                              "right, reflectivity")
+    assert str(exc.value) == (
+        "tunnel: unknown parameter 'widht'; valid parameters: frames, speed, left, right, reflectivity"
+    )
 
 
-@pytest.mark.parametrize("params,message", [
-    ({"left": -1.0}, "tunnel: params.left: must be > 0, but was -1.0"),
-    ({"left": "wide"}, "tunnel: params.left: must be a number, but was 'wide'"),
-    ({"frames": 0}, "tunnel: params.frames: must be >= 1, but was 0"),
-    ({"frames": 2.5}, "tunnel: params.frames: must be an integer, but was 2.5"),
-    ({"reflectivity": float("nan")}, "tunnel: params.reflectivity: must be a finite number, but was nan"),
-])
+@pytest.mark.parametrize(
+    "params,message",
+    [
+        ({"left": -1.0}, "tunnel: params.left: must be > 0, but was -1.0"),
+        ({"left": "wide"}, "tunnel: params.left: must be a number, but was 'wide'"),
+        ({"frames": 0}, "tunnel: params.frames: must be >= 1, but was 0"),
+        ({"frames": 2.5}, "tunnel: params.frames: must be an integer, but was 2.5"),
+        ({"reflectivity": float("nan")}, "tunnel: params.reflectivity: must be a finite number, but was nan"),
+    ],
+)
 def test_a_bad_parameter_value_is_named(params, message):
     with pytest.raises(SceneError) as exc:
         make_scene("tunnel", **params)
@@ -111,7 +133,12 @@ def test_slamfd_scenes_name_shows_one_line_per_parameter(capsys):
     out = capsys.readouterr().out
     assert "plaisir-like" not in out and "tunnel" in out
     assert [ln.split()[0] for ln in out.splitlines()[3:]] == [
-        "frames=100", "speed=10.0", "left=U(2.5,", "right=U(2.5,", "reflectivity=U(0.3,"]
+        "frames=100",
+        "speed=10.0",
+        "left=U(2.5,",
+        "right=U(2.5,",
+        "reflectivity=U(0.3,",
+    ]
 
 
 def test_slamfd_scenes_unknown_name_is_one_line_error(capsys):

@@ -30,8 +30,17 @@ def _error(tmp_path, text: str) -> str:
 
 def assert_same_scene(a, b):
     ca, cb = a.compile(), b.compile()
-    for field in ("seg", "seg_object", "circle", "circle_object", "vseg", "vseg_volume", "volume_density",
-                  "object_kind", "object_reflectivity"):
+    for field in (
+        "seg",
+        "seg_object",
+        "circle",
+        "circle_object",
+        "vseg",
+        "vseg_volume",
+        "volume_density",
+        "object_kind",
+        "object_reflectivity",
+    ):
         np.testing.assert_array_equal(getattr(ca, field), getattr(cb, field), err_msg=field)
     assert len(a.mobile) == len(b.mobile)
     for m, n in zip(a.mobile, b.mobile, strict=True):
@@ -70,12 +79,17 @@ def test_the_design_example_loads_with_its_values_and_defaults():
 
 
 def test_waypoints_trajectory_and_active_window(tmp_path):
-    scene = load_scene(_write(tmp_path, """
+    scene = load_scene(
+        _write(
+            tmp_path,
+            """
 name: w
 mobile:
   - {type: disc, radius: 0.3, center: [5, 5], velocity: [1, 0], active: [2.0, 4.5], kind: cyclist}
 trajectory: {type: waypoints, points: [[0, 0], [10, 0], [10, 10]], speed: 5, frames: 20, smoothing: 1.0}
-"""))
+""",
+        )
+    )
     traj = scene.trajectory
     assert isinstance(traj, WaypointTrajectory) and traj.length == 20.0 and traj.smoothing == 1.0
     (disc,) = scene.mobile
@@ -98,13 +112,16 @@ def test_round_trip_of_the_design_example(tmp_path):
     assert_same_scene(scene, load_scene(tmp_path / "out.yaml"))
 
 
-@pytest.mark.parametrize("name,params", [
-    ("urban", {"pedestrians": 2.0, "frames": 20}),
-    ("mobile-objects", {"static_in_range": True, "frames": 20}),
-    ("vegetation", {"dust": True, "frames": 20}),
-    ("concentric-arcs", {"frames": 20}),
-    ("kitti01-like", {"frames": 150}),
-])
+@pytest.mark.parametrize(
+    "name,params",
+    [
+        ("urban", {"pedestrians": 2.0, "frames": 20}),
+        ("mobile-objects", {"static_in_range": True, "frames": 20}),
+        ("vegetation", {"dust": True, "frames": 20}),
+        ("concentric-arcs", {"frames": 20}),
+        ("kitti01-like", {"frames": 150}),
+    ],
+)
 def test_round_trip_of_generated_scenes(tmp_path, name, params):
     scene = make_scene(name, seed=4, **params)
     path = tmp_path / "out.yaml"
@@ -118,81 +135,135 @@ def test_dump_writes_one_flow_mapping_per_object(tmp_path):
     dump_scene(load_scene(CORRIDOR), tmp_path / "out.yaml")
     text = (tmp_path / "out.yaml").read_text()
     assert "- {type: circle, center: [40.0, -3.0], radius: 0.15, reflectivity: 0.5, kind: pole}" in text
-    assert yaml.safe_load(text)["trajectory"] == {"type": "line", "start": [0.0, 0.0, 0.0], "speed": 10.0,
-                                                  "frames": 50}
+    assert yaml.safe_load(text)["trajectory"] == {
+        "type": "line",
+        "start": [0.0, 0.0, 0.0],
+        "speed": 10.0,
+        "frames": 50,
+    }
 
 
 # ----------------------------------------------------------------------------------------- rejected
 
 
 REJECTED = [
-    ("static:\n  - {type: circle, center: [1, 2], radius: 0.3}\n"
-     "  - {type: circle, center: [1, 2], radius: -0.5}\n",
-     "my.yaml: static[1].radius: must be > 0, but was -0.5"),
-    ("static:\n  - {type: circle, center: [1, 2], radiuss: 0.3}\n",
-     "my.yaml: static[0]: unknown key (did you mean 'radius'? valid keys: center, kind, radius, "
-     "reflectivity, type), but was 'radiuss'"),
-    ("statics: []\n",
-     "my.yaml: (top level): unknown key (did you mean 'static'? valid keys: family, mobile, name, params, "
-     "sensor, static, trajectory, volumes), but was 'statics'"),
-    ("trajectory: {type: line, start: [0, 0, 0], sped: 3}\n",
-     "my.yaml: trajectory: unknown key (did you mean 'speed'? valid keys: frames, speed, start, type), "
-     "but was 'sped'"),
-    ("static:\n  - {type: polygon, points: [[0, 0], [4, 4], [4, 0], [0, 4]]}\n",
-     "my.yaml: static[0].points: must be a simple polygon (Self-intersection[2 2]), "
-     "but was [[0, 0], [4, 4], [4, 0], [0, 4]]"),
-    ("volumes:\n  - {type: dust, points: [[0, 0], [1, 1], [2, 2]]}\n",
-     "my.yaml: volumes[0].points: must be a simple polygon (Self-intersection[1 1]), "
-     "but was [[0, 0], [1, 1], [2, 2]]"),
-    ("static:\n  - {type: polygon, points: [[0, 0], [1, 0], [0, 1], [0, 0]]}\n",
-     "my.yaml: static[0].points: has a zero-length edge (points 3 and 0 coincide; a polygon closes itself, "
-     "do not repeat its first point), but was [[0, 0], [1, 0], [0, 1], [0, 0]]"),
-    ("static:\n  - {type: polygon, points: [[0, 0], [1, 0]]}\n",
-     "my.yaml: static[0].points: must have at least 3 points, but was [[0, 0], [1, 0]]"),
-    ("static:\n  - {type: polyline, points: [[0, 0]]}\n",
-     "my.yaml: static[0].points: must have at least 2 points, but was [[0, 0]]"),
-    ("static:\n  - {type: polyline, points: [[0, 0], [.nan, 1]]}\n",
-     "my.yaml: static[0].points[1][0]: must be a finite number, but was nan"),
-    ("static:\n  - {type: polyline, points: [[0, 0], [1, 1]], reflectivity: 1.5}\n",
-     "my.yaml: static[0].reflectivity: must be <= 1, but was 1.5"),
-    ("static:\n  - {type: circle, center: [0, 0], radius: 1, reflectivity: 0}\n",
-     "my.yaml: static[0].reflectivity: must be > 0, but was 0"),
-    ("static:\n  - {type: circle, center: [0, 0], radius: 1, kind: car}\n",
-     "my.yaml: static[0].kind: must be one of boulder, building, curb, guardrail, parked-car, pole, tree, "
-     "wall, but was 'car'"),
-    ("mobile:\n  - {type: box, size: [4, 2], pose: [0, 0, 0], kind: wall}\n",
-     "my.yaml: mobile[0].kind: must be one of car, cyclist, pedestrian, truck, but was 'wall'"),
-    ("static:\n  - {type: spline, points: [[0, 0], [1, 1]]}\n",
-     "my.yaml: static[0].type: must be one of circle, polygon, polyline, but was 'spline'"),
-    ("static:\n  - {type: circle, center: [0, 0], radius: yes}\n",
-     "my.yaml: static[0].radius: must be a number, but was True"),
-    ("static:\n  - {type: circle, center: [0, 0, 0], radius: 1}\n",
-     "my.yaml: static[0].center: must be a list of 2 numbers, but was [0, 0, 0]"),
-    ("static:\n  - {type: circle, radius: 1}\n",
-     "my.yaml: static[0].center: is required, but was None"),
-    ("static: {type: circle}\n",
-     "my.yaml: static: must be a list, but was {'type': 'circle'}"),
-    ("trajectory: {type: spiral, start: [0, 0, 0]}\n",
-     "my.yaml: trajectory.type: must be one of line, waypoints, but was 'spiral'"),
-    ("trajectory: {type: waypoints, points: [[0, 0], [1, 1]], frames: 0}\n",
-     "my.yaml: trajectory.frames: must be >= 1, but was 0"),
-    ("trajectory: {type: line, start: [0, 0, 0], frames: 2.5}\n",
-     "my.yaml: trajectory.frames: must be an integer, but was 2.5"),
-    ("trajectory: {type: line, start: [0, 0, 0], speed: -1}\n",
-     "my.yaml: trajectory.speed: must be >= 0, but was -1"),
-    ("trajectory: {type: line, start: [0, 0, .inf]}\n",
-     "my.yaml: trajectory.start[2]: must be a finite number, but was inf"),
-    ("mobile:\n  - {type: box, size: [4, 0], pose: [0, 0, 0]}\n",
-     "my.yaml: mobile[0].size[1]: must be > 0, but was 0.0"),
-    ("mobile:\n  - {type: disc, radius: 0.3, center: [0, 0], active: [5, 1]}\n",
-     "my.yaml: mobile[0].active: must be [start, end] with start <= end, but was [5, 1]"),
+    (
+        "static:\n  - {type: circle, center: [1, 2], radius: 0.3}\n"
+        "  - {type: circle, center: [1, 2], radius: -0.5}\n",
+        "my.yaml: static[1].radius: must be > 0, but was -0.5",
+    ),
+    (
+        "static:\n  - {type: circle, center: [1, 2], radiuss: 0.3}\n",
+        "my.yaml: static[0]: unknown key (did you mean 'radius'? valid keys: center, kind, radius, "
+        "reflectivity, type), but was 'radiuss'",
+    ),
+    (
+        "statics: []\n",
+        "my.yaml: (top level): unknown key (did you mean 'static'? valid keys: family, mobile, name, params, "
+        "sensor, static, trajectory, volumes), but was 'statics'",
+    ),
+    (
+        "trajectory: {type: line, start: [0, 0, 0], sped: 3}\n",
+        "my.yaml: trajectory: unknown key (did you mean 'speed'? valid keys: frames, speed, start, type), "
+        "but was 'sped'",
+    ),
+    (
+        "static:\n  - {type: polygon, points: [[0, 0], [4, 4], [4, 0], [0, 4]]}\n",
+        "my.yaml: static[0].points: must be a simple polygon (Self-intersection[2 2]), "
+        "but was [[0, 0], [4, 4], [4, 0], [0, 4]]",
+    ),
+    (
+        "volumes:\n  - {type: dust, points: [[0, 0], [1, 1], [2, 2]]}\n",
+        "my.yaml: volumes[0].points: must be a simple polygon (Self-intersection[1 1]), "
+        "but was [[0, 0], [1, 1], [2, 2]]",
+    ),
+    (
+        "static:\n  - {type: polygon, points: [[0, 0], [1, 0], [0, 1], [0, 0]]}\n",
+        "my.yaml: static[0].points: has a zero-length edge (points 3 and 0 coincide; a polygon closes "
+        "itself, do not repeat its first point), but was [[0, 0], [1, 0], [0, 1], [0, 0]]",
+    ),
+    (
+        "static:\n  - {type: polygon, points: [[0, 0], [1, 0]]}\n",
+        "my.yaml: static[0].points: must have at least 3 points, but was [[0, 0], [1, 0]]",
+    ),
+    (
+        "static:\n  - {type: polyline, points: [[0, 0]]}\n",
+        "my.yaml: static[0].points: must have at least 2 points, but was [[0, 0]]",
+    ),
+    (
+        "static:\n  - {type: polyline, points: [[0, 0], [.nan, 1]]}\n",
+        "my.yaml: static[0].points[1][0]: must be a finite number, but was nan",
+    ),
+    (
+        "static:\n  - {type: polyline, points: [[0, 0], [1, 1]], reflectivity: 1.5}\n",
+        "my.yaml: static[0].reflectivity: must be <= 1, but was 1.5",
+    ),
+    (
+        "static:\n  - {type: circle, center: [0, 0], radius: 1, reflectivity: 0}\n",
+        "my.yaml: static[0].reflectivity: must be > 0, but was 0",
+    ),
+    (
+        "static:\n  - {type: circle, center: [0, 0], radius: 1, kind: car}\n",
+        "my.yaml: static[0].kind: must be one of boulder, building, curb, guardrail, parked-car, pole, tree, "
+        "wall, but was 'car'",
+    ),
+    (
+        "mobile:\n  - {type: box, size: [4, 2], pose: [0, 0, 0], kind: wall}\n",
+        "my.yaml: mobile[0].kind: must be one of car, cyclist, pedestrian, truck, but was 'wall'",
+    ),
+    (
+        "static:\n  - {type: spline, points: [[0, 0], [1, 1]]}\n",
+        "my.yaml: static[0].type: must be one of circle, polygon, polyline, but was 'spline'",
+    ),
+    (
+        "static:\n  - {type: circle, center: [0, 0], radius: yes}\n",
+        "my.yaml: static[0].radius: must be a number, but was True",
+    ),
+    (
+        "static:\n  - {type: circle, center: [0, 0, 0], radius: 1}\n",
+        "my.yaml: static[0].center: must be a list of 2 numbers, but was [0, 0, 0]",
+    ),
+    ("static:\n  - {type: circle, radius: 1}\n", "my.yaml: static[0].center: is required, but was None"),
+    ("static: {type: circle}\n", "my.yaml: static: must be a list, but was {'type': 'circle'}"),
+    (
+        "trajectory: {type: spiral, start: [0, 0, 0]}\n",
+        "my.yaml: trajectory.type: must be one of line, waypoints, but was 'spiral'",
+    ),
+    (
+        "trajectory: {type: waypoints, points: [[0, 0], [1, 1]], frames: 0}\n",
+        "my.yaml: trajectory.frames: must be >= 1, but was 0",
+    ),
+    (
+        "trajectory: {type: line, start: [0, 0, 0], frames: 2.5}\n",
+        "my.yaml: trajectory.frames: must be an integer, but was 2.5",
+    ),
+    (
+        "trajectory: {type: line, start: [0, 0, 0], speed: -1}\n",
+        "my.yaml: trajectory.speed: must be >= 0, but was -1",
+    ),
+    (
+        "trajectory: {type: line, start: [0, 0, .inf]}\n",
+        "my.yaml: trajectory.start[2]: must be a finite number, but was inf",
+    ),
+    (
+        "mobile:\n  - {type: box, size: [4, 0], pose: [0, 0, 0]}\n",
+        "my.yaml: mobile[0].size[1]: must be > 0, but was 0.0",
+    ),
+    (
+        "mobile:\n  - {type: disc, radius: 0.3, center: [0, 0], active: [5, 1]}\n",
+        "my.yaml: mobile[0].active: must be [start, end] with start <= end, but was [5, 1]",
+    ),
     ("sensor: [1, 2]\n", "my.yaml: sensor: must be a mapping, but was [1, 2]"),
     ("- 1\n- 2\n", "my.yaml: (top level): must be a mapping, but was [1, 2]"),
-    ("name: a\nname: b\n", "my.yaml: line 2, column 1: malformed YAML: while reading a mapping found "
-                           "duplicate key 'name'"),
-    ("name: x\nstatic:\n  - {type: circle, center: [1, 2], radius: 0.3\ntrajectory: {type: line}\n",
-     "my.yaml: line 4, column 11: malformed YAML: while parsing a flow mapping expected ',' or '}', "
-     "but got ':'"),
+    (
+        "name: a\nname: b\n",
+        "my.yaml: line 2, column 1: malformed YAML: while reading a mapping found duplicate key 'name'",
+    ),
+    (
+        "name: x\nstatic:\n  - {type: circle, center: [1, 2], radius: 0.3\ntrajectory: {type: line}\n",
+        "my.yaml: line 4, column 11: malformed YAML: while parsing a flow mapping expected ',' or '}', "
+        "but got ':'",
+    ),
 ]
 
 

@@ -31,10 +31,16 @@ def _random_frames(rng, n, seq=0, k0=0):
     counts = rng.integers(0, 30, n)
     counts[0] = 7  # at least one non-empty frame
     frames = {
-        "t": (k0 + np.arange(n)) * 0.08, "sequence": np.full(n, seq), "index": k0 + np.arange(n),
-        "pose": rng.normal(size=(n, 3)), "odom": rng.normal(size=(n, 3)), "label": rng.choice([-1, 1], n),
-        "crb_sigma_xy": rng.exponential(0.05, n), "crb_sigma_yaw": rng.exponential(0.005, n),
-        "ambiguity": rng.random(n), "match_error": rng.exponential(0.1, (n, 2)),
+        "t": (k0 + np.arange(n)) * 0.08,
+        "sequence": np.full(n, seq),
+        "index": k0 + np.arange(n),
+        "pose": rng.normal(size=(n, 3)),
+        "odom": rng.normal(size=(n, 3)),
+        "label": rng.choice([-1, 1], n),
+        "crb_sigma_xy": rng.exponential(0.05, n),
+        "crb_sigma_yaw": rng.exponential(0.005, n),
+        "ambiguity": rng.random(n),
+        "match_error": rng.exponential(0.1, (n, 2)),
         "family": np.array([b"tunnel", b"urban"])[rng.integers(0, 2, n)],
         "semantic": rng.choice([-1, 0, 1], n),
     }
@@ -46,10 +52,30 @@ def _random_frames(rng, n, seq=0, k0=0):
     return frames, beams, counts
 
 
-SEQS = [{"name": "a", "family": "tunnel", "split": "train", "scene": "tunnel", "seed": 1, "frames": 40,
-         "params": "{}\n", "sensor": "{exact: true}\n", "scene_yaml": ""},
-        {"name": "b", "family": "urban", "split": "test", "scene": "urban", "seed": 2, "frames": 25,
-         "params": "{x: 1}\n", "sensor": "{}\n", "scene_yaml": "name: b\n"}]
+SEQS = [
+    {
+        "name": "a",
+        "family": "tunnel",
+        "split": "train",
+        "scene": "tunnel",
+        "seed": 1,
+        "frames": 40,
+        "params": "{}\n",
+        "sensor": "{exact: true}\n",
+        "scene_yaml": "",
+    },
+    {
+        "name": "b",
+        "family": "urban",
+        "split": "test",
+        "scene": "urban",
+        "seed": 2,
+        "frames": 25,
+        "params": "{x: 1}\n",
+        "sensor": "{}\n",
+        "scene_yaml": "name: b\n",
+    },
+]
 ATTRS = {"seed": 7, "spec": "name: t\n", "label_rule": LabelRule().to_yaml()}
 
 
@@ -66,8 +92,9 @@ def parts(tmp_path):
         name = f"shards/p{i}.h5"
         with DatasetWriter(d / name, ATTRS, [SEQS[seq]]) as w:
             w.append(fr, bm, cnt)
-        entries.append({"file": name, "sequence": seq, "start": k0, "stop": k0 + n, "frames": n,
-                        "beams": int(cnt.sum())})
+        entries.append(
+            {"file": name, "sequence": seq, "start": k0, "stop": k0 + n, "frames": n, "beams": int(cnt.sum())}
+        )
     write_manifest(d, ATTRS, SEQS, entries)
     return d, raw
 
@@ -95,7 +122,7 @@ def test_directory_reads_as_the_concatenation_of_its_shards(parts):
             kk = k % 65
             got = ds.frame(k)
             assert set(got) == set(BEAM_COLUMNS)
-            np.testing.assert_array_equal(got["xy"], xy[off[kk]:off[kk + 1]])
+            np.testing.assert_array_equal(got["xy"], xy[off[kk] : off[kk + 1]])
             assert got["xy"].dtype == np.float32
         assert ds.sequences == SEQS
         assert ds.attrs["seed"] == 7 and ds.attrs["schema"] == SCHEMA
@@ -159,9 +186,14 @@ def test_missing_foreign_truncated_and_incomplete_give_one_line(parts, tmp_path,
         f.attrs["schema"] = "something-else/3"
     unfinished = tmp_path / "unfinished"
     unfinished.mkdir()
-    cases = {tmp_path / "nope.h5": "no such dataset", trunc: "truncated", foreign: "not a slamfd dataset",
-             text: "not a readable HDF5 file", other_schema: "unsupported schema",
-             unfinished: "not a finished dataset directory"}
+    cases = {
+        tmp_path / "nope.h5": "no such dataset",
+        trunc: "truncated",
+        foreign: "not a slamfd dataset",
+        text: "not a readable HDF5 file",
+        other_schema: "unsupported schema",
+        unfinished: "not a finished dataset directory",
+    }
     for path, problem in cases.items():
         with pytest.raises(DatasetError) as info:
             open_dataset(path)
@@ -201,15 +233,25 @@ def test_descriptors_round_trip_file_and_directory(parts, tmp_path):
 
 def test_relabel_round_trip(parts):
     d, raw = parts
-    sig = {"crb_sigma_xy": _cat(raw, "frames", "crb_sigma_xy"), "crb_sigma_yaw": _cat(raw, "frames",
-           "crb_sigma_yaw"), "ambiguity": _cat(raw, "frames", "ambiguity"),
-           "match_error": _cat(raw, "frames", "match_error")}
+    sig = {
+        "crb_sigma_xy": _cat(raw, "frames", "crb_sigma_xy"),
+        "crb_sigma_yaw": _cat(raw, "frames", "crb_sigma_yaw"),
+        "ambiguity": _cat(raw, "frames", "ambiguity"),
+        "match_error": _cat(raw, "frames", "match_error"),
+    }
     strict = LabelRule(crb_sigma_xy=0.01, match_translation=0.05)
-    lax = LabelRule(crb_sigma_xy=1e9, crb_sigma_yaw_deg=1e9, ambiguity=1e9, match_translation=1e9,
-                    match_rotation_deg=1e9)
-    expect = np.where((sig["crb_sigma_xy"] > 0.01) | (sig["crb_sigma_yaw"] > np.radians(0.33))
-                      | (sig["ambiguity"] > 0.9) | (sig["match_error"][:, 0] > 0.05)
-                      | (sig["match_error"][:, 1] > np.radians(1.0)), -1, 1)
+    lax = LabelRule(
+        crb_sigma_xy=1e9, crb_sigma_yaw_deg=1e9, ambiguity=1e9, match_translation=1e9, match_rotation_deg=1e9
+    )
+    expect = np.where(
+        (sig["crb_sigma_xy"] > 0.01)
+        | (sig["crb_sigma_yaw"] > np.radians(0.33))
+        | (sig["ambiguity"] > 0.9)
+        | (sig["match_error"][:, 0] > 0.05)
+        | (sig["match_error"][:, 1] > np.radians(1.0)),
+        -1,
+        1,
+    )
     counts = relabel(d, strict)
     with open_dataset(d) as ds:
         np.testing.assert_array_equal(ds.frames["label"], expect)
@@ -243,8 +285,11 @@ def test_info_counts_equal_numpy_counts(parts, capsys):
     labels = _cat(raw, "frames", "label")
     fam = _cat(raw, "frames", "family")
     info = dataset_info(d)
-    assert info["all"] == {"failure": int(np.sum(labels == -1)), "favorable": int(np.sum(labels == 1)),
-                           "total": 65}
+    assert info["all"] == {
+        "failure": int(np.sum(labels == -1)),
+        "favorable": int(np.sum(labels == 1)),
+        "total": 65,
+    }
     assert info["splits"]["train"]["total"] == 40 and info["splits"]["test"]["total"] == 25
     assert info["splits"]["test"]["failure"] == int(np.sum(labels[40:] == -1))
     for f in (b"tunnel", b"urban"):
@@ -254,8 +299,16 @@ def test_info_counts_equal_numpy_counts(parts, capsys):
     assert info["signals"]["ambiguity"]["nan"] == int(np.isnan(amb).sum()) == 3  # frame 0 of each part
     assert info["signals"]["ambiguity"]["q"][0.5] == pytest.approx(np.nanmedian(amb))
     rule = LabelRule()
-    assert info["failing"]["match"] == int(np.sum(rule.failures({k: _cat(raw, "frames", k) for k in (
-        "crb_sigma_xy", "crb_sigma_yaw", "ambiguity", "match_error")})["match"]))
+    assert info["failing"]["match"] == int(
+        np.sum(
+            rule.failures(
+                {
+                    k: _cat(raw, "frames", k)
+                    for k in ("crb_sigma_xy", "crb_sigma_yaw", "ambiguity", "match_error")
+                }
+            )["match"]
+        )
+    )
     assert cli_main(["info", str(d)]) == 0
     out = capsys.readouterr().out
     a = info["all"]

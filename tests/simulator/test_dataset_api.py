@@ -39,10 +39,14 @@ trajectory: {type: line, start: [0, 0, 0], speed: 1.0, frames: 3}
 def data(tmp_path_factory):
     d = tmp_path_factory.mktemp("api")
     (d / "room.yaml").write_text(ROOM)
-    spec = {"name": "api", "sequences": [
-        {"scene": "tunnel", "frames": 3, "seed": 1, "split": "train"},
-        {"scene": "room.yaml", "frames": 3, "seed": 2, "split": "test"},
-        {"scene": "tunnel", "frames": 2, "seed": 3, "split": "test"}]}
+    spec = {
+        "name": "api",
+        "sequences": [
+            {"scene": "tunnel", "frames": 3, "seed": 1, "split": "train"},
+            {"scene": "room.yaml", "frames": 3, "seed": 2, "split": "test"},
+            {"scene": "tunnel", "frames": 2, "seed": 3, "split": "test"},
+        ],
+    }
     (d / "spec.yaml").write_text(yaml.safe_dump(spec))
     generate(d / "spec.yaml", d / "api.h5", progress=False)
     generate(d / "spec.yaml", d / "api-dir", progress=False, shard_frames=2)
@@ -60,8 +64,9 @@ def test_string_columns_are_str_and_len_is_frames(data, name):
         for col in ds.frames:
             assert ds.frames[col].dtype.kind not in "SO", col
         assert set(FRAME_COLUMNS) <= set(ds.frames) and "match_translation" in ds.frames
-        assert all(isinstance(v, str) for row in ds.sequences for k, v in row.items()
-                   if k not in ("seed", "frames"))
+        assert all(
+            isinstance(v, str) for row in ds.sequences for k, v in row.items() if k not in ("seed", "frames")
+        )
 
 
 def test_a_scene_file_sequence_has_one_family_in_sequences_and_frames(data):
@@ -95,8 +100,11 @@ def test_a_dataset_written_with_a_blank_scene_file_family_reads_its_frames_famil
 def test_one_name_per_signal(data):
     with open_dataset(data / "api.h5") as ds:
         sig = ds.signals
-        assert list(sig) == list(SIGNAL_UNITS) == ["crb_sigma_xy", "crb_sigma_yaw", "ambiguity",
-                                                    "match_translation", "match_rotation"]
+        assert (
+            list(sig)
+            == list(SIGNAL_UNITS)
+            == ["crb_sigma_xy", "crb_sigma_yaw", "ambiguity", "match_translation", "match_rotation"]
+        )
         merr = ds.frames["match_error"]
         np.testing.assert_array_equal(sig["match_translation"], merr[:, 0])
         np.testing.assert_array_equal(ds.frames["match_rotation"], merr[:, 1])
@@ -172,8 +180,12 @@ def test_info_by_family_and_json(data, capsys):
 
 
 def test_spec_refuses_duplicate_names_and_suggests_keys(tmp_path):
-    doc = {"sequences": [{"scene": "tunnel", "frames": 2, "name": "a"},
-                         {"scene": "roadside", "frames": 2, "name": "a"}]}
+    doc = {
+        "sequences": [
+            {"scene": "tunnel", "frames": 2, "name": "a"},
+            {"scene": "roadside", "frames": 2, "name": "a"},
+        ]
+    }
     with pytest.raises(SpecError, match=r"sequences\[1\]\.name: the name of sequences\[0\] already"):
         load_spec(doc)
     twice = {"sequences": [{"scene": "tunnel", "frames": 2}, {"scene": "tunnel", "frames": 2}]}
@@ -200,8 +212,10 @@ def test_generate_refuses_resume_of_nothing_and_missing_folders(data, tmp_path, 
     assert cli.main(["generate", spec, "--out", str(deep), "--quiet"]) == cli.EXIT_ERROR
     assert f"the folder {deep.parent} does not exist" in capsys.readouterr().err
     assert not (tmp_path / "a").exists()
-    for argv, want in ((["--workers", "0"], "argument --workers: must be >= 1, but was 0"),
-                       (["--scale", "0"], "argument --scale: must be a number > 0, but was 0")):
+    for argv, want in (
+        (["--workers", "0"], "argument --workers: must be >= 1, but was 0"),
+        (["--scale", "0"], "argument --scale: must be a number > 0, but was 0"),
+    ):
         with pytest.raises(SystemExit):
             cli.main(["generate", spec, "--out", str(out), *argv])
         assert capsys.readouterr().err.strip().endswith(want)
@@ -210,14 +224,17 @@ def test_generate_refuses_resume_of_nothing_and_missing_folders(data, tmp_path, 
 def test_spec_refuses_more_frames_than_a_scene_files_route_holds(tmp_path):
     (tmp_path / "route.yaml").write_text(
         "static:\n  - {type: polyline, points: [[-50, 4], [50, 4]]}\n"
-        "trajectory: {type: waypoints, points: [[0, 0], [8, 0]], speed: 10.0, frames: 5}\n")
+        "trajectory: {type: waypoints, points: [[0, 0], [8, 0]], speed: 10.0, frames: 5}\n"
+    )
     spec = tmp_path / "s.yaml"
     # 8 m at 10 m/s: 11 frames at 12.5 Hz, 21 at 25 Hz
     spec.write_text("sequences:\n  - {scene: route.yaml, frames: 11}\n")
     assert load_spec(spec).sequences[0].frames == 11
     spec.write_text("sequences:\n  - {scene: route.yaml, frames: 12}\n")
-    want = (r"s\.yaml: sequences\[0\]\.frames: the route of route\.yaml \(8\.0 m at 10 m/s, one frame every "
-            r"0\.08 s\) holds only 11 frames, but was 12")
+    want = (
+        r"s\.yaml: sequences\[0\]\.frames: the route of route\.yaml \(8\.0 m at 10 m/s, one frame every "
+        r"0\.08 s\) holds only 11 frames, but was 12"
+    )
     with pytest.raises(SpecError, match=want):
         load_spec(spec)
     spec.write_text("sequences:\n  - {scene: route.yaml, frames: 21, sensor: {rate: 25}}\n")

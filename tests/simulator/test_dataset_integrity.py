@@ -78,8 +78,10 @@ def test_failed_generation_leaves_nothing_behind(tmp_path, capsys):
         assert "static[0].radius: must be > 0" in capsys.readouterr().err
         assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.yaml", "spec.yaml"]
     # the corrected spec then just runs, without asking for --resume
-    bad.write_text("static:\n  - {type: circle, center: [5, 5], radius: 1}\n"
-                   "trajectory: {type: line, start: [0, 0, 0], speed: 5.0, frames: 2}\n")
+    bad.write_text(
+        "static:\n  - {type: circle, center: [5, 5], radius: 1}\n"
+        "trajectory: {type: line, start: [0, 0, 0], speed: 5.0, frames: 2}\n"
+    )
     assert cli_main(["generate", str(spec), "--out", str(tmp_path / "d"), "--no-progress"]) == 0
     with open_dataset(tmp_path / "d") as ds:
         assert len(ds) == 2
@@ -93,13 +95,17 @@ def test_each_sequence_keeps_its_scene_and_sensor_settings(tmp_path):
 
     from scenes.yamlio import scene_from_dict
 
-    doc = {"name": "corr", "static": [{"type": "polyline", "points": [[-50, 4], [50, 4]]}],
-           "trajectory": {"type": "line", "start": [0, 0, 0], "speed": 5.0, "frames": 2},
-           "sensor": {"exact": True, "resolution": 1.0}}
+    doc = {
+        "name": "corr",
+        "static": [{"type": "polyline", "points": [[-50, 4], [50, 4]]}],
+        "trajectory": {"type": "line", "start": [0, 0, 0], "speed": 5.0, "frames": 2},
+        "sensor": {"exact": True, "resolution": 1.0},
+    }
     (tmp_path / "corr.yaml").write_text(yaml.safe_dump(doc))
     spec = tmp_path / "spec.yaml"
-    spec.write_text("name: s\nsequences:\n  - {scene: corr.yaml, frames: 2}\n"
-                    "  - {scene: tunnel, frames: 2}\n")
+    spec.write_text(
+        "name: s\nsequences:\n  - {scene: corr.yaml, frames: 2}\n  - {scene: tunnel, frames: 2}\n"
+    )
     generate(str(spec), tmp_path / "d.h5", progress=False)
     (tmp_path / "corr.yaml").unlink()  # the dataset must not need the file any more
     with open_dataset(tmp_path / "d.h5") as ds:
@@ -117,8 +123,9 @@ def test_bad_sensor_block_fails_the_spec_and_names_the_file(tmp_path, capsys):
     from simulator import simulate
 
     scene_file = tmp_path / "corr.yaml"
-    scene_file.write_text("static:\n  - {type: polyline, points: [[-50, 4], [50, 4]]}\n"
-                          "sensor: {rangenoise: 0.1}\n")
+    scene_file.write_text(
+        "static:\n  - {type: polyline, points: [[-50, 4], [50, 4]]}\nsensor: {rangenoise: 0.1}\n"
+    )
     with pytest.raises(SceneError, match=rf"{scene_file}: sensor\.rangenoise: unknown key"):
         simulate(load_scene(scene_file))
     spec = tmp_path / "spec.yaml"

@@ -94,10 +94,10 @@ def test_two_workers_and_other_shard_sizes_give_identical_arrays(reference, tmp_
 def test_dask_local_cluster_gives_identical_arrays(reference, tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     ref, _ = reference
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=":0") as cluster:
-        generate(SPEC, tmp_path / "dask", scheduler=cluster.scheduler_address, shard_frames=2,
-                 progress=False)
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
+    ) as cluster:
+        generate(SPEC, tmp_path / "dask", scheduler=cluster.scheduler_address, shard_frames=2, progress=False)
     _assert_identical(_arrays(ref), _arrays(tmp_path / "dask"))
 
 
@@ -132,8 +132,18 @@ def test_resume_after_kill_9_gives_the_uninterrupted_arrays(reference, tmp_path)
     ref, _ = reference
     spec = _spec_file(tmp_path)
     out = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "detector.cli", "generate", str(spec), "--out", str(out),
-           "--shard-frames", "1", "--no-progress"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "detector.cli",
+        "generate",
+        str(spec),
+        "--out",
+        str(out),
+        "--shard-frames",
+        "1",
+        "--no-progress",
+    ]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and proc.poll() is None:
@@ -208,32 +218,57 @@ def _with(seq: dict | None = None, **top) -> dict:
 
 
 def test_unknown_family_is_named_with_the_valid_ones(tmp_path, capsys):
-    _spec_error(tmp_path, capsys, _with({"scene": "tunnnel"}), "sequences[0].scene", "'tunnnel'",
-                "unknown scene family", ", ".join(valid_families()))
+    _spec_error(
+        tmp_path,
+        capsys,
+        _with({"scene": "tunnnel"}),
+        "sequences[0].scene",
+        "'tunnnel'",
+        "unknown scene family",
+        ", ".join(valid_families()),
+    )
 
 
 @pytest.mark.parametrize("frames", [-5, 0, 2.5, "ten"])
 def test_bad_frame_count_is_named(tmp_path, capsys, frames):
-    _spec_error(tmp_path, capsys, _with({"frames": frames}), "sequences[0].frames", repr(frames),
-                "positive integer")
+    _spec_error(
+        tmp_path, capsys, _with({"frames": frames}), "sequences[0].frames", repr(frames), "positive integer"
+    )
 
 
 def test_bad_label_rule_is_named(tmp_path, capsys):
     _spec_error(tmp_path, capsys, _with(label_rule={"match_translation": -0.1}), "match_translation", "-0.1")
-    _spec_error(tmp_path, capsys, _with(label_rule={"match_trans": 0.1}), "match_trans",
-                "unknown label rule key")
+    _spec_error(
+        tmp_path, capsys, _with(label_rule={"match_trans": 0.1}), "match_trans", "unknown label rule key"
+    )
 
 
 def test_other_spec_errors_are_named(tmp_path, capsys):
-    _spec_error(tmp_path, capsys, _with({"scene": "missing/corridor.yaml"}), "sequences[0].scene",
-                "no such scene file")
+    _spec_error(
+        tmp_path,
+        capsys,
+        _with({"scene": "missing/corridor.yaml"}),
+        "sequences[0].scene",
+        "no such scene file",
+    )
     _spec_error(tmp_path, capsys, _with({"split": "validation"}), "sequences[0].split", "'validation'")
     _spec_error(tmp_path, capsys, _with({"colour": "red"}), "sequences[0].colour", "unknown key")
     _spec_error(tmp_path, capsys, _with(sequences=[]), "sequences", "non-empty list")
-    _spec_error(tmp_path, capsys, _with({"params": {"colour": 1}}), "sequences[0].params.colour",
-                "unknown parameter of tunnel")
-    _spec_error(tmp_path, capsys, _with({"scene": "repetitive-poles", "params": {"spacing": -1.0}}),
-                "sequences[0].params.spacing", "must be > 0", "-1.0")
+    _spec_error(
+        tmp_path,
+        capsys,
+        _with({"params": {"colour": 1}}),
+        "sequences[0].params.colour",
+        "unknown parameter of tunnel",
+    )
+    _spec_error(
+        tmp_path,
+        capsys,
+        _with({"scene": "repetitive-poles", "params": {"spacing": -1.0}}),
+        "sequences[0].params.spacing",
+        "must be > 0",
+        "-1.0",
+    )
     with pytest.raises(SpecError, match="neither a spec file nor a preset; presets: amsterdam, fd"):
         load_spec("no-such-preset")
 
@@ -241,14 +276,25 @@ def test_other_spec_errors_are_named(tmp_path, capsys):
 def test_scene_files_are_relative_to_the_spec_and_seeds_are_derived(tmp_path):
     (tmp_path / "scenes").mkdir()
     (tmp_path / "scenes" / "corridor.yaml").write_text("name: corridor\n")
-    spec_path = _spec_file(tmp_path, {"name": "rel", "sequences": [
-        {"scene": "scenes/corridor.yaml", "frames": 4}, {"scene": "tunnel", "frames": 6},
-        {"scene": "tunnel", "frames": 6, "seed": 11}]})
+    spec_path = _spec_file(
+        tmp_path,
+        {
+            "name": "rel",
+            "sequences": [
+                {"scene": "scenes/corridor.yaml", "frames": 4},
+                {"scene": "tunnel", "frames": 6},
+                {"scene": "tunnel", "frames": 6, "seed": 11},
+            ],
+        },
+    )
     spec = load_spec(spec_path)
     assert spec.sequences[0].scene == str((tmp_path / "scenes" / "corridor.yaml").resolve())
     seeds = np.random.SeedSequence(0).spawn(3)
-    assert [s.seed for s in spec.sequences] == [int(seeds[0].generate_state(1)[0]),
-                                                  int(seeds[1].generate_state(1)[0]), 11]
+    assert [s.seed for s in spec.sequences] == [
+        int(seeds[0].generate_state(1)[0]),
+        int(seeds[1].generate_state(1)[0]),
+        11,
+    ]
     assert load_spec(spec_path).to_yaml() == spec.to_yaml()  # stable
     other = load_spec(spec_path, seed=1)
     assert other.seed == 1 and other.sequences[1].seed != spec.sequences[1].seed
@@ -260,8 +306,9 @@ def test_scene_files_are_relative_to_the_spec_and_seeds_are_derived(tmp_path):
 
 
 def test_plan_shards_covers_every_frame_once():
-    spec = load_spec({"name": "p", "sequences": [{"scene": "tunnel", "frames": 1001},
-                                                 {"scene": "urban", "frames": 3}]})
+    spec = load_spec(
+        {"name": "p", "sequences": [{"scene": "tunnel", "frames": 1001}, {"scene": "urban", "frames": 3}]}
+    )
     shards = plan_shards(spec, 250)
     for i, seq in enumerate(spec.sequences):
         mine = [s for s in shards if s.sequence == i]
@@ -276,8 +323,11 @@ def test_plan_shards_covers_every_frame_once():
 
 def test_presets_are_sized_like_table_1():
     assert presets() == ("amsterdam", "fd", "indoor", "indoor-logs", "kitti01", "mixed", "plaisir")
-    sizes = {name: load_spec(name).total_frames for name in presets()
-             if name not in ("mixed", "indoor", "indoor-logs")}
+    sizes = {
+        name: load_spec(name).total_frames
+        for name in presets()
+        if name not in ("mixed", "indoor", "indoor-logs")
+    }
     assert sizes == {"fd": 18971, "plaisir": 20501, "amsterdam": 15911, "kitti01": 1101}
     assert [s.scene for s in load_spec("plaisir").sequences] == ["plaisir-like"]
     assert [s.scene for s in load_spec("amsterdam").sequences] == ["amsterdam-like"]
@@ -343,8 +393,16 @@ def test_fd_preset_splits_environments_four_fifths_one_fifth():
     assert not env & {(s.scene, yaml.safe_dump(s.params), s.seed) for s in test}
     families = {s.scene for s in fd.sequences}
     assert "mobile-objects" not in families and not any(f.endswith("-like") for f in families)
-    assert families >= {"roadside", "converging-roadsides", "parallel-walls", "tunnel", "concentric-arcs",
-                        "repetitive-poles", "vegetation", "urban"}
+    assert families >= {
+        "roadside",
+        "converging-roadsides",
+        "parallel-walls",
+        "tunnel",
+        "concentric-arcs",
+        "repetitive-poles",
+        "vegetation",
+        "urban",
+    }
     assert {s.scene for s in test} == families  # every kind of environment is tested
     small = load_spec("fd", scale=0.001)
     assert all(s.frames >= 1 for s in small.sequences) and small.total_frames == len(fd.sequences)
@@ -361,14 +419,16 @@ def test_indoor_logs_preset_scans_every_0_67_m_with_a_logged_robots_odometry(tmp
     others = {s.seed for name in presets() if name != "indoor-logs" for s in load_spec(name).sequences}
     assert not {s.seed for s in spec.sequences} & others
     out = tmp_path / "logs.h5"
-    generate(load_spec("indoor-logs", scale=3 / 40), out, progress=False)   # 3 frames a sequence
+    generate(load_spec("indoor-logs", scale=3 / 40), out, progress=False)  # 3 frames a sequence
     with open_dataset(out) as ds:
         pose, odom, t = (np.asarray(ds.frames[c]) for c in ("pose", "odom", "t"))
         seq = np.asarray(ds.frames["sequence"])
     same = seq[1:] == seq[:-1]
     np.testing.assert_allclose(np.diff(t)[same], 1 / 1.5)
     steps = np.hypot(*np.diff(pose[:, :2], axis=0).T)[same]
-    np.testing.assert_allclose(steps, 1.0 / 1.5, rtol=2e-4)   # 1 m/s, one scan every 0.67 m (chords of arcs)
-    yaw_err = [relative(odom[k - 1], odom[k])[2] - relative(pose[k - 1], pose[k])[2]
-               for k in np.flatnonzero(same) + 1]
-    assert 0.02 < np.std(yaw_err) < 0.1   # 0.086 rad a metre over 0.67 m: 0.057 rad
+    np.testing.assert_allclose(steps, 1.0 / 1.5, rtol=2e-4)  # 1 m/s, one scan every 0.67 m (chords of arcs)
+    yaw_err = [
+        relative(odom[k - 1], odom[k])[2] - relative(pose[k - 1], pose[k])[2]
+        for k in np.flatnonzero(same) + 1
+    ]
+    assert 0.02 < np.std(yaw_err) < 0.1  # 0.086 rad a metre over 0.67 m: 0.057 rad

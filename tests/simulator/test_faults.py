@@ -25,11 +25,14 @@ from simulator.factory import SHARD_DIR, GenerationInterrupted, generate
 
 ROOT = Path(__file__).resolve().parents[2]
 SHARD_FRAMES = 5
-SPEC = {"name": "faults", "sequences": [
-    {"scene": "parallel-walls", "frames": 30, "seed": 3},
-    {"scene": "urban", "frames": 30, "seed": 4, "split": "test"},
-    {"scene": "repetitive-poles", "frames": 20, "seed": 5},
-]}
+SPEC = {
+    "name": "faults",
+    "sequences": [
+        {"scene": "parallel-walls", "frames": 30, "seed": 3},
+        {"scene": "urban", "frames": 30, "seed": 4, "split": "test"},
+        {"scene": "repetitive-poles", "frames": 20, "seed": 5},
+    ],
+}
 SHARDS = 16
 
 
@@ -54,15 +57,32 @@ def reference(spec_file) -> str:
 
 def _start(spec_file: Path, out: Path, *prefix: str, limit: int | None = None) -> subprocess.Popen:
     """``slamfd generate`` with 2 workers in its own session (so a signal can reach its process group)."""
+
     def preexec():
         if limit is not None:
             resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
 
     cmd = [*prefix] if prefix else [sys.executable, "-m", "detector.cli"]
-    cmd += ["generate", str(spec_file), "--out", str(out), "--workers", "2", "--no-progress",
-            "--shard-frames", str(SHARD_FRAMES)]
-    return subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True, preexec_fn=preexec)
+    cmd += [
+        "generate",
+        str(spec_file),
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+        "--no-progress",
+        "--shard-frames",
+        str(SHARD_FRAMES),
+    ]
+    return subprocess.Popen(
+        cmd,
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=preexec,
+    )
 
 
 def _shards(out: Path) -> int:
@@ -150,18 +170,20 @@ def test_kill_9_of_a_worker_is_one_line_and_stops_the_other(reference, spec_file
 def test_kill_9_during_the_merge_resumes_to_the_same_bytes(reference, spec_file, tmp_path):
     out = tmp_path / "merge.h5"
     # the same command, whose merge kills its own process at its third part (a deterministic point)
-    hook = ("import os, signal, sys\n"
-            "import simulator.dataset as d\n"
-            "append, calls = d.DatasetWriter.append, []\n"
-            "def killing(self, *a, **k):\n"
-            f"    if self.path.name == {out.name!r}:\n"
-            "        calls.append(1)\n"
-            "        if len(calls) == 3:\n"
-            "            os.kill(os.getpid(), signal.SIGKILL)\n"
-            "    return append(self, *a, **k)\n"
-            "d.DatasetWriter.append = killing\n"
-            "from detector.cli import main\n"
-            "sys.exit(main(sys.argv[1:]))\n")
+    hook = (
+        "import os, signal, sys\n"
+        "import simulator.dataset as d\n"
+        "append, calls = d.DatasetWriter.append, []\n"
+        "def killing(self, *a, **k):\n"
+        f"    if self.path.name == {out.name!r}:\n"
+        "        calls.append(1)\n"
+        "        if len(calls) == 3:\n"
+        "            os.kill(os.getpid(), signal.SIGKILL)\n"
+        "    return append(self, *a, **k)\n"
+        "d.DatasetWriter.append = killing\n"
+        "from detector.cli import main\n"
+        "sys.exit(main(sys.argv[1:]))\n"
+    )
     proc = _start(spec_file, out, sys.executable, "-c", hook)
     proc.communicate(timeout=120)
     assert proc.returncode == -signal.SIGKILL

@@ -151,10 +151,10 @@ def test_static_mask_uses_ground_truth_kinds():
 
 def _sample_world(rng, segments, circles, n_seg=2000, n_circ=16):
     pts = []
-    for (x0, y0, x1, y1) in segments:
+    for x0, y0, x1, y1 in segments:
         u = rng.uniform(0, 1, n_seg)[:, None]
         pts.append(np.array([x0, y0]) + u * np.array([x1 - x0, y1 - y0]))
-    for (cx, cy, r) in circles:
+    for cx, cy, r in circles:
         a = rng.uniform(0, 2 * np.pi, n_circ)
         pts.append(np.c_[cx + r * np.cos(a), cy + r * np.sin(a)])
     return np.vstack(pts)
@@ -232,8 +232,15 @@ def test_ambiguity_no_map_is_nan():
 
 def test_match_recovers_known_displacement_on_salient_scene():
     rng = np.random.default_rng(4)
-    segs = [(-40, -8, 40, -8), (-40, 9, 40, 9), (10, -8, 10, -4), (10, -4, 14, -4), (-5, 9, -5, 5),
-            (25, 9, 25, 3), (25, 3, 30, 3)]
+    segs = [
+        (-40, -8, 40, -8),
+        (-40, 9, 40, 9),
+        (10, -8, 10, -4),
+        (10, -4, 14, -4),
+        (-5, 9, -5, 5),
+        (25, 9, 25, 3),
+        (25, 3, 30, 3),
+    ]
     world = _sample_world(rng, segs, [(6.0, 4.0, 0.3), (-12.0, -3.0, 0.3)])
     scan, map_xy, true = _map_and_scan(world, step=0.9)
     prior = true + np.array([0.3, -0.2, np.deg2rad(2.0)])
@@ -248,8 +255,9 @@ def test_match_recovers_known_displacement_on_salient_scene():
 
 def test_match_from_prepared_clouds_placed_at_their_poses():
     rng = np.random.default_rng(6)
-    world = _sample_world(rng, [(-40, -8, 40, -8), (-40, 9, 40, 9), (10, -8, 10, -4), (-5, 9, -5, 5)],
-                          [(6.0, 4.0, 0.3)])
+    world = _sample_world(
+        rng, [(-40, -8, 40, -8), (-40, 9, 40, 9), (10, -8, 10, -4), (-5, 9, -5, 5)], [(6.0, 4.0, 0.3)]
+    )
     a, b = np.array([0.0, 0.0, 0.0]), np.array([0.9, 0.1, 0.02])
     scan_a, scan_b = _scan(rng, world, a), _scan(rng, world, b)
     prior = b + np.array([0.2, -0.1, 0.01])
@@ -273,9 +281,7 @@ def test_match_without_map_returns_prior_error():
 
 # ------------------------------------------------------------------------------------- se2, local map
 
-poses = st.tuples(
-    st.floats(-100, 100), st.floats(-100, 100), st.floats(-3.1, 3.1)
-).map(lambda t: np.array(t))
+poses = st.tuples(st.floats(-100, 100), st.floats(-100, 100), st.floats(-3.1, 3.1)).map(lambda t: np.array(t))
 
 
 @settings(max_examples=50, deadline=None)
@@ -293,8 +299,8 @@ def test_local_map_window_and_frame():
     lm = LocalMap(2)
     assert len(lm) == 0 and lm.points().shape == (0, 2)
     lm.add([0.0, 0.0, 0.0], [[1.0, 0.0]])
-    lm.add([1.0, 0.0, np.pi / 2], [[1.0, 0.0]])   # world (1, 1)
-    lm.add([2.0, 0.0, np.pi / 2], [[0.0, 1.0]])   # world (1, 0): the first frame drops out
+    lm.add([1.0, 0.0, np.pi / 2], [[1.0, 0.0]])  # world (1, 1)
+    lm.add([2.0, 0.0, np.pi / 2], [[0.0, 1.0]])  # world (1, 0): the first frame drops out
     assert len(lm) == 2
     world = lm.points_world()
     assert np.allclose(world, [[1.0, 1.0], [1.0, 0.0]])
@@ -357,12 +363,20 @@ signal_values = st.floats(0.0, 2.0, allow_nan=False)
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.tuples(signal_values, signal_values, signal_values, signal_values, signal_values),
-       st.sampled_from(["crb_sigma_xy", "crb_sigma_yaw_deg", "ambiguity", "match_translation",
-                        "match_rotation_deg"]), st.floats(1.0, 100.0))
+@given(
+    st.tuples(signal_values, signal_values, signal_values, signal_values, signal_values),
+    st.sampled_from(
+        ["crb_sigma_xy", "crb_sigma_yaw_deg", "ambiguity", "match_translation", "match_rotation_deg"]
+    ),
+    st.floats(1.0, 100.0),
+)
 def test_rule_raising_a_threshold_never_turns_favorable_into_failure(values, key, factor):
-    sig = {"crb_sigma_xy": values[0], "crb_sigma_yaw": values[1] / 50, "ambiguity": values[2],
-           "match_error": np.array([values[3] / 5, values[4] / 50])}
+    sig = {
+        "crb_sigma_xy": values[0],
+        "crb_sigma_yaw": values[1] / 50,
+        "ambiguity": values[2],
+        "match_error": np.array([values[3] / 5, values[4] / 50]),
+    }
     rule = LabelRule()
     looser = LabelRule(**{**rule.to_dict(), key: getattr(rule, key) * factor})
     assert looser.apply(sig) >= rule.apply(sig)
@@ -377,8 +391,9 @@ def test_rule_is_frozen():
 
 
 def test_rule_yaml_round_trip_and_partial_dict():
-    rule = LabelRule(crb_sigma_xy=0.2, crb_sigma_yaw_deg=0.5, ambiguity=0.4, match_translation=0.3,
-                     match_rotation_deg=2.0)
+    rule = LabelRule(
+        crb_sigma_xy=0.2, crb_sigma_yaw_deg=0.5, ambiguity=0.4, match_translation=0.3, match_rotation_deg=2.0
+    )
     assert LabelRule.from_yaml(rule.to_yaml()) == rule
     partial = LabelRule.from_dict({"match_translation": 0.3}, "spec.yaml")
     assert partial.match_translation == 0.3 and partial.crb_sigma_xy == LabelRule().crb_sigma_xy
@@ -417,12 +432,15 @@ def test_rule_from_yaml_bad_text_and_file(tmp_path):
 # ------------------------------------------------------------------------- local map over a distance
 
 
-@pytest.mark.parametrize("step, behind", [
-    (0.08, [3.2, 2.4, 1.6, 0.8, 0.0]),    # a robot at 1 m/s: every tenth frame
-    (0.4, [3.2, 2.4, 1.6, 0.8, 0.0]),     # 5 m/s: every other frame
-    (0.8, [3.2, 2.4, 1.6, 0.8, 0.0]),     # the car at 10 m/s: the last five frames, as before
-    (0.96, [3.84, 2.88, 1.92, 0.96, 0.0]),  # faster than the spacing: still the last five frames
-])
+@pytest.mark.parametrize(
+    "step, behind",
+    [
+        (0.08, [3.2, 2.4, 1.6, 0.8, 0.0]),  # a robot at 1 m/s: every tenth frame
+        (0.4, [3.2, 2.4, 1.6, 0.8, 0.0]),  # 5 m/s: every other frame
+        (0.8, [3.2, 2.4, 1.6, 0.8, 0.0]),  # the car at 10 m/s: the last five frames, as before
+        (0.96, [3.84, 2.88, 1.92, 0.96, 0.0]),  # faster than the spacing: still the last five frames
+    ],
+)
 def test_local_map_spreads_its_frames_over_a_distance(step, behind):
     from simulator.localmap import map_buffer
 
@@ -435,7 +453,7 @@ def test_local_map_spreads_its_frames_over_a_distance(step, behind):
 
 
 def test_a_short_buffer_keeps_the_last_frames():
-    lm = LocalMap(5)   # buffer = frames: no choice, the last five whatever the spacing
+    lm = LocalMap(5)  # buffer = frames: no choice, the last five whatever the spacing
     for k in range(9):
         lm.add([0.08 * k, 0.0, 0.0], [[0.0, 0.0]])
     np.testing.assert_allclose(lm.points_world()[:, 0], [0.32, 0.4, 0.48, 0.56, 0.64])
@@ -444,7 +462,7 @@ def test_a_short_buffer_keeps_the_last_frames():
 
 
 def test_slow_frames_do_not_depend_on_where_a_shard_begins():
-    scene = make_scene("corridor", seed=3, doors=True, door_depth=0.05, frames=40)   # 1 m/s
+    scene = make_scene("corridor", seed=3, doors=True, door_depth=0.05, frames=40)  # 1 m/s
     whole = list(labeled_frames(scene, 2, 0, 40))
     shard = list(labeled_frames(scene, 2, 31, 40))
     for (fa, sa), (fb, sb) in zip(whole[31:], shard, strict=True):

@@ -25,7 +25,7 @@ def _stamped(px, py, x0, y0, res, nx, ny, kernel, kr):
         if 0 <= i < nx and 0 <= j < ny:
             lo_i, lo_j = max(i - kr, 0), max(j - kr, 0)
             hi_i, hi_j = min(i + kr + 1, nx), min(j + kr + 1, ny)
-            sub = kernel[lo_i - i + kr:hi_i - i + kr, lo_j - j + kr:hi_j - j + kr]
+            sub = kernel[lo_i - i + kr : hi_i - i + kr, lo_j - j + kr : hi_j - j + kr]
             grid[lo_i:hi_i, lo_j:hi_j] = np.maximum(grid[lo_i:hi_i, lo_j:hi_j], sub)
     return grid
 
@@ -38,8 +38,9 @@ def test_two_pass_field_equals_stamping(sigma, res):
     assert lut is not None
     # a wall along x, one along y, random clutter, and points outside the grid
     t = rng.uniform(-6, 6, 300)
-    pts = np.vstack([np.c_[t, np.full_like(t, 1.3)], np.c_[np.full_like(t, -2.2), t],
-                     rng.uniform(-8, 8, (200, 2))])
+    pts = np.vstack(
+        [np.c_[t, np.full_like(t, 1.3)], np.c_[np.full_like(t, -2.2), t], rng.uniform(-8, 8, (200, 2))]
+    )
     px, py = pts[:, 0].copy(), pts[:, 1].copy()
     args = (px, py, -5.0, -4.5, res, int(10 / res), int(9 / res))
     want = _stamped(*args, kernel, kr)

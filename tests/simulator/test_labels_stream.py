@@ -17,8 +17,11 @@ def _street(frames=16):
     blocks = tuple(
         Polygon([[x, 6], [x + 10, 6], [x + 10, 15], [x, 15]], kind="building") for x in (-20.0, -4.0, 12.0)
     )
-    return Scene("street", static=(Polyline([[-100, -5], [200, -5]], kind="curb"), *blocks),
-                 trajectory=LineTrajectory(np.zeros(3), 10.0, frames))
+    return Scene(
+        "street",
+        static=(Polyline([[-100, -5], [200, -5]], kind="curb"), *blocks),
+        trajectory=LineTrajectory(np.zeros(3), 10.0, frames),
+    )
 
 
 def test_signals_keys_types_and_first_frame():

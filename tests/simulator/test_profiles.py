@@ -27,9 +27,26 @@ trajectory: {type: line, start: [0, 0, 0], speed: 0.5, frames: 10}
 """
 
 #: the Lux settings YAML of /sensors as it was before the platform prior existed
-LUX_SETTINGS_KEYS = ["rate", "fov_left", "fov_right", "resolution", "focused", "min_range", "max_range",
-                     "range_at_10", "range_noise", "quantization", "dropout", "grazing_limit", "max_echoes",
-                     "echo_gap", "sweep", "odom_noise", "odom_yaw_noise", "exact"]
+LUX_SETTINGS_KEYS = [
+    "rate",
+    "fov_left",
+    "fov_right",
+    "resolution",
+    "focused",
+    "min_range",
+    "max_range",
+    "range_at_10",
+    "range_noise",
+    "quantization",
+    "dropout",
+    "grazing_limit",
+    "max_echoes",
+    "echo_gap",
+    "sweep",
+    "odom_noise",
+    "odom_yaw_noise",
+    "exact",
+]
 
 
 def _spec(tmp_path, sequences, name="spec.yaml"):
@@ -72,12 +89,16 @@ def _degrees(frame):
 # ------------------------------------------------------------------------------------------- profiles
 
 
-@pytest.mark.parametrize("profile, left, step, beams, rate", [
-    ("sick-lms", 90.0, 1.0, 181, 75.0),
-    ("hokuyo-utm", 135.0, 0.25, 1081, 40.0),
-])
-def test_a_profile_sets_the_beams_the_field_of_view_the_rig_and_the_rate(tmp_path, profile, left, step,
-                                                                          beams, rate):
+@pytest.mark.parametrize(
+    "profile, left, step, beams, rate",
+    [
+        ("sick-lms", 90.0, 1.0, 181, 75.0),
+        ("hokuyo-utm", 135.0, 0.25, 1081, 40.0),
+    ],
+)
+def test_a_profile_sets_the_beams_the_field_of_view_the_rig_and_the_rate(
+    tmp_path, profile, left, step, beams, rate
+):
     path = _generate(tmp_path, [{"scene": "room.yaml", "frames": 3, "sensor": profile}])
     frames, table, sequences, sensors = _frames(path)
     for f in frames:
@@ -96,18 +117,22 @@ def test_a_profile_sets_the_beams_the_field_of_view_the_rig_and_the_rate(tmp_pat
 
 def test_the_lux_profile_is_the_default_rig(tmp_path):
     plain = _generate(tmp_path, [{"scene": "parallel-walls", "frames": 3, "seed": 2}], "plain.h5")
-    lux = _generate(tmp_path, [{"scene": "parallel-walls", "frames": 3, "seed": 2, "sensor": "lux"}],
-                    "lux.h5")
+    lux = _generate(
+        tmp_path, [{"scene": "parallel-walls", "frames": 3, "seed": 2, "sensor": "lux"}], "lux.h5"
+    )
     _assert_identical(_arrays(plain), _arrays(lux))
     frames, _, _, sensors = _frames(lux)
     assert sensors["mount_poses"].shape == (5, 3) and set(np.unique(frames[0]["sensor"])) == set(range(5))
 
 
 def test_overrides_on_a_profile_apply(tmp_path):
-    path = _generate(tmp_path, [
-        {"scene": "room.yaml", "frames": 2, "sensor": {"profile": "hokuyo-utm", "resolution": 0.5}},
-        {"scene": "room.yaml", "frames": 2, "sensor": {"profile": "sick-lms", "fov_left": 45, "rate": 5}},
-    ])
+    path = _generate(
+        tmp_path,
+        [
+            {"scene": "room.yaml", "frames": 2, "sensor": {"profile": "hokuyo-utm", "resolution": 0.5}},
+            {"scene": "room.yaml", "frames": 2, "sensor": {"profile": "sick-lms", "fov_left": 45, "rate": 5}},
+        ],
+    )
     frames, table, sequences, _ = _frames(path)
     assert [len(f["angle"]) for f in frames] == [541, 541, 136, 136]
     np.testing.assert_allclose(_degrees(frames[0]), 135.0 - 0.5 * np.arange(541), atol=1e-4)
@@ -115,14 +140,22 @@ def test_overrides_on_a_profile_apply(tmp_path):
     np.testing.assert_allclose(table["t"], [0.0, 1 / 40, 0.0, 1 / 5])
     assert yaml.safe_load(sequences[1]["sensor"]) == {**PROFILES["sick-lms"], "fov_left": 45.0, "rate": 5.0}
     # a mapping without a profile is merged over the scene's own block (the five-Lux defaults here)
-    spec = load_spec({"name": "x", "sequences": [{"scene": "tunnel", "frames": 1,
-                                                   "sensor": {"range_noise": 0.02}}]})
+    spec = load_spec(
+        {"name": "x", "sequences": [{"scene": "tunnel", "frames": 1, "sensor": {"range_noise": 0.02}}]}
+    )
     assert spec.sequences[0].sensor_block() == {"range_noise": 0.02}
 
 
 def test_same_spec_and_seed_give_identical_arrays(tmp_path):
-    seqs = [{"scene": "parallel-walls", "frames": 4, "seed": 5, "sensor": "hokuyo-utm",
-             "platform": "indoor-robot"}]
+    seqs = [
+        {
+            "scene": "parallel-walls",
+            "frames": 4,
+            "seed": 5,
+            "sensor": "hokuyo-utm",
+            "platform": "indoor-robot",
+        }
+    ]
     a = _generate(tmp_path, seqs, "a.h5")
     b = _generate(tmp_path, seqs, "b.h5", shard_frames=2)
     _assert_identical(_arrays(a), _arrays(b))
@@ -143,31 +176,63 @@ def _cli_error(tmp_path, capsys, sequence, *needles):
 
 
 def test_an_unknown_profile_is_one_line_naming_the_spec_and_key(tmp_path, capsys):
-    _cli_error(tmp_path, capsys, {"sensor": "sick-lsm"}, "sequences[0].sensor:", "unknown sensor profile",
-               "did you mean 'sick-lms'?", "'sick-lsm'")
-    _cli_error(tmp_path, capsys, {"sensor": {"profile": "hokuyo"}}, "sequences[0].sensor.profile:",
-               "did you mean 'hokuyo-utm'?")
+    _cli_error(
+        tmp_path,
+        capsys,
+        {"sensor": "sick-lsm"},
+        "sequences[0].sensor:",
+        "unknown sensor profile",
+        "did you mean 'sick-lms'?",
+        "'sick-lsm'",
+    )
+    _cli_error(
+        tmp_path,
+        capsys,
+        {"sensor": {"profile": "hokuyo"}},
+        "sequences[0].sensor.profile:",
+        "did you mean 'hokuyo-utm'?",
+    )
     _cli_error(tmp_path, capsys, {"sensor": 3}, "sequences[0].sensor:", "profile name")
 
 
 def test_an_unknown_or_bad_sensor_key_is_one_line_naming_the_spec_and_key(tmp_path, capsys):
-    _cli_error(tmp_path, capsys, {"sensor": {"profile": "sick-lms", "resolutoin": 0.5}},
-               "sequences[0].sensor.resolutoin:", "unknown key", "did you mean 'resolution'?")
-    _cli_error(tmp_path, capsys, {"sensor": {"range_noise": -1}}, "sequences[0].sensor.range_noise:",
-               "must be >= 0")
-    _cli_error(tmp_path, capsys, {"sensor": {"profile": "sick-lms", "fov_left": -95}},
-               "sequences[0].sensor.fov_left:", "must be > fov_right")
+    _cli_error(
+        tmp_path,
+        capsys,
+        {"sensor": {"profile": "sick-lms", "resolutoin": 0.5}},
+        "sequences[0].sensor.resolutoin:",
+        "unknown key",
+        "did you mean 'resolution'?",
+    )
+    _cli_error(
+        tmp_path, capsys, {"sensor": {"range_noise": -1}}, "sequences[0].sensor.range_noise:", "must be >= 0"
+    )
+    _cli_error(
+        tmp_path,
+        capsys,
+        {"sensor": {"profile": "sick-lms", "fov_left": -95}},
+        "sequences[0].sensor.fov_left:",
+        "must be > fov_right",
+    )
     _cli_error(tmp_path, capsys, {"sensor": {"mounts": [[0, 0]]}}, "sequences[0].sensor.mounts[0]:")
-    _cli_error(tmp_path, capsys, {"platform": {"max_sped": 2}}, "sequences[0].platform.max_sped:",
-               "did you mean 'max_speed'?")
-    _cli_error(tmp_path, capsys, {"platform": {"max_speed": 0}}, "sequences[0].platform.max_speed:",
-               "must be > 0")
+    _cli_error(
+        tmp_path,
+        capsys,
+        {"platform": {"max_sped": 2}},
+        "sequences[0].platform.max_sped:",
+        "did you mean 'max_speed'?",
+    )
+    _cli_error(
+        tmp_path, capsys, {"platform": {"max_speed": 0}}, "sequences[0].platform.max_speed:", "must be > 0"
+    )
     _cli_error(tmp_path, capsys, {"platform": "robot"}, "sequences[0].platform:", "unknown platform")
 
 
 def test_sequences_with_different_rigs_are_refused(tmp_path, capsys):
-    spec = _spec(tmp_path, [{"scene": "room.yaml", "frames": 2, "sensor": "sick-lms"},
-                            {"scene": "room.yaml", "frames": 2}])
+    spec = _spec(
+        tmp_path,
+        [{"scene": "room.yaml", "frames": 2, "sensor": "sick-lms"}, {"scene": "room.yaml", "frames": 2}],
+    )
     assert cli_main(["generate", str(spec), "--out", str(tmp_path / "never.h5")]) == 2
     assert "sequences[1].sensor: its rig (5 sensors) differs" in capsys.readouterr().err
 
@@ -179,8 +244,9 @@ def _pole_row(sensor, spacing=2.0, frames=6):
     """Poles every ``spacing`` m on both sides of a straight road, far beyond the scored range."""
     xs = np.arange(-200.0, 400.0, spacing)
     poles = tuple(Circle(np.array([x, y]), 0.1, reflectivity=0.5, kind="pole") for x in xs for y in (-4, 4))
-    return Scene("poles", poles, trajectory=LineTrajectory(np.zeros(3), speed=5.0, frames=frames),
-                 sensor=dict(sensor))
+    return Scene(
+        "poles", poles, trajectory=LineTrajectory(np.zeros(3), speed=5.0, frames=frames), sensor=dict(sensor)
+    )
 
 
 def test_prior_window_is_max_speed_times_the_period():
@@ -220,8 +286,9 @@ def test_a_declared_odometry_uncertainty_drives_the_odometry_noise():
 def test_a_platform_in_a_spec_reaches_the_labels_and_the_odometry(tmp_path):
     base = {"scene": "parallel-walls", "frames": 4, "seed": 9}
     plain = _arrays(_generate(tmp_path, [base], "plain.h5"))
-    robot = _arrays(_generate(tmp_path, [{**base, "platform": {"max_speed": 5.0, "odom_noise": 0.2}}],
-                              "robot.h5"))
+    robot = _arrays(
+        _generate(tmp_path, [{**base, "platform": {"max_speed": 5.0, "odom_noise": 0.2}}], "robot.h5")
+    )
     assert plain["beams/xy"].tobytes() == robot["beams/xy"].tobytes()
     assert not np.allclose(plain["frames/odom"][1:], robot["frames/odom"][1:])
     assert not np.allclose(plain["frames/ambiguity"][1:], robot["frames/ambiguity"][1:])

@@ -153,13 +153,27 @@ def _random_scene(rng, n_seg=25, n_circ=8, n_poly=4, turning=False):
     mobile = [Box([4.5, 1.8], [*rng.uniform(-20, 20, 2), rng.uniform(-3, 3)]) for _ in range(2)]
     mobile = [m for m in mobile if np.hypot(*m.pose[:2]) > 8.0]
     start = (*rng.uniform(-1, 1, 2), rng.uniform(-np.pi, np.pi))
-    rig = [[3.7, 0.0, 0.0], [3.5, 0.85, 75.0], [-0.9, 0.85, 150.0], [-0.9, -0.85, -145.0],
-           [3.5, -0.85, -70.0]]
-    sc = scene(static, mobile=mobile, start=start, speed=15.0, frames=5, mounts=rig, min_range=0.0,
-               range_at_10=1000.0)
+    rig = [
+        [3.7, 0.0, 0.0],
+        [3.5, 0.85, 75.0],
+        [-0.9, 0.85, 150.0],
+        [-0.9, -0.85, -145.0],
+        [3.5, -0.85, -70.0],
+    ]
+    sc = scene(
+        static,
+        mobile=mobile,
+        start=start,
+        speed=15.0,
+        frames=5,
+        mounts=rig,
+        min_range=0.0,
+        range_at_10=1000.0,
+    )
     if turning:  # a tight turn: the heading changes by about 0.5 degree a sweep (the focused fan, too)
-        route = WaypointTrajectory([[0, 0], [2.5, 0], [2.5 + 5 * np.cos(0.8), 5 * np.sin(0.8)]], speed=15.0,
-                                   frames=5, smoothing=2.0)
+        route = WaypointTrajectory(
+            [[0, 0], [2.5, 0], [2.5 + 5 * np.cos(0.8), 5 * np.sin(0.8)]], speed=15.0, frames=5, smoothing=2.0
+        )
         sc = dataclasses.replace(sc, trajectory=route, sensor={**sc.sensor, "focused": True})
     return sc
 
@@ -241,8 +255,13 @@ def test_mobile_objects_exist_only_in_their_activity_window():
     disc = Disc(0.5, [6.0, 0.0], active=(0.3, 10.0))
     sc = scene([wall_x(20.0)], mobile=[box, disc], sweep=0.0, frames=6)
     ranges = [beam_range(render(sc, k=k), 0, CENTRE) for k in range(5)]  # t = 0, 0.08, 0.16, 0.24, 0.32
-    assert ranges == [pytest.approx(20.0), pytest.approx(20.0), pytest.approx(10.0), pytest.approx(20.0),
-                      pytest.approx(5.5)]
+    assert ranges == [
+        pytest.approx(20.0),
+        pytest.approx(20.0),
+        pytest.approx(10.0),
+        pytest.approx(20.0),
+        pytest.approx(5.5),
+    ]
     # within a sweep: the box appears at t = 0.1, in the middle of frame 1's sweep (0.08 .. 0.104)
     f = render(scene([wall_x(20.0)], mobile=[box], frames=3), k=1)
     near = f.range * np.cos(f.angle) < 15.0
@@ -257,8 +276,15 @@ def test_sensor_inside_a_dust_cloud(start_x, speed):
     # outside the cloud and drives in during the first sweep (inside state from the crossings' parity).
     lam = 0.05
     cloud = Volume("dust", [[-1.0, -40.0], [40.0, -40.0], [40.0, 40.0], [-1.0, 40.0]], density=lam)
-    sc = scene([wall_x(start_x + 15.0)], volumes=[cloud], start=(start_x, 0.0, 0.0), speed=speed,
-               max_echoes=1, min_range=0.0, frames=40)
+    sc = scene(
+        [wall_x(start_x + 15.0)],
+        volumes=[cloud],
+        start=(start_x, 0.0, 0.0),
+        speed=speed,
+        max_echoes=1,
+        min_range=0.0,
+        frames=40,
+    )
     sim = Simulator(sc)
     from simulator import frame_rng
 
@@ -277,8 +303,10 @@ def test_sensor_inside_a_dust_cloud(start_x, speed):
 
 
 def test_a_beam_through_many_hedges_keeps_the_nearest_crossings():
-    hedges = [Volume("vegetation", [[x, -0.5], [x + 0.5, -0.5], [x + 0.5, 0.5], [x, 0.5]], density=0.3)
-              for x in np.arange(5.0, 17.0, 1.0)]  # 12 hedges: 24 crossings on the centre beam
+    hedges = [
+        Volume("vegetation", [[x, -0.5], [x + 0.5, -0.5], [x + 0.5, 0.5], [x, 0.5]], density=0.3)
+        for x in np.arange(5.0, 17.0, 1.0)
+    ]  # 12 hedges: 24 crossings on the centre beam
     sc = scene([], volumes=hedges, min_range=0.0)
     f = render(sc)
     c = f.beam == CENTRE
@@ -293,9 +321,18 @@ def test_a_full_circle_fan_agrees_with_shapely():
     # one sensor scanning 360 degrees: spans wrap around +-pi and the half-plane culling is off
     rng = np.random.default_rng(9)
     sc = _random_scene(rng, n_seg=30, n_circ=0, n_poly=3)
-    sc = dataclasses.replace(sc, sensor={"exact": True, "mounts": [[0.5, 0.2, 30.0]], "fov_left": 180.0,
-                                         "fov_right": -179.5, "resolution": 0.5, "range_at_10": 1000.0,
-                                         "min_range": 0.0})
+    sc = dataclasses.replace(
+        sc,
+        sensor={
+            "exact": True,
+            "mounts": [[0.5, 0.2, 30.0]],
+            "fov_left": 180.0,
+            "fov_right": -179.5,
+            "resolution": 0.5,
+            "range_at_10": 1000.0,
+            "min_range": 0.0,
+        },
+    )
     sim = Simulator(sc)
     f = render(sc, k=1)
     ox, oy, dx, dy, _ = sim.rays(1)

@@ -23,8 +23,13 @@ from simulator.factory import STATE_FILE, generate
 from simulator.labels import LabelRule
 from simulator.spec import load_spec
 
-SPEC = {"name": "rev", "sequences": [{"scene": "parallel-walls", "frames": 3, "seed": 3},
-                                     {"scene": "urban", "frames": 2, "split": "test"}]}
+SPEC = {
+    "name": "rev",
+    "sequences": [
+        {"scene": "parallel-walls", "frames": 3, "seed": 3},
+        {"scene": "urban", "frames": 2, "split": "test"},
+    ],
+}
 
 
 @pytest.fixture(scope="module")
@@ -75,8 +80,11 @@ def test_a_file_without_revision_is_read_as_revision_0_with_the_same_arrays(made
 def test_a_newer_revision_is_refused_naming_both(made, tmp_path):
     newer = _copy(made / "one.h5", tmp_path / "newer.h5")
     _strip(newer, DATASET_REVISION + 1)
-    with pytest.raises(DatasetError, match=f"revision {DATASET_REVISION + 1}, newer than this slamfd reads "
-                                           f"\\(revision {DATASET_REVISION}\\)"):
+    with pytest.raises(
+        DatasetError,
+        match=f"revision {DATASET_REVISION + 1}, newer than this slamfd reads "
+        f"\\(revision {DATASET_REVISION}\\)",
+    ):
         open_dataset(newer)
     d = tmp_path / "dir"
     d.mkdir()
@@ -96,13 +104,18 @@ def test_resume_refuses_a_generation_started_by_another_revision(tmp_path, monke
     (out / MANIFEST).unlink()  # as if interrupted
     state.write_text(json.dumps({**doc, "revision": DATASET_REVISION - 1}))
     old = DATASET_REVISION - 1
-    with pytest.raises(DatasetError, match=f"made by dataset revision {old}, and this slamfd makes revision "
-                                           f"{DATASET_REVISION}"):
+    with pytest.raises(
+        DatasetError,
+        match=f"made by dataset revision {old}, and this slamfd makes revision {DATASET_REVISION}",
+    ):
         generate(SPEC, out, resume=True, progress=False)
     state.write_text(json.dumps(doc))
     monkeypatch.setattr(factory, "DATASET_REVISION", DATASET_REVISION + 1)  # the lead's bump
-    with pytest.raises(DatasetError, match=f"made by dataset revision {DATASET_REVISION}, and this slamfd "
-                                           f"makes revision {DATASET_REVISION + 1}"):
+    with pytest.raises(
+        DatasetError,
+        match=f"made by dataset revision {DATASET_REVISION}, and this slamfd "
+        f"makes revision {DATASET_REVISION + 1}",
+    ):
         generate(SPEC, out, resume=True, progress=False)
 
 
@@ -158,9 +171,15 @@ def test_a_sequence_without_frames(tmp_path):
     with pytest.raises(SpecError, match=r"sequences\[0\]\.frames: is required for a family"):
         load_spec({"name": "x", "sequences": [{"scene": "tunnel"}]})
     scene = tmp_path / "corridor.yaml"
-    scene.write_text(yaml.safe_dump({"name": "corridor", "static": [
-        {"type": "polyline", "points": [[-100, 4], [300, 4]], "kind": "wall"}],
-        "trajectory": {"type": "line", "start": [0, 0, 0], "speed": 10.0, "frames": 7}}))
+    scene.write_text(
+        yaml.safe_dump(
+            {
+                "name": "corridor",
+                "static": [{"type": "polyline", "points": [[-100, 4], [300, 4]], "kind": "wall"}],
+                "trajectory": {"type": "line", "start": [0, 0, 0], "speed": 10.0, "frames": 7},
+            }
+        )
+    )
     spec = tmp_path / "spec.yaml"
     spec.write_text(yaml.safe_dump({"name": "x", "sequences": [{"scene": "corridor.yaml"}]}))
     assert load_spec(str(spec)).sequences[0].frames == 7
@@ -175,6 +194,8 @@ def test_a_cached_experiment_dataset_of_another_revision_is_not_reused(tmp_path)
     assert ensure_dataset(str(spec), tmp_path / "data", progress=False) == path  # same revision: reused
     old = DATASET_REVISION - 1
     _strip(path, old)
-    with pytest.raises(DatasetError, match=f"made by dataset revision {old}, and this slamfd makes revision "
-                                           f"{DATASET_REVISION}"):
+    with pytest.raises(
+        DatasetError,
+        match=f"made by dataset revision {old}, and this slamfd makes revision {DATASET_REVISION}",
+    ):
         ensure_dataset(str(spec), tmp_path / "data", progress=False)

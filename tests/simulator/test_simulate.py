@@ -77,7 +77,7 @@ def test_sharded_frames_are_byte_identical():
     full = list(simulate(_street(frames=12), seed=5))
     for start, m in ((0, 4), (4, 5), (9, 3), (7, 1)):
         part = list(simulate(_street(frames=12), seed=5, start=start, frames=m))
-        assert all(_same(x, y) for x, y in zip(part, full[start:start + m], strict=True))
+        assert all(_same(x, y) for x, y in zip(part, full[start : start + m], strict=True))
 
 
 def test_consecutive_shards_of_one_scene_object_match_the_full_run():
@@ -119,17 +119,20 @@ def test_invalid_sensor_block_is_rejected_when_simulating():
         simulate(_street(sensor={"foo": 1}))
 
 
-@pytest.mark.parametrize("traj", [
-    LineTrajectory([3.0, -2.0, 2.9], speed=13.3),
-    WaypointTrajectory([[0, 0], [20, 0], [35, 10], [10, 40]], speed=12.0),
-    WaypointTrajectory(np.random.default_rng(0).uniform(-100, 100, (30, 2)), speed=7.0, smoothing=3.0),
-])
+@pytest.mark.parametrize(
+    "traj",
+    [
+        LineTrajectory([3.0, -2.0, 2.9], speed=13.3),
+        WaypointTrajectory([[0, 0], [20, 0], [35, 10], [10, 40]], speed=12.0),
+        WaypointTrajectory(np.random.default_rng(0).uniform(-100, 100, (30, 2)), speed=7.0, smoothing=3.0),
+    ],
+)
 def test_vectorized_poses_are_pose_at_bit_for_bit(traj):
     t = np.concatenate([np.arange(500) * 0.08, np.arange(500) * 0.08 + 0.0244, [-3.0, 1e3]])
     want = np.array([traj.pose_at(x) for x in t])
     assert trajectory_poses(traj, t).tobytes() == want.tobytes()
     # and the same in blocks of any size
-    parts = np.vstack([trajectory_poses(traj, t[a:a + 37]) for a in range(0, len(t), 37)])
+    parts = np.vstack([trajectory_poses(traj, t[a : a + 37]) for a in range(0, len(t), 37)])
     assert parts.tobytes() == want.tobytes()
 
 
@@ -137,9 +140,12 @@ def test_shards_across_planning_blocks_are_byte_identical():
     sc = _street(frames=BLOCK + 9, sensor={"mounts": [[3.5, 0.0, 0.0]]})
     full = list(simulate(sc, seed=2))
     for start, m in ((BLOCK - 2, 5), (BLOCK + 3, 6), (1, BLOCK)):
-        part = list(simulate(_street(frames=BLOCK + 9, sensor={"mounts": [[3.5, 0.0, 0.0]]}), seed=2,
-                             start=start, frames=m))
-        assert all(_same(x, y) for x, y in zip(part, full[start:start + m], strict=True))
+        part = list(
+            simulate(
+                _street(frames=BLOCK + 9, sensor={"mounts": [[3.5, 0.0, 0.0]]}), seed=2, start=start, frames=m
+            )
+        )
+        assert all(_same(x, y) for x, y in zip(part, full[start : start + m], strict=True))
     # frame k's randomness depends on (seed, k) only: the other frames' streams start elsewhere
     _, _, streams = Simulator(sc).plan(2, 0, BLOCK + 9)
     assert len(np.unique(streams)) == BLOCK + 9

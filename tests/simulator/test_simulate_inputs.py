@@ -10,8 +10,10 @@ from scenes.errors import SceneError
 from simulator import Simulator, simulate
 from simulator.render import render_frame
 
-ROUTE = {"static": [{"type": "polyline", "points": [[-50, 4], [50, 4]]}],
-         "trajectory": {"type": "waypoints", "points": [[0, 0], [8, 0]], "speed": 10.0, "frames": 11}}
+ROUTE = {
+    "static": [{"type": "polyline", "points": [[-50, 4], [50, 4]]}],
+    "trajectory": {"type": "waypoints", "points": [[0, 0], [8, 0]], "speed": 10.0, "frames": 11},
+}
 
 
 def test_simulate_takes_a_family_name_or_a_path(tmp_path):
@@ -35,8 +37,11 @@ def test_frames_past_the_end_of_a_route_are_refused_by_simulate_and_render_alike
     # 8 m at 10 m/s, 12.5 Hz: 0.8 m a frame, frames 0 .. 10 on the route
     assert Simulator(scene).route_frames == 11
     assert len(list(simulate(scene, frames=11))) == 11
-    with pytest.raises(SceneError, match=r"route\.yaml: frame 11 is past the end of the waypoint route "
-                                         r"\(8\.0 m .* frames 0 to 10\)"):
+    with pytest.raises(
+        SceneError,
+        match=r"route\.yaml: frame 11 is past the end of the waypoint route "
+        r"\(8\.0 m .* frames 0 to 10\)",
+    ):
         simulate(scene, frames=12)
     with pytest.raises(SceneError, match="past the end"):
         simulate(scene, start=20, frames=1)

@@ -15,8 +15,14 @@ def scene(static=(), volumes=(), mobile=(), start=(0.0, 0.0, 0.0), speed=0.0, fr
     sensor at the rear axle looking forward)."""
     block = dict(EXACT_ONE)
     block.update(sensor)
-    return Scene("test", tuple(static), tuple(volumes), tuple(mobile),
-                 LineTrajectory(np.array(start, dtype=float), speed=speed, frames=frames), sensor=block)
+    return Scene(
+        "test",
+        tuple(static),
+        tuple(volumes),
+        tuple(mobile),
+        LineTrajectory(np.array(start, dtype=float), speed=speed, frames=frames),
+        sensor=block,
+    )
 
 
 def wall_x(d, reflectivity=1.0, half=500.0, kind="wall"):
