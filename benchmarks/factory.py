@@ -85,7 +85,7 @@ def run_command(spec: Path, out: Path, workers: int, env: dict) -> dict:
     import re
 
     exe = shutil.which("slamfd")
-    cmd = [exe] if exe else [sys.executable, "-m", "detector.cli"]
+    cmd = [exe] if exe else [sys.executable, "-m", "slamfd.cli"]
     cmd += ["generate", str(spec), "--out", str(out), "--workers", str(workers), "--no-progress"]
     if out.exists():
         out.unlink()
@@ -178,7 +178,7 @@ def command_bench(frames: int, repeat: int, root: Path) -> dict:
     res["stages"] = stages
     # the merge's own work, which the factory does while the last shards are made: a finished shard
     # directory of the same spec merged into one file
-    from simulator.dataset import merge_parts
+    from slamfd.core.dataset import merge_parts
 
     generate(mixed, root / "parts", workers=2, progress=False)
     t0, c0 = time.perf_counter(), time.process_time()
@@ -278,8 +278,8 @@ def compression_costs(frames: int, root: Path) -> dict:
     """Seconds to write and bytes of one shard's arrays under each compression (same data)."""
     import numpy as np
 
-    from simulator.dataset import BEAM_COLUMNS, FRAME_COLUMNS, DatasetWriter, open_dataset
     from simulator.factory import generate
+    from slamfd.core.dataset import BEAM_COLUMNS, FRAME_COLUMNS, DatasetWriter, open_dataset
 
     src = root / "comp-src"
     shutil.rmtree(src, ignore_errors=True)

@@ -48,7 +48,7 @@ SPEC = {
 }
 FAULTS = ("kill-parent", "kill-worker", "kill-merge", "sigterm", "sigint", "disk-full")
 MERGE_HOOK = """import os, signal, sys
-import simulator.dataset as d
+import slamfd.core.dataset as d
 append, calls, at = d.DatasetWriter.append, [], int(os.environ["SLAMFD_KILL_AT_PART"])
 def killing(self, *a, **k):
     if self.path.name == os.environ["SLAMFD_KILL_IN"]:
@@ -57,7 +57,7 @@ def killing(self, *a, **k):
             os.kill(os.getpid(), signal.SIGKILL)
     return append(self, *a, **k)
 d.DatasetWriter.append = killing
-from detector.cli import main
+from slamfd.cli import main
 sys.exit(main(sys.argv[1:]))
 """
 
@@ -67,7 +67,7 @@ def _sha(path: Path) -> str:
 
 
 def _cmd(spec: Path, out: Path, resume: bool = False, hook: bool = False) -> list[str]:
-    head = [sys.executable, "-c", MERGE_HOOK] if hook else [sys.executable, "-m", "detector.cli"]
+    head = [sys.executable, "-c", MERGE_HOOK] if hook else [sys.executable, "-m", "slamfd.cli"]
     return (
         head
         + [

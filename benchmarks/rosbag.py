@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from realdata.rosbag import bag_info, export_bag, format_bag_info, import_bag
-from simulator.dataset import open_dataset
+from slamfd.core.dataset import open_dataset
 
 
 def same_frames(a_path, b_path, sequence=None) -> bool:

@@ -31,8 +31,8 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from detector.experiments.slameval import load_frames, run_backend, time_pair_registration  # noqa: E402
 from slam import BACKENDS, ape_rmse, displacement_errors  # noqa: E402
-from slam.evaluate import load_frames, run_backend, time_pair_registration  # noqa: E402
 
 
 def main() -> None:

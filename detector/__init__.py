@@ -5,7 +5,7 @@ Contract: ``from detector import SceneDescriptors, RuleClassifier``.
 
 import importlib
 
-#: The public names and their modules, imported on first use (PEP 562): ``import detector.cli`` (every
+#: The public names and their modules, imported on first use (PEP 562): ``import slamfd.cli`` (every
 #: ``slamfd`` command) then does not load scikit-learn unless the command needs it.
 _EXPORTS = {
     "DetectorConfig": ".config",

@@ -101,7 +101,7 @@ def characterize_elements(xy, labels, n_el, params):
     xy : ndarray of shape (N, 2), float64
         Points, vehicle frame, m.
     labels : ndarray of shape (N,), int64
-        Element index per point, -1 for isolated points (:func:`detector.cluster.cluster_points`).
+        Element index per point, -1 for isolated points (:func:`slamfd.core.clustering.cluster_points`).
     n_el : int
         Number of elements J.
     params : ndarray of shape (13,), float64

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 
 @dataclass(frozen=True)
@@ -24,7 +24,8 @@ class DetectorConfig:
     c : float, default 0.3
         Amplification coefficient of eq. 1, in sqrt(m): a point at range ``rho`` (m) from its sensor centre
         has a circular neighbouring window of radius ``w(rho) = c * sqrt(rho)``. Two points ``i``, ``j`` are
-        linked iff their distance is at most ``max(w_i, w_j)`` (see :mod:`detector.cluster`). On simulated
+        linked iff their distance is at most ``max(w_i, w_j)`` (see :mod:`slamfd.core.clustering`). On
+        simulated
         Lux frames 0.3 keeps a pole 1.5 m in front of a wall apart from it up to 25 m. 0.4 joins more of
         each wall (test corridor: completeness 0.91 vs 0.68) but merges half the poles into it (21 pole
         elements vs 39, purity 0.994 vs 0.998, walls as line-segments 77 % vs 82 %).
@@ -132,9 +133,9 @@ class DetectorConfig:
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "detector config") -> DetectorConfig:
-        """Build a config from a dict; a bad or unknown key raises :class:`~scenes.errors.InputError`
+        """Build a config from a dict; a bad or unknown key raises :class:`~slamfd.core.errors.InputError`
         naming ``source`` (the file, for a config file) and the key, with the nearest valid key."""
-        from scenes.errors import did_you_mean
+        from slamfd.core.errors import did_you_mean
 
         if not isinstance(data, dict):
             raise InputError(f"{source}: must be a mapping, but was {data!r}")

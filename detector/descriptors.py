@@ -40,10 +40,10 @@ from numba import njit
 from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.utils.validation import validate_data
 
-from scenes.errors import InputError
+from slamfd.core.clustering import cluster_points, windows
+from slamfd.core.errors import InputError
 
 from .characterize import Elements, characterize_elements, pack_params
-from .cluster import cluster_points, windows
 from .config import DetectorConfig
 
 #: Column names of the descriptor array, in the paper's numbering.
@@ -122,7 +122,7 @@ def descriptor_vector(n_points, labels, cls, offsets, line, circle, large_radius
 
 
 def validate_scan(xy, name: str = "scan") -> np.ndarray:
-    """Return ``xy`` as a C-contiguous float64 (N, 2) array, or raise :class:`~scenes.errors.InputError`.
+    """Return ``xy`` as a C-contiguous float64 (N, 2) array, or raise :class:`~slamfd.core.errors.InputError`.
 
     An empty sequence is an empty scan (0, 2). NaN or infinite coordinates are rejected, naming the first one.
     """
@@ -184,6 +184,13 @@ class SceneAnalysis:
     labels: np.ndarray
     elements: Elements
     descriptors: np.ndarray
+
+    @property
+    def decision(self) -> int:
+        """The paper's inference rules on these descriptors: +1 favorable, -1 failure."""
+        from .rules import apply_rules
+
+        return int(apply_rules(np.asarray(self.descriptors, dtype=np.float64).reshape(1, -1))[0])
 
 
 def extract(xy, sensor=None, origins=None, config: DetectorConfig | None = None) -> SceneAnalysis:

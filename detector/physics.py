@@ -6,7 +6,7 @@ Both baselines read only the scan (no training set needed), through three *physi
 ===============  ========================================================================================
 ``crb_xy``       the worst translational standard deviation (m) of the Cramér-Rao bound of the scan, from
                  normals estimated on it and debiased for their error (Censi 2007;
-                 :func:`realdata.labels.estimated_crb`, capped at 1000)
+                 :func:`slamfd.core.observability.estimated_crb`, capped at 1000)
 ``crb_yaw``      its yaw standard deviation (rad)
 ``degeneracy``   the degeneracy factor of Zhang, Kaess & Singh (2016): the smallest eigenvalue of the
                  point-to-line ICP Hessian ``sum J J^T``, ``J = [n_x, n_y, p_x n_y - p_y n_x]`` over the
@@ -29,7 +29,7 @@ import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, TransformerMixin
 from sklearn.utils.validation import check_array, check_is_fitted
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 from .rules import FAILURE, FAVORABLE
 
@@ -40,7 +40,8 @@ _TINY = 1e-12
 
 def physics_vector(xy, origin=(0.0, 0.0), sigma_r: float = 0.03) -> np.ndarray:
     """The three physics descriptors (3,) of one scan ``xy`` (N, 2), metres, seen from ``origin``."""
-    from realdata.labels import RealLabelConfig, estimate_normals, estimated_crb
+    from realdata.labels import RealLabelConfig
+    from slamfd.core.observability import estimate_normals, estimated_crb
 
     cfg = RealLabelConfig(sigma_r=sigma_r)
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)

@@ -34,7 +34,7 @@ import math
 
 import numpy as np
 
-from simulator.match import _matrix, _pose, prepare, relative, wrap
+from slam.match import matrix, planar, prepare, relative, wrap
 
 #: Column names of the registration descriptors, in order (their one home).
 REGISTRATION_NAMES: tuple[str, ...] = (
@@ -65,7 +65,7 @@ def _align(source, target, prior):
     return small_gicp.align(
         voxels,
         source,
-        init_T_target_source=_matrix(prior),
+        init_T_target_source=matrix(prior),
         max_correspondence_distance=1.0,
         max_iterations=30,
     )
@@ -73,14 +73,14 @@ def _align(source, target, prior):
 
 def pair_descriptors(source, target, prior) -> np.ndarray:
     """The six descriptors (6,) of registering the prepared cloud ``source`` onto ``target`` (both from
-    :func:`simulator.match.prepare`, or None) from ``prior`` (3,), the odometry's guess of the source's pose
+    :func:`slam.match.prepare`, or None) from ``prior`` (3,), the odometry's guess of the source's pose
     in the target's frame."""
     if source is None or target is None:
         return DEGENERATE.copy()
     prior = np.asarray(prior, dtype=np.float64)
     first = _align(source, target, prior)
-    poses = [_pose(first.T_target_source)]
-    poses += [_pose(_align(source, target, prior + np.asarray(d)).T_target_source) for d in PERTURBATIONS]
+    poses = [planar(first.T_target_source)]
+    poses += [planar(_align(source, target, prior + np.asarray(d)).T_target_source) for d in PERTURBATIONS]
     P = np.asarray(poses)
     # the Hessian's order is (rx, ry, rz, tx, ty, tz): keep yaw, x, y
     H = np.asarray(first.H, dtype=np.float64)[np.ix_([2, 3, 4], [2, 3, 4])]

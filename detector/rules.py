@@ -6,7 +6,7 @@ import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin
 from sklearn.utils.validation import check_array, check_is_fitted
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 from .descriptors import N_DESCRIPTORS
 

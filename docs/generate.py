@@ -175,7 +175,7 @@ def _numpydoc_params(doc: str) -> dict[str, str]:
 
 
 def sensor_table() -> str:
-    from simulator.sensor import RIG_KEYS, LuxConfig
+    from scenes.sensor import RIG_KEYS, LuxConfig
 
     words = _numpydoc_params(LuxConfig.__doc__)
     rows = []
@@ -194,8 +194,8 @@ def sensor_table() -> str:
 
 
 def profiles_table() -> str:
-    from simulator.profiles import PLATFORMS, PROFILES
-    from simulator.sensor import LuxConfig
+    from scenes.profiles import PLATFORMS, PROFILES
+    from scenes.sensor import LuxConfig
 
     keys = sorted({k for p in PROFILES.values() for k in p})
     base = {f.name: f.default for f in dataclasses.fields(LuxConfig)}
@@ -454,7 +454,7 @@ def usage_line(name: str, p: argparse.ArgumentParser) -> str:
 
 
 def cli_reference() -> str:
-    from detector.cli import build_parser
+    from slamfd.cli import build_parser
 
     parser = build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))

@@ -1,5 +1,5 @@
 """Real 2D laser data: readers of real logs, and their import into the dataset schema of
-:mod:`simulator.dataset`.
+:mod:`slamfd.core.dataset`.
 
 Nothing here simulates. :mod:`realdata.carmen` reads CARMEN logs, :mod:`realdata.importer` writes them as
 datasets (``slamfd import-carmen``), so that every dataset command works on real scans. This package may use

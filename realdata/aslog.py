@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 #: Root attribute naming where the label signals of a dataset come from.
 LABEL_SOURCE_ATTR = "label_source"
@@ -49,9 +49,9 @@ def label_as_log(path, out, config=None, force: bool = False, progress: bool = F
     -------
     dict with ``frames``, ``failure``, ``changed`` (labels that differ from the source's) and ``out``.
     """
-    from simulator.dataset import open_dataset
     from simulator.labels import LabelRule, default_rule
-    from simulator.progress import progress_bar
+    from slamfd.core.dataset import open_dataset
+    from slamfd.core.progress import progress_bar
 
     from .labels import RealLabelConfig, label_signals
 
@@ -95,7 +95,7 @@ def label_as_log(path, out, config=None, force: bool = False, progress: bool = F
         if bar is not None:
             bar.close()
     rule = LabelRule.from_yaml(rule_text, f"{path}: label_rule") if rule_text.strip() else default_rule()
-    from simulator.dataset import signals_of
+    from slamfd.core.dataset import signals_of
 
     labels = np.asarray(rule.apply(signals_of(signals)), dtype=np.int8).reshape(F)
     tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")

@@ -33,7 +33,7 @@ def _export(args: argparse.Namespace) -> int:
 
 
 def _import(args: argparse.Namespace) -> int:
-    from simulator.dataset import open_dataset
+    from slamfd.core.dataset import open_dataset
 
     from .commands import default_labeler
     from .rosbag import import_bag

@@ -65,7 +65,8 @@ from pathlib import Path
 
 import numpy as np
 
-from scenes.errors import DatasetError, InputError
+from slamfd.core.errors import DatasetError, InputError
+from slamfd.core.poses import compose, inverse, relative, wrap
 
 OLD_TYPES = ("FLASER", "RLASER")
 ROBOT_TYPES = ("ROBOTLASER1", "ROBOTLASER2")
@@ -212,7 +213,7 @@ class CarmenLog:
         moving = (span > 0) & (tt > ts[a])
         w[moving] = (tt[moving] - ts[a][moving]) / span[moving]
         xy = P[a, :2] + w[:, None] * (P[b, :2] - P[a, :2])
-        yaw = P[a, 2] + w * _wrap(P[b, 2] - P[a, 2])
+        yaw = P[a, 2] + w * wrap(P[b, 2] - P[a, 2])
         out[ok] = np.column_stack([xy, yaw])
         return out
 
@@ -248,7 +249,7 @@ class CarmenLog:
         out[0] = interp[0]
         for k in range(1, len(out)):
             out[k] = compose(out[k - 1], relative(poses[k - 1], interp[k]))
-            out[k, 2] = float(_wrap(out[k, 2]))
+            out[k, 2] = float(wrap(out[k, 2]))
         return out, (
             f"the ODOM records restart at every scan's pose in this log: their motion since the "
             f"previous scan, interpolated at the scan times, chained into one odometry "
@@ -257,33 +258,6 @@ class CarmenLog:
 
 
 # ------------------------------------------------------------------------------------------------ poses
-
-
-def _wrap(a):
-    """Angles wrapped into [-pi, pi)."""
-    return (np.asarray(a, dtype=np.float64) + np.pi) % (2 * np.pi) - np.pi
-
-
-def compose(a, b) -> np.ndarray:
-    """The pose ``a * b`` (b expressed in a's frame, moved to a's parent frame); yaw not wrapped."""
-    ax, ay, at = (float(v) for v in a)
-    bx, by, bt = (float(v) for v in b)
-    c, s = math.cos(at), math.sin(at)
-    return np.array([ax + c * bx - s * by, ay + s * bx + c * by, at + bt])
-
-
-def inverse(a) -> np.ndarray:
-    """The pose ``a^-1``."""
-    ax, ay, at = (float(v) for v in a)
-    c, s = math.cos(at), math.sin(at)
-    return np.array([-c * ax - s * ay, s * ax - c * ay, -at])
-
-
-def relative(a, b) -> np.ndarray:
-    """The pose of ``b`` in the frame of ``a`` (``a^-1 * b``), yaw wrapped into [-pi, pi)."""
-    r = compose(inverse(a), b)
-    r[2] = float(_wrap(r[2]))
-    return r
 
 
 # ------------------------------------------------------------------------------------------------ input
@@ -589,7 +563,7 @@ def read_log(
 def _same_pose(a, b, tol: float = 1e-6) -> bool:
     return bool(
         np.all(np.abs(np.asarray(a)[:2] - np.asarray(b)[:2]) <= tol)
-        and abs(float(_wrap(float(a[2]) - float(b[2])))) <= tol
+        and abs(float(wrap(float(a[2]) - float(b[2])))) <= tol
     )
 
 

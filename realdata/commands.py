@@ -30,14 +30,10 @@ def _fov(text: str) -> float:
 
 
 def default_labeler():
-    """``realdata.labels.label_signals`` when that module exists, else None (the signals stay NaN)."""
-    try:
-        from realdata import labels
-    except ModuleNotFoundError as err:
-        if err.name != "realdata.labels":
-            raise
-        return None
-    return getattr(labels, "label_signals", None)
+    """The real-log labeler, :func:`realdata.labels.label_signals`."""
+    from realdata.labels import label_signals
+
+    return label_signals
 
 
 def _import(args: argparse.Namespace) -> int:
@@ -61,7 +57,7 @@ def _import(args: argparse.Namespace) -> int:
         say=say,
     )
     seconds = time.perf_counter() - t0
-    from simulator.dataset import open_dataset
+    from slamfd.core.dataset import open_dataset
 
     with open_dataset(out) as ds:
         record = ds.sensors.get("settings", "")

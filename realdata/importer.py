@@ -1,4 +1,4 @@
-"""A real CARMEN log as a dataset of the simulated schema (:mod:`simulator.dataset`), so that every dataset
+"""A real CARMEN log as a dataset of the simulated schema (:mod:`slamfd.core.dataset`), so that every dataset
 command (``info``, ``describe``, ``predict``, ``evaluate``, ``relabel``, ...) works on real scans.
 
 The dataset has one sequence, named after the log (family ``real``, split ``test`` by default), one frame a
@@ -13,7 +13,7 @@ laser record of the laser taken (:func:`realdata.carmen.read_log`), in log order
   log has them, else the record's own odometry fields).
 - ``label`` and the label signals: the signals are NaN (and every label +1, as a NaN signal never fails
   the rule) unless a ``labeler`` computes them; then the labels are the default label rule's
-  (:func:`simulator.labels.default_rule`).
+  (:func:`slamfd.core.labelrule.default_rule`).
 - ``family``: the log's name; ``semantic``: 0 (no Figure 1 label).
 
 ``/beams`` holds the returns: ``xy`` in the robot frame (the laser mount applied, as simulated returns are
@@ -32,8 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
-from scenes.errors import DatasetError, InputError, SlamfdError
-from simulator.dataset import BEAM_COLUMNS, DEFAULT_COMPRESSION, SIGNALS, DatasetWriter, dumps_yaml
+from slamfd.core.dataset import BEAM_COLUMNS, DEFAULT_COMPRESSION, SIGNALS, DatasetWriter, dumps_yaml
+from slamfd.core.errors import DatasetError, InputError, SlamfdError
 
 from .carmen import ODOMETRY_MODES, CarmenLog, read_log
 

@@ -5,14 +5,16 @@ the best reference there is, so the three label signals of :mod:`simulator.label
 them, and the label rule then applies unchanged (``slamfd relabel`` works on them too). For every frame t:
 
 1. ``crb``: the Cramér-Rao bound of the scan about the pose, from surface normals **estimated on the scan**
-   (:func:`estimate_normals`: the minor principal axis of the returns within ``normal_radius``, or within
+   (:func:`slamfd.core.observability.estimate_normals`: the minor principal axis of the returns within
+   ``normal_radius``, or within
    ``small_radius`` on small and curved objects; a return whose neighbourhood is too small or not a line
    gets no normal and carries no information) and the incidence of each beam from the sensor. Same
-   formula, units and cap as the simulated signal (:func:`simulator.labels.crb_sigmas`), with the
-   scanner's range noise ``sigma_r``, debiased for the normals' own error (:func:`estimated_crb`).
+   formula, units and cap as the simulated signal (:func:`slamfd.core.observability.crb_sigmas`), with the
+   scanner's range noise ``sigma_r``, debiased for the normals' own error
+   (:func:`slamfd.core.observability.estimated_crb`).
 2. ``ambiguity``: :func:`simulator.labels.ambiguity` against the local map M_{t-1}, scored over the
    platform's motion-prior window (:meth:`RealLabelConfig.window`).
-3. ``match``: the reference matcher (small-gicp, :mod:`simulator.match`) started from the odometry prior
+3. ``match``: the reference matcher (small-gicp, :mod:`slam.match`) started from the odometry prior
    against M_{t-1}, its error against the corrected relative pose (translation m, rotation rad).
 
 The local map M_{t-1} holds the previous scans placed at their corrected poses, back over
@@ -38,13 +40,10 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
-from simulator.labels import SIGMA_CAP, ambiguity, bound_of, fisher_information, sigmas_of
-from simulator.match import pose_error, prepare, register_clouds, relative, transform
-
-#: Incidence angles are clipped to this, degrees, as in :func:`simulator.labels.fisher_information`.
-MAX_INCIDENCE_DEG = 85.0
+from simulator.labels import ambiguity
+from slam.match import pose_error, prepare, register_clouds, relative, transform
+from slamfd.core.observability import estimated_crb
 
 
 @dataclass(frozen=True)
@@ -94,7 +93,7 @@ class RealLabelConfig:
         Seed of that perturbation.
     match_downsampling, match_voxel, match_max_correspondence : float, default 0.1, 0.5, 0.5
         The reference matcher's downsampling voxel, Gaussian voxel size and correspondence cut-off for
-        indoor scans (the car defaults of :mod:`simulator.match` are 0.4, 2 and 1 m).
+        indoor scans (the car defaults of :mod:`slam.match` are 0.4, 2 and 1 m).
     """
 
     sigma_r: float = 0.03
@@ -128,121 +127,6 @@ class RealLabelConfig:
         d = asdict(self)
         d["odom_noise"] = list(self.odom_noise)
         return d
-
-
-def estimate_normals(xy, origin=(0.0, 0.0), config: RealLabelConfig | None = None):
-    """Unit normals and beam incidence of scan returns, from their neighbourhoods.
-
-    Parameters
-    ----------
-    xy : array of shape (N, 2), metres, the sensor's (or robot's) frame.
-    origin : (2,) the sensor centre in that frame, for the incidence angles.
-    config : :class:`RealLabelConfig` (normal_radius, neighbours, min_neighbours, max_flatness).
-
-    Returns
-    -------
-    normal : array (N, 2), unit normals, NaN where none could be estimated.
-    incidence : array (N,), radians in [0, pi/2], the angle between the beam and the normal (NaN likewise).
-    angle_var : array (N,), rad^2, the variance of each normal's angle (that of the slope of a line fitted
-        to its neighbourhood; NaN likewise).
-
-    Examples
-    --------
-    Returns on the wall y = 3 have normals along y:
-
-    >>> x = np.linspace(-5, 5, 101); n, b, _ = estimate_normals(np.c_[x, np.full_like(x, 3.0)])
-    >>> bool(np.allclose(np.abs(n[:, 1]), 1.0)), round(float(b[50]), 6)
-    (True, 0.0)
-    """
-    cfg = config or RealLabelConfig()
-    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-    n = len(xy)
-    normal = np.full((n, 2), np.nan)
-    incidence = np.full(n, np.nan)
-    angle_var = np.full(n, np.nan)
-    if n < 3:
-        return normal, incidence, angle_var
-    # normals are estimated on the scan thinned to one return per `normal_voxel` cell, so that a
-    # neighbourhood spans its radius even where returns are millimetres apart (near the sensor) and range
-    # noise and quantization would otherwise steer the principal axes; every return takes its cell's normal
-    cells = np.floor(xy / cfg.normal_voxel).astype(np.int64)
-    _, first, cell_of = np.unique(cells, axis=0, return_index=True, return_inverse=True)
-    thin = xy[first]
-    tree = cKDTree(thin)
-    surface = _surfaces(thin, origin, cfg.link_max)
-    nrm, ok, var = _pca_normals(
-        thin, tree, surface, cfg.normal_radius, int(cfg.neighbours), int(cfg.min_neighbours), cfg.max_flatness
-    )
-    if not ok.all():  # small or curved objects (poles, corners, clutter): a normal from a close neighbourhood
-        rest = np.flatnonzero(~ok)
-        n2, ok2, var2 = _pca_normals(thin, tree, surface, cfg.small_radius, 8, 3, cfg.max_flatness, rows=rest)
-        nrm[rest[ok2]] = n2[ok2]
-        var[rest[ok2]] = var2[ok2]
-        ok[rest[ok2]] = True
-    cell_of = cell_of.reshape(-1)
-    nrm, ok, var = nrm[cell_of], ok[cell_of], var[cell_of]
-    beam = xy - np.asarray(origin, dtype=np.float64)
-    beam /= np.maximum(np.hypot(beam[:, 0], beam[:, 1]), 1e-12)[:, None]
-    cos = np.abs(np.sum(nrm * beam, axis=1))
-    normal[ok] = nrm[ok]
-    incidence[ok] = np.arccos(np.clip(cos[ok], 0.0, 1.0))
-    angle_var[ok] = var[ok]
-    return normal, incidence, angle_var
-
-
-def estimated_crb(xy, origin=(0.0, 0.0), config: RealLabelConfig | None = None) -> tuple[float, float]:
-    """The ``crb`` signal of a real scan: ``(sigma_xy, sigma_yaw)`` from estimated normals.
-
-    The Fisher information of :func:`simulator.labels.fisher_information` is built from the estimated
-    normals and then **debiased** for their error: a normal off by a random angle ``e`` (variance
-    ``angle_var``) adds ``e^2 K K^T`` on average to the point's ``J J^T``, with ``K = [t, p x t]`` for the
-    tangent ``t``, information along the surface that the surface does not give. Summed over a thousand
-    returns of a straight wall seen at grazing incidence it would fake observability along the wall, so
-    each point's expected share is subtracted (negative eigenvalues then count as 0). The bound and the
-    sigmas are those of :func:`simulator.labels.crb_sigmas` (cap :data:`simulator.labels.SIGMA_CAP`).
-    """
-    cfg = config or RealLabelConfig()
-    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-    normal, beta, var = estimate_normals(xy, origin, cfg)
-    ok = np.isfinite(beta)
-    if not ok.any():
-        return SIGMA_CAP, SIGMA_CAP
-    p, n, var = xy[ok], normal[ok], var[ok]
-    t = np.c_[-n[:, 1], n[:, 0]]
-    info = fisher_information(p, n, beta[ok], sigma_r=cfg.sigma_r)
-    w = 1.0 / (cfg.sigma_r**2 * np.cos(np.minimum(beta[ok], np.deg2rad(MAX_INCIDENCE_DEG))) ** 2)
-    K = np.c_[t, p[:, 0] * t[:, 1] - p[:, 1] * t[:, 0]]
-    info -= (K * (w * var)[:, None]).T @ K
-    return sigmas_of(bound_of(info))
-
-
-def _surfaces(xy: np.ndarray, origin, link_max: float) -> np.ndarray:
-    """Connected components (N,) of the returns, linked within the eq. 1 window capped at ``link_max``."""
-    from detector.cluster import cluster_points, windows
-
-    w = windows(xy, np.zeros(len(xy), np.int64), np.asarray([origin], dtype=np.float64), 0.3, 0.3)
-    return cluster_points(xy, np.minimum(w, link_max), 0)[0]
-
-
-def _pca_normals(xy, tree, surface, radius: float, k: int, min_count: int, max_flatness: float, rows=None):
-    """Minor principal axes of the neighbourhoods of ``xy[rows]``: the returns of the same ``surface``
-    within ``radius`` (at most the ``k`` nearest)."""
-    rows = np.arange(len(xy)) if rows is None else rows
-    q = xy[rows]
-    k = min(k, len(xy))
-    dist, idx = tree.query(q, k=k)
-    dist, idx = dist.reshape(len(q), k), idx.reshape(len(q), k)
-    w = ((dist <= radius) & (surface[idx] == surface[rows][:, None])).astype(np.float64)
-    count = w.sum(axis=1)
-    nb = xy[idx]
-    mean = (nb * w[:, :, None]).sum(axis=1) / np.maximum(count, 1.0)[:, None]
-    centred = (nb - mean[:, None, :]) * np.sqrt(w)[:, :, None]
-    cov = np.einsum("nki,nkj->nij", centred, centred) / np.maximum(count, 1.0)[:, None, None]
-    lam, vec = np.linalg.eigh(cov)  # ascending: vec[:, :, 0] is the minor axis, the normal
-    ok = (count >= min_count) & (lam[:, 0] <= max_flatness * lam[:, 1]) & (lam[:, 1] > 0)
-    # variance of the normal's angle: that of the slope of a line fitted to `count` points
-    var = lam[:, 0] / (np.maximum(count, 1.0) * np.maximum(lam[:, 1], 1e-300))
-    return vec[:, :, 0].copy(), ok, var
 
 
 def _same_poses(a: np.ndarray, b: np.ndarray) -> bool:

@@ -63,8 +63,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from scenes.errors import DatasetError, InputError, SlamfdError
-from simulator.dataset import DEFAULT_COMPRESSION, SIGNALS, DatasetWriter, dumps_yaml, open_dataset
+from slamfd.core.dataset import DEFAULT_COMPRESSION, SIGNALS, DatasetWriter, dumps_yaml, open_dataset
+from slamfd.core.errors import DatasetError, InputError, SlamfdError
 
 from .importer import check_signals
 
@@ -241,7 +241,7 @@ def _grid(angles: np.ndarray, offsets: np.ndarray) -> BeamTable:
 def _lux_tables(settings: str, n_sensors: int) -> list[BeamTable] | None:
     """The beam tables of a simulated rig (its ``/sensors`` settings), or None when they are not a
     simulated sensor's settings."""
-    from simulator.sensor import LuxConfig
+    from scenes.sensor import LuxConfig
 
     try:
         d = yaml.safe_load(settings or "") or {}

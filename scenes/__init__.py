@@ -1,6 +1,7 @@
 """What the world is: geometry primitives, the scene families and YAML scene files."""
 
-from .errors import SceneError, SlamfdError
+from slamfd.core.errors import SceneError, SlamfdError
+
 from .model import (
     Box,
     Circle,

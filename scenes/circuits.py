@@ -20,7 +20,7 @@ parameters, each road section shortened by one factor (:func:`_shrink`) so that 
 (road sections turn less) and roundabouts keep their size (a smaller one would hardly be a roundabout), so
 road sections shrink a little more than ``scale`` where there are roundabouts.
 Every section keeps at least :data:`MIN_SECTION_FRAMES` frames of the drive; a scale too small for that is
-a :class:`~scenes.errors.SceneError` that names the least frame count. ``DatasetSpec.scaled`` (``slamfd
+a :class:`~slamfd.core.errors.SceneError` that names the least frame count. ``DatasetSpec.scaled`` (``slamfd
 generate PRESET --scale F``) sets it for circuit sequences. At scale 1 the layout follows the plan as is.
 
 Traffic runs along consecutive sections that share a lane layout (:mod:`scenes.families.traffic`): every car
@@ -37,7 +37,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import shapely
 
-from .errors import key_error
+from slamfd.core.errors import key_error
+
 from .families import _base as base
 from .families import arcs, poles, roads, traffic
 from .families._base import CLEARANCE, FRAME_DT, ROUTE_TAIL, Param, ParamSpec, RoadFrame

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .errors import SceneError
+from slamfd.core.errors import SceneError
 
 
 def register(subparsers) -> None:

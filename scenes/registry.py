@@ -14,8 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
+from slamfd.core.errors import SceneError
+
 from . import circuits, families
-from .errors import SceneError
 from .families import FRAME_DT, ParamSpec
 from .model import Scene
 from .yamlio import load_scene

@@ -18,7 +18,8 @@ Extensions beyond the contract: ``mobile[i].active: [t0, t1]`` (the object's act
 ``trajectory.smoothing`` (waypoints only), and ``family`` / ``params`` (written by :func:`dump_scene` for a
 generated scene, so that a dumped family scene keeps its provenance and semantic label).
 
-Every validation error is one :class:`~scenes.errors.SceneError` line naming the file, the key path and the
+Every validation error is one :class:`~slamfd.core.errors.SceneError` line naming the file, the key path and
+the
 bad value, for example ``my.yaml: static[1].radius: must be > 0, but was -0.5``.
 """
 
@@ -37,7 +38,8 @@ import shapely
 import yaml
 from shapely.validation import explain_validity
 
-from .errors import SceneError, SlamfdWarning, key_error
+from slamfd.core.errors import SceneError, SlamfdWarning, key_error
+
 from .kinds import MOBILE_KINDS, STATIC_KINDS, VOLUME_KINDS
 from .model import (
     ALWAYS,
@@ -358,13 +360,11 @@ def _check_yaw(r: _Reader, vec, path: str, value) -> None:
 
 
 def _check_sensor(r: _Reader, scene: Scene) -> None:
-    """Validate the ``sensor:`` block now (the simulator owns its keys: :mod:`simulator.sensor`), and that a
+    """Validate the ``sensor:`` block now (its keys: :mod:`scenes.sensor`), and that a
     waypoint route is long enough for the trajectory's ``frames`` at the sensor's rate."""
-    try:
-        from simulator.rig import Rig
-        from simulator.sensor import LuxConfig
-    except ImportError:  # pragma: no cover - the scenes package used without the simulator
-        return
+    from .rig import Rig
+    from .sensor import LuxConfig
+
     config = LuxConfig.from_dict(dict(scene.sensor) or None, r.source)
     Rig.from_dict(dict(scene.sensor) or None, r.source)
     traj = scene.trajectory

@@ -3,8 +3,9 @@
 ``from simulator import simulate``: see :func:`simulator.simulate.simulate` and :class:`Frame`.
 """
 
-from .rig import Rig
-from .sensor import LuxConfig
+from scenes.rig import Rig
+from scenes.sensor import LuxConfig
+
 from .simulate import Frame, Simulator, frame_rng, simulate
 
 __all__ = ["Frame", "LuxConfig", "Rig", "Simulator", "frame_rng", "simulate"]

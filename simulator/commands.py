@@ -35,7 +35,7 @@ def _check_out(out) -> None:
     """Refuse an output file whose folder does not exist (rather than an OS error after the work)."""
     from pathlib import Path
 
-    from scenes.errors import InputError
+    from slamfd.core.errors import InputError
 
     parent = Path(out).parent
     if not parent.is_dir():

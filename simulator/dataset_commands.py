@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from scenes.cliargs import non_negative_int as _non_negative_int
-from scenes.cliargs import positive_int as _positive_int
+from slamfd.core.cliargs import non_negative_int as _non_negative_int
+from slamfd.core.cliargs import positive_int as _positive_int
 
 
 def _scale(text: str) -> float:
@@ -116,7 +116,7 @@ def _check_output(out: str, resume: bool) -> None:
     """Refuse an --out whose folder does not exist, and --resume with nothing to resume."""
     from pathlib import Path
 
-    from scenes.errors import InputError
+    from slamfd.core.errors import InputError
 
     path = Path(out)
     if not path.parent.is_dir():
@@ -156,7 +156,7 @@ def _generate(args: argparse.Namespace) -> int:
 
 
 def _info(args: argparse.Namespace) -> int:
-    from .dataset import dataset_info, format_info, info_json
+    from slamfd.core.dataset import dataset_info, format_info, info_json
 
     info = dataset_info(args.dataset)
     print(info_json(info) if args.json else format_info(info, by=args.by))
@@ -164,7 +164,8 @@ def _info(args: argparse.Namespace) -> int:
 
 
 def _relabel(args: argparse.Namespace) -> int:
-    from .dataset import relabel
+    from slamfd.core.dataset import relabel
+
     from .spec import read_rule_file
 
     counts = relabel(args.dataset, read_rule_file(args.rule))

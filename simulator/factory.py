@@ -9,7 +9,7 @@ exactly the shards whose file is missing, so no frame is lost or repeated.
 Output (the finalization choice):
 - ``out`` without an HDF5 suffix is a **shard directory**: ``shards/*.h5``, ``generation.json`` (the
   spec and seed it was started with), ``.lock`` and, once every shard is done, ``manifest.json``, which
-  makes it a dataset that :func:`simulator.dataset.open_dataset` opens as one.
+  makes it a dataset that :func:`slamfd.core.dataset.open_dataset` opens as one.
 - ``out`` ending in ``.h5`` or ``.hdf5`` is generated in the shard directory ``<out>.parts`` and
   merged, one shard at a time and in plan order as the shards arrive (while the rest are made), into
   ``<out>.tmp-<pid>``, renamed to ``out`` when complete; the parts are removed afterwards. A resumed run
@@ -26,15 +26,15 @@ Faults (see ``tests/simulator/test_faults.py`` and ``benchmarks/faults.py``):
 - the pool's workers die with this process, even by kill -9 (``PR_SET_PDEATHSIG`` and a watchdog);
 - Ctrl-C, SIGTERM and SIGHUP stop the pool at once (workers killed, their shards in flight dropped) and
   raise :class:`GenerationInterrupted`, whose one line gives the ``--resume`` command;
-- a worker that dies, a full disk or a file-size limit is one :class:`~scenes.errors.DatasetError` line;
+- a worker that dies, a full disk or a file-size limit is one :class:`~slamfd.core.errors.DatasetError` line;
   the shards are built in memory and written in one piece, so a full disk never fails inside HDF5;
 - ``--resume`` refuses a generation of another spec, seed, label rule or
-  :data:`~simulator.dataset.DATASET_REVISION`.
+  :data:`~slamfd.core.dataset.DATASET_REVISION`.
 
 Seeds: the scene of a sequence is ``make_scene(scene, seed=sequence_seed, **params)``; the simulation
 and labeling seed is derived from it, ``SeedSequence(sequence_seed).spawn(1)[0]``.
 
-Sensor: a sequence's ``sensor:`` and ``platform:`` (:mod:`simulator.profiles`) replace the scene's
+Sensor: a sequence's ``sensor:`` and ``platform:`` (:mod:`scenes.profiles`) replace the scene's
 ``sensor:`` block before it is simulated, so the frames, the labels (the odometry and the ambiguity
 window), the ``sensor`` column of ``/sequences`` and the rig in ``/sensors`` all come from it.
 """
@@ -58,10 +58,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from scenes.errors import DatasetError, SlamfdError, SpecError
 from scenes.yamlio import scene_to_dict
-
-from .dataset import (
+from slamfd.core.dataset import (
     BEAM_COLUMNS,
     DATASET_REVISION,
     DEFAULT_COMPRESSION,
@@ -72,7 +70,9 @@ from .dataset import (
     open_dataset,
     write_manifest,
 )
-from .progress import progress_bar
+from slamfd.core.errors import DatasetError, SlamfdError, SpecError
+from slamfd.core.progress import progress_bar
+
 from .spec import DatasetSpec, SequenceSpec, load_spec, parse_rule
 
 DEFAULT_SHARD_FRAMES = 250
@@ -173,19 +173,15 @@ def _default_labeler():
 
 
 def _default_scene_maker():
-    try:
-        from scenes import make_scene
-    except ImportError:  # a scenes package that does not re-export it
-        from scenes.registry import make_scene
+    from scenes import make_scene
+
     return make_scene
 
 
 def _frame_family(scene, t: float) -> tuple[str, int]:
     """The scene family of the frame at time ``t`` (a circuit's section family) and its Figure 1 label."""
-    try:
-        from scenes.registry import section_at, semantic_label
-    except ImportError:  # a scene package without the registry: the scene's own family, no label
-        return str(scene.family or scene.name or ""), 0
+    from scenes.registry import section_at, semantic_label
+
     return str(section_at(scene, t) or scene.name or ""), int(semantic_label(scene, t))
 
 
@@ -195,10 +191,8 @@ def family_params(seq: SequenceSpec) -> dict:
     params = dict(seq.params)
     if "frames" in params:
         return params
-    try:
-        from scenes.registry import FAMILIES
-    except ImportError:
-        return params
+    from scenes.registry import FAMILIES
+
     family = FAMILIES.get(seq.scene)
     if family is not None and "frames" in {p.name for p in family.spec.params}:
         params["frames"] = seq.frames
@@ -307,8 +301,8 @@ def _sensors_of(scene) -> dict:
     """``/sensors`` attributes: mount poses (S, 3) (vehicle frame, m and rad), names and settings YAML."""
     from dataclasses import asdict
 
-    from .rig import Rig
-    from .sensor import LuxConfig
+    from scenes.rig import Rig
+    from scenes.sensor import LuxConfig
 
     block = dict(getattr(scene, "sensor", {}) or {})
     rig = Rig.from_dict(block, scene.name)
@@ -691,7 +685,7 @@ def generate(
     resume : complete an interrupted generation of the same spec, seed and dataset revision.
     scale : frame-count factor for the spec (at least one frame per sequence).
     progress : show a progress bar on stderr (only when stderr is a terminal, see
-        :func:`simulator.progress.progress_bar`).
+        :func:`slamfd.core.progress.progress_bar`).
     labeler : ``labeler(scene, seed, start, stop, rule=rule)`` yielding ``(frame, signals)``; default
         :func:`simulator.labels.labeled_frames`. Must be picklable for workers > 1 or Dask.
     scene_maker : ``scene_maker(scene, seed=..., **params)``; default :func:`scenes.make_scene`.
@@ -936,7 +930,7 @@ def _generate(
 
 class _Merge:
     """The merge of a ``.h5`` output's shards into one file, run as the shards arrive (in plan order, so
-    that the file is the one :func:`simulator.dataset.merge_parts` makes of the finished directory: a
+    that the file is the one :func:`slamfd.core.dataset.merge_parts` makes of the finished directory: a
     resumed run gives the same bytes)."""
 
     def __init__(self, work: Path, out: Path, shards: list[Shard], compression):
@@ -947,7 +941,7 @@ class _Merge:
 
     def advance(self, shard: Shard | None = None) -> None:
         """Note ``shard`` as made and merge every shard whose turn has come."""
-        from .dataset import PartMerger
+        from slamfd.core.dataset import PartMerger
 
         if shard is not None:
             self.done.add(shard)

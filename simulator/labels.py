@@ -12,7 +12,7 @@ threshold in the :class:`LabelRule`, and favorable (+1) otherwise.
    ``exp(-E / 10)`` where E, the evidence, is how many scan cells (0.3 m) the truth explains better than
    the best displacement FAR from it. About 1 means that some wrong displacement explains the scan as well
    as the truth.
-3. ``match`` (:func:`simulator.match.match_error`): the error of small-gicp (VGICP on a Gaussian voxel
+3. ``match`` (:func:`slam.match.match_error`): the error of small-gicp (VGICP on a Gaussian voxel
    map of M_{t-1}) started from the odometry prior, as (translation m, rotation rad).
 
 The local map M_{t-1} (:class:`simulator.localmap.LocalMap`) holds ``MAP_FRAMES`` previous frames' returns
@@ -29,23 +29,27 @@ from __future__ import annotations
 import itertools
 import math
 import time
-from collections.abc import Iterator, Mapping
-from dataclasses import asdict, dataclass, fields, replace
+from collections.abc import Iterator
 from functools import lru_cache
-from importlib import resources
-from pathlib import Path
 
 import numpy as np
-import yaml
 from numba import njit
 
-from scenes.errors import SpecError, did_you_mean
 from scenes.families import FRAME_DT
 from scenes.kinds import KIND_CODE, KINDS, STATIC_KINDS
 from scenes.registry import V_MAX as _V_MAX
+from slam.match import match_error, pose_error, prepare, register_clouds, relative
+from slamfd.core.labelrule import LabelRule, default_rule
+from slamfd.core.observability import (
+    SIGMA_CAP,
+    bound_of,
+    crb_covariance,
+    crb_sigmas,
+    fisher_information,
+    sigmas_of,
+)
 
 from .localmap import MAP_FRAMES, MAP_SPACING, LocalMap, map_buffer
-from .match import match_error, pose_error, prepare, register_clouds, relative
 
 __all__ = [
     "AMBIGUITY_FAR",
@@ -58,6 +62,8 @@ __all__ = [
     "V_MAX",
     "LabelRule",
     "ambiguity",
+    "bound_of",
+    "sigmas_of",
     "crb_covariance",
     "crb_sigmas",
     "fisher_information",
@@ -69,12 +75,6 @@ __all__ = [
 ]
 
 # ------------------------------------------------------------------------------------------------- crb
-
-#: Weak prior information added to every eigenvalue of the Fisher information (1/m^2 and 1/rad^2), so
-#: that a singular information (a corridor, no static return at all) gives a huge but finite sigma:
-#: at most ``SIGMA_CAP`` = 1 / sqrt(1e-6) = 1000 m (or rad).
-_PRIOR_INFORMATION = 1e-6
-SIGMA_CAP = 1.0 / math.sqrt(_PRIOR_INFORMATION)
 
 _STATIC_CODE = np.zeros(len(KINDS), dtype=bool)
 _STATIC_CODE[[KIND_CODE[k] for k in STATIC_KINDS]] = True
@@ -91,96 +91,6 @@ def static_mask(kind) -> np.ndarray:
     out = np.zeros(kind.shape, dtype=bool)
     out[ok] = _STATIC_CODE[kind[ok]]
     return out
-
-
-def fisher_information(xy, normal, incidence, sigma_r: float = 0.04, max_incidence_deg: float = 85.0):
-    """Fisher information (3, 3) of range returns about the pose (x, y, yaw) of their frame.
-
-    Parameters
-    ----------
-    xy : array of shape (N, 2), metres, vehicle frame: the return positions p.
-    normal : array of shape (N, 2), unit surface normals at the returns, same frame as ``xy``.
-    incidence : array of shape (N,), radians, angle between the beam and the normal.
-    sigma_r : float, range noise standard deviation, metres.
-    max_incidence_deg : float, ``|incidence|`` is clipped to this, degrees (a grazing return would
-        otherwise have unbounded weight).
-
-    Returns with a non-finite position, normal or incidence (the simulator gives NaN normals for
-    volumes) are left out.
-
-    Returns
-    -------
-    array of shape (3, 3): ``sum_i J_i^T J_i / (sigma_r^2 cos^2 beta_i)`` with
-    ``J_i = [n_x, n_y, p_x n_y - p_y n_x]``; units 1/m^2 (translation), 1/(m rad), 1/rad^2 (yaw).
-    """
-    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-    n = np.asarray(normal, dtype=np.float64).reshape(-1, 2)
-    beta = np.abs(np.asarray(incidence, dtype=np.float64).reshape(-1))
-    ok = np.isfinite(xy).all(axis=1) & np.isfinite(n).all(axis=1) & np.isfinite(beta)
-    xy, n, beta = xy[ok], n[ok], np.minimum(beta[ok], np.deg2rad(max_incidence_deg))
-    J = np.empty((len(xy), 3))
-    J[:, :2] = n
-    J[:, 2] = xy[:, 0] * n[:, 1] - xy[:, 1] * n[:, 0]
-    w = 1.0 / (sigma_r**2 * np.cos(beta) ** 2)
-    return (J * w[:, None]).T @ J
-
-
-def crb_covariance(xy, normal, incidence, sigma_r: float = 0.04, max_incidence_deg: float = 85.0):
-    """Cramer-Rao bound (3, 3): the regularised inverse of :func:`fisher_information`.
-
-    Every eigenvalue of the information gets a weak prior of 1e-6 before inversion, so a singular
-    information (along a corridor, around concentric arcs, or no return at all) gives variances of up to
-    ``SIGMA_CAP**2`` (1e6 m^2 or rad^2) instead of infinity. Units m^2, m rad, rad^2; order x, y, yaw.
-    """
-    return bound_of(fisher_information(xy, normal, incidence, sigma_r, max_incidence_deg))
-
-
-def bound_of(info) -> np.ndarray:
-    """The regularised inverse (3, 3) of a Fisher information (3, 3): negative eigenvalues count as 0 and
-    every eigenvalue gets the weak prior of :func:`crb_covariance`."""
-    lam, vec = np.linalg.eigh(np.asarray(info, dtype=np.float64))
-    lam = np.maximum(lam, 0.0) + _PRIOR_INFORMATION
-    return (vec / lam) @ vec.T
-
-
-def sigmas_of(cov) -> tuple[float, float]:
-    """``(sigma_xy, sigma_yaw)`` of a bound (3, 3): the worst translational and the yaw standard deviation."""
-    cov = np.asarray(cov, dtype=np.float64)
-    sigma_xy = math.sqrt(max(float(np.linalg.eigvalsh(cov[:2, :2])[-1]), 0.0))
-    return sigma_xy, math.sqrt(max(float(cov[2, 2]), 0.0))
-
-
-def crb_sigmas(xy, normal, incidence, sigma_r: float = 0.04, max_incidence_deg: float = 85.0):
-    """The ``crb`` label signal: Cramer-Rao standard deviations of the pose from static returns.
-
-    Parameters
-    ----------
-    xy, normal, incidence, sigma_r, max_incidence_deg : see :func:`fisher_information`. Pass only
-        the static returns (:func:`static_mask`); mobile objects and vegetation carry no information
-        about the pose.
-
-    Returns
-    -------
-    sigma_xy : float, metres: the worst translational standard deviation, ``sqrt`` of the largest
-        eigenvalue of the translation block of the bound (:func:`crb_covariance`).
-    sigma_yaw : float, radians: ``sqrt`` of its yaw variance.
-
-    Notes
-    -----
-    A singular information gives sigmas of up to :data:`SIGMA_CAP` = 1000 (see :func:`crb_covariance`),
-    and so does an empty set of returns.
-
-    Examples
-    --------
-    Returns on one wall y = 4 (normals along -y) constrain y and yaw but not x:
-
-    >>> x = np.linspace(-20, 20, 200); xy = np.c_[x, np.full_like(x, 4.0)]
-    >>> n = np.tile([0.0, -1.0], (200, 1)); beta = np.arctan2(np.abs(x), 4.0)
-    >>> sxy, syaw = crb_sigmas(xy, n, beta)
-    >>> bool(sxy > 100.0), bool(syaw < 0.01)
-    (True, True)
-    """
-    return sigmas_of(crb_covariance(xy, normal, incidence, sigma_r, max_incidence_deg))
 
 
 # ------------------------------------------------------------------------------------------- ambiguity
@@ -573,138 +483,6 @@ def ambiguity(
 # ---------------------------------------------------------------------------------------------- rule
 
 
-@dataclass(frozen=True)
-class LabelRule:
-    """Thresholds of the label signals. A frame is -1 when ANY signal exceeds (>) its threshold.
-
-    Parameters
-    ----------
-    crb_sigma_xy : float >= 0, metres, threshold on the worst translational Cramer-Rao sigma.
-    crb_sigma_yaw_deg : float >= 0, degrees, threshold on the yaw Cramer-Rao sigma.
-    ambiguity : float >= 0, threshold on :func:`ambiguity` (``exp(-evidence / 10 points)``).
-    match_translation : float >= 0, metres, threshold on the matcher's translation error (Table IV: 0.15).
-    match_rotation_deg : float >= 0, degrees, threshold on the matcher's rotation error (Table IV: 1.0).
-
-    The dataclass defaults are those of the shipped rule ``simulator/data/default_label_rule.yaml``
-    (:func:`default_rule`), calibrated on the Figure 1 scenario tests in ``tests/scenarios/``:
-
-    - ``crb_sigma_xy`` 0.05 m and ``crb_sigma_yaw_deg`` 0.33 deg put 3 sigma of the Cramer-Rao bound
-      inside the match tolerance (15 cm, 1 deg). Measured (25 frames, seed 0): the salient cases have
-      sigma_xy <= 0.006 m (boulder 0.002-0.006, converging 0.0035, poles 0.001-0.004, urban <= 0.0013);
-      one roadside, parallel walls, the tunnel, vegetation and traffic without static geometry reach the
-      1000 m cap; the roundabout (concentric arcs) 0.10-0.11 m with a yaw sigma of 0.30-0.34 deg (the
-      polyline facets of the rings carry a little information about the rotation about their centre).
-    - ``ambiguity`` 0.9: a frame is ambiguous when the truth beats the best second mode by about one
-      0.3 m cell or less. Measured: poles every 2 m 0.92-1.66 (every 3.1 m, beyond the 2.9 m window
-      radius but reachable from the previous pose at 10 m/s: above 0.9 on 79-100 % of frames; every
-      4.5 m: <= 0.004), corridor-like cases and the roundabout >= 1.07, poles every 12 m <= 0.14,
-      converging roadsides (15 deg) and urban corners ~0, the roadside with a boulder 0.36-1.34 (median
-      0.59; the frames above 0.9 are the first ones of the sequence, whose map holds one or two frames).
-    - ``match_translation`` 0.15 m and ``match_rotation_deg`` 1 deg are the paper's Table IV values.
-    """
-
-    crb_sigma_xy: float = 0.05
-    crb_sigma_yaw_deg: float = 0.33
-    ambiguity: float = 0.9
-    match_translation: float = 0.15
-    match_rotation_deg: float = 1.0
-
-    @classmethod
-    def from_dict(cls, d, source: str = "label_rule", base: LabelRule | None = None) -> LabelRule:
-        """Build a rule from a mapping; keys not given keep their value in ``base`` (default: the
-        dataclass defaults, those of the shipped rule).
-
-        Raises
-        ------
-        SpecError
-            naming ``source``, the key and the value: not a mapping, an unknown key (with the nearest
-            valid one), a value that is not a real number, or a negative / non-finite threshold.
-        """
-        if d is None:
-            d = {}
-        if not isinstance(d, Mapping):
-            raise SpecError(f"{source}: label rule must be a mapping of thresholds, but was {d!r}")
-        names = [f.name for f in fields(cls)]
-        values = {}
-        for key, value in d.items():
-            if key not in names:
-                raise SpecError(
-                    f"{source}: {key}: unknown label rule key ({did_you_mean(key, names)}valid: "
-                    f"{', '.join(names)}), but was {value!r}"
-                )
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise SpecError(f"{source}: {key}: must be a number, but was {value!r}")
-            if not math.isfinite(value) or value < 0:
-                raise SpecError(f"{source}: {key}: must be a finite number >= 0, but was {value!r}")
-            values[key] = float(value)
-        return replace(base, **values) if base is not None else cls(**values)
-
-    def to_dict(self) -> dict:
-        """The thresholds as a plain dict (the YAML form)."""
-        return asdict(self)
-
-    def to_yaml(self) -> str:
-        """The rule as a YAML mapping, the form stored in a dataset's ``label_rule`` attribute."""
-        return yaml.safe_dump(self.to_dict(), sort_keys=False)
-
-    @classmethod
-    def from_yaml(cls, text: str, source: str = "label_rule") -> LabelRule:
-        """Parse a rule from YAML text; raise :class:`SpecError` naming ``source`` on bad YAML or values."""
-        try:
-            d = yaml.safe_load(text)
-        except yaml.YAMLError as err:
-            raise SpecError(f"{source}: not valid YAML: {err}".replace("\n", " ")) from None
-        return cls.from_dict(d, source)
-
-    @classmethod
-    def load(cls, path) -> LabelRule:
-        """Read a rule from a YAML file; errors name the file."""
-        path = Path(path)
-        try:
-            text = path.read_text()
-        except OSError as err:
-            raise SpecError(f"{path}: cannot read label rule: {err.strerror or err}") from None
-        return cls.from_yaml(text, str(path))
-
-    def failures(self, signals: Mapping) -> dict:
-        """Which signal fails, per frame: a dict of boolean arrays keyed ``crb``, ``ambiguity``, ``match``.
-
-        ``signals`` holds ``crb_sigma_xy`` (m), ``crb_sigma_yaw`` (rad), ``ambiguity``, and either
-        ``match_translation`` (m) and ``match_rotation`` (rad) (the names of
-        :attr:`simulator.dataset.Dataset.signals`) or both together as ``match_error`` ((2,) or (F, 2):
-        metres, radians, the stored column), each a scalar or shape (F,). A NaN signal never fails.
-        """
-        sxy = np.asarray(signals["crb_sigma_xy"], dtype=np.float64)
-        syaw = np.asarray(signals["crb_sigma_yaw"], dtype=np.float64)
-        amb = np.asarray(signals["ambiguity"], dtype=np.float64)
-        if "match_translation" in signals:
-            mt = np.asarray(signals["match_translation"], dtype=np.float64)
-            mr = np.asarray(signals["match_rotation"], dtype=np.float64)
-        else:
-            merr = np.asarray(signals["match_error"], dtype=np.float64)
-            mt, mr = merr[..., 0], merr[..., 1]
-        return {
-            "crb": (sxy > self.crb_sigma_xy) | (syaw > math.radians(self.crb_sigma_yaw_deg)),
-            "ambiguity": amb > self.ambiguity,
-            "match": (mt > self.match_translation) | (mr > math.radians(self.match_rotation_deg)),
-        }
-
-    def apply(self, signals: Mapping) -> np.ndarray:
-        """Labels (int8, +1 favorable / -1 failure) of frames from their signals (see :meth:`failures`).
-
-        Returns an int8 array of the frames' shape (0-d for the signals of one frame).
-        """
-        f = self.failures(signals)
-        bad = f["crb"] | f["ambiguity"] | f["match"]
-        return np.where(bad, -1, 1).astype(np.int8)
-
-
-def default_rule() -> LabelRule:
-    """The shipped default rule, read from ``simulator/data/default_label_rule.yaml``."""
-    text = resources.files("simulator").joinpath("data/default_label_rule.yaml").read_text()
-    return LabelRule.from_yaml(text, "simulator/data/default_label_rule.yaml")
-
-
 # ------------------------------------------------------------------------------------------- labeler
 
 
@@ -715,7 +493,7 @@ def _add(profile, key, seconds) -> None:
 
 def prior_window(config) -> float:
     """The motion-prior window (m) of a sequence simulated with sensor settings ``config``
-    (:class:`simulator.sensor.LuxConfig`): ``max_speed * period`` when its platform declares a maximum
+    (:class:`scenes.sensor.LuxConfig`): ``max_speed * period`` when its platform declares a maximum
     speed, else the car prior :data:`PRIOR_WINDOW` (``V_MAX * DT``)."""
     max_speed = getattr(config, "max_speed", None)
     return PRIOR_WINDOW if max_speed is None else float(max_speed) * config.period
@@ -743,7 +521,7 @@ def frame_signals(
 
     ``frame`` needs ``xy``, ``normal``, ``incidence``, ``kind``, ``pose`` and ``odom``; ``prev_odom`` is the
     odometry pose (3,) of the newest frame in ``local_map`` (ignored when the map is empty). ``cloud`` is
-    the frame's matcher cloud (:func:`simulator.match.prepare`), made here when not given; the map's
+    the frame's matcher cloud (:func:`slam.match.prepare`), made here when not given; the map's
     frames must carry theirs (``LocalMap.add(..., cloud=...)``). If ``profile`` is a dict, the seconds
     of each stage are added to its keys ``crb+map``, ``ambiguity`` and ``match``. ``window`` is the
     motion-prior window of the ambiguity signal (:func:`prior_window`).

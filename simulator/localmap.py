@@ -21,7 +21,7 @@ from collections import deque
 
 import numpy as np
 
-from .match import inverse_transform, relative, transform
+from slam.match import inverse_transform, relative, transform
 
 #: Number of frames in the local map M_{t-1}.
 MAP_FRAMES = 5
@@ -82,7 +82,7 @@ class LocalMap:
     def add(self, pose, xy, cloud=None) -> None:
         """Add a scan: ``xy`` (N, 2) in its vehicle frame, taken at the true world ``pose`` (3,).
 
-        ``cloud`` is the scan's matcher cloud (:func:`simulator.match.prepare`), kept to build the
+        ``cloud`` is the scan's matcher cloud (:func:`slam.match.prepare`), kept to build the
         matcher's target without preparing the map again.
         """
         pose = np.asarray(pose, dtype=np.float64)

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from scenes.errors import SceneError
 from scenes.kinds import KINDS
 from scenes.model import Box, Circle, Polygon, Scene
+from slamfd.core.errors import SceneError
 
 from .simulate import Frame, Simulator
 
@@ -172,13 +172,14 @@ def is_dataset_path(path) -> bool:
 def dataset_frame_title(path, k: int) -> tuple[str, dict]:
     """The two title lines of frame ``k`` of a dataset (where it comes from; its label and signals), and
     the frame's record ``{"xy", "kind", "sensor", "pose", "label", "signals", "failing", "mounts"}``."""
-    from .dataset import open_dataset
+    from slamfd.core.dataset import open_dataset
+
     from .labels import LabelRule
 
     with open_dataset(path) as ds:
         n = len(ds)
         if not -n <= k < n:
-            from scenes.errors import DatasetError
+            from slamfd.core.errors import DatasetError
 
             raise DatasetError(f"{path}: frame {k} is outside the dataset's {n} frames (0 to {n - 1})")
         k = k % n
@@ -235,7 +236,7 @@ def render_dataset_png(path, k: int, out, overlay=None, extent: float | None = N
     k : frame number in the dataset (negative counts from the end).
     out : PNG file to write.
     overlay : optional ``overlay(ax, frame, to_world)`` returning a
-        :class:`detector.descriptors.SceneAnalysis` (its ``descriptors`` give the decision).
+        result with an optional ``decision`` (+1/-1), as :class:`detector.descriptors.SceneAnalysis` has.
     extent : half width of the view, metres; default: fit the returns (at most 120 m).
 
     Returns
@@ -264,11 +265,9 @@ def render_dataset_png(path, k: int, out, overlay=None, extent: float | None = N
     rec["decision"] = None
     if overlay is not None:
         analysis = overlay(ax, SimpleNamespace(xy=xy), None)
-        descriptors = getattr(analysis, "descriptors", None)
-        if descriptors is not None:
-            from detector.rules import apply_rules
-
-            rec["decision"] = int(apply_rules(np.asarray(descriptors, dtype=np.float64).reshape(1, -1))[0])
+        decision = getattr(analysis, "decision", None)
+        if decision is not None:
+            rec["decision"] = int(decision)
             word = "favorable" if rec["decision"] > 0 else "failure"
             agree = "agrees with" if rec["decision"] == rec["label"] else "disagrees with"
             title += f"\nrules: {rec['decision']:+d} ({word}), {agree} the label"

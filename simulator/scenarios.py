@@ -163,7 +163,8 @@ CASES = {
 }
 
 
-#: The label signal group (:meth:`simulator.labels.LabelRule.failures`) that makes each failure case fail.
+#: The label signal group (:meth:`slamfd.core.labelrule.LabelRule.failures`) that makes each failure
+#: case fail.
 REASON = {
     "roadside": "crb",
     "parallel-walls": "crb",
@@ -260,7 +261,7 @@ def make_case(name: str, frames: int = FRAMES, seed: int = 0, rule=None) -> Scen
     name : a key of :data:`CASES`.
     frames : int >= 1, default :data:`FRAMES` (25).
     seed : int >= 0, the simulation seed (the same seed gives identical frames).
-    rule : :class:`simulator.labels.LabelRule`, default the default rule. Cases with the default rule are
+    rule : :class:`slamfd.core.labelrule.LabelRule`, default the default rule. Cases with the default rule are
         cached, so fixtures of many tests share one simulation.
 
     Raises

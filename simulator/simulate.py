@@ -32,12 +32,12 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from scenes.errors import SceneError
 from scenes.model import LineTrajectory, Scene, WaypointTrajectory, wrap_angle
+from scenes.rig import Rig
+from scenes.sensor import LuxConfig
+from slamfd.core.errors import SceneError
 
 from .raycast import _gauss2, beam_rays, cast_frame, frame_stream, scene_index
-from .rig import Rig
-from .sensor import LuxConfig
 
 
 @dataclass(frozen=True, eq=False)

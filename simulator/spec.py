@@ -12,7 +12,7 @@ The minimal form (docs/dataset-spec.md describes every key)::
 Extensions: a top-level ``seed`` (the dataset seed, overridden by ``--seed``; default 0) and
 ``description``; per sequence ``split`` (``train``, ``test`` or empty), ``name``, ``sensor`` (a sensor profile
 name, ``{profile: NAME, ...overrides}`` or sensor settings) and ``platform`` (a motion prior), see
-:mod:`simulator.profiles`. A sequence without a
+:mod:`scenes.profiles`. A sequence without a
 ``seed`` gets one derived from the dataset seed and its position (``SeedSequence(seed).spawn``).
 
 The presets ``fd``, ``plaisir``, ``amsterdam`` and ``kitti01`` are spec files in ``simulator/presets``.
@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from scenes.errors import SpecError, did_you_mean
+from slamfd.core.errors import SpecError, did_you_mean
 
 PRESET_DIR = Path(__file__).resolve().parent / "presets"
 #: The contract family and circuit names, used when the scene registry cannot be imported.
@@ -56,19 +56,15 @@ def presets() -> tuple[str, ...]:
 
 def valid_families() -> tuple[str, ...]:
     """Scene family and circuit names that a spec may use (from :mod:`scenes.registry`)."""
-    try:
-        from scenes.registry import FAMILIES
-    except ImportError:
-        return CONTRACT_FAMILIES
+    from scenes.registry import FAMILIES
+
     return tuple(FAMILIES)
 
 
 def circuit_names() -> tuple[str, ...]:
     """The circuit names (scenes that chain family sections), from :mod:`scenes.registry`."""
-    try:
-        from scenes.registry import FAMILIES
-    except ImportError:
-        return tuple(f for f in CONTRACT_FAMILIES if f.endswith("-like"))
+    from scenes.registry import FAMILIES
+
     return tuple(name for name, family in FAMILIES.items() if family.circuit)
 
 
@@ -107,8 +103,8 @@ class SequenceSpec:
 
     def sensor_block(self, base: dict | None = None, source: str = "<spec>") -> dict:
         """The ``sensor:`` block to simulate this sequence with: its ``sensor`` and ``platform`` over the
-        scene's own block ``base`` (see :func:`simulator.profiles.sequence_sensor`)."""
-        from .profiles import sequence_sensor
+        scene's own block ``base`` (see :func:`scenes.profiles.sequence_sensor`)."""
+        from scenes.profiles import sequence_sensor
 
         return sequence_sensor(self.sensor, self.platform, base, source, "sequence")
 
@@ -358,7 +354,7 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
     if not isinstance(name, str):
         raise _err(source, f"{path}.name", name, "must be a string")
     sensor, platform = entry.get("sensor"), entry.get("platform")
-    from .profiles import sequence_sensor
+    from scenes.profiles import sequence_sensor
 
     block = sequence_sensor(sensor, platform, base, source, path)  # SpecError: file, key path and value
     if scene_obj is not None:
@@ -397,7 +393,7 @@ def _check_one_rig(blocks: list[dict], source: str) -> None:
     """A dataset has one ``/sensors`` rig (the descriptors' sensor origins): refuse a spec whose
     ``sensor:`` blocks give its sequences different mounts, rather than a dataset that cannot be
     described (checked only when some sequence has a ``sensor:`` block, so older specs stay valid)."""
-    from .rig import Rig
+    from scenes.rig import Rig
 
     first = Rig.from_dict(blocks[0], source)
     for i, block in enumerate(blocks[1:], start=1):
@@ -436,7 +432,7 @@ def _check_scene_file(path: str):
 def _check_route(scene, frames: int, block: dict, path: str, source: str) -> None:
     """Refuse more frames than a scene file's waypoint route holds at the sequence's sensor rate (the
     simulator would refuse them in a worker)."""
-    from .sensor import LuxConfig
+    from scenes.sensor import LuxConfig
 
     period = LuxConfig.from_dict(block or None, source, path).period
     have = scene.trajectory.route_frames(period)
@@ -454,11 +450,9 @@ def _check_route(scene, frames: int, block: dict, path: str, source: str) -> Non
 
 def _check_params(family: str, params: dict, path: str, source: str) -> None:
     """Check family parameters against the family's ParamSpec (names and values), naming the bad one."""
-    try:
-        from scenes.errors import SceneError
-        from scenes.registry import FAMILIES
-    except ImportError:
-        return
+    from scenes.registry import FAMILIES
+    from slamfd.core.errors import SceneError
+
     entry = FAMILIES.get(family)
     if entry is None:
         return
@@ -483,7 +477,7 @@ def _check_params(family: str, params: dict, path: str, source: str) -> None:
 
 
 def parse_rule(d: dict, source: str):
-    """Validate a label-rule dict into a :class:`simulator.labels.LabelRule` (SpecError when bad)."""
+    """Validate a label-rule dict into a :class:`slamfd.core.labelrule.LabelRule` (SpecError when bad)."""
     from simulator.labels import LabelRule
 
     return LabelRule.from_dict(d, source)
@@ -511,6 +505,6 @@ def read_rule_file(path) -> dict:
 
 
 def load_rule_file(path):
-    """Load a label rule YAML file into a :class:`simulator.labels.LabelRule`; thresholds it does not
+    """Load a label rule YAML file into a :class:`slamfd.core.labelrule.LabelRule`; thresholds it does not
     give keep the package defaults (see :func:`read_rule_file`)."""
     return parse_rule(read_rule_file(path), str(path))

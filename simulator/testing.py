@@ -129,7 +129,7 @@ def _offsets_run(matcher, case: ScenarioCase, offset: float, axis=None):
     (per pair: from the true Cramér-Rao bound of the target frame when None). Returns (along, across,
     axes): the absolute translation error along and across the axis of each pair, metres."""
     from simulator.labels import crb_covariance, static_mask
-    from simulator.match import relative
+    from slam.match import relative
 
     if len(case) < 2:
         raise ValueError(f"{case.name}: a matcher needs at least 2 frames, but the case has {len(case)}")

@@ -3,7 +3,8 @@ detector-gated odometry.
 
 Two real 2D LiDAR odometries behind one interface (:class:`slam.backend.Backend`: frames in, poses out):
 ``kiss-icp`` (KISS-ICP on the returns at z = 0) and ``small-gicp`` (a small-gicp VGICP scan-to-map
-odometry). :func:`slam.evaluate.slam_eval` runs them on a dataset with and without the detector.
+odometry). :func:`detector.experiments.slameval.slam_eval` runs them on a dataset with and without the
+detector.
 """
 
 from .backend import Backend, Trajectory, dead_reckoning, run_odometry

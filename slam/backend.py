@@ -23,8 +23,8 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
-from scenes.errors import InputError
-from simulator.match import compose, wrap
+from slamfd.core.errors import InputError
+from slamfd.core.poses import compose, relative
 
 
 @dataclass(frozen=True)
@@ -91,25 +91,8 @@ def config_from_dict(config_type, values, where: str = "config"):
         raise InputError(f"{where}: {err}") from None
 
 
-def planar(T) -> np.ndarray:
-    """The (x, y, yaw) (3,) of a 4x4 rigid transform: its projection onto the ground plane."""
-    T = np.asarray(T, dtype=np.float64)
-    return np.array([T[0, 3], T[1, 3], float(wrap(np.arctan2(T[1, 0], T[0, 0])))])
-
-
-def matrix(pose) -> np.ndarray:
-    """The 4x4 rigid transform of a planar pose (3,): rotation about z by yaw, translation (x, y, 0)."""
-    c, s = np.cos(pose[2]), np.sin(pose[2])
-    T = np.eye(4)
-    T[:2, :2] = [[c, -s], [s, c]]
-    T[:2, 3] = pose[:2]
-    return T
-
-
 def odometry_increments(odom) -> np.ndarray:
     """Wheel-odometry increments (F, 3): row k is odometry pose k in odometry pose k - 1; row 0 is zero."""
-    from simulator.match import relative
-
     odom = np.asarray(odom, dtype=np.float64).reshape(-1, 3)
     out = np.zeros_like(odom)
     for k in range(1, len(odom)):

@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from scenes.errors import InputError
-from simulator.match import relative, wrap
+from slam.match import relative, wrap
+from slamfd.core.errors import InputError
 
 
 def displacements(poses, first=None) -> np.ndarray:

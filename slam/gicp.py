@@ -2,7 +2,7 @@
 
 Scan-to-map odometry, per frame:
 
-1. Preprocess the scan as the ``match`` label signal does (:func:`simulator.match.prepare`): voxel
+1. Preprocess the scan as the ``match`` label signal does (:func:`slam.match.prepare`): voxel
    downsampling, every 2D point extruded into two copies at z = +-h so that GICP's plane regularisation
    sees the in-plane surface normal, covariances from the nearest neighbours.
 2. Predict the pose: the previous estimate composed with the wheel-odometry increment.
@@ -27,9 +27,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import small_gicp
 
-from simulator import match
+from slamfd.core.poses import matrix, planar
 
-from .backend import Backend, check_config, matrix, planar
+from . import match
+from .backend import Backend, check_config
 
 
 @dataclass(frozen=True)
@@ -40,7 +41,7 @@ class SmallGicpConfig:
     ----------
     downsampling : float, default 0.4
         Metres: voxel size of the scan downsampling (the label matcher's
-        :data:`simulator.match.DOWNSAMPLING`).
+        :data:`slam.match.DOWNSAMPLING`).
     max_points : int, default 600
         At most this many downsampled points a scan (every k-th), for speed.
     voxel_resolution : float, default 1.0

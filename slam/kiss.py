@@ -24,7 +24,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .backend import Backend, check_config, matrix, planar
+from slamfd.core.poses import matrix, planar
+
+from .backend import Backend, check_config
 
 _PRIORS = ("odometry", "constant-velocity")
 
@@ -72,13 +74,13 @@ class KissIcpConfig:
     def __post_init__(self):
         check_config(self)
         if self.prior not in _PRIORS:
-            from scenes.errors import InputError
+            from slamfd.core.errors import InputError
 
             raise InputError(
                 f"KissIcpConfig.prior should be one of {', '.join(_PRIORS)}, but was {self.prior!r}"
             )
         if self.min_range >= self.max_range:
-            from scenes.errors import InputError
+            from slamfd.core.errors import InputError
 
             raise InputError(
                 f"KissIcpConfig.min_range should be below max_range ({self.max_range}), "
@@ -113,7 +115,7 @@ def _require_kiss():
     try:
         import kiss_icp  # noqa: F401
     except ModuleNotFoundError:
-        from scenes.errors import InputError
+        from slamfd.core.errors import InputError
 
         raise InputError(
             'the kiss-icp backend needs the kiss-icp package: pip install -e ".[slam]"'

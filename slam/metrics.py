@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 #: Table IV's tolerances, centimetres (the paper's columns).
 TOLERANCES_CM: tuple[int, ...] = (5, 10, 15, 20, 30, 40, 50, 65, 80)

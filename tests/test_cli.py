@@ -1,6 +1,6 @@
 import pytest
 
-from detector import cli
+from slamfd import cli
 
 
 def test_no_command_prints_help_and_fails(capsys):
@@ -21,7 +21,7 @@ def test_closed_pipe_is_not_an_error():
     # the reader of our output is gone before we write (as with `slamfd scenes | head -c 10`):
     # that must end quietly with exit 0, not with an error line
     proc = subprocess.Popen(
-        [sys.executable, "-m", "detector.cli", "scenes"], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+        [sys.executable, "-m", "slamfd.cli", "scenes"], stdout=subprocess.PIPE, stderr=subprocess.PIPE
     )
     proc.stdout.close()
     err = proc.stderr.read().decode()

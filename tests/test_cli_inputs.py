@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import yaml
 
-from detector import cli
 from detector.config import DetectorConfig
-from scenes.errors import InputError
-from simulator.dataset import open_dataset
 from simulator.factory import generate
+from slamfd import cli
+from slamfd.core.dataset import open_dataset
+from slamfd.core.errors import InputError
 
 SPEC = {
     "name": "tiny",
@@ -137,13 +137,13 @@ def test_render_a_dataset_frame_with_label_signals_and_decision(tiny, tmp_path, 
 
 
 def test_the_entry_point_loads_the_packages_inside_main():
-    # the console script imports detector.cli before calling main(): anything heavy imported there would
+    # the console script imports slamfd.cli before calling main(): anything heavy imported there would
     # print a traceback on Ctrl-C; it must all load inside main(), under its KeyboardInterrupt handler
     import subprocess
     import sys
 
     code = (
-        "import sys, detector.cli; "
+        "import sys, slamfd.cli; "
         "print(sorted(m for m in ('scenes', 'simulator', 'numpy') if m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout

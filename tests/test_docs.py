@@ -121,7 +121,7 @@ def test_readme_links_to_the_docs_and_not_to_design_notes():
 
 
 def _subcommands():
-    from detector.cli import build_parser
+    from slamfd.cli import build_parser
 
     parser = build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))

@@ -1,7 +1,8 @@
 """Fuzzing every input surface: random and mutated scene YAML, dataset specs, label rules and CARMEN lines,
 HDF5 dataset files truncated or with flipped bytes, shard directories with a missing or corrupt manifest.
 
-Every input must give one clear error (a :class:`scenes.errors.SlamfdError` on one line) or a correct result
+Every input must give one clear error (a :class:`slamfd.core.errors.SlamfdError` on one line) or a correct
+result
 (a scene that simulates, a spec and a rule that round-trip through their YAML, a log whose scans are finite,
 a dataset whose every array, attribute and table equals the original). Anything else is a failure: a
 traceback (any other exception), or a dataset that opens and reads but differs from what was written ("looks
@@ -29,13 +30,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from scenes import make_scene
-from scenes.errors import SlamfdError
 from scenes.yamlio import load_scene, scene_to_dict
 from simulator import simulate
-from simulator.dataset import BEAM_COLUMNS, MANIFEST, open_dataset
 from simulator.factory import generate
 from simulator.labels import LabelRule
 from simulator.spec import load_spec, parse_rule
+from slamfd.core.dataset import BEAM_COLUMNS, MANIFEST, open_dataset
+from slamfd.core.errors import SlamfdError
 
 EXAMPLES = int(os.environ.get("SLAMFD_FUZZ_EXAMPLES", "25"))
 LOG = os.environ.get("SLAMFD_FUZZ_LOG")
@@ -482,7 +483,7 @@ def test_scene_yaml_found_by_the_campaign(text, tmp_path):
 @pytest.mark.parametrize("change", ["seed", "order", "frames", "sequence"])
 def test_a_manifest_without_its_digest_is_checked_against_its_shards(made, change, tmp_path):
     """The campaign's two 'lost' manifests had lost their digest too: the shards' own metadata decides."""
-    from simulator.dataset import DIGEST_ATTR, REVISION_ATTR
+    from slamfd.core.dataset import DIGEST_ATTR, REVISION_ATTR
 
     src, _ = made["dir"]
     bad = tmp_path / "dir"

@@ -12,9 +12,9 @@ from importlib.metadata import entry_points
 import numpy as np
 import pytest
 
-from simulator.match import register
 from simulator.scenarios import CASES, make_case, scene_case
 from simulator.testing import assert_detector, assert_matcher_degenerate, assert_matcher_recovers
+from slam.match import register
 
 #: The cases of the user project: the four geometric failures and four favorable cases.
 USER_CASES = (
@@ -190,7 +190,7 @@ def test_matcher_assertions_catch_wrong_matchers():
         assert_matcher_degenerate(lambda s, t, guess: guess, tunnel)  # never moves
     truth = {}
     for k in range(1, len(tunnel)):
-        from simulator.match import relative
+        from slam.match import relative
 
         truth[k] = relative(tunnel.poses[k - 1], tunnel.poses[k])
     oracle_steps = iter(range(1, len(tunnel)))

@@ -64,7 +64,7 @@ group              columns                                     what it is
 
 ``counts`` and ``cardinals`` together are d3..d20, everything but the two geometric descriptors d1 and d2.
 
-Library code only: it raises :class:`scenes.errors.InputError` on bad input and reports progress through
+Library code only: it raises :class:`slamfd.core.errors.InputError` on bad input and reports progress through
 an optional ``log`` callable; ``slamfd ablate`` (:mod:`.ablate_commands`) prints.
 """
 
@@ -79,7 +79,7 @@ from pathlib import Path
 
 import numpy as np
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 from ..descriptors import DESCRIPTOR_NAMES
 from ..learn.data import LearningSet, column_indices

@@ -6,7 +6,7 @@ import argparse
 import os
 import sys
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 
 def _ablate(args) -> int:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 from ..learn.commands import _methods
 

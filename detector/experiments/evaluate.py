@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 from sklearn.metrics import roc_auc_score, roc_curve
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 from ..learn.data import LearningSet
 from ..learn.methods import METHODS, TITLES, check_method

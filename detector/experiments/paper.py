@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from scenes.errors import DatasetError
+from slamfd.core.errors import DatasetError
 
 from ..config import DetectorConfig
 from ..learn.data import LearningSet, load_learning_set, same_config
@@ -49,11 +49,11 @@ def ensure_dataset(
     -------
     Path of the dataset file.
     """
-    from simulator.dataset import DATASET_REVISION, dataset_revision, open_dataset
     from simulator.factory import generate
     from simulator.spec import load_spec
+    from slamfd.core.dataset import DATASET_REVISION, dataset_revision, open_dataset
 
-    from ..commands import describe_dataset
+    from ..describe import describe_dataset
 
     data_dir = Path(data_dir)
     data_dir.mkdir(parents=True, exist_ok=True)

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 from ..config import DetectorConfig
 from ..learn.data import LearningSet, load_learning_set
@@ -386,9 +386,9 @@ def draw_examples(dataset, ls: LearningSet, test_rows, ev: Evaluation, methods, 
     on the seed and k), drawn with the detector's clusters, fits and classes, and titled with its label
     and the decisions. Stale PNG files of ``out`` are removed first.
     """
-    from simulator.dataset import open_dataset
     from simulator.factory import sim_seed
     from simulator.render import render_png
+    from slamfd.core.dataset import open_dataset
 
     from ..overlay import draw
 

@@ -6,20 +6,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
+from .data import dataset_and_split
 from .methods import LEARNERS, METHODS
-
-
-def dataset_arg(text: str):
-    """``PATH`` or ``PATH:SPLIT`` (SPLIT ``train`` or ``test``): a dataset, or the frames of one split."""
-    path, split = text, None
-    if not Path(text).exists():
-        head, sep, tail = text.rpartition(":")
-        if sep and tail in ("train", "test"):
-            path, split = head, tail
-    return path, split
-
 
 COLUMNS_HELP = (
     "descriptor columns, or a column set: paper (the 20, default), transfer "
@@ -34,7 +24,7 @@ def load_set(text: str, columns=None, progress: bool = False, physics: bool = Fa
 
     from .data import expand_columns, load_learning_set, needs_physics, needs_registration
 
-    path, split = dataset_arg(text)
+    path, split = dataset_and_split(text)
     chosen = expand_columns(columns)
     ls = load_learning_set(
         path,

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 from ..config import DetectorConfig
 from ..descriptors import DESCRIPTOR_NAMES
@@ -149,7 +149,7 @@ def needs_registration(columns) -> bool:
 
 def dataset_registration(ds, progress: bool = False) -> np.ndarray:
     """The registration descriptors (F, 6) of the open dataset ``ds`` (:mod:`detector.registration`)."""
-    from simulator.progress import progress_bar
+    from slamfd.core.progress import progress_bar
 
     from ..registration import registration_descriptors
 
@@ -210,7 +210,7 @@ def compute_descriptors(ds, config: DetectorConfig, batch: int = 512, progress: 
     values = np.zeros((len(ds), len(DESCRIPTOR_NAMES)))
     it = ds.iter_scans(batch=batch)
     sensors = ds.iter_scans(batch=batch, column="sensor") if origins is not None else None
-    from simulator.progress import progress_bar
+    from slamfd.core.progress import progress_bar
 
     bar = progress_bar(len(ds), f"describe {Path(str(ds.path)).name}", progress, leave=False)
     try:
@@ -262,7 +262,7 @@ def dataset_physics(ds, progress: bool = False) -> np.ndarray:
         pass
     tr = PhysicsDescriptors(sigma_r=sigma_r)
     out = np.zeros((len(ds), 3))
-    from simulator.progress import progress_bar
+    from slamfd.core.progress import progress_bar
 
     bar = progress_bar(len(ds), "physics", progress, leave=False)
     for start, scans in ds.iter_scans(batch=512):
@@ -302,7 +302,7 @@ def load_learning_set(
     DatasetError, InputError
         For a dataset that cannot be read, or unknown columns.
     """
-    from simulator.dataset import open_dataset
+    from slamfd.core.dataset import open_dataset
 
     cfg = config or DetectorConfig()
     columns = expand_columns(columns)
@@ -358,3 +358,13 @@ def same_config(yaml_text: str, cfg: DetectorConfig) -> bool:
         return DetectorConfig.from_yaml(yaml_text) == cfg
     except Exception:  # stored by an older or foreign config schema: recompute
         return False
+
+
+def dataset_and_split(text: str) -> tuple[str, str | None]:
+    """``PATH`` or ``PATH:SPLIT`` (SPLIT ``train`` or ``test``): a dataset, or the frames of one split."""
+    path, split = text, None
+    if not Path(text).exists():
+        head, sep, tail = text.rpartition(":")
+        if sep and tail in ("train", "test"):
+            path, split = head, tail
+    return path, split

@@ -54,7 +54,7 @@ from sklearn.preprocessing import StandardScaler
 from sklearn.tree import DecisionTreeClassifier
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 from ..physics import DegeneracyClassifier, ObservabilityClassifier
 from ..rules import FAILURE, FAVORABLE, RuleClassifier

@@ -31,8 +31,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from scenes.errors import SlamfdError
-from simulator.dataset import dumps_yaml
+from slamfd.core.dataset import dumps_yaml
+from slamfd.core.errors import SlamfdError
 
 from ..config import DetectorConfig
 from .methods import failure_score
@@ -117,7 +117,7 @@ class Model:
 
 
 def package_version() -> str:
-    from simulator.dataset import slamfd_version
+    from slamfd.core.dataset import slamfd_version
 
     return slamfd_version()
 

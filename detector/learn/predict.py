@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 from ..config import DetectorConfig
 from ..descriptors import DESCRIPTOR_NAMES
@@ -56,7 +56,7 @@ def rules_model() -> Model:
 
 def single_scanner(dataset) -> bool:
     """Whether the dataset at ``dataset`` is seen by one scanner (its rig has one sensor)."""
-    from simulator.dataset import open_dataset
+    from slamfd.core.dataset import open_dataset
 
     with open_dataset(dataset) as ds:
         try:
@@ -130,7 +130,7 @@ def predict_dataset(path, model: Model, progress: bool = False) -> Predictions:
     The descriptors are computed with the model's own detector config (the stored ones are used when they
     were made with it) and the model's columns are taken from them.
     """
-    from simulator.dataset import open_dataset
+    from slamfd.core.dataset import open_dataset
 
     from .data import feature_matrix, needs_physics, needs_registration
 

@@ -14,7 +14,7 @@ import numpy as np
 from sklearn.base import clone
 from sklearn.model_selection import GroupKFold
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 from .data import LearningSet
 from .methods import DEFAULTS, GRIDS, LEARNERS, make_estimator

@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import SceneError, key_error
+from slamfd.core.errors import SceneError, key_error
+
 from ..model import Circle, LineTrajectory, Polyline, Scene, Volume
 
 #: Scan period of the Lux sensors, seconds (12.5 Hz): a route is ``frames * speed * FRAME_DT`` long.

@@ -11,7 +11,8 @@ import math
 
 import numpy as np
 
-from ..errors import key_error
+from slamfd.core.errors import key_error
+
 from ..model import Circle, Polyline, Scene, WaypointTrajectory
 from ._base import CLEARANCE, FRAMES, ROUTE_TAIL, SPEED, Param, ParamSpec, route_length
 

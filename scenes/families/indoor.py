@@ -27,7 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import key_error
+from slamfd.core.errors import key_error
+
 from ..model import Polygon, Polyline, Scene
 from ._base import FRAMES, Param, ParamSpec, Parts, line, rectangle, route_length, straight_scene
 

@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import key_error
+from slamfd.core.errors import key_error
+
 from ..model import Box, Polyline, Scene
 from ._base import FRAMES, SENSOR_REACH, SPEED, Param, ParamSpec, Parts, line, straight_scene
 

@@ -24,7 +24,7 @@ TINY_SPEC = {
 @pytest.fixture(scope="session")
 def tiny_dataset(tmp_path_factory):
     """Path of a described 96-frame dataset with a train and a test split (environments disjoint)."""
-    from detector.commands import describe_dataset
+    from detector.describe import describe_dataset
     from simulator.factory import generate
 
     path = tmp_path_factory.mktemp("tiny") / "tiny.h5"

@@ -8,11 +8,11 @@ import csv
 import numpy as np
 import pytest
 
-from detector.cli import main as cli_main
 from detector.descriptors import DESCRIPTOR_NAMES
 from detector.experiments.ablate import GROUPS, ablate, descriptor_sets, load_sets_file, write_ablation
 from detector.learn.data import LearningSet
-from scenes.errors import InputError, SpecError
+from slamfd.cli import main as cli_main
+from slamfd.core.errors import InputError, SpecError
 
 METHODS = ("logistic", "forest")
 INFORMATIVE = GROUPS["circle-arc"]  # d9, d10: the only columns that carry the label

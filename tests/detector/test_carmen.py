@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from detector import SceneDescriptors
-from scenes.errors import DatasetError
-from simulator.carmen import read_carmen
+from realdata.carmen import read_carmen
+from slamfd.core.errors import DatasetError
 from tests.common import CARMEN
 
 needs_logs = pytest.mark.skipif(

@@ -8,7 +8,7 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial.distance import cdist
 
 from detector import DetectorConfig, extract
-from detector.cluster import cluster_points, windows
+from slamfd.core.clustering import cluster_points, windows
 
 
 def _reference_labels(xy, w, max_isolated):

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from detector import DESCRIPTOR_NAMES, DetectorConfig, SceneDescriptors
-from detector.cli import build_parser
-from detector.cli import main as cli_main
+from slamfd.cli import build_parser
+from slamfd.cli import main as cli_main
 
 from .shapes import l_corner, raycast
 
-dataset = pytest.importorskip("simulator.dataset")
+dataset = pytest.importorskip("slamfd.core.dataset")
 labels = pytest.importorskip("simulator.labels")
 
 
@@ -89,7 +89,7 @@ def test_describe_measures_rho_from_each_returns_sensor(tmp_path):
     out = tmp_path / "u.h5"
     generate({"name": "u", "sequences": [{"scene": "urban", "frames": 2, "seed": 4}]}, out, progress=False)
     cfg = DetectorConfig(c=0.6)  # wide windows, so where rho is measured from changes the clusters
-    from detector.commands import describe_dataset
+    from detector.describe import describe_dataset
 
     assert describe_dataset(out, cfg) == 2
     with dataset.open_dataset(out) as ds:

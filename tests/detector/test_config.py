@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from detector.config import DetectorConfig
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 
 def test_defaults_round_trip_dict_and_yaml():

@@ -11,7 +11,7 @@ from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from detector import DESCRIPTOR_NAMES, DetectorConfig, SceneDescriptors, describe, extract
 from detector.characterize import CIRCLE
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 from .shapes import noisy_line, raycast
 

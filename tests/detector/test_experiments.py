@@ -7,12 +7,12 @@ import csv
 import numpy as np
 import pytest
 
-from detector.cli import main
 from detector.experiments.paper import dataset_path, ensure_dataset, experiment1
 from detector.learn import load_learning_set, load_model
 from detector.learn.predict import DEFAULT_MODEL, DEFAULT_RECIPE, predict_dataset, resolve_model
-from scenes.errors import DatasetError
 from simulator.spec import load_spec
+from slamfd.cli import main
+from slamfd.core.errors import DatasetError
 
 
 def test_experiment1_trains_on_fd_train_and_tests_on_unseen_fd_environments(tmp_path):

@@ -12,7 +12,6 @@ from hypothesis import strategies as st
 from sklearn.metrics import accuracy_score, confusion_matrix, roc_auc_score
 
 from detector import DetectorConfig
-from detector.cli import main
 from detector.descriptors import DESCRIPTOR_NAMES
 from detector.experiments.evaluate import confusion_percent, evaluate, write_evaluation
 from detector.learn import (
@@ -26,7 +25,8 @@ from detector.learn import (
     save_model,
 )
 from detector.learn.methods import failure_score, make_estimator
-from scenes.errors import InputError
+from slamfd.cli import main
+from slamfd.core.errors import InputError
 
 FAST = {"ensemble-mlp": {"n_estimators": 3}, "forest": {"n_estimators": 30}, "adaboost": {"n_estimators": 30}}
 
@@ -154,7 +154,7 @@ def test_not_a_model_file_and_untrusted_types_are_refused(tmp_path):
 
 
 def test_learning_set_reads_the_stored_descriptors_and_splits(tiny_dataset):
-    from simulator.dataset import open_dataset
+    from slamfd.core.dataset import open_dataset
 
     ls = load_learning_set(tiny_dataset)
     with open_dataset(tiny_dataset) as ds:
@@ -362,7 +362,7 @@ def test_transfer_columns_train_predict_and_evaluate_round_trip(tiny_dataset, tm
 def test_transfer_reg_columns_read_the_registration_of_each_frame_onto_the_previous(tiny_dataset):
     from detector.learn.data import TRANSFER_REG_COLUMNS
     from detector.registration import REGISTRATION_NAMES, registration_descriptors
-    from simulator.dataset import open_dataset
+    from slamfd.core.dataset import open_dataset
 
     ls = load_learning_set(tiny_dataset, columns="transfer-reg")
     assert ls.columns == TRANSFER_REG_COLUMNS

@@ -11,11 +11,11 @@ import re
 import numpy as np
 import pytest
 
-from detector.cli import main
 from detector.experiments.quickstart import KINDS, NAMES, quickstart, quickstart_spec
 from detector.experiments.report import inline_html
 from detector.learn.methods import METHODS, TITLES
-from simulator.dataset import open_dataset
+from slamfd.cli import main
+from slamfd.core.dataset import open_dataset
 
 SCALE = 0.05  # 2 frames in each of the 60 environments
 

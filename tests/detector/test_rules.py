@@ -7,7 +7,7 @@ import pytest
 from sklearn.base import clone
 
 from detector import RuleClassifier, SceneDescriptors
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 from .shapes import l_corner, noisy_line, raycast
 

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from detector.cli import main
 from realdata.aslog import LABEL_SOURCE, LABEL_SOURCE_ATTR, label_as_log
 from realdata.labels import RealLabelConfig, label_signals
-from simulator.dataset import open_dataset
 from simulator.factory import generate
 from simulator.labels import default_rule
+from slamfd.cli import main
+from slamfd.core.dataset import open_dataset
 
 SPEC = {
     "name": "aslog",

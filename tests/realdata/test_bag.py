@@ -15,12 +15,12 @@ pytest.importorskip("rosbags")
 from rosbags.highlevel import AnyReader  # noqa: E402
 from rosbags.typesys import Stores, get_typestore  # noqa: E402
 
-from detector.cli import main as cli_main  # noqa: E402
 from realdata import rosbag  # noqa: E402
 from realdata.importer import import_carmen  # noqa: E402
 from realdata.rosbag import bag_info, bag_times, export_bag, format_bag_info, import_bag  # noqa: E402
-from simulator.dataset import open_dataset  # noqa: E402
 from simulator.factory import generate  # noqa: E402
+from slamfd.cli import main as cli_main  # noqa: E402
+from slamfd.core.dataset import open_dataset  # noqa: E402
 
 from .test_carmen import room_log  # noqa: E402
 

@@ -15,8 +15,8 @@ from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 from realdata.rosbag import export_bag, import_bag  # noqa: E402
-from simulator.dataset import BEAM_COLUMNS, DatasetWriter, dumps_yaml, open_dataset  # noqa: E402
 from simulator.labels import default_rule  # noqa: E402
+from slamfd.core.dataset import BEAM_COLUMNS, DatasetWriter, dumps_yaml, open_dataset  # noqa: E402
 
 
 def make_dataset(

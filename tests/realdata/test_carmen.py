@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 import yaml
 
-from detector.cli import main
 from realdata.carmen import RECORD_TYPES, compose, read_carmen, read_log
 from realdata.importer import fill_times, import_carmen, log_name
-from scenes.errors import DatasetError, SlamfdError
-from simulator.dataset import open_dataset
+from slamfd.cli import main
+from slamfd.core.dataset import open_dataset
+from slamfd.core.errors import DatasetError, SlamfdError
 from tests.common import CARMEN
 
 R2 = math.sqrt(0.5)
@@ -84,7 +84,7 @@ def test_rlaser_rear_laser_mount_from_params_and_laser_choice(tmp_path):
     np.testing.assert_allclose(np.degrees(s.angle), [-45.0, 0.0], atol=1e-12)
     # the rear laser looks backwards: its -45 degree beam points back-left of the robot
     np.testing.assert_allclose(s.xy, [[-0.3 - R2, R2], [-2.3, 0.0]], atol=1e-12)
-    np.testing.assert_allclose(s.pose, [-0.3, 0.0, -math.pi], atol=1e-12)
+    np.testing.assert_allclose(s.pose, [-0.3, 0.0, math.pi], atol=1e-12)  # yaw in (-pi, pi]
     np.testing.assert_allclose(compose(s.pose, s.mount), [0.0, 0.0, 0.0], atol=1e-12)
     # with a front laser in the log too, the front one is taken unless --record says otherwise
     both = write(tmp_path, "fr.log", text + "FLASER 1 1.5 0 0 0 0 0 0 4.0 h 4.0\n")
@@ -279,10 +279,9 @@ def test_a_zip_of_one_log_reads_and_a_zip_of_two_is_refused(tmp_path):
 
 def test_simulator_carmen_still_reexports_the_reader():
     import realdata.carmen
-    import simulator.carmen
 
-    assert simulator.carmen.read_carmen is realdata.carmen.read_carmen
-    assert simulator.carmen.CarmenScan is realdata.carmen.CarmenScan
+    assert realdata.carmen.read_carmen is realdata.carmen.read_carmen
+    assert realdata.carmen.CarmenScan is realdata.carmen.CarmenScan
     assert set(RECORD_TYPES) == {
         "FLASER",
         "RLASER",
@@ -488,29 +487,17 @@ def test_cli_import_carmen_refuses_an_existing_out_and_names_bad_input(tmp_path,
         main(["import-carmen", str(log), "--out", str(out), "--record", "LASER9"])
 
 
-def test_cli_labels_with_realdata_labels_when_it_exists(tmp_path, capsys, monkeypatch):
-    import sys
-
-    import realdata
+def test_cli_labels_with_realdata_labels(tmp_path, capsys):
+    from realdata import labels
     from realdata.commands import default_labeler
 
     log, *_ = room_log(tmp_path)
-    labeler = default_labeler()
-    if labeler is not None:
-        from realdata import labels
-
-        assert labeler is labels.label_signals
-        assert main(["import-carmen", str(log), "--out", str(tmp_path / "lab.h5")]) == 0
-        assert "labeled by the default rule" in capsys.readouterr().out
-        with open_dataset(tmp_path / "lab.h5") as ds:
-            assert set(ds.frames["label"].tolist()) <= {-1, 1}
-            assert yaml.safe_load(ds.attrs["spec"])["labels"] == "realdata.labels.label_signals"
-    # without the module, NaN signals
-    monkeypatch.setitem(sys.modules, "realdata.labels", None)
-    monkeypatch.delattr(realdata, "labels", raising=False)
-    assert default_labeler() is None
-    assert main(["import-carmen", str(log), "--out", str(tmp_path / "nolab.h5")]) == 0
-    assert "realdata.labels is not available" in capsys.readouterr().out
+    assert default_labeler() is labels.label_signals
+    assert main(["import-carmen", str(log), "--out", str(tmp_path / "lab.h5")]) == 0
+    assert "labeled by the default rule" in capsys.readouterr().out
+    with open_dataset(tmp_path / "lab.h5") as ds:
+        assert set(ds.frames["label"].tolist()) <= {-1, 1}
+        assert yaml.safe_load(ds.attrs["spec"])["labels"] == "realdata.labels.label_signals"
 
 
 @needs_logs

@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from realdata.labels import RealLabelConfig, estimate_normals, estimated_crb, label_signals
+from realdata.labels import RealLabelConfig, label_signals
 from scenes import make_scene
 from simulator.labels import SIGMA_CAP, default_rule, labeled_frames
+from slamfd.core.observability import estimate_normals, estimated_crb
 
 #: The car's settings, so that a simulated sequence "imported as a log" is labeled like the simulator does.
 CAR = RealLabelConfig(

@@ -1,6 +1,6 @@
 """The project's own scan matcher and the paper's rules, held to the scenario kit (:mod:`simulator.testing`).
 
-The reference matcher of the ``match`` label signal (small-gicp, :func:`simulator.match.register`) must fail
+The reference matcher of the ``match`` label signal (small-gicp, :func:`slam.match.register`) must fail
 along the road axis of the degenerate cases and recover offsets on salient ones. The paper's inference
 rules (:class:`detector.RuleClassifier` on the 20 descriptors) must decide the geometric Figure 1 cases: on
 the other three (close poles: ambiguity; vegetation and dense traffic) their decisions are measured in
@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from detector import RuleClassifier, SceneDescriptors
-from simulator.match import register
 from simulator.testing import assert_detector, assert_matcher_degenerate, assert_matcher_recovers
+from slam.match import register
 
 #: The cases the paper's rules decide right (measured on 25 frames, seed 0).
 RULES_CASES = (

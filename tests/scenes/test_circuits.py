@@ -10,12 +10,12 @@ import pytest
 import shapely
 
 from scenes import make_scene, section_at, semantic_label
-from scenes.errors import SceneError
 from scenes.families import CLEARANCE, FRAME_DT
 from scenes.families._base import ROUTE_TAIL
 from scenes.families.traffic import REACH
 from scenes.model import Box, Circle, WaypointTrajectory
 from scenes.registry import FAMILIES
+from slamfd.core.errors import SceneError
 
 CIRCUITS = ["plaisir-like", "amsterdam-like", "kitti01-like"]
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from scenes import load_scene, make_scene, scene_from_dict
-from scenes.errors import SceneError, SlamfdWarning, did_you_mean
 from scenes.model import LineTrajectory, WaypointTrajectory
+from slamfd.core.errors import SceneError, SlamfdWarning, did_you_mean
 
 WALL = {"static": [{"type": "polyline", "points": [[-50, 4], [50, 4]]}]}
 LINE = {"type": "line", "start": [0, 0, 0], "speed": 5.0, "frames": 3}

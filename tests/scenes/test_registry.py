@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from detector import cli
 from scenes import FAMILIES, SceneError, load_scene, make_scene, section_at, semantic_label
 from scenes.registry import UNLABELED, list_scenes
+from slamfd import cli
 from tests.common import ROOT
 
 CONTRACT = (

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from scenes import make_scene
-from scenes.errors import SceneError
 from scenes.registry import FAMILIES, semantic_label
 from scenes.yamlio import dump_scene, load_scene, scene_from_dict
+from slamfd.core.errors import SceneError
 
 WALL = [{"type": "polyline", "points": [[-50, 4], [50, 4]]}]
 

@@ -9,9 +9,9 @@ import h5py
 import numpy as np
 import pytest
 
-from detector.cli import main as cli_main
-from scenes.errors import DatasetError
-from simulator.dataset import (
+from simulator.labels import LabelRule
+from slamfd.cli import main as cli_main
+from slamfd.core.dataset import (
     BEAM_COLUMNS,
     FRAME_COLUMNS,
     MANIFEST,
@@ -24,7 +24,7 @@ from simulator.dataset import (
     relabel,
     write_manifest,
 )
-from simulator.labels import LabelRule
+from slamfd.core.errors import DatasetError
 
 
 def _random_frames(rng, n, seq=0, k0=0):

@@ -10,9 +10,11 @@ import numpy as np
 import pytest
 import yaml
 
-from detector import cli
-from scenes.errors import SpecError
-from simulator.dataset import (
+from simulator.factory import generate
+from simulator.labels import LabelRule, default_rule
+from simulator.spec import load_spec
+from slamfd import cli
+from slamfd.core.dataset import (
     BEAM_COLUMNS,
     FRAME_COLUMNS,
     SIGNAL_UNITS,
@@ -23,9 +25,7 @@ from simulator.dataset import (
     relabel,
     signals_of,
 )
-from simulator.factory import generate
-from simulator.labels import LabelRule, default_rule
-from simulator.spec import load_spec
+from slamfd.core.errors import SpecError
 
 ROOM = """name: my-room
 static:
@@ -83,7 +83,7 @@ def test_a_scene_file_sequence_has_one_family_in_sequences_and_frames(data):
 
 
 def test_a_dataset_written_with_a_blank_scene_file_family_reads_its_frames_family(tmp_path):
-    from simulator.dataset import DatasetWriter
+    from slamfd.core.dataset import DatasetWriter
 
     n = 3
     frames = {c: np.zeros((n, *shape), dtype=dt) for c, (dt, shape) in FRAME_COLUMNS.items()}

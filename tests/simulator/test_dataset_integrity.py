@@ -6,10 +6,10 @@ import h5py
 import numpy as np
 import pytest
 
-from detector.cli import main as cli_main
-from scenes.errors import DatasetError
-from simulator.dataset import open_dataset
 from simulator.factory import generate
+from slamfd.cli import main as cli_main
+from slamfd.core.dataset import open_dataset
+from slamfd.core.errors import DatasetError
 
 
 @pytest.fixture(scope="module")
@@ -118,9 +118,9 @@ def test_each_sequence_keeps_its_scene_and_sensor_settings(tmp_path):
 
 
 def test_bad_sensor_block_fails_the_spec_and_names_the_file(tmp_path, capsys):
-    from scenes.errors import SceneError
     from scenes.yamlio import load_scene
     from simulator import simulate
+    from slamfd.core.errors import SceneError
 
     scene_file = tmp_path / "corr.yaml"
     scene_file.write_text(

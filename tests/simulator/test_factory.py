@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 import yaml
 
-from detector.cli import main as cli_main
-from scenes.errors import DatasetError, SlamfdError, SpecError
-from simulator.dataset import BEAM_COLUMNS, MANIFEST, open_dataset
 from simulator.factory import LOCK_FILE, SHARD_DIR, generate, plan_shards
 from simulator.spec import load_spec, presets, valid_families
+from slamfd.cli import main as cli_main
+from slamfd.core.dataset import BEAM_COLUMNS, MANIFEST, open_dataset
+from slamfd.core.errors import DatasetError, SlamfdError, SpecError
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -135,7 +135,7 @@ def test_resume_after_kill_9_gives_the_uninterrupted_arrays(reference, tmp_path)
     cmd = [
         sys.executable,
         "-m",
-        "detector.cli",
+        "slamfd.cli",
         "generate",
         str(spec),
         "--out",
@@ -354,8 +354,8 @@ def test_mixed_preset_holds_every_family_and_circuit_in_environments_apart_from_
 
 def test_indoor_preset_is_seen_by_one_180_degree_scanner_on_a_robot(tmp_path):
     from scenes.families import CORRIDOR, HALL, OFFICE, WAREHOUSE
-    from simulator.dataset import open_dataset
     from simulator.factory import generate
+    from slamfd.core.dataset import open_dataset
 
     spec = load_spec("indoor")
     indoor = {s.family for s in (CORRIDOR, OFFICE, HALL, WAREHOUSE)}
@@ -409,9 +409,9 @@ def test_fd_preset_splits_environments_four_fifths_one_fifth():
 
 
 def test_indoor_logs_preset_scans_every_0_67_m_with_a_logged_robots_odometry(tmp_path):
-    from simulator.dataset import open_dataset
     from simulator.factory import generate
-    from simulator.match import relative
+    from slam.match import relative
+    from slamfd.core.dataset import open_dataset
 
     spec, indoor = load_spec("indoor-logs"), load_spec("indoor")
     assert [s.scene for s in spec.sequences] == [s.scene for s in indoor.sequences]

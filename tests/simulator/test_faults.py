@@ -19,9 +19,9 @@ import psutil
 import pytest
 import yaml
 
-from scenes.errors import DatasetError
-from simulator.dataset import open_dataset
 from simulator.factory import SHARD_DIR, GenerationInterrupted, generate
+from slamfd.core.dataset import open_dataset
+from slamfd.core.errors import DatasetError
 
 ROOT = Path(__file__).resolve().parents[2]
 SHARD_FRAMES = 5
@@ -62,7 +62,7 @@ def _start(spec_file: Path, out: Path, *prefix: str, limit: int | None = None) -
         if limit is not None:
             resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
 
-    cmd = [*prefix] if prefix else [sys.executable, "-m", "detector.cli"]
+    cmd = [*prefix] if prefix else [sys.executable, "-m", "slamfd.cli"]
     cmd += [
         "generate",
         str(spec_file),
@@ -172,7 +172,7 @@ def test_kill_9_during_the_merge_resumes_to_the_same_bytes(reference, spec_file,
     # the same command, whose merge kills its own process at its third part (a deterministic point)
     hook = (
         "import os, signal, sys\n"
-        "import simulator.dataset as d\n"
+        "import slamfd.core.dataset as d\n"
         "append, calls = d.DatasetWriter.append, []\n"
         "def killing(self, *a, **k):\n"
         f"    if self.path.name == {out.name!r}:\n"
@@ -181,7 +181,7 @@ def test_kill_9_during_the_merge_resumes_to_the_same_bytes(reference, spec_file,
         "            os.kill(os.getpid(), signal.SIGKILL)\n"
         "    return append(self, *a, **k)\n"
         "d.DatasetWriter.append = killing\n"
-        "from detector.cli import main\n"
+        "from slamfd.cli import main\n"
         "sys.exit(main(sys.argv[1:]))\n"
     )
     proc = _start(spec_file, out, sys.executable, "-c", hook)

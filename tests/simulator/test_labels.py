@@ -10,7 +10,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from scenes import make_scene
-from scenes.errors import SpecError
 from scenes.kinds import KIND_CODE
 from simulator.labels import (
     PRIOR_WINDOW,
@@ -26,7 +25,7 @@ from simulator.labels import (
     static_mask,
 )
 from simulator.localmap import LocalMap
-from simulator.match import (
+from slam.match import (
     compose,
     inverse_transform,
     match_error,
@@ -36,6 +35,7 @@ from simulator.match import (
     relative,
     transform,
 )
+from slamfd.core.errors import SpecError
 
 SIGMA_R = 0.04
 
@@ -477,7 +477,7 @@ def test_the_same_aisle_in_the_same_prior_window_is_ambiguous_at_any_speed():
     # at 1 m/s saw only 0.3 m of aisle behind it and got 0.15-0.45 (favorable); over 3.2 m it fails too.
     import dataclasses
 
-    from simulator.profiles import PROFILES
+    from scenes.profiles import PROFILES
 
     sick = {**PROFILES["sick-lms"], "max_range": 30.0, "rate": 12.5}
     shares = {}

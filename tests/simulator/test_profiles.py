@@ -7,16 +7,16 @@ import numpy as np
 import pytest
 import yaml
 
-from detector.cli import main as cli_main
 from scenes import make_scene
 from scenes.model import Circle, LineTrajectory, Scene
-from simulator.dataset import BEAM_COLUMNS, open_dataset
+from scenes.profiles import PLATFORMS, PROFILES
+from scenes.sensor import LuxConfig
 from simulator.factory import generate, sim_seed
 from simulator.labels import PRIOR_WINDOW, labeled_frames, prior_window
-from simulator.profiles import PLATFORMS, PROFILES
-from simulator.sensor import LuxConfig
 from simulator.simulate import Simulator
 from simulator.spec import load_spec
+from slamfd.cli import main as cli_main
+from slamfd.core.dataset import BEAM_COLUMNS, open_dataset
 
 #: a closed room of walls (a closed polyline, seen from inside) around the vehicle at the origin
 ROOM = """\

@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from simulator.factory import generate
-from simulator.progress import progress_bar
+from slamfd.core.progress import progress_bar
 
 SPEC = {"name": "bar", "sequences": [{"scene": "parallel-walls", "frames": 3, "seed": 3}]}
 
@@ -37,7 +37,7 @@ def test_a_bar_on_a_terminal_counts_from_its_initial_value(monkeypatch):
 
 @pytest.mark.parametrize("terminal", [False, True])
 def test_generate_and_describe_behave_the_same(terminal, tmp_path, monkeypatch):
-    from detector.commands import describe_dataset
+    from detector.describe import describe_dataset
 
     stream = _Terminal() if terminal else io.StringIO()
     monkeypatch.setattr(sys, "stderr", stream)

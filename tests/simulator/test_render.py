@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from detector import cli
 from scenes.model import Box, Circle, Volume
 from simulator.render import render_png, to_world
+from slamfd import cli
 
 from .util import scene, wall_x
 

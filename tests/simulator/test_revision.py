@@ -10,8 +10,10 @@ import pytest
 import yaml
 
 import simulator.factory as factory
-from scenes.errors import DatasetError, SpecError
-from simulator.dataset import (
+from simulator.factory import STATE_FILE, generate
+from simulator.labels import LabelRule
+from simulator.spec import load_spec
+from slamfd.core.dataset import (
     DATASET_REVISION,
     DIGEST_ATTR,
     MANIFEST,
@@ -19,9 +21,7 @@ from simulator.dataset import (
     open_dataset,
     relabel,
 )
-from simulator.factory import STATE_FILE, generate
-from simulator.labels import LabelRule
-from simulator.spec import load_spec
+from slamfd.core.errors import DatasetError, SpecError
 
 SPEC = {
     "name": "rev",

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from scenes.errors import SceneError
 from simulator import LuxConfig, Rig
+from slamfd.core.errors import SceneError
 
 
 def test_default_lux_fan():

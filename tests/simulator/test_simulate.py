@@ -113,7 +113,7 @@ def test_odometry_noise_is_one_percent_of_the_distance():
 
 
 def test_invalid_sensor_block_is_rejected_when_simulating():
-    from scenes.errors import SceneError
+    from slamfd.core.errors import SceneError
 
     with pytest.raises(SceneError, match="street: sensor.foo: unknown key"):
         simulate(_street(sensor={"foo": 1}))

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from scenes import make_scene, scene_from_dict
-from scenes.errors import SceneError
 from simulator import Simulator, simulate
 from simulator.render import render_frame
+from slamfd.core.errors import SceneError
 
 ROUTE = {
     "static": [{"type": "polyline", "points": [[-50, 4], [50, 4]]}],

@@ -8,13 +8,13 @@ import re
 import numpy as np
 import pytest
 
+from detector.experiments.slameval import make_backends
 from scenes import make_scene
-from scenes.errors import InputError
 from simulator import simulate
-from simulator.match import compose, relative
 from slam import BACKENDS, KissIcpConfig, SmallGicpConfig, dead_reckoning, run_odometry
 from slam.backend import odometry_increments
-from slam.evaluate import make_backends
+from slam.match import compose, relative
+from slamfd.core.errors import InputError
 
 #: The odometry prior is this far off the true displacement (x, y metres, yaw radians, vehicle frame).
 PRIOR_OFFSET = np.array([0.4, 0.25, np.deg2rad(1.0)])

@@ -9,9 +9,9 @@ import json
 import numpy as np
 import pytest
 
-from detector.cli import main
 from slam.displacement import read_tum
 from slam.metrics import TABLE4_COLUMNS, TOLERANCES_CM, ape_rmse
+from slamfd.cli import main
 
 SPEC = {
     "name": "slam-tiny",
@@ -79,7 +79,7 @@ def test_keep_column_is_the_keep_rule_per_sequence(evaluated):
 
 
 def test_trajectories_summary_and_configs(evaluated):
-    from simulator.dataset import open_dataset
+    from slamfd.core.dataset import open_dataset
 
     data, out = evaluated
     with open_dataset(data) as ds:
@@ -93,7 +93,7 @@ def test_trajectories_summary_and_configs(evaluated):
         _, plain = read_tum(out / f"{b}-plain.tum")
         assert np.allclose(plain[[0, 14], :2], pose[[0, 14], :2], atol=1e-8)  # each sequence anchored
     # the reference: the same backend gated on the frames its plain run got wrong by more than 15 cm
-    from slam.evaluate import load_frames, make_backends, run_backend
+    from detector.experiments.slameval import load_frames, make_backends, run_backend
 
     frames = load_frames(data)
     rows = _rows(out / "errors.csv")

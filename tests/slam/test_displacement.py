@@ -7,9 +7,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from scenes.errors import InputError
-from simulator.match import compose, relative
 from slam.displacement import displacement_errors, displacements, read_tum, write_tum
+from slam.match import compose, relative
+from slamfd.core.errors import InputError
 
 
 def _trajectory(deltas, start=(2.0, -1.0, 0.3)):

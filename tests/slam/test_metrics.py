@@ -7,7 +7,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from scenes.errors import InputError
 from slam.metrics import (
     TABLE4_COLUMNS,
     TOLERANCES_CM,
@@ -17,6 +16,7 @@ from slam.metrics import (
     precision_recall,
     table4,
 )
+from slamfd.core.errors import InputError
 
 
 def test_keep_rule_exact_with_first_frame_and_runs_of_flagged_frames():

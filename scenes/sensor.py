@@ -25,7 +25,7 @@ Platform motion prior: ``max_speed`` (m/s) declares the platform's maximum speed
 signal then searches the prior window ``max_speed / rate`` (how far the platform can move in one scan
 period). Undeclared (None, the default), the window is the car prior ``V_MAX * FRAME_DT`` (130 km/h at
 12.5 Hz, :data:`simulator.labels.PRIOR_WINDOW`) whatever the rate, as before. Named sensor profiles and
-platforms for dataset specs are in :mod:`simulator.profiles`.
+platforms for dataset specs are in :mod:`scenes.profiles`.
 """
 
 from __future__ import annotations
@@ -36,9 +36,9 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from scenes.errors import key_error
+from slamfd.core.errors import key_error
 
-#: keys of the sensor block that the rig reads (see :mod:`simulator.rig`), not the sensor model.
+#: keys of the sensor block that the rig reads (see :mod:`scenes.rig`), not the sensor model.
 RIG_KEYS = ("mounts",)
 
 
@@ -149,7 +149,7 @@ class LuxConfig:
         Parameters
         ----------
         d : mapping of setting name to value (the ``sensor:`` block), or None for the defaults.
-            Rig keys (``mounts``) are accepted and left to :func:`simulator.rig.Rig.from_dict`.
+            Rig keys (``mounts``) are accepted and left to :func:`scenes.rig.Rig.from_dict`.
         source : the file name to put in error messages.
         path : the key path of the block in that file (``sensor``; ``sequences[0].sensor`` in a spec).
 

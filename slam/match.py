@@ -1,4 +1,6 @@
-"""The reference scan matcher of the ``match`` label signal: small-gicp on 2D scans, plus SE(2) helpers.
+"""The reference scan matcher of the ``match`` label signal: small-gicp on 2D scans.
+
+The SE(2) helpers it uses live in :mod:`slamfd.core.poses` and are re-exported here.
 
 The matcher is small-gicp's VGICP: the target (the local map) is a Gaussian voxel map (voxels of
 :data:`VOXEL_RESOLUTION`) into which the preprocessed clouds of the map frames are inserted, each at its
@@ -16,8 +18,26 @@ Poses and relative poses are (x, y, yaw) float64 arrays of shape (3,), metres an
 
 from __future__ import annotations
 
+__all__ = [
+    "compose",
+    "inverse_transform",
+    "match_error",
+    "matrix",
+    "planar",
+    "pose_error",
+    "prepare",
+    "register",
+    "register_clouds",
+    "relative",
+    "transform",
+    "voxel_downsample",
+    "wrap",
+]
+
 import numpy as np
 import small_gicp
+
+from slamfd.core.poses import compose, inverse_transform, matrix, planar, relative, transform, wrap
 
 #: Half-height of the two z layers a 2D point is extruded to, metres.
 EXTRUDE_HALF_HEIGHT = 0.25
@@ -35,52 +55,6 @@ VOXEL_RESOLUTION = 2.0
 MAX_CORRESPONDENCE = 1.0
 #: Gauss-Newton iterations at most (small-gicp's default).
 MAX_ITERATIONS = 20
-
-
-def wrap(a):
-    """Wrap angles (radians) to (-pi, pi]."""
-    w = np.mod(np.asarray(a, dtype=np.float64) + np.pi, 2.0 * np.pi) - np.pi
-    return np.where(w == -np.pi, np.pi, w)
-
-
-def transform(pose, xy) -> np.ndarray:
-    """Map points ``xy`` (N, 2) from the frame of ``pose`` (3,) to its parent frame."""
-    c, s = np.cos(pose[2]), np.sin(pose[2])
-    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-    return xy @ np.array([[c, s], [-s, c]]) + (pose[0], pose[1])
-
-
-def inverse_transform(pose, xy) -> np.ndarray:
-    """Map points ``xy`` (N, 2) from the parent frame into the frame of ``pose`` (3,)."""
-    c, s = np.cos(pose[2]), np.sin(pose[2])
-    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2) - (pose[0], pose[1])
-    return xy @ np.array([[c, -s], [s, c]])
-
-
-def relative(a, b) -> np.ndarray:
-    """Pose of ``b`` in the frame of ``a`` (both (3,) in the same parent frame): ``a^-1 * b``."""
-    a = np.asarray(a, dtype=np.float64)
-    b = np.asarray(b, dtype=np.float64)
-    d = inverse_transform(a, b[None, :2])[0]
-    return np.array([d[0], d[1], float(wrap(b[2] - a[2]))])
-
-
-def compose(a, b) -> np.ndarray:
-    """Pose ``a * b``: ``b`` (3,) given in the frame of ``a`` (3,), expressed in ``a``'s parent frame."""
-    p = transform(a, np.asarray(b, dtype=np.float64)[None, :2])[0]
-    return np.array([p[0], p[1], float(wrap(a[2] + b[2]))])
-
-
-def _matrix(pose) -> np.ndarray:
-    c, s = np.cos(pose[2]), np.sin(pose[2])
-    T = np.eye(4)
-    T[:2, :2] = [[c, -s], [s, c]]
-    T[:2, 3] = pose[:2]
-    return T
-
-
-def _pose(T) -> np.ndarray:
-    return np.array([T[0, 3], T[1, 3], np.arctan2(T[1, 0], T[0, 0])])
 
 
 def voxel_downsample(xy, voxel: float) -> np.ndarray:
@@ -154,18 +128,18 @@ def register_clouds(
     inserted = 0
     for cloud, pose in targets:
         if cloud is not None:
-            voxels.insert(cloud, _matrix(np.asarray(pose, dtype=np.float64)))
+            voxels.insert(cloud, matrix(np.asarray(pose, dtype=np.float64)))
             inserted += 1
     if source is None or inserted == 0:
         return prior_delta.copy()
     result = small_gicp.align(
         voxels,
         source,
-        init_T_target_source=_matrix(prior_delta),
+        init_T_target_source=matrix(prior_delta),
         max_correspondence_distance=max_correspondence,
         max_iterations=MAX_ITERATIONS,
     )
-    return _pose(result.T_target_source)
+    return planar(result.T_target_source)
 
 
 def register(scan_xy, map_xy, prior_delta) -> np.ndarray:

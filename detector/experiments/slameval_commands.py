@@ -5,12 +5,12 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from scenes.errors import InputError
+from slamfd.core.errors import InputError
 
 
 def _slam_eval(args) -> int:
-    from . import BACKENDS
-    from .evaluate import DEFAULT_BASELINES, slam_eval
+    from detector.experiments.slameval import DEFAULT_BASELINES, slam_eval
+    from slam import BACKENDS
 
     if not Path(args.dataset).exists():
         raise InputError(f"{args.dataset}: no such dataset")
@@ -37,7 +37,7 @@ def _slam_eval(args) -> int:
 
 
 def register(sub) -> None:
-    from . import BACKENDS
+    from slam import BACKENDS
 
     p = sub.add_parser(
         "slam-eval",

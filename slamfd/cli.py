@@ -2,7 +2,8 @@
 
 Each package contributes its subcommands through a ``commands`` module with a ``register(subparsers)``
 function; every subcommand's handler takes the parsed arguments and calls one library function. Errors of
-slamfd (:class:`scenes.errors.SlamfdError`), and the usual I/O errors, reach the user as one line on stderr
+slamfd (:class:`slamfd.core.errors.SlamfdError`), and the usual I/O errors, reach the user as one line on
+stderr
 and a non-zero exit code, never as a traceback.
 """
 
@@ -25,7 +26,7 @@ COMMAND_MODULES = (
     "detector.experiments.quickstart_commands",
     "realdata.commands",
     "realdata.bag_commands",
-    "slam.commands",
+    "detector.experiments.slameval_commands",
 )
 
 EXIT_ERROR = 2
@@ -110,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
         argv = sys.argv[1:] if argv is None else list(argv)
         fast = FAST_COMMANDS.get(_command_of(argv))
         try:  # the packages load here (not at import time), so Ctrl-C while they do is one line too
-            from scenes.errors import SlamfdWarning
+            from slamfd.core.errors import SlamfdWarning
 
             warnings.simplefilter("default", SlamfdWarning)
             parser = build_parser((fast,) if fast else COMMAND_MODULES)
@@ -125,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _run(args) -> int:
-    from scenes.errors import SlamfdError
+    from slamfd.core.errors import SlamfdError
 
     try:
         code = args.func(args)

@@ -29,12 +29,10 @@ from pathlib import Path
 
 import numpy as np
 
-from scenes.errors import InputError
-
-from .backend import Backend, dead_reckoning, run_odometry
-from .displacement import displacement_errors, write_tum
-from .gicp import PAIR_DOWNSAMPLING
-from .metrics import (
+from slam.backend import Backend, dead_reckoning, run_odometry
+from slam.displacement import displacement_errors, write_tum
+from slam.gicp import PAIR_DOWNSAMPLING
+from slam.metrics import (
     HEADLINE_CM,
     TABLE4_COLUMNS,
     TOLERANCES_CM,
@@ -44,6 +42,7 @@ from .metrics import (
     precision_recall,
     table4,
 )
+from slamfd.core.errors import InputError
 
 #: Comparison detectors run by default (they need no training): the physics baseline of Censi's bound.
 DEFAULT_BASELINES: tuple[str, ...] = ("observability",)
@@ -84,7 +83,7 @@ class Sequence:
 
 def load_frames(path) -> Sequence:
     """Read what slam-eval needs from the dataset at ``path`` (every sequence)."""
-    from simulator.dataset import open_dataset
+    from slamfd.core.dataset import open_dataset
 
     with open_dataset(path) as ds:
         t = np.asarray(ds.frames["t"], dtype=np.float64)
@@ -143,8 +142,8 @@ def odometry_trajectory(frames: Sequence) -> np.ndarray:
 
 def time_pair_registration(frames: Sequence, pairs: int = PAIR_TIMING_PAIRS) -> np.ndarray:
     """Seconds of a plain small-gicp pair registration on up to ``pairs`` consecutive scan pairs."""
-    from .backend import odometry_increments
-    from .gicp import pair_registration
+    from slam.backend import odometry_increments
+    from slam.gicp import pair_registration
 
     idx = np.flatnonzero(~frames.first)
     if len(idx) > pairs:
@@ -196,11 +195,10 @@ def _fit_degeneracy(text: str):
     descriptors of every frame there are computed, about 50 ms a frame)."""
     from dataclasses import replace
 
-    from detector.learn.commands import dataset_arg
-    from detector.learn.data import load_learning_set
+    from detector.learn.data import dataset_and_split, load_learning_set
     from detector.learn.train import fit_method
 
-    path, split = dataset_arg(text)
+    path, split = dataset_and_split(text)
     if not Path(path).exists():
         raise InputError(f"degeneracy@{text}: no such dataset {path}")
     ls = load_learning_set(path, physics=True)
@@ -227,7 +225,7 @@ def decide(
     from detector.learn.data import column_indices, dataset_physics, spec_hash
     from detector.learn.predict import Predictions, predict_dataset
     from detector.physics import PHYSICS_NAMES
-    from simulator.dataset import open_dataset
+    from slamfd.core.dataset import open_dataset
 
     physics_only = physics_cache is not None and all(c in PHYSICS_NAMES for c in model.columns)
     if physics_only:
@@ -261,8 +259,8 @@ def make_backends(names, config=None) -> list[Backend]:
     defaults), or the path of a YAML file holding one, for example
     ``{"kiss-icp": {"restart_after": 30.0}, "small-gicp": {"max_correspondence": 1.0}}``.
     """
-    from . import BACKENDS
-    from .backend import config_from_dict
+    from slam import BACKENDS
+    from slam.backend import config_from_dict
 
     where = "backend config"
     if config is not None and not isinstance(config, dict):

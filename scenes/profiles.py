@@ -9,7 +9,7 @@ of (the sequences of one dataset must share one rig, its ``/sensors``: a spec mi
     - {scene: corridor, frames: 50, sensor: sick-lms, platform: indoor-robot}       # a motion prior
     - {scene: tunnel, frames: 50, platform: {max_speed: 20.0, odom_noise: 0.02}}
 
-``sensor:`` takes the keys of a scene's ``sensor:`` block (:class:`simulator.sensor.LuxConfig` and
+``sensor:`` takes the keys of a scene's ``sensor:`` block (:class:`scenes.sensor.LuxConfig` and
 ``mounts``, validated the same way) and optionally ``profile``. A profile sets the rig and every sensor
 setting it lists; the other settings keep the Lux defaults. With a profile the scene file's own
 ``sensor:`` block is replaced; without one, the settings are merged over it (for a family, over the
@@ -20,7 +20,7 @@ last. A declared ``max_speed`` makes the ``ambiguity`` label signal search the p
 (2.89 m) and the odometry noise the Lux defaults, so a sequence without ``sensor:`` or ``platform:``
 gives exactly the arrays it gave before.
 
-Sensor profiles (values not listed are the Lux defaults of :class:`~simulator.sensor.LuxConfig`):
+Sensor profiles (values not listed are the Lux defaults of :class:`~scenes.sensor.LuxConfig`):
 
 =============  ===========================  =============================  ============================
 setting        ``lux`` (default)            ``sick-lms``                   ``hokuyo-utm``
@@ -70,7 +70,7 @@ from __future__ import annotations
 
 import difflib
 
-from scenes.errors import SceneError, SpecError
+from slamfd.core.errors import SceneError, SpecError
 
 from .sensor import LuxConfig, check_keys
 

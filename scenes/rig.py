@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from scenes.errors import key_error
+from slamfd.core.errors import key_error
 
 DEFAULT_NAMES = ("front", "front-left", "rear-left", "rear-right", "front-right")
 DEFAULT_MOUNTS_DEG = (

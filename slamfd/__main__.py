@@ -1,0 +1,7 @@
+"""``python -m slamfd``: the ``slamfd`` command."""
+
+import sys
+
+from slamfd.cli import main
+
+sys.exit(main())
