@@ -54,11 +54,12 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
-import yaml
 
 from scenes.yamlio import scene_to_dict
+from slamfd.core import yamlload
 from slamfd.core.dataset import (
     BEAM_COLUMNS,
     DATASET_REVISION,
@@ -146,10 +147,10 @@ class ShardResult:
 
 @lru_cache(maxsize=8)
 def _scene_cached(maker: Callable, scene: str, seed: int, params_yaml: str, sensor_yaml: str = ""):
-    made = maker(scene, seed=seed, **yaml.safe_load(params_yaml))
+    made = maker(scene, seed=seed, **yamlload.load(params_yaml))
     if not sensor_yaml:
         return made
-    block = yaml.safe_load(sensor_yaml)
+    block = yamlload.load(sensor_yaml)
     seq = SequenceSpec(scene=scene, frames=1, seed=seed, sensor=block["sensor"], platform=block["platform"])
     return replace(made, sensor=seq.sensor_block(made.sensor, made.source or scene))
 
@@ -163,7 +164,7 @@ def _sensor_yaml(seq: SequenceSpec) -> str:
 
 @lru_cache(maxsize=8)
 def _rule_cached(rule_yaml: str, source: str):
-    return parse_rule(yaml.safe_load(rule_yaml) or {}, source)
+    return parse_rule(yamlload.load(rule_yaml) or {}, source)
 
 
 def _default_labeler():
@@ -297,6 +298,17 @@ def _is_scene_file(name: str) -> bool:
     return str(name).lower().endswith((".yaml", ".yml"))
 
 
+#: The odometry model's terms added after the first datasets, at their "off" values (kept out of
+#: ``/sensors`` settings when off, so the settings of a plain sequence are what they were).
+_PLAIN_ODOMETRY = {
+    "odom_turn_noise": 0.0,
+    "odom_scale": 0.0,
+    "odom_slip": 0.0,
+    "odom_tail": 0.0,
+    "odom_tail_scale": 8.0,
+}
+
+
 def _sensors_of(scene) -> dict:
     """``/sensors`` attributes: mount poses (S, 3) (vehicle frame, m and rad), names and settings YAML."""
     from dataclasses import asdict
@@ -309,6 +321,9 @@ def _sensors_of(scene) -> dict:
     settings = asdict(LuxConfig.from_dict(block, scene.name))
     if settings["max_speed"] is None:  # no platform prior declared: the settings as they were before it
         del settings["max_speed"]
+    for key, plain in _PLAIN_ODOMETRY.items():  # the odometry model's later terms, when off: likewise
+        if settings.get(key) == plain:
+            del settings[key]
     return {"mount_poses": rig.mounts, "names": [str(n) for n in rig.names], "settings": dumps_yaml(settings)}
 
 
@@ -708,78 +723,129 @@ def generate(
         shards in flight are dropped, the finished ones kept, and the message gives the command that
         completes the dataset.
     """
-    out = Path(out)
-    status: dict = {}
+    request = _Request(
+        spec_or_preset,
+        Path(out),
+        seed,
+        workers,
+        scheduler,
+        resume,
+        scale,
+        progress,
+        labeler,
+        scene_maker,
+        shard_frames,
+        compression,
+    )
+    out = request.out
+    run = _Run()
     with _stop_signals():
         try:
-            return _generate(
-                spec_or_preset,
-                out,
-                seed,
-                workers,
-                scheduler,
-                resume,
-                scale,
-                progress,
-                labeler,
-                scene_maker,
-                shard_frames,
-                compression,
-                status,
-            )
+            return _generate(request, run)
         except (KeyboardInterrupt, _Signalled) as err:
             signum = getattr(err, "signum", signal.SIGINT)
-            finished = _finished(out, status)
+            finished = _finished(out, run)
             if finished is not None:  # the signal came after the dataset was complete
                 return finished
             raise GenerationInterrupted(
-                _stopped(
-                    out, f"interrupted by {signal.Signals(signum).name}", status, spec_or_preset, seed, scale
-                ),
-                signum,
+                _stopped(request, f"interrupted by {signal.Signals(signum).name}", run), signum
             ) from None
         except WorkerLost as err:
-            raise DatasetError(_stopped(out, str(err), status, spec_or_preset, seed, scale)) from None
+            raise DatasetError(_stopped(request, str(err), run)) from None
         except OSError as err:
             if not _out_of_space(err):
                 raise
-            raise DatasetError(
-                _stopped(
-                    out,
-                    f"no space left to write (disk full or file size limit: {_first_line(err)})",
-                    status,
-                    spec_or_preset,
-                    seed,
-                    scale,
-                )
-            ) from None
+            why = f"no space left to write (disk full or file size limit: {_first_line(err)})"
+            raise DatasetError(_stopped(request, why, run)) from None
 
 
-def _finished(out: Path, status: dict) -> GenerationReport | None:
+class _Request(NamedTuple):
+    """The arguments of one :func:`generate` call (see there), ``out`` as a Path."""
+
+    spec_or_preset: object
+    out: Path
+    seed: int | None
+    workers: int
+    scheduler: object
+    resume: bool
+    scale: float
+    progress: bool
+    labeler: Callable | None
+    scene_maker: Callable | None
+    shard_frames: int
+    compression: str | None
+
+
+@dataclass
+class _Run:
+    """How far a generation got: filled in by :func:`_generate` as it goes, read by :func:`generate`'s
+    handlers to say what a stopped generation kept (:func:`_stopped`, :func:`_finished`).
+
+    Attributes
+    ----------
+    start : ``time.perf_counter()`` when the generation started.
+    work : the shard directory, once it exists.
+    plan : every shard of the spec, once planned (None before).
+    run : how many of them this call makes.
+    stages : summed worker seconds per stage of the shards made so far.
+    merge : the merge of a ``.h5`` output, while it runs.
+    """
+
+    start: float = field(default_factory=time.perf_counter)
+    work: Path | None = None
+    plan: list[Shard] | None = None
+    run: int = 0
+    stages: dict = field(default_factory=dict)
+    merge: _Merge | None = None
+
+
+class _Target(NamedTuple):
+    """Where and what a generation writes: the loaded spec, its rule (YAML, with the defaults), the
+    state that ``--resume`` compares, whether ``out`` is one ``.h5`` file and the shard directory."""
+
+    spec: DatasetSpec
+    rule_yaml: str
+    state: dict
+    single: bool
+    work: Path
+
+    @classmethod
+    def of(cls, request: _Request) -> _Target:
+        spec = load_spec(request.spec_or_preset, seed=request.seed, scale=request.scale)
+        rule_yaml = parse_rule(spec.label_rule, f"{spec.source}: label_rule").to_yaml()  # with defaults
+        out = request.out
+        single = out.suffix.lower() in H5_SUFFIXES
+        work = out.with_name(out.name + ".parts") if single else out
+        return cls(spec, rule_yaml, _state(spec, rule_yaml), single, work)
+
+
+def _finished(out: Path, run: _Run) -> GenerationReport | None:
     """The report of a generation whose dataset is complete (a ``.h5`` renamed into place, or a shard
     directory with its manifest) although a stop signal came: its leftover parts are removed. None when
     the dataset is not complete."""
     single = out.suffix.lower() in H5_SUFFIXES
-    if "shards" not in status or not (out.is_file() if single else (out / MANIFEST).is_file()):
+    if run.plan is None or not (out.is_file() if single else (out / MANIFEST).is_file()):
         return None
     work = out.with_name(out.name + ".parts")
     if single and work.is_dir():
         _remove_parts(work, out)
-    return _report(out, status["plan"], status.get("run", 0), status["start"], status.get("stages", {}))
+    return _report(out, run.plan, run.run, run.start, run.stages)
 
 
-def _stopped(out: Path, why: str, status: dict, spec_or_preset, seed, scale) -> str:
+def _stopped(request: _Request, why: str, run: _Run) -> str:
     """The one line saying why a generation stopped, what it kept and how to complete it."""
+    out = request.out
     if out.suffix.lower() in H5_SUFFIXES and out.is_file():  # renamed into place only when complete
         return f"{out}: {why}; the dataset {out} is complete"
-    work = status.get("work")
+    work = run.work
     if work is None or not Path(work).is_dir():
         return f"{out}: {why}; nothing was kept, run the command again"
     done = _count_shards(Path(work))
-    total = status.get("shards", "?")
+    total = "?" if run.plan is None else len(run.plan)
+    command = _resume_command(request.spec_or_preset, out, request.seed, request.scale)
     return (
         f"{out}: {why}; {done} of {total} shards are finished and kept in {work}; complete the dataset "
-        f"with: {_resume_command(spec_or_preset, out, seed, scale)}"
+        f"with: {command}"
     )
 
 
@@ -788,33 +854,18 @@ def _first_line(err: BaseException) -> str:
     return text[0] if text else type(err).__name__
 
 
-def _generate(
-    spec_or_preset,
-    out: Path,
-    seed,
-    workers,
-    scheduler,
-    resume,
-    scale,
-    progress,
-    labeler,
-    scene_maker,
-    shard_frames,
-    compression,
-    status: dict,
-) -> GenerationReport:
-    start_time = status["start"] = time.perf_counter()
-    spec = load_spec(spec_or_preset, seed=seed, scale=scale)
-    rule_yaml = parse_rule(spec.label_rule, f"{spec.source}: label_rule").to_yaml()  # with defaults
-    state = _state(spec, rule_yaml)
-    single = out.suffix.lower() in H5_SUFFIXES
-    work = out.with_name(out.name + ".parts") if single else out
-    if int(shard_frames) < 1:
-        raise SpecError(f"shard_frames must be >= 1, but was {shard_frames}")
-    if single and out.exists() and _check_finished(out, state, resume, out):
+def _generate(request: _Request, run: _Run) -> GenerationReport:
+    """The stages of :func:`generate`: check the output, take the lock, adopt or write the generation
+    state, make the missing shards (merging a ``.h5`` output as they arrive) and finish the dataset."""
+    run.start = time.perf_counter()
+    target = _Target.of(request)
+    out, work = request.out, target.work
+    if int(request.shard_frames) < 1:
+        raise SpecError(f"shard_frames must be >= 1, but was {request.shard_frames}")
+    if target.single and out.exists() and _check_finished(out, target.state, request.resume, out):
         if work.is_dir():  # killed after the merge, while removing the parts: finish that
             _remove_parts(work, out)
-        return _report(out, plan_shards(spec, shard_frames), 0, start_time, {})
+        return _report(out, plan_shards(target.spec, request.shard_frames), 0, run.start, {})
     if work.exists() and not work.is_dir():
         raise DatasetError(f"{work}: exists and is not a directory")
     fresh = not work.exists()
@@ -825,94 +876,19 @@ def _generate(
         if fresh:
             shutil.rmtree(work, ignore_errors=True)
         raise
-    status["work"] = work
+    run.work = work
     try:
-        state_path = work / STATE_FILE
-        if (work / MANIFEST).exists() and not single:
-            _check_finished(work, state, resume, out)
-            return _report(out, plan_shards(spec, shard_frames), 0, start_time, {})
-        if state_path.exists():
-            try:
-                old = json.loads(state_path.read_text())
-            except ValueError as err:
-                raise DatasetError(
-                    f"{state_path}: not valid JSON ({err}); remove {work} and generate again"
-                ) from None
-            if not resume:
-                raise DatasetError(
-                    f"{out}: holds an unfinished generation; pass --resume to complete it, "
-                    f"or choose another --out"
-                )
-            if not isinstance(old, dict):
-                raise DatasetError(f"{state_path}: not a generation state (a JSON object was expected)")
-            _check_revision(int(old.pop("revision", 0)), out)
-            shard_frames = int(old.pop("shard_frames", shard_frames))  # the plan of the first run
-            if old != {k: v for k, v in state.items() if k != "revision"}:
-                raise DatasetError(
-                    f"{out}: refusing to resume: it was started with a different spec, "
-                    f"seed or label rule (seed {old.get('seed')} vs {state['seed']})"
-                )
-        else:
-            foreign = [p.name for p in work.iterdir() if p.name != LOCK_FILE]
-            if foreign:
-                raise DatasetError(f"{out}: exists and is not a slamfd generation (holds {foreign[0]})")
-            tmp = work / f".{STATE_FILE}.tmp"
-            tmp.write_text(json.dumps({**state, "shard_frames": shard_frames}, indent=1))
-            os.replace(tmp, state_path)
+        if (work / MANIFEST).exists() and not target.single:
+            _check_finished(work, target.state, request.resume, out)
+            return _report(out, plan_shards(target.spec, request.shard_frames), 0, run.start, {})
+        shard_frames = _adopt_state(request, target)
         (work / SHARD_DIR).mkdir(exist_ok=True)
         _remove_temporary(work)
-        shards = status["plan"] = plan_shards(spec, shard_frames)
-        status["shards"] = len(shards)
-        todo = [s for s in shards if not (work / s.file).exists()]
-        status["run"] = len(todo)
-        attrs = {"seed": spec.seed, "spec": state["spec"], "label_rule": rule_yaml}
-        jobs = [
-            ShardJob(
-                s,
-                spec.sequences[s.sequence],
-                str(work),
-                attrs,
-                spec.label_rule,
-                f"{spec.source}: label_rule",
-                labeler,
-                scene_maker,
-                compression,
-            )
-            for s in todo
-        ]
-        stages: dict[str, float] = status.setdefault("stages", {})
-        bar = progress_bar(
-            spec.total_frames,
-            "generate",
-            progress,
-            initial=sum(s.frames for s in shards) - sum(s.frames for s in todo),
-        )
-        runner = _run_dask(jobs, scheduler) if scheduler is not None else _run_local(jobs, workers, lock.fd)
-        merge = _Merge(work, out, shards, compression) if single else None
-        status["merge"] = merge
-        try:
-            for res in runner:
-                _check_stop()
-                for k, v in res.seconds.items():
-                    stages[k] = stages.get(k, 0.0) + v
-                if bar is not None:
-                    bar.update(res.frames)
-                if merge is not None:  # merge the shards done so far, in order, while the rest are made
-                    merge.advance(res.shard)
-        finally:
-            runner.close()  # an interrupted loop stops the pool here, not at garbage collection
-            if bar is not None:
-                bar.close()
-        _check_stop()
-        t_merge = time.perf_counter()
-        _finalize(work, spec, attrs, shards)
-        if merge is not None:
-            merge.finish()
-            shutil.rmtree(work)
-        stages["merge"] = time.perf_counter() - t_merge
+        run.plan = plan_shards(target.spec, shard_frames)
+        _make_shards(request, target, run, lock.fd)
     except BaseException:
-        if status.get("merge") is not None:
-            status["merge"].abort()
+        if run.merge is not None:
+            run.merge.abort()
         # a run that failed before writing any shard (a bad scene file, an unreachable scheduler, ...)
         # leaves nothing behind, so the corrected command starts afresh instead of asking for --resume
         if work.is_dir():
@@ -925,7 +901,100 @@ def _generate(
     finally:
         if lock is not None:
             lock.release()
-    return _report(out, shards, len(todo), start_time, stages)
+    return _report(out, run.plan, run.run, run.start, run.stages)
+
+
+def _adopt_state(request: _Request, target: _Target) -> int:
+    """Check the work directory's generation state against this one (``--resume``: same spec, seed, rule
+    and revision) or write it when the directory is new; return the shard size of the plan (a resumed
+    generation keeps that of its first run)."""
+    work, out = target.work, request.out
+    state, shard_frames = target.state, request.shard_frames
+    state_path = work / STATE_FILE
+    if state_path.exists():
+        try:
+            old = json.loads(state_path.read_text())
+        except ValueError as err:
+            raise DatasetError(
+                f"{state_path}: not valid JSON ({err}); remove {work} and generate again"
+            ) from None
+        if not request.resume:
+            raise DatasetError(
+                f"{out}: holds an unfinished generation; pass --resume to complete it, "
+                f"or choose another --out"
+            )
+        if not isinstance(old, dict):
+            raise DatasetError(f"{state_path}: not a generation state (a JSON object was expected)")
+        _check_revision(int(old.pop("revision", 0)), out)
+        shard_frames = int(old.pop("shard_frames", shard_frames))  # the plan of the first run
+        if old != {k: v for k, v in state.items() if k != "revision"}:
+            raise DatasetError(
+                f"{out}: refusing to resume: it was started with a different spec, "
+                f"seed or label rule (seed {old.get('seed')} vs {state['seed']})"
+            )
+        return shard_frames
+    foreign = [p.name for p in work.iterdir() if p.name != LOCK_FILE]
+    if foreign:
+        raise DatasetError(f"{out}: exists and is not a slamfd generation (holds {foreign[0]})")
+    tmp = work / f".{STATE_FILE}.tmp"
+    tmp.write_text(json.dumps({**state, "shard_frames": shard_frames}, indent=1))
+    os.replace(tmp, state_path)
+    return shard_frames
+
+
+def _make_shards(request: _Request, target: _Target, run: _Run, lock_fd: int) -> None:
+    """Make the shards of ``run.plan`` whose file is missing, on the chosen engine, merging a ``.h5``
+    output in plan order as they arrive; then write the manifest (and move the merged file into place)."""
+    spec, work, shards = target.spec, target.work, run.plan
+    todo = [s for s in shards if not (work / s.file).exists()]
+    run.run = len(todo)
+    attrs = {"seed": spec.seed, "spec": target.state["spec"], "label_rule": target.rule_yaml}
+    jobs = [
+        ShardJob(
+            s,
+            spec.sequences[s.sequence],
+            str(work),
+            attrs,
+            spec.label_rule,
+            f"{spec.source}: label_rule",
+            request.labeler,
+            request.scene_maker,
+            request.compression,
+        )
+        for s in todo
+    ]
+    stages = run.stages
+    bar = progress_bar(
+        spec.total_frames,
+        "generate",
+        request.progress,
+        initial=sum(s.frames for s in shards) - sum(s.frames for s in todo),
+    )
+    if request.scheduler is not None:
+        runner = _run_dask(jobs, request.scheduler)
+    else:
+        runner = _run_local(jobs, request.workers, lock_fd)
+    merge = run.merge = _Merge(work, request.out, shards, request.compression) if target.single else None
+    try:
+        for res in runner:
+            _check_stop()
+            for k, v in res.seconds.items():
+                stages[k] = stages.get(k, 0.0) + v
+            if bar is not None:
+                bar.update(res.frames)
+            if merge is not None:  # merge the shards done so far, in order, while the rest are made
+                merge.advance(res.shard)
+    finally:
+        runner.close()  # an interrupted loop stops the pool here, not at garbage collection
+        if bar is not None:
+            bar.close()
+    _check_stop()
+    t_merge = time.perf_counter()
+    _finalize(work, spec, attrs, shards)
+    if merge is not None:
+        merge.finish()
+        shutil.rmtree(work)
+    stages["merge"] = time.perf_counter() - t_merge
 
 
 class _Merge:
