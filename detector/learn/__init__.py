@@ -4,12 +4,12 @@
 - :mod:`.data`: a dataset as a learning problem (descriptors, labels, environments, families);
 - :mod:`.train`: fitting, and hyper-parameter choice by environment-grouped cross-validation;
 - :mod:`.modelfile`: safe model files (skops) that carry the descriptor config and columns.
+
+The public names are imported on first use (:mod:`slamfd.core.lazy`), so that the ``slamfd`` command line
+reads the method names (:mod:`.names`) without loading scikit-learn.
 """
 
-from .data import LearningSet, load_learning_set
-from .methods import LEARNERS, METHODS, TITLES, SignedLog1p, failure_score, make_estimator
-from .modelfile import Model, ModelError, load_model, save_model
-from .train import fit_method, group_folds, tune
+from slamfd.core.lazy import lazy_exports
 
 __all__ = [
     "LEARNERS",
@@ -28,3 +28,14 @@ __all__ = [
     "save_model",
     "tune",
 ]
+
+lazy_exports(
+    __name__,
+    {
+        **dict.fromkeys(("LEARNERS", "METHODS", "TITLES"), ".names"),
+        **dict.fromkeys(("LearningSet", "load_learning_set"), ".data"),
+        **dict.fromkeys(("SignedLog1p", "failure_score", "make_estimator"), ".methods"),
+        **dict.fromkeys(("Model", "ModelError", "load_model", "save_model"), ".modelfile"),
+        **dict.fromkeys(("fit_method", "group_folds", "tune"), ".train"),
+    },
+)

@@ -58,6 +58,7 @@ from slamfd.core.errors import InputError
 
 from ..physics import DegeneracyClassifier, ObservabilityClassifier
 from ..rules import FAILURE, FAVORABLE, RuleClassifier
+from .names import BASELINES, LEARNERS, METHODS, TITLES  # noqa: F401 (re-exported)
 
 
 class SignedLog1p(TransformerMixin, BaseEstimator):
@@ -185,28 +186,10 @@ FACTORIES: dict[str, Callable] = {
     "observability": ObservabilityClassifier,
     "degeneracy": DegeneracyClassifier,
 }
-#: The methods that learn, in the order of the paper's Table II (then ``hgb``).
-LEARNERS: tuple[str, ...] = ("logistic", "mlp", "forest", "ensemble-mlp", "adaboost", "hgb")
-#: Every method, the rules first, as the columns of Table II.
-METHODS: tuple[str, ...] = ("rules", *LEARNERS)
-#: The physics baselines (:mod:`detector.physics`): they read the physics descriptors, not the paper's 20.
-BASELINES: tuple[str, ...] = ("observability", "degeneracy")
 #: The columns a method reads when it does not read the descriptor columns it is given.
 METHOD_COLUMNS: dict[str, tuple[str, ...]] = {
     "observability": ObservabilityClassifier.columns,
     "degeneracy": DegeneracyClassifier.columns,
-}
-#: Display names, as in the paper's tables.
-TITLES = {
-    "rules": "Inference Rules",
-    "logistic": "Logistic Regression",
-    "mlp": "Multilayer perceptron",
-    "forest": "Decision Forests",
-    "ensemble-mlp": "Ensemble MLP",
-    "adaboost": "Adaptive Boosting",
-    "hgb": "Gradient Boosting",
-    "observability": "Observability (CRB)",
-    "degeneracy": "Degeneracy factor",
 }
 
 #: Hyper-parameter grids searched by :func:`detector.learn.cv.tune` (keyword arguments of the factories).
