@@ -32,6 +32,7 @@ Element results are struct-of-arrays (:class:`Elements`); ``Elements.element(j)`
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -55,6 +56,49 @@ CLASS_NAMES = ("isolated", "line-segment", "circle-arc", "smooth-curve", "noisy-
 FIT_LINE, FIT_CIRCLE, FIT_SPLINE = 0, 1, 2
 
 _MIN_STEP = 1e-3  # m; duplicate points still get distinct spline knots
+
+
+class CharacterizeParams(NamedTuple):
+    """The thresholds of :func:`characterize_elements`, the one home of their order in its ``params`` array.
+
+    Each field is the :class:`~detector.config.DetectorConfig` attribute of the same name (see there for
+    units and meaning); :func:`pack_params` packs them by name in this order, and the kernel reads the array
+    back through :func:`_read_params` (element ``k`` is field ``k``).
+    """
+
+    sigma: float
+    tau1: float
+    tau2: float
+    circle_max_radius: float
+    spline_bandwidth: float
+    spline_min_neighbours: float
+    smooth_tau1: float
+    smooth_tau2: float
+    noisy_tau1: float
+    noisy_tau2: float
+    spline_samples: float
+    spline_window: float
+    min_line_length: float
+
+
+@njit(cache=True, inline="always")
+def _read_params(params):
+    """The kernel's view of a :func:`pack_params` array, as a :class:`CharacterizeParams`."""
+    return CharacterizeParams(
+        params[0],
+        params[1],
+        params[2],
+        params[3],
+        params[4],
+        params[5],
+        params[6],
+        params[7],
+        params[8],
+        params[9],
+        params[10],
+        params[11],
+        params[12],
+    )
 
 
 @njit(cache=True)
@@ -105,28 +149,27 @@ def characterize_elements(xy, labels, n_el, params):
     n_el : int
         Number of elements J.
     params : ndarray of shape (13,), float64
-        ``sigma, tau1, tau2, circle_max_radius, spline_bandwidth, spline_min_neighbours, smooth_tau1,
-        smooth_tau2, noisy_tau1, noisy_tau2, spline_samples, spline_window, min_line_length``
-        (:func:`pack_params`).
+        The fields of :class:`CharacterizeParams` in its order (:func:`pack_params`).
 
     Returns
     -------
     cls, offsets, index, line, circle, delta, curve
         See :class:`Elements`.
     """
-    sigma = params[0]
-    tau1 = params[1]
-    tau2 = params[2]
-    rmax = params[3]
-    bw = params[4]
-    min_nb = params[5]
-    s_tau1 = params[6]
-    s_tau2 = params[7]
-    n_tau1 = params[8]
-    n_tau2 = params[9]
-    samples = np.int64(params[10])
-    window = np.int64(params[11])
-    min_len = params[12]
+    p = _read_params(params)
+    sigma = p.sigma
+    tau1 = p.tau1
+    tau2 = p.tau2
+    rmax = p.circle_max_radius
+    bw = p.spline_bandwidth
+    min_nb = p.spline_min_neighbours
+    s_tau1 = p.smooth_tau1
+    s_tau2 = p.smooth_tau2
+    n_tau1 = p.noisy_tau1
+    n_tau2 = p.noisy_tau2
+    samples = np.int64(p.spline_samples)
+    window = np.int64(p.spline_window)
+    min_len = p.min_line_length
 
     n = xy.shape[0]
     sizes = np.zeros(n_el, np.int64)
@@ -238,26 +281,14 @@ def characterize_elements(xy, labels, n_el, params):
 
 
 def pack_params(config) -> np.ndarray:
-    """The characterization thresholds of a :class:`~detector.config.DetectorConfig` as the kernel's array."""
-    c = config
-    return np.array(
-        [
-            c.sigma,
-            c.tau1,
-            c.tau2,
-            c.circle_max_radius,
-            c.spline_bandwidth,
-            c.spline_min_neighbours,
-            c.smooth_tau1,
-            c.smooth_tau2,
-            c.noisy_tau1,
-            c.noisy_tau2,
-            c.spline_samples,
-            c.spline_window,
-            c.min_line_length,
-        ],
-        dtype=np.float64,
-    )
+    """The characterization thresholds of a :class:`~detector.config.DetectorConfig` as the kernel's array.
+
+    Returns
+    -------
+    ndarray of shape (13,), float64
+        Each field of :class:`CharacterizeParams`, from the config attribute of its name, in field order.
+    """
+    return np.array([getattr(config, name) for name in CharacterizeParams._fields], dtype=np.float64)
 
 
 @dataclass(frozen=True)

@@ -46,6 +46,7 @@ from __future__ import annotations
 import math
 import weakref
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -617,6 +618,106 @@ def _ray_box(ox, oy, dx, dy, x, y, c, s, hl, hw):
     return tnear, c * lnx - s * lny, s * lnx + c * lny
 
 
+# ------------------------------------------------------------------------------ kernel parameters
+
+
+class CastParams(NamedTuple):
+    """The scalar settings of :func:`cast_frame`, the one home of their order in its ``params`` array.
+
+    The packing side builds one by keyword and passes :meth:`array`; the kernel reads the array back
+    through :func:`_read_params` (element ``k`` is field ``k``), so both follow this field list.
+
+    Attributes
+    ----------
+    min_range : float, m; nearer echoes are not reported.
+    range_noise : float, m, standard deviation of the gaussian range noise.
+    quantization : float, m, range resolution (0: none).
+    dropout : float, probability in [0, 1] that an echo is lost.
+    cos_grazing_limit : float, cosine of the largest incidence a solid echo is reported at (-1: any).
+    max_echoes : float, echoes a beam reports at most (a whole number).
+    echo_gap : float, m, least distance between two echoes of one beam.
+    reach : float, m, the largest reflectivity-limited range of any object of the scene.
+    max_range : float, m, the sensor's range limit.
+    uniform_fan : float, 1 if the beams are uniformly spaced in angle, else 0.
+    """
+
+    min_range: float
+    range_noise: float
+    quantization: float
+    dropout: float
+    cos_grazing_limit: float
+    max_echoes: float
+    echo_gap: float
+    reach: float
+    max_range: float
+    uniform_fan: float
+
+    def array(self) -> np.ndarray:
+        """The settings as the kernel's ``params`` array, (10,) float64 in field order."""
+        return np.array(self, dtype=np.float64)
+
+
+@njit(cache=True, inline="always")
+def _read_params(params):
+    """The kernel's view of a ``params`` array packed by :meth:`CastParams.array`, as a CastParams."""
+    return CastParams(
+        params[0],
+        params[1],
+        params[2],
+        params[3],
+        params[4],
+        params[5],
+        params[6],
+        params[7],
+        params[8],
+        params[9],
+    )
+
+
+class CastTables(NamedTuple):
+    """The arrays :func:`cast_frame` takes between ``sweep`` and ``seed``, by name and in its order.
+
+    Call the kernel as ``cast_frame(pose0, pose1, t0, sweep, *tables, seed)``; the kernel's parameters
+    between ``sweep`` and ``seed`` are these fields, in this order (a test holds them equal).
+
+    Attributes
+    ----------
+    mounts : (S, 3) mount poses x, y (m), yaw (rad) in the vehicle frame.
+    vcos, vsin : (S, B) cos and sin of each beam's direction in the vehicle frame (mount yaw + beam angle).
+    beam_angle : (B,) beam angles in the sensor frame (rad).
+    frac : (B,) fraction of the sweep elapsed at each beam, in [0, 1].
+    params : (10,) float64, :meth:`CastParams.array`.
+    seg ... object_kind : the arrays of :class:`SceneIndex` of the same names.
+    object_rmax : (O,) reflectivity-limited maximum range of each object (m).
+    """
+
+    mounts: np.ndarray
+    vcos: np.ndarray
+    vsin: np.ndarray
+    beam_angle: np.ndarray
+    frac: np.ndarray
+    params: np.ndarray
+    seg: np.ndarray
+    seg_object: np.ndarray
+    seg_facing: np.ndarray
+    circle: np.ndarray
+    circle_object: np.ndarray
+    grid: np.ndarray
+    cell_start: np.ndarray
+    cell_items: np.ndarray
+    vseg: np.ndarray
+    vol_start: np.ndarray
+    vol_bbox: np.ndarray
+    vol_density: np.ndarray
+    vol_object: np.ndarray
+    box: np.ndarray
+    box_object: np.ndarray
+    disc: np.ndarray
+    disc_object: np.ndarray
+    object_kind: np.ndarray
+    object_rmax: np.ndarray
+
+
 # ---------------------------------------------------------------------------------------- the kernel
 
 
@@ -661,10 +762,10 @@ def cast_frame(
     t0, sweep : float seconds, the frame's reference time and the sweep duration.
     mounts : (S, 3) mount poses; vcos, vsin : (S, B) beam directions in the vehicle frame.
     beam_angle : (B,) beam angles in the sensor frame (rad); frac : (B,) sweep fraction of each beam.
-    params : (10,) float64 min_range, range_noise, quantization, dropout, cos(grazing_limit), max_echoes,
-        echo_gap, reach (largest r_max of any object, m), max_range, 1 if the fan is uniformly spaced.
+    params : (10,) float64, :meth:`CastParams.array` (min_range, range_noise, ... by name there).
     seg ... disc_object : the arrays of :class:`SceneIndex`.
     object_kind : (O,) int16; object_rmax : (O,) reflectivity-limited maximum range of each object (m).
+    (``mounts`` ... ``object_rmax`` are the fields of :class:`CastTables`, in its order.)
     seed : int64, the starting counter of the kernel's splitmix64 stream (its bits read as uint64), e.g.
         :func:`frame_stream` of the frame, advanced past the frame's odometry draws.
 
@@ -675,16 +776,17 @@ def cast_frame(
     stamp (N,), object (N,) int32, kind (N,) int16, normal (N, 2) vehicle frame at ``t0`` (NaN for
     volumes), incidence (N,) radians between the beam and the normal (NaN for volumes).
     """
-    min_range = params[0]
-    sigma = params[1]
-    quant = params[2]
-    dropout = params[3]
-    cos_graze = params[4]
-    max_echoes = int(params[5])
-    gap = params[6]
-    reach = params[7]
-    max_range = params[8]
-    uniform = params[9] > 0.0
+    p = _read_params(params)
+    min_range = p.min_range
+    sigma = p.range_noise
+    quant = p.quantization
+    dropout = p.dropout
+    cos_graze = p.cos_grazing_limit
+    max_echoes = int(p.max_echoes)
+    gap = p.echo_gap
+    reach = p.reach
+    max_range = p.max_range
+    uniform = p.uniform_fan > 0.0
 
     S, B = vcos.shape
     NS = seg.shape[0]

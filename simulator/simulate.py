@@ -37,7 +37,7 @@ from scenes.rig import Rig
 from scenes.sensor import LuxConfig
 from slamfd.core.errors import SceneError
 
-from .raycast import _gauss2, beam_rays, cast_frame, frame_stream, scene_index
+from .raycast import CastParams, CastTables, _gauss2, beam_rays, cast_frame, frame_stream, scene_index
 
 
 @dataclass(frozen=True, eq=False)
@@ -255,47 +255,45 @@ class Simulator:
         rmax = cfg.max_range_for(index.object_reflectivity) if len(index.object_reflectivity) else np.zeros(1)
         self.object_rmax = np.ascontiguousarray(rmax, dtype=np.float64).reshape(-1)
         reach = float(self.object_rmax.max()) if len(self.object_rmax) else 0.0
-        self.params = np.array(
-            [
-                cfg.min_range,
-                cfg.range_noise,
-                cfg.quantization,
-                cfg.dropout,
-                math.cos(math.radians(cfg.grazing_limit)) if cfg.grazing_limit < 90.0 else -1.0,
-                cfg.max_echoes,
-                cfg.echo_gap,
-                reach,
-                cfg.max_range,
-                0.0 if cfg.focused else 1.0,
-            ],
-            dtype=np.float64,
-        )
-        self._tables = (
-            m,
-            self.vcos,
-            self.vsin,
-            self.angles,
-            self.frac,
-            self.params,
-            index.seg,
-            index.seg_object,
-            index.seg_facing,
-            index.circle,
-            index.circle_object,
-            index.grid,
-            index.cell_start,
-            index.cell_items,
-            index.vseg,
-            index.vol_start,
-            index.vol_bbox,
-            index.vol_density,
-            index.vol_object,
-            index.box,
-            index.box_object,
-            index.disc,
-            index.disc_object,
-            index.object_kind,
-            self.object_rmax,
+        self.params = CastParams(
+            min_range=cfg.min_range,
+            range_noise=cfg.range_noise,
+            quantization=cfg.quantization,
+            dropout=cfg.dropout,
+            cos_grazing_limit=math.cos(math.radians(cfg.grazing_limit)) if cfg.grazing_limit < 90.0 else -1.0,
+            max_echoes=cfg.max_echoes,
+            echo_gap=cfg.echo_gap,
+            reach=reach,
+            max_range=cfg.max_range,
+            uniform_fan=0.0 if cfg.focused else 1.0,
+        ).array()
+        # cast_frame's arrays by name (it takes them positionally: ``*self._tables``, in CastTables' order)
+        self._tables = CastTables(
+            mounts=m,
+            vcos=self.vcos,
+            vsin=self.vsin,
+            beam_angle=self.angles,
+            frac=self.frac,
+            params=self.params,
+            seg=index.seg,
+            seg_object=index.seg_object,
+            seg_facing=index.seg_facing,
+            circle=index.circle,
+            circle_object=index.circle_object,
+            grid=index.grid,
+            cell_start=index.cell_start,
+            cell_items=index.cell_items,
+            vseg=index.vseg,
+            vol_start=index.vol_start,
+            vol_bbox=index.vol_bbox,
+            vol_density=index.vol_density,
+            vol_object=index.vol_object,
+            box=index.box,
+            box_object=index.box_object,
+            disc=index.disc,
+            disc_object=index.disc_object,
+            object_kind=index.object_kind,
+            object_rmax=self.object_rmax,
         )
         self._keys: dict[int, np.ndarray] = {}
 
