@@ -60,9 +60,13 @@ def _lookup(tkey, tcell, mask, gx, gy, key):
     return -1
 
 
-@njit(cache=True)
-def _link_cells(parent, xs, ys, ws, cstart, a, b, ca, cb):
-    """Union every linked pair between cells ``a`` and ``b``, exploiting cliques (one link suffices)."""
+@njit(cache=True, inline="always")
+def _link_cells(parent, pts, cstart, a, b, ca, cb):
+    """Union every linked pair between cells ``a`` and ``b``, exploiting cliques (one link suffices).
+
+    ``pts`` is ``(xs, ys, ws)``, the points in cell order; ``ca``, ``cb`` whether the cells are cliques.
+    """
+    xs, ys, ws = pts
     if not ca and cb:  # iterate over the non-clique cell, stop at the first link into the clique
         a, b = b, a
         ca, cb = cb, ca
@@ -86,16 +90,201 @@ def _link_cells(parent, xs, ys, ws, cstart, a, b, ca, cb):
             return
 
 
-@njit(cache=True)
-def _try_pair(parent, xs, ys, ws, cstart, cmax, bx0, bx1, by0, by1, clique, a, b):
-    # each pair once, from the cell with the larger window (ties: the lower id)
+@njit(cache=True, inline="always")
+def _pair_in_reach(cmax, box, a, b):
+    """Whether cells ``a`` and ``b`` are tested, from ``a``: each pair once, from the cell with the larger
+    window (ties: the lower id), and only when their boxes (:func:`_cell_bounds`) lie within that window."""
     if cmax[b] > cmax[a] or (cmax[b] == cmax[a] and b < a):
-        return
-    ex = max(bx0[b] - bx1[a], bx0[a] - bx1[b], 0.0)
-    ey = max(by0[b] - by1[a], by0[a] - by1[b], 0.0)
-    if ex * ex + ey * ey > cmax[a] * cmax[a]:
-        return  # the boxes are farther apart than any window
-    _link_cells(parent, xs, ys, ws, cstart, a, b, clique[a], clique[b])
+        return False
+    ex = max(box[b, 0] - box[a, 1], box[a, 0] - box[b, 1], 0.0)
+    ey = max(box[b, 2] - box[a, 3], box[a, 2] - box[b, 3], 0.0)
+    return ex * ex + ey * ey <= cmax[a] * cmax[a]
+
+
+# cell keys: (gx + _OFF) * _BIG + (gy + _OFF), one int64 per cell of integer coordinates (gx, gy)
+_OFF = np.int64(1) << np.int64(31)
+_BIG = np.int64(1) << np.int64(32)
+
+
+@njit(cache=True)
+def _cell_side(xy, window):
+    """Side of the grid cells, m: the median window over sqrt 2, kept so that cell indices fit int32."""
+    side = np.quantile(window, 0.5) / np.sqrt(2.0)
+    if not side > 0.0:
+        side = 1.0
+    # keep cell indices far inside int32, whatever the coordinates
+    return max(side, np.abs(xy).max() / 2.0**29)
+
+
+@njit(cache=True)
+def _sort_into_cells(xy, window, inv):
+    """Bucket the points into cells of side ``1 / inv``.
+
+    Returns ``keys`` (every point's cell key), ``order`` (the points by cell key), ``pts`` ``(xs, ys,
+    ws)`` in that order, and ``cstart`` of shape (C + 1,): cell ``c`` holds the sorted points ``cstart[c]``
+    to ``cstart[c + 1] - 1``.
+    """
+    n = xy.shape[0]
+    keys = np.empty(n, np.int64)
+    for i in range(n):
+        gx = np.int64(np.floor(xy[i, 0] * inv))
+        gy = np.int64(np.floor(xy[i, 1] * inv))
+        keys[i] = (gx + _OFF) * _BIG + (gy + _OFF)
+    order = np.argsort(keys)
+    xs = np.empty(n)
+    ys = np.empty(n)
+    ws = np.empty(n)
+    for q in range(n):
+        xs[q] = xy[order[q], 0]
+        ys[q] = xy[order[q], 1]
+        ws[q] = window[order[q]]
+    # occupied cells, in key order
+    n_cells = 0
+    cstart = np.empty(n + 1, np.int64)
+    for q in range(n):
+        if q == 0 or keys[order[q]] != keys[order[q - 1]]:
+            cstart[n_cells] = q
+            n_cells += 1
+    cstart[n_cells] = n
+    return keys, order, (xs, ys, ws), cstart[: n_cells + 1]
+
+
+@njit(cache=True)
+def _hash_cells(keys, order, cstart):
+    """The grid of occupied cells: ``(cgx, cgy, tkey, tcell, mask)``.
+
+    ``cgx``, ``cgy`` are every cell's integer coordinates; ``tkey``, ``tcell`` an open-addressing hash
+    table (linear probing, ``mask + 1`` slots) from cell key to cell index (-1: empty slot), read by
+    :func:`_lookup`.
+    """
+    n_cells = cstart.shape[0] - 1
+    cgx = np.empty(n_cells, np.int64)
+    cgy = np.empty(n_cells, np.int64)
+    size = 1
+    while size < 2 * n_cells:
+        size *= 2
+    mask = np.int64(size - 1)
+    tkey = np.empty(size, np.int64)
+    tcell = np.full(size, -1, np.int64)
+    for c in range(n_cells):
+        k = keys[order[cstart[c]]]
+        cgx[c] = k // _BIG - _OFF
+        cgy[c] = k % _BIG - _OFF
+        s = _hash_slot(cgx[c], cgy[c], mask)
+        while tcell[s] != -1:
+            s = (s + 1) & mask
+        tkey[s] = k
+        tcell[s] = c
+    return cgx, cgy, tkey, tcell, mask
+
+
+@njit(cache=True)
+def _cell_bounds(pts, cstart):
+    """Every cell's smallest and largest window ``cmin``, ``cmax`` (C,) and bounding box (C, 4) of its points,
+    ``x0, x1, y0, y1``, m."""
+    xs, ys, ws = pts
+    n_cells = cstart.shape[0] - 1
+    cmin = np.empty(n_cells)
+    cmax = np.empty(n_cells)
+    box = np.empty((n_cells, 4))
+    for c in range(n_cells):
+        lo = np.inf
+        hi = 0.0
+        x0 = np.inf
+        x1 = -np.inf
+        y0 = np.inf
+        y1 = -np.inf
+        for q in range(cstart[c], cstart[c + 1]):
+            lo = min(lo, ws[q])
+            hi = max(hi, ws[q])
+            x0 = min(x0, xs[q])
+            x1 = max(x1, xs[q])
+            y0 = min(y0, ys[q])
+            y1 = max(y1, ys[q])
+        cmin[c] = lo
+        cmax[c] = hi
+        box[c, 0] = x0
+        box[c, 1] = x1
+        box[c, 2] = y0
+        box[c, 3] = y1
+    return cmin, cmax, box
+
+
+@njit(cache=True)
+def _link_within_cells(parent, pts, cstart, cmin, box):
+    """Union the linked pairs inside every cell; return which cells are cliques, (C,) bool.
+
+    A cell whose points' bounding box has a diagonal of at most their smallest window is a clique: every
+    pair is linked, and its points are united at once; other cells test their pairs.
+    """
+    xs, ys, ws = pts
+    n_cells = cstart.shape[0] - 1
+    clique = np.zeros(n_cells, np.bool_)
+    for c in range(n_cells):
+        if (box[c, 1] - box[c, 0]) ** 2 + (box[c, 3] - box[c, 2]) ** 2 <= cmin[c] * cmin[c]:
+            clique[c] = True
+            for q in range(cstart[c] + 1, cstart[c + 1]):
+                parent[q] = cstart[c]
+        else:
+            for q in range(cstart[c], cstart[c + 1]):
+                for r in range(q + 1, cstart[c + 1]):
+                    dx = xs[r] - xs[q]
+                    dy = ys[r] - ys[q]
+                    wm = max(ws[q], ws[r])
+                    if dx * dx + dy * dy <= wm * wm:
+                        _union(parent, q, r)
+    return clique
+
+
+@njit(cache=True)
+def _link_between_cells(parent, pts, cells, grid, inv):
+    """Link every pair of cells within reach, tested once (:func:`_pair_in_reach`, :func:`_link_cells`).
+
+    ``cells`` is ``(cstart, cmax, box, clique)``, ``grid`` is :func:`_hash_cells`'s, ``inv`` the inverse cell
+    side, 1/m.
+    """
+    cstart, cmax, box, clique = cells
+    cgx, cgy, tkey, tcell, mask = grid
+    n_cells = cstart.shape[0] - 1
+    for a in range(n_cells):
+        reach = np.int64(np.ceil(cmax[a] * inv))
+        if (2 * reach + 1) ** 2 > 16 * n_cells + 1024:  # a window far wider than the scan: visit all cells
+            for b in range(n_cells):
+                if b != a and _pair_in_reach(cmax, box, a, b):
+                    _link_cells(parent, pts, cstart, a, b, clique[a], clique[b])
+            continue
+        for gx in range(cgx[a] - reach, cgx[a] + reach + 1):
+            for gy in range(cgy[a] - reach, cgy[a] + reach + 1):
+                if gx == cgx[a] and gy == cgy[a]:
+                    continue
+                b = _lookup(tkey, tcell, mask, gx, gy, (gx + _OFF) * _BIG + (gy + _OFF))
+                if b >= 0 and _pair_in_reach(cmax, box, a, b):
+                    _link_cells(parent, pts, cstart, a, b, clique[a], clique[b])
+
+
+@njit(cache=True)
+def _component_labels(parent, order, max_isolated):
+    """Labels of the points (input order) from the union-find over the sorted points: elements numbered in
+    order of their first point, -1 for components of at most ``max_isolated`` points; and their count."""
+    n = order.shape[0]
+    root = np.empty(n, np.int64)
+    for q in range(n):
+        root[order[q]] = order[_find(parent, q)]
+    size_of = np.zeros(n, np.int64)
+    for i in range(n):
+        size_of[root[i]] += 1
+    labels = np.full(n, -1, np.int64)
+    remap = np.full(n, -1, np.int64)
+    n_el = 0
+    for i in range(n):
+        r0 = root[i]
+        if size_of[r0] <= max_isolated:
+            continue
+        if remap[r0] == -1:
+            remap[r0] = n_el
+            n_el += 1
+        labels[i] = remap[r0]
+    return labels, n_el
 
 
 @njit(cache=True)
@@ -129,134 +318,17 @@ def cluster_points(xy, window, max_isolated):
     two cliques.
     """
     n = xy.shape[0]
-    labels = np.full(n, -1, np.int64)
     if n == 0:
-        return labels, 0
-    side = np.quantile(window, 0.5) / np.sqrt(2.0)
-    if not side > 0.0:
-        side = 1.0
-    # keep cell indices far inside int32, whatever the coordinates
-    side = max(side, np.abs(xy).max() / 2.0**29)
-    inv = 1.0 / side
-    off = np.int64(1) << np.int64(31)
-    big = np.int64(1) << np.int64(32)
-    keys = np.empty(n, np.int64)
-    for i in range(n):
-        gx = np.int64(np.floor(xy[i, 0] * inv))
-        gy = np.int64(np.floor(xy[i, 1] * inv))
-        keys[i] = (gx + off) * big + (gy + off)
-    order = np.argsort(keys)
-    xs = np.empty(n)
-    ys = np.empty(n)
-    ws = np.empty(n)
-    for q in range(n):
-        xs[q] = xy[order[q], 0]
-        ys[q] = xy[order[q], 1]
-        ws[q] = window[order[q]]
-    # occupied cells, in key order
-    n_cells = 0
-    cstart = np.empty(n + 1, np.int64)
-    for q in range(n):
-        if q == 0 or keys[order[q]] != keys[order[q - 1]]:
-            cstart[n_cells] = q
-            n_cells += 1
-    cstart[n_cells] = n
-    cgx = np.empty(n_cells, np.int64)
-    cgy = np.empty(n_cells, np.int64)
-    cmax = np.empty(n_cells)
-    bx0 = np.empty(n_cells)
-    bx1 = np.empty(n_cells)
-    by0 = np.empty(n_cells)
-    by1 = np.empty(n_cells)
-    clique = np.zeros(n_cells, np.bool_)
-    size = 1
-    while size < 2 * n_cells:
-        size *= 2
-    mask = np.int64(size - 1)
-    tkey = np.empty(size, np.int64)
-    tcell = np.full(size, -1, np.int64)
+        return np.full(0, -1, np.int64), 0
+    inv = 1.0 / _cell_side(xy, window)
+    keys, order, pts, cstart = _sort_into_cells(xy, window, inv)
+    grid = _hash_cells(keys, order, cstart)
+    cmin, cmax, box = _cell_bounds(pts, cstart)
     parent = np.arange(n)
-    for c in range(n_cells):
-        k = keys[order[cstart[c]]]
-        cgx[c] = k // big - off
-        cgy[c] = k % big - off
-        s = _hash_slot(cgx[c], cgy[c], mask)
-        while tcell[s] != -1:
-            s = (s + 1) & mask
-        tkey[s] = k
-        tcell[s] = c
-        lo = np.inf
-        hi = 0.0
-        x0 = np.inf
-        x1 = -np.inf
-        y0 = np.inf
-        y1 = -np.inf
-        for q in range(cstart[c], cstart[c + 1]):
-            lo = min(lo, ws[q])
-            hi = max(hi, ws[q])
-            x0 = min(x0, xs[q])
-            x1 = max(x1, xs[q])
-            y0 = min(y0, ys[q])
-            y1 = max(y1, ys[q])
-        cmax[c] = hi
-        bx0[c] = x0
-        bx1[c] = x1
-        by0[c] = y0
-        by1[c] = y1
-        # the points' bounding box within the smallest window: every pair is linked
-        if (x1 - x0) ** 2 + (y1 - y0) ** 2 <= lo * lo:
-            clique[c] = True
-            for q in range(cstart[c] + 1, cstart[c + 1]):
-                parent[q] = cstart[c]
-        else:
-            for q in range(cstart[c], cstart[c + 1]):
-                for r in range(q + 1, cstart[c + 1]):
-                    dx = xs[r] - xs[q]
-                    dy = ys[r] - ys[q]
-                    wm = max(ws[q], ws[r])
-                    if dx * dx + dy * dy <= wm * wm:
-                        _union(parent, q, r)
-    for a in range(n_cells):
-        reach = np.int64(np.ceil(cmax[a] * inv))
-        wa2 = cmax[a] * cmax[a]
-        if (2 * reach + 1) ** 2 > 16 * n_cells + 1024:  # a window far wider than the scan: visit all cells
-            for b in range(n_cells):
-                if b != a:
-                    _try_pair(parent, xs, ys, ws, cstart, cmax, bx0, bx1, by0, by1, clique, a, b)
-            continue
-        for gx in range(cgx[a] - reach, cgx[a] + reach + 1):
-            for gy in range(cgy[a] - reach, cgy[a] + reach + 1):
-                if gx == cgx[a] and gy == cgy[a]:
-                    continue
-                b = _lookup(tkey, tcell, mask, gx, gy, (gx + off) * big + (gy + off))
-                if b < 0:
-                    continue
-                # each pair once, from the cell with the larger window (ties: the lower id)
-                if cmax[b] > cmax[a] or (cmax[b] == cmax[a] and b < a):
-                    continue
-                ex = max(bx0[b] - bx1[a], bx0[a] - bx1[b], 0.0)
-                ey = max(by0[b] - by1[a], by0[a] - by1[b], 0.0)
-                if ex * ex + ey * ey > wa2:
-                    continue  # the boxes are farther apart than any window
-                _link_cells(parent, xs, ys, ws, cstart, a, b, clique[a], clique[b])
+    clique = _link_within_cells(parent, pts, cstart, cmin, box)
     # every pair is tested against max(w_i, w_j): linked iff d <= max(w_i, w_j)
-    root = np.empty(n, np.int64)
-    for q in range(n):
-        root[order[q]] = order[_find(parent, q)]
-    size_of = np.zeros(n, np.int64)
-    for i in range(n):
-        size_of[root[i]] += 1
-    remap = np.full(n, -1, np.int64)
-    n_el = 0
-    for i in range(n):
-        r0 = root[i]
-        if size_of[r0] <= max_isolated:
-            continue
-        if remap[r0] == -1:
-            remap[r0] = n_el
-            n_el += 1
-        labels[i] = remap[r0]
-    return labels, n_el
+    _link_between_cells(parent, pts, (cstart, cmax, box, clique), grid, inv)
+    return _component_labels(parent, order, max_isolated)
 
 
 @njit(cache=True)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial.distance import cdist
 
@@ -17,6 +19,16 @@ def _reference_labels(xy, w, max_isolated):
     _, lab = connected_components(adj, directed=False)
     sizes = np.bincount(lab)
     return np.where(sizes[lab] <= max_isolated, -1, lab)
+
+
+def _numbered_by_first_point(lab):
+    # the documented numbering: elements 0..J-1 in order of their first point, -1 kept
+    out = np.full(lab.shape, -1, np.int64)
+    ids: dict[int, int] = {}
+    for i, v in enumerate(lab.tolist()):
+        if v >= 0:
+            out[i] = ids.setdefault(v, len(ids))
+    return out
 
 
 def _same_partition(a, b):
@@ -44,6 +56,38 @@ def test_components_match_a_brute_force_graph(seed):
     ref = _reference_labels(xy, w, 3)
     assert _same_partition(labels, ref)
     assert n_el == len(set(ref[ref >= 0]))
+
+
+@st.composite
+def _scans(draw):
+    # clumps of points (cliques, cells split between clumps), duplicates, windows spanning 1e-3 to 10 m,
+    # a few far outliers and one window wider than the whole scan
+    n = draw(st.integers(0, 120))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    centres = rng.uniform(-20, 20, (max(1, n // 8), 2))
+    xy = centres[rng.integers(0, len(centres), n)] + rng.normal(
+        0, draw(st.sampled_from([0.01, 0.3, 2.0])), (n, 2)
+    )
+    if n and draw(st.booleans()):
+        xy[rng.integers(0, n, n // 4)] = xy[0]  # exact duplicates
+    if n and draw(st.booleans()):
+        xy[rng.integers(0, n)] = rng.choice([-1.0, 1.0], 2) * 1e7
+    w = 10.0 ** rng.uniform(-3, 1, n)
+    if n and draw(st.booleans()):
+        w[rng.integers(0, n)] = 1e3
+    return xy, w, draw(st.integers(0, 4))
+
+
+@settings(max_examples=150, deadline=None)
+@given(_scans())
+def test_labels_equal_the_brute_force_graph_exactly(scan):
+    # the whole output, numbering included: connected components of d <= max(w_i, w_j) over all pairs
+    xy, w, max_isolated = scan
+    labels, n_el = cluster_points(xy, w, max_isolated)
+    ref = _numbered_by_first_point(_reference_labels(xy, w, max_isolated))
+    np.testing.assert_array_equal(labels, ref)
+    assert n_el == (ref.max() + 1 if ref.size else 0)
 
 
 def test_link_uses_the_larger_window():
