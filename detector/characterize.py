@@ -137,6 +137,164 @@ def _extent(p, theta):
 
 
 @njit(cache=True)
+def _group_by_element(labels, n_el):
+    """The points of every element, contiguous: ``offsets`` (J + 1,) and ``index`` (M,), int64.
+
+    Element ``j``'s points are ``index[offsets[j]:offsets[j + 1]]``, in input order; isolated points
+    (label -1) are in no element.
+    """
+    n = labels.shape[0]
+    sizes = np.zeros(n_el, np.int64)
+    for i in range(n):
+        if labels[i] >= 0:
+            sizes[labels[i]] += 1
+    offsets = np.zeros(n_el + 1, np.int64)
+    for j in range(n_el):
+        offsets[j + 1] = offsets[j] + sizes[j]
+    index = np.empty(offsets[n_el], np.int64)
+    fill = offsets[:-1].copy()
+    for i in range(n):
+        lab = labels[i]
+        if lab >= 0:
+            index[fill[lab]] = i
+            fill[lab] += 1
+    return offsets, index
+
+
+@njit(cache=True)
+def _gather(xy, index):
+    """The rows ``index`` (K,) of the points ``xy`` (N, 2), as a new (K, 2) array."""
+    k = index.shape[0]
+    p = np.empty((k, 2))
+    for q in range(k):
+        p[q, 0] = xy[index[q], 0]
+        p[q, 1] = xy[index[q], 1]
+    return p
+
+
+@njit(cache=True)
+def _line_stage(p, prm, dist, line_j, delta_j):
+    """Step 1: the total-least-squares line of the points ``p`` (K, 2), m.
+
+    Writes the line (centre x, y in m, incline in rad) into ``line_j`` (3,) and its ``delta1, delta2`` into
+    ``delta_j`` (2,); ``dist`` (K,) is scratch. Returns whether the element is a line-segment under the
+    thresholds ``prm`` (:class:`CharacterizeParams`).
+    """
+    cx, cy, th = fit_line(p)
+    line_j[0] = cx
+    line_j[1] = cy
+    line_j[2] = th
+    line_distances(p, cx, cy, th, dist)
+    d1, d2 = _deltas(dist, prm.sigma)
+    delta_j[0] = d1
+    delta_j[1] = d2
+    return d1 <= prm.tau1 and d2 >= prm.tau2 and _extent(p, th) >= prm.min_line_length
+
+
+@njit(cache=True)
+def _circle_stage(p, prm, dist, circle_j, delta_j):
+    """Step 2: the Taubin circle of the points ``p`` (K, 2), m.
+
+    A circle that is not degenerate and within ``circle_max_radius`` is written into ``circle_j`` (3,:
+    centre x, y and radius, m) and its ``delta1, delta2`` into ``delta_j`` (2,); ``dist`` (K,) is scratch.
+    Returns whether the element is a circle-arc.
+    """
+    xc, yc, r = fit_circle(p)
+    if not (np.isfinite(r) and r <= prm.circle_max_radius):
+        return False
+    circle_j[0] = xc
+    circle_j[1] = yc
+    circle_j[2] = r
+    circle_distances(p, xc, yc, r, dist)
+    d1, d2 = _deltas(dist, prm.sigma)
+    delta_j[0] = d1
+    delta_j[1] = d2
+    return d1 <= prm.tau1 and d2 >= prm.tau2
+
+
+@njit(cache=True)
+def _bearing_order(p, cx, cy):
+    """The order (K,) of the points ``p`` (K, 2) by bearing from the vehicle origin, measured relative to
+    the bearing of the centroid ``(cx, cy)`` and cut opposite to it (see the module docstring)."""
+    ux = cx
+    uy = cy
+    nrm = np.sqrt(ux * ux + uy * uy)
+    if nrm > 0.0:
+        ux /= nrm
+        uy /= nrm
+    else:
+        ux = 1.0
+        uy = 0.0
+    k = p.shape[0]
+    bear = np.empty(k)
+    for q in range(k):
+        # pseudo-angle of the bearing relative to the centroid's, cut opposite to it
+        bear[q] = _diamond(-(ux * p[q, 0] + uy * p[q, 1]), -(ux * p[q, 1] - uy * p[q, 0]))
+    return np.argsort(bear)
+
+
+@njit(cache=True)
+def _chord_lengths(ps):
+    """The chord-length parameter ``t`` (K,) of the ordered points ``ps`` (K, 2), m, from 0, and its steps
+    (max(K - 1, 1),), each at least :data:`_MIN_STEP`."""
+    k = ps.shape[0]
+    t = np.empty(k)
+    steps = np.empty(max(k - 1, 1))
+    t[0] = 0.0
+    for q in range(1, k):
+        dx = ps[q, 0] - ps[q - 1, 0]
+        dy = ps[q, 1] - ps[q - 1, 1]
+        st = np.sqrt(dx * dx + dy * dy)
+        if st < _MIN_STEP:
+            st = _MIN_STEP
+        steps[q - 1] = st
+        t[q] = t[q - 1] + st
+    return t, steps
+
+
+@njit(cache=True)
+def _smoothing(t, steps, prm):
+    """The spline's smoothing weight: an equivalent kernel of at least ``spline_min_neighbours`` median
+    steps and ``spline_bandwidth`` m, over the chord length ``t`` (K,) and its ``steps``."""
+    k = t.shape[0]
+    if k < 2:
+        return 0.0  # a single point (max_isolated = 0): nothing to smooth
+    h_eff = max(prm.spline_bandwidth, prm.spline_min_neighbours * np.median(steps[: k - 1]))
+    return h_eff**4 * k / t[k - 1]
+
+
+@njit(cache=True)
+def _curve_class(d1, d2, prm):
+    """Step 3's decision on the spline's ``delta1, delta2``: SMOOTH, NOISY or NON_QUALIFIED."""
+    if d1 <= prm.smooth_tau1 and d2 >= prm.smooth_tau2:
+        return SMOOTH
+    if d1 <= prm.noisy_tau1 and d2 >= prm.noisy_tau2:
+        return NOISY
+    return NON_QUALIFIED
+
+
+@njit(cache=True)
+def _spline_stage(ps, prm, dist, delta_j, curve_j):
+    """Step 3: the smoothing cubic spline of the points ``ps`` (K, 2) in bearing order, m.
+
+    Writes its ``delta1, delta2`` into ``delta_j`` (2,) and its value at every point into ``curve_j``
+    (K, 2), m; ``dist`` (K,) is scratch. Returns the element's class (:func:`_curve_class`).
+    """
+    t, steps = _chord_lengths(ps)
+    g, gam = smoothing_spline(t, ps, _smoothing(t, steps, prm))
+    samples = np.int64(prm.spline_samples)
+    poly = spline_polyline(t, g, gam, samples)
+    polyline_distances(ps, poly, samples, np.int64(prm.spline_window), dist)
+    d1, d2 = _deltas(dist, prm.sigma)
+    delta_j[0] = d1
+    delta_j[1] = d2
+    for q in range(ps.shape[0]):
+        curve_j[q, 0] = g[q, 0]
+        curve_j[q, 1] = g[q, 1]
+    return _curve_class(d1, d2, prm)
+
+
+@njit(cache=True)
 def characterize_elements(xy, labels, n_el, params):
     """Characterize every element of a clustered scan.
 
@@ -156,127 +314,28 @@ def characterize_elements(xy, labels, n_el, params):
     cls, offsets, index, line, circle, delta, curve
         See :class:`Elements`.
     """
-    p = _read_params(params)
-    sigma = p.sigma
-    tau1 = p.tau1
-    tau2 = p.tau2
-    rmax = p.circle_max_radius
-    bw = p.spline_bandwidth
-    min_nb = p.spline_min_neighbours
-    s_tau1 = p.smooth_tau1
-    s_tau2 = p.smooth_tau2
-    n_tau1 = p.noisy_tau1
-    n_tau2 = p.noisy_tau2
-    samples = np.int64(p.spline_samples)
-    window = np.int64(p.spline_window)
-    min_len = p.min_line_length
-
-    n = xy.shape[0]
-    sizes = np.zeros(n_el, np.int64)
-    for i in range(n):
-        if labels[i] >= 0:
-            sizes[labels[i]] += 1
-    offsets = np.zeros(n_el + 1, np.int64)
-    for j in range(n_el):
-        offsets[j + 1] = offsets[j] + sizes[j]
-    m = offsets[n_el]
-    index = np.empty(m, np.int64)
-    fill = offsets[:-1].copy()
-    for i in range(n):
-        lab = labels[i]
-        if lab >= 0:
-            index[fill[lab]] = i
-            fill[lab] += 1
-
+    prm = _read_params(params)
+    offsets, index = _group_by_element(labels, n_el)
     cls = np.zeros(n_el, np.int8)
     line = np.full((n_el, 3), np.nan)
     circle = np.full((n_el, 3), np.nan)
     delta = np.full((n_el, 3, 2), np.nan)
-    curve = np.full((m, 2), np.nan)
+    curve = np.full((index.shape[0], 2), np.nan)
     for j in range(n_el):
         a = offsets[j]
         b = offsets[j + 1]
-        k = b - a
-        p = np.empty((k, 2))
-        for q in range(k):
-            p[q, 0] = xy[index[a + q], 0]
-            p[q, 1] = xy[index[a + q], 1]
-        dist = np.empty(k)
-        cx, cy, th = fit_line(p)
-        line[j, 0] = cx
-        line[j, 1] = cy
-        line[j, 2] = th
-        line_distances(p, cx, cy, th, dist)
-        d1, d2 = _deltas(dist, sigma)
-        delta[j, 0, 0] = d1
-        delta[j, 0, 1] = d2
-        if d1 <= tau1 and d2 >= tau2 and _extent(p, th) >= min_len:
-            cls[j] = 1
+        p = _gather(xy, index[a:b])
+        dist = np.empty(b - a)  # scratch: every stage's point distances
+        if _line_stage(p, prm, dist, line[j], delta[j, FIT_LINE]):
+            cls[j] = LINE
             continue
-        xc, yc, r = fit_circle(p)
-        if np.isfinite(r) and r <= rmax:
-            circle[j, 0] = xc
-            circle[j, 1] = yc
-            circle[j, 2] = r
-            circle_distances(p, xc, yc, r, dist)
-            d1, d2 = _deltas(dist, sigma)
-            delta[j, 1, 0] = d1
-            delta[j, 1, 1] = d2
-            if d1 <= tau1 and d2 >= tau2:
-                cls[j] = 2
-                continue
-        # spline: order by bearing relative to the centroid's bearing
-        ux = cx
-        uy = cy
-        nrm = np.sqrt(ux * ux + uy * uy)
-        if nrm > 0.0:
-            ux /= nrm
-            uy /= nrm
-        else:
-            ux = 1.0
-            uy = 0.0
-        bear = np.empty(k)
-        for q in range(k):
-            # pseudo-angle of the bearing relative to the centroid's, cut opposite to it
-            bear[q] = _diamond(-(ux * p[q, 0] + uy * p[q, 1]), -(ux * p[q, 1] - uy * p[q, 0]))
-        o = np.argsort(bear)
-        ps = np.empty((k, 2))
-        for q in range(k):
-            ps[q, 0] = p[o[q], 0]
-            ps[q, 1] = p[o[q], 1]
-        perm = index[a:b].copy()
-        for q in range(k):
-            index[a + q] = perm[o[q]]
-        t = np.empty(k)
-        steps = np.empty(max(k - 1, 1))
-        t[0] = 0.0
-        for q in range(1, k):
-            dx = ps[q, 0] - ps[q - 1, 0]
-            dy = ps[q, 1] - ps[q - 1, 1]
-            st = np.sqrt(dx * dx + dy * dy)
-            if st < _MIN_STEP:
-                st = _MIN_STEP
-            steps[q - 1] = st
-            t[q] = t[q - 1] + st
-        lam = 0.0  # a single point (max_isolated = 0): nothing to smooth
-        if k >= 2:
-            h_eff = max(bw, min_nb * np.median(steps[: k - 1]))
-            lam = h_eff**4 * k / t[k - 1]
-        g, gam = smoothing_spline(t, ps, lam)
-        poly = spline_polyline(t, g, gam, samples)
-        polyline_distances(ps, poly, samples, window, dist)
-        d1, d2 = _deltas(dist, sigma)
-        delta[j, 2, 0] = d1
-        delta[j, 2, 1] = d2
-        for q in range(k):
-            curve[a + q, 0] = g[q, 0]
-            curve[a + q, 1] = g[q, 1]
-        if d1 <= s_tau1 and d2 >= s_tau2:
-            cls[j] = 3
-        elif d1 <= n_tau1 and d2 >= n_tau2:
-            cls[j] = 4
-        else:
-            cls[j] = 5
+        if _circle_stage(p, prm, dist, circle[j], delta[j, FIT_CIRCLE]):
+            cls[j] = CIRCLE
+            continue
+        # spline: the points, and the element's index with them, in bearing order
+        o = _bearing_order(p, line[j, 0], line[j, 1])
+        index[a:b] = index[a:b][o]
+        cls[j] = _spline_stage(_gather(p, o), prm, dist, delta[j, FIT_SPLINE], curve[a:b])
     return cls, offsets, index, line, circle, delta, curve
 
 

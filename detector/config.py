@@ -166,8 +166,10 @@ class DetectorConfig:
         name ``source``."""
         import yaml
 
+        from slamfd.core import yamlload
+
         try:
-            data = yaml.safe_load(text) or {}
+            data = yamlload.load(text) or {}
         except yaml.YAMLError as err:
             raise InputError(f"{source}: not valid YAML: {' '.join(str(err).split())}") from None
         if isinstance(data, dict) and "detector" in data:

@@ -250,14 +250,14 @@ def families_tables() -> str:
 SPEC_TOP = {
     "name": "the dataset's name (default: the file name)",
     "description": "free text, stored with the spec",
-    "seed": "the dataset seed, integer >= 0 (default 0; `--seed` overrides it)",
+    "seed": "the dataset seed, an integer from 0 to 2**63 - 1 (default 0; `--seed` overrides it)",
     "sequences": "the list of sequences to simulate (required, at least one)",
     "label_rule": "thresholds of the label rule (see docs/labels.md); keys not given keep the defaults",
 }
 SPEC_SEQ = {
     "scene": "a family or circuit name, or a scene `.yaml` file relative to the spec file (required)",
     "frames": "frames to simulate, integer >= 1 (required); a family's route is made this long",
-    "seed": "the sequence seed, integer >= 0; default: derived from the dataset seed and the position",
+    "seed": "the sequence seed, an integer from 0 to 2**63 - 1; default: derived from the dataset seed and the position",
     "params": "family parameters (not for a scene file); those not given are drawn from the seed",
     "split": "`train`, `test` or empty",
     "name": "the sequence's name in `/sequences` (default: the scene's name); unique when given",

@@ -64,9 +64,9 @@ def _import(args: argparse.Namespace) -> int:
         seq = ds.sequences[0]
         frames, returns = len(ds), ds.n_beams
         flagged = int((ds.frames["label"] == -1).sum())
-    import yaml
+    from slamfd.core import yamlload
 
-    block = yaml.safe_load(record) or {}
+    block = yamlload.load(record) or {}
     if labeler is None:
         labels = "no label signals (NaN), every label +1" + (
             "" if args.no_labels else ": realdata.labels is not available"

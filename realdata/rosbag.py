@@ -63,6 +63,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from slamfd.core import yamlload
 from slamfd.core.dataset import DEFAULT_COMPRESSION, SIGNALS, DatasetWriter, dumps_yaml, open_dataset
 from slamfd.core.errors import DatasetError, InputError, SlamfdError
 
@@ -244,7 +245,7 @@ def _lux_tables(settings: str, n_sensors: int) -> list[BeamTable] | None:
     from scenes.sensor import LuxConfig
 
     try:
-        d = yaml.safe_load(settings or "") or {}
+        d = yamlload.load(settings or "") or {}
         cfg = LuxConfig.from_dict({k: v for k, v in d.items() if k != "mounts"}).effective
     except (SlamfdError, TypeError, ValueError, AttributeError, yaml.YAMLError):
         return None
@@ -462,7 +463,7 @@ def export_bag(
                 f"0 to {len(ds.sequences) - 1})"
             )
         multi = any(int(e.max(initial=0)) > 0 for _, (e,) in _frame_returns(ds, keep, ("echo",)))
-        settings = yaml.safe_load(sensors.get("settings", "") or "") or {}
+        settings = yamlload.load(sensors.get("settings", "") or "") or {}
         min_range = float(settings.get("min_range", 0.0)) if isinstance(settings, dict) else 0.0
         max_range = float(settings.get("max_range", 0.0)) if isinstance(settings, dict) else 0.0
         record = {

@@ -70,7 +70,7 @@ from __future__ import annotations
 
 import difflib
 
-from slamfd.core.errors import SceneError, SpecError
+from slamfd.core.errors import SceneError, SpecError, short_repr
 
 from .sensor import LuxConfig, check_keys
 
@@ -118,7 +118,7 @@ PLATFORMS: dict[str, dict] = {
 
 
 def _err(source: str, path: str, value, problem: str) -> SpecError:
-    return SpecError(f"{source}: {path}: {problem}, but was {value!r}")
+    return SpecError(f"{source}: {path}: {problem}, but was {short_repr(value)}")
 
 
 def _named(table: dict, name, source: str, path: str, what: str) -> dict:

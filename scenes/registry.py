@@ -272,6 +272,12 @@ def make_scene(name, seed=0, **params) -> Scene:
             raise SceneError(f"{name}: a scene file takes no parameters, but got {', '.join(params)}")
         return load_scene(name)
     family = FAMILIES.get(name)
+    if family is None and isinstance(name, str) and ("/" in name or Path(name).exists()):
+        if Path(name).is_dir():
+            raise SceneError(f"{name}: is a directory, not a scene file")
+        if Path(name).exists():
+            raise SceneError(f"{name}: is not a scene file (a scene file ends in .yaml or .yml)")
+        raise SceneError(f"{name}: no such scene file or family")
     if family is None:
         raise _unknown(name)
     return family.build(np.random.default_rng(seed), **params)

@@ -40,6 +40,10 @@ from slamfd.core.errors import key_error
 
 #: keys of the sensor block that the rig reads (see :mod:`scenes.rig`), not the sensor model.
 RIG_KEYS = ("mounts",)
+#: The most beams a sensor's sweep may have (0.018 degree over 360 degrees); the default Lux has 441.
+MAX_BEAMS_PER_SENSOR = 20_000
+#: The most returns a frame may have: beams x sensors x ``max_echoes`` (the default rig: 6615).
+MAX_RETURNS_PER_FRAME = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -113,6 +117,12 @@ class LuxConfig:
         r = self.range_at_10 * np.sqrt(np.asarray(reflectivity, dtype=np.float64) / 0.1)
         return np.minimum(self.max_range, r)
 
+    def beam_count(self) -> float:
+        """Beams of one sweep, B (a float: ``inf`` for a resolution too fine to count)."""
+        if self.focused:
+            return float(len(self.beam_angles()))
+        return math.floor((self.fov_left - self.fov_right) / self.resolution + 0.5) + 1.0
+
     def beam_angles(self) -> np.ndarray:
         """Beam angles (B,) in radians in the sensor frame, in scan order (left edge to right edge)."""
         left, right = self.fov_left, self.fov_right
@@ -175,7 +185,32 @@ class LuxConfig:
         if cfg.sweep is not None and cfg.sweep > cfg.period:
             problem = f"must be <= the period 1/rate ({cfg.period})"
             raise key_error(source, f"{path}.sweep", cfg.sweep, problem)
+        if cfg.beam_count() > MAX_BEAMS_PER_SENSOR:
+            problem = (
+                f"gives {cfg.beam_count():.3g} beams a sweep over {cfg.fov_left - cfg.fov_right:g} degrees; "
+                f"at most {MAX_BEAMS_PER_SENSOR} beams a sensor (a resolution >= "
+                f"{(cfg.fov_left - cfg.fov_right) / (MAX_BEAMS_PER_SENSOR - 1):.3g} degrees)"
+            )
+            raise key_error(source, f"{path}.resolution", cfg.resolution, problem)
         return cfg
+
+
+def check_returns_per_frame(cfg: LuxConfig, sensors: int, source: str, path: str = "sensor") -> None:
+    """Refuse a rig of ``sensors`` sensors of ``cfg`` whose frame could hold more than
+    :data:`MAX_RETURNS_PER_FRAME` returns (beams x sensors x ``max_echoes``), before anything is allocated.
+
+    Raises
+    ------
+    SceneError
+        Naming the file, the sensor block, the count and the bound.
+    """
+    n = cfg.beam_count() * sensors * cfg.max_echoes
+    if n > MAX_RETURNS_PER_FRAME:
+        problem = (
+            f"{cfg.beam_count():.0f} beams x {sensors} sensors x {cfg.max_echoes} echoes give up to {n:.0f} "
+            f"returns a frame; at most {MAX_RETURNS_PER_FRAME} returns a frame"
+        )
+        raise key_error(source, path, f"{sensors} sensors", problem)
 
 
 def sensor_keys() -> tuple[str, ...]:

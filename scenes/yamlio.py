@@ -28,9 +28,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
-import re
 import warnings
-from collections.abc import Hashable
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +36,7 @@ import shapely
 import yaml
 from shapely.validation import explain_validity
 
+from slamfd.core import yamlload
 from slamfd.core.errors import SceneError, SlamfdWarning, key_error
 
 from .kinds import MOBILE_KINDS, STATIC_KINDS, VOLUME_KINDS
@@ -86,39 +85,6 @@ _TRAJECTORY = {
 # ------------------------------------------------------------------------------------------- reading
 
 
-class _Loader(yaml.SafeLoader):
-    """A safe loader that rejects duplicate keys and reads ``1e-3`` as a float (YAML 1.2 style)."""
-
-    def construct_mapping(self, node, deep=False):
-        seen = set()
-        for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=deep)
-            if not isinstance(key, Hashable):  # [a]: 1 (PyYAML's own check comes after ours)
-                raise yaml.constructor.ConstructorError(
-                    "while reading a mapping",
-                    node.start_mark,
-                    f"found a key that is a {type(key).__name__}",
-                    key_node.start_mark,
-                )
-            if key in seen:
-                raise yaml.constructor.ConstructorError(
-                    "while reading a mapping",
-                    node.start_mark,
-                    f"found duplicate key {key!r}",
-                    key_node.start_mark,
-                )
-            seen.add(key)
-        return super().construct_mapping(node, deep=deep)
-
-
-# YAML 1.1 wants a dot in a float ("1.0e-3"); people write "1e-3" and mean a number.
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
-)
-
-
 def load_scene(path) -> Scene:
     """Read and validate the scene YAML file at ``path``.
 
@@ -136,7 +102,7 @@ def load_scene(path) -> Scene:
     except (OSError, UnicodeDecodeError) as err:
         raise SceneError(f"{source}: cannot read the scene file: {err}") from None
     try:
-        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader is a SafeLoader
+        data = yamlload.load(text, strict=True)  # 1e-3 is a float; duplicate keys and alias bombs refused
     except yaml.MarkedYAMLError as err:
         mark = err.problem_mark or err.context_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
@@ -147,17 +113,6 @@ def load_scene(path) -> Scene:
     return scene_from_dict(data, source)
 
 
-class _Short:
-    """A value whose repr is cut to one short line, for error messages."""
-
-    def __init__(self, value, limit: int = 80):
-        self.value, self.limit = value, limit
-
-    def __repr__(self) -> str:
-        text = " ".join(repr(self.value).split())
-        return text if len(text) <= self.limit else text[: self.limit - 3] + "..."
-
-
 class _Reader:
     """Validating accessors that know the source file, so every error names it."""
 
@@ -165,7 +120,7 @@ class _Reader:
         self.source = source
 
     def error(self, path: str, value, problem: str) -> SceneError:
-        return key_error(self.source, path or "(top level)", _Short(value), problem)
+        return key_error(self.source, path or "(top level)", value, problem)
 
     def mapping(self, value, path: str, valid, required=()) -> dict:
         if not isinstance(value, dict):

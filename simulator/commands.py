@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from slamfd.core.cliargs import seed as seed_type
+
 
 def load(name_or_path: str, seed: int = 0):
     """A scene from a family or circuit name, or a YAML scene file (``scenes.make_scene`` takes both)."""
@@ -49,13 +51,6 @@ def _positive_float(text: str) -> float:
     return value
 
 
-def _non_negative(text: str) -> int:
-    value = int(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, but was {value}")
-    return value
-
-
 def register(subparsers) -> None:
     """Add ``render`` to the ``slamfd`` subcommands."""
     p = subparsers.add_parser(
@@ -72,9 +67,7 @@ def register(subparsers) -> None:
         help="a family or circuit name (see `slamfd scenes`), a YAML scene file, or a dataset (.h5 file or "
         "shard directory)",
     )
-    p.add_argument(
-        "--seed", type=_non_negative, default=0, help="scene and simulation seed (not for a dataset)"
-    )
+    p.add_argument("--seed", type=seed_type, default=0, help="scene and simulation seed (not for a dataset)")
     p.add_argument(
         "--frame",
         type=int,

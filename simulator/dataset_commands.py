@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from slamfd.core.cliargs import non_negative_int as _non_negative_int
+from slamfd.core.cliargs import seed as seed_type
 from slamfd.core.cliargs import positive_int as _positive_int
 
 
@@ -38,7 +38,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, metavar="PATH", help="output file (.h5) or shard directory")
     p.add_argument(
         "--seed",
-        type=_non_negative_int,
+        type=seed_type,
         default=None,
         help="dataset seed (overrides the spec's seed, which defaults to 0)",
     )

@@ -34,8 +34,8 @@ from numba import njit
 
 from scenes.model import LineTrajectory, Scene, WaypointTrajectory, wrap_angle
 from scenes.rig import Rig
-from scenes.sensor import LuxConfig
-from slamfd.core.errors import SceneError
+from scenes.sensor import LuxConfig, check_returns_per_frame
+from slamfd.core.errors import InputError, SceneError
 
 from .raycast import CastParams, CastTables, _gauss2, beam_rays, cast_frame, frame_stream, scene_index
 
@@ -241,6 +241,7 @@ class Simulator:
         self.scene = scene
         self.config = config if config is not None else LuxConfig.from_dict(scene.sensor, source)
         self.rig = rig if rig is not None else Rig.from_dict(scene.sensor, source)
+        check_returns_per_frame(self.config, self.rig.n, source)
         cfg = self.config.effective
         self.sweep = float(cfg.sweep_duration)
         self.angles = cfg.beam_angles()

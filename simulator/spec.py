@@ -26,7 +26,9 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from slamfd.core.errors import SpecError, did_you_mean
+from slamfd.core import yamlload
+from slamfd.core.cliargs import seed_problem
+from slamfd.core.errors import SlamfdError, SpecError, did_you_mean, short_repr
 
 PRESET_DIR = Path(__file__).resolve().parent / "presets"
 #: The contract family and circuit names, used when the scene registry cannot be imported.
@@ -69,7 +71,7 @@ def circuit_names() -> tuple[str, ...]:
 
 
 def _err(source: str, path: str, value, problem: str) -> SpecError:
-    return SpecError(f"{source}: {path}: {problem}, but was {value!r}")
+    return SpecError(f"{source}: {path}: {problem}, but was {short_repr(value)}")
 
 
 @dataclass(frozen=True)
@@ -183,6 +185,40 @@ class DatasetSpec:
         return replace(self, sequences=tuple(seqs))
 
 
+#: The most frames a dataset may have (10**7: about 9 days at 12.5 Hz). More is refused before anything is
+#: planned or allocated, with an estimate of the bytes it would take.
+MAX_FRAMES = 10**7
+
+
+def check_size(spec: DatasetSpec) -> DatasetSpec:
+    """Return ``spec``, or refuse one of more than :data:`MAX_FRAMES` frames with a :class:`SpecError`
+    naming the frames and an estimate of the bytes (every beam of every sensor one return)."""
+    total = spec.total_frames
+    if total <= MAX_FRAMES:
+        return spec
+    from scenes.rig import Rig
+    from scenes.sensor import LuxConfig
+    from slamfd.core.dataset import BEAM_COLUMNS, FRAME_COLUMNS
+
+    def row_bytes(columns) -> int:
+        return sum(dtype.itemsize * int(np.prod(shape)) for dtype, shape in columns.values())
+
+    frame_bytes, return_bytes = row_bytes(FRAME_COLUMNS), row_bytes(BEAM_COLUMNS)
+    estimate = 0.0
+    for seq in spec.sequences:
+        try:
+            block = seq.sensor_block(None, spec.source)
+            rig = Rig.from_dict(block, spec.source)
+            returns = LuxConfig.from_dict(block, spec.source).beam_count() * rig.n
+        except SlamfdError:
+            returns = LuxConfig().beam_count() * 5
+        estimate += seq.frames * (frame_bytes + returns * return_bytes)
+    raise SpecError(
+        f"{spec.source}: {total} frames would take about {estimate:.2g} bytes ({frame_bytes} B a frame and "
+        f"{return_bytes} B a return); slamfd generates at most {MAX_FRAMES} frames a dataset"
+    )
+
+
 def check_scale(scale) -> float:
     """The frame-count factor ``scale`` as a float; a :class:`SpecError` when it is not a number > 0 (the
     error names the scale, not the spec: the scale comes from the caller, ``--scale`` on the command line)."""
@@ -214,11 +250,13 @@ def load_spec(spec_or_preset, seed: int | None = None, scale: float = 1.0) -> Da
     check_scale(scale)
     if isinstance(spec_or_preset, DatasetSpec):
         spec = spec_or_preset if seed is None else _reseed(spec_or_preset, seed)
-        return spec.scaled(scale)
+        return check_size(spec.scaled(scale))
     if isinstance(spec_or_preset, dict):
-        return parse_spec(spec_or_preset, "<spec>", Path.cwd(), seed).scaled(scale)
+        return check_size(parse_spec(spec_or_preset, "<spec>", Path.cwd(), seed).scaled(scale))
     text = str(spec_or_preset)
     path = Path(text)
+    if path.is_dir():
+        raise SpecError(f"{text}: is a directory, not a spec file")
     if not path.is_file():
         if text in presets():
             path = PRESET_DIR / f"{text}.yaml"
@@ -231,11 +269,11 @@ def load_spec(spec_or_preset, seed: int | None = None, scale: float = 1.0) -> Da
             )
     source = f"preset:{path.stem}" if path.parent == PRESET_DIR else str(path)
     try:
-        doc = yaml.safe_load(path.read_text())
+        doc = yamlload.load(path.read_text())
     except yaml.YAMLError as err:
         line = str(err).replace("\n", " ")
         raise SpecError(f"{source}: not valid YAML: {line}") from None
-    return parse_spec(doc, source, path.resolve().parent, seed).scaled(scale)
+    return check_size(parse_spec(doc, source, path.resolve().parent, seed).scaled(scale))
 
 
 def _reseed(spec: DatasetSpec, seed: int) -> DatasetSpec:
@@ -259,8 +297,8 @@ def parse_spec(doc, source: str, base_dir: Path, seed: int | None = None) -> Dat
         raise _err(source, "name", name, "must be a non-empty string")
     if seed is None:
         seed = doc.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise _err(source, "seed", seed, "must be an integer >= 0")
+    if seed_problem(seed):
+        raise _err(source, "seed", seed, seed_problem(seed))
     seqs = doc.get("sequences")
     if not isinstance(seqs, list) or not seqs:
         raise _err(source, "sequences", seqs, "must be a non-empty list")
@@ -314,8 +352,17 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
         if candidate.suffix in (".yaml", ".yml") and candidate.is_file():
             scene = str(candidate.resolve())
             scene_obj, base = _check_scene_file(scene)
+        elif candidate.is_dir():
+            raise _err(source, f"{path}.scene", scene, f"is a directory ({candidate}), not a scene file")
         elif candidate.suffix in (".yaml", ".yml"):
             raise _err(source, f"{path}.scene", entry["scene"], f"no such scene file ({candidate})")
+        elif candidate.is_file():
+            raise _err(
+                source,
+                f"{path}.scene",
+                scene,
+                f"is not a scene file ({candidate}: a scene file ends in .yaml)",
+            )
         else:
             raise _err(
                 source,
@@ -339,8 +386,8 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames <= 0:
         raise _err(source, f"{path}.frames", frames, "must be a positive integer")
     seed = entry.get("seed", derived_seed)
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise _err(source, f"{path}.seed", seed, "must be an integer >= 0")
+    if seed_problem(seed):
+        raise _err(source, f"{path}.seed", seed, seed_problem(seed))
     params = entry.get("params", {}) or {}
     if not isinstance(params, dict):
         raise _err(source, f"{path}.params", params, "must be a mapping of family parameters")
@@ -490,7 +537,7 @@ def read_rule_file(path) -> dict:
     if not path.is_file():
         raise SpecError(f"{path}: no such label rule file")
     try:
-        doc = yaml.safe_load(path.read_text())
+        doc = yamlload.load(path.read_text())
     except yaml.YAMLError as err:
         raise SpecError(f"{path}: not valid YAML: {str(err).splitlines()[0]}") from None
     if isinstance(doc, dict) and list(doc) == ["label_rule"]:

@@ -47,6 +47,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from slamfd.core.cliargs import seed as seed_type
+from slamfd.core.cliargs import seed_problem
+
 from .scenarios import CASES, DEGENERATE, FRAMES, ScenarioCase, make_case, scene_case
 
 DEFAULT_SHARE = 0.8
@@ -251,7 +254,9 @@ class KitSettings:
 def pytest_addoption(parser) -> None:
     group = parser.getgroup("slamfd", "slamfd scenario kit")
     group.addoption("--slamfd-frames", type=int, default=None, help="frames per scenario case (default 25)")
-    group.addoption("--slamfd-seed", type=int, default=None, help="simulation seed of the cases (default 0)")
+    group.addoption(
+        "--slamfd-seed", type=seed_type, default=None, help="simulation seed of the cases (default 0)"
+    )
     group.addoption(
         "--slamfd-share",
         type=float,
@@ -297,9 +302,9 @@ def settings_of(config) -> KitSettings:
         pick("slamfd_seed", "slamfd_seed", int),
         pick("slamfd_share", "slamfd_share", float),
     )
-    if s.frames < 1 or s.seed < 0 or not 0 < s.share <= 1:
+    if s.frames < 1 or seed_problem(s.seed) or not 0 < s.share <= 1:
         raise pytest.UsageError(
-            f"slamfd kit: frames must be >= 1, seed >= 0 and share in (0, 1], but were "
+            f"slamfd kit: frames must be >= 1, seed from 0 to 2**63 - 1 and share in (0, 1], but were "
             f"{s.frames}, {s.seed} and {s.share}"
         )
     return s

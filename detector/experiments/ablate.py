@@ -185,12 +185,14 @@ def load_sets_file(path, columns: tuple[str, ...] = DESCRIPTOR_NAMES) -> dict[st
     """
     import yaml
 
+    from slamfd.core import yamlload
+
     try:
         text = Path(path).read_text()
     except OSError as err:
         raise InputError(f"{path}: cannot read the sets file: {err.strerror or err}") from None
     try:
-        data = yaml.safe_load(text)
+        data = yamlload.load(text)
     except yaml.YAMLError as err:
         first = str(err).splitlines()[0] if str(err) else type(err).__name__
         raise InputError(f"{path}: not valid YAML: {first}") from None

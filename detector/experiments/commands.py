@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from slamfd.core.cliargs import seed as seed_type
 from slamfd.core.errors import InputError
 
 from ..learn.commands import _methods
@@ -61,7 +62,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="report folder (tables and figures)")
     p.add_argument("--data", default=None, metavar="DIR", help="dataset folder (default OUT/data)")
     p.add_argument("--scale", type=float, default=1.0, metavar="F", help="shrink every preset by F")
-    p.add_argument("--seed", type=int, default=None, help="dataset seed (default: each preset's own)")
+    p.add_argument("--seed", type=seed_type, default=None, help="dataset seed (default: each preset's own)")
     p.add_argument("--workers", type=int, default=2, metavar="W", help="generation worker processes")
     p.add_argument("--train", default="fd", choices=("fd", "mixed"), help="experiment 2's training set")
     p.add_argument("--methods", default=None, metavar="M1,M2", help=f"methods (default {','.join(METHODS)})")

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from slamfd.core import yamlload
 from slamfd.core.errors import InputError
 
 from ..config import DetectorConfig
@@ -349,7 +350,7 @@ def _scenes_of(ds):
     from simulator.factory import family_params
     from simulator.spec import parse_spec
 
-    specs = parse_spec(yaml.safe_load(str(ds.attrs["spec"])), str(ds.path), Path.cwd()).sequences
+    specs = parse_spec(yamlload.load(str(ds.attrs["spec"])), str(ds.path), Path.cwd()).sequences
     sequences = ds.sequences
 
     def scene(i: int):
@@ -357,9 +358,7 @@ def _scenes_of(ds):
         if stored.get("scene_yaml"):
             from scenes.yamlio import scene_from_dict
 
-            return scene_from_dict(
-                yaml.safe_load(stored["scene_yaml"]), stored.get("name") or stored["scene"]
-            )
+            return scene_from_dict(yamlload.load(stored["scene_yaml"]), stored.get("name") or stored["scene"])
         seq = specs[i]
         return make_scene(seq.scene, seed=seq.seed, **family_params(seq))
 

@@ -5,9 +5,11 @@ from __future__ import annotations
 import argparse
 import sys
 
+from slamfd.core.cliargs import seed as seed_type
+
 
 def _quickstart(args) -> int:
-    from ..learn.methods import TITLES
+    from ..learn.names import TITLES
     from .quickstart import quickstart
 
     def log(message: str) -> None:
@@ -53,6 +55,6 @@ def register(subparsers) -> None:
     p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="report folder")
     p.add_argument("--scale", type=float, default=1.0, metavar="F", help="shrink the dataset by F (> 0)")
     p.add_argument("--workers", type=int, default=2, metavar="W", help="generation worker processes")
-    p.add_argument("--seed", type=int, default=None, help=f"dataset seed (default {SEED})")
+    p.add_argument("--seed", type=seed_type, default=None, help=f"dataset seed (default {SEED})")
     p.add_argument("--quiet", action="store_true", help="no progress; print only the report's path")
     p.set_defaults(func=_quickstart)

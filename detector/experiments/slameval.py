@@ -266,11 +266,13 @@ def make_backends(names, config=None) -> list[Backend]:
     if config is not None and not isinstance(config, dict):
         import yaml
 
+        from slamfd.core import yamlload
+
         where = str(config)
         if not Path(config).is_file():
             raise InputError(f"{config}: no such backend config file")
         try:
-            config = yaml.safe_load(Path(config).read_text()) or {}
+            config = yamlload.load(Path(config).read_text()) or {}
         except yaml.YAMLError as err:
             raise InputError(f"{where}: not YAML ({str(err).splitlines()[0]})") from None
         if not isinstance(config, dict):

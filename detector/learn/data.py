@@ -245,6 +245,8 @@ def dataset_physics(ds, progress: bool = False) -> np.ndarray:
     noise of the stored sensor settings (default 0.03 m)."""
     import yaml
 
+    from slamfd.core import yamlload
+
     from ..physics import PhysicsDescriptors
 
     origin, sigma_r = (0.0, 0.0), 0.03
@@ -255,7 +257,7 @@ def dataset_physics(ds, progress: bool = False) -> np.ndarray:
     except (TypeError, ValueError):  # no rig stored, or one of several sensors: the vehicle origin
         pass
     try:
-        settings = yaml.safe_load(str(ds.sensors.get("settings", "")) or "{}")
+        settings = yamlload.load(str(ds.sensors.get("settings", "")) or "{}")
         if isinstance(settings, dict) and isinstance(settings.get("range_noise"), (int, float)):
             sigma_r = float(settings["range_noise"])
     except yaml.YAMLError:
@@ -319,9 +321,9 @@ def load_learning_set(
         names = np.array([s["name"] or s["scene"] for s in ds.sequences], dtype=object)
         spec = str(ds.attrs.get("spec", ""))
         try:
-            import yaml
+            from slamfd.core import yamlload
 
-            title = (yaml.safe_load(spec) or {}).get("name") or Path(str(path)).stem
+            title = (yamlload.load(spec) or {}).get("name") or Path(str(path)).stem
         except Exception:  # a spec that is not YAML still names nothing
             title = Path(str(path)).stem
     bad = ~np.isin(y, (-1, 1))

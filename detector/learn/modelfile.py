@@ -29,8 +29,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 
+from slamfd.core import yamlload
 from slamfd.core.dataset import dumps_yaml
 from slamfd.core.errors import SlamfdError
 
@@ -189,8 +189,8 @@ def load_model(path, config: DetectorConfig | str | None = None, columns=None) -
         columns=tuple(meta["columns"]),
         config_yaml=str(meta["config"]),
         spec_hash=str(meta.get("spec_hash", "")),
-        params=yaml.safe_load(meta.get("params") or "{}") or {},
-        trained_on=yaml.safe_load(meta.get("trained_on") or "{}") or {},
+        params=yamlload.load(meta.get("params") or "{}") or {},
+        trained_on=yamlload.load(meta.get("trained_on") or "{}") or {},
         version=str(meta.get("slamfd_version", "")),
     )
     if config is not None:

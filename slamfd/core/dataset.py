@@ -50,7 +50,9 @@ import h5py
 import numpy as np
 import yaml
 
-from slamfd.core.errors import DatasetError
+from slamfd.core.errors import DatasetError, InputError
+
+from . import yamlload
 
 SCHEMA = "slamfd-dataset/1"
 MANIFEST = "manifest.json"
@@ -882,7 +884,7 @@ class Dataset:
     @property
     def label_rule(self) -> dict:
         """The stored label rule, parsed from its YAML."""
-        return yaml.safe_load(self.attrs.get("label_rule", "") or "{}") or {}
+        return yamlload.load(self.attrs.get("label_rule", "") or "{}") or {}
 
     def split_of_frames(self) -> np.ndarray:
         """(F,) str array, the split (``train``, ``test`` or empty) of every frame's sequence."""

@@ -40,7 +40,36 @@ def key_error(source: str, path: str, value: object, problem: str) -> SceneError
     >>> str(key_error("a.yaml", "static[2].radius", -1.0, "must be > 0"))
     'a.yaml: static[2].radius: must be > 0, but was -1.0'
     """
-    return SceneError(f"{source}: {path}: {problem}, but was {value!r}")
+    return SceneError(f"{source}: {path}: {problem}, but was {short_repr(value)}")
+
+
+#: The longest value an error message quotes, in characters.
+QUOTE_LIMIT = 80
+
+
+def short_repr(value: object, limit: int = QUOTE_LIMIT) -> str:
+    """``repr(value)`` on one line of at most ``limit`` characters, in time bounded by the limit.
+
+    Every error message that quotes a value the user gave uses it: a huge or deeply nested value (a YAML
+    alias bomb, a 9x9 list) is shown by its start and ``...``, never expanded whole.
+
+    Examples
+    --------
+    >>> short_repr(-1.0)
+    '-1.0'
+    >>> short_repr([[1, 2, 3, 4, 5, 6, 7, 8, 9]] * 9, limit=40)
+    '[[1, 2, 3, 4, 5, 6, ...], [1, 2, 3, 4...'
+    """
+    import reprlib
+
+    r = reprlib.Repr()
+    r.maxlevel, r.maxlist, r.maxtuple, r.maxdict, r.maxset = 3, 6, 6, 4, 6
+    r.maxstring, r.maxother, r.maxlong = limit, limit, limit
+    try:
+        text = " ".join(r.repr(value).split())
+    except Exception:  # a repr that fails (an odd object): still a line
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def did_you_mean(name: object, valid) -> str:

@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from slamfd.core import yamlload
+
 from .errors import SpecError, did_you_mean
 
 __all__ = ["LabelRule", "default_rule"]
@@ -100,7 +102,7 @@ class LabelRule:
     def from_yaml(cls, text: str, source: str = "label_rule") -> LabelRule:
         """Parse a rule from YAML text; raise :class:`SpecError` naming ``source`` on bad YAML or values."""
         try:
-            d = yaml.safe_load(text)
+            d = yamlload.load(text)
         except yaml.YAMLError as err:
             raise SpecError(f"{source}: not valid YAML: {err}".replace("\n", " ")) from None
         return cls.from_dict(d, source)

@@ -281,7 +281,7 @@ def test_long_values_are_cut_to_one_short_line(tmp_path):
     pts = [[float(i), 0.0] for i in range(200)] + [[100.0, 5.0], [150.0, -5.0]]
     message = _error(tmp_path, yaml.safe_dump({"static": [{"type": "polygon", "points": pts}]}))
     assert message.startswith("my.yaml: static[0].points: must be a simple polygon")
-    assert message.endswith("...") and len(message) < 200
+    assert message.endswith(", ...]") and len(message) < 200
 
 
 def test_scene_from_dict_names_its_source():

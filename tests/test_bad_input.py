@@ -1,0 +1,219 @@
+"""Bad inputs a new user tried (issue 19): each gets one clear line, or a correct result; none a traceback, a
+hang, unbounded memory or a silent absurd result."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+import yaml
+
+from simulator.spec import MAX_FRAMES, load_spec
+from slamfd import cli
+from slamfd.core import yamlload
+from slamfd.core.cliargs import SEED_LIMIT
+from slamfd.core.errors import SceneError, SpecError, key_error
+
+SPEC = {"name": "tiny", "sequences": [{"scene": "tunnel", "frames": 2, "seed": 1}]}
+
+
+def _error(capsys, argv) -> str:
+    code = cli.main(argv)
+    err = capsys.readouterr().err
+    assert code == cli.EXIT_ERROR, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    return lines[0]
+
+
+def _usage_error(capsys, argv) -> str:
+    with pytest.raises(SystemExit) as exc:
+        cli.main(argv)
+    assert exc.value.code == 2
+    return capsys.readouterr().err.strip().splitlines()[-1]
+
+
+# ------------------------------------------------------------------------------------------------ seeds
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["generate", "fd", "--out", "x.h5"],
+        ["render", "tunnel", "--out", "x.png"],
+        ["experiment", "1"],
+        ["quickstart"],
+    ],
+)
+@pytest.mark.parametrize("seed", [str(2**70), str(SEED_LIMIT), "-1"])
+def test_every_command_refuses_a_seed_outside_the_range_alike(argv, seed, capsys):
+    line = _usage_error(capsys, [*argv, "--seed", seed])
+    assert line.endswith(f"argument --seed: must be an integer from 0 to 2**63 - 1, but was {seed}"), line
+
+
+def test_a_spec_seed_has_the_same_range(tmp_path):
+    for where in ("top", "sequence"):
+        for bad in (SEED_LIMIT, 2**70, -1, 1.5, True):
+            doc = yaml.safe_load(yaml.safe_dump(SPEC))
+            (doc if where == "top" else doc["sequences"][0])["seed"] = bad
+            with pytest.raises(SpecError, match=r"seed: must be an integer from 0 to 2\*\*63 - 1, but was"):
+                load_spec(doc)
+    doc = dict(SPEC, seed=SEED_LIMIT - 1)
+    assert load_spec(doc).seed == SEED_LIMIT - 1
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(dict(SPEC, seed=2**70)))
+    with pytest.raises(SpecError, match="must be an integer from 0 to 2"):
+        load_spec(str(path))
+
+
+def test_the_largest_seed_makes_a_dataset(tmp_path):
+    from simulator.factory import generate
+    from slamfd.core.dataset import open_dataset
+
+    generate(SPEC, tmp_path / "a.h5", seed=SEED_LIMIT - 1, progress=False)
+    with open_dataset(tmp_path / "a.h5") as ds:
+        assert int(ds.attrs["seed"]) == SEED_LIMIT - 1
+
+
+# ------------------------------------------------------------------------------------------ huge counts
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e9])
+def test_a_huge_frame_count_is_refused_before_any_allocation(scale):
+    frames = 10**12 if scale == 1.0 else 10
+    doc = {"sequences": [{"scene": "tunnel", "frames": frames}]}
+    start = time.process_time()
+    with pytest.raises(SpecError) as err:
+        load_spec(doc, scale=scale)
+    total = int(round(frames * scale))
+    # 138 B a frame row, 441 beams x 5 sensors x 44 B a return
+    estimate = total * (138 + 441 * 5 * 44)
+    assert str(err.value) == (
+        f"<spec>: {total} frames would take about {estimate:.2g} bytes (138 B a frame and 44 B a return); "
+        f"slamfd generates at most {MAX_FRAMES} frames a dataset"
+    )
+    assert time.process_time() - start < 5  # no 4e9-shard plan was made on the way
+    assert load_spec({"sequences": [{"scene": "tunnel", "frames": MAX_FRAMES}]}).total_frames == MAX_FRAMES
+
+
+# ------------------------------------------------------------------------------------------------- YAML
+
+
+def _bomb(levels: int = 9) -> str:
+    lines = ["a0: &a0 [1, 2, 3, 4, 5, 6, 7, 8, 9]"]
+    for i in range(1, levels):
+        lines.append(f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]")
+    return "\n".join(lines) + "\n"
+
+
+def test_an_alias_bomb_is_refused_at_once(tmp_path):
+    with pytest.raises(yamlload.YAMLLimitError, match="more than 2000000 values with its aliases expanded"):
+        yamlload.load(_bomb())
+    with pytest.raises(yamlload.YAMLLimitError, match="an alias that contains itself"):
+        yamlload.load("a: &x [1, *x]\n")
+    spec = tmp_path / "bomb.yaml"
+    spec.write_text(_bomb() + "sequences:\n  - {scene: roadside, frames: 2, params: {left: *a8}}\n")
+    with pytest.raises(SpecError, match="not valid YAML: the YAML document holds more than"):
+        load_spec(str(spec))
+    scene = tmp_path / "bomb-scene.yaml"
+    scene.write_text(_bomb() + "name: x\nstatic: *a8\n")
+    from scenes.yamlio import load_scene
+
+    with pytest.raises(SceneError, match="malformed YAML: the YAML document holds more than"):
+        load_scene(scene)
+    # below the limit: the same anchors, read once each
+    assert yamlload.load(_bomb(3))["a2"][8][8] == [1, 2, 3, 4, 5, 6, 7, 8, 9]
+
+
+def test_an_error_quotes_at_most_80_characters_of_a_value(tmp_path):
+    nine = [list(range(9))] * 9
+    line = str(key_error("a.yaml", "params.left", nine, "must be a number"))
+    assert line.startswith("a.yaml: params.left: must be a number, but was [[0, 1, 2, 3, 4, 5, ...], ")
+    assert len(line) <= len("a.yaml: params.left: must be a number, but was ") + 80
+    spec = tmp_path / "s.yaml"
+    anchors = [f"&a{i} [" + ", ".join([f"*a{i - 1}"] * 9) + "]" for i in range(1, 6)]
+    left = "\n".join(f"        - {a}" for a in ["&a0 [1, 2, 3, 4, 5, 6, 7, 8, 9]", *anchors])
+    spec.write_text(f"sequences:\n  - scene: roadside\n    frames: 2\n    params:\n      left:\n{left}\n")
+    start = time.process_time()
+    with pytest.raises(SpecError) as err:
+        load_spec(str(spec))
+    assert time.process_time() - start < 5
+    assert "sequences[0].params.left: " in str(err.value)
+    assert len(str(err.value).rsplit(", but was ", 1)[1]) <= 80, str(err.value)
+
+
+@pytest.mark.parametrize("text, value", [("1e-1", 0.1), ("1e308", 1e308), ("1.0e308", 1e308), ("2E-2", 0.02)])
+def test_exponent_floats_without_a_dot_are_numbers_everywhere(text, value, tmp_path):
+    from detector.config import DetectorConfig
+    from simulator.spec import read_rule_file
+    from slamfd.core.labelrule import LabelRule
+
+    assert yamlload.load(f"x: {text}") == {"x": value}
+    rule = tmp_path / "r.yaml"
+    rule.write_text(f"match_translation: {text}\n")
+    assert read_rule_file(rule) == {"match_translation": value}
+    assert LabelRule.from_yaml(f"ambiguity: {text}\n").ambiguity == value
+    spec = tmp_path / "s.yaml"
+    spec.write_text(f"sequences:\n  - {{scene: tunnel, frames: 2}}\nlabel_rule: {{crb_sigma_xy: {text}}}\n")
+    assert load_spec(str(spec)).label_rule == {"crb_sigma_xy": value}
+    if value < 10:
+        assert DetectorConfig.from_yaml(f"detector: {{sigma: {text}}}").sigma == value
+    assert yamlload.load("x: '1e-1'") == {"x": "1e-1"}  # a quoted one stays a string
+
+
+# ------------------------------------------------------------------------------------------------ beams
+
+
+def test_the_beams_of_a_sensor_and_of_a_frame_are_bounded(tmp_path, capsys):
+    from scenes.sensor import MAX_BEAMS_PER_SENSOR, MAX_RETURNS_PER_FRAME, LuxConfig
+
+    scene = tmp_path / "fine.yaml"
+    base = (
+        "name: x\nstatic:\n  - {type: polyline, points: [[-100, 4], [300, 4]]}\n"
+        "trajectory: {type: line, start: [0, 0, 0], speed: 10.0, frames: 5}\n"
+    )
+    scene.write_text(base + "sensor: {resolution: 0.000001}\n")
+    line = _error(capsys, ["render", str(scene), "--out", str(tmp_path / "x.png")])
+    assert line == (
+        f"slamfd render: error: {scene}: sensor.resolution: gives 1.1e+08 beams a sweep over 110 degrees; "
+        f"at most {MAX_BEAMS_PER_SENSOR} beams a sensor (a resolution >= 0.0055 degrees), but was 1e-06"
+    )
+    assert not (tmp_path / "x.png").exists()
+    # the finest allowed: 20000 beams over 110 degrees
+    cfg = LuxConfig.from_dict({"resolution": 110 / (MAX_BEAMS_PER_SENSOR - 1)})
+    assert cfg.beam_count() == len(cfg.beam_angles()) == MAX_BEAMS_PER_SENSOR
+    mounts = ", ".join(f"[0, 0, {i}]" for i in range(60))
+    scene.write_text(
+        base + f"sensor: {{resolution: 0.02, fov_left: 180, fov_right: -180, mounts: [{mounts}]}}\n"
+    )
+    line = _error(capsys, ["render", str(scene), "--out", str(tmp_path / "x.png")])
+    assert line == (
+        f"slamfd render: error: {scene}: sensor: 18001 beams x 60 sensors x 3 echoes give up to 3240180 "
+        f"returns a frame; at most {MAX_RETURNS_PER_FRAME} returns a frame, but was '60 sensors'"
+    )
+    from scenes import make_scene
+    from simulator.simulate import Simulator
+
+    with pytest.raises(SceneError, match="at most 1000000 returns a frame"):
+        Simulator(make_scene("tunnel", seed=1), config=LuxConfig(resolution=1e-9))
+
+
+# ------------------------------------------------------------------------------------- misleading lines
+
+
+def test_a_directory_or_another_file_is_not_a_scene_or_spec_file(tmp_path, capsys):
+    outdir = tmp_path / "x.png"
+    for name, want in (
+        ("/etc", "/etc: is a directory, not a scene file"),
+        ("/etc/passwd", "/etc/passwd: is not a scene file (a scene file ends in .yaml or .yml)"),
+    ):
+        assert _error(capsys, ["render", name, "--out", str(outdir)]) == f"slamfd render: error: {want}"
+    spec = tmp_path / "s.yaml"
+    spec.write_text("sequences:\n  - {scene: /etc, frames: 2}\n")
+    with pytest.raises(SpecError, match=r"sequences\[0\].scene: is a directory \(/etc\), not a scene file"):
+        load_spec(str(spec))
+    spec.write_text("sequences:\n  - {scene: /etc/passwd, frames: 2}\n")
+    with pytest.raises(SpecError, match=r"scene: is not a scene file \(/etc/passwd: a scene file ends in"):
+        load_spec(str(spec))
+    line = _error(capsys, ["generate", str(tmp_path), "--out", str(tmp_path / "a.h5")])
+    assert line == f"slamfd generate: error: {tmp_path}: is a directory, not a spec file"
