@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from slamfd.core.cliargs import seed as seed_type
 from slamfd.core.cliargs import positive_int as _positive_int
+from slamfd.core.cliargs import seed as seed_type
 
 
 def _scale(text: str) -> float:
