@@ -62,6 +62,7 @@ import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -89,8 +90,17 @@ LASERS = ("front", "rear", "laser3", "laser4")
 _MOUNT_PARAMS = {"front": "robot_frontlaser", "rear": "robot_rearlaser"}
 _MOUNT_KEYS = ("offset", "side_offset", "angular_offset")
 _BYTES_TYPES = {t.encode(): t for t in RECORD_TYPES}
+#: The odometry readings of a CARMEN log (:meth:`CarmenLog.odometry`): ``auto`` takes the first of them,
+#: in this order, whose median step agrees with the corrected poses' (:data:`STEP_AGREEMENT`).
+ODOMETRY_READINGS = ("chained", "interpolate", "preceding-chained", "preceding", "record")
 #: Where :meth:`CarmenLog.odometry` takes the odometry from.
-ODOMETRY_MODES = ("auto", "interpolate", "record")
+ODOMETRY_MODES = ("auto", *ODOMETRY_READINGS)
+#: An odometry reading agrees with the corrected poses when its median step (translation between two
+#: consecutive scans) is within these factors of theirs.
+STEP_AGREEMENT = (0.7, 1.4)
+#: Metres: where the corrected poses' median step is below this (a robot that mostly stands), a reading
+#: agrees when its own median step is below it too.
+STILL_STEP = 0.01
 
 
 def _zeros3() -> np.ndarray:
@@ -171,6 +181,8 @@ class CarmenLog:
     odom_restarts : True when the ``ODOM`` records restart from every scan's pose: the ``ODOM`` line right
         after at least 90 % of the scans holds that scan's pose, as in the corrected Radish logs (Intel,
         ACES), whose ``ODOM`` stream is the odometry since the previous corrected pose, not one trajectory.
+    odom_preceding : the pose (3,) of the last ``ODOM`` line before each laser record taken, by the
+        record's line number (absent where no ``ODOM`` line comes before it).
     """
 
     path: Path
@@ -186,6 +198,7 @@ class CarmenLog:
     max_range: float | None
     old_max_range: float | None
     odom_restarts: bool = False
+    odom_preceding: dict = field(default_factory=dict)
 
     def __len__(self) -> int:
         return len(self.scans)
@@ -217,44 +230,188 @@ class CarmenLog:
         out[ok] = np.column_stack([xy, yaw])
         return out
 
+    def readings(self) -> dict[str, tuple[np.ndarray, str]]:
+        """Every odometry reading this log has, in :data:`ODOMETRY_READINGS` order: name -> (odometry
+        (F, 3), a sentence saying where it comes from).
+
+        - ``chained`` (when the ``ODOM`` stream restarts at every scan's pose, :attr:`odom_restarts`): the
+          interpolated motion since the previous scan, ``pose[k-1]^-1 * odom_at(t[k])``, chained from the
+          odometry of the first scan into one odometry trajectory;
+        - ``interpolate`` (when the log has timed ``ODOM`` records): the ``ODOM`` records interpolated at
+          the scan times (:meth:`odom_at`), the record's odometry for a scan they do not cover;
+        - ``preceding-chained`` and ``preceding`` (when ``ODOM`` lines come before the scans): the last
+          ``ODOM`` line before each scan in log order, chained as ``chained`` (where the stream restarts)
+          or as it is. It needs no timestamp, so it reads logs whose timestamps are too coarse to
+          interpolate;
+        - ``record``: the odometry each record gives (:attr:`CarmenScan.odom`).
+        """
+        rec = np.array([s.odom for s in self.scans], dtype=np.float64).reshape(-1, 3)
+        out: dict[str, tuple[np.ndarray, str]] = {}
+        if len(self.odom_t):
+            interp = self.odom_at([s.t for s in self.scans])
+            miss = np.isnan(interp[:, 0])
+            interp[miss] = rec[miss]
+            gaps = (
+                f"; {int(miss.sum())} scans outside them take their record's odometry" if miss.any() else ""
+            )
+            if self.odom_restarts:
+                out["chained"] = (
+                    self._chained(interp),
+                    f"the ODOM records restart at every scan's pose in this log: their motion since the "
+                    f"previous scan, interpolated at the scan times, chained into one odometry "
+                    f"trajectory{gaps}",
+                )
+            out["interpolate"] = (
+                interp,
+                f"the {len(self.odom_t)} timed ODOM records interpolated at the scan times{gaps}",
+            )
+        if self.odom_preceding:
+            before = np.array(
+                [self.odom_preceding.get(s.line, s.odom) for s in self.scans], dtype=np.float64
+            ).reshape(-1, 3)
+            none = sum(s.line not in self.odom_preceding for s in self.scans)
+            gaps = f"; {none} scans before the first ODOM line take their record's odometry" if none else ""
+            if self.odom_restarts:
+                out["preceding-chained"] = (
+                    self._chained(before),
+                    f"the ODOM records restart at every scan's pose in this log: the last ODOM line "
+                    f"before each scan, as motion since the previous scan, chained into one odometry "
+                    f"trajectory{gaps}",
+                )
+            out["preceding"] = (before, f"the last ODOM line before each scan, in log order{gaps}")
+        out["record"] = (rec, f"the odometry fields of the {self.record} records")
+        return out
+
+    def _chained(self, odom) -> np.ndarray:
+        """``odom[k]`` taken as the motion since ``pose[k-1]``, chained from ``odom[0]``."""
+        poses = np.array([s.pose for s in self.scans], dtype=np.float64).reshape(-1, 3)
+        out = np.empty_like(odom)
+        if len(out):
+            out[0] = odom[0]
+        for k in range(1, len(out)):
+            out[k] = compose(out[k - 1], relative(poses[k - 1], odom[k]))
+            out[k, 2] = float(wrap(out[k, 2]))
+        return out
+
     def odometry(self, mode: str = "auto") -> tuple[np.ndarray, str]:
-        """The odometry pose of every scan, (F, 3), and a sentence saying where it came from.
+        """The odometry pose of every scan, (F, 3), and a sentence saying where it came from:
+        :meth:`choose_odometry` (see there) as ``(odom, note)``."""
+        choice = self.choose_odometry(mode)
+        return choice.odom, choice.note
+
+    def choose_odometry(self, mode: str = "auto") -> OdometryChoice:
+        """The odometry reading ``mode`` asks for, checked against the corrected poses.
 
         Parameters
         ----------
-        mode : ``auto``, ``interpolate`` or ``record``
-            ``record``: the odometry each record gives (:attr:`CarmenScan.odom`). ``interpolate``: the
-            ``ODOM`` records interpolated at the scan times (:meth:`odom_at`), the record's odometry for a
-            scan they do not cover (no timestamp, or outside their span). ``auto`` (default): the record's
-            odometry when the log has no timed ``ODOM`` record; else as ``interpolate``, except where the
-            ``ODOM`` stream restarts at every scan's pose (:attr:`odom_restarts`): then the interpolated
-            motion since the previous scan, ``pose[k-1]^-1 * odom_at(t[k])``, is chained from the
-            odometry of the first scan into one odometry trajectory, so that its relative motion between
-            two scans is the odometry's, as in a simulated dataset.
+        mode : ``auto`` or one of :data:`ODOMETRY_READINGS` (see :meth:`readings`)
+            ``auto`` (default): the first reading, in :data:`ODOMETRY_READINGS` order, whose median step
+            agrees with the corrected poses' (within :data:`STEP_AGREEMENT`, :func:`steps_agree`). A
+            named reading is taken as it is (its note then says when its steps disagree).
+
+        Returns
+        -------
+        :class:`OdometryChoice`
+
+        Raises
+        ------
+        DatasetError
+            ``auto`` on a log where no reading agrees: one line naming the corrected poses' median step
+            and each reading's.
+        InputError
+            An unknown mode, or a reading the log does not have.
         """
         if mode not in ODOMETRY_MODES:
             raise InputError(f"odometry mode must be one of {', '.join(ODOMETRY_MODES)}, but was {mode!r}")
-        rec = np.array([s.odom for s in self.scans], dtype=np.float64).reshape(-1, 3)
-        if mode == "record" or len(self.odom_t) == 0:
-            why = " (the log has no timed ODOM record)" if mode != "record" else ""
-            return rec, f"the odometry fields of the {self.record} records{why}"
-        interp = self.odom_at([s.t for s in self.scans])
-        miss = np.isnan(interp[:, 0])
-        interp[miss] = rec[miss]
-        gaps = f"; {int(miss.sum())} scans outside them take their record's odometry" if miss.any() else ""
-        if mode == "interpolate" or not self.odom_restarts:
-            return interp, f"the {len(self.odom_t)} timed ODOM records interpolated at the scan times{gaps}"
+        readings = self.readings()
         poses = np.array([s.pose for s in self.scans], dtype=np.float64).reshape(-1, 3)
-        out = np.empty_like(interp)
-        out[0] = interp[0]
-        for k in range(1, len(out)):
-            out[k] = compose(out[k - 1], relative(poses[k - 1], interp[k]))
-            out[k, 2] = float(wrap(out[k, 2]))
-        return out, (
-            f"the ODOM records restart at every scan's pose in this log: their motion since the "
-            f"previous scan, interpolated at the scan times, chained into one odometry "
-            f"trajectory{gaps}"
+        pose_step = median_step(poses)
+        if mode != "auto":
+            if mode not in readings:
+                raise InputError(
+                    f"{self.path}: this log has no {mode!r} odometry reading (it has: {', '.join(readings)})"
+                )
+            names = [mode]
+        else:
+            names = list(readings)
+        refused: dict[str, float] = {}
+        for name in names:
+            odom, why = readings[name]
+            step = median_step(odom)
+            agrees = steps_agree(step, pose_step)
+            if agrees or mode != "auto":
+                note = f"{why} (median step {_m(step)} against the corrected poses' {_m(pose_step)}"
+                note += ")" if agrees else ", which disagrees)"
+                if refused:
+                    note += "; not " + ", ".join(f"{n} (median step {_m(v)})" for n, v in refused.items())
+                same = _same_increments(odom, poses)
+                if same:
+                    note += "; it is the corrected pose itself: no odometry error of its own"
+                return OdometryChoice(odom, note, name, step, pose_step, agrees, refused, same)
+            refused[name] = step
+        steps = ", ".join(f"{n} {_m(v)}" for n, v in refused.items())
+        raise DatasetError(
+            f"{self.path}: no odometry reading agrees with the corrected poses (median step "
+            f"{_m(pose_step)}; the odometry's: {steps}); pass --odometry with one of them to take it anyway"
         )
+
+
+class OdometryChoice(NamedTuple):
+    """The odometry reading :meth:`CarmenLog.choose_odometry` took.
+
+    Attributes
+    ----------
+    odom : (F, 3) the odometry pose of every scan (x, y m; yaw rad), odometry frame.
+    note : a sentence saying where it came from and how its steps compare.
+    reading : its name (one of :data:`ODOMETRY_READINGS`).
+    step, pose_step : its median step and the corrected poses', metres (:func:`median_step`).
+    agrees : whether they agree (:func:`steps_agree`).
+    refused : the readings ``auto`` tried before it and refused, name -> median step (m).
+    is_pose : whether its increments are the corrected poses' (an odometry without error of its own).
+    """
+
+    odom: np.ndarray
+    note: str
+    reading: str
+    step: float
+    pose_step: float
+    agrees: bool
+    refused: dict
+    is_pose: bool
+
+
+def median_step(poses) -> float:
+    """The median translation (m) between consecutive poses of (F, 3) ``poses`` (NaN with fewer than 2)."""
+    poses = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
+    if len(poses) < 2:
+        return math.nan
+    d = np.array([relative(poses[k - 1], poses[k])[:2] for k in range(1, len(poses))])
+    return float(np.nanmedian(np.hypot(d[:, 0], d[:, 1])))
+
+
+def steps_agree(step: float, pose_step: float) -> bool:
+    """Whether an odometry's median ``step`` agrees with the corrected poses' ``pose_step`` (metres):
+    within :data:`STEP_AGREEMENT` of it, or both below :data:`STILL_STEP`; True when either is NaN (a
+    log of fewer than two scans has nothing to compare)."""
+    if not (math.isfinite(step) and math.isfinite(pose_step)):
+        return True
+    if pose_step < STILL_STEP:
+        return step < STILL_STEP
+    low, high = STEP_AGREEMENT
+    return low * pose_step <= step <= high * pose_step
+
+
+def _m(x: float) -> str:
+    return f"{x:.3g} m"
+
+
+def _same_increments(odom, poses, tol: float = 1e-6) -> bool:
+    """Whether every increment of ``odom`` equals the corrected poses' (to ``tol``)."""
+    if len(poses) < 2:
+        return False
+    a = np.array([relative(odom[k - 1], odom[k]) for k in range(1, len(odom))])
+    b = np.array([relative(poses[k - 1], poses[k]) for k in range(1, len(poses))])
+    return bool(np.all(np.abs(a - b) <= tol))
 
 
 # ------------------------------------------------------------------------------------------------ poses
@@ -431,6 +588,7 @@ def read_log(
     odom: list[tuple[float, np.ndarray]] = []
     params: dict[str, float] = {}
     follow: dict[int, np.ndarray] = {}  # line of a laser record -> pose of the ODOM line right after it
+    preceding: dict[int, np.ndarray] = {}  # line of a laser record -> pose of the last ODOM line before it
     pending: int | None = None
     mount_names = {f"{p}_{k}".encode() for p in _MOUNT_PARAMS.values() for k in _MOUNT_KEYS}
     try:
@@ -447,6 +605,8 @@ def read_log(
                         parse = _parse_old if rtype in OLD_TYPES else _parse_new
                         records.append(parse(rtype, fields, lineno))
                         pending = lineno
+                        if odom:
+                            preceding[lineno] = odom[-1][1]
                 elif key == b"ODOM":
                     odom.append(_parse_odom(fields))
                     if pending is not None:
@@ -495,6 +655,7 @@ def read_log(
         fov=fov,
         max_range=max_range,
         old_max_range=None,
+        odom_preceding=preceding,
     )
 
     old = [r.ranges.max() for r in records if r.geom is None and r.ranges.size]

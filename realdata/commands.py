@@ -153,8 +153,11 @@ def register(subparsers) -> None:
         "--odometry",
         choices=ODOMETRY_MODES,
         default="auto",
-        help="odometry source: ODOM records interpolated at the scan times (auto: chained into "
-        "one trajectory where they restart at every scan), or the records' own fields",
+        help="odometry reading: auto takes the first of chained, interpolate, preceding-chained, "
+        "preceding, record whose median step is 0.7-1.4 times the corrected poses' and refuses the "
+        "log when none is; chained/interpolate: ODOM records interpolated at the scan times (chained "
+        "into one trajectory where they restart at every scan); preceding(-chained): the last ODOM "
+        "line before each scan; record: the laser records' own fields",
     )
     p.add_argument(
         "--period",

@@ -9,8 +9,9 @@ laser record of the laser taken (:func:`realdata.carmen.read_log`), in log order
   interval of the timed records, else 1 s); all of them ``index * period`` when no record has a timestamp.
   The stored spec says how many were filled.
 - ``pose``: the log's (corrected) pose of the robot; ``odom``: its odometry (see
-  :meth:`realdata.carmen.CarmenLog.odometry`: the ``ODOM`` records interpolated at the scan times when the
-  log has them, else the record's own odometry fields).
+  :meth:`realdata.carmen.CarmenLog.choose_odometry`: the first reading of the log, ``ODOM`` records
+  interpolated at the scan times, in log order, or the record's own fields, whose steps agree with the
+  corrected poses').
 - ``label`` and the label signals: the signals are NaN (and every label +1, as a NaN signal never fails
   the rule) unless a ``labeler`` computes them; then the labels are the default label rule's
   (:func:`slamfd.core.labelrule.default_rule`).
@@ -176,8 +177,10 @@ def import_carmen(
         The sequence's split.
     name : str, optional
         The sequence's name and the frames' family (default: the log's name, :func:`log_name`).
-    odometry : ``auto``, ``interpolate`` or ``record``
-        Where ``odom`` comes from (:meth:`realdata.carmen.CarmenLog.odometry`).
+    odometry : ``auto`` or a reading of :data:`realdata.carmen.ODOMETRY_READINGS`
+        Where ``odom`` comes from (:meth:`realdata.carmen.CarmenLog.choose_odometry`): ``auto`` takes the
+        first reading whose median step agrees with the corrected poses' (0.7 to 1.4 times), and refuses
+        the log (:class:`DatasetError`, one line naming both median steps) when none does.
     period : float, optional
         Nominal seconds between frames, for records without a timestamp (:func:`fill_times`).
     labeler : callable, optional
@@ -234,7 +237,10 @@ def import_carmen(
     else:
         time_note = "the records' timestamps"
     poses = np.array([s.pose for s in scans], dtype=np.float64).reshape(F, 3)
-    odom, odom_note = clog.odometry(odometry)
+    choice = clog.choose_odometry(odometry)
+    odom, odom_note = choice.odom, choice.note
+    if choice.refused or not choice.agrees or choice.is_pose:
+        say(f"odometry: {odom_note}")
     mounts = np.array([s.mount for s in scans], dtype=np.float64).reshape(F, 3)
     mount = mounts[0]
     spread = float(np.max(np.abs(mounts - mount))) if F else 0.0

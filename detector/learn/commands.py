@@ -8,8 +8,7 @@ from pathlib import Path
 
 from slamfd.core.errors import InputError
 
-from .data import dataset_and_split
-from .methods import LEARNERS, METHODS
+from .names import BASELINES, LEARNERS, METHODS
 
 COLUMNS_HELP = (
     "descriptor columns, or a column set: paper (the 20, default), transfer "
@@ -22,7 +21,7 @@ def load_set(text: str, columns=None, progress: bool = False, physics: bool = Fa
     """Load ``PATH[:SPLIT]`` as a learning set named after the dataset (and the split)."""
     from dataclasses import replace
 
-    from .data import expand_columns, load_learning_set, needs_physics, needs_registration
+    from .data import dataset_and_split, expand_columns, load_learning_set, needs_physics, needs_registration
 
     path, split = dataset_and_split(text)
     chosen = expand_columns(columns)
@@ -89,19 +88,35 @@ def _predict(args) -> int:
 
 def _evaluate(args) -> int:
     from ..experiments.evaluate import evaluate, tables, write_evaluation
-    from .methods import BASELINES
 
     methods = _methods(args.methods)
     if args.baselines:
         methods += [b for b in BASELINES if b not in methods]
     physics = any(m in BASELINES for m in methods)
     say = None if args.quiet else (lambda m: print(f"evaluate: {m}", file=sys.stderr))
+    if not args.test and not args.lofo:
+        raise InputError("evaluate: give --test TEST (repeatable), or --lofo for leave-one-family-out")
     train = load_set(args.train, args.columns, progress=not args.quiet, physics=physics)
-    tests = [load_set(t, args.columns, progress=not args.quiet, physics=physics) for t in args.test]
+    tests = [load_set(t, args.columns, progress=not args.quiet, physics=physics) for t in args.test or ()]
+    if args.lofo:
+        return _lofo(args, train, tests, methods, say)
     ev = evaluate(train, tests, methods, progress=say)
     written = write_evaluation(ev, args.out)
     print(tables(ev).items[1][4])  # Table II
     print(f"{args.out}: {len(written['tables'])} table files and {len(written['figures'])} figures")
+    return 0
+
+
+def _lofo(args, train, tests, methods, say) -> int:
+    """``evaluate --lofo``: leave one family out of TRAIN, decide its frames of TEST (or of TRAIN)."""
+    from ..experiments.lofo import family_markdown, leave_one_family_out, title, write_lofo
+
+    if len(tests) > 1:
+        raise InputError(f"evaluate --lofo takes at most one --test, but was given {len(tests)}")
+    lo = leave_one_family_out(train, tests[0] if tests else None, methods, log=say)
+    written = write_lofo(lo, args.out)
+    print(f"{title(lo)}\n\n{family_markdown(lo)}")
+    print(f"{args.out}: {', '.join(p.name for p in written)}")
     return 0
 
 
@@ -191,10 +206,16 @@ def register(subparsers) -> None:
     p.add_argument("--train", required=True, metavar="TRAIN", help="training dataset (PATH or PATH:SPLIT)")
     p.add_argument(
         "--test",
-        required=True,
         action="append",
         metavar="TEST",
-        help="test dataset (PATH or PATH:SPLIT); repeat for several",
+        help="test dataset (PATH or PATH:SPLIT); repeat for several (required unless --lofo)",
+    )
+    p.add_argument(
+        "--lofo",
+        action="store_true",
+        help="leave-one-family-out instead: for every family, train on TRAIN without it (and without "
+        "every sequence built from its primitives) and decide its frames of TEST (default: of TRAIN); "
+        "per-family correct and balanced rates, pooled balanced accuracy (lofo.csv, lofo.md)",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="report folder")
     p.add_argument(

@@ -509,3 +509,92 @@ def test_cli_imports_the_intel_log(tmp_path, capsys):
         assert len(ds) == 910 and ds.n_beams == 159628
         assert ds.sequences[0]["name"] == "intel-corrected"
         assert np.isfinite(ds.frames["odom"]).all()
+
+
+# ------------------------------------------------------------------------------------ the odometry check
+
+
+def _flaser(x: float, t: float) -> str:
+    """One FLASER line: one beam, the corrected pose (x, 0, 0), its own odometry fields the same."""
+    return f"FLASER 1 1.0 {x} 0 0 {x} 0 0 {t} h {t}\n"
+
+
+def test_auto_odometry_reads_odom_in_log_order_where_their_timestamps_cannot_be_interpolated(tmp_path):
+    # every timestamp is the same coarse number (as belgioioso's 1.01893e+09): interpolating the ODOM
+    # records at the scan times gives one pose, an odometry that never moves; the last ODOM line before
+    # each scan moves with the robot, 1.1 m a scan against the corrected poses' 1.0 m
+    text = "".join(f"ODOM {-5 + 1.1 * k} 7 0 0 0 0 100.0 h 100.0\n" + _flaser(k, 100.0) for k in range(5))
+    clog = read_log(write(tmp_path, "coarse.log", text))
+    assert not clog.odom_restarts
+    assert np.ptp(clog.odometry("interpolate")[0], axis=0).max() == 0.0
+    choice = clog.choose_odometry()
+    assert choice.reading == "preceding" and choice.agrees and not choice.is_pose
+    np.testing.assert_allclose(choice.odom, [[-5 + 1.1 * k, 7, 0] for k in range(5)], atol=1e-12)
+    assert choice.step == pytest.approx(1.1) and choice.pose_step == pytest.approx(1.0)
+    assert list(choice.refused) == ["interpolate"] and choice.refused["interpolate"] == 0.0
+    assert "not interpolate (median step 0 m)" in choice.note
+
+
+def test_auto_odometry_refuses_a_log_whose_odometry_never_agrees_in_one_line(tmp_path):
+    # ODOM steps 20 times the corrected poses' (20 m a scan against 1 m) and the records' own odometry
+    # fields 76 m a scan: no reading agrees
+    text = "".join(
+        f"ODOM {20.0 * k} 0 0 0 0 0 {k + 1}.0 h 0\n"
+        + f"FLASER 1 1.0 {k} 0 0 {76.0 * k} 0 0 {k + 1}.0 h {k + 1}.0\n"
+        for k in range(4)
+    )
+    clog = read_log(write(tmp_path, "scaled.log", text))
+    with pytest.raises(DatasetError) as err:
+        clog.choose_odometry()
+    msg = str(err.value)
+    assert "\n" not in msg and "median step 1 m" in msg
+    assert "interpolate 20 m" in msg and "preceding 20 m" in msg and "record 76 m" in msg
+    # a named reading is taken as it is, its note saying that it disagrees
+    odom, note = clog.odometry("interpolate")
+    np.testing.assert_allclose(odom[:, 0], [0, 20, 40, 60])
+    assert "which disagrees" in note
+    with pytest.raises(DatasetError, match="no odometry reading agrees"):
+        import_carmen(write(tmp_path, "scaled2.log", text), tmp_path / "x.h5", labeler=None)
+    assert not (tmp_path / "x.h5").exists()
+    with pytest.raises(SlamfdError, match="no 'chained' odometry reading"):
+        clog.odometry("chained")  # its ODOM stream does not restart at the scans
+
+
+def test_odometry_that_is_the_corrected_pose_is_taken_and_said_so(tmp_path):
+    clog = read_log(write(tmp_path, "nood.log", "".join(_flaser(0.5 * k, k + 1.0) for k in range(4))))
+    choice = clog.choose_odometry()
+    assert choice.reading == "record" and choice.is_pose and choice.agrees
+    assert "no odometry error of its own" in choice.note
+
+
+def test_steps_agree_bounds():
+    from realdata.carmen import steps_agree
+
+    assert steps_agree(0.7, 1.0) and steps_agree(1.4, 1.0) and not steps_agree(0.69, 1.0)
+    assert not steps_agree(1.41, 1.0) and not steps_agree(0.0, 0.456)
+    assert steps_agree(0.0, 0.001) and not steps_agree(0.5, 0.001)  # a robot that stands
+    assert steps_agree(float("nan"), 1.0)  # fewer than two scans: nothing to compare
+
+
+@needs_logs
+@pytest.mark.parametrize(
+    "name, reading, is_pose",
+    [
+        ("acapulco", "chained", False),
+        ("aces", "chained", False),
+        ("belgioioso", "preceding", False),  # coarse timestamps: interpolated, its odometry never moves
+        ("edmonton", "chained", False),
+        ("fhw", "chained", False),
+        ("freiburg-101", "interpolate", False),
+        ("intel", "chained", False),
+        # one ODOM line a scan, right after it and holding its pose, and no scan timestamp: the log
+        # carries no odometry of its own (the preceding line is the previous scan's pose)
+        ("orebro", "chained", True),
+        ("seattle", "chained", False),
+    ],
+)
+def test_every_shared_log_reads_an_odometry_that_agrees_with_its_corrected_poses(name, reading, is_pose):
+    clog = read_log(CARMEN / f"{name}-corrected.log.gz")
+    choice = clog.choose_odometry()
+    assert (choice.reading, choice.is_pose) == (reading, is_pose)
+    assert 0.7 <= choice.step / choice.pose_step <= 1.4
