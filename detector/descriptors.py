@@ -290,7 +290,7 @@ class SceneDescriptors(TransformerMixin, BaseEstimator):
             # range rows: scikit-learn's own validation (finite, numeric, non-empty, dense, n_features_in_)
             R = validate_data(self, X, reset=reset, dtype=np.float64)
             if (R < 0).any():
-                raise ValueError("Negative values in data passed to SceneDescriptors: ranges must be >= 0")
+                raise InputError("Negative values in data passed to SceneDescriptors: ranges must be >= 0")
             fov = float(self.range_fov)
             k = R.shape[1]
             bearing = -fov / 2 + fov * (np.arange(k) + 0.5) / k

@@ -35,6 +35,7 @@ import math
 import numpy as np
 
 from slam.match import matrix, planar, prepare, relative, wrap
+from slamfd.core.errors import InputError
 
 #: Column names of the registration descriptors, in order (their one home).
 REGISTRATION_NAMES: tuple[str, ...] = (
@@ -116,7 +117,7 @@ def registration_descriptors(scans, odom, sequence=None, progress=None) -> np.nd
     odom = np.asarray(odom, dtype=np.float64).reshape(-1, 3)
     F = len(scans)
     if len(odom) != F:
-        raise ValueError(f"{F} scans need {F} odometry poses, but there were {len(odom)}")
+        raise InputError(f"{F} scans need {F} odometry poses, but there were {len(odom)}")
     seq = np.zeros(F, dtype=np.int64) if sequence is None else np.asarray(sequence).reshape(F)
     out = np.empty((F, len(REGISTRATION_NAMES)))
     prev = None

@@ -43,6 +43,7 @@ import numpy as np
 
 from simulator.labels import ambiguity
 from slam.match import pose_error, prepare, register_clouds, relative, transform
+from slamfd.core.errors import InputError
 from slamfd.core.observability import estimated_crb
 
 
@@ -159,7 +160,7 @@ def label_signals(
     odom = np.asarray(odom, dtype=np.float64).reshape(-1, 3)
     F = len(scans)
     if len(poses) != F or len(odom) != F:
-        raise ValueError(
+        raise InputError(
             f"{F} scans need {F} poses and odometry poses, but there were {len(poses)} and {len(odom)}"
         )
     times = np.asarray(t, dtype=np.float64) if t is not None else np.arange(F) * cfg.period

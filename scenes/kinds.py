@@ -6,6 +6,8 @@ Ground truth only: the detector never sees kinds.
 
 from __future__ import annotations
 
+from slamfd.core.errors import SceneError
+
 #: Every kind, its position is its integer code. Append only: codes are stored in datasets.
 KINDS: tuple[str, ...] = (
     "none",
@@ -39,4 +41,4 @@ def kind_code(name: str) -> int:
     try:
         return KIND_CODE[name]
     except KeyError:
-        raise ValueError(f"unknown kind {name!r}; valid kinds: {', '.join(KINDS[1:])}") from None
+        raise SceneError(f"unknown kind {name!r}; valid kinds: {', '.join(KINDS[1:])}") from None

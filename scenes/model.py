@@ -13,20 +13,22 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from slamfd.core.errors import SceneError
+
 from .kinds import KIND_CODE, MOBILE_KINDS, STATIC_KINDS, VOLUME_KINDS
 
 
 def _points(value, name: str) -> np.ndarray:
     pts = np.asarray(value, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] != 2:
-        raise ValueError(f"{name} must have shape (M, 2), but had shape {pts.shape}")
+        raise SceneError(f"{name} must have shape (M, 2), but had shape {pts.shape}")
     return pts
 
 
 def _vec(value, n: int, name: str) -> np.ndarray:
     arr = np.asarray(value, dtype=np.float64).reshape(-1)
     if arr.shape != (n,):
-        raise ValueError(f"{name} must have {n} numbers, but was {value!r}")
+        raise SceneError(f"{name} must have {n} numbers, but was {value!r}")
     return arr
 
 
@@ -37,7 +39,7 @@ ALWAYS = (-np.inf, np.inf)
 def _window(value, name: str) -> tuple[float, float]:
     t0, t1 = (float(v) for v in _vec(value, 2, name))
     if not t0 <= t1:
-        raise ValueError(f"{name} must be (start, end) with start <= end, but was {value!r}")
+        raise SceneError(f"{name} must be (start, end) with start <= end, but was {value!r}")
     return t0, t1
 
 
@@ -468,6 +470,6 @@ class Scene:
         ):
             for i, o in enumerate(objs):
                 if o.kind not in allowed:
-                    raise ValueError(
+                    raise SceneError(
                         f"{role}[{i}].kind: must be one of {', '.join(sorted(allowed))}, but was {o.kind!r}"
                     )

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from slamfd.core.errors import key_error
+from slamfd.core.errors import InputError, key_error
 
 DEFAULT_NAMES = ("front", "front-left", "rear-left", "rear-right", "front-right")
 DEFAULT_MOUNTS_DEG = (
@@ -59,9 +59,9 @@ class Rig:
     def __post_init__(self):
         m = np.asarray(self.mounts, dtype=np.float64)
         if m.ndim != 2 or m.shape[1] != 3 or len(m) == 0:
-            raise ValueError(f"rig mounts must have shape (S, 3), S >= 1, but had shape {m.shape}")
+            raise InputError(f"rig mounts must have shape (S, 3), S >= 1, but had shape {m.shape}")
         if len(self.names) != len(m):
-            raise ValueError(f"rig has {len(m)} mounts but {len(self.names)} names")
+            raise InputError(f"rig has {len(m)} mounts but {len(self.names)} names")
         object.__setattr__(self, "mounts", m)
 
     @property

@@ -71,7 +71,7 @@ from slamfd.core.dataset import (
     open_dataset,
     write_manifest,
 )
-from slamfd.core.errors import DatasetError, SlamfdError, SpecError
+from slamfd.core.errors import DatasetError, InputError, SlamfdError, SpecError
 from slamfd.core.progress import progress_bar
 
 from .spec import DatasetSpec, SequenceSpec, load_spec, parse_rule
@@ -103,7 +103,7 @@ class Shard:
 def plan_shards(spec: DatasetSpec, shard_frames: int = DEFAULT_SHARD_FRAMES) -> list[Shard]:
     """Cut every sequence of ``spec`` into shards of at most ``shard_frames`` frames, in dataset order."""
     if shard_frames < 1:
-        raise ValueError(f"shard_frames must be >= 1, but was {shard_frames}")
+        raise InputError(f"shard_frames must be >= 1, but was {shard_frames}")
     shards = []
     for i, seq in enumerate(spec.sequences):
         n = -(-seq.frames // shard_frames)

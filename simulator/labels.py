@@ -39,6 +39,7 @@ from scenes.families import FRAME_DT
 from scenes.kinds import KIND_CODE, KINDS, STATIC_KINDS
 from scenes.registry import V_MAX as _V_MAX
 from slam.match import match_error, pose_error, prepare, register_clouds, relative
+from slamfd.core.errors import InputError
 from slamfd.core.labelrule import LabelRule, default_rule
 from slamfd.core.observability import (
     SIGMA_CAP,
@@ -594,9 +595,9 @@ def labeled_frames(
 
     start, stop = int(start), int(stop)
     if start < 0 or stop < start:
-        raise ValueError(f"frame range must satisfy 0 <= start <= stop, but was start={start}, stop={stop}")
+        raise InputError(f"frame range must satisfy 0 <= start <= stop, but was start={start}, stop={stop}")
     if warmup is not None and int(warmup) < 0:
-        raise ValueError(f"warmup must be >= 0, but was {warmup}")
+        raise InputError(f"warmup must be >= 0, but was {warmup}")
     if stop == start:
         return
     rule = default_rule() if rule is None else rule

@@ -22,6 +22,7 @@ from collections import deque
 import numpy as np
 
 from slam.match import inverse_transform, relative, transform
+from slamfd.core.errors import InputError
 
 #: Number of frames in the local map M_{t-1}.
 MAP_FRAMES = 5
@@ -56,12 +57,12 @@ class LocalMap:
 
     def __init__(self, frames: int = MAP_FRAMES, spacing: float = MAP_SPACING, buffer: int | None = None):
         if int(frames) < 1:
-            raise ValueError(f"local map frames must be >= 1, but was {frames!r}")
+            raise InputError(f"local map frames must be >= 1, but was {frames!r}")
         if not (math.isfinite(spacing) and spacing >= 0):
-            raise ValueError(f"local map spacing must be a number >= 0 m, but was {spacing!r}")
+            raise InputError(f"local map spacing must be a number >= 0 m, but was {spacing!r}")
         buffer = int(frames) if buffer is None else int(buffer)
         if buffer < int(frames):
-            raise ValueError(f"local map buffer must be >= frames ({frames}), but was {buffer!r}")
+            raise InputError(f"local map buffer must be >= frames ({frames}), but was {buffer!r}")
         self.frames, self.spacing, self.buffer = int(frames), float(spacing), buffer
         self._scans: deque = deque(maxlen=buffer)
         self._poses: deque = deque(maxlen=buffer)

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from scenes.model import Box, Circle, LineTrajectory, Polygon, Polyline, Scene, Volume, WaypointTrajectory
+from slamfd.core.errors import InputError
 
 FRAMES = 25
 SPEED = 10.0
@@ -248,9 +249,9 @@ def _simulate(name: str, scene, expected: int, reason, frames: int, seed: int, r
 
 def _check_size(frames: int, seed: int) -> None:
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 1:
-        raise ValueError(f"frames must be an integer >= 1, but was {frames!r}")
+        raise InputError(f"frames must be an integer >= 1, but was {frames!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be an integer >= 0, but was {seed!r}")
+        raise InputError(f"seed must be an integer >= 0, but was {seed!r}")
 
 
 def make_case(name: str, frames: int = FRAMES, seed: int = 0, rule=None) -> ScenarioCase:
@@ -316,7 +317,7 @@ def scene_case(
         frames = int(scene.trajectory.frames)
     _check_size(frames, seed)
     if expected is not None and expected not in (1, -1):
-        raise ValueError(f"expected must be +1 or -1, but was {expected!r}")
+        raise InputError(f"expected must be +1 or -1, but was {expected!r}")
     case = _simulate(name or scene.name, scene, expected or 0, None, int(frames), int(seed), rule)
     from simulator.labels import default_rule
 
