@@ -76,6 +76,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -327,7 +328,29 @@ class Ablation:
 # -------------------------------------------------------------------------------------------- running
 
 
-def _fit_decide(method, X_train, y_train, X_test, y_test, repeats):
+class _Fit(NamedTuple):
+    """One fit of the run: ``method`` trained on TRAIN's ``rows`` and decided on TEST's ``where``, both
+    restricted to the ``columns`` (indices into the learning sets' columns)."""
+
+    kind: str  # "set" (step 2) or "family" (step 4)
+    key: str  # the set's name or the family left out
+    method: str
+    rows: np.ndarray | None  # TRAIN rows; None: all
+    columns: list[int]
+    where: np.ndarray | None  # TEST rows; None: all
+    repeats: int  # permutation-importance shuffles, 0 for none
+
+
+class _Outcome(NamedTuple):
+    """What one fit gives (:func:`_fit_decide`)."""
+
+    decision: np.ndarray  # (frames,) +1 / -1 per TEST frame
+    score: np.ndarray  # (frames,) failure score
+    importance: tuple[np.ndarray, np.ndarray] | None  # mean and std drop per column, or None
+    seconds: float
+
+
+def _fit_decide(method, X_train, y_train, X_test, y_test, repeats) -> _Outcome:
     """One fit, on one thread: decisions, failure scores, permutation importances (or None), seconds."""
     from threadpoolctl import threadpool_limits
 
@@ -346,7 +369,7 @@ def _fit_decide(method, X_train, y_train, X_test, y_test, repeats):
                 est, X_test, y_test, scoring="accuracy", n_repeats=repeats, random_state=RANDOM_STATE
             )
             imp = (np.asarray(r.importances_mean), np.asarray(r.importances_std))
-    return decision, score, imp, time.perf_counter() - t0
+    return _Outcome(decision, score, imp, time.perf_counter() - t0)
 
 
 def _both_classes(y: np.ndarray, what: str) -> None:
@@ -362,6 +385,137 @@ def _cost(method: str, rows: int, cols: int, repeats: int) -> float:
     if method in _TREES:
         w *= max(cols, 1) / 20
     return w * (1 + 0.05 * repeats)
+
+
+def _check_run(train: LearningSet, test: LearningSet, methods, repeats: int) -> list[str]:
+    """Step 0: the checked method names; raises InputError on what :func:`ablate` refuses."""
+    methods = [check_method(m) for m in methods]
+    if not methods:
+        raise InputError("ablate: no methods to run")
+    if len(set(methods)) != len(methods):
+        raise InputError("ablate: a method is listed twice")
+    if tuple(test.columns) != tuple(train.columns):
+        raise InputError(
+            f"test set {test.name!r} has the columns {','.join(test.columns)}, the training set "
+            f"{','.join(train.columns)}"
+        )
+    if len(train) == 0 or len(test) == 0:
+        raise InputError(f"ablate: {'training' if len(train) == 0 else 'test'} set has no frames")
+    if repeats < 0:
+        raise InputError(f"repeats: must be >= 0, but was {repeats}")
+    if "rules" in methods and tuple(train.columns) != DESCRIPTOR_NAMES:
+        raise InputError("method 'rules' reads exactly the 20 descriptors d1..d20; load all of them")
+    if any(m != "rules" for m in methods):
+        _both_classes(train.y, train.name)
+    return methods
+
+
+def _set_fits(sets: list[DescriptorSet], methods: list[str], columns, repeats: int) -> list[_Fit]:
+    """Step 2's fits: every method on every set (the rules on the full sets only), all frames; the
+    permutation importance on ``all`` only."""
+    fits = []
+    for s in sets:
+        idx = column_indices(s.columns, columns)
+        for m in methods:
+            if m == "rules" and not s.full:
+                continue
+            fits.append(_Fit("set", s.name, m, None, idx, None, repeats if s.kind == "all" else 0))
+    return fits
+
+
+def _family_fits(
+    train: LearningSet, test: LearningSet, families: list[str], methods: list[str]
+) -> list[_Fit]:
+    """Step 4's fits: every method on all columns, trained without each family and tested on its frames."""
+    fits = []
+    all_idx = list(range(len(train.columns)))
+    for fam in families:
+        keep = np.flatnonzero(train.family != fam)
+        if len(keep) == 0:
+            raise InputError(f"family {fam!r}: every training frame is of that family; nothing to train on")
+        if any(m != "rules" for m in methods):
+            _both_classes(train.y[keep], f"{train.name} without family {fam!r}")
+        where = np.flatnonzero(test.family == fam)
+        fits.extend(_Fit("family", fam, m, keep, all_idx, where, 0) for m in methods)
+    return fits
+
+
+def _fit_arrays(fit: _Fit, train: LearningSet, test: LearningSet):
+    """``X_train, y_train, X_test, y_test`` of one fit."""
+    Xtr = train.X[:, fit.columns] if fit.rows is None else train.X[np.ix_(fit.rows, fit.columns)]
+    ytr = train.y if fit.rows is None else train.y[fit.rows]
+    Xte = test.X[:, fit.columns] if fit.where is None else test.X[np.ix_(fit.where, fit.columns)]
+    yte = test.y if fit.where is None else test.y[fit.where]
+    return Xtr, ytr, Xte, yte
+
+
+def _run_fits(fits: list[_Fit], train: LearningSet, test: LearningSet, jobs: int, log) -> list[_Outcome]:
+    """Run every fit, ``jobs`` at a time, the costliest first; the outcomes in the order of ``fits``."""
+    from sklearn.utils.parallel import Parallel, delayed
+
+    def cost(f: _Fit) -> float:
+        return _cost(f.method, len(train) if f.rows is None else len(f.rows), len(f.columns), f.repeats)
+
+    order = sorted(range(len(fits)), key=lambda i: -cost(fits[i]))
+    out: dict[int, _Outcome] = {}
+    runs = Parallel(n_jobs=max(int(jobs), 1), return_as="generator")(
+        delayed(_fit_decide)(fits[i].method, *_fit_arrays(fits[i], train, test), fits[i].repeats)
+        for i in order
+    )
+    for k, (i, res) in enumerate(zip(order, runs, strict=True), 1):
+        out[i] = res
+        if log:
+            f = fits[i]
+            y = test.y if f.where is None else test.y[f.where]
+            rate = 100.0 * float(np.mean(res.decision == y))
+            what = f.key if f.kind == "set" else f"without family {f.key}"
+            log(f"[{k}/{len(fits)}] {what}, {f.method}: {rate:.2f} % correct ({res.seconds:.1f} s)")
+    return [out[i] for i in range(len(fits))]
+
+
+def _collect_sets(ab: Ablation, fits: list[_Fit], outcomes: list[_Outcome], test: LearningSet) -> None:
+    """Step 2's results and step 5's importances into ``ab``."""
+    by_name = {s.name: s for s in ab.sets}
+    for f, res in zip(fits, outcomes, strict=True):
+        if f.kind != "set":
+            continue
+        s = by_name[f.key]
+        ab.results[(s.name, f.method)] = SetResult(
+            set=s,
+            method=f.method,
+            accuracy=float(np.mean(res.decision == test.y)),
+            auc=failure_auc(test.y, res.score),
+            frames=len(test),
+            decision=res.decision,
+            seconds=float(res.seconds),
+        )
+        if res.importance is not None:
+            mean, std = res.importance
+            for c, mu, sd in zip(s.columns, mean, std, strict=True):
+                ab.importances.append(Importance(f.method, c, float(mu), float(sd)))
+
+
+def _collect_families(
+    ab: Ablation, fits: list[_Fit], outcomes: list[_Outcome], train: LearningSet, test: LearningSet
+) -> None:
+    """Step 4's results into ``ab``, beside the ``all`` model's rate on the same frames (needs step 2's)."""
+    for f, res in zip(fits, outcomes, strict=True):
+        if f.kind != "family":
+            continue
+        y = test.y[f.where]
+        seen = ab.results[("all", f.method)].decision[f.where]
+        ab.families.append(
+            FamilyResult(
+                family=f.key,
+                method=f.method,
+                train_frames=len(f.rows),
+                removed=len(train) - len(f.rows),
+                test_frames=len(f.where),
+                failure_share=float(np.mean(y == -1)),
+                accuracy=float(np.mean(res.decision == y)),
+                seen_accuracy=float(np.mean(seen == y)),
+            )
+        )
 
 
 def ablate(
@@ -392,27 +546,8 @@ def ablate(
         For unknown methods or columns, different columns in ``train`` and ``test``, or training frames of
         one label only.
     """
-    from sklearn.utils.parallel import Parallel, delayed
-
     t_start = time.perf_counter()
-    methods = [check_method(m) for m in methods]
-    if not methods:
-        raise InputError("ablate: no methods to run")
-    if len(set(methods)) != len(methods):
-        raise InputError("ablate: a method is listed twice")
-    if tuple(test.columns) != tuple(train.columns):
-        raise InputError(
-            f"test set {test.name!r} has the columns {','.join(test.columns)}, the training set "
-            f"{','.join(train.columns)}"
-        )
-    if len(train) == 0 or len(test) == 0:
-        raise InputError(f"ablate: {'training' if len(train) == 0 else 'test'} set has no frames")
-    if repeats < 0:
-        raise InputError(f"repeats: must be >= 0, but was {repeats}")
-    if "rules" in methods and tuple(train.columns) != DESCRIPTOR_NAMES:
-        raise InputError("method 'rules' reads exactly the 20 descriptors d1..d20; load all of them")
-    if any(m != "rules" for m in methods):
-        _both_classes(train.y, train.name)
+    methods = _check_run(train, test, methods, repeats)
     groups = {g: cols for g, cols in GROUPS.items() if set(cols) <= set(train.columns)}
     sets = descriptor_sets(user=user_sets, groups=groups, columns=tuple(train.columns))
     ab = Ablation(
@@ -424,92 +559,16 @@ def ablate(
         sets=sets,
         repeats=int(repeats),
     )
-
-    tasks = []  # (tag, method, train rows, columns, test rows, repeats)
-    for s in sets:
-        idx = column_indices(s.columns, train.columns)
-        for m in methods:
-            if m == "rules" and not s.full:
-                continue
-            tasks.append((("set", s.name), m, None, idx, None, repeats if s.kind == "all" else 0))
     families = sorted(set(test.family.tolist())) if family else []
-    all_idx = list(range(len(train.columns)))
-    for fam in families:
-        keep = np.flatnonzero(train.family != fam)
-        if len(keep) == 0:
-            raise InputError(f"family {fam!r}: every training frame is of that family; nothing to train on")
-        if any(m != "rules" for m in methods):
-            _both_classes(train.y[keep], f"{train.name} without family {fam!r}")
-        where = np.flatnonzero(test.family == fam)
-        for m in methods:
-            tasks.append((("family", fam), m, keep, all_idx, where, 0))
-
-    def cost(t):
-        rows = len(train) if t[2] is None else len(t[2])
-        return _cost(t[1], rows, len(t[3]), t[5])
-
-    order = sorted(range(len(tasks)), key=lambda i: -cost(tasks[i]))
-
-    def job(t):
-        _tag, m, rows, idx, where, rep = t
-        Xtr = train.X[:, idx] if rows is None else train.X[np.ix_(rows, idx)]
-        ytr = train.y if rows is None else train.y[rows]
-        Xte = test.X[:, idx] if where is None else test.X[np.ix_(where, idx)]
-        yte = test.y if where is None else test.y[where]
-        return delayed(_fit_decide)(m, Xtr, ytr, Xte, yte, rep)
-
+    fits = _set_fits(sets, methods, train.columns, repeats) + _family_fits(train, test, families, methods)
     if log:
         log(
-            f"{len(tasks)} fits ({len(sets)} sets, {len(families)} families, {len(methods)} methods) on "
+            f"{len(fits)} fits ({len(sets)} sets, {len(families)} families, {len(methods)} methods) on "
             f"{len(train)} training frames, {jobs} at a time"
         )
-    out: dict[int, tuple] = {}
-    runs = Parallel(n_jobs=max(int(jobs), 1), return_as="generator")(job(tasks[i]) for i in order)
-    for k, (i, res) in enumerate(zip(order, runs, strict=True), 1):
-        out[i] = res
-        if log:
-            (kind, key), m = tasks[i][0], tasks[i][1]
-            y = test.y if tasks[i][4] is None else test.y[tasks[i][4]]
-            rate = 100.0 * float(np.mean(res[0] == y))
-            what = key if kind == "set" else f"without family {key}"
-            log(f"[{k}/{len(tasks)}] {what}, {m}: {rate:.2f} % correct ({res[3]:.1f} s)")
-
-    by_name = {s.name: s for s in sets}
-    for i, (tag, m, *_rest) in enumerate(tasks):
-        if tag[0] != "set":
-            continue
-        decision, score, imp, secs = out[i]
-        s = by_name[tag[1]]
-        ab.results[(s.name, m)] = SetResult(
-            set=s,
-            method=m,
-            accuracy=float(np.mean(decision == test.y)),
-            auc=failure_auc(test.y, score),
-            frames=len(test),
-            decision=decision,
-            seconds=float(secs),
-        )
-        if imp is not None:
-            for c, mean, std in zip(s.columns, imp[0], imp[1], strict=True):
-                ab.importances.append(Importance(m, c, float(mean), float(std)))
-    for i, (tag, m, rows, _idx, where, _rep) in enumerate(tasks):
-        if tag[0] != "family":
-            continue
-        decision = out[i][0]
-        y = test.y[where]
-        seen = ab.results[("all", m)].decision[where]
-        ab.families.append(
-            FamilyResult(
-                family=tag[1],
-                method=m,
-                train_frames=len(rows),
-                removed=len(train) - len(rows),
-                test_frames=len(where),
-                failure_share=float(np.mean(y == -1)),
-                accuracy=float(np.mean(decision == y)),
-                seen_accuracy=float(np.mean(seen == y)),
-            )
-        )
+    outcomes = _run_fits(fits, train, test, jobs, log)
+    _collect_sets(ab, fits, outcomes, test)
+    _collect_families(ab, fits, outcomes, train, test)
     ab.seconds = time.perf_counter() - t_start
     return ab
 
