@@ -37,7 +37,8 @@ MOBILE_KINDS = frozenset({"car", "truck", "pedestrian", "cyclist"})
 
 
 def kind_code(name: str) -> int:
-    """Return the integer code of kind ``name``; raise ``ValueError`` listing the valid kinds."""
+    """Return the integer code of kind ``name``; raise :class:`SceneError` (a ``ValueError``) listing the
+    valid kinds."""
     try:
         return KIND_CODE[name]
     except KeyError:

@@ -463,7 +463,7 @@ class Simulator:
 
 def _check_int(name: str, value) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
-        raise ValueError(f"{name} must be an integer >= 0, but was {value!r}")
+        raise InputError(f"{name} must be an integer >= 0, but was {value!r}")
     return int(value)
 
 

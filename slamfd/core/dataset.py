@@ -150,7 +150,7 @@ def _compression_kwargs(compression: str | None) -> dict:
         return {"compression": "gzip", "compression_opts": 2, "shuffle": True, "fletcher32": True}
     if compression == "lzf":
         return {"compression": "lzf", "shuffle": True, "fletcher32": True}
-    raise ValueError(f"compression must be 'gzip', 'lzf' or None, but was {compression!r}")
+    raise InputError(f"compression must be 'gzip', 'lzf' or None, but was {compression!r}")
 
 
 # ------------------------------------------------------------------------------------------------ writer
@@ -769,7 +769,7 @@ class Dataset:
 
     def __init__(self, path, mode: str = "r"):
         if mode not in ("r", "a"):
-            raise ValueError(f"mode must be 'r' or 'a', but was {mode!r}")
+            raise InputError(f"mode must be 'r' or 'a', but was {mode!r}")
         self.path = Path(path)
         self.mode = mode
         h5mode = "r" if mode == "r" else "r+"
@@ -935,7 +935,7 @@ class Dataset:
         shard boundaries, so every batch but the last has exactly ``batch`` frames.
         """
         if batch < 1:
-            raise ValueError(f"batch must be >= 1, but was {batch}")
+            raise InputError(f"batch must be >= 1, but was {batch}")
         pending: list[np.ndarray] = []
         start = 0
         for part in self._parts:
@@ -965,7 +965,7 @@ class Dataset:
         self._require_append()
         labels = np.asarray(labels, dtype=np.int8)
         if labels.shape != (len(self),):
-            raise ValueError(f"labels must have shape ({len(self)},), but had shape {labels.shape}")
+            raise InputError(f"labels must have shape ({len(self)},), but had shape {labels.shape}")
         for part in self._parts:
             part.file["frames/label"][...] = labels[part.frame0 : part.frame0 + part.frames]
             part.file.attrs["label_rule"] = rule_yaml
@@ -1006,10 +1006,10 @@ class Dataset:
             shape = (F, 2) if k == "match_error" else (F,)
             arrays[k] = np.asarray(signals[k], dtype=np.float64)
             if arrays[k].shape != shape:
-                raise ValueError(f"signal {k} must have shape {shape}, but had shape {arrays[k].shape}")
+                raise InputError(f"signal {k} must have shape {shape}, but had shape {arrays[k].shape}")
         labels = np.asarray(labels, dtype=np.int8)
         if labels.shape != (F,):
-            raise ValueError(f"labels must have shape ({F},), but had shape {labels.shape}")
+            raise InputError(f"labels must have shape ({F},), but had shape {labels.shape}")
         for part in self._parts:
             rows = slice(part.frame0, part.frame0 + part.frames)
             for k, v in arrays.items():
@@ -1039,7 +1039,7 @@ class Dataset:
         values = np.asarray(values, dtype=np.float64)
         names = [str(n) for n in names]
         if values.ndim != 2 or values.shape[0] != len(self) or values.shape[1] != len(names):
-            raise ValueError(
+            raise InputError(
                 f"descriptors must have shape ({len(self)}, {len(names)}), but had shape {values.shape}"
             )
         if self.path.is_dir():
@@ -1255,7 +1255,7 @@ def format_info(info: dict, by: str = "sequence") -> str:
     sequence family, the sequences of a family summed) or ``"none"``.
     """
     if by not in ("sequence", "family", "none"):
-        raise ValueError(f"by must be 'sequence', 'family' or 'none', but was {by!r}")
+        raise InputError(f"by must be 'sequence', 'family' or 'none', but was {by!r}")
 
     def table(title: str, rows: list[tuple[str, dict]], extra: list[str] | None = None) -> list[str]:
         w = max([len(title)] + [len(r[0]) for r in rows])
