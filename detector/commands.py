@@ -5,12 +5,12 @@ from __future__ import annotations
 from slamfd.core.cliargs import positive_int as _positive_int
 from slamfd.core.errors import InputError
 
-from .config import DetectorConfig
-from .describe import decision_summary, describe_dataset
-
 
 def _describe(args) -> int:
     from pathlib import Path
+
+    from .config import DetectorConfig
+    from .describe import decision_summary, describe_dataset
 
     cfg = DetectorConfig()
     if args.config:
@@ -31,10 +31,15 @@ def _describe(args) -> int:
     return 0
 
 
-def register(subparsers) -> None:
-    """Add ``describe`` and, when the simulator registered ``render``, its ``--detector`` option."""
+def _draw(ax, frame, to_world=None):
+    """:func:`detector.overlay.draw`, imported when ``render --detector`` draws (it loads the detector)."""
     from .overlay import draw
 
+    return draw(ax, frame, to_world)
+
+
+def register(subparsers) -> None:
+    """Add ``describe`` and, when the simulator registered ``render``, its ``--detector`` option."""
     p = subparsers.add_parser(
         "describe",
         help="compute the 20 scene descriptors of a dataset and store them in it",
@@ -57,4 +62,4 @@ def register(subparsers) -> None:
         render.add_argument(
             "--detector", action="store_true", help="overlay the detector's clusters, fits and classes"
         )
-        render.set_defaults(overlay_factory=draw)
+        render.set_defaults(overlay_factory=_draw)

@@ -69,11 +69,8 @@ import numpy as np
 from slamfd.core.errors import DatasetError, InputError
 from slamfd.core.poses import compose, inverse, relative, wrap
 
-OLD_TYPES = ("FLASER", "RLASER")
-ROBOT_TYPES = ("ROBOTLASER1", "ROBOTLASER2")
-RAW_TYPES = ("RAWLASER1", "RAWLASER2", "RAWLASER3", "RAWLASER4")
-#: Every laser record type read.
-RECORD_TYPES = OLD_TYPES + ROBOT_TYPES + RAW_TYPES
+from .names import OLD_TYPES, RAW_TYPES, RECORD_TYPES, ROBOT_TYPES
+
 #: The laser each record type describes.
 LASER_OF = {
     "FLASER": "front",

@@ -9,7 +9,27 @@ import math
 import sys
 import time
 
-from .carmen import ODOMETRY_MODES, RECORD_TYPES
+from .names import RECORD_TYPES
+
+
+class _OdometryModes:
+    """The choices of ``--odometry`` (:data:`realdata.carmen.ODOMETRY_MODES`), read when argparse first
+    looks at them (a check or a help), so that registering the command loads no numpy."""
+
+    @staticmethod
+    def _modes() -> tuple[str, ...]:
+        from .carmen import ODOMETRY_MODES
+
+        return ODOMETRY_MODES
+
+    def __iter__(self):
+        return iter(self._modes())
+
+    def __contains__(self, value) -> bool:
+        return value in self._modes()
+
+    def __len__(self) -> int:
+        return len(self._modes())
 
 
 def _positive(text: str) -> float:
@@ -151,7 +171,8 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--odometry",
-        choices=ODOMETRY_MODES,
+        choices=_OdometryModes(),
+        metavar="MODE",
         default="auto",
         help="odometry reading: auto takes the first of chained, interpolate, preceding-chained, "
         "preceding, record whose median step is 0.7-1.4 times the corrected poses' and refuses the "

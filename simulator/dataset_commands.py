@@ -19,10 +19,16 @@ def _scale(text: str) -> float:
     return value
 
 
+def _preset_names() -> tuple[str, ...]:
+    """The built-in presets' names, as :func:`simulator.spec.presets` lists them, without importing
+    :mod:`simulator.spec` (numpy): the help of ``slamfd generate`` shows them at once."""
+    from pathlib import Path
+
+    return tuple(sorted(p.stem for p in (Path(__file__).parent / "presets").glob("*.yaml")))
+
+
 def register(subparsers) -> None:
     """Add the dataset subcommands to the ``slamfd`` parser."""
-    from .spec import presets
-
     p = subparsers.add_parser(
         "generate",
         help="generate a labeled HDF5 dataset from a spec file or preset",
@@ -33,7 +39,7 @@ def register(subparsers) -> None:
     p.add_argument(
         "spec",
         metavar="SPEC_OR_PRESET",
-        help=f"a dataset spec YAML file, or a preset: {', '.join(presets())}",
+        help=f"a dataset spec YAML file, or a preset: {', '.join(_preset_names())}",
     )
     p.add_argument("--out", required=True, metavar="PATH", help="output file (.h5) or shard directory")
     p.add_argument(

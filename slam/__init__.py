@@ -7,17 +7,15 @@ odometry). :func:`detector.experiments.slameval.slam_eval` runs them on a datase
 detector.
 """
 
-from .backend import Backend, Trajectory, dead_reckoning, run_odometry
-from .displacement import displacement_errors, displacements, read_tum, write_tum
-from .gicp import SmallGicpBackend, SmallGicpConfig, pair_registration
-from .kiss import KissIcpBackend, KissIcpConfig
-from .metrics import TABLE4_COLUMNS, TOLERANCES_CM, ape_rmse, keep_rule, kept_curve, precision_recall, table4
+from slamfd.core.lazy import lazy_exports
 
-#: Backends by name (an explicit registry): name -> class taking its config (default config if none).
-BACKENDS = {"kiss-icp": KissIcpBackend, "small-gicp": SmallGicpBackend}
+#: The backends' names, in :data:`BACKENDS` order (light: the ``slamfd slam-eval`` command line offers them
+#: without importing the backends).
+BACKEND_NAMES = ("kiss-icp", "small-gicp")
 
 __all__ = [
     "BACKENDS",
+    "BACKEND_NAMES",
     "Backend",
     "KissIcpBackend",
     "KissIcpConfig",
@@ -39,3 +37,21 @@ __all__ = [
     "table4",
     "write_tum",
 ]
+
+#: The public names are imported on first use (:mod:`slamfd.core.lazy`): ``import slam.match`` (the
+#: simulator's reference matcher) loads neither KISS-ICP nor the metrics.
+lazy_exports(
+    __name__,
+    {
+        "BACKENDS": ".registry",
+        **dict.fromkeys(("Backend", "Trajectory", "dead_reckoning", "run_odometry"), ".backend"),
+        **dict.fromkeys(("displacement_errors", "displacements", "read_tum", "write_tum"), ".displacement"),
+        **dict.fromkeys(("SmallGicpBackend", "SmallGicpConfig", "pair_registration"), ".gicp"),
+        **dict.fromkeys(("KissIcpBackend", "KissIcpConfig"), ".kiss"),
+        **dict.fromkeys(
+            ("TABLE4_COLUMNS", "TOLERANCES_CM", "ape_rmse", "keep_rule", "kept_curve", "precision_recall"),
+            ".metrics",
+        ),
+        "table4": ".metrics",
+    },
+)

@@ -1,10 +1,15 @@
 """The ``slamfd`` command line: a thin dispatcher.
 
 Each package contributes its subcommands through a ``commands`` module with a ``register(subparsers)``
-function; every subcommand's handler takes the parsed arguments and calls one library function. Errors of
-slamfd (:class:`slamfd.core.errors.SlamfdError`), and the usual I/O errors, reach the user as one line on
-stderr
-and a non-zero exit code, never as a traceback.
+function; every subcommand's handler takes the parsed arguments and calls one library function.
+
+Start-up: a ``commands`` module imports nothing heavy at import time (its handlers import the library when
+they run, the packages' ``__init__`` export lazily), so help and argument errors answer at once
+(``benchmarks/startup.py``).
+
+Errors: slamfd's own (:class:`slamfd.core.errors.SlamfdError`: bad input, a bad dataset), the usual I/O
+errors and a missing optional package (:data:`EXTRAS`: an install hint) reach the user as one line on
+stderr and exit code 2. Anything else is a bug: it shows its traceback, then a line saying so, and exits 1.
 """
 
 from __future__ import annotations
@@ -31,44 +36,63 @@ COMMAND_MODULES = (
 
 EXIT_ERROR = 2
 EXIT_INTERRUPTED = 130
+#: The exit code of a bug (an exception that is not slamfd's, an OS error or a missing extra).
+EXIT_BUG = 1
 
-
-#: Commands whose module is loaded alone when the command line names them: ``slamfd generate`` then starts
-#: without importing the detector and learning stack (scikit-learn, about a second on 2 cores).
-FAST_COMMANDS = {
-    "generate": "simulator.dataset_commands",
-    "info": "simulator.dataset_commands",
-    "relabel": "simulator.dataset_commands",
+#: The optional packages (pyproject.toml's extras): top-level module -> (what to install, the extra).
+EXTRAS = {
+    "evo": ("evo", "slam"),
+    "kiss_icp": ("kiss-icp", "slam"),
+    "rosbags": ("rosbags", "ros"),
+    "dask": ("dask[distributed]", "distributed"),
+    "distributed": ("dask[distributed]", "distributed"),
 }
 
 
-def _command_of(argv: list[str]) -> str | None:
-    """The subcommand named by ``argv`` (its first argument when that is not an option), or None."""
-    return argv[0] if argv and not argv[0].startswith("-") else None
+def install_hint(err: ModuleNotFoundError) -> str | None:
+    """The one-line install hint for a missing optional package (:data:`EXTRAS`), or None for any other."""
+    top = (err.name or "").partition(".")[0]
+    if top not in EXTRAS:
+        return None
+    package, extra = EXTRAS[top]
+    return f"this needs the optional package {package}, which is not installed: pip install 'slamfd[{extra}]'"
+
+
+class _VersionAction(argparse.Action):
+    """``--version``: the installed version, looked up only when asked (importlib.metadata is slow)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            ver = version("slamfd")
+        except PackageNotFoundError:  # running from a source tree that is not installed
+            ver = "unknown"
+        parser._print_message(f"slamfd {ver}\n", sys.stdout)
+        parser.exit()
 
 
 def build_parser(modules=COMMAND_MODULES) -> argparse.ArgumentParser:
-    """The ``slamfd`` parser with the subcommands of ``modules`` (default: every command module)."""
-    from importlib.metadata import PackageNotFoundError, version
+    """The ``slamfd`` parser with the subcommands of ``modules`` (default: every command module).
 
-    try:
-        ver = version("slamfd")
-    except PackageNotFoundError:  # running from a source tree that is not installed
-        ver = "unknown"
+    A command module that fails to import is an error (it is never skipped silently)."""
     parser = argparse.ArgumentParser(
         prog="slamfd",
         description="Scenario generator, labeled dataset factory and failure detector for 2D laser SLAM.",
     )
-    parser.add_argument("--version", action="version", version=f"slamfd {ver}")
+    parser.add_argument("--version", action=_VersionAction, help="show the version and exit")
+    parser.add_argument(
+        "--allow-external-shards",
+        action="store_true",
+        help="let a shard directory's manifest name shard files through symlinks that lead out of the "
+        "directory (shards kept on another disk on purpose); refused by default",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in modules:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as err:
-            if err.name != name:
-                raise
-            continue  # that package has no commands yet
-        module.register(sub)
+        importlib.import_module(name).register(sub)
     for command in sub.choices.values():  # every command shows its defaults the same way
         command.formatter_class = HelpFormatter
     return parser
@@ -109,12 +133,11 @@ def main(argv: list[str] | None = None) -> int:
     with warnings.catch_warnings():  # restores the warning display on return
         warnings.showwarning = _show_warning
         argv = sys.argv[1:] if argv is None else list(argv)
-        fast = FAST_COMMANDS.get(_command_of(argv))
         try:  # the packages load here (not at import time), so Ctrl-C while they do is one line too
             from slamfd.core.errors import SlamfdWarning
 
             warnings.simplefilter("default", SlamfdWarning)
-            parser = build_parser((fast,) if fast else COMMAND_MODULES)
+            parser = build_parser()
             args = parser.parse_args(argv)
         except KeyboardInterrupt:  # Ctrl-C while the packages load: one line, no traceback
             print("slamfd: interrupted", file=sys.stderr)
@@ -122,7 +145,15 @@ def main(argv: list[str] | None = None) -> int:
         if not getattr(args, "func", None):
             parser.print_help()
             return EXIT_ERROR
-        return _run(args)
+        if not getattr(args, "allow_external_shards", False):
+            return _run(args)
+        from slamfd.core.dataset import EXTERNAL_SHARDS
+
+        EXTERNAL_SHARDS["allowed"] = True
+        try:
+            return _run(args)
+        finally:
+            EXTERNAL_SHARDS["allowed"] = False
 
 
 def _run(args) -> int:
@@ -140,13 +171,31 @@ def _run(args) -> int:
     except OSError as err:
         print(f"slamfd {args.command}: error: {_os_message(err)}", file=sys.stderr)
         return EXIT_ERROR
-    except ValueError as err:
-        print(f"slamfd {args.command}: error: {err}", file=sys.stderr)
-        return EXIT_ERROR
     except KeyboardInterrupt:
         print(f"slamfd {args.command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except ModuleNotFoundError as err:
+        hint = install_hint(err)
+        if hint is None:
+            return _bug(args.command)
+        print(f"slamfd {args.command}: error: {hint}", file=sys.stderr)
+        return EXIT_ERROR
+    except Exception:
+        return _bug(args.command)
     return int(code or 0)
+
+
+def _bug(command: str) -> int:
+    """Show the traceback of the exception being handled and a line saying it is a bug; the exit code."""
+    import traceback
+
+    traceback.print_exc()
+    print(
+        f"slamfd {command}: internal error (a bug in slamfd, not in your input): please report it "
+        "with the traceback above",
+        file=sys.stderr,
+    )
+    return EXIT_BUG
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -76,25 +76,72 @@ def test_describe_ends_with_the_rules_summary(tiny, capsys):
     assert f"agree with the stored labels on {agree} " in out[-1]
 
 
-def test_value_and_os_errors_show_no_python_type(capsys, monkeypatch):
-    def boom(args):
-        raise ValueError("--thing must be >= 1, but was 0")
+def _fake_command(monkeypatch, func) -> None:
+    import argparse
+
+    monkeypatch.setattr(
+        argparse.ArgumentParser,
+        "parse_args",
+        lambda self, argv=None, f=func: argparse.Namespace(command="x", func=f),
+    )
+
+
+def test_input_and_os_errors_show_no_python_type(capsys, monkeypatch):
+    def bad_input(args):
+        raise InputError("--thing must be >= 1, but was 0")
 
     def missing(args):
         open("/nonexistent-folder/x.csv", "w")
 
-    import argparse
-
     for func, want in (
-        (boom, "slamfd x: error: --thing must be >= 1, but was 0"),
+        (bad_input, "slamfd x: error: --thing must be >= 1, but was 0"),
         (missing, "slamfd x: error: /nonexistent-folder/x.csv: No such file or directory"),
     ):
-        monkeypatch.setattr(
-            argparse.ArgumentParser,
-            "parse_args",
-            lambda self, argv=None, f=func: argparse.Namespace(command="x", func=f),
-        )
+        _fake_command(monkeypatch, func)
         assert _error(capsys, ["x"]) == want
+
+
+@pytest.mark.parametrize("module", ["evo.core", "kiss_icp", "rosbags", "dask.distributed"])
+def test_a_missing_extra_is_an_install_hint(capsys, monkeypatch, module):
+    import importlib
+
+    def needs(args):
+        monkeypatch.setitem(__import__("sys").modules, module.partition(".")[0], None)
+        importlib.import_module(module)
+
+    _fake_command(monkeypatch, needs)
+    package, extra = cli.EXTRAS[module.partition(".")[0]]
+    assert _error(capsys, ["x"]) == (
+        f"slamfd x: error: this needs the optional package {package}, which is not installed: "
+        f"pip install 'slamfd[{extra}]'"
+    )
+
+
+def test_the_extras_are_the_ones_pyproject_declares():
+    import re
+    from importlib.metadata import requires
+
+    declared = set()  # (package, extra) of the installed metadata: "evo>=1.25; extra == 'slam'"
+    for req in requires("slamfd"):
+        m = re.match(r"([A-Za-z0-9_.\-\[\]]+).*extra == ['\"]([a-z]+)['\"]", req)
+        if m:
+            declared.add((m.group(1), m.group(2)))
+    for package, extra in cli.EXTRAS.values():
+        assert (package, extra) in declared, (package, extra, sorted(declared))
+
+
+@pytest.mark.parametrize(
+    "error", [ValueError("bad bug"), KeyError("k"), ModuleNotFoundError("no", name="nope")]
+)
+def test_a_bug_shows_its_traceback(capsys, monkeypatch, error):
+    def buggy(args):
+        raise error
+
+    _fake_command(monkeypatch, buggy)
+    assert cli.main(["x"]) == cli.EXIT_BUG
+    err = capsys.readouterr().err
+    assert err.startswith("Traceback (most recent call last):") and f"{type(error).__name__}" in err
+    assert err.strip().splitlines()[-1].startswith("slamfd x: internal error (a bug in slamfd")
 
 
 def test_ctrl_c_while_loading_is_one_line(capsys, monkeypatch):

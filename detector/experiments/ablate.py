@@ -86,19 +86,7 @@ from ..descriptors import DESCRIPTOR_NAMES
 from ..learn.data import LearningSet, column_indices
 from ..learn.methods import LEARNERS, TITLES, check_method
 from .evaluate import failure_auc, markdown_table
-
-#: The documented descriptor groups (see the module docstring). They overlap.
-GROUPS: dict[str, tuple[str, ...]] = {
-    "counts": ("d3", "d4", "d5", "d7", "d9", "d11", "d13", "d15", "d17", "d19"),
-    "cardinals": ("d6", "d8", "d10", "d12", "d14", "d16", "d18", "d20"),
-    "parallelism": ("d1", "d17", "d18"),
-    "concentricity": ("d2", "d19", "d20"),
-    "line-segment": ("d7", "d8"),
-    "circle-arc": ("d9", "d10"),
-    "smooth-curve": ("d11", "d12"),
-    "noisy-curve": ("d13", "d14"),
-    "non-qualified": ("d15", "d16"),
-}
+from .names import GROUPS  # the documented descriptor groups (see the module docstring); they overlap
 
 #: Random state of the permutations (the learners' own is in their defaults, also 0).
 RANDOM_STATE = 0

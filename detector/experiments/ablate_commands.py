@@ -75,8 +75,8 @@ def _ablate(args) -> int:
 
 def register(subparsers) -> None:
     """Add ``ablate``."""
-    from ..learn.methods import LEARNERS, METHODS
-    from .ablate import GROUPS
+    from ..learn.names import LEARNERS, METHODS
+    from .names import GROUPS
 
     groups = "; ".join(f"{g}: {' '.join(c)}" for g, c in GROUPS.items())
     p = subparsers.add_parser(

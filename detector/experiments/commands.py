@@ -34,7 +34,7 @@ def _experiment(args) -> int:
     else:
         result = experiment2(args.out, train=args.train, **kw)
     ev = result.evaluation
-    from ..learn.methods import TITLES
+    from ..learn.names import TITLES
     from .evaluate import markdown_table, table2, table3_markdown
 
     print(markdown_table(["test set", *[TITLES[m] for m in ev.methods]], table2(ev)))
@@ -47,7 +47,7 @@ def _experiment(args) -> int:
 
 def register(subparsers) -> None:
     """Add ``experiment``."""
-    from ..learn.methods import METHODS
+    from ..learn.names import METHODS
 
     p = subparsers.add_parser(
         "experiment",

@@ -35,12 +35,13 @@ from ..learn.data import LearningSet, load_learning_set
 from ..learn.methods import LEARNERS, METHODS, TITLES
 from ..rules import FAILURE, FAVORABLE
 from .evaluate import Evaluation, evaluate, slug, tables, write_evaluation
+from .names import QUICKSTART_OUT, QUICKSTART_SEED
 from .report import Figure, Grid, Report, Table
 
-DEFAULT_OUT = "slamfd-quickstart"
+DEFAULT_OUT = QUICKSTART_OUT
 SPEC_NAME = "quickstart"
 #: The dataset seed: its environments are none of the presets' (which derive theirs from 0 or 2026).
-SEED = 2027
+SEED = QUICKSTART_SEED
 #: The kinds of environment: (family, name, family parameters), every Figure 1 family, in the fd order.
 KINDS: tuple[tuple[str, str, dict], ...] = (
     ("roadside", "roadside", {"boulder": False}),

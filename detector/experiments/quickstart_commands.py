@@ -40,7 +40,8 @@ def _quickstart(args) -> int:
 
 def register(subparsers) -> None:
     """Add ``quickstart``."""
-    from .quickstart import DEFAULT_OUT, SEED
+    from .names import QUICKSTART_OUT as DEFAULT_OUT
+    from .names import QUICKSTART_SEED as SEED
 
     p = subparsers.add_parser(
         "quickstart",

@@ -37,7 +37,7 @@ def _slam_eval(args) -> int:
 
 
 def register(sub) -> None:
-    from slam import BACKENDS
+    from slam import BACKEND_NAMES as BACKENDS
 
     p = sub.add_parser(
         "slam-eval",

@@ -71,15 +71,16 @@ def test_describe_bad_config_is_one_line_error(tmp_path, capsys):
     assert "tau2" in err and "3.0" in err and "\n" not in err
 
 
-def test_render_gets_the_detector_overlay():
-    parser = build_parser()
-    render = parser._subparsers._group_actions[0].choices.get("render")
-    if render is None:
-        pytest.skip("the simulator's render command is not registered")
-    from detector.overlay import draw
+def test_render_gets_the_detector_overlay(monkeypatch):
+    import detector.overlay
 
+    parser = build_parser()
     args = parser.parse_args(["render", "x.yaml", "--detector", "--out", "x.png"])
-    assert args.detector and args.overlay_factory is draw
+    assert args.detector
+    calls = []
+    monkeypatch.setattr(detector.overlay, "draw", lambda *a: calls.append(a) or "drawn")
+    # the overlay loads the detector when it draws, not when the command registers
+    assert args.overlay_factory("ax", "frame", None) == "drawn" and calls == [("ax", "frame", None)]
 
 
 def test_describe_measures_rho_from_each_returns_sensor(tmp_path):
