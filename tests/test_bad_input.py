@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
 import pytest
 import yaml
 
@@ -217,3 +218,115 @@ def test_a_directory_or_another_file_is_not_a_scene_or_spec_file(tmp_path, capsy
         load_spec(str(spec))
     line = _error(capsys, ["generate", str(tmp_path), "--out", str(tmp_path / "a.h5")])
     assert line == f"slamfd generate: error: {tmp_path}: is a directory, not a spec file"
+
+
+# ------------------------------------------------------------------------------ manifests point outside
+
+
+@pytest.fixture(scope="module")
+def two_dirs(tmp_path_factory):
+    """A shard directory ``a`` and its copy ``b`` (same shards, so a manifest of ``a`` may name ``b``'s)."""
+    import shutil
+
+    from simulator.factory import generate
+
+    root = tmp_path_factory.mktemp("two")
+    generate(SPEC, root / "a", shard_frames=1, progress=False)
+    shutil.copytree(root / "a", root / "b")
+    return root
+
+
+def _point_first_part_at(directory, name) -> None:
+    import json
+
+    from slamfd.core.dataset import DIGEST_ATTR, MANIFEST, _manifest_digest
+
+    doc = json.loads((directory / MANIFEST).read_text())
+    doc["parts"][0]["file"] = name
+    doc[DIGEST_ATTR] = _manifest_digest(doc)  # anyone can: the digest detects damage, not tampering
+    (directory / MANIFEST).write_text(json.dumps(doc))
+
+
+@pytest.mark.parametrize("how", ["dotdot", "absolute", "symlink"])
+def test_a_manifest_cannot_make_a_command_read_or_write_outside_the_dataset(two_dirs, how, tmp_path, capsys):
+    import hashlib
+    import json
+    import shutil
+
+    from slamfd.core.dataset import MANIFEST, open_dataset, relabel
+    from slamfd.core.errors import DatasetError
+
+    a = tmp_path / "a"
+    shutil.copytree(two_dirs / "a", a)
+    first = json.loads((a / MANIFEST).read_text())["parts"][0]["file"]
+    other = two_dirs / "b" / first
+    before = hashlib.sha256(other.read_bytes()).hexdigest()
+    if how == "dotdot":
+        (tmp_path / "b").symlink_to(two_dirs / "b")
+        name = f"../b/{first}"
+    elif how == "absolute":
+        name = str(other)
+    else:
+        (a / "link.h5").symlink_to(other)
+        name = "link.h5"
+    _point_first_part_at(a, name)
+    with pytest.raises(DatasetError, match=f"the shard file '{name}' "):
+        open_dataset(a)
+    rule = tmp_path / "rule.yaml"
+    rule.write_text("match_translation: 0.01\n")
+    if how == "symlink":
+        why = (
+            f"leads outside the dataset directory (to {other.resolve()}); refused (slamfd "
+            f"--allow-external-shards reads shards kept elsewhere on purpose)"
+        )
+    else:
+        why = "is not a plain name inside the dataset directory (absolute, '..' or empty); refused"
+    for argv in (["info", str(a)], ["relabel", str(a), "--rule", str(rule)]):
+        line = _error(capsys, argv)
+        assert line == f"slamfd {argv[0]}: error: {a / MANIFEST}: the shard file '{name}' {why}"
+    assert hashlib.sha256(other.read_bytes()).hexdigest() == before  # nothing was written there
+    if how != "symlink":  # absolute and '..' names are refused whatever the flag says
+        with pytest.raises(DatasetError, match="is not a plain name inside the dataset directory"):
+            open_dataset(a, allow_external_shards=True)
+        assert cli.main(["--allow-external-shards", "info", str(a)]) == cli.EXIT_ERROR
+        return
+    # a symlink out on purpose: allowed with the flag, in the API and on the command line
+    with open_dataset(a, allow_external_shards=True) as ds:
+        assert len(ds) == 2
+    assert cli.main(["--allow-external-shards", "info", str(a)]) == 0
+    assert relabel(a, {"match_translation": 0.01}, allow_external_shards=True)["total"] == 2
+    assert hashlib.sha256(other.read_bytes()).hexdigest() != before  # written through the link, as asked
+    with pytest.raises(DatasetError, match="leads outside the dataset directory"):  # the flag did not stick
+        open_dataset(a)
+
+
+def test_a_symlink_inside_the_directory_is_fine(two_dirs, tmp_path):
+    import json
+    import shutil
+
+    from slamfd.core.dataset import MANIFEST, open_dataset
+
+    a = tmp_path / "a"
+    shutil.copytree(two_dirs / "a", a)
+    first = json.loads((a / MANIFEST).read_text())["parts"][0]["file"]
+    (a / "sub").mkdir()
+    (a / first).rename(a / "sub" / "moved.h5")
+    (a / first).symlink_to(a / "sub" / "moved.h5")
+    with open_dataset(a) as ds, open_dataset(two_dirs / "a") as want:
+        np.testing.assert_array_equal(ds.frames["pose"], want.frames["pose"])
+
+
+def test_relabel_says_a_read_only_file_is_read_only(two_dirs, tmp_path, capsys, monkeypatch):
+    import os
+
+    from simulator.factory import generate
+
+    path = tmp_path / "d.h5"
+    generate(SPEC, path, progress=False)
+    rule = tmp_path / "rule.yaml"
+    rule.write_text("match_translation: 0.01\n")
+    real = os.access
+    # root may write any file: the check is what an ordinary user's read-only file gets
+    monkeypatch.setattr(os, "access", lambda p, m: real(p, m) and not (str(p) == str(path) and m == os.W_OK))
+    line = _error(capsys, ["relabel", str(path), "--rule", str(rule)])
+    assert line == f"slamfd relabel: error: {path}: is read-only; this command changes the dataset in place"

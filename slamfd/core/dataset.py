@@ -467,6 +467,8 @@ class _Part:
 
     def __init__(self, path: Path, mode: str, frame0: int, beam0: int, whole: bool):
         self.path = path
+        if mode != "r" and path.is_file() and not os.access(path, os.W_OK):
+            raise DatasetError(f"{path}: is read-only; this command changes the dataset in place")
         if mode != "r" and path.is_file() and not h5py.is_hdf5(path):
             # h5py's "r+" turns an empty file into a fresh HDF5 file: never write before the file is ours
             raise DatasetError(f"{path}: not a readable HDF5 file (truncated or foreign)")
@@ -767,7 +769,9 @@ class Dataset:
     scans. docs/dataset-layout.md describes every column.
     """
 
-    def __init__(self, path, mode: str = "r"):
+    def __init__(self, path, mode: str = "r", allow_external_shards: bool | None = None):
+        if allow_external_shards is None:
+            allow_external_shards = EXTERNAL_SHARDS["allowed"]
         if mode not in ("r", "a"):
             raise InputError(f"mode must be 'r' or 'a', but was {mode!r}")
         self.path = Path(path)
@@ -794,7 +798,8 @@ class Dataset:
             f0 = b0 = 0
             try:
                 for entry in doc["parts"]:
-                    part = _Part(self.path / entry["file"], h5mode, f0, b0, whole=False)
+                    name = _shard_path(self.path, entry["file"], manifest, allow_external_shards)
+                    part = _Part(name, h5mode, f0, b0, whole=False)
                     if part.frames != entry["frames"]:
                         raise DatasetError(
                             f"{part.path}: holds {part.frames} frames, but the manifest "
@@ -806,7 +811,7 @@ class Dataset:
             except BaseException:
                 self.close()
                 raise
-            self._desc_path = self.path / DESCRIPTORS_FILE
+            self._desc_path = _shard_path(self.path, DESCRIPTORS_FILE, manifest, allow_external_shards)
         elif self.path.exists():
             part = _Part(self.path, h5mode, 0, 0, whole=True)
             self._parts.append(part)
@@ -1112,20 +1117,51 @@ def _attr(value):
     return value
 
 
-def open_dataset(path, mode: str = "r") -> Dataset:
+def open_dataset(path, mode: str = "r", allow_external_shards: bool | None = None) -> Dataset:
     """Open a dataset file or shard directory.
 
     Parameters
     ----------
     path : an HDF5 file or a directory with ``manifest.json``.
     mode : ``"r"`` (read) or ``"a"`` (also write labels and descriptors).
+    allow_external_shards : read (and, with ``"a"``, write) shard files that a directory's manifest names
+        through a symlink leading out of the directory. A name that is absolute or holds ``..`` is refused
+        whatever this says. None (default): ``EXTERNAL_SHARDS["allowed"]``, False unless the command line
+        was given ``slamfd --allow-external-shards``.
 
     Raises
     ------
     DatasetError
         One line naming the file and the problem, when it is missing, truncated, foreign or incomplete.
     """
-    return Dataset(path, mode)
+    return Dataset(path, mode, allow_external_shards)
+
+
+#: The process-wide default of ``allow_external_shards`` (``slamfd --allow-external-shards`` sets it).
+EXTERNAL_SHARDS = {"allowed": False}
+
+
+def _shard_path(directory: Path, name: str, manifest: Path, allow_external: bool) -> Path:
+    """The file a manifest's ``name`` means inside ``directory``; a :class:`DatasetError` when it is
+    absolute, holds ``..``, or resolves (through a symlink) outside the directory and that is not allowed.
+
+    The manifest's digest detects damage, not tampering (anyone can recompute it): a manifest must never
+    make a command read or write a file outside the dataset it was given."""
+    rel = Path(name)
+    if rel.is_absolute() or ".." in rel.parts or not rel.parts:
+        raise DatasetError(
+            f"{manifest}: the shard file {name!r} is not a plain name inside the dataset directory "
+            f"(absolute, '..' or empty); refused"
+        )
+    path = directory / rel
+    if not allow_external:
+        inside, real = directory.resolve(), path.resolve()
+        if real != inside and inside not in real.parents:
+            raise DatasetError(
+                f"{manifest}: the shard file {name!r} leads outside the dataset directory (to {real}); "
+                f"refused (slamfd --allow-external-shards reads shards kept elsewhere on purpose)"
+            )
+    return path
 
 
 def signals_of(frames: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -1313,7 +1349,7 @@ def format_info(info: dict, by: str = "sequence") -> str:
     return "\n".join(lines)
 
 
-def relabel(path, rule) -> dict:
+def relabel(path, rule, allow_external_shards: bool | None = None) -> dict:
     """Re-apply a label rule to the stored signals, without re-simulating; the dataset changes in place.
 
     Parameters
@@ -1325,10 +1361,11 @@ def relabel(path, rule) -> dict:
 
     Updates ``/frames/label`` and the ``label_rule`` attribute (every shard and the manifest of a
     directory). Returns the counts ``{"failure", "favorable", "total", "changed"}``.
+    ``allow_external_shards``: as :func:`open_dataset`'s.
     """
     from .labelrule import LabelRule
 
-    with open_dataset(path, mode="a") as ds:
+    with open_dataset(path, mode="a", allow_external_shards=allow_external_shards) as ds:
         if isinstance(rule, Mapping):
             stored = LabelRule.from_yaml(ds.attrs.get("label_rule", "") or "{}", f"{ds.path}: label_rule")
             rule = LabelRule.from_dict(rule, "label rule", base=stored)
