@@ -502,3 +502,50 @@ def test_a_manifest_without_its_digest_is_checked_against_its_shards(made, chang
     (bad / MANIFEST).write_text(json.dumps(doc))
     with pytest.raises(SlamfdError, match="corrupt manifest"):
         open_dataset(bad)
+
+
+# ------------------------------------------------------------------------------------- manifest paths
+
+
+@FUZZ
+@given(data=st.data())
+def test_shard_directory_manifest_naming_files_outside(made, data, tmp_path_factory):
+    """A manifest edited to name a shard outside the directory (its digest recomputed, as anyone can): the
+    reader must refuse it (one line) rather than read another dataset's file. Names that stay inside (``./``,
+    a symlink within the directory) read as the original."""
+    from slamfd.core.dataset import DIGEST_ATTR, _manifest_digest
+
+    src, original = made["dir"]
+    base = tmp_path_factory.getbasetemp() / f"fuzz-out-{os.getpid()}"
+    shutil.rmtree(base, ignore_errors=True)
+    bad, other = base / "data", base / "other"
+    shutil.copytree(src, bad)
+    shutil.copytree(src, other)  # same shards: only the path check can tell them apart
+    doc = _manifest_doc(src)
+    i = data.draw(st.integers(0, len(doc["parts"]) - 1))
+    name = doc["parts"][i]["file"]
+    kind = data.draw(
+        st.sampled_from(["dotdot", "absolute", "symlink-out", "nested-dotdot", "dot", "symlink-in"])
+    )
+    if kind == "dotdot":
+        new = f"../other/{name}"
+    elif kind == "nested-dotdot":
+        new = f"{Path(name).parent}/../../other/{name}"
+    elif kind == "absolute":
+        new = str(other / name)
+    elif kind == "symlink-out":
+        new = "link.h5"
+        (bad / new).symlink_to(other / name)
+    elif kind == "dot":
+        new = f"./{name}"
+    else:
+        new = "inside-link.h5"
+        (bad / new).symlink_to(bad / name)
+    doc["parts"][i]["file"] = new
+    doc[DIGEST_ATTR] = _manifest_digest(doc)
+    (bad / MANIFEST).write_text(json.dumps(doc))
+    if kind in ("dot", "symlink-in"):
+        check = _dataset_check(original)
+    else:
+        check = lambda got: "it read a shard file outside the dataset directory"  # noqa: E731
+    _run("manifest-path", lambda: _everything(bad), check)
