@@ -429,6 +429,56 @@ def export_bag(
     ts = _rosbags()
     from rosbags.rosbag2 import StoragePlugin, Writer
 
+    out = _check_export_target(storage, out)
+    say = say or (lambda _msg: None)
+    t0 = time.perf_counter()
+    with open_dataset(dataset) as ds:
+        plan = _plan_export(ds, dataset, sequence, merged)
+        if plan.held:
+            say(
+                f"{plan.held} frames have a time not after the previous frame's: their bag time is held "
+                f"{MIN_STEP:g} s after it (their frame records keep the dataset's times)"
+            )
+        writer = Writer(
+            out,
+            version=BAG_VERSION,
+            storage_plugin=StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3,
+        )
+        try:
+            writer.open()
+            bag = _BagWriter(writer, ts, plan, str(dataset))
+            bag.write_header(_dataset_record(ds, plan))
+            cols = ("xy", "range", "angle", "sensor", "echo", "stamp")
+            for k, returns in _frame_returns(ds, plan.keep, cols):
+                bag.write_frame(k, *returns)
+            writer.close()
+        except BaseException:
+            writer.close() if writer.storage is not None else None
+            import shutil
+
+            shutil.rmtree(out, ignore_errors=True)
+            raise
+    if bag.carried:
+        say(
+            f"{bag.carried} of {len(plan.keep)} frames have beam stamps their sensor's beam table does not "
+            f"give: the frame records carry them one by one"
+        )
+    seconds = time.perf_counter() - t0
+    size = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
+    return {
+        "path": out,
+        "frames": int(plan.keep.sum()),
+        "messages": bag.messages,
+        "bytes": size,
+        "seconds": seconds,
+        "topics": [SCAN_PREFIX + tok for tok in plan.rig.tokens],
+        "storage": storage,
+        "merged": plan.merged,
+    }
+
+
+def _check_export_target(storage: str, out) -> Path:
+    """The bag directory to create; raises InputError for a bad storage, DatasetError for a bad ``out``."""
     if storage not in STORAGES:
         raise InputError(f"storage must be one of {', '.join(STORAGES)}, but was {storage!r}")
     out = Path(out)
@@ -436,9 +486,22 @@ def export_bag(
         raise DatasetError(f"{out}: exists; a bag is written into a new directory")
     if not out.parent.is_dir():
         raise DatasetError(f"{out}: no such directory {out.parent}")
-    say = say or (lambda _msg: None)
-    t0 = time.perf_counter()
-    with open_dataset(dataset) as ds:
+    return out
+
+
+@dataclass(frozen=True)
+class _Rig:
+    """The dataset's sensors as the bag names them."""
+
+    names: list[str]  # the dataset's sensor names
+    tokens: list[str]  # their ROS names, unique: topic and frame suffixes
+    mounts: np.ndarray  # (S, 3) mount poses (x, y in m, yaw in rad) in base_link
+    tables: list[BeamTable]  # every sensor's beam table
+    min_range: float  # m, from the sensor settings (0 when unknown)
+    max_range: float
+
+    @classmethod
+    def of(cls, ds) -> _Rig:
         sensors = ds.sensors
         names = [str(n) for n in sensors.get("names", [])] or ["laser"]
         mounts = np.asarray(sensors.get("mount_poses", np.zeros((len(names), 3))), dtype=np.float64)
@@ -449,191 +512,215 @@ def export_bag(
         tables = _lux_tables(sensors.get("settings", ""), S)
         if tables is None or not _fits(ds, tables):
             tables = _observed_tables(ds, S)
-        fr = {
-            k: ds.frames[k]
-            for k in ("t", "sequence", "index", "pose", "odom", "label", "semantic", "family", *SIGNALS)
-        }
-        F = len(ds)
-        bag_t = bag_times(fr["t"], fr["sequence"])
-        period = float(np.median(np.diff(bag_t))) if F > 1 else 0.0
-        keep = np.ones(F, bool) if sequence is None else fr["sequence"] == sequence
-        if sequence is not None and not keep.any():
-            raise InputError(
-                f"{dataset}: no sequence {sequence} (the dataset has {len(ds.sequences)}: "
-                f"0 to {len(ds.sequences) - 1})"
-            )
-        multi = any(int(e.max(initial=0)) > 0 for _, (e,) in _frame_returns(ds, keep, ("echo",)))
         settings = yamlload.load(sensors.get("settings", "") or "") or {}
         min_range = float(settings.get("min_range", 0.0)) if isinstance(settings, dict) else 0.0
         max_range = float(settings.get("max_range", 0.0)) if isinstance(settings, dict) else 0.0
-        record = {
-            "schema": BAG_SCHEMA,
-            "frames": F,
-            "attrs": {k: (v.item() if isinstance(v, np.generic) else v) for k, v in ds.attrs.items()},
-            "sequences": ds.sequences,
-            "sensors": {
-                "names": names,
-                "mount_poses": mounts.tolist(),
-                "settings": sensors.get("settings", ""),
-            },
-            "scans": [
-                {
-                    "topic": SCAN_PREFIX + tok,
-                    "echo_topic": ECHO_PREFIX + tok if multi else "",
-                    "frame_id": LASER_FRAME_PREFIX + tok,
-                    "sensor": i,
-                    "name": names[i],
-                    "table": tables[i].to_dict(),
-                }
-                for i, tok in enumerate(tokens)
-            ],
-        }
-        record["frames"] = int(keep.sum())
-        merged = merged and S > 1
-        merged_inc = min((tab.angle_increment for tab in tables if tab.angle_increment > 0), default=0.0)
-        merged = merged and merged_inc > 0
-        steps_back = np.r_[False, (np.diff(fr["t"]) <= 0) & (np.diff(fr["sequence"]) == 0)]
-        held = int(np.sum(steps_back & keep))
-        if held:
-            say(
-                f"{held} frames have a time not after the previous frame's: their bag time is held "
-                f"{MIN_STEP:g} s after it (their frame records keep the dataset's times)"
-            )
-        twist = _body_twist(fr["odom"], fr["t"])
-        writer = Writer(
-            out,
-            version=BAG_VERSION,
-            storage_plugin=StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3,
-        )
-        messages = 0
-        carried = 0
-        try:
-            writer.open()
+        return cls(names, tokens, mounts, tables, min_range, max_range)
 
-            def conn(topic, msgtype, transient=False):
-                return writer.add_connection(
-                    topic, msgtype, typestore=ts, offered_qos_profiles=_qos(transient)
-                )
 
-            c_static = conn(TF_STATIC, TF_MESSAGE, True)
-            c_dataset = conn(DATASET_TOPIC, STRING, True)
-            c_scan = [conn(SCAN_PREFIX + tok, LASER_SCAN) for tok in tokens]
-            c_echo = [conn(ECHO_PREFIX + tok, MULTI_ECHO) for tok in tokens] if multi else []
-            c_merged = conn(MERGED_TOPIC, LASER_SCAN) if merged else None
-            c_odom, c_tf = conn(ODOM_TOPIC, ODOMETRY), conn(TF, TF_MESSAGE)
-            c_gt = conn(GROUND_TRUTH_TOPIC, ODOMETRY)
-            c_label, c_frame = conn(LABEL_TOPIC, FLOAT64_ARRAY), conn(FRAME_TOPIC, STRING)
-            ser = ts.serialize_cdr
-            T = ts.types
-            ns0 = to_ns(bag_t[keep][0]) if keep.any() else 0
-            statics = [
-                _transform(ts, ns0, BASE_FRAME, LASER_FRAME_PREFIX + tok, *mounts[i])
-                for i, tok in enumerate(tokens)
-            ]
-            writer.write(c_static, ns0, ser(T[TF_MESSAGE](transforms=statics), TF_MESSAGE))
-            writer.write(c_dataset, ns0, ser(T[STRING](data=json.dumps(record)), STRING))
-            messages += 2
-            layout = T["std_msgs/msg/MultiArrayLayout"](
-                dim=[
-                    T["std_msgs/msg/MultiArrayDimension"](
-                        label=",".join(LABEL_FIELDS), size=len(LABEL_FIELDS), stride=len(LABEL_FIELDS)
-                    )
-                ],
-                data_offset=0,
-            )
-            cols = ("xy", "range", "angle", "sensor", "echo", "stamp")
-            for k, (xy, r, a, s, e, st) in _frame_returns(ds, keep, cols):
-                # t: the frame's own time (beam stamps); shift: where its sequence lies in the bag
-                t, ns = float(fr["t"][k]), to_ns(bag_t[k])
-                shift = float(bag_t[k] - fr["t"][k])
-                exact = True
-                for i in range(S):
-                    m = s == i
-                    slot = _slots_of(tables[i], a[m])
-                    if slot is None:
-                        raise DatasetError(
-                            f"{dataset}: frame {k}: a return of sensor {names[i]} has an "
-                            f"angle off its beam table"
-                        )
-                    exact &= bool(np.array_equal(t + tables[i].slot_offset[slot], st[m]))
-                    laser = _Laser(
-                        tables[i],
-                        slot,
-                        r[m],
-                        e[m],
-                        LASER_FRAME_PREFIX + tokens[i],
-                        period,
-                        min_range,
-                        max_range,
-                    )
-                    msg = laser.scan(ts, to_ns(shift + (t + laser.first_offset)))
-                    writer.write(c_scan[i], ns, ser(msg, LASER_SCAN))
-                    if multi:
-                        writer.write(c_echo[i], ns, ser(laser.echoes(ts, msg), MULTI_ECHO))
-                if merged:
-                    msg = _merged_scan(ts, ns, xy, e, merged_inc, period, max_range)
-                    writer.write(c_merged, ns, ser(msg, LASER_SCAN))
-                odom, pose = fr["odom"][k], fr["pose"][k]
-                writer.write(
-                    c_odom, ns, ser(_odometry(ts, ns, ODOM_FRAME, BASE_FRAME, odom, twist[k]), ODOMETRY)
-                )
-                tfm = T[TF_MESSAGE](transforms=[_transform(ts, ns, ODOM_FRAME, BASE_FRAME, *odom)])
-                writer.write(c_tf, ns, ser(tfm, TF_MESSAGE))
-                writer.write(c_gt, ns, ser(_odometry(ts, ns, MAP_FRAME, BASE_FRAME, pose), ODOMETRY))
-                me = fr["match_error"][k]
-                values = [
-                    fr["label"][k],
-                    fr["semantic"][k],
-                    fr["crb_sigma_xy"][k],
-                    fr["crb_sigma_yaw"][k],
-                    fr["ambiguity"][k],
-                    me[0],
-                    me[1],
-                ]
-                writer.write(
-                    c_label,
-                    ns,
-                    ser(T[FLOAT64_ARRAY](layout=layout, data=np.array(values, np.float64)), FLOAT64_ARRAY),
-                )
-                fam = fr["family"][k]
-                row = {
-                    "frame": k,
-                    "t": t,
-                    "sequence": int(fr["sequence"][k]),
-                    "index": int(fr["index"][k]),
-                    "pose": [float(v) for v in pose],
-                    "odom": [float(v) for v in odom],
-                    "family": fam.decode() if isinstance(fam, bytes) else str(fam),
-                }
-                if not exact:  # stamps the beam table does not give: carried one by one
-                    row["stamps"] = st.tolist()
-                    carried += 1
-                writer.write(c_frame, ns, ser(T[STRING](data=json.dumps(row)), STRING))
-                messages += S * (2 if multi else 1) + 5 + int(merged)
-            writer.close()
-        except BaseException:
-            writer.close() if writer.storage is not None else None
-            import shutil
+@dataclass(frozen=True)
+class _ExportPlan:
+    """What :func:`export_bag` writes, decided before the first message."""
 
-            shutil.rmtree(out, ignore_errors=True)
-            raise
-    if carried:
-        say(
-            f"{carried} of {F} frames have beam stamps their sensor's beam table does not give: the frame "
-            f"records carry them one by one"
-        )
-    seconds = time.perf_counter() - t0
-    size = sum(p.stat().st_size for p in out.rglob("*") if p.is_file())
-    return {
-        "path": out,
-        "frames": int(keep.sum()),
-        "messages": messages,
-        "bytes": size,
-        "seconds": seconds,
-        "topics": [SCAN_PREFIX + tok for tok in tokens],
-        "storage": storage,
-        "merged": merged,
+    rig: _Rig
+    frames: dict[str, np.ndarray]  # the frame columns the bag carries, every frame of the dataset
+    bag_t: np.ndarray  # (F,) s, every frame's bag time (:func:`bag_times`)
+    period: float  # s, the median step of the bag times (0 for one frame): ``scan_time``
+    keep: np.ndarray  # (F,) bool, the frames written
+    multi: bool  # whether a kept frame has a second echo: write ``/echoes/<name>``
+    merged: bool  # whether to write ``/scan``
+    merged_inc: float  # rad, its beam step: the finest of the sensors'
+    twist: np.ndarray  # (F, 3) body-frame odometry velocity
+    held: int  # kept frames whose time does not increase (their bag time is held MIN_STEP after)
+
+
+def _plan_export(ds, dataset, sequence: int | None, merged: bool) -> _ExportPlan:
+    """The plan of a dataset's bag: its rig, frames, clock and optional topics; raises InputError for a
+    ``sequence`` the dataset does not have."""
+    rig = _Rig.of(ds)
+    fr = {
+        k: ds.frames[k]
+        for k in ("t", "sequence", "index", "pose", "odom", "label", "semantic", "family", *SIGNALS)
     }
+    F = len(ds)
+    bag_t = bag_times(fr["t"], fr["sequence"])
+    keep = np.ones(F, bool) if sequence is None else fr["sequence"] == sequence
+    if sequence is not None and not keep.any():
+        raise InputError(
+            f"{dataset}: no sequence {sequence} (the dataset has {len(ds.sequences)}: "
+            f"0 to {len(ds.sequences) - 1})"
+        )
+    multi = any(int(e.max(initial=0)) > 0 for _, (e,) in _frame_returns(ds, keep, ("echo",)))
+    merged_inc = min((tab.angle_increment for tab in rig.tables if tab.angle_increment > 0), default=0.0)
+    steps_back = np.r_[False, (np.diff(fr["t"]) <= 0) & (np.diff(fr["sequence"]) == 0)]
+    return _ExportPlan(
+        rig=rig,
+        frames=fr,
+        bag_t=bag_t,
+        period=float(np.median(np.diff(bag_t))) if F > 1 else 0.0,
+        keep=keep,
+        multi=multi,
+        merged=merged and len(rig.names) > 1 and merged_inc > 0,
+        merged_inc=merged_inc,
+        twist=_body_twist(fr["odom"], fr["t"]),
+        held=int(np.sum(steps_back & keep)),
+    )
+
+
+def _dataset_record(ds, plan: _ExportPlan) -> dict:
+    """The ``/slamfd/dataset`` record: root attributes, sequences, rig and every scan topic's beam table."""
+    rig = plan.rig
+    return {
+        "schema": BAG_SCHEMA,
+        "frames": int(plan.keep.sum()),
+        "attrs": {k: (v.item() if isinstance(v, np.generic) else v) for k, v in ds.attrs.items()},
+        "sequences": ds.sequences,
+        "sensors": {
+            "names": rig.names,
+            "mount_poses": rig.mounts.tolist(),
+            "settings": ds.sensors.get("settings", ""),
+        },
+        "scans": [
+            {
+                "topic": SCAN_PREFIX + tok,
+                "echo_topic": ECHO_PREFIX + tok if plan.multi else "",
+                "frame_id": LASER_FRAME_PREFIX + tok,
+                "sensor": i,
+                "name": rig.names[i],
+                "table": rig.tables[i].to_dict(),
+            }
+            for i, tok in enumerate(rig.tokens)
+        ],
+    }
+
+
+class _BagWriter:
+    """Writes an :class:`_ExportPlan`'s messages into an open rosbags ``writer``, counting them."""
+
+    def __init__(self, writer, ts, plan: _ExportPlan, dataset: str):
+        self.writer, self.ts, self.plan, self.dataset = writer, ts, plan, dataset
+        self.messages = 0  # written so far
+        self.carried = 0  # frames whose beam stamps their frame record carries one by one
+        tokens = plan.rig.tokens
+
+        def conn(topic, msgtype, transient=False):
+            return writer.add_connection(topic, msgtype, typestore=ts, offered_qos_profiles=_qos(transient))
+
+        # in this order, which the bag's connection ids follow
+        self.c_static = conn(TF_STATIC, TF_MESSAGE, True)
+        self.c_dataset = conn(DATASET_TOPIC, STRING, True)
+        self.c_scan = [conn(SCAN_PREFIX + tok, LASER_SCAN) for tok in tokens]
+        self.c_echo = [conn(ECHO_PREFIX + tok, MULTI_ECHO) for tok in tokens] if plan.multi else []
+        self.c_merged = conn(MERGED_TOPIC, LASER_SCAN) if plan.merged else None
+        self.c_odom, self.c_tf = conn(ODOM_TOPIC, ODOMETRY), conn(TF, TF_MESSAGE)
+        self.c_gt = conn(GROUND_TRUTH_TOPIC, ODOMETRY)
+        self.c_label, self.c_frame = conn(LABEL_TOPIC, FLOAT64_ARRAY), conn(FRAME_TOPIC, STRING)
+        T = ts.types
+        self.layout = T["std_msgs/msg/MultiArrayLayout"](
+            dim=[
+                T["std_msgs/msg/MultiArrayDimension"](
+                    label=",".join(LABEL_FIELDS), size=len(LABEL_FIELDS), stride=len(LABEL_FIELDS)
+                )
+            ],
+            data_offset=0,
+        )
+
+    def _write(self, connection, ns: int, msg, msgtype: str) -> None:
+        self.writer.write(connection, ns, self.ts.serialize_cdr(msg, msgtype))
+        self.messages += 1
+
+    def write_header(self, record: dict) -> None:
+        """``/tf_static`` (every sensor's mount) and ``/slamfd/dataset``, at the first kept frame's time."""
+        plan, ts, T = self.plan, self.ts, self.ts.types
+        ns0 = to_ns(plan.bag_t[plan.keep][0]) if plan.keep.any() else 0
+        statics = [
+            _transform(ts, ns0, BASE_FRAME, LASER_FRAME_PREFIX + tok, *plan.rig.mounts[i])
+            for i, tok in enumerate(plan.rig.tokens)
+        ]
+        self._write(self.c_static, ns0, T[TF_MESSAGE](transforms=statics), TF_MESSAGE)
+        self._write(self.c_dataset, ns0, T[STRING](data=json.dumps(record)), STRING)
+
+    def write_frame(self, k: int, xy, r, a, s, e, st) -> None:
+        """Every message of frame ``k``, from its returns (``xy`` (N, 2), m, vehicle frame; ``r`` range, m;
+        ``a`` angle, rad; ``s`` sensor; ``e`` echo; ``st`` stamp, s; all (N,))."""
+        fr = self.plan.frames
+        ns = to_ns(self.plan.bag_t[k])
+        exact = self._write_scans(k, ns, r, a, s, e, st)
+        if self.plan.merged:
+            p = self.plan
+            msg = _merged_scan(self.ts, ns, xy, e, p.merged_inc, p.period, p.rig.max_range)
+            self._write(self.c_merged, ns, msg, LASER_SCAN)
+        self._write_poses(k, ns)
+        self._write_label(k, ns)
+        row = {
+            "frame": k,
+            "t": float(fr["t"][k]),
+            "sequence": int(fr["sequence"][k]),
+            "index": int(fr["index"][k]),
+            "pose": [float(v) for v in fr["pose"][k]],
+            "odom": [float(v) for v in fr["odom"][k]],
+            "family": _text(fr["family"][k]),
+        }
+        if not exact:  # stamps the beam table does not give: carried one by one
+            row["stamps"] = st.tolist()
+            self.carried += 1
+        self._write(self.c_frame, ns, self.ts.types[STRING](data=json.dumps(row)), STRING)
+
+    def _write_scans(self, k: int, ns: int, r, a, s, e, st) -> bool:
+        """Every sensor's ``/scan/<name>`` (and ``/echoes/<name>``); whether the beam tables give every
+        return's stamp exactly."""
+        plan, rig = self.plan, self.plan.rig
+        # t: the frame's own time (beam stamps); shift: where its sequence lies in the bag
+        t = float(plan.frames["t"][k])
+        shift = float(plan.bag_t[k] - plan.frames["t"][k])
+        exact = True
+        for i, tab in enumerate(rig.tables):
+            m = s == i
+            slot = _slots_of(tab, a[m])
+            if slot is None:
+                raise DatasetError(
+                    f"{self.dataset}: frame {k}: a return of sensor {rig.names[i]} has an angle off its "
+                    f"beam table"
+                )
+            exact &= bool(np.array_equal(t + tab.slot_offset[slot], st[m]))
+            frame_id = LASER_FRAME_PREFIX + rig.tokens[i]
+            laser = _Laser(tab, slot, r[m], e[m], frame_id, plan.period, rig.min_range, rig.max_range)
+            msg = laser.scan(self.ts, to_ns(shift + (t + laser.first_offset)))
+            self._write(self.c_scan[i], ns, msg, LASER_SCAN)
+            if plan.multi:
+                self._write(self.c_echo[i], ns, laser.echoes(self.ts, msg), MULTI_ECHO)
+        return exact
+
+    def _write_poses(self, k: int, ns: int) -> None:
+        """``/odom`` with its twist, the same transform on ``/tf``, and ``/ground_truth``."""
+        ts, fr = self.ts, self.plan.frames
+        odom, pose = fr["odom"][k], fr["pose"][k]
+        self._write(
+            self.c_odom, ns, _odometry(ts, ns, ODOM_FRAME, BASE_FRAME, odom, self.plan.twist[k]), ODOMETRY
+        )
+        tfm = ts.types[TF_MESSAGE](transforms=[_transform(ts, ns, ODOM_FRAME, BASE_FRAME, *odom)])
+        self._write(self.c_tf, ns, tfm, TF_MESSAGE)
+        self._write(self.c_gt, ns, _odometry(ts, ns, MAP_FRAME, BASE_FRAME, pose), ODOMETRY)
+
+    def _write_label(self, k: int, ns: int) -> None:
+        """``/slamfd/label``: :data:`LABEL_FIELDS` of frame ``k``."""
+        fr = self.plan.frames
+        me = fr["match_error"][k]
+        values = [
+            fr["label"][k],
+            fr["semantic"][k],
+            fr["crb_sigma_xy"][k],
+            fr["crb_sigma_yaw"][k],
+            fr["ambiguity"][k],
+            me[0],
+            me[1],
+        ]
+        msg = self.ts.types[FLOAT64_ARRAY](layout=self.layout, data=np.array(values, np.float64))
+        self._write(self.c_label, ns, msg, FLOAT64_ARRAY)
+
+
+def _text(v) -> str:
+    return v.decode() if isinstance(v, bytes) else str(v)
 
 
 @dataclass(frozen=True)
