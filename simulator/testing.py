@@ -1,6 +1,7 @@
 """slamfd's pytest kit: the Figure 1 scenarios as fixtures, and assertions for your own failure detector and
-scan matcher. Installed with slamfd, it loads itself in pytest through the ``pytest11`` entry point
-``slamfd`` (``pytest -p no:slamfd`` turns it off).
+scan matcher. Installed with slamfd, its plugin (:mod:`simulator.pytest_plugin`, the hooks and fixtures)
+loads itself in pytest through the ``pytest11`` entry point ``slamfd`` (``pytest -p no:slamfd`` turns it
+off); it imports the cases, and so numpy and numba, only when a test uses a kit fixture.
 
 Fixtures
 --------
@@ -40,19 +41,13 @@ Cases are simulated once per process (and size and seed) and shared by the tests
 
 from __future__ import annotations
 
-import glob
-from dataclasses import dataclass
-from pathlib import Path
-
 import numpy as np
-import pytest
 
-from slamfd.core.cliargs import seed as seed_type
-from slamfd.core.cliargs import seed_problem
+# the pytest hooks and fixtures live in simulator.pytest_plugin (the pytest11 entry point), which loads the
+# cases only when a test uses them; its settings are re-exported here
+from .pytest_plugin import DEFAULT_SHARE, KitSettings, settings_of  # noqa: F401
+from .scenarios import ScenarioCase
 
-from .scenarios import CASES, DEGENERATE, FRAMES, ScenarioCase, make_case, scene_case
-
-DEFAULT_SHARE = 0.8
 #: Offsets (m) the matcher assertions start a matcher from, along and across the degenerate axis.
 DEFAULT_OFFSET = 0.5
 
@@ -237,198 +232,3 @@ def assert_matcher_recovers(
             f"{converged * offset:.3f} m on {np.mean(ok):.0%} of the pairs; the kit asks {share:.0%}"
         )
     return along, across
-
-
-# ------------------------------------------------------------------------------------------ pytest hooks
-
-
-@dataclass(frozen=True)
-class KitSettings:
-    """The kit's settings: frames per case, simulation seed, share of frames a detector must get right."""
-
-    frames: int = FRAMES
-    seed: int = 0
-    share: float = DEFAULT_SHARE
-
-
-def pytest_addoption(parser) -> None:
-    group = parser.getgroup("slamfd", "slamfd scenario kit")
-    group.addoption("--slamfd-frames", type=int, default=None, help="frames per scenario case (default 25)")
-    group.addoption(
-        "--slamfd-seed", type=seed_type, default=None, help="simulation seed of the cases (default 0)"
-    )
-    group.addoption(
-        "--slamfd-share",
-        type=float,
-        default=None,
-        help="share of frames a detector must get right (default 0.8)",
-    )
-    group.addoption("--slamfd-cases", default=None, help="comma-separated Figure 1 cases to run")
-    parser.addini("slamfd_frames", "frames per scenario case", default=str(FRAMES))
-    parser.addini("slamfd_seed", "simulation seed of the scenario cases", default="0")
-    parser.addini("slamfd_share", "share of frames a detector must get right", default=str(DEFAULT_SHARE))
-    parser.addini("slamfd_cases", "Figure 1 cases figure1_case runs (default: all)", type="args", default=[])
-    parser.addini(
-        "slamfd_scenes",
-        "scene files scene_file_case runs (PATH or PATH:+1 / PATH:-1)",
-        type="args",
-        default=[],
-    )
-
-
-def pytest_configure(config) -> None:
-    config.addinivalue_line(
-        "markers",
-        "slamfd_cases(*names): the Figure 1 cases figure1_case and degenerate_case run for this test",
-    )
-    # bad settings are a usage error at start-up, before any test runs
-    settings_of(config)
-    _check_names(_configured_cases(config))
-
-
-def settings_of(config) -> KitSettings:
-    """The :class:`KitSettings` of a pytest config (command line first, then the ini file)."""
-
-    def pick(opt, ini, kind):
-        value = config.getoption(opt)
-        raw = value if value is not None else config.getini(ini)
-        try:
-            return kind(raw)
-        except (TypeError, ValueError):
-            raise pytest.UsageError(f"{ini} must be a {kind.__name__}, but was {raw!r}") from None
-
-    s = KitSettings(
-        pick("slamfd_frames", "slamfd_frames", int),
-        pick("slamfd_seed", "slamfd_seed", int),
-        pick("slamfd_share", "slamfd_share", float),
-    )
-    if s.frames < 1 or seed_problem(s.seed) or not 0 < s.share <= 1:
-        raise pytest.UsageError(
-            f"slamfd kit: frames must be >= 1, seed from 0 to 2**63 - 1 and share in (0, 1], but were "
-            f"{s.frames}, {s.seed} and {s.share}"
-        )
-    return s
-
-
-def _configured_cases(config) -> list[str]:
-    option = config.getoption("slamfd_cases")
-    if option:
-        return [n.strip() for n in option.split(",") if n.strip()]
-    return list(config.getini("slamfd_cases")) or list(CASES)
-
-
-def _chosen_cases(metafunc) -> list[str]:
-    marker = metafunc.definition.get_closest_marker("slamfd_cases")
-    names = list(marker.args) if marker is not None else _configured_cases(metafunc.config)
-    return _check_names(names)
-
-
-def _check_names(names: list[str]) -> list[str]:
-    unknown = [n for n in names if n not in CASES]
-    if unknown:
-        raise pytest.UsageError(
-            f"slamfd kit: no Figure 1 case {unknown[0]!r}; the cases are: {', '.join(CASES)}"
-        )
-    return names
-
-
-def _scene_entries(config) -> list[tuple[str, int | None]]:
-    base = Path(config.inipath).parent if config.inipath else Path(config.rootpath)
-    out = []
-    for entry in config.getini("slamfd_scenes"):
-        path, expected = entry, None
-        head, sep, tail = entry.rpartition(":")
-        if sep and tail in ("+1", "1", "-1"):
-            path, expected = head, int(tail)
-        matches = sorted(glob.glob(str(base / path))) or [str(base / path)]
-        for m in matches:
-            if not Path(m).is_file():
-                raise pytest.UsageError(f"slamfd_scenes: no scene file {path!r} (relative to {base})")
-            out.append((m, expected))
-    return out
-
-
-def pytest_generate_tests(metafunc) -> None:
-    if "figure1_case" in metafunc.fixturenames:
-        names = _chosen_cases(metafunc)
-        metafunc.parametrize("figure1_case", names, indirect=True, ids=names)
-    if "degenerate_case" in metafunc.fixturenames:
-        names = [n for n in _chosen_cases(metafunc) if n in DEGENERATE] or list(DEGENERATE)
-        metafunc.parametrize("degenerate_case", names, indirect=True, ids=names)
-    if "scene_file_case" in metafunc.fixturenames:
-        entries = _scene_entries(metafunc.config)
-        ids = [Path(p).stem for p, _ in entries]
-        metafunc.parametrize("scene_file_case", entries, indirect=True, ids=ids)
-
-
-# ------------------------------------------------------------------------------------------ fixtures
-
-
-@pytest.fixture(scope="session")
-def slamfd_settings(pytestconfig) -> KitSettings:
-    """The kit's :class:`KitSettings` (frames, seed, share)."""
-    return settings_of(pytestconfig)
-
-
-@pytest.fixture(scope="session")
-def slamfd_case(slamfd_settings):
-    """Factory ``slamfd_case(name, frames=None, seed=None, rule=None)``: a Figure 1 case as a
-    :class:`simulator.scenarios.ScenarioCase` (defaults: the kit's frames and seed)."""
-
-    def make(name: str, frames: int | None = None, seed: int | None = None, rule=None) -> ScenarioCase:
-        return make_case(
-            name, frames or slamfd_settings.frames, slamfd_settings.seed if seed is None else seed, rule=rule
-        )
-
-    return make
-
-
-@pytest.fixture(scope="session")
-def slamfd_scene(slamfd_settings):
-    """Factory ``slamfd_scene(scene_or_path, expected=None, frames=None, seed=None, rule=None)``: any scene,
-    a scene file or a family name as a :class:`simulator.scenarios.ScenarioCase` (see
-    :func:`simulator.scenarios.scene_case`; defaults: the kit's frames and seed)."""
-    cache: dict = {}
-
-    def make(
-        scene,
-        expected: int | None = None,
-        frames: int | None = None,
-        seed: int | None = None,
-        rule=None,
-        name: str | None = None,
-    ) -> ScenarioCase:
-        frames = frames or slamfd_settings.frames
-        seed = slamfd_settings.seed if seed is None else seed
-        key = (
-            (str(scene), expected, frames, seed, name)
-            if isinstance(scene, (str, Path)) and rule is None
-            else None
-        )
-        if key is not None and key in cache:
-            return cache[key]
-        case = scene_case(scene, expected=expected, frames=frames, seed=seed, rule=rule, name=name)
-        if key is not None:
-            cache[key] = case
-        return case
-
-    return make
-
-
-@pytest.fixture
-def figure1_case(request, slamfd_case) -> ScenarioCase:
-    """Each Figure 1 case in turn (see the module docstring for choosing them)."""
-    return slamfd_case(request.param)
-
-
-@pytest.fixture
-def degenerate_case(request, slamfd_case) -> ScenarioCase:
-    """Each case whose static geometry leaves the road axis unobservable, in turn."""
-    return slamfd_case(request.param)
-
-
-@pytest.fixture
-def scene_file_case(request, slamfd_scene) -> ScenarioCase:
-    """Each scene file of the ini value ``slamfd_scenes``, in turn."""
-    path, expected = request.param
-    return slamfd_scene(path, expected=expected)

@@ -99,7 +99,32 @@ def run_user(root, detector: str, *args):
 
 def test_the_plugin_is_registered_as_a_pytest11_entry_point():
     (ep,) = [e for e in entry_points(group="pytest11") if e.name == "slamfd"]
-    assert ep.value == "simulator.testing"
+    assert ep.value == "simulator.pytest_plugin"
+
+
+NOT_THE_KIT = """
+import sys
+
+
+def test_the_kit_is_loaded_but_not_its_cases():
+    assert "simulator.pytest_plugin" in sys.modules
+    heavy = [m for m in ("numba", "numpy", "simulator.scenarios", "scenes.model") if m in sys.modules]
+    assert heavy == []
+"""
+
+
+def test_a_project_that_does_not_use_the_kit_loads_no_numba(tmp_path):
+    # the plugin loads in every pytest run where slamfd is installed: it must stay light until used
+    (tmp_path / "test_other.py").write_text(NOT_THE_KIT)
+    res = run_user(tmp_path, "unused")
+    assert res.returncode == 0 and "1 passed" in res.stdout, res.stdout + res.stderr
+
+
+def test_the_plugin_defaults_are_the_cases_defaults():
+    from simulator import pytest_plugin, scenarios, testing
+
+    assert pytest_plugin.DEFAULT_FRAMES == scenarios.FRAMES
+    assert testing.DEFAULT_SHARE == pytest_plugin.DEFAULT_SHARE == pytest_plugin.KitSettings().share
 
 
 def test_user_project_passes_for_a_correct_detector(user_project):
