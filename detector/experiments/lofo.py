@@ -414,9 +414,9 @@ def table_rows(lo: Lofo) -> tuple[list[str], list[list]]:
     return header, rows
 
 
-def family_markdown(lo: Lofo) -> str:
-    """Per family (rows) and method (columns): the held-out correct rate, with the seen one in parentheses
-    when it was run; then the pooled balanced accuracy and the pooled correct rate."""
+def family_rows(lo: Lofo) -> tuple[list[str], list[list]]:
+    """Per family (rows) and method (columns): the held-out correct rate (%), with the seen one in
+    parentheses when it was run, as text; then the pooled balanced accuracy and the pooled correct rate."""
     header = ["family", "test frames", "failure (%)", *[TITLES[m] for m in lo.methods]]
     rows = []
     for fam in lo.families:
@@ -426,16 +426,24 @@ def family_markdown(lo: Lofo) -> str:
             s = lo.score(fam, m)
             seen = f" ({100 * s.seen_accuracy:.1f})" if s.seen_accuracy is not None else ""
             cells.append(f"{100 * s.accuracy:.1f}{seen}")
-        rows.append([f"`{fam}`", first.test_frames, _md(100.0 * first.failure_share), *cells])
+        rows.append([fam, first.test_frames, _md(100.0 * first.failure_share), *cells])
     n = int(lo.tested.sum())
     for what in ("balanced", "accuracy"):
         cells = []
         for m in lo.methods:
             seen = f" ({100 * lo.pooled(m, True)[what]:.1f})" if lo.has_seen else ""
-            cells.append(f"**{100 * lo.pooled(m)[what]:.1f}**{seen}")
+            cells.append(f"{100 * lo.pooled(m)[what]:.1f}{seen}")
         label = "pooled balanced accuracy" if what == "balanced" else "pooled correct rate"
-        rows.append([f"**{label}**", n, "", *cells])
-    return markdown_table(header, rows)
+        rows.append([label, n, "", *cells])
+    return header, rows
+
+
+def family_markdown(lo: Lofo) -> str:
+    """:func:`family_rows` as a markdown table."""
+    header, rows = family_rows(lo)
+    return markdown_table(
+        header, [[f"`{r[0]}`" if not str(r[0]).startswith("pooled") else f"**{r[0]}**", *r[1:]] for r in rows]
+    )
 
 
 def title(lo: Lofo) -> str:

@@ -36,7 +36,7 @@ from ..learn.methods import LEARNERS, METHODS, TITLES
 from ..rules import FAILURE, FAVORABLE
 from .evaluate import Evaluation, evaluate, slug, tables, write_evaluation
 from .names import QUICKSTART_OUT, QUICKSTART_SEED
-from .report import Figure, Grid, Report, Table
+from .report import Figure, Grid, Report, Section, Table
 
 DEFAULT_OUT = QUICKSTART_OUT
 SPEC_NAME = "quickstart"
@@ -128,6 +128,8 @@ class QuickstartResult:
     written: dict
     examples: list = field(default_factory=list)
     seconds: dict = field(default_factory=dict)
+    lofo: object = None  # the leave-one-family-out run (:class:`detector.experiments.lofo.Lofo`), or None
+    lofo_error: str = ""  # why there is none
 
     @property
     def test(self) -> str:
@@ -222,10 +224,25 @@ def quickstart(
         ev = evaluate(train, [test], METHODS, progress=lambda m: say(f"  {TITLES[m]} ({m})"))
     seconds["load descriptors, train and test every method"] = clock() - t0
 
+    # 3b. the same methods, each family left out of training in turn (out-of-family accuracy)
+    t0 = clock()
+    say("  leave-one-family-out: every method trained without each family in turn")
+    lofo, lofo_error = None, ""
+    from .lofo import leave_one_family_out, write_lofo
+
+    try:
+        with threadpool_limits(limits=1, user_api="openmp"):
+            lofo = leave_one_family_out(train, test, METHODS)
+    except InputError as err:  # a family whose absence leaves one label: no out-of-family figure
+        lofo_error = str(err)
+    seconds["leave-one-family-out"] = clock() - t0
+
     # 4. tables and figures
     say(f"[4/5] tables and figures into {out}")
     t0 = clock()
     written = write_evaluation(ev, out)
+    if lofo is not None:
+        written["tables"] = [*written["tables"], *write_lofo(lofo, out)]
     family_png = plot_family_rates(ev, ev.tests[0], out / f"per-family-{slug(ev.tests[0])}.png")
     seconds["tables and figures"] = clock() - t0
 
@@ -237,6 +254,7 @@ def quickstart(
     seconds["example frames"] = clock() - t0
     seconds["total"] = clock() - t_all
     rep = build_report(ev, ls, train, test, path, spec_path, scale, written, family_png, examples, seconds)
+    add_lofo_section(rep, ev, lofo, lofo_error)
     md_path, html_path = rep.write(out)
     return QuickstartResult(
         out=out,
@@ -250,6 +268,8 @@ def quickstart(
         written=written,
         examples=examples,
         seconds=seconds,
+        lofo=lofo,
+        lofo_error=lofo_error,
     )
 
 
@@ -601,3 +621,80 @@ def build_report(ev, ls, train, test, dataset, spec_path, scale, written, family
         f"quickstart's is `{spec_path}`). `slamfd --help` lists every command.",
     )
     return rep
+
+
+def lofo_rows(ev: Evaluation, lofo) -> list[list]:
+    """Rows ``[method, in-domain correct (%), in-domain balanced (%), out-of-family balanced (%),
+    out-of-family correct (%), worst family, its out-of-family correct (%)]``, one per method."""
+    from .lofo import balanced_accuracy
+
+    t = ev.tests[0]
+    rows = []
+    for m in lofo.methods:
+        o = ev.outcome(m, t)
+        p = lofo.pooled(m)
+        fam, rate = lofo.worst(m)
+        rows.append(
+            [
+                TITLES[m],
+                100.0 * o.accuracy,
+                100.0 * balanced_accuracy(o.y, o.decision),
+                100.0 * p["balanced"],
+                100.0 * p["accuracy"],
+                fam,
+                100.0 * rate,
+            ]
+        )
+    return rows
+
+
+def add_lofo_section(rep: Report, ev: Evaluation, lofo, error: str = "") -> None:
+    """The report's section on in-domain and leave-one-family-out accuracy, side by side; it goes before
+    the example frames."""
+    from .lofo import family_rows
+
+    blocks: list = [
+        "**In-domain** accuracy (the tables above) trains on the training environments of *every* family "
+        "and tests on other environments of the same families: it measures how well a detector recognizes "
+        "kinds of scene it was trained on, in places it has not seen. **Leave-one-family-out** accuracy "
+        "trains on the training environments without one family (and without any sequence built from that "
+        "family's primitives) and tests on that family's test environments: it measures whether the "
+        "detector is right on a kind of scene it has never seen, which is what a user's own data asks of "
+        "it. Both are given as the plain correct rate and as **balanced accuracy** (the mean of the recall "
+        "of failure and of favorable): most families carry essentially one label, so a detector that "
+        "recognizes the family and answers its usual label scores well in-domain, and plain accuracy "
+        "rewards a constant answer; balanced accuracy pooled over the held-out frames does not.",
+    ]
+    if lofo is None:
+        blocks.append(f"Leave-one-family-out was not run: {error}")
+    else:
+        blocks += [
+            Table(
+                "In-domain and leave-one-family-out (out-of-family) accuracy (%) per method",
+                [
+                    "method",
+                    "in-domain correct",
+                    "in-domain balanced",
+                    "out-of-family balanced (pooled)",
+                    "out-of-family correct (pooled)",
+                    "worst family",
+                    "its out-of-family correct",
+                ],
+                lofo_rows(ev, lofo),
+                formats={1: ".1f", 2: ".1f", 3: ".1f", 4: ".1f", 6: ".1f"},
+                files=("lofo.md", "lofo.csv"),
+            ),
+            Table(
+                "Leave-one-family-out per family: correct rate (%) on the family's test frames, trained "
+                "without it; in parentheses trained with it (in-domain)",
+                *family_rows(lofo),
+                files=("lofo.md", "lofo.csv"),
+            ),
+        ]
+    section = Section("In-domain and leave-one-family-out accuracy", blocks)
+    at = next((i for i, sec in enumerate(rep.sections) if sec.title == "Example frames"), None)
+    if at is None:
+        at = next(
+            (i for i, sec in enumerate(rep.sections) if sec.title == "Where to go next"), len(rep.sections)
+        )
+    rep.sections.insert(at, section)

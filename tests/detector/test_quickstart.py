@@ -180,3 +180,23 @@ def test_an_out_that_is_a_file_is_refused(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and str(out) in err and "existing file" in err
     assert out.read_text() == "not a folder"
+
+
+def test_report_sets_in_domain_and_leave_one_family_out_accuracy_side_by_side(run):
+    result, _ = run
+    md = result.report_md.read_text(encoding="utf-8")
+    assert "## In-domain and leave-one-family-out accuracy" in md
+    lo = result.lofo
+    if lo is None:  # at this scale a family's absence may leave one label: the report says why
+        assert result.lofo_error and result.lofo_error in md
+        return
+    test = result.learning_set.subset(result.test_rows)
+    assert set(lo.families) == set(test.family.tolist())
+    for m in lo.methods:
+        d = lo.decisions[m]
+        recalls = [np.mean(d[test.y == c] == c) for c in (-1, 1) if np.any(test.y == c)]
+        assert lo.pooled(m)["balanced"] == pytest.approx(np.mean(recalls))
+        # the in-domain column is the evaluation's own decisions
+        ev_d = result.evaluation.outcome(m, result.test).decision
+        np.testing.assert_array_equal(lo.seen_decisions[m], ev_d)
+    assert (result.out / "lofo.csv").is_file()
