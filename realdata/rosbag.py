@@ -59,6 +59,7 @@ import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import yaml
@@ -1089,21 +1090,8 @@ def import_bag(
         raise DatasetError(f"{out}: no such directory {out.parent}")
     reader = _open_reader(bag)
     try:
-        return _import(
-            reader,
-            bag,
-            out,
-            scans,
-            odom,
-            pose,
-            base_frame,
-            split,
-            name,
-            labeler,
-            compression,
-            say,
-            default_rule(),
-        )
+        req = _ImportRequest(bag, out, scans, odom, pose, base_frame, split, name, labeler, compression, say)
+        return _import(reader, req, default_rule())
     finally:
         reader.close()
 
@@ -1229,21 +1217,26 @@ def _merge(scan_topics, read, matched, mounts, t, tables, rows):
     return counts, beams, scans_xy
 
 
-def _import(
-    reader,
-    bag,
-    out,
-    scan_topics,
-    odom_topic,
-    pose_topic,
-    base_frame,
-    split,
-    name,
-    labeler,
-    compression,
-    say,
-    rule,
-) -> Path:
+class _ImportRequest(NamedTuple):
+    """The arguments of :func:`import_bag`, checked (see there)."""
+
+    bag: Path
+    out: Path
+    scan_topics: Sequence[str]
+    odom_topic: str | None
+    pose_topic: str | None
+    base_frame: str | None
+    split: str
+    name: str | None
+    labeler: Callable | None
+    compression: str | None
+    say: Callable[[str], None]
+
+
+def _import(reader, req: _ImportRequest, rule) -> Path:
+    """Read the bag ``reader`` as :func:`import_bag` is asked to by ``req`` and write the dataset; ``rule``
+    labels a recording's frames from their signals."""
+    bag, out, scan_topics, odom_topic, pose_topic, base_frame, _split, _name, _labeler, compression, say = req
     types = [_check_topic(reader, bag, "--scan", t, SCAN_TYPES) for t in scan_topics]
     odom_type = _check_topic(reader, bag, "--odom", odom_topic, POSE_TYPES) if odom_topic else None
     pose_type = _check_topic(reader, bag, "--pose", pose_topic, POSE_TYPES) if pose_topic else None
@@ -1319,24 +1312,7 @@ def _import(
         sequences, settings = record["sequences"], record["sensors"].get("settings", "")
     else:
         frames, attrs, sequences, settings = _recording_tables(
-            reader,
-            bag,
-            t,
-            scan_topics,
-            read,
-            odom_topic,
-            odom_type,
-            pose_topic,
-            pose_type,
-            base,
-            split,
-            name,
-            labeler,
-            rule,
-            scans_xy,
-            mount_poses,
-            B,
-            say,
+            reader, req, rule, (odom_type, pose_type), base, t, read, (scans_xy, mount_poses, B)
         )
     sensors = {"mount_poses": mount_poses, "names": names, "settings": settings}
     try:
@@ -1347,27 +1323,17 @@ def _import(
     return out
 
 
-def _recording_tables(
-    reader,
-    bag,
-    t,
-    scan_topics,
-    read,
-    odom_topic,
-    odom_type,
-    pose_topic,
-    pose_type,
-    base,
-    split,
-    name,
-    labeler,
-    rule,
-    scans_xy,
-    mount_poses,
-    B,
-    say,
-):
-    """The frame columns, root attributes, sequence table and rig settings of a user's recording."""
+def _recording_tables(reader, req: _ImportRequest, rule, types, base: str, t, read, returns):
+    """The frame columns, root attributes, sequence table and rig settings of a user's recording.
+
+    ``types`` are the message types of the odometry and pose topics (None for a topic not given), ``base``
+    the robot frame, ``t`` (F,) the frame times, s, ``read`` every scan topic's scans, and ``returns``
+    ``(scans_xy, mount_poses, B)``: every frame's (N, 2) returns in the robot frame, m, the (S, 3) mounts
+    and the number of returns.
+    """
+    bag, _out, scan_topics, odom_topic, pose_topic, _base, split, name, labeler, _comp, say = req
+    odom_type, pose_type = types
+    scans_xy, mount_poses, B = returns
     F = len(t)
     odometry = poses = None
     for topic, typ, which in ((odom_topic, odom_type, "odom"), (pose_topic, pose_type, "pose")):
