@@ -148,6 +148,90 @@ def circle_distances(p, xc, yc, r, out):
 
 
 @njit(cache=True)
+def _reinsch_bands(t, ih, lam):
+    """The diagonals ``a0`` (m,), ``a1``, ``a2`` (m,, zero-padded) of Reinsch's banded matrix
+    ``R + lam Q^T Q``, m = n - 2, for knots ``t`` (n,) and inverse knot steps ``ih`` (n - 1,)."""
+    m = t.shape[0] - 2
+    a0 = np.empty(m)
+    a1 = np.zeros(m)
+    a2 = np.zeros(m)
+    for j in range(m):
+        h0 = t[j + 1] - t[j]
+        h1 = t[j + 2] - t[j + 1]
+        a0[j] = (h0 + h1) / 3.0 + lam * (ih[j] ** 2 + (ih[j] + ih[j + 1]) ** 2 + ih[j + 1] ** 2)
+        if j + 1 < m:
+            a1[j] = h1 / 6.0 + lam * (-(ih[j] + ih[j + 1]) * ih[j + 1] - ih[j + 1] * (ih[j + 1] + ih[j + 2]))
+        if j + 2 < m:
+            a2[j] = lam * ih[j + 1] * ih[j + 2]
+    return a0, a1, a2
+
+
+@njit(cache=True)
+def _ldl_pentadiagonal(a0, a1, a2):
+    """LDL^T of the symmetric pentadiagonal matrix of diagonals ``a0``, ``a1``, ``a2`` (m,): ``d`` and the
+    sub-diagonals ``l1``, ``l2`` of L (m,, zero-padded)."""
+    m = a0.shape[0]
+    d = np.empty(m)
+    l1 = np.zeros(m)
+    l2 = np.zeros(m)
+    for i in range(m):
+        di = a0[i]
+        if i >= 1:
+            di -= l1[i - 1] * l1[i - 1] * d[i - 1]
+        if i >= 2:
+            di -= l2[i - 2] * l2[i - 2] * d[i - 2]
+        d[i] = di
+        if i + 1 < m:
+            v = a1[i]
+            if i >= 1:
+                v -= l2[i - 1] * l1[i - 1] * d[i - 1]
+            l1[i] = v / di
+        if i + 2 < m:
+            l2[i] = a2[i] / di
+    return d, l1, l2
+
+
+@njit(cache=True)
+def _qt_times(y, c, ih, z):
+    """``z`` (m,) <- ``Q^T y[:, c]``, the second divided differences of series ``c``."""
+    for j in range(z.shape[0]):
+        z[j] = y[j, c] * ih[j] - (ih[j] + ih[j + 1]) * y[j + 1, c] + y[j + 2, c] * ih[j + 1]
+
+
+@njit(cache=True)
+def _solve_ldl(d, l1, l2, z):
+    """Solve ``L D L^T x = z`` in place (:func:`_ldl_pentadiagonal`'s factors)."""
+    m = z.shape[0]
+    for i in range(m):  # forward: L u = b
+        if i >= 1:
+            z[i] -= l1[i - 1] * z[i - 1]
+        if i >= 2:
+            z[i] -= l2[i - 2] * z[i - 2]
+    for i in range(m):
+        z[i] /= d[i]
+    for i in range(m - 1, -1, -1):  # backward: L^T x = u / d
+        if i + 1 < m:
+            z[i] -= l1[i] * z[i + 1]
+        if i + 2 < m:
+            z[i] -= l2[i] * z[i + 2]
+
+
+@njit(cache=True)
+def _subtract_lam_q(y, c, ih, z, lam, g):
+    """``g[:, c]`` <- ``y[:, c] - lam Q gamma``, gamma's inner values being ``z`` (m,)."""
+    m = z.shape[0]
+    for r in range(y.shape[0]):
+        qg = 0.0
+        if r < m:
+            qg += ih[r] * z[r]
+        if 1 <= r <= m:
+            qg += -(ih[r - 1] + ih[r]) * z[r - 1]
+        if r >= 2:
+            qg += ih[r - 1] * z[r - 2]
+        g[r, c] = y[r, c] - lam * qg
+
+
+@njit(cache=True)
 def smoothing_spline(t, y, lam):
     """Reinsch smoothing spline of several series over one strictly increasing parameter.
 
@@ -174,68 +258,15 @@ def smoothing_spline(t, y, lam):
     if n < 3:
         return g, gamma
     m = n - 2
-    h = np.empty(n - 1)
-    for i in range(n - 1):
-        h[i] = t[i + 1] - t[i]
-    ih = 1.0 / h
-    # banded A = R + lam Q^T Q: diagonals a0 (m), a1 (m-1), a2 (m-2)
-    a0 = np.empty(m)
-    a1 = np.zeros(m)
-    a2 = np.zeros(m)
-    for j in range(m):
-        a0[j] = (h[j] + h[j + 1]) / 3.0 + lam * (ih[j] ** 2 + (ih[j] + ih[j + 1]) ** 2 + ih[j + 1] ** 2)
-        if j + 1 < m:
-            a1[j] = h[j + 1] / 6.0 + lam * (
-                -(ih[j] + ih[j + 1]) * ih[j + 1] - ih[j + 1] * (ih[j + 1] + ih[j + 2])
-            )
-        if j + 2 < m:
-            a2[j] = lam * ih[j + 1] * ih[j + 2]
-    # LDL^T of the symmetric pentadiagonal matrix
-    d = np.empty(m)
-    l1 = np.zeros(m)
-    l2 = np.zeros(m)
-    for i in range(m):
-        di = a0[i]
-        if i >= 1:
-            di -= l1[i - 1] * l1[i - 1] * d[i - 1]
-        if i >= 2:
-            di -= l2[i - 2] * l2[i - 2] * d[i - 2]
-        d[i] = di
-        if i + 1 < m:
-            v = a1[i]
-            if i >= 1:
-                v -= l2[i - 1] * l1[i - 1] * d[i - 1]
-            l1[i] = v / di
-        if i + 2 < m:
-            l2[i] = a2[i] / di
+    ih = 1.0 / np.diff(t)
+    d, l1, l2 = _ldl_pentadiagonal(*_reinsch_bands(t, ih, lam))
     z = np.empty(m)
     for c in range(k):
-        for j in range(m):
-            z[j] = y[j, c] * ih[j] - (ih[j] + ih[j + 1]) * y[j + 1, c] + y[j + 2, c] * ih[j + 1]
-        for i in range(m):  # forward: L u = b
-            if i >= 1:
-                z[i] -= l1[i - 1] * z[i - 1]
-            if i >= 2:
-                z[i] -= l2[i - 2] * z[i - 2]
-        for i in range(m):
-            z[i] /= d[i]
-        for i in range(m - 1, -1, -1):  # backward: L^T x = u / d
-            if i + 1 < m:
-                z[i] -= l1[i] * z[i + 1]
-            if i + 2 < m:
-                z[i] -= l2[i] * z[i + 2]
+        _qt_times(y, c, ih, z)
+        _solve_ldl(d, l1, l2, z)
         for j in range(m):
             gamma[j + 1, c] = z[j]
-        # g = y - lam Q gamma
-        for r in range(n):
-            qg = 0.0
-            if r < m:
-                qg += ih[r] * z[r]
-            if 1 <= r <= m:
-                qg += -(ih[r - 1] + ih[r]) * z[r - 1]
-            if r >= 2:
-                qg += ih[r - 1] * z[r - 2]
-            g[r, c] = y[r, c] - lam * qg
+        _subtract_lam_q(y, c, ih, z, lam, g)
     return g, gamma
 
 
