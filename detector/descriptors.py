@@ -43,7 +43,7 @@ from sklearn.utils.validation import validate_data
 from slamfd.core.clustering import cluster_points, windows
 from slamfd.core.errors import InputError
 
-from .characterize import Elements, characterize_elements, pack_params
+from .characterize import CIRCLE, LINE, Elements, characterize_elements, pack_params
 from .config import DetectorConfig
 
 #: Column names of the descriptor array, in the paper's numbering.
@@ -52,9 +52,9 @@ N_DESCRIPTORS = 20
 
 
 @njit(cache=True)
-def descriptor_vector(n_points, labels, cls, offsets, line, circle, large_radius, par_tol, conc_tol):
-    """The 20 descriptors of one characterized scan (see the module docstring), (20,) float64."""
-    d = np.zeros(20)
+def _count_descriptors(d, n_points, labels, cls, offsets):
+    """d3..d16 into ``d`` (20,): points, isolated points, elements, their points, and every class's elements
+    and points (d7 + 2 (c - 1) and d8 + 2 (c - 1) for class code c)."""
     n_el = cls.shape[0]
     d[2] = n_points
     iso = 0
@@ -69,44 +69,65 @@ def descriptor_vector(n_points, labels, cls, offsets, line, circle, large_radius
         k = offsets[j + 1] - offsets[j]
         d[6 + 2 * (c - 1)] += 1.0
         d[7 + 2 * (c - 1)] += k
-    # d1, d17, d18: line inclines
+
+
+@njit(cache=True)
+def _incline_spread(th):
+    """The largest difference of the line inclines ``th`` (L,), rad, taken modulo pi: pi minus the largest
+    gap between neighbours on the circle of inclines, >= 0."""
+    nl = th.shape[0]
+    srt = np.sort(th)
+    gap = srt[0] + np.pi - srt[nl - 1]
+    for q in range(1, nl):
+        g = srt[q] - srt[q - 1]
+        if g > gap:
+            gap = g
+    return max(np.pi - gap, 0.0)
+
+
+@njit(cache=True)
+def _line_descriptors(d, cls, offsets, line, par_tol):
+    """d1 (:func:`_incline_spread`), d17 and d18 (the line-segments parallel, within ``par_tol`` rad, to
+    another one, and their points) into ``d`` (20,); nothing with fewer than two line-segments."""
+    n_el = cls.shape[0]
     nl = 0
     for j in range(n_el):
-        if cls[j] == 1:
+        if cls[j] == LINE:
             nl += 1
-    if nl >= 2:
-        th = np.empty(nl)
-        ids = np.empty(nl, np.int64)
-        q = 0
-        for j in range(n_el):
-            if cls[j] == 1:
-                th[q] = line[j, 2]
-                ids[q] = j
-                q += 1
-        srt = np.sort(th)
-        gap = srt[0] + np.pi - srt[nl - 1]
-        for q in range(1, nl):
-            g = srt[q] - srt[q - 1]
-            if g > gap:
-                gap = g
-        d[0] = max(np.pi - gap, 0.0)
-        for a in range(nl):
-            for b in range(nl):
-                if a == b:
-                    continue
-                diff = abs(th[a] - th[b]) % np.pi
-                diff = min(diff, np.pi - diff)
-                if diff <= par_tol:
-                    d[16] += 1.0
-                    d[17] += offsets[ids[a] + 1] - offsets[ids[a]]
-                    break
-    # d2, d19, d20: large-circle-arc centres
+    if nl < 2:
+        return
+    th = np.empty(nl)
+    ids = np.empty(nl, np.int64)
+    q = 0
+    for j in range(n_el):
+        if cls[j] == LINE:
+            th[q] = line[j, 2]
+            ids[q] = j
+            q += 1
+    d[0] = _incline_spread(th)
+    for a in range(nl):
+        for b in range(nl):
+            if a == b:
+                continue
+            diff = abs(th[a] - th[b]) % np.pi
+            diff = min(diff, np.pi - diff)
+            if diff <= par_tol:
+                d[16] += 1.0
+                d[17] += offsets[ids[a] + 1] - offsets[ids[a]]
+                break
+
+
+@njit(cache=True)
+def _arc_descriptors(d, cls, offsets, circle, large_radius, conc_tol):
+    """d2 (the largest distance between two large circle-arcs' centres, m), d19 and d20 (the large arcs
+    concentric, within ``conc_tol`` of the smaller radius, with another one, and their points) into ``d``."""
+    n_el = cls.shape[0]
     for a in range(n_el):
-        if cls[a] != 2 or circle[a, 2] < large_radius:
+        if cls[a] != CIRCLE or circle[a, 2] < large_radius:
             continue
         conc = False
         for b in range(n_el):
-            if b == a or cls[b] != 2 or circle[b, 2] < large_radius:
+            if b == a or cls[b] != CIRCLE or circle[b, 2] < large_radius:
                 continue
             dx = circle[a, 0] - circle[b, 0]
             dy = circle[a, 1] - circle[b, 1]
@@ -118,6 +139,15 @@ def descriptor_vector(n_points, labels, cls, offsets, line, circle, large_radius
         if conc:
             d[18] += 1.0
             d[19] += offsets[a + 1] - offsets[a]
+
+
+@njit(cache=True)
+def descriptor_vector(n_points, labels, cls, offsets, line, circle, large_radius, par_tol, conc_tol):
+    """The 20 descriptors of one characterized scan (see the module docstring), (20,) float64."""
+    d = np.zeros(N_DESCRIPTORS)
+    _count_descriptors(d, n_points, labels, cls, offsets)
+    _line_descriptors(d, cls, offsets, line, par_tol)
+    _arc_descriptors(d, cls, offsets, circle, large_radius, conc_tol)
     return d
 
 
