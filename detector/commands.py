@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+
 from slamfd.core.cliargs import positive_int as _positive_int
 from slamfd.core.errors import InputError
 
@@ -20,14 +22,19 @@ def _describe(args) -> int:
         except OSError as err:
             raise InputError(f"{path}: cannot read the detector config: {err.strerror or err}") from None
         cfg = DetectorConfig.from_yaml(text, str(path))
-    n = describe_dataset(args.dataset, cfg, batch=args.batch, progress=not args.quiet)
+    n = describe_dataset(
+        args.dataset, cfg, batch=args.batch, progress=not args.quiet, registration=args.registration
+    )
     if not args.quiet:
         from slamfd.core.dataset import open_dataset
 
+        from .descriptors import DESCRIPTOR_NAMES
+
         with open_dataset(args.dataset) as ds:
             desc = ds.descriptors
-            print(f"described {n} frames of {args.dataset}")
-            print(decision_summary(desc.values, ds.frames["label"]))
+            extra = " and the registration descriptors" if len(desc.names) > len(DESCRIPTOR_NAMES) else ""
+            print(f"described {n} frames of {args.dataset}{extra}")
+            print(decision_summary(desc.values[:, : len(DESCRIPTOR_NAMES)], ds.frames["label"]))
     return 0
 
 
@@ -54,6 +61,14 @@ def register(subparsers) -> None:
         help="detector config YAML (DetectorConfig keys; default: the paper's settings)",
     )
     p.add_argument("--batch", type=_positive_int, default=512, help="frames read at a time")
+    p.add_argument(
+        "--registration",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="also store the registration descriptors (small-gicp registration of each scan onto the "
+        "previous one), which predict and evaluate then reuse; default: for a dataset seen by one scanner "
+        "(an imported log), whose default model reads them",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.set_defaults(func=_describe)
 

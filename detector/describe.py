@@ -11,9 +11,14 @@ from .descriptors import DESCRIPTOR_NAMES
 
 
 def describe_dataset(
-    path, config: DetectorConfig | None = None, batch: int = 512, progress: bool = False
+    path,
+    config: DetectorConfig | None = None,
+    batch: int = 512,
+    progress: bool = False,
+    registration: bool | None = None,
 ) -> int:
-    """Compute the 20 descriptors of every frame of a dataset and store them in it, tagged with the config.
+    """Compute the 20 descriptors of every frame of a dataset and store them in it, tagged with the config;
+    with the registration descriptors (:mod:`detector.registration`) after them when asked.
 
     Parameters
     ----------
@@ -23,7 +28,12 @@ def describe_dataset(
     batch : int
         Frames read at a time.
     progress : bool
-        Show a tqdm progress bar.
+        Show the progress (:func:`slamfd.core.progress.progress_bar`).
+    registration : bool, optional
+        Also compute and store the registration descriptors (columns
+        :data:`detector.registration.REGISTRATION_NAMES` after ``d1`` ... ``d20``), which ``predict`` and
+        ``evaluate`` then read instead of registering every scan again. Default (None): when the dataset
+        is seen by one scanner (an imported log), whose default model reads them.
 
     Returns
     -------
@@ -32,14 +42,19 @@ def describe_dataset(
     """
     from slamfd.core.dataset import open_dataset
 
-    from .learn.data import compute_descriptors
+    from .learn.data import compute_descriptors, dataset_registration, is_single_scanner
+    from .registration import REGISTRATION_NAMES
 
     cfg = config or DetectorConfig()
     if batch < 1:
         raise InputError(f"batch must be >= 1, but was {batch}")
     with open_dataset(path, mode="a") as ds:
         values = compute_descriptors(ds, cfg, batch=batch, progress=progress)
-        ds.write_descriptors(values, DESCRIPTOR_NAMES, cfg.to_yaml())
+        names = DESCRIPTOR_NAMES
+        if registration or (registration is None and is_single_scanner(ds)):
+            values = np.c_[values, dataset_registration(ds, progress=progress)]
+            names = names + REGISTRATION_NAMES
+        ds.write_descriptors(values, names, cfg.to_yaml())
         return len(ds)
 
 

@@ -166,16 +166,37 @@ def dataset_registration(ds, progress: bool = False) -> np.ndarray:
     return out
 
 
+def is_single_scanner(ds) -> bool:
+    """Whether the open dataset ``ds`` is seen by one scanner (its rig has one sensor)."""
+    try:
+        return len(np.asarray(ds.sensors.get("mount_poses"), dtype=np.float64).reshape(-1, 3)) == 1
+    except (TypeError, ValueError):
+        return False
+
+
+def stored_registration(ds) -> np.ndarray | None:
+    """The registration descriptors (F, 6) that ``slamfd describe`` stored beside the 20 descriptors of the
+    open dataset ``ds`` (they depend on the scans, the odometry and the sequences only, not on the detector
+    config), or None when none are stored."""
+    stored = ds.descriptors
+    if stored is None or not set(REGISTRATION_NAMES) <= set(stored.names):
+        return None
+    names = list(stored.names)
+    return np.asarray(stored.values, dtype=np.float64)[:, [names.index(n) for n in REGISTRATION_NAMES]]
+
+
 def feature_matrix(ds, X, physics: bool, registration: bool, progress: bool = False):
     """The descriptors ``X`` (F, 20) of the open dataset ``ds`` with the physics and derived columns and the
-    registration descriptors appended as asked: ``(matrix, column names)``."""
+    registration descriptors (the stored ones when ``slamfd describe`` stored them, else computed now)
+    appended as asked: ``(matrix, column names)``."""
     names = DESCRIPTOR_NAMES
     if physics:
         phys = dataset_physics(ds, progress=progress)
         X = np.c_[X, phys, derived_columns(X, phys)]
         names = names + PHYSICS_NAMES + DERIVED_COLUMNS
     if registration:
-        X = np.c_[X, dataset_registration(ds, progress=progress)]
+        reg = stored_registration(ds)
+        X = np.c_[X, dataset_registration(ds, progress=progress) if reg is None else reg]
         names = names + REGISTRATION_NAMES
     return X, names
 
@@ -232,10 +253,12 @@ def compute_descriptors(ds, config: DetectorConfig, batch: int = 512, progress: 
 
 def dataset_descriptors(ds, config: DetectorConfig, progress: bool = False) -> np.ndarray:
     """The 20 descriptors (F, 20) of the open dataset ``ds``: the stored ones when ``slamfd describe``
-    computed them with ``config``, else computed now (and not stored)."""
+    computed them with ``config`` (the first 20 stored columns; the registration descriptors may follow),
+    else computed now (and not stored)."""
     stored = ds.descriptors
-    if stored is not None and tuple(stored[1]) == DESCRIPTOR_NAMES and same_config(stored[2], config):
-        return np.asarray(stored[0], dtype=np.float64)
+    n = len(DESCRIPTOR_NAMES)
+    if stored is not None and tuple(stored[1][:n]) == DESCRIPTOR_NAMES and same_config(stored[2], config):
+        return np.asarray(stored[0], dtype=np.float64)[:, :n]
     return compute_descriptors(ds, config, progress=progress)
 
 

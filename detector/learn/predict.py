@@ -58,11 +58,10 @@ def single_scanner(dataset) -> bool:
     """Whether the dataset at ``dataset`` is seen by one scanner (its rig has one sensor)."""
     from slamfd.core.dataset import open_dataset
 
+    from .data import is_single_scanner
+
     with open_dataset(dataset) as ds:
-        try:
-            return len(np.asarray(ds.sensors.get("mount_poses"), dtype=np.float64).reshape(-1, 3)) == 1
-        except (TypeError, ValueError):
-            return False
+        return is_single_scanner(ds)
 
 
 def default_model_path(dataset=None) -> Path:
