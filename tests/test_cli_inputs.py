@@ -195,3 +195,31 @@ def test_the_entry_point_loads_the_packages_inside_main():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.strip() == "[]"
+
+
+def test_predict_takes_a_split_suffix_and_names_the_default_model(tiny, tmp_path, capsys):
+    out = tmp_path / "p.csv"
+    assert cli.main(["predict", f"{tiny}:test", "--out", str(out), "--quiet"]) == 0
+    line = capsys.readouterr().out.strip()
+    assert line.startswith(
+        f"{out}: 3 frames of the test split decided by adaboost (default-model.skops, the "
+    )
+    assert "default model for a dataset seen by several scanners" in line
+    rows = out.read_text().splitlines()
+    with open_dataset(tiny) as ds:
+        test_frames = [k for k, s in enumerate(ds.frames["split"]) if s == "test"]
+    assert rows[0] == "frame,decision,score" and [int(r.split(",")[0]) for r in rows[1:]] == test_frames
+    everything = tmp_path / "all.csv"
+    assert cli.main(["predict", "rules", str(tiny), "--out", str(everything), "--quiet"]) == 0
+    assert capsys.readouterr().out.startswith(f"{everything}: 6 frames decided by rules; ")
+    assert len(everything.read_text().splitlines()) == 7
+
+
+def test_predict_of_two_datasets_is_refused_in_one_line(tiny, tmp_path, capsys):
+    line = _error(capsys, ["predict", str(tiny), str(tiny), "--out", str(tmp_path / "two.csv")])
+    assert line == (
+        f"slamfd predict: error: {tiny} is a dataset, not a model file: predict decides one dataset "
+        "(slamfd predict [MODEL] DATASET --out FILE.csv); run it once for each dataset, each with its own "
+        "--out"
+    )
+    assert not (tmp_path / "two.csv").exists()

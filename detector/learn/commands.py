@@ -61,26 +61,26 @@ def _train(args) -> int:
 
 
 def _predict(args) -> int:
-    from .predict import predict_dataset, resolve_model
+    from .data import dataset_and_split
+    from .predict import default_model_path, default_model_reason, predict_dataset, resolve_model
 
-    positional = args.targets
-    if len(positional) == 1:
-        model_arg, dataset = None, positional[0]
-    elif len(positional) == 2:
-        model_arg, dataset = positional
-    else:
-        raise InputError(
-            f"predict takes [METHOD_OR_MODEL] DATASET, but was given {len(positional)} arguments"
-        )
+    dataset, split = dataset_and_split(args.dataset)
     out_dir = Path(args.out).parent
     if not out_dir.is_dir():  # before any work
         raise InputError(f"{args.out}: the folder {out_dir} does not exist")
-    model = resolve_model(model_arg, dataset=dataset if model_arg is None else None)
-    pred = predict_dataset(dataset, model, progress=not args.quiet)
+    model = resolve_model(args.model, dataset=dataset if args.model is None else None)
+    pred = predict_dataset(dataset, model, progress=not args.quiet, split=split)
     pred.write_csv(args.out)
     flagged = int((pred.decision == -1).sum())
+    if args.model is None:
+        how = f" ({default_model_path(dataset).name}, {default_model_reason(dataset)})"
+    elif args.model == "rules":
+        how = ""
+    else:
+        how = f" ({args.model})"
+    which = f" of the {split} split" if split else ""
     print(
-        f"{args.out}: {len(pred)} frames decided by {model.method}; {flagged} flagged failure "
+        f"{args.out}: {len(pred)} frames{which} decided by {model.method}{how}; {flagged} flagged failure "
         f"({100 * flagged / max(len(pred), 1):.1f} %)"
     )
     return 0
@@ -181,15 +181,24 @@ def register(subparsers) -> None:
         "predict",
         formatter_class=fmt,
         help="decide every frame of a dataset (CSV: frame,decision,score)",
-        description="Decide every frame of DATASET with a model file, the method 'rules', or (without "
-        "either) the shipped default model. Writes frame,decision,score: decision +1 favorable or -1 "
-        "failure; score higher for a more likely failure.",
+        description="Decide every frame of DATASET (or, with DATASET:train / DATASET:test, the frames of one "
+        "split) with a model file, the method 'rules', or (without either) a shipped default model, "
+        "chosen by the dataset's rig: a dataset seen by one scanner (an imported log, a robot's 2D lidar) "
+        "gets the single-scanner model (forest on the transfer and registration columns, "
+        "default-scanner-model.skops), any other the car rig's (AdaBoost on the paper's 20 descriptors, "
+        "default-model.skops); the output line names the one used. Writes frame,decision,score: decision "
+        "+1 favorable or -1 failure; score higher for a more likely failure. One dataset a run: decide "
+        "several with one run each, each with its own --out.",
     )
     p.add_argument(
-        "targets",
-        nargs="+",
-        metavar="[METHOD_OR_MODEL] DATASET",
-        help="optional model file or 'rules', then the dataset",
+        "model",
+        nargs="?",
+        default=None,
+        metavar="MODEL",
+        help="a model file (slamfd train) or 'rules'; default: the shipped default model for DATASET's rig",
+    )
+    p.add_argument(
+        "dataset", metavar="DATASET", help="dataset file or shard directory, optionally :train or :test"
     )
     p.add_argument("--out", required=True, metavar="FILE.csv", help="CSV file to write")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -70,6 +70,15 @@ def default_model_path(dataset=None) -> Path:
     return DEFAULT_SCANNER_MODEL if dataset is not None and single_scanner(dataset) else DEFAULT_MODEL
 
 
+def default_model_reason(dataset=None) -> str:
+    """Why :func:`default_model_path` takes its model for ``dataset``, in words (for predict's line)."""
+    if default_model_path(dataset) == DEFAULT_SCANNER_MODEL:
+        return "the default model for a dataset seen by one scanner"
+    if dataset is None:
+        return "the default model"
+    return "the default model for a dataset seen by several scanners (the car rig)"
+
+
 def resolve_model(method_or_model=None, dataset=None) -> Model:
     """A model from a model file path, the method name ``rules``, or None for the shipped default model
     (the one for ``dataset``'s rig when a dataset is given: :func:`default_model_path`)."""
@@ -94,16 +103,35 @@ def resolve_model(method_or_model=None, dataset=None) -> Model:
             f"{text!r} is neither a model file nor a method that needs no training (methods: "
             f"{', '.join(METHODS)})"
         )
+    if Path(text).suffix != ".skops" and _is_dataset(text):
+        raise InputError(
+            f"{text} is a dataset, not a model file: predict decides one dataset (slamfd predict [MODEL] "
+            f"DATASET --out FILE.csv); run it once for each dataset, each with its own --out"
+        )
     return load_model(text)
+
+
+def _is_dataset(path) -> bool:
+    """Whether ``path`` opens as a slamfd dataset (a file or a shard directory)."""
+    from slamfd.core.dataset import open_dataset
+    from slamfd.core.errors import SlamfdError
+
+    try:
+        with open_dataset(path):
+            return True
+    except (SlamfdError, OSError):
+        return False
 
 
 @dataclass(frozen=True)
 class Predictions:
-    """Per-frame decisions (+1 / -1, int64) and failure scores (float64) of one dataset."""
+    """Per-frame decisions (+1 / -1, int64) and failure scores (float64) of one dataset, and the dataset's
+    frame numbers they belong to (every frame, or those of one split)."""
 
     decision: np.ndarray
     score: np.ndarray
     method: str
+    frames: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.decision)
@@ -117,14 +145,16 @@ class Predictions:
         with open(tmp, "w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(PREDICTION_COLUMNS)
-            for k, (d, s) in enumerate(zip(self.decision.tolist(), self.score.tolist(), strict=True)):
+            frames = range(len(self)) if self.frames is None else self.frames.tolist()
+            for k, d, s in zip(frames, self.decision.tolist(), self.score.tolist(), strict=True):
                 w.writerow([k, d, f"{s:.6g}"])
         tmp.replace(path)
         return path
 
 
-def predict_dataset(path, model: Model, progress: bool = False) -> Predictions:
-    """Decide every frame of the dataset at ``path`` with ``model``.
+def predict_dataset(path, model: Model, progress: bool = False, split: str | None = None) -> Predictions:
+    """Decide every frame of the dataset at ``path`` with ``model`` (only the frames of ``split``,
+    ``train`` or ``test``, when given).
 
     The descriptors are computed with the model's own detector config (the stored ones are used when they
     were made with it) and the model's columns are taken from them.
@@ -141,8 +171,13 @@ def predict_dataset(path, model: Model, progress: bool = False) -> Predictions:
             needs_registration(model.columns),
             progress,
         )
-    X = X[:, column_indices(model.columns, names)]
-    return Predictions(model.predict(X), model.score(X), model.method)
+        frames = np.arange(len(ds))
+        if split is not None:
+            frames = frames[np.asarray(ds.frames["split"]) == split]
+            if not len(frames):
+                raise InputError(f"{path}: no frames in the {split!r} split")
+    X = X[frames][:, column_indices(model.columns, names)]
+    return Predictions(model.predict(X), model.score(X), model.method, frames)
 
 
 def train_default_model(
