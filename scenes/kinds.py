@@ -28,12 +28,16 @@ KINDS: tuple[str, ...] = (
     "truck",
     "pedestrian",
     "cyclist",
+    # indoor realism (appended: codes are stored)
+    "person",  # mobile: one walking leg of a person (a pair of legs each)
+    "clutter",  # static: chair and table legs, boxes, cables
+    "door",  # static: a door leaf, closed across its doorway or open into the room
 )
 KIND_CODE: dict[str, int] = {name: code for code, name in enumerate(KINDS)}
 
-STATIC_KINDS = frozenset(KINDS[1:9])
+STATIC_KINDS = frozenset(KINDS[1:9]) | {"clutter", "door"}
 VOLUME_KINDS = frozenset({"vegetation", "dust"})
-MOBILE_KINDS = frozenset({"car", "truck", "pedestrian", "cyclist"})
+MOBILE_KINDS = frozenset({"car", "truck", "pedestrian", "cyclist", "person"})
 
 
 def kind_code(name: str) -> int:

@@ -108,12 +108,21 @@ PROFILES: dict[str, dict] = {
 }
 
 #: The keys of a ``platform:`` block (its motion prior).
-PLATFORM_KEYS = ("max_speed", "odom_noise", "odom_yaw_noise")
+PLATFORM_KEYS = (
+    "max_speed",
+    "odom_noise",
+    "odom_yaw_noise",
+    "odom_turn_noise",
+    "odom_scale",
+    "odom_slip",
+    "odom_tail",
+    "odom_tail_scale",
+)
 
 #: The named platforms: their motion priors.
 PLATFORMS: dict[str, dict] = {
     "car": {"max_speed": 130.0 / 3.6, "odom_noise": 0.01, "odom_yaw_noise": 0.001},
-    "indoor-robot": {"max_speed": 1.5, "odom_noise": 0.05, "odom_yaw_noise": 0.02},
+    "indoor-robot": {"max_speed": 1.5, "odom_noise": 0.05, "odom_yaw_noise": 0.02, "odom_turn_noise": 0.05},
 }
 
 

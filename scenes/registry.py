@@ -16,7 +16,7 @@ import numpy as np
 
 from slamfd.core.errors import SceneError
 
-from . import circuits, families
+from . import circuits, families, randomworld
 from .families import FRAME_DT, ParamSpec
 from .model import Scene
 from .yamlio import load_scene
@@ -211,6 +211,24 @@ FAMILIES: dict[str, Family] = {
             "indoor: an aisle between racks, uprights at a regular pitch before the back panels",
             _warehouse_label,
             "-1 if spacing <= (v_max + speed) dt (2.97 m at 1 m/s), else +1",
+        ),
+        Family(
+            "random-world",
+            randomworld.random_world,
+            randomworld.RANDOM_WORLD,
+            "domain randomization: a road or indoor world composed of every family's primitives, its route, "
+            "sensor, odometry and local map drawn per sequence",
+            _always(UNLABELED),
+            "none (0): the objective labels only",
+            recorded=(
+                "primitives",
+                "features",
+                "stretches",
+                "lanes",
+                "floor_area",
+                "route_clearance",
+                "building_attempts",
+            ),
         ),
         Family(
             "plaisir-like",

@@ -17,7 +17,9 @@ edge (-60 degrees), at constant angular speed, so a beam at angle ``a`` has the 
 
 Odometry settings live in the same block (the scene has a single settings block): the odometry
 increments have a gaussian error of ``odom_noise`` times the distance travelled (along and across) and a
-yaw error of ``odom_yaw_noise`` radians per metre travelled. ``exact: true`` switches off every *sensor*
+yaw error of ``odom_yaw_noise`` radians per metre travelled plus ``odom_turn_noise`` radians per radian
+turned; ``odom_scale``, ``odom_slip`` and ``odom_tail`` add a scale bias, slip while turning and heavy
+tails (all 0 by default). ``exact: true`` switches off every *sensor*
 noise source (range noise, quantization, random and grazing dropouts); it leaves the odometry alone, set
 both odometry noises to 0 for exact odometry.
 
@@ -68,6 +70,14 @@ class LuxConfig:
     odom_noise : float, odometry translation error per metre travelled (0.01, i.e. 1 %).
     odom_yaw_noise : float, odometry yaw error in radians per metre travelled (0.001).
     max_speed : float or None, m/s, the platform's maximum speed (its motion prior); None: the car prior.
+    odom_turn_noise : float, odometry yaw error in radians per radian turned (0): the error of a logged
+        robot's odometry that grows with rotation as well as distance.
+    odom_scale : float > -1, odometry scale bias (0): every increment's translation times ``1 + odom_scale``.
+    odom_slip : float >= 0, slip while turning (0): an increment's yaw comes out short by ``odom_slip``
+        times the yaw turned, and it skids sideways by ``odom_slip`` times the distance times the yaw.
+    odom_tail : float in [0, 1), probability of a heavy-tailed increment (0): its errors are drawn
+        ``odom_tail_scale`` times wider (a gaussian scale mixture).
+    odom_tail_scale : float >= 1, how much wider a heavy-tailed increment's errors are (8).
     exact : bool, switch off range noise, quantization and all dropouts.
     """
 
@@ -89,6 +99,11 @@ class LuxConfig:
     odom_noise: float = 0.01
     odom_yaw_noise: float = 0.001
     max_speed: float | None = None
+    odom_turn_noise: float = 0.0
+    odom_scale: float = 0.0
+    odom_slip: float = 0.0
+    odom_tail: float = 0.0
+    odom_tail_scale: float = 8.0
     exact: bool = False
 
     # ------------------------------------------------------------------------------------ derived
@@ -239,7 +254,16 @@ def check_keys(d: dict, source: str, path: str = "sensor", valid=None) -> dict:
 
 _BOOL = ("focused", "exact")
 _POSITIVE = ("rate", "resolution", "max_range", "range_at_10", "max_speed")
-_NON_NEGATIVE = ("min_range", "range_noise", "quantization", "echo_gap", "odom_noise", "odom_yaw_noise")
+_NON_NEGATIVE = (
+    "min_range",
+    "range_noise",
+    "quantization",
+    "echo_gap",
+    "odom_noise",
+    "odom_yaw_noise",
+    "odom_turn_noise",
+    "odom_slip",
+)
 
 
 def _check(source: str, path: str, key: str, value):
@@ -260,7 +284,11 @@ def _check(source: str, path: str, key: str, value):
         raise key_error(source, path, value, "must be > 0")
     if key in _NON_NEGATIVE and value < 0:
         raise key_error(source, path, value, "must be >= 0")
-    if key == "dropout" and not 0.0 <= value < 1.0:
+    if key == "odom_scale" and not value > -1.0:
+        raise key_error(source, path, value, "must be > -1")
+    if key == "odom_tail_scale" and not value >= 1.0:
+        raise key_error(source, path, value, "must be >= 1")
+    if key in ("dropout", "odom_tail") and not 0.0 <= value < 1.0:
         raise key_error(source, path, value, "must be in [0, 1)")
     if key == "grazing_limit" and not 0.0 < value <= 90.0:
         raise key_error(source, path, value, "must be in (0, 90] degrees")

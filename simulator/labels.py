@@ -555,6 +555,19 @@ def frame_signals(
     return {"crb_sigma_xy": sxy, "crb_sigma_yaw": syaw, "ambiguity": amb, "match_error": merr}
 
 
+def local_map_length(scene) -> tuple[int, float]:
+    """The local map's frame count and spacing (m of travel) for ``scene``: :data:`MAP_FRAMES` and
+    :data:`MAP_SPACING`, unless its parameters draw them (``map_frames``, ``map_spacing``: the
+    ``random-world`` family randomizes the local-map length per sequence)."""
+    params = getattr(scene, "params", None) or {}
+    frames = params.get("map_frames")
+    spacing = params.get("map_spacing")
+    return (
+        MAP_FRAMES if frames is None else int(frames),
+        MAP_SPACING if spacing is None else float(spacing),
+    )
+
+
 def labeled_frames(
     scene,
     seed: int,
@@ -581,7 +594,8 @@ def labeled_frames(
         ``ambiguity``, ``match`` and ``frames`` counts the labeled frames.
 
     The ambiguity window is :func:`prior_window` of the scene's sensor settings: the car prior unless its
-    ``sensor:`` block declares the platform's ``max_speed``.
+    ``sensor:`` block declares the platform's ``max_speed``. The local map's length is
+    :func:`local_map_length` of the scene.
 
     Yields
     ------
@@ -604,10 +618,11 @@ def labeled_frames(
     clock = time.perf_counter
     sim = Simulator(scene)
     window = prior_window(sim.config)
-    buffer = map_buffer(trajectory_step(sim))
+    map_frames, map_spacing = local_map_length(scene)
+    buffer = map_buffer(trajectory_step(sim), map_frames, map_spacing)
     warmup = buffer if warmup is None else int(warmup)
     first = start - warmup
-    local_map = LocalMap(MAP_FRAMES, MAP_SPACING, buffer)
+    local_map = LocalMap(map_frames, map_spacing, buffer)
     prev_odom = None
     head = max(first, 0)
     frames = itertools.chain(

@@ -31,6 +31,9 @@ KIND_COLORS = {
     "truck": "darkred",
     "pedestrian": "magenta",
     "cyclist": "deeppink",
+    "person": "darkorchid",
+    "clutter": "burlywood",
+    "door": "navy",
 }
 
 

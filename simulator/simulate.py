@@ -17,8 +17,14 @@ are their odometry poses and stream counters (:func:`odometry_streams`).
 
 Odometry: ``odom[0]`` is the true pose at ``t = 0``; then each increment (the true motion from frame
 ``k - 1`` to ``k`` in the vehicle frame of ``k - 1``) gets a gaussian error of standard deviation
-``odom_noise * d`` along x and y and ``odom_yaw_noise * d`` on the yaw, where ``d`` is the distance
-travelled, and is composed onto the previous odometry pose.
+``odom_noise * d`` along x and y and ``odom_yaw_noise * d + odom_turn_noise * |dyaw|`` on the yaw, where
+``d`` is the distance travelled and ``dyaw`` the yaw turned (the yaw-per-radian term takes the fourth
+normal of the two pairs, so it costs no draw), and is composed onto the previous odometry pose. The
+systematic terms (:class:`scenes.sensor.LuxConfig`): the translation is scaled by ``1 + odom_scale``;
+slip while turning shortens the yaw by ``odom_slip * dyaw`` and skids the increment sideways by
+``odom_slip * d * dyaw``; with ``odom_tail`` > 0 (then only) one more pair is drawn per increment, and
+where the normal cdf of its first is below ``odom_tail``, the increment's errors are ``odom_tail_scale``
+times wider (heavy tails).
 """
 
 from __future__ import annotations
@@ -138,7 +144,7 @@ def trajectory_poses(trajectory, t) -> np.ndarray:
 
 
 @njit(cache=True)
-def odometry_streams(key, k0, poses, odom, odom_noise, odom_yaw_noise):
+def odometry_streams(key, k0, poses, odom, odom_noise, odom_yaw_noise, model=None):
     """Odometry poses and kernel stream counters of frames ``k0 .. k0 + n - 1``.
 
     Parameters
@@ -150,6 +156,8 @@ def odometry_streams(key, k0, poses, odom, odom_noise, odom_yaw_noise):
     odom : (3,) odometry pose of frame ``k0 - 1`` (unused when ``k0 == 0``).
     odom_noise, odom_yaw_noise : the gaussian error per metre travelled of an increment along x and y
         (ratio) and on the yaw (rad/m).
+    model : (5,) float64 or None: ``odom_turn_noise`` (rad/rad), ``odom_scale``, ``odom_slip``,
+        ``odom_tail`` and ``odom_tail_scale`` (see the module docstring); None: all off.
 
     Returns
     -------
@@ -161,12 +169,20 @@ def odometry_streams(key, k0, poses, odom, odom_noise, odom_yaw_noise):
     n = poses.shape[0] - 1
     out = np.empty((n, 3))
     streams = np.empty(n, dtype=np.int64)
+    turn_noise, scale, slip, tail, tail_scale = 0.0, 0.0, 0.0, 0.0, 1.0
+    if model is not None:
+        turn_noise, scale, slip, tail, tail_scale = model[0], model[1], model[2], model[3], model[4]
     x, y, yaw = odom[0], odom[1], odom[2]
     for i in range(n):
         k = k0 + i
         rs = frame_stream(key[0], key[1], k)
         rs, z0, z1 = _gauss2(rs)
-        rs, z2, _ = _gauss2(rs)
+        rs, z2, z3 = _gauss2(rs)
+        wide = 1.0
+        if tail > 0.0:  # one more pair; the normal cdf of its first is a uniform in (0, 1)
+            rs, z4, _ = _gauss2(rs)
+            if 0.5 * math.erfc(-z4 / math.sqrt(2.0)) < tail:
+                wide = tail_scale
         streams[i] = np.int64(rs)
         b = poses[i + 1]
         if k == 0:
@@ -182,9 +198,9 @@ def odometry_streams(key, k0, poses, odom, odom_noise, odom_yaw_noise):
             ry = -s * ex + c * ey
             ryaw = math.atan2(math.sin(dyaw), math.cos(dyaw))
             d = math.hypot(rx, ry)
-            ix = rx + odom_noise * d * z0
-            iy = ry + odom_noise * d * z1
-            iyaw = ryaw + odom_yaw_noise * d * z2
+            ix = rx * (1.0 + scale) + wide * odom_noise * d * z0
+            iy = ry * (1.0 + scale) - slip * d * ryaw + wide * odom_noise * d * z1
+            iyaw = ryaw * (1.0 - slip) + wide * (odom_yaw_noise * d * z2 + turn_noise * abs(ryaw) * z3)
             c = math.cos(yaw)
             s = math.sin(yaw)
             x, y = x + c * ix - s * iy, y + s * ix + c * iy
@@ -194,6 +210,23 @@ def odometry_streams(key, k0, poses, odom, odom_noise, odom_yaw_noise):
         out[i, 1] = y
         out[i, 2] = yaw
     return out, streams
+
+
+def odometry_model(config) -> np.ndarray | None:
+    """The ``model`` argument of :func:`odometry_streams` for a :class:`scenes.sensor.LuxConfig`: (5,)
+    float64 ``odom_turn_noise, odom_scale, odom_slip, odom_tail, odom_tail_scale``, or None when all of the
+    first four are 0 (the plain model, the same draws and arrays as before they existed)."""
+    model = np.array(
+        [
+            getattr(config, "odom_turn_noise", 0.0),
+            getattr(config, "odom_scale", 0.0),
+            getattr(config, "odom_slip", 0.0),
+            getattr(config, "odom_tail", 0.0),
+            getattr(config, "odom_tail_scale", 1.0),
+        ],
+        dtype=np.float64,
+    )
+    return None if not model[:4].any() else model
 
 
 def _make_frame(k, t, pose, odom, out) -> Frame:
@@ -339,13 +372,20 @@ class Simulator:
             poses = np.vstack([poses[:1], poses])
         cfg = self.config
         odometry, streams = odometry_streams(
-            self._key(seed), k0, poses, np.asarray(odom, dtype=np.float64), cfg.odom_noise, cfg.odom_yaw_noise
+            self._key(seed),
+            k0,
+            poses,
+            np.asarray(odom, dtype=np.float64),
+            cfg.odom_noise,
+            cfg.odom_yaw_noise,
+            odometry_model(cfg),
         )
         return poses[1:], odometry, streams
 
     def _odom_key(self, seed: int) -> tuple:
         cfg = self.config
-        return (int(seed), cfg.rate, cfg.odom_noise, cfg.odom_yaw_noise)
+        model = odometry_model(cfg)
+        return (int(seed), cfg.rate, cfg.odom_noise, cfg.odom_yaw_noise, None if model is None else tuple(model))
 
     def odometry_before(self, seed: int, start: int) -> tuple:
         """The odometry pose (x, y, yaw) of frame ``start - 1`` (the true start pose for ``start == 0``).

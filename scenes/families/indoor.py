@@ -40,11 +40,74 @@ ROBOT_CLEARANCE = 0.5
 ROBOT_SCANNER_RANGE = 30.0
 
 SPEED = Param("speed", "robot speed", float, default=ROBOT_SPEED, gt=0, unit="m/s")
+#: A planned route is long enough for ``frames`` frames at one frame every this many seconds or less (the
+#: 1.5 Hz of a classic logged robot run); the simulator refuses frames past its end.
+PLANNED_PERIOD = 0.7
+#: Straight first leg of a planned route before frame 0, metres: the labeler's pre-roll drives back along
+#: it to build the first frames' local map ((MAP_FRAMES - 1) x MAP_SPACING = 3.2 m, and two frames).
+PLANNED_LEAD = 5.0
+ROUTE = Param(
+    "route",
+    "straight: the line y = 0; planned: a route through the free space that turns (scenes.routes)",
+    str,
+    default="straight",
+    choices=("straight", "planned"),
+)
+TURN_RATE = Param(
+    "turn_rate", "the robot's turn-rate limit on a planned route", default=1.0, gt=0, unit="rad/s"
+)
 
 
 def _mirror(pts: np.ndarray, side: float) -> np.ndarray:
     """Road-frame points with ``y`` flipped for the right side (``side`` = -1)."""
     return pts * np.array([1.0, side])
+
+
+def indoor_scene(family: str, spec: ParamSpec, layout, rng: np.random.Generator, params: dict) -> Scene:
+    """A standalone indoor scene (:func:`~scenes.families._base.straight_scene`); with ``route: planned``
+    its trajectory is a route planned through the free space instead of the line ``y = 0``.
+
+    The planned route (:func:`scenes.routes.plan_route`) starts at the origin heading +x after a straight
+    lead of :data:`PLANNED_LEAD` m, keeps :data:`ROBOT_CLEARANCE` from every wall, door, upright and
+    furniture box, stays within 8 m of the line ``y = 0`` (so it may enter the office's rooms through
+    their doorways) and turns no faster than ``turn_rate`` at ``speed``. It is long enough for ``frames``
+    frames at one every :data:`PLANNED_PERIOD` s or less.
+    """
+    import shapely
+
+    from ..model import WaypointTrajectory
+    from ..routes import ROUTE_STEP, plan_route
+
+    scene = straight_scene(family, spec, layout, rng, params)
+    p = scene.params
+    if p["route"] != "planned":
+        return scene
+    length = p["frames"] * p["speed"] * PLANNED_PERIOD + 5.0
+    region = shapely.box(-PLANNED_LEAD - 1.0, -8.0, length + 10.0, 8.0)
+    route = plan_route(
+        rng,
+        region,
+        scene.static,
+        length + PLANNED_LEAD,
+        p["speed"],
+        p["turn_rate"],
+        ROBOT_CLEARANCE,
+        start=(-PLANNED_LEAD, 0.0),
+        heading=0.0,
+        lead=PLANNED_LEAD,
+    )
+    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(route, axis=0).T))])
+    route = np.vstack([[0.0, 0.0], route[s > PLANNED_LEAD + 1e-9]])  # the lead's end is the origin
+    trajectory = WaypointTrajectory(route, speed=p["speed"], frames=p["frames"], smoothing=ROUTE_STEP)
+    return Scene(
+        name=scene.name,
+        static=scene.static,
+        volumes=scene.volumes,
+        mobile=scene.mobile,
+        trajectory=trajectory,
+        family=scene.family,
+        params=p,
+    )
 
 
 # --------------------------------------------------------------------------------------------- corridor
@@ -99,6 +162,8 @@ CORRIDOR = ParamSpec(
             ge=0,
             le=1,
         ),
+        ROUTE,
+        TURN_RATE,
     ),
 )
 
@@ -158,7 +223,7 @@ def corridor_layout(rng: np.random.Generator, p: dict, x0: float, x1: float) -> 
 
 def corridor(rng: np.random.Generator, **params) -> Scene:
     """A long office corridor: two parallel walls; flush doors (the default) differ only in remission."""
-    return straight_scene("corridor", CORRIDOR, corridor_layout, rng, params)
+    return indoor_scene("corridor", CORRIDOR, corridor_layout, rng, params)
 
 
 # ----------------------------------------------------------------------------------------------- office
@@ -198,6 +263,8 @@ OFFICE = ParamSpec(
             unit="m",
         ),
         Param("furniture", "most furniture boxes (desks, cabinets) per room", int, low=1, high=3, ge=0, le=6),
+        ROUTE,
+        TURN_RATE,
     ),
 )
 
@@ -257,7 +324,7 @@ def office_layout(rng: np.random.Generator, p: dict, x0: float, x1: float) -> Pa
 
 def office(rng: np.random.Generator, **params) -> Scene:
     """An office floor: a corridor with side rooms, doorways, corners and furniture: salient."""
-    return straight_scene("office", OFFICE, office_layout, rng, params)
+    return indoor_scene("office", OFFICE, office_layout, rng, params)
 
 
 # ------------------------------------------------------------------------------------------------- hall
@@ -382,6 +449,8 @@ WAREHOUSE = ParamSpec(
         ),
         Param("reflectivity", "remission of the uprights (painted steel)", low=0.3, high=0.9, gt=0, le=1),
         Param("panel_reflectivity", "remission of the back panels", low=0.2, high=0.8, gt=0, le=1),
+        ROUTE,
+        TURN_RATE,
     ),
 )
 
@@ -403,4 +472,4 @@ def warehouse_layout(rng: np.random.Generator, p: dict, x0: float, x1: float) ->
 
 def warehouse_aisles(rng: np.random.Generator, **params) -> Scene:
     """An aisle between rack rows: uprights at a regular pitch, ambiguous when within the motion window."""
-    return straight_scene("warehouse-aisles", WAREHOUSE, warehouse_layout, rng, params)
+    return indoor_scene("warehouse-aisles", WAREHOUSE, warehouse_layout, rng, params)

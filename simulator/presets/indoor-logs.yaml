@@ -4,6 +4,8 @@
 # at 1 degree) is logged at 1.5 Hz, with the 6.7 ms sweep of a 75 Hz scanner, and the robot's odometry errs
 # like the Intel log's (6.6 % of the distance, 0.086 rad a metre: 2.6 degrees median per 0.67 m step).
 # Seeds derive from 78, apart from every other preset's. For real logs, label it as one:
+# The corridor, office and warehouse-aisles sequences drive a route planned through the free space
+# (route: planned, docs/families.md), which turns; the indoor-robot odometry errs 5 % of the angle turned.
 #   slamfd generate indoor-logs --out indoor-logs.h5
 #   slamfd label-as-log indoor-logs.h5 --out indoor-logs-aslog.h5
 # docs/real-logs.md measures detectors trained on it against the real logs.
@@ -24,6 +26,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: corridor
   frames: 40
   split: train
@@ -37,6 +40,7 @@ sequences:
     odom_noise: 0.066
     odom_yaw_noise: 0.086
   params:
+    route: planned
     door_depth: 0.05
 - scene: office
   frames: 40
@@ -50,6 +54,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: hall
   frames: 40
   split: train
@@ -90,6 +95,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: parallel-walls
   frames: 40
   split: train
@@ -186,6 +192,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: corridor
   frames: 40
   split: train
@@ -199,6 +206,7 @@ sequences:
     odom_noise: 0.066
     odom_yaw_noise: 0.086
   params:
+    route: planned
     door_depth: 0.05
 - scene: office
   frames: 40
@@ -212,6 +220,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: hall
   frames: 40
   split: train
@@ -252,6 +261,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: parallel-walls
   frames: 40
   split: train
@@ -348,6 +358,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: corridor
   frames: 40
   split: train
@@ -361,6 +372,7 @@ sequences:
     odom_noise: 0.066
     odom_yaw_noise: 0.086
   params:
+    route: planned
     door_depth: 0.05
 - scene: office
   frames: 40
@@ -374,6 +386,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: hall
   frames: 40
   split: train
@@ -414,6 +427,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: parallel-walls
   frames: 40
   split: train
@@ -510,6 +524,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: corridor
   frames: 40
   split: train
@@ -523,6 +538,7 @@ sequences:
     odom_noise: 0.066
     odom_yaw_noise: 0.086
   params:
+    route: planned
     door_depth: 0.05
 - scene: office
   frames: 40
@@ -536,6 +552,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: hall
   frames: 40
   split: train
@@ -576,6 +593,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: parallel-walls
   frames: 40
   split: train
@@ -672,6 +690,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: corridor
   frames: 40
   split: train
@@ -685,6 +704,7 @@ sequences:
     odom_noise: 0.066
     odom_yaw_noise: 0.086
   params:
+    route: planned
     door_depth: 0.05
 - scene: office
   frames: 40
@@ -698,6 +718,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: hall
   frames: 40
   split: train
@@ -738,6 +759,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: parallel-walls
   frames: 40
   split: train
@@ -834,6 +856,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: corridor
   frames: 40
   split: test
@@ -847,6 +870,7 @@ sequences:
     odom_noise: 0.066
     odom_yaw_noise: 0.086
   params:
+    route: planned
     door_depth: 0.05
 - scene: office
   frames: 40
@@ -860,6 +884,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: hall
   frames: 40
   split: test
@@ -900,6 +925,7 @@ sequences:
     profile: indoor-robot
     odom_noise: 0.066
     odom_yaw_noise: 0.086
+  params: {route: planned}
 - scene: parallel-walls
   frames: 40
   split: test

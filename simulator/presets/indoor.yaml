@@ -6,6 +6,8 @@
 # 1.5 m/s, robot odometry noise). Environment 5 of each kind forms the test split. Seeds derive from 77, so
 # no environment is one of the other presets'. docs/real-logs.md reports how detectors trained on it fare on
 # real indoor logs.
+# The corridor, office and warehouse-aisles sequences drive a route planned through the free space
+# (route: planned, docs/families.md), which turns; the indoor-robot odometry errs 5 % of the angle turned.
 name: indoor
 description: 'Indoor robot training set: indoor families and six car families at 1 m/s, seen by one SICK LMS-style scanner'
 seed: 77
@@ -16,19 +18,21 @@ sequences:
   name: corridor-0
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: corridor
   frames: 60
   split: train
   name: corridor-recessed-doors-0
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
-  params: {door_depth: 0.05}
+  params: {door_depth: 0.05, route: planned}
 - scene: office
   frames: 60
   split: train
   name: office-0
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: hall
   frames: 60
   split: train
@@ -49,6 +53,7 @@ sequences:
   name: warehouse-aisles-0
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: parallel-walls
   frames: 60
   split: train
@@ -97,19 +102,21 @@ sequences:
   name: corridor-1
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: corridor
   frames: 60
   split: train
   name: corridor-recessed-doors-1
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
-  params: {door_depth: 0.05}
+  params: {door_depth: 0.05, route: planned}
 - scene: office
   frames: 60
   split: train
   name: office-1
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: hall
   frames: 60
   split: train
@@ -130,6 +137,7 @@ sequences:
   name: warehouse-aisles-1
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: parallel-walls
   frames: 60
   split: train
@@ -178,19 +186,21 @@ sequences:
   name: corridor-2
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: corridor
   frames: 60
   split: train
   name: corridor-recessed-doors-2
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
-  params: {door_depth: 0.05}
+  params: {door_depth: 0.05, route: planned}
 - scene: office
   frames: 60
   split: train
   name: office-2
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: hall
   frames: 60
   split: train
@@ -211,6 +221,7 @@ sequences:
   name: warehouse-aisles-2
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: parallel-walls
   frames: 60
   split: train
@@ -259,19 +270,21 @@ sequences:
   name: corridor-3
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: corridor
   frames: 60
   split: train
   name: corridor-recessed-doors-3
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
-  params: {door_depth: 0.05}
+  params: {door_depth: 0.05, route: planned}
 - scene: office
   frames: 60
   split: train
   name: office-3
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: hall
   frames: 60
   split: train
@@ -292,6 +305,7 @@ sequences:
   name: warehouse-aisles-3
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: parallel-walls
   frames: 60
   split: train
@@ -340,19 +354,21 @@ sequences:
   name: corridor-4
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: corridor
   frames: 60
   split: train
   name: corridor-recessed-doors-4
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
-  params: {door_depth: 0.05}
+  params: {door_depth: 0.05, route: planned}
 - scene: office
   frames: 60
   split: train
   name: office-4
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: hall
   frames: 60
   split: train
@@ -373,6 +389,7 @@ sequences:
   name: warehouse-aisles-4
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: parallel-walls
   frames: 60
   split: train
@@ -421,19 +438,21 @@ sequences:
   name: corridor-5
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: corridor
   frames: 60
   split: test
   name: corridor-recessed-doors-5
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
-  params: {door_depth: 0.05}
+  params: {door_depth: 0.05, route: planned}
 - scene: office
   frames: 60
   split: test
   name: office-5
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: hall
   frames: 60
   split: test
@@ -454,6 +473,7 @@ sequences:
   name: warehouse-aisles-5
   sensor: {profile: sick-lms, rate: 5}
   platform: indoor-robot
+  params: {route: planned}
 - scene: parallel-walls
   frames: 60
   split: test

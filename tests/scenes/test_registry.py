@@ -24,6 +24,7 @@ CONTRACT = (
     "office",
     "hall",
     "warehouse-aisles",
+    "random-world",
     "plaisir-like",
     "amsterdam-like",
     "kitti01-like",

@@ -204,12 +204,12 @@ REJECTED = [
     ),
     (
         "static:\n  - {type: circle, center: [0, 0], radius: 1, kind: car}\n",
-        "my.yaml: static[0].kind: must be one of boulder, building, curb, guardrail, parked-car, pole, tree, "
-        "wall, but was 'car'",
+        "my.yaml: static[0].kind: must be one of boulder, building, clutter, curb, door, guardrail, parked-car, "
+        "pole, tree, wall, but was 'car'",
     ),
     (
         "mobile:\n  - {type: box, size: [4, 2], pose: [0, 0, 0], kind: wall}\n",
-        "my.yaml: mobile[0].kind: must be one of car, cyclist, pedestrian, truck, but was 'wall'",
+        "my.yaml: mobile[0].kind: must be one of car, cyclist, pedestrian, person, truck, but was 'wall'",
     ),
     (
         "static:\n  - {type: spline, points: [[0, 0], [1, 1]]}\n",

@@ -322,11 +322,21 @@ def test_plan_shards_covers_every_frame_once():
 
 
 def test_presets_are_sized_like_table_1():
-    assert presets() == ("amsterdam", "fd", "indoor", "indoor-logs", "kitti01", "mixed", "plaisir")
+    assert presets() == (
+        "amsterdam",
+        "fd",
+        "indoor",
+        "indoor-logs",
+        "kitti01",
+        "mixed",
+        "plaisir",
+        "random-indoor",
+        "random-road",
+    )
     sizes = {
         name: load_spec(name).total_frames
         for name in presets()
-        if name not in ("mixed", "indoor", "indoor-logs")
+        if name not in ("mixed", "indoor", "indoor-logs", "random-indoor", "random-road")
     }
     assert sizes == {"fd": 18971, "plaisir": 20501, "amsterdam": 15911, "kitti01": 1101}
     assert [s.scene for s in load_spec("plaisir").sequences] == ["plaisir-like"]
@@ -341,7 +351,8 @@ def test_mixed_preset_holds_every_family_and_circuit_in_environments_apart_from_
     mixed = load_spec("mixed")
     scenes = {s.scene for s in mixed.sequences}
     indoor = {spec.family for spec in (CORRIDOR, OFFICE, HALL, WAREHOUSE)}
-    assert scenes == set(FAMILIES) - indoor  # every car family, mobile-objects included, and the circuits
+    # every car family, mobile-objects included, and the circuits (the random worlds have presets of their own)
+    assert scenes == set(FAMILIES) - indoor - {"random-world"}
     for split in ("train", "test"):
         assert scenes == {s.scene for s in mixed.sequences if s.split == split}
     names = [s.name for s in mixed.sequences]
