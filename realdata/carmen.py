@@ -180,6 +180,7 @@ class CarmenLog:
         ACES), whose ``ODOM`` stream is the odometry since the previous corrected pose, not one trajectory.
     odom_preceding : the pose (3,) of the last ``ODOM`` line before each laser record taken, by the
         record's line number (absent where no ``ODOM`` line comes before it).
+    skipped_lines : the line numbers of the malformed lines skipped (``read_log(skip_bad_lines=True)``).
     """
 
     path: Path
@@ -196,6 +197,7 @@ class CarmenLog:
     old_max_range: float | None
     odom_restarts: bool = False
     odom_preceding: dict = field(default_factory=dict)
+    skipped_lines: tuple = ()
 
     def __len__(self) -> int:
         return len(self.scans)
@@ -543,8 +545,201 @@ def _choose(counts: dict) -> tuple[str, ...]:
     return ()
 
 
+def _check_arguments(path, record: str | None, fov: float, max_range: float | None) -> tuple[Path, float]:
+    """The log's path and ``fov`` as a float, after refusing a bad ``record``, ``fov``, ``max_range`` or a
+    missing file."""
+    path = Path(path)
+    if record is not None and record not in RECORD_TYPES:
+        raise InputError(f"unknown CARMEN record type {record!r}; types: {', '.join(RECORD_TYPES)}")
+    fov = float(fov)
+    if not (math.isfinite(fov) and 0 < fov <= 2 * math.pi):
+        raise InputError(f"fov must be in (0, 2 pi] radians, but was {fov}")
+    if max_range is not None and not (math.isfinite(max_range) and max_range > 0):
+        raise InputError(f"max_range must be a finite number > 0, but was {max_range}")
+    if not path.is_file():
+        raise DatasetError(f"{path}: no such CARMEN log")
+    return path, fov
+
+
+_MOUNT_NAMES = {f"{p}_{k}".encode() for p in _MOUNT_PARAMS.values() for k in _MOUNT_KEYS}
+
+
+@dataclass
+class _Lines:
+    """What :func:`_read_lines` collects from a log's lines, in log order."""
+
+    wanted: set
+    counts: dict = field(default_factory=lambda: dict.fromkeys(RECORD_TYPES, 0))
+    records: list = field(default_factory=list)  # _Record of the wanted types
+    odom: list = field(default_factory=list)  # (t, pose (3,)) of every ODOM line
+    params: dict = field(default_factory=dict)  # the laser mount PARAM values
+    follow: dict = field(default_factory=dict)  # line of a laser record -> pose of the ODOM line after it
+    preceding: dict = field(default_factory=dict)  # line of a laser record -> pose of the last ODOM before it
+    skipped: list = field(default_factory=list)  # line numbers of the malformed lines skipped
+    pending: int | None = None  # the last laser record not yet followed by an ODOM line
+
+    def take(self, lineno: int, fields: list) -> None:
+        """Read one non-empty line; IndexError or ValueError when it is malformed (nothing is kept)."""
+        key = fields[0]
+        rtype = _BYTES_TYPES.get(key)
+        if rtype is not None:
+            if rtype in self.wanted:
+                parse = _parse_old if rtype in OLD_TYPES else _parse_new
+                self.records.append(parse(rtype, fields, lineno))
+                self.pending = lineno
+                if self.odom:
+                    self.preceding[lineno] = self.odom[-1][1]
+            self.counts[rtype] += 1
+        elif key == b"ODOM":
+            self.odom.append(_parse_odom(fields))
+            if self.pending is not None:
+                self.follow[self.pending] = self.odom[-1][1]
+                self.pending = None
+        elif key == b"PARAM" and len(fields) > 2 and fields[1] in _MOUNT_NAMES:
+            self.params[fields[1].decode()] = float(_floats(fields[2:3])[0])
+
+
+def _read_lines(path: Path, wanted: set, skip_bad_lines: bool) -> _Lines:
+    """Every line of the log at ``path`` read into a :class:`_Lines`: a malformed line is a DatasetError
+    naming it, or, with ``skip_bad_lines``, skipped and counted; an unreadable file is a DatasetError."""
+    lines = _Lines(wanted)
+    try:
+        for lineno, raw in _lines(path):
+            fields = raw.split()
+            if not fields:
+                continue
+            try:
+                lines.take(lineno, fields)
+            except (IndexError, ValueError) as err:
+                if skip_bad_lines:
+                    lines.skipped.append(lineno)
+                    continue
+                what = fields[0].decode("utf-8", "replace")[:20]
+                raise DatasetError(
+                    f"{path}:{lineno}: malformed {what} line ({err}); --skip-bad-lines skips such lines"
+                ) from None
+    except EOFError:
+        raise DatasetError(f"{path}: truncated gzip file (it ends before its end-of-stream marker)") from None
+    except (zlib.error, gzip.BadGzipFile) as err:
+        raise DatasetError(f"{path}: corrupt gzip file ({err})") from None
+    except zipfile.BadZipFile as err:
+        raise DatasetError(f"{path}: not a readable zip archive ({err})") from None
+    except OSError as err:
+        raise DatasetError(f"{path}: not a readable CARMEN log ({err.strerror or err})") from None
+    return lines
+
+
+def _chosen_types(path: Path, record: str | None, counts: dict) -> tuple[str, ...]:
+    """The record types taken: ``record``, or the front laser's (:func:`_choose`); an error for none."""
+    if record:
+        if not counts[record]:
+            raise DatasetError(f"{path}: no {record} record in this CARMEN log ({_present(counts)})")
+        return (record,)
+    chosen = _choose(counts)
+    if not chosen:
+        raise DatasetError(
+            f"{path}: no laser record in this CARMEN log (looked for {', '.join(RECORD_TYPES)})"
+        )
+    return chosen
+
+
+def _timed_odometry(odom: list) -> tuple[np.ndarray, np.ndarray]:
+    """The ``ODOM`` records with a timestamp (> 0), sorted by time (stable): times (M,), poses (M, 3)."""
+    timed = [(t, p) for t, p in odom if math.isfinite(t) and t > 0]
+    order = sorted(range(len(timed)), key=lambda i: timed[i][0])
+    odom_t = np.array([timed[i][0] for i in order], dtype=np.float64)
+    odom_pose = np.array([timed[i][1] for i in order], dtype=np.float64).reshape(-1, 3)
+    return odom_t, odom_pose
+
+
+class _Beams(NamedTuple):
+    """A record's beam geometry: first bearing, field of view, resolution (rad), maximum range (m) and the
+    bearing of every reading (N,)."""
+
+    start: float
+    span: float
+    resolution: float
+    max_range: float
+    bearing: np.ndarray
+
+
+def _beams(rec: _Record, fov: float, old_max: float, max_range: float | None) -> _Beams:
+    """The beam geometry of ``rec``: an old record's from ``fov`` and ``old_max``, a new one's from its
+    own fields (its maximum range replaced by ``max_range`` when given)."""
+    n = rec.ranges.size
+    if rec.geom is None:
+        return _Beams(-fov / 2, fov, fov / max(n, 1), old_max, -fov / 2 + fov * np.arange(n) / max(n, 1))
+    start, span, res, rmax = rec.geom
+    rmax = max_range if max_range is not None else rmax
+    return _Beams(start, span, res, rmax, start + res * np.arange(n))
+
+
+class _Poses(NamedTuple):
+    """A record's laser mount on the robot, robot pose, odometry and laser pose, each (3,)."""
+
+    mount: np.ndarray
+    pose: np.ndarray
+    odom: np.ndarray
+    laser_pose: np.ndarray
+
+
+def _poses_of(path: Path, rec: _Record, clog: CarmenLog, param_mount: np.ndarray) -> _Poses:
+    """The poses of ``rec`` (see the module docstring): a ``ROBOTLASER``'s own, an old record's from the
+    laser pose and the ``PARAM`` mount, a ``RAWLASER``'s from the ``ODOM`` records at its time."""
+    if rec.rtype in ROBOT_TYPES:
+        mount = relative(rec.robot_pose, rec.laser_pose)
+        return _Poses(mount, rec.robot_pose, rec.robot_pose.copy(), rec.laser_pose)
+    if rec.rtype in OLD_TYPES:
+        return _Poses(
+            param_mount, compose(rec.laser_pose, inverse(param_mount)), rec.robot_pose, rec.laser_pose
+        )
+    if len(clog.odom_t) == 0:
+        raise DatasetError(
+            f"{path}:{rec.line}: {rec.rtype} records carry no pose and this log has "
+            f"no timed ODOM record to take it from"
+        )
+    if not (math.isfinite(rec.t) and rec.t > 0):
+        raise DatasetError(
+            f"{path}:{rec.line}: this {rec.rtype} record has no timestamp, so no pose "
+            f"can be interpolated from the ODOM records"
+        )
+    pose = clog.odom_at(rec.t, clamp=True)[0]
+    return _Poses(param_mount, pose, pose.copy(), compose(pose, param_mount))
+
+
+def _scan_of(rec: _Record, beams: _Beams, poses: _Poses) -> CarmenScan:
+    """The :class:`CarmenScan` of ``rec``: its returns (readings in (0, max range)) in the robot frame."""
+    keep = (rec.ranges > 0.0) & (rec.ranges < beams.max_range)
+    r, a = rec.ranges[keep], beams.bearing[keep]
+    mount = poses.mount
+    px, py = r * np.cos(a), r * np.sin(a)
+    c, s = math.cos(mount[2]), math.sin(mount[2])
+    xy = np.column_stack([mount[0] + c * px - s * py, mount[1] + s * px + c * py])
+    return CarmenScan(
+        xy=xy,
+        range=r,
+        angle=a,
+        pose=np.asarray(poses.pose, dtype=np.float64),
+        odom=np.asarray(poses.odom, dtype=np.float64),
+        t=float(rec.t),
+        line=rec.line,
+        record=rec.rtype,
+        laser_pose=np.asarray(poses.laser_pose, dtype=np.float64),
+        mount=np.asarray(mount, dtype=np.float64),
+        start_angle=float(beams.start),
+        resolution=float(beams.resolution),
+        fov=float(beams.span),
+        max_range=float(beams.max_range),
+        readings=int(rec.ranges.size),
+    )
+
+
 def read_log(
-    path, record: str | None = None, fov: float = np.pi, max_range: float | None = None
+    path,
+    record: str | None = None,
+    fov: float = np.pi,
+    max_range: float | None = None,
+    skip_bad_lines: bool = False,
 ) -> CarmenLog:
     """Read the scans of one laser of a CARMEN log (plain text, ``.gz`` or a one-file ``.zip``).
 
@@ -560,159 +755,51 @@ def read_log(
     max_range : float, optional
         Readings at or above it are "no return". Default: the record's ``maximum_range`` for new records,
         the largest reading among the old records read for old ones.
+    skip_bad_lines : bool, default False
+        Skip a malformed line (a garbage line, a cut last line) instead of refusing the log; the skipped
+        lines' numbers are :attr:`CarmenLog.skipped_lines`.
 
     Raises
     ------
     DatasetError
         One line: the file is missing or unreadable (a truncated or corrupt gzip, a zip of several files), a
-        line is malformed (names the file and the line number), or the log has no record of the laser.
+        line is malformed (names the file and the line number; not with ``skip_bad_lines``), or the log has
+        no record of the laser.
     InputError
         For a bad ``record``, ``fov`` or ``max_range``.
     """
-    path = Path(path)
-    if record is not None and record not in RECORD_TYPES:
-        raise InputError(f"unknown CARMEN record type {record!r}; types: {', '.join(RECORD_TYPES)}")
-    fov = float(fov)
-    if not (math.isfinite(fov) and 0 < fov <= 2 * math.pi):
-        raise InputError(f"fov must be in (0, 2 pi] radians, but was {fov}")
-    if max_range is not None and not (math.isfinite(max_range) and max_range > 0):
-        raise InputError(f"max_range must be a finite number > 0, but was {max_range}")
-    if not path.is_file():
-        raise DatasetError(f"{path}: no such CARMEN log")
-    wanted = {record} if record else set(RECORD_TYPES)
-    counts = dict.fromkeys(RECORD_TYPES, 0)
-    records: list[_Record] = []
-    odom: list[tuple[float, np.ndarray]] = []
-    params: dict[str, float] = {}
-    follow: dict[int, np.ndarray] = {}  # line of a laser record -> pose of the ODOM line right after it
-    preceding: dict[int, np.ndarray] = {}  # line of a laser record -> pose of the last ODOM line before it
-    pending: int | None = None
-    mount_names = {f"{p}_{k}".encode() for p in _MOUNT_PARAMS.values() for k in _MOUNT_KEYS}
-    try:
-        for lineno, raw in _lines(path):
-            fields = raw.split()
-            if not fields:
-                continue
-            key = fields[0]
-            rtype = _BYTES_TYPES.get(key)
-            try:
-                if rtype is not None:
-                    counts[rtype] += 1
-                    if rtype in wanted:
-                        parse = _parse_old if rtype in OLD_TYPES else _parse_new
-                        records.append(parse(rtype, fields, lineno))
-                        pending = lineno
-                        if odom:
-                            preceding[lineno] = odom[-1][1]
-                elif key == b"ODOM":
-                    odom.append(_parse_odom(fields))
-                    if pending is not None:
-                        follow[pending] = odom[-1][1]
-                        pending = None
-                elif key == b"PARAM" and len(fields) > 2 and fields[1] in mount_names:
-                    params[fields[1].decode()] = float(_floats(fields[2:3])[0])
-            except (IndexError, ValueError) as err:
-                what = key.decode("utf-8", "replace")[:20]
-                raise DatasetError(f"{path}:{lineno}: malformed {what} line ({err})") from None
-    except EOFError:
-        raise DatasetError(f"{path}: truncated gzip file (it ends before its end-of-stream marker)") from None
-    except (zlib.error, gzip.BadGzipFile) as err:
-        raise DatasetError(f"{path}: corrupt gzip file ({err})") from None
-    except zipfile.BadZipFile as err:
-        raise DatasetError(f"{path}: not a readable zip archive ({err})") from None
-    except OSError as err:
-        raise DatasetError(f"{path}: not a readable CARMEN log ({err.strerror or err})") from None
-    if record:
-        if not counts[record]:
-            raise DatasetError(f"{path}: no {record} record in this CARMEN log ({_present(counts)})")
-        chosen: tuple[str, ...] = (record,)
-    else:
-        chosen = _choose(counts)
-        if not chosen:
-            raise DatasetError(
-                f"{path}: no laser record in this CARMEN log (looked for {', '.join(RECORD_TYPES)})"
-            )
-    records = [r for r in records if r.rtype in chosen]
+    path, fov = _check_arguments(path, record, fov, max_range)
+    lines = _read_lines(path, {record} if record else set(RECORD_TYPES), skip_bad_lines)
+    chosen = _chosen_types(path, record, lines.counts)
+    records = [r for r in lines.records if r.rtype in chosen]
     laser = LASER_OF[chosen[0]]
-
-    timed = [(t, p) for t, p in odom if math.isfinite(t) and t > 0]
-    order = sorted(range(len(timed)), key=lambda i: timed[i][0])
-    odom_t = np.array([timed[i][0] for i in order], dtype=np.float64)
-    odom_pose = np.array([timed[i][1] for i in order], dtype=np.float64).reshape(-1, 3)
+    odom_t, odom_pose = _timed_odometry(lines.odom)
     clog = CarmenLog(
         path=path,
         scans=[],
         record="+".join(chosen),
         laser=laser,
-        counts=counts,
+        counts=lines.counts,
         odom_t=odom_t,
         odom_pose=odom_pose,
-        odom_records=len(odom),
-        params=params,
+        odom_records=len(lines.odom),
+        params=lines.params,
         fov=fov,
         max_range=max_range,
         old_max_range=None,
-        odom_preceding=preceding,
+        odom_preceding=lines.preceding,
+        skipped_lines=tuple(lines.skipped),
     )
-
     old = [r.ranges.max() for r in records if r.geom is None and r.ranges.size]
     old_max = max_range if max_range is not None else (float(max(old)) if old else math.inf)
-    param_mount = _mount_of(laser, params)
+    param_mount = _mount_of(laser, lines.params)
     for rec in records:
-        n = rec.ranges.size
-        if rec.geom is None:
-            start, span, res, rmax = -fov / 2, fov, fov / max(n, 1), old_max
-            bearing = -fov / 2 + fov * np.arange(n) / max(n, 1)
-        else:
-            start, span, res, rmax = rec.geom
-            rmax = max_range if max_range is not None else rmax
-            bearing = start + res * np.arange(n)
-        if rec.rtype in ROBOT_TYPES:
-            mount = relative(rec.robot_pose, rec.laser_pose)
-            pose, odo, lpose = rec.robot_pose, rec.robot_pose.copy(), rec.laser_pose
-        elif rec.rtype in OLD_TYPES:
-            mount = param_mount
-            pose, odo, lpose = compose(rec.laser_pose, inverse(mount)), rec.robot_pose, rec.laser_pose
-        else:
-            if len(odom_t) == 0:
-                raise DatasetError(
-                    f"{path}:{rec.line}: {rec.rtype} records carry no pose and this log has "
-                    f"no timed ODOM record to take it from"
-                )
-            if not (math.isfinite(rec.t) and rec.t > 0):
-                raise DatasetError(
-                    f"{path}:{rec.line}: this {rec.rtype} record has no timestamp, so no pose "
-                    f"can be interpolated from the ODOM records"
-                )
-            mount = param_mount
-            pose = clog.odom_at(rec.t, clamp=True)[0]
-            odo, lpose = pose.copy(), compose(pose, mount)
-        keep = (rec.ranges > 0.0) & (rec.ranges < rmax)
-        r, a = rec.ranges[keep], bearing[keep]
-        px, py = r * np.cos(a), r * np.sin(a)
-        c, s = math.cos(mount[2]), math.sin(mount[2])
-        xy = np.column_stack([mount[0] + c * px - s * py, mount[1] + s * px + c * py])
         clog.scans.append(
-            CarmenScan(
-                xy=xy,
-                range=r,
-                angle=a,
-                pose=np.asarray(pose, dtype=np.float64),
-                odom=np.asarray(odo, dtype=np.float64),
-                t=float(rec.t),
-                line=rec.line,
-                record=rec.rtype,
-                laser_pose=np.asarray(lpose, dtype=np.float64),
-                mount=np.asarray(mount, dtype=np.float64),
-                start_angle=float(start),
-                resolution=float(res),
-                fov=float(span),
-                max_range=float(rmax),
-                readings=int(n),
-            )
+            _scan_of(rec, _beams(rec, fov, old_max, max_range), _poses_of(path, rec, clog, param_mount))
         )
     if any(r.geom is None for r in records):
         object.__setattr__(clog, "old_max_range", float(old_max))
+    follow = lines.follow
     same = sum(1 for sc in clog.scans if sc.line in follow and _same_pose(follow[sc.line], sc.pose))
     object.__setattr__(clog, "odom_restarts", len(clog.scans) >= 2 and same >= 0.9 * len(clog.scans))
     return clog

@@ -75,6 +75,7 @@ def _import(args: argparse.Namespace) -> int:
         force=args.force,
         compression=None if args.compression == "none" else args.compression,
         say=say,
+        skip_bad_lines=args.skip_bad_lines,
     )
     seconds = time.perf_counter() - t0
     from slamfd.core.dataset import open_dataset
@@ -194,4 +195,10 @@ def register(subparsers) -> None:
     )
     p.add_argument("--force", action="store_true", help="replace an existing --out")
     p.add_argument("--compression", choices=("lzf", "gzip", "none"), default="lzf", help="HDF5 compression")
+    p.add_argument(
+        "--skip-bad-lines",
+        action="store_true",
+        help="skip malformed lines of the log (a garbage line, a cut last line) and say how many, instead "
+        "of refusing the log (the default: strict)",
+    )
     p.set_defaults(func=_import)

@@ -161,6 +161,7 @@ def import_carmen(
     force: bool = False,
     compression: str | None = DEFAULT_COMPRESSION,
     say: Callable[[str], None] | None = None,
+    skip_bad_lines: bool = False,
 ) -> Path:
     """Write the scans of a CARMEN log as a dataset file (see the module docstring); return its path.
 
@@ -194,6 +195,9 @@ def import_carmen(
     compression : ``lzf`` (default), ``gzip`` or None.
     say : callable, optional
         Told a sentence about every choice the import made for the user (filled times, a varying mount).
+    skip_bad_lines : bool
+        Skip the log's malformed lines (a garbage line, a cut last line) instead of refusing the log; how
+        many were skipped is told to ``say`` and stored in the dataset's spec (``skipped_lines``).
 
     Raises
     ------
@@ -222,7 +226,10 @@ def import_carmen(
         raise DatasetError(f"{out}: no such directory {out.parent}")
     say = say or (lambda _msg: None)
 
-    clog = read_log(log, record=record, fov=fov, max_range=max_range)
+    clog = read_log(log, record=record, fov=fov, max_range=max_range, skip_bad_lines=skip_bad_lines)
+    if clog.skipped_lines and say is not None:
+        n, first = len(clog.skipped_lines), clog.skipped_lines[0]
+        say(f"skipped {n} malformed line{'s' if n != 1 else ''} of {log.name} (the first: line {first})")
     scans = clog.scans
     F = len(scans)
     name = str(name or log_name(log))
@@ -301,6 +308,7 @@ def import_carmen(
         "odometry": odometry,
         "period": period,
         "split": split,
+        "skip_bad_lines": skip_bad_lines,
     }
     spec = {
         "name": name,
@@ -311,6 +319,7 @@ def import_carmen(
         "laser": clog.laser,
         "records": {k: v for k, v in clog.counts.items() if v},
         "odom_records": clog.odom_records,
+        "skipped_lines": len(clog.skipped_lines),
         "frames": F,
         "returns": B,
         "fov_deg": math.degrees(fov),

@@ -598,3 +598,31 @@ def test_every_shared_log_reads_an_odometry_that_agrees_with_its_corrected_poses
     choice = clog.choose_odometry()
     assert (choice.reading, choice.is_pose) == (reading, is_pose)
     assert 0.7 <= choice.step / choice.pose_step <= 1.4
+
+
+def test_skip_bad_lines_skips_and_counts_garbage_and_a_cut_last_line(tmp_path, capsys):
+    path, poses, times, ranges = room_log(tmp_path)
+    text = path.read_text().splitlines()
+    # a garbage line after the PARAM line, and the last FLASER record cut in the middle of its readings
+    damaged = [text[0], "FLASER 180 1.0 2.0 garbage", *text[1:-1], text[-1][: len(text[-1]) // 3]]
+    bad = write(tmp_path, "bad.log", "\n".join(damaged))
+    with pytest.raises(
+        DatasetError, match=r":2: malformed FLASER line .*; --skip-bad-lines skips such lines$"
+    ):
+        read_log(bad)
+    clog = read_log(bad, skip_bad_lines=True)
+    assert clog.skipped_lines == (2, len(damaged))
+    whole = read_log(path)
+    assert whole.skipped_lines == () and len(whole) == 4 and len(clog) == 3
+    assert clog.counts["FLASER"] == 3  # a skipped record is not counted
+    for a, b in zip(clog.scans, whole.scans[:3], strict=True):  # the good lines read as in the whole log
+        np.testing.assert_array_equal(a.xy, b.xy)
+        np.testing.assert_array_equal(a.pose, b.pose)
+    out = tmp_path / "bad.h5"
+    assert main(["import-carmen", str(bad), "--out", str(out)]) == 2
+    assert "--skip-bad-lines skips such lines" in capsys.readouterr().err and not out.exists()
+    assert main(["import-carmen", str(bad), "--out", str(out), "--skip-bad-lines", "--no-labels"]) == 0
+    err = capsys.readouterr().err
+    assert "skipped 2 malformed lines of bad.log (the first: line 2)" in err
+    with open_dataset(out) as ds:
+        assert len(ds) == 3 and "skipped_lines: 2" in str(ds.attrs["spec"])
