@@ -330,6 +330,7 @@ def parse_spec(doc, source: str, base_dir: Path, seed: int | None = None) -> Dat
 
 
 def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, derived_seed: int):
+    """One ``sequences`` entry as a :class:`SequenceSpec` and its sensor block; SpecError naming the key."""
     if not isinstance(entry, dict):
         raise _err(source, path, entry, "must be a mapping with 'scene' and 'frames'")
     for key in entry:
@@ -340,51 +341,8 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
                 entry[key],
                 f"unknown key ({did_you_mean(key, _SEQ_KEYS)}valid: {', '.join(_SEQ_KEYS)})",
             )
-    scene = entry.get("scene")
-    if not isinstance(scene, str) or not scene:
-        raise _err(source, f"{path}.scene", scene, "must be a family name or a scene file")
-    base: dict = {}
-    scene_obj = None
-    if scene not in families:
-        candidate = Path(scene)
-        if not candidate.is_absolute():
-            candidate = base_dir / candidate
-        if candidate.suffix in (".yaml", ".yml") and candidate.is_file():
-            scene = str(candidate.resolve())
-            scene_obj, base = _check_scene_file(scene)
-        elif candidate.is_dir():
-            raise _err(source, f"{path}.scene", scene, f"is a directory ({candidate}), not a scene file")
-        elif candidate.suffix in (".yaml", ".yml"):
-            raise _err(source, f"{path}.scene", entry["scene"], f"no such scene file ({candidate})")
-        elif candidate.is_file():
-            raise _err(
-                source,
-                f"{path}.scene",
-                scene,
-                f"is not a scene file ({candidate}: a scene file ends in .yaml)",
-            )
-        else:
-            raise _err(
-                source,
-                f"{path}.scene",
-                scene,
-                f"unknown scene family ({did_you_mean(scene, families)}valid: {', '.join(families)}; "
-                f"or a scene .yaml file)",
-            )
-    if "frames" not in entry and scene not in families:  # a scene file: its own trajectory's length
-        from scenes.yamlio import load_scene
-
-        frames = load_scene(scene).trajectory.frames
-    elif "frames" not in entry:
-        raise SpecError(
-            f"{source}: {path}.frames: is required for a family (the number of frames to "
-            f"simulate, a positive integer); a scene file's own trajectory.frames is taken "
-            f"when it is left out"
-        )
-    else:
-        frames = entry["frames"]
-    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames <= 0:
-        raise _err(source, f"{path}.frames", frames, "must be a positive integer")
+    scene, scene_obj, base = _resolve_scene(entry, path, source, base_dir, families)
+    frames = _sequence_frames(entry, scene, path, source, families)
     seed = entry.get("seed", derived_seed)
     if seed_problem(seed):
         raise _err(source, f"{path}.seed", seed, seed_problem(seed))
@@ -405,10 +363,10 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
 
     block = sequence_sensor(sensor, platform, base, source, path)  # SpecError: file, key path and value
     if scene_obj is not None:
-        _check_route(scene_obj, int(frames), block, f"{path}.frames", source)
+        _check_route(scene_obj, frames, block, f"{path}.frames", source)
     seq = SequenceSpec(
         scene=scene,
-        frames=int(frames),
+        frames=frames,
         seed=int(seed),
         params=dict(params),
         split=split,
@@ -417,6 +375,60 @@ def _parse_sequence(entry, path: str, source: str, base_dir: Path, families, der
         platform=_plain(platform),
     )
     return seq, block
+
+
+def _resolve_scene(entry: dict, path: str, source: str, base_dir: Path, families):
+    """A sequence's ``scene``: a family name as it is, or a scene file's resolved path, with the checked
+    scene and its sensor block (:func:`_check_scene_file`); ``(scene, scene or None, block)``."""
+    scene = entry.get("scene")
+    if not isinstance(scene, str) or not scene:
+        raise _err(source, f"{path}.scene", scene, "must be a family name or a scene file")
+    if scene in families:
+        return scene, None, {}
+    candidate = Path(scene)
+    if not candidate.is_absolute():
+        candidate = base_dir / candidate
+    if candidate.suffix in (".yaml", ".yml") and candidate.is_file():
+        scene = str(candidate.resolve())
+        scene_obj, base = _check_scene_file(scene)
+        return scene, scene_obj, base
+    if candidate.is_dir():
+        raise _err(source, f"{path}.scene", scene, f"is a directory ({candidate}), not a scene file")
+    if candidate.suffix in (".yaml", ".yml"):
+        raise _err(source, f"{path}.scene", entry["scene"], f"no such scene file ({candidate})")
+    if candidate.is_file():
+        raise _err(
+            source,
+            f"{path}.scene",
+            scene,
+            f"is not a scene file ({candidate}: a scene file ends in .yaml)",
+        )
+    raise _err(
+        source,
+        f"{path}.scene",
+        scene,
+        f"unknown scene family ({did_you_mean(scene, families)}valid: {', '.join(families)}; "
+        f"or a scene .yaml file)",
+    )
+
+
+def _sequence_frames(entry: dict, scene: str, path: str, source: str, families) -> int:
+    """A sequence's ``frames``, a positive integer; a scene file's own trajectory length when left out."""
+    if "frames" not in entry and scene not in families:  # a scene file: its own trajectory's length
+        from scenes.yamlio import load_scene
+
+        frames = load_scene(scene).trajectory.frames
+    elif "frames" not in entry:
+        raise SpecError(
+            f"{source}: {path}.frames: is required for a family (the number of frames to "
+            f"simulate, a positive integer); a scene file's own trajectory.frames is taken "
+            f"when it is left out"
+        )
+    else:
+        frames = entry["frames"]
+    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames <= 0:
+        raise _err(source, f"{path}.frames", frames, "must be a positive integer")
+    return int(frames)
 
 
 def _check_unique_names(seqs: list[SequenceSpec], source: str) -> None:
