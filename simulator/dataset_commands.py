@@ -77,6 +77,14 @@ def register(subparsers) -> None:
         help="HDF5 compression (lzf: fastest; gzip: smaller and readable everywhere)",
     )
     p.add_argument(
+        "--signals",
+        default="all",
+        metavar="LIST",
+        help="comma-separated label-signal groups to compute besides the geometry ones: prior (the "
+        "odometry-prior reading), kiss-icp, small-gicp (each backend's aberrance), backends (both), "
+        "all (default); 'geometry' computes no backend, for speed. See docs/labels.md",
+    )
+    p.add_argument(
         "--quiet",
         "--no-progress",
         dest="quiet",
@@ -108,7 +116,8 @@ def register(subparsers) -> None:
         description="Re-apply label thresholds to the stored label signals, without re-simulating. The "
         "dataset is changed in place: /frames/label and its label_rule attribute. RULE.yaml "
         "gives some or all thresholds (crb_sigma_xy, crb_sigma_yaw_deg, ambiguity, "
-        "match_translation, match_rotation_deg; or a spec-like {label_rule: {...}}); the ones it "
+        "match_translation, match_rotation_deg; or a spec-like {label_rule: {...}}) and may name the "
+        "rule's reading (reading: geometry, prior or aberrance/<backend>); the ones it "
         "does not give keep the dataset's current value. See docs/labels.md.",
     )
     p.add_argument(
@@ -150,6 +159,7 @@ def _generate(args: argparse.Namespace) -> int:
             progress=not args.quiet,
             shard_frames=args.shard_frames or DEFAULT_SHARD_FRAMES,
             compression=None if args.compression == "none" else args.compression,
+            signals=args.signals,
         )
     except GenerationInterrupted as err:  # the shell's convention: 128 + the signal number
         print(f"slamfd generate: {err}", file=sys.stderr)
@@ -175,7 +185,9 @@ def _relabel(args: argparse.Namespace) -> int:
     from .spec import read_rule_file
 
     counts = relabel(args.dataset, read_rule_file(args.rule))
-    rule = ", ".join(f"{k} {v:g}" for k, v in counts["rule"].items())
+    rule = ", ".join(
+        f"{k} {v:g}" if not isinstance(v, str) else f"{k} {v}" for k, v in counts["rule"].items()
+    )
     print(
         f"{args.dataset}: relabeled {counts['total']} frames ({counts['failure']} failure, "
         f"{counts['favorable']} favorable; {counts['changed']} changed) with {rule}",

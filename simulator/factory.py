@@ -61,14 +61,17 @@ import numpy as np
 from scenes.yamlio import scene_to_dict
 from slamfd.core import yamlload
 from slamfd.core.dataset import (
+    ABERRANCE_PREFIX,
     BEAM_COLUMNS,
     DATASET_REVISION,
     DEFAULT_COMPRESSION,
     MANIFEST,
+    PRIOR_SIGNALS,
     DatasetWriter,
     dataset_revision,
     dumps_yaml,
     open_dataset,
+    signals_of,
     write_manifest,
 )
 from slamfd.core.errors import DatasetError, InputError, SlamfdError, SpecError
@@ -133,6 +136,45 @@ class ShardJob:
     labeler: Callable | None = None
     scene_maker: Callable | None = None
     compression: str | None = DEFAULT_COMPRESSION
+    signals: tuple = ()
+
+
+#: The optional signal groups of a generation (``signals=``, ``--signals``): ``prior`` (the odometry-prior
+#: reading, :mod:`simulator.prior`) and one per registered SLAM backend (its aberrance,
+#: :mod:`simulator.aberrance`). The geometry signals are always computed.
+def optional_signals() -> tuple[str, ...]:
+    """Names of the optional label signals: the prior and every installed SLAM backend."""
+    from .aberrance import backend_names
+
+    return ("prior", *backend_names())
+
+
+def check_signals(signals) -> tuple[str, ...]:
+    """The optional signal groups ``signals`` asks for, in :func:`optional_signals` order; None: all of
+    them. ``geometry`` is accepted and implied; ``backends`` means every backend.
+
+    Raises
+    ------
+    SpecError
+        For an unknown name (with the valid ones).
+    """
+    valid = optional_signals()
+    if signals is None:
+        return valid
+    if isinstance(signals, str):
+        signals = [s for s in signals.split(",") if s.strip()]
+    names = {str(s).strip() for s in signals}
+    if "all" in names:
+        return valid
+    if "backends" in names:
+        names = (names - {"backends"}) | set(valid[1:])
+    unknown = sorted(names - set(valid) - {"geometry"})
+    if unknown:
+        raise SpecError(
+            f"signals: unknown signal group {unknown[0]!r} "
+            f"(valid: geometry, {', '.join(valid)}, backends, all)"
+        )
+    return tuple(v for v in valid if v in names)
 
 
 @dataclass
@@ -229,7 +271,14 @@ def run_shard(job: ShardJob) -> ShardResult:
     counts = []
     profile: dict = {}
     extra = {"profile": profile} if _accepts_profile(labeler) else {}
-    frames_iter = labeler(scene, sim_seed(seq.seed), shard.start, shard.stop, rule=rule, **extra)
+    prior = "prior" in job.signals
+    if prior:
+        extra["prior"] = True
+    backends = [b for b in job.signals if b != "prior"]
+    kept: dict[int, tuple] = {}  # the shard's frames, for the backends
+    prior_cols: dict[str, list] = {}
+    label_rule = rule if rule.reading == "geometry" else replace(rule, reading="geometry")
+    frames_iter = labeler(scene, sim_seed(seq.seed), shard.start, shard.stop, rule=label_rule, **extra)
     for j, (frame, sig) in enumerate(frames_iter):
         _check_stop()  # a stop signal swallowed by a finalizer (in this process: workers=1)
         k = shard.start + j
@@ -247,6 +296,11 @@ def run_shard(job: ShardJob) -> ShardResult:
         cols["label"].append(sig["label"])
         for s in ("crb_sigma_xy", "crb_sigma_yaw", "ambiguity", "match_error"):
             cols[s].append(sig[s])
+        if prior:
+            for s in PRIOR_SIGNALS:
+                prior_cols.setdefault(s, []).append(sig.get(s, np.nan))
+        if backends:
+            kept[k] = (frame.xy, frame.odom, frame.pose)
         family, semantic = _frame_family(scene, float(frame.t))
         cols["family"].append(family.encode()[:32])
         cols["semantic"].append(semantic)
@@ -260,8 +314,24 @@ def run_shard(job: ShardJob) -> ShardResult:
             f"labeler gave {len(counts)} frames for frames {shard.start}..{shard.stop - 1} "
             f"of sequence {shard.sequence} ({seq.scene}), expected {shard.frames}"
         )
-    t2 = time.perf_counter()
     frames = {c: np.asarray(v) for c, v in cols.items()}
+    for c, v in prior_cols.items():
+        frames[c] = np.asarray(v, dtype=np.float64)
+    if backends:
+        from .aberrance import sequence_aberrance
+        from .simulate import Simulator
+
+        sim = Simulator(scene)
+        ab = sequence_aberrance(sim, sim_seed(seq.seed), shard.start, shard.stop, kept, backends, profile)
+        for name, v in ab.items():
+            frames[ABERRANCE_PREFIX + name] = v
+        del kept
+    if rule.reading != "geometry":  # a reading the labeler does not see (a backend's aberrance)
+        sig = signals_of(frames)
+        sig.update({c: frames[c] for c in PRIOR_SIGNALS if c in frames})
+        sig.update({"aberrance/" + b: frames[ABERRANCE_PREFIX + b] for b in backends})
+        frames["label"] = np.asarray(rule.apply(sig), dtype=np.int8).reshape(len(counts))
+    t2 = time.perf_counter()
     frames["sequence"] = np.full(len(counts), shard.sequence, np.int32)
     flat = {c: np.concatenate(v) if v else np.zeros(0) for c, v in beams.items()}
     row = {
@@ -545,8 +615,14 @@ class _Lock:
         os.close(self._fd)
 
 
-def _state(spec: DatasetSpec, rule_yaml: str) -> dict:
-    return {"spec": spec.to_yaml(), "seed": spec.seed, "label_rule": rule_yaml, "revision": DATASET_REVISION}
+def _state(spec: DatasetSpec, rule_yaml: str, signals: tuple = ()) -> dict:
+    return {
+        "spec": spec.to_yaml(),
+        "seed": spec.seed,
+        "label_rule": rule_yaml,
+        "signals": list(signals),
+        "revision": DATASET_REVISION,
+    }
 
 
 def _check_finished(path: Path, state: dict, resume: bool, out: Path) -> bool:
@@ -687,6 +763,7 @@ def generate(
     scene_maker: Callable | None = None,
     shard_frames: int = DEFAULT_SHARD_FRAMES,
     compression: str | None = DEFAULT_COMPRESSION,
+    signals=None,
 ) -> GenerationReport:
     """Generate a labeled dataset from a spec or preset into ``out``.
 
@@ -706,6 +783,9 @@ def generate(
     scene_maker : ``scene_maker(scene, seed=..., **params)``; default :func:`scenes.make_scene`.
     shard_frames : at most this many frames a shard.
     compression : ``"gzip"``, ``"lzf"`` or None.
+    signals : the optional signal groups to compute besides the geometry ones (:func:`check_signals`):
+        ``prior`` and backend names (``kiss-icp``, ``small-gicp``), ``backends`` for all of them, or a
+        comma-separated string of them; None (default): all. ``--resume`` needs the same groups.
 
     Returns
     -------
@@ -736,6 +816,7 @@ def generate(
         scene_maker,
         shard_frames,
         compression,
+        check_signals(signals),
     )
     out = request.out
     run = _Run()
@@ -774,6 +855,7 @@ class _Request(NamedTuple):
     scene_maker: Callable | None
     shard_frames: int
     compression: str | None
+    signals: tuple = ()
 
 
 @dataclass
@@ -816,7 +898,7 @@ class _Target(NamedTuple):
         out = request.out
         single = out.suffix.lower() in H5_SUFFIXES
         work = out.with_name(out.name + ".parts") if single else out
-        return cls(spec, rule_yaml, _state(spec, rule_yaml), single, work)
+        return cls(spec, rule_yaml, _state(spec, rule_yaml, request.signals), single, work)
 
 
 def _finished(out: Path, run: _Run) -> GenerationReport | None:
@@ -843,6 +925,8 @@ def _stopped(request: _Request, why: str, run: _Run) -> str:
     done = _count_shards(Path(work))
     total = "?" if run.plan is None else len(run.plan)
     command = _resume_command(request.spec_or_preset, out, request.seed, request.scale)
+    if request.signals != optional_signals():
+        command = command.replace(" --resume", f" --signals {_groups(request.signals)} --resume")
     return (
         f"{out}: {why}; {done} of {total} shards are finished and kept in {work}; complete the dataset "
         f"with: {command}"
@@ -930,7 +1014,8 @@ def _adopt_state(request: _Request, target: _Target) -> int:
         if old != {k: v for k, v in state.items() if k != "revision"}:
             raise DatasetError(
                 f"{out}: refusing to resume: it was started with a different spec, "
-                f"seed or label rule (seed {old.get('seed')} vs {state['seed']})"
+                f"seed, label rule or signals (seed {old.get('seed')} vs {state['seed']}, signals "
+                f"{_groups(old.get('signals', []))} vs {_groups(state['signals'])})"
             )
         return shard_frames
     foreign = [p.name for p in work.iterdir() if p.name != LOCK_FILE]
@@ -940,6 +1025,10 @@ def _adopt_state(request: _Request, target: _Target) -> int:
     tmp.write_text(json.dumps({**state, "shard_frames": shard_frames}, indent=1))
     os.replace(tmp, state_path)
     return shard_frames
+
+
+def _groups(signals) -> str:
+    return ",".join(["geometry", *signals])
 
 
 def _make_shards(request: _Request, target: _Target, run: _Run, lock_fd: int) -> None:
@@ -960,6 +1049,7 @@ def _make_shards(request: _Request, target: _Target, run: _Run, lock_fd: int) ->
             request.labeler,
             request.scene_maker,
             request.compression,
+            request.signals,
         )
         for s in todo
     ]

@@ -361,6 +361,7 @@ def ambiguity(
     voxel: float = 0.3,
     max_points: int = 300,
     evidence_scale: float = EVIDENCE_SCALE,
+    center=None,
 ) -> float:
     """The ``ambiguity`` label signal: does a displacement far from the truth score as well as the truth?
 
@@ -399,6 +400,9 @@ def ambiguity(
     voxel : float, metres, thinning cell of the scan (0: no spatial thinning).
     max_points : int, at most this many thinned points are scored (every k-th), for speed.
     evidence_scale : float, scan cells, the evidence at which the signal is ``1/e``.
+    center : array of shape (2,), metres, frame t-1, optional: the centre of the window (default the
+        previous pose, the origin); the prior reading (:mod:`simulator.prior`) centres it on the
+        odometry's prediction.
 
     Returns
     -------
@@ -413,6 +417,7 @@ def ambiguity(
     if len(scan_xy) == 0 or len(map_xy) == 0:
         return float("nan")
     scan_xy, cells = _thin(scan_xy, voxel, max_points)
+    cx0, cy0 = (0.0, 0.0) if center is None else (float(center[0]), float(center[1]))
     c, s = math.cos(d[2]), math.sin(d[2])
     sx = d[0] + c * scan_xy[:, 0] - s * scan_xy[:, 1]
     sy = d[1] + s * scan_xy[:, 0] + c * scan_xy[:, 1]
@@ -423,7 +428,7 @@ def ambiguity(
     kappa = d[2] / travel if travel > 1e-3 else 0.0
     max_yaw = np.abs(yaws).max(initial=0.0) + abs(kappa) * (window + travel)
     reach = np.hypot(sx - d[0], sy - d[1]).max() * min(max_yaw, math.pi)
-    margin = window + math.hypot(d[0], d[1]) + reach + 2.5 * sigma + resolution
+    margin = window + math.hypot(d[0] - cx0, d[1] - cy0) + reach + 2.5 * sigma + resolution
     x0, y0 = sx.min() - margin, sy.min() - margin
     nx = int(math.ceil((sx.max() + margin - x0) / resolution))
     ny = int(math.ceil((sy.max() + margin - y0) / resolution))
@@ -432,9 +437,11 @@ def ambiguity(
     grid = _field(map_xy, x0, y0, resolution, nx, ny, kernel, kr)
     # candidates: a lattice through the truth, inside the window around the previous pose (the origin
     # of frame t-1); the truth itself is always a candidate, even beyond the window
-    m = int(math.ceil((window + math.hypot(d[0], d[1])) / step))
+    m = int(math.ceil((window + math.hypot(d[0] - cx0, d[1] - cy0)) / step))
     offsets, dist = _lattice(m, float(step))
-    inside = (np.hypot(offsets[:, 0] + d[0], offsets[:, 1] + d[1]) <= window + 1e-9) | (dist < 1e-9)
+    inside = (np.hypot(offsets[:, 0] + d[0] - cx0, offsets[:, 1] + d[1] - cy0) <= window + 1e-9) | (
+        dist < 1e-9
+    )
     # the yaw of a candidate follows the current curvature of the motion, so that sliding along a curved
     # road (around concentric arcs) is a candidate too; yaws_deg are tried about that
     hx, hy = math.cos(d[2]), math.sin(d[2])
@@ -472,7 +479,7 @@ def ambiguity(
     a, o = divmod(best, len(offsets))
     fine = _disc_offsets_cached(0.5 * step, 0.25 * step) + offsets[o]
     r = np.hypot(fine[:, 0], fine[:, 1])
-    fine = fine[(r > far) & (np.hypot(fine[:, 0] + d[0], fine[:, 1] + d[1]) <= window + 1e-9)]
+    fine = fine[(r > far) & (np.hypot(fine[:, 0] + d[0] - cx0, fine[:, 1] + d[1] - cy0) <= window + 1e-9)]
     fine = np.vstack([offsets[o : o + 1], fine])
     far_best = float(_scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], candidates(fine, yaws[a])).max())
     # the scores are means over the scored points: scale to all occupied cells, so that thinning to
@@ -568,6 +575,18 @@ def local_map_length(scene) -> tuple[int, float]:
     )
 
 
+def _prior_signals(frame, local_map: LocalMap, prev_odom, config) -> dict:
+    """The odometry-prior signals of one frame (:func:`simulator.prior.prior_signals`)."""
+    from .prior import prior_signals
+
+    static = static_mask(frame.kind)
+    if len(local_map) == 0:
+        return prior_signals(frame, static, None, np.zeros(3), np.zeros(3), config, ambiguity)
+    true_delta = relative(local_map.last_pose, frame.pose)
+    odom_delta = relative(prev_odom, frame.odom)
+    return prior_signals(frame, static, local_map.points(), true_delta, odom_delta, config, ambiguity)
+
+
 def labeled_frames(
     scene,
     seed: int,
@@ -577,6 +596,7 @@ def labeled_frames(
     warmup: int | None = None,
     *,
     profile: dict | None = None,
+    prior: bool = False,
 ) -> Iterator[tuple]:
     """Simulate frames ``start .. stop-1`` of ``scene`` and yield each with its label signals.
 
@@ -592,6 +612,8 @@ def labeled_frames(
         begins; fewer warm-up frames give the first frames of the shard a shorter map.
     profile : dict, optional; if given, seconds spent are added to its keys ``simulate``, ``crb+map``,
         ``ambiguity``, ``match`` and ``frames`` counts the labeled frames.
+    prior : bool, also give the odometry-prior signals (:mod:`simulator.prior`): ``crb_prior_sigma_xy``,
+        ``crb_prior_sigma_yaw`` and ``ambiguity_prior`` (the label stays the rule's).
 
     The ambiguity window is :func:`prior_window` of the scene's sensor settings: the car prior unless its
     ``sensor:`` block declares the platform's ``max_speed``. The local map's length is
@@ -640,6 +662,10 @@ def labeled_frames(
         _add(profile, "match", clock() - t1)
         if frame.index >= start:
             signals = frame_signals(frame, local_map, prev_odom, profile, cloud, window)
+            if prior:
+                t3 = clock()
+                signals.update(_prior_signals(frame, local_map, prev_odom, sim.config))
+                _add(profile, "prior", clock() - t3)
             signals["label"] = rule.apply(signals)[()]
             if profile is not None:
                 profile["frames"] = profile.get("frames", 0) + 1

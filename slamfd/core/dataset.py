@@ -77,7 +77,7 @@ MANIFEST = "manifest.json"
 #: 1, the first recorded revision (the arrays of the factory of slamfd 0.1.0 as of this attribute);
 #: 2, the local map of the ambiguity and match signals spread over 3.2 m of travel
 #: (:mod:`simulator.localmap`): the labels of frames slower than 0.8 m a frame change.
-DATASET_REVISION = 2
+DATASET_REVISION = 3
 #: The oldest revision readers still open. Raise it only when a change makes older files unreadable.
 OLDEST_READABLE_REVISION = 0
 REVISION_ATTR = "dataset_revision"
@@ -121,6 +121,12 @@ BEAM_COLUMNS: dict[str, tuple[np.dtype, tuple[int, ...]]] = {
 }
 #: The label signals, in the order :func:`signals_of` returns them.
 SIGNALS = ("crb_sigma_xy", "crb_sigma_yaw", "ambiguity", "match_error")
+#: Optional label-signal columns of ``/frames`` (revision 3; a dataset holds them when its generation
+#: computed them, see docs/labels.md): the odometry-prior reading of ``crb`` and ``ambiguity``.
+PRIOR_SIGNALS = ("crb_prior_sigma_xy", "crb_prior_sigma_yaw", "ambiguity_prior")
+#: Prefix of the optional backend-aberrance columns: ``aberrance_<backend>`` (F, 4) float64, the backend's
+#: displacement error of the frame (translation m, rotation rad) and of the two frames before it to it.
+ABERRANCE_PREFIX = "aberrance_"
 SEQUENCE_STR_COLUMNS = ("name", "family", "split", "scene", "params", "sensor", "scene_yaml")
 SEQUENCE_INT_COLUMNS = ("seed", "frames")
 ROOT_ATTRS = ("schema", "slamfd_version", "seed", "spec", "label_rule")
@@ -234,6 +240,7 @@ class DatasetWriter:
             )
         self.frames = 0
         self.beams = 0
+        self._fchunk = fchunk
 
     def write_tables(
         self, sequences: list[dict], sensors: Mapping | None = None, attrs: Mapping | None = None
@@ -255,7 +262,9 @@ class DatasetWriter:
 
         Parameters
         ----------
-        frames : dict of the :data:`FRAME_COLUMNS` arrays, each of length n.
+        frames : dict of the :data:`FRAME_COLUMNS` arrays, each of length n, and any optional float
+            column (:data:`PRIOR_SIGNALS`, ``aberrance_*``): created, float64, by the first append, which
+            every later append must then give too.
         beams : dict of the :data:`BEAM_COLUMNS` arrays, each of length ``counts.sum()``.
         counts : (n,) int, number of returns of each frame.
         """
@@ -264,6 +273,25 @@ class DatasetWriter:
         n, nb = len(counts), int(counts.sum())
         for name, (dtype, shape) in FRAME_COLUMNS.items():
             arr = np.asarray(frames[name]).astype(dtype, copy=False).reshape(n, *shape)
+            _append(f["frames"][name], arr)
+        extra = sorted(set(frames) - set(FRAME_COLUMNS))
+        have = sorted(set(f["frames"]) - set(FRAME_COLUMNS) - {"beam_offset"})
+        if self.frames and extra != have:
+            raise DatasetError(f"{self.path}: appended optional columns {extra}, but the file holds {have}")
+        for name in extra:
+            arr = np.asarray(frames[name], dtype=np.float64)
+            if arr.shape[:1] != (n,):
+                raise InputError(f"frame column {name}: {n} frames, but its shape was {arr.shape}")
+            if name not in f["frames"]:
+                shape = arr.shape[1:]
+                f["frames"].create_dataset(
+                    name,
+                    shape=(0, *shape),
+                    maxshape=(None, *shape),
+                    dtype=np.float64,
+                    chunks=(self._fchunk, *shape),
+                    **self._kw,
+                )
             _append(f["frames"][name], arr)
         _append(f["frames/beam_offset"], self.beams + np.cumsum(counts))
         for name, (dtype, shape) in BEAM_COLUMNS.items():
@@ -438,7 +466,7 @@ class PartMerger:
     def add(self, path) -> None:
         """Append the frames and returns of the shard file ``path`` (the next one in dataset order)."""
         with h5py.File(path, "r") as f:
-            frames = {c: f["frames"][c][()] for c in FRAME_COLUMNS}
+            frames = {c: f["frames"][c][()] for c in f["frames"] if c != "beam_offset"}
             beams = {c: f["beams"][c][()] for c in BEAM_COLUMNS}
             counts = np.diff(f["frames/beam_offset"][()])
         self.writer.append(frames, beams, counts)
@@ -901,8 +929,17 @@ class Dataset:
         """The label signals by name, each (F,) float64: ``crb_sigma_xy`` (m), ``crb_sigma_yaw`` (rad),
         ``ambiguity``, ``match_translation`` (m) and ``match_rotation`` (rad) (:data:`SIGNAL_UNITS`).
         This is the dict :meth:`slamfd.core.labelrule.LabelRule.apply` takes; the two match signals are stored
-        together as the ``match_error`` (F, 2) column."""
-        return {k: self.frames[k] for k in SIGNAL_UNITS}
+        together as the ``match_error`` (F, 2) column.
+
+        Where the dataset holds them, the optional signals come too: :data:`PRIOR_SIGNALS` (F,) and
+        ``aberrance/<backend>`` (F, 4) for every ``aberrance_<backend>`` column."""
+        out = {k: self.frames[k] for k in SIGNAL_UNITS}
+        for col in self.frames.columns:
+            if col in PRIOR_SIGNALS:
+                out[col] = self.frames[col]
+            elif col.startswith(ABERRANCE_PREFIX):
+                out["aberrance/" + col[len(ABERRANCE_PREFIX) :]] = self.frames[col]
+        return out
 
     # ------------------------------------------------------------------------------------ beams
     def _touch(self, part: _Part) -> _Part:
@@ -1075,6 +1112,7 @@ class Dataset:
 
     # ------------------------------------------------------------------------------------ closing
     def close(self) -> None:
+        """Close every file of the dataset."""
         for part in self._parts:
             part.file.close()
 
@@ -1216,7 +1254,7 @@ def dataset_info(path) -> dict:
     ``ambiguity``, ``match`` -> frames it fails under the stored rule). Counts are
     ``{"failure", "favorable", "total"}``. Every value is plain JSON data.
     """
-    from .labelrule import LabelRule
+    from .labelrule import LabelRule, readings_of
 
     with open_dataset(path) as ds:
         labels = ds.frames["label"]
@@ -1247,16 +1285,41 @@ def dataset_info(path) -> dict:
             for i, row in enumerate(ds.sequences)
         ]
         info["signals"] = {}
-        for name, v in sig.items():
+        for name, unit, v in _signal_rows(sig):
             ok = v[np.isfinite(v)]
             q = np.quantile(ok, QUANTILES) if len(ok) else np.full(len(QUANTILES), np.nan)
             info["signals"][name] = {
-                "unit": SIGNAL_UNITS[name],
+                "unit": unit,
                 "q": dict(zip(QUANTILES, q.tolist(), strict=True)),
                 "nan": int(len(v) - len(ok)),
             }
         info["failing"] = {k: int(np.sum(v)) for k, v in rule.failures(sig).items()}
+        info["rules"] = {
+            reading: _counts(rule_with(rule, reading).apply(sig))["failure"] for reading in readings_of(sig)
+        }
+        info["reading"] = rule.reading
     return info
+
+
+def rule_with(rule, reading: str):
+    """``rule`` (a :class:`slamfd.core.labelrule.LabelRule`) with its thresholds and another reading."""
+    from dataclasses import replace
+
+    return replace(rule, reading=reading)
+
+
+def _signal_rows(sig: Mapping) -> Iterator[tuple[str, str, np.ndarray]]:
+    """``(name, unit, values (F,))`` of every label signal in ``sig`` (:attr:`Dataset.signals`): the
+    stored five, the prior ones, and per backend the translation and rotation of its own displacement
+    error."""
+    for name, v in sig.items():
+        if name in SIGNAL_UNITS:
+            yield name, SIGNAL_UNITS[name], v
+        elif name in PRIOR_SIGNALS:
+            yield name, SIGNAL_UNITS[name.replace("_prior", "")], v
+        elif name.startswith("aberrance/"):
+            yield f"{name} translation", "m", v[:, 0]
+            yield f"{name} rotation", "rad", v[:, 1]
 
 
 def info_json(info: dict) -> str:
@@ -1306,7 +1369,17 @@ def format_info(info: dict, by: str = "sequence") -> str:
         f"{len(info['sequences'])} sequences, seed {info['seed']}"
     ]
     rule = info["label_rule"]
-    lines.append("label rule: " + ", ".join(f"{k} {v:g}" for k, v in rule.items()))
+    lines.append(
+        "label rule: "
+        + ", ".join(f"{k} {v:g}" if not isinstance(v, str) else f"{k} {v}" for k, v in rule.items())
+    )
+    if "rules" in info:
+        reading = info.get("reading", "geometry")
+        named = [
+            f"{name}{' (default)' if name == 'geometry' else ''}{' [stored]' if name == reading else ''} {n}"
+            for name, n in info["rules"].items()
+        ]
+        lines.append("named rules, failure frames with these thresholds: " + ", ".join(named))
     desc = info["descriptors"]
     if desc is None:
         lines.append("descriptors: not stored (slamfd describe stores them)")
@@ -1337,9 +1410,15 @@ def format_info(info: dict, by: str = "sequence") -> str:
     qs = "  ".join(f"{'q' + format(q * 100, 'g'):>10}" for q in QUANTILES)
     head = f"{'label signal':<22}  {qs}  {'NaN':>6}  {'failing':>7}"
     lines += [head, "-" * len(head)]
+    reading = info.get("reading", "geometry")
     for name, s in info["signals"].items():
         vals = "  ".join(f"{v:>10.4g}" for v in s["q"].values())
-        failing = info["failing"].get(SIGNAL_GROUPS[name], "")
+        group = SIGNAL_GROUPS.get(name.replace("_prior", "") if reading == "prior" else name)
+        if name.startswith(reading + " "):
+            group = "aberrance"
+        elif name.startswith("aberrance/") or (reading == "prior") != ("_prior" in name):
+            group = None
+        failing = info["failing"].get(group, "")
         label = f"{name} ({s['unit']})" if s["unit"] else name
         lines.append(f"{label:<22}  {vals}  {s['nan']:>6}  {failing:>7}")
     lines.append(

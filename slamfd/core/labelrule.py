@@ -21,7 +21,27 @@ from slamfd.core import yamlload
 
 from .errors import SpecError, did_you_mean
 
-__all__ = ["LabelRule", "default_rule"]
+__all__ = ["GEOMETRY", "PRIOR", "READINGS", "LabelRule", "default_rule", "readings_of"]
+
+#: The named label rules (readings; docs/labels.md). ``geometry``: the Figure 1 reading of the laser alone,
+#: crb, ambiguity over the kinematic window, match (the default). ``prior``: the same with the platform's
+#: odometry prior, crb as the posterior bound and ambiguity over the odometry's 3-sigma window.
+#: ``aberrance/<backend>``: the backend's own displacement error against the truth (one a registered SLAM
+#: backend the dataset ran), bounded by the match thresholds.
+GEOMETRY = "geometry"
+PRIOR = "prior"
+READINGS = (GEOMETRY, PRIOR, "aberrance/<backend>")
+
+
+def readings_of(signals: Mapping) -> list[str]:
+    """The named rules (readings) a dataset's ``signals`` (:attr:`slamfd.core.dataset.Dataset.signals`)
+    can be labeled by: ``geometry``, ``prior`` when the prior signals are stored, and one
+    ``aberrance/<backend>`` per backend column."""
+    out = [GEOMETRY]
+    if "crb_prior_sigma_xy" in signals:
+        out.append(PRIOR)
+    out += sorted(k for k in signals if k.startswith("aberrance/"))
+    return out
 
 
 @dataclass(frozen=True)
@@ -52,6 +72,12 @@ class LabelRule:
       converging roadsides (15 deg) and urban corners ~0, the roadside with a boulder 0.36-1.34 (median
       0.59; the frames above 0.9 are the first ones of the sequence, whose map holds one or two frames).
     - ``match_translation`` 0.15 m and ``match_rotation_deg`` 1 deg are the paper's Table IV values.
+
+    ``reading`` names the rule's signals (:data:`READINGS`): ``geometry`` (the default: the Figure 1
+    reading of the laser alone), ``prior`` (``crb_prior_*`` and ``ambiguity_prior`` instead of ``crb_*``
+    and ``ambiguity``, the same thresholds) or ``aberrance/<backend>`` (that backend's displacement error,
+    against ``match_translation`` and ``match_rotation_deg``; a snap-back frame, whose displacement only
+    undoes the previous frame's error, is favorable: see :meth:`failures`).
     """
 
     crb_sigma_xy: float = 0.05
@@ -59,6 +85,17 @@ class LabelRule:
     ambiguity: float = 0.9
     match_translation: float = 0.15
     match_rotation_deg: float = 1.0
+    reading: str = GEOMETRY
+
+    def __post_init__(self):
+        ok = self.reading in (GEOMETRY, PRIOR) or (
+            self.reading.startswith("aberrance/") and len(self.reading) > len("aberrance/")
+        )
+        if not ok:
+            raise SpecError(
+                f"label_rule: reading: must be geometry, prior or aberrance/<backend>, "
+                f"but was {self.reading!r}"
+            )
 
     @classmethod
     def from_dict(cls, d, source: str = "label_rule", base: LabelRule | None = None) -> LabelRule:
@@ -78,6 +115,11 @@ class LabelRule:
         names = [f.name for f in fields(cls)]
         values = {}
         for key, value in d.items():
+            if key == "reading":
+                if not isinstance(value, str):
+                    raise SpecError(f"{source}: reading: must be a rule name (text), but was {value!r}")
+                values[key] = value
+                continue
             if key not in names:
                 raise SpecError(
                     f"{source}: {key}: unknown label rule key ({did_you_mean(key, names)}valid: "
@@ -91,8 +133,12 @@ class LabelRule:
         return replace(base, **values) if base is not None else cls(**values)
 
     def to_dict(self) -> dict:
-        """The thresholds as a plain dict (the YAML form)."""
-        return asdict(self)
+        """The thresholds as a plain dict (the YAML form). The default reading (``geometry``) is left out,
+        so that a geometry rule reads as it did before readings were named."""
+        d = asdict(self)
+        if d["reading"] == GEOMETRY:
+            del d["reading"]
+        return d
 
     def to_yaml(self) -> str:
         """The rule as a YAML mapping, the form stored in a dataset's ``label_rule`` attribute."""
@@ -124,10 +170,42 @@ class LabelRule:
         ``match_translation`` (m) and ``match_rotation`` (rad) (the names of
         :attr:`slamfd.core.dataset.Dataset.signals`) or both together as ``match_error`` ((2,) or (F, 2):
         metres, radians, the stored column), each a scalar or shape (F,). A NaN signal never fails.
+
+        With the ``prior`` reading, ``crb`` and ``ambiguity`` are read from ``crb_prior_sigma_xy``,
+        ``crb_prior_sigma_yaw`` and ``ambiguity_prior``. With ``aberrance/<backend>`` the one group is
+        ``aberrance``, from ``signals["aberrance/<backend>"]`` ((4,) or (F, 4): the translation (m) and
+        rotation (rad) error of the frame's displacement, then of the displacement from two frames
+        before): the frame fails when both its own error and the two-frame one exceed a threshold, so a
+        snap-back frame (whose displacement undoes the previous frame's aberrant one, its two-frame
+        error small) is favorable and the failure stays with the frame that went wrong.
+
+        Raises
+        ------
+        SpecError
+            When the signals of the rule's reading are missing (the dataset did not compute them).
         """
-        sxy = np.asarray(signals["crb_sigma_xy"], dtype=np.float64)
-        syaw = np.asarray(signals["crb_sigma_yaw"], dtype=np.float64)
-        amb = np.asarray(signals["ambiguity"], dtype=np.float64)
+        if self.reading.startswith("aberrance/"):
+            if self.reading not in signals:
+                have = ", ".join(k for k in signals if k.startswith("aberrance/")) or "none"
+                raise SpecError(
+                    f"label rule reading {self.reading}: the dataset holds no such signal "
+                    f"(aberrance signals: {have}); generate it with that backend"
+                )
+            ab = np.asarray(signals[self.reading], dtype=np.float64)
+            t = np.fmin(ab[..., 0], ab[..., 2])  # fmin: a NaN two-frame error leaves the frame's own
+            r = np.fmin(ab[..., 1], ab[..., 3])
+            return {"aberrance": (t > self.match_translation) | (r > math.radians(self.match_rotation_deg))}
+        keys = ("crb_sigma_xy", "crb_sigma_yaw", "ambiguity")
+        if self.reading == PRIOR:
+            keys = ("crb_prior_sigma_xy", "crb_prior_sigma_yaw", "ambiguity_prior")
+            if keys[0] not in signals:
+                raise SpecError(
+                    "label rule reading prior: the dataset holds no prior signals (crb_prior_sigma_xy, "
+                    "ambiguity_prior); generate it with --signals prior"
+                )
+        sxy = np.asarray(signals[keys[0]], dtype=np.float64)
+        syaw = np.asarray(signals[keys[1]], dtype=np.float64)
+        amb = np.asarray(signals[keys[2]], dtype=np.float64)
         if "match_translation" in signals:
             mt = np.asarray(signals["match_translation"], dtype=np.float64)
             mr = np.asarray(signals["match_rotation"], dtype=np.float64)
@@ -146,7 +224,7 @@ class LabelRule:
         Returns an int8 array of the frames' shape (0-d for the signals of one frame).
         """
         f = self.failures(signals)
-        bad = f["crb"] | f["ambiguity"] | f["match"]
+        bad = np.logical_or.reduce(list(f.values()))
         return np.where(bad, -1, 1).astype(np.int8)
 
 

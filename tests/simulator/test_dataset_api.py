@@ -101,21 +101,31 @@ def test_one_name_per_signal(data):
     with open_dataset(data / "api.h5") as ds:
         sig = ds.signals
         assert (
-            list(sig)
+            list(sig)[:5]
             == list(SIGNAL_UNITS)
             == ["crb_sigma_xy", "crb_sigma_yaw", "ambiguity", "match_translation", "match_rotation"]
         )
+        # then the optional ones the generation computed (all by default): the prior reading and each
+        # backend's aberrance (F, 4)
+        assert list(sig)[5:] == [
+            "aberrance/kiss-icp",
+            "aberrance/small-gicp",
+            "ambiguity_prior",
+            "crb_prior_sigma_xy",
+            "crb_prior_sigma_yaw",
+        ]
         merr = ds.frames["match_error"]
         np.testing.assert_array_equal(sig["match_translation"], merr[:, 0])
         np.testing.assert_array_equal(ds.frames["match_rotation"], merr[:, 1])
         stored = {k: ds.frames[k] for k in ("crb_sigma_xy", "crb_sigma_yaw", "ambiguity", "match_error")}
-        assert signals_of(stored).keys() == sig.keys()
+        assert list(signals_of(stored)) == list(sig)[:5]
         rule = default_rule()
         # the rule gives the same labels from the named signals and from the stored (F, 2) column
         np.testing.assert_array_equal(rule.apply(sig), rule.apply(stored))
         np.testing.assert_array_equal(rule.apply(sig), ds.frames["label"])
     info = dataset_info(data / "api.h5")
-    assert list(info["signals"]) == list(SIGNAL_UNITS)
+    assert list(info["signals"])[:5] == list(SIGNAL_UNITS)
+    assert "aberrance/kiss-icp translation" in info["signals"] and "ambiguity_prior" in info["signals"]
     assert info["signals"]["match_rotation"]["unit"] == "rad"
 
 
