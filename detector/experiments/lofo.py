@@ -38,6 +38,7 @@ import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import yaml
@@ -226,6 +227,78 @@ def _fit_decide(method, X_train, y_train, X_test):
         return np.asarray(est.predict(X_test)), failure_score(est, X_test)
 
 
+class _LofoFit(NamedTuple):
+    """One fit: ``method`` trained on TRAIN's ``rows`` and decided on TEST's ``where`` (None: all frames);
+    ``family`` is the family left out, None for the model that saw every family."""
+
+    family: str | None
+    method: str
+    rows: np.ndarray | None
+    where: np.ndarray | None
+
+
+def _held_out_fits(
+    train: LearningSet, test: LearningSet, families: list[str], methods: list[str], frame_sets: list
+) -> list[_LofoFit]:
+    """Every method without each family: trained on the frames whose sequence does not contain it
+    (``frame_sets``: the families of every training frame's sequence), decided on that family's frames."""
+    fits = []
+    for fam in families:
+        keep = np.flatnonzero([fam not in s for s in frame_sets])
+        where = np.flatnonzero(test.family == fam)
+        if len(keep) == 0:
+            raise InputError(f"family {fam!r}: every training sequence contains it; nothing to train on")
+        if len(np.unique(train.y[keep])) < 2 and any(m != "rules" for m in methods):
+            raise InputError(
+                f"{train.name} without family {fam!r}: every training frame is labeled "
+                f"{int(train.y[keep][0]):+d}; a learner needs both failure and favorable frames"
+            )
+        fits.extend(_LofoFit(fam, m, keep, where) for m in methods)
+    return fits
+
+
+def _run_lofo_fits(fits: list[_LofoFit], cols: dict, train: LearningSet, test: LearningSet, jobs: int, log):
+    """Every fit's ``(decisions, failure scores)``, ``jobs`` at a time, in the order of ``fits``."""
+    from sklearn.utils.parallel import Parallel, delayed
+
+    def job(f: _LofoFit):
+        idx = cols[f.method]
+        Xtr = train.X[:, idx] if f.rows is None else train.X[np.ix_(f.rows, idx)]
+        ytr = train.y if f.rows is None else train.y[f.rows]
+        Xte = test.X[:, idx] if f.where is None else test.X[np.ix_(f.where, idx)]
+        return delayed(_fit_decide)(f.method, Xtr, ytr, Xte)
+
+    results = Parallel(n_jobs=max(int(jobs), 1), return_as="generator")(job(f) for f in fits)
+    out = []
+    for k, (f, res) in enumerate(zip(fits, results, strict=True), 1):
+        out.append(res)
+        if log:
+            what = f"without {f.family}" if f.family is not None else "with every family"
+            log(f"[{k}/{len(fits)}] {what}, {f.method}")
+    return out
+
+
+def _family_score(lo: Lofo, f: _LofoFit, train: LearningSet, test: LearningSet, score) -> FamilyScore:
+    """The scores of one held-out fit ``f`` from ``lo``'s decisions (and its seen model's, if run) and the
+    failure ``score`` (every TEST frame) of its method."""
+    y, d = test.y[f.where], lo.decisions[f.method][f.where]
+    sd = lo.seen_decisions.get(f.method)
+    removed = len(np.unique(train.groups)) - len(np.unique(train.groups[f.rows]))
+    return FamilyScore(
+        family=f.family,
+        method=f.method,
+        test_frames=len(f.where),
+        failure_share=float(np.mean(y == FAILURE)),
+        train_frames=len(f.rows),
+        removed_sequences=int(removed),
+        accuracy=float(np.mean(d == y)),
+        balanced=balanced_accuracy(y, d),
+        auc=failure_auc(y, score[f.where]),
+        seen_accuracy=None if sd is None else float(np.mean(sd[f.where] == y)),
+        seen_balanced=None if sd is None else balanced_accuracy(y, sd[f.where]),
+    )
+
+
 def leave_one_family_out(
     train: LearningSet,
     test: LearningSet | None = None,
@@ -257,8 +330,6 @@ def leave_one_family_out(
         For unknown methods, different columns in ``train`` and ``test``, fewer than two families, or a
         held-out training set of one label only.
     """
-    from sklearn.utils.parallel import Parallel, delayed
-
     t0 = time.perf_counter()
     same = test is None or test is train
     test = train if test is None else test
@@ -277,66 +348,24 @@ def leave_one_family_out(
     contains = sequence_families(train, train_sequences)
     frame_sets = [contains[int(g)] for g in train.groups.tolist()]
     cols = {m: _columns(m, train) for m in methods}
-    tasks = []  # (family or None, method, training rows, test rows)
-    for fam in families:
-        keep = np.flatnonzero([fam not in s for s in frame_sets])
-        where = np.flatnonzero(test.family == fam)
-        if len(keep) == 0:
-            raise InputError(f"family {fam!r}: every training sequence contains it; nothing to train on")
-        if len(np.unique(train.y[keep])) < 2 and any(m != "rules" for m in methods):
-            raise InputError(
-                f"{train.name} without family {fam!r}: every training frame is labeled "
-                f"{int(train.y[keep][0]):+d}; a learner needs both failure and favorable frames"
-            )
-        for m in methods:
-            tasks.append((fam, m, keep, where))
+    fits = _held_out_fits(train, test, families, methods, frame_sets)
     if seen:
-        for m in methods:
-            tasks.append((None, m, None, None))
-
-    def job(t):
-        _fam, m, rows, where = t
-        idx = cols[m]
-        Xtr = train.X[:, idx] if rows is None else train.X[np.ix_(rows, idx)]
-        ytr = train.y if rows is None else train.y[rows]
-        Xte = test.X[:, idx] if where is None else test.X[np.ix_(where, idx)]
-        return delayed(_fit_decide)(m, Xtr, ytr, Xte)
+        fits += [_LofoFit(None, m, None, None) for m in methods]
 
     lo = Lofo(train=train.name, test=test.name, methods=methods, families=families)
     lo.y = test.y.copy()
     lo.tested = np.isin(test.family, families)
     held = {m: np.zeros(len(test), dtype=np.int64) for m in methods}
     held_score = {m: np.full(len(test), np.nan) for m in methods}
-    results = Parallel(n_jobs=max(int(jobs), 1), return_as="generator")(job(t) for t in tasks)
-    out = {}
-    for k, (t, res) in enumerate(zip(tasks, results, strict=True), 1):
-        out[k - 1] = res
-        if log:
-            what = f"without {t[0]}" if t[0] is not None else "with every family"
-            log(f"[{k}/{len(tasks)}] {what}, {t[1]}")
-    for i, (fam, m, _rows, where) in enumerate(tasks):
-        if fam is None:
-            lo.seen_decisions[m] = out[i][0]
+    for f, (decision, score) in zip(fits, _run_lofo_fits(fits, cols, train, test, jobs, log), strict=True):
+        if f.family is None:
+            lo.seen_decisions[f.method] = decision
         else:
-            held[m][where], held_score[m][where] = out[i]
+            held[f.method][f.where], held_score[f.method][f.where] = decision, score
     lo.decisions = held
-    for fam, m, rows, where in (t for t in tasks if t[0] is not None):
-        y, d = test.y[where], held[m][where]
-        sd = lo.seen_decisions.get(m)
-        removed = len(np.unique(train.groups)) - len(np.unique(train.groups[rows]))
-        lo.scores[(fam, m)] = FamilyScore(
-            family=fam,
-            method=m,
-            test_frames=len(where),
-            failure_share=float(np.mean(y == FAILURE)),
-            train_frames=len(rows),
-            removed_sequences=int(removed),
-            accuracy=float(np.mean(d == y)),
-            balanced=balanced_accuracy(y, d),
-            auc=failure_auc(y, held_score[m][where]),
-            seen_accuracy=None if sd is None else float(np.mean(sd[where] == y)),
-            seen_balanced=None if sd is None else balanced_accuracy(y, sd[where]),
-        )
+    for f in fits:
+        if f.family is not None:
+            lo.scores[(f.family, f.method)] = _family_score(lo, f, train, test, held_score[f.method])
     lo.seconds = time.perf_counter() - t0
     return lo
 
