@@ -261,63 +261,95 @@ def _pieces(rng: np.random.Generator, x0: float, x1: float, gaps: float):
         x = b + rng.exponential(mean_gap)
 
 
+def _side_wall(rng, side, edge, off, refl, length, p, static, volumes) -> None:
+    """A wall, guardrail or curb parallel to the road at ``off``, with gaps."""
+    what = ("wall", "guardrail", "curb")[int(rng.integers(3))]
+    for a, b in _pieces(rng, 0.0, length, p["gaps"]):
+        static.append(Polyline(line(a, b, side * off), refl, what))
+
+
+def _side_slanted(rng, side, edge, off, refl, length, p, static, volumes) -> None:
+    """One wall from ``off`` to 3 to 25 m farther (or back), across the stretch."""
+    far = off + rng.uniform(3.0, 25.0)
+    ends = (off, far) if rng.random() < 0.5 else (far, off)
+    static.append(Polyline(np.array([[0.0, side * ends[0]], [length, side * ends[1]]]), refl, "wall"))
+
+
+def _side_poles(rng, side, edge, off, refl, length, p, static, volumes) -> None:
+    """A row of poles at a pitch of 1 to 25 m (log-uniform), jittered."""
+    pitch = math.exp(rng.uniform(math.log(1.0), math.log(25.0)))
+    jitter = rng.uniform(0.0, 0.3) * pitch
+    radius = float(rng.uniform(0.05, 0.3))
+    for x in base.regular_positions(rng, 0.0, length, pitch, jitter):
+        y = side * (off + radius + rng.uniform(0.0, 0.3))
+        static.append(Circle((x, y), radius, refl, "pole"))
+
+
+def _side_hedge(rng, side, edge, off, refl, length, p, static, volumes) -> None:
+    """Vegetation volumes 1 to 3 m deep, with gaps."""
+    depth, density = rng.uniform(1.0, 3.0), rng.uniform(1.5, 6.0)
+    for a, b in _pieces(rng, 0.0, length, max(p["gaps"], 0.1)):
+        if b - a > 1.0:
+            ring = np.array([[a, off], [b, off], [b, off + depth], [a, off + depth]]) * [1.0, side]
+            volumes.append(Volume("vegetation", ring if side > 0 else ring[::-1], density, refl * 0.5))
+
+
+def _side_buildings(rng, side, edge, off, refl, length, p, static, volumes) -> None:
+    """Buildings 15 to 60 m long set back from ``off``, and cars parked at the road's ``edge``."""
+    x = rng.uniform(-10.0, 10.0)
+    while x < length:
+        w = rng.uniform(15.0, 60.0)
+        a, b = max(x, 0.0), min(x + w, length)
+        if b - a > 3.0:
+            back = off + rng.uniform(0.0, 3.0)
+            depth = rng.uniform(8.0, 30.0)
+            static.append(
+                Polygon(
+                    rectangle((a + b) / 2, side * (back + depth / 2), b - a, depth),
+                    float(rng.uniform(0.2, 0.9)),
+                    "building",
+                )
+            )
+        x += w + rng.uniform(5.0, 18.0)
+    for x in np.arange(rng.uniform(0.0, 6.0), length - 3.0, 6.0):
+        if rng.random() < 0.5 and off - edge > 2.6:
+            static.append(
+                Polygon(
+                    rectangle(x, side * (edge + 1.2), 4.5, 1.9),
+                    float(rng.uniform(0.2, 0.9)),
+                    "parked-car",
+                )
+            )
+
+
+def _side_boulders(rng, side, edge, off, refl, length, p, static, volumes) -> None:
+    """Boulders every 20 to 80 m, behind a curb half of the time."""
+    if rng.random() < 0.5:
+        static.append(Polyline(line(0.0, length, side * (off + 4.0)), refl, "curb"))
+    for x in base.regular_positions(rng, 0.0, length, rng.uniform(20.0, 80.0), 5.0):
+        r = rng.uniform(0.6, 2.0)
+        static.append(Polygon(star_polygon(rng, (x, side * (off + r)), r), refl, "boulder"))
+
+
+#: What one side of a stretch holds, by kind (any other kind: nothing).
+_SIDES = {
+    "wall": _side_wall,
+    "slanted": _side_slanted,
+    "poles": _side_poles,
+    "hedge": _side_hedge,
+    "buildings": _side_buildings,
+    "boulders": _side_boulders,
+}
+
+
 def _side(rng, kind: str, side: float, edge: float, length: float, p: dict) -> tuple[list, list]:
     """Static objects and volumes of one side of a stretch, road frame (x along [0, length])."""
     static, volumes = [], []
     off = edge + rng.uniform(0.5, 6.0)
     refl = float(rng.uniform(0.1, 0.9))
-    if kind == "wall":
-        what = ("wall", "guardrail", "curb")[int(rng.integers(3))]
-        for a, b in _pieces(rng, 0.0, length, p["gaps"]):
-            static.append(Polyline(line(a, b, side * off), refl, what))
-    elif kind == "slanted":
-        far = off + rng.uniform(3.0, 25.0)
-        ends = (off, far) if rng.random() < 0.5 else (far, off)
-        static.append(Polyline(np.array([[0.0, side * ends[0]], [length, side * ends[1]]]), refl, "wall"))
-    elif kind == "poles":
-        pitch = math.exp(rng.uniform(math.log(1.0), math.log(25.0)))
-        jitter = rng.uniform(0.0, 0.3) * pitch
-        radius = float(rng.uniform(0.05, 0.3))
-        for x in base.regular_positions(rng, 0.0, length, pitch, jitter):
-            y = side * (off + radius + rng.uniform(0.0, 0.3))
-            static.append(Circle((x, y), radius, refl, "pole"))
-    elif kind == "hedge":
-        depth, density = rng.uniform(1.0, 3.0), rng.uniform(1.5, 6.0)
-        for a, b in _pieces(rng, 0.0, length, max(p["gaps"], 0.1)):
-            if b - a > 1.0:
-                ring = np.array([[a, off], [b, off], [b, off + depth], [a, off + depth]]) * [1.0, side]
-                volumes.append(Volume("vegetation", ring if side > 0 else ring[::-1], density, refl * 0.5))
-    elif kind == "buildings":
-        x = rng.uniform(-10.0, 10.0)
-        while x < length:
-            w = rng.uniform(15.0, 60.0)
-            a, b = max(x, 0.0), min(x + w, length)
-            if b - a > 3.0:
-                back = off + rng.uniform(0.0, 3.0)
-                depth = rng.uniform(8.0, 30.0)
-                static.append(
-                    Polygon(
-                        rectangle((a + b) / 2, side * (back + depth / 2), b - a, depth),
-                        float(rng.uniform(0.2, 0.9)),
-                        "building",
-                    )
-                )
-            x += w + rng.uniform(5.0, 18.0)
-        for x in np.arange(rng.uniform(0.0, 6.0), length - 3.0, 6.0):
-            if rng.random() < 0.5 and off - edge > 2.6:
-                static.append(
-                    Polygon(
-                        rectangle(x, side * (edge + 1.2), 4.5, 1.9),
-                        float(rng.uniform(0.2, 0.9)),
-                        "parked-car",
-                    )
-                )
-    elif kind == "boulders":
-        if rng.random() < 0.5:
-            static.append(Polyline(line(0.0, length, side * (off + 4.0)), refl, "curb"))
-        for x in base.regular_positions(rng, 0.0, length, rng.uniform(20.0, 80.0), 5.0):
-            r = rng.uniform(0.6, 2.0)
-            static.append(Polygon(star_polygon(rng, (x, side * (off + r)), r), refl, "boulder"))
+    build = _SIDES.get(kind)
+    if build is not None:
+        build(rng, side, edge, off, refl, length, p, static, volumes)
     return static, volumes
 
 
