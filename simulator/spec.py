@@ -176,13 +176,39 @@ class DatasetSpec:
         circuits = circuit_names()
         seqs = []
         for s in self.sequences:
-            frames = max(1, int(round(s.frames * scale)))
+            frames = max(MIN_SEQUENCE_FRAMES, int(round(s.frames * scale)))
             params = s.params
             if s.scene in circuits and (frames < s.frames or "scale" in params):
                 factor = float(params.get("scale", 1.0)) * frames / s.frames
                 params = {**params, "scale": min(1.0, factor)}
             seqs.append(replace(s, frames=frames, params=params))
+        _warn_floor(self, scale, sum(s.frames for s in seqs))
         return replace(self, sequences=tuple(seqs))
+
+
+#: The fewest frames a scaled sequence keeps (the floor of :meth:`DatasetSpec.scaled`).
+MIN_SEQUENCE_FRAMES = 1
+
+
+def _warn_floor(spec: DatasetSpec, scale: float, total: int) -> None:
+    """Warn (:class:`SlamfdWarning`) when ``scale`` would leave some sequences of ``spec`` below the floor
+    of :data:`MIN_SEQUENCE_FRAMES` frames, naming the floor and the frames the dataset keeps."""
+    import warnings
+
+    from slamfd.core.errors import SlamfdWarning
+
+    clamped = sum(1 for s in spec.sequences if int(round(s.frames * scale)) < MIN_SEQUENCE_FRAMES)
+    if not clamped:
+        return
+    n = len(spec.sequences)
+    warnings.warn(
+        f"scale {scale:g}: {clamped} of {n} sequence{'s' if n != 1 else ''} would get fewer than "
+        f"{MIN_SEQUENCE_FRAMES} frame; each keeps the floor of {MIN_SEQUENCE_FRAMES} frame a sequence, so "
+        f"the dataset has {total} frames, not {scale * spec.total_frames:.3g}: a smaller scale gives no "
+        f"smaller dataset",
+        SlamfdWarning,
+        stacklevel=3,
+    )
 
 
 #: The most frames a dataset may have (10**7: about 9 days at 12.5 Hz). More is refused before anything is

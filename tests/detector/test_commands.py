@@ -3,16 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
+import simulator.labels as labels
+import slamfd.core.dataset as dataset
 from detector import DESCRIPTOR_NAMES, DetectorConfig, SceneDescriptors
 from slamfd.cli import build_parser
 from slamfd.cli import main as cli_main
 
 from .shapes import l_corner, raycast
-
-dataset = pytest.importorskip("slamfd.core.dataset")
-labels = pytest.importorskip("simulator.labels")
 
 
 def _write_dataset(path, scans):

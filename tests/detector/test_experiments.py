@@ -69,7 +69,6 @@ def test_experiment_command_bad_input_is_one_line(tmp_path, capsys):
 # ------------------------------------------------------------------------------------- the default model
 
 
-@pytest.mark.skipif(not DEFAULT_MODEL.is_file(), reason="the default model file is not installed")
 def test_shipped_default_model_carries_its_recipe_and_predict_uses_it(tiny_dataset):
     model = load_model(DEFAULT_MODEL)
     assert model.trained_on["recipe"] == DEFAULT_RECIPE
@@ -80,7 +79,6 @@ def test_shipped_default_model_carries_its_recipe_and_predict_uses_it(tiny_datas
     np.testing.assert_array_equal(default.decision, explicit.decision)
 
 
-@pytest.mark.skipif(not DEFAULT_MODEL.is_file(), reason="the default model file is not installed")
 def test_the_recipe_at_a_reduced_size_still_reproduces_the_shipped_decisions(tmp_path, tiny_dataset):
     from detector.learn.predict import train_default_model
 

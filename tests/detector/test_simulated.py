@@ -13,12 +13,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from scenes import make_scene
 from scenes.kinds import KIND_CODE
 from scenes.model import Circle, LineTrajectory, Polygon, Polyline, Scene, Volume
+from simulator import simulate
 
 from .simeval import evaluate
-
-simulator = pytest.importorskip("simulator")
 
 
 def corridor() -> Scene:
@@ -41,7 +41,7 @@ def corridor() -> Scene:
 
 @pytest.fixture(scope="module")
 def corridor_frames():
-    return list(simulator.simulate(corridor(), seed=0))
+    return list(simulate(corridor(), seed=0))
 
 
 def test_clusters_are_pure_and_complete(corridor_frames):
@@ -61,10 +61,7 @@ def test_classes_agree_with_object_kinds(corridor_frames):
 
 
 def _family_frames(name, frames=20):
-    scenes = pytest.importorskip("scenes")
-    if not hasattr(scenes, "make_scene"):
-        pytest.skip("scene families are not available")
-    return list(simulator.simulate(scenes.make_scene(name, seed=0), seed=0, frames=frames))
+    return list(simulate(make_scene(name, seed=0), seed=0, frames=frames))
 
 
 # measured (seed 0, 20 frames): urban purity 0.953 completeness 0.966; parallel-walls walls 43/43 lines;

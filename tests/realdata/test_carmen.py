@@ -6,6 +6,7 @@ import csv
 import gzip
 import math
 import zipfile
+from importlib import resources
 
 import numpy as np
 import pytest
@@ -322,11 +323,7 @@ def test_real_radish_logs_scan_and_return_counts(name, scans, returns, no_return
 
 
 def test_mit_killian_court_robotlaser1_from_rtb_data():
-    resources = pytest.importorskip("importlib.resources")
-    pytest.importorskip("rtbdata", reason="rtb-data (pip install rtb-data) ships the MIT Killian Court log")
-    path = resources.files("rtbdata") / "data" / "killian.g2o.zip"
-    if not path.is_file():
-        pytest.skip(f"rtb-data has no {path}")
+    path = resources.files("rtbdata") / "data" / "killian.g2o.zip"  # rtb-data, a test dependency, ships it
     clog = read_log(str(path))
     assert clog.record == "ROBOTLASER1" and len(clog) == 3873
     assert sum(s.range.size for s in clog.scans) == 687452  # 3873 * 180 - 9688 readings >= 50 m

@@ -11,9 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-scenes = pytest.importorskip("scenes")
-if not hasattr(scenes, "make_scene"):
-    pytest.skip("scenes.make_scene is not available yet", allow_module_level=True)
+from scenes import make_scene
+from scenes.registry import semantic_label
 
 MAJORITY = 0.8
 FRAMES = 25
@@ -52,13 +51,11 @@ FAMILY_CASES = {
 @pytest.mark.parametrize("case", list(FAMILY_CASES))
 def test_family_case_gets_expected_label(case, slamfd_scene):
     family, params, expected = FAMILY_CASES[case]
-    scene = scenes.make_scene(family, seed=1, **params)
+    scene = make_scene(family, seed=1, **params)
     kit = slamfd_scene(scene, expected=expected, frames=FRAMES, seed=0)
     labels = kit.labels
     assert len(labels) == FRAMES and kit.expected == expected
     share = np.mean(labels == expected)
     assert share >= MAJORITY, f"{case} ({family} {params}): {share:.0%} of frames labeled {expected:+d}"
     # the objective label agrees with the family's semantic (Figure 1) label
-    semantic_label = getattr(getattr(scenes, "registry", None), "semantic_label", None)
-    if semantic_label is not None:
-        assert semantic_label(scene) == expected
+    assert semantic_label(scene) == expected
