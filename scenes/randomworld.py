@@ -332,7 +332,7 @@ def _side_boulders(rng, side, edge, off, refl, length, p, static, volumes) -> No
 
 
 #: What one side of a stretch holds, by kind (any other kind: nothing).
-_SIDES = {
+_SIDE_BUILDERS = {
     "wall": _side_wall,
     "slanted": _side_slanted,
     "poles": _side_poles,
@@ -347,7 +347,7 @@ def _side(rng, kind: str, side: float, edge: float, length: float, p: dict) -> t
     static, volumes = [], []
     off = edge + rng.uniform(0.5, 6.0)
     refl = float(rng.uniform(0.1, 0.9))
-    build = _SIDES.get(kind)
+    build = _SIDE_BUILDERS.get(kind)
     if build is not None:
         build(rng, side, edge, off, refl, length, p, static, volumes)
     return static, volumes
