@@ -64,8 +64,10 @@ def label_as_log(path, out, config=None, force: bool = False, progress: bool = F
         )
     if out.resolve() == path.resolve():
         raise InputError(f"{out}: the output must be a new file, not the dataset itself")
+    if out.is_dir():
+        raise InputError(f"{out}: is a directory; label-as-log writes one dataset file")
     if out.exists() and not force:
-        raise InputError(f"{out} exists; pass --force to replace it")
+        raise InputError(f"{out}: exists; --force replaces it")
     if not out.parent.is_dir():
         raise InputError(f"{out.parent}: the output folder does not exist")
     cfg = config or RealLabelConfig()

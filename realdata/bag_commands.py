@@ -46,7 +46,7 @@ def _import(args: argparse.Namespace) -> int:
         odom=args.odom,
         pose=args.pose,
         base_frame=args.base_frame,
-        split=args.split,
+        split="" if args.split == "none" else args.split,
         labeler=labeler,
         force=args.force,
         compression=None if args.compression == "none" else args.compression,
@@ -131,7 +131,12 @@ def register(subparsers) -> None:
         help="robot frame of the mounts (default: the odometry's child frame, else base_link)",
     )
     p.add_argument("--out", required=True, metavar="DATASET", help="dataset file to write (e.g. run.h5)")
-    p.add_argument("--split", choices=("train", "test", ""), default="test", help="split of the sequence")
+    p.add_argument(
+        "--split",
+        choices=("train", "test", "none"),
+        default="test",
+        help="split of the sequence (none: no split)",
+    )
     p.add_argument(
         "--no-labels",
         action="store_true",

@@ -66,6 +66,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from slamfd.core.bounds import MAX_COORDINATE, MAX_TIME
 from slamfd.core.errors import DatasetError, InputError
 from slamfd.core.poses import compose, inverse, relative, wrap
 
@@ -459,10 +460,22 @@ def _floats(fields: list) -> np.ndarray:
 
 
 def _tail_time(fields: list, at: int) -> float:
-    """The optional timestamp at field ``at`` (NaN when the line ends before it)."""
+    """The optional timestamp at field ``at`` (NaN when the line ends before it), within +-MAX_TIME."""
     if len(fields) <= at:
         return math.nan
-    return float(_floats(fields[at : at + 1])[0])
+    t = float(_floats(fields[at : at + 1])[0])
+    if abs(t) > MAX_TIME:
+        raise ValueError(f"the timestamp {t:g} s is beyond slamfd's bound of +-{MAX_TIME:g} s")
+    return t
+
+
+def _poses(values: np.ndarray) -> np.ndarray:
+    """Poses ``(x, y, theta)`` (one or several in a row), their x and y within +-MAX_COORDINATE."""
+    xy = values.reshape(-1, 3)[:, :2]
+    if np.any(np.abs(xy) > MAX_COORDINATE):
+        bad = float(xy.flat[np.argmax(np.abs(xy))])
+        raise ValueError(f"the coordinate {bad:g} m is beyond slamfd's bound of +-{MAX_COORDINATE:g} m")
+    return values
 
 
 @dataclass(frozen=True)
@@ -483,6 +496,7 @@ def _parse_old(rtype: str, fields: list, line: int) -> _Record:
     _need(fields, need, f"{n} readings")
     values = _floats(fields[2:need])
     ranges, tail = values[:n], values[n:]
+    _poses(tail[0:6])
     return _Record(rtype, line, ranges, None, tail[0:3].copy(), tail[3:6].copy(), _tail_time(fields, need))
 
 
@@ -511,6 +525,7 @@ def _parse_new(rtype: str, fields: list, line: int) -> _Record:
             f"{n} readings, {k} remissions, the laser and robot poses and the 5 motion fields",
         )
         poses = _floats(fields[at : at + 11])
+        _poses(poses[0:6])
         laser, robot = poses[0:3].copy(), poses[3:6].copy()
         at += 11
     return _Record(rtype, line, ranges, (start, fov, res, max_range), laser, robot, _tail_time(fields, at))
@@ -518,7 +533,7 @@ def _parse_new(rtype: str, fields: list, line: int) -> _Record:
 
 def _parse_odom(fields: list) -> tuple[float, np.ndarray]:
     _need(fields, 4, "x y theta")
-    pose = _floats(fields[1:4])
+    pose = _poses(_floats(fields[1:4]))
     return _tail_time(fields, 7), pose
 
 

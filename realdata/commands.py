@@ -68,7 +68,7 @@ def _import(args: argparse.Namespace) -> int:
         record=args.record,
         fov=math.radians(args.fov),
         max_range=args.max_range,
-        split=args.split,
+        split="" if args.split == "none" else args.split,
         odometry=args.odometry,
         period=args.period,
         labeler=labeler,
@@ -168,7 +168,10 @@ def register(subparsers) -> None:
         "the largest reading of an old-format log)",
     )
     p.add_argument(
-        "--split", choices=("train", "test", ""), default="test", help="split of the sequence (default test)"
+        "--split",
+        choices=("train", "test", "none"),
+        default="test",
+        help="split of the sequence (none: no split; default test)",
     )
     p.add_argument(
         "--odometry",

@@ -146,6 +146,22 @@ def _geometry(clog: CarmenLog) -> dict:
     return geo
 
 
+def _check_some_returns(log, scans, max_range) -> None:
+    """Refuse a log whose every scan has 0 returns within a given ``max_range`` (each frame would be labeled
+    a failure for nothing), naming it as the cause; warn of one without ``max_range``."""
+    if not scans or any(len(s.xy) for s in scans):
+        return
+    if max_range is not None:
+        raise InputError(
+            f"{log}: every one of the {len(scans)} scans has 0 returns within max_range {max_range:g} m "
+            f"(--max-range); give the scanner's maximum range, or leave it out to take the log's"
+        )
+    import warnings
+
+    from slamfd.core.errors import SlamfdWarning
+
+    warnings.warn(f"{log}: every one of the {len(scans)} scans has 0 returns", SlamfdWarning, stacklevel=3)
+
 def import_carmen(
     log,
     out,
@@ -219,7 +235,7 @@ def import_carmen(
     if out.is_dir():
         raise DatasetError(f"{out}: is a directory; import-carmen writes one dataset file")
     if out.exists() and not force:
-        raise DatasetError(f"{out}: exists; pass --force (force=True) to replace it")
+        raise DatasetError(f"{out}: exists; --force replaces it")
     if log.exists() and out.exists() and out.resolve() == log.resolve():
         raise DatasetError(f"{out}: is the log itself")
     if not out.parent.is_dir():
@@ -232,6 +248,7 @@ def import_carmen(
         say(f"skipped {n} malformed line{'s' if n != 1 else ''} of {log.name} (the first: line {first})")
     scans = clog.scans
     F = len(scans)
+    _check_some_returns(log, scans, max_range)
     name = str(name or log_name(log))
     raw_t = np.array([s.t for s in scans], dtype=np.float64)
     t, filled, used_period = fill_times(raw_t, period)

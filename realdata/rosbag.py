@@ -1085,7 +1085,7 @@ def import_bag(
     if out.is_dir():
         raise DatasetError(f"{out}: is a directory; import-bag writes one dataset file")
     if out.exists() and not force:
-        raise DatasetError(f"{out}: exists; pass --force (force=True) to replace it")
+        raise DatasetError(f"{out}: exists; --force replaces it")
     if not out.parent.is_dir():
         raise DatasetError(f"{out}: no such directory {out.parent}")
     reader = _open_reader(bag)

@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import shapely
 
+from slamfd.core.bounds import MAX_SPEED
 from slamfd.core.errors import key_error
 
 from .families import _base as base
@@ -644,7 +645,7 @@ def _traffic_boxes(rng: np.random.Generator, road: list, speed: float, duration:
 def _circuit_params(frames: int, speed: float, density: tuple, extra=()) -> tuple:
     return (
         Param("frames", "frames to drive", int, default=frames, ge=1),
-        Param("speed", "vehicle speed", float, default=speed, gt=0, unit="m/s"),
+        Param("speed", "vehicle speed", float, default=speed, gt=0, le=MAX_SPEED, unit="m/s"),
         Param(
             "traffic",
             "traffic density on the roads that carry traffic",

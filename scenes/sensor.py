@@ -38,6 +38,7 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+from slamfd.core.bounds import MAX_COORDINATE, MAX_SPEED
 from slamfd.core.errors import key_error
 
 #: keys of the sensor block that the rig reads (see :mod:`scenes.rig`), not the sensor model.
@@ -296,4 +297,13 @@ def _check(source: str, path: str, key: str, value):
         raise key_error(source, path, value, "must be >= 0")
     if key in ("fov_left", "fov_right") and not -180.0 <= value <= 180.0:
         raise key_error(source, path, value, "must be in [-180, 180] degrees")
+    return _check_bound(source, path, key, value)
+
+
+def _check_bound(source: str, path: str, key: str, value: float) -> float:
+    """Refuse a speed or range beyond slamfd's physical bounds (:mod:`slamfd.core.bounds`)."""
+    if key == "max_speed" and value > MAX_SPEED:
+        raise key_error(source, path, value, f"must be <= {MAX_SPEED:g} m/s (slamfd's bound on speed)")
+    if key in ("max_range", "min_range", "range_at_10") and value > MAX_COORDINATE:
+        raise key_error(source, path, value, f"must be <= {MAX_COORDINATE:g} m (slamfd's bound on lengths)")
     return value

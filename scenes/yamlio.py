@@ -37,6 +37,7 @@ import yaml
 from shapely.validation import explain_validity
 
 from slamfd.core import yamlload
+from slamfd.core.bounds import MAX_COORDINATE, MAX_SPEED
 from slamfd.core.errors import SceneError, SlamfdWarning, key_error
 
 from .kinds import MOBILE_KINDS, STATIC_KINDS, VOLUME_KINDS
@@ -162,10 +163,22 @@ class _Reader:
             raise self.error(path, value, f"must be >= {ge}")
         return int(value)
 
-    def vector(self, value, path: str, n: int) -> list[float]:
+    def vector(self, value, path: str, n: int, bound: float | None = MAX_COORDINATE) -> list[float]:
+        """``n`` numbers, each within +-``bound`` (default MAX_COORDINATE: coordinates, sizes and times)."""
         if not isinstance(value, list) or len(value) != n:
             raise self.error(path, value, f"must be a list of {n} numbers")
-        return [self.number(v, f"{path}[{i}]") for i, v in enumerate(value)]
+        out = [self.number(v, f"{path}[{i}]") for i, v in enumerate(value)]
+        for i, v in enumerate(out):
+            if bound is not None and abs(v) > bound:
+                raise self.error(f"{path}[{i}]", v, f"must be within +-{MAX_COORDINATE:g} (slamfd's bound)")
+        return out
+
+    def velocity(self, value, path: str) -> list[float]:
+        """A velocity ``[vx, vy]``, m/s, of at most MAX_SPEED."""
+        v = self.vector(value, path, 2, bound=None)
+        if math.hypot(*v) > MAX_SPEED:
+            raise self.error(path, value, f"must be a speed of at most {MAX_SPEED:g} m/s")
+        return v
 
     def points(self, value, path: str, min_points: int) -> np.ndarray:
         if not isinstance(value, list):
@@ -223,7 +236,7 @@ def _static(r: _Reader, d, path: str):
     kw: dict = {}
     if typ == "circle":
         kw["center"] = r.vector(d["center"], _join(path, "center"), 2)
-        kw["radius"] = r.number(d["radius"], _join(path, "radius"), gt=0)
+        kw["radius"] = r.number(d["radius"], _join(path, "radius"), gt=0, le=MAX_COORDINATE)
     else:
         ppath = _join(path, "points")
         pts = r.points(d["points"], ppath, 3 if typ == "polygon" else 2)
@@ -266,10 +279,10 @@ def _mobile(r: _Reader, d, path: str):
         if "yaw_rate" in d:
             kw["yaw_rate"] = r.number(d["yaw_rate"], _join(path, "yaw_rate"))
     else:
-        kw["radius"] = r.number(d["radius"], _join(path, "radius"), gt=0)
+        kw["radius"] = r.number(d["radius"], _join(path, "radius"), gt=0, le=MAX_COORDINATE)
         kw["center"] = r.vector(d["center"], _join(path, "center"), 2)
     if "velocity" in d:
-        kw["velocity"] = r.vector(d["velocity"], _join(path, "velocity"), 2)
+        kw["velocity"] = r.velocity(d["velocity"], _join(path, "velocity"))
     if "active" in d:
         apath = _join(path, "active")
         t0, t1 = r.vector(d["active"], apath, 2)
@@ -296,7 +309,7 @@ def _trajectory(r: _Reader, d, path: str):
         if "smoothing" in d:
             kw["smoothing"] = r.number(d["smoothing"], _join(path, "smoothing"), gt=0)
     if "speed" in d:
-        kw["speed"] = r.number(d["speed"], _join(path, "speed"), ge=0)
+        kw["speed"] = r.number(d["speed"], _join(path, "speed"), ge=0, le=MAX_SPEED)
     if "frames" in d:
         kw["frames"] = r.integer(d["frames"], _join(path, "frames"), ge=1)
     return cls(**kw)

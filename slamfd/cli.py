@@ -116,8 +116,8 @@ def _os_message(err: OSError) -> str:
     """``FILE: reason`` of an OS error, without Python's ``[Errno N]``."""
     reason = err.strerror or str(err)
     where = err.filename if err.filename is not None else ""
-    if err.filename2 is not None:
-        where = f"{where} -> {err.filename2}"
+    if err.filename2 is not None:  # a rename: a temporary file's name means nothing to the user
+        where = err.filename2 if ".tmp-" in str(where) else f"{where} -> {err.filename2}"
     return f"{where}: {reason}" if where else reason
 
 

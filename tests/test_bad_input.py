@@ -330,3 +330,164 @@ def test_relabel_says_a_read_only_file_is_read_only(two_dirs, tmp_path, capsys, 
     monkeypatch.setattr(os, "access", lambda p, m: real(p, m) and not (str(p) == str(path) and m == os.W_OK))
     line = _error(capsys, ["relabel", str(path), "--rule", str(rule)])
     assert line == f"slamfd relabel: error: {path}: is read-only; this command changes the dataset in place"
+
+
+# ------------------------------------------------------------------------------------- physical bounds
+
+UTM_SCENE = """name: utm
+static:
+  - {{type: polyline, points: [[{x0}, {y4}], [{x300}, {y4}]]}}
+  - {{type: circle, center: [{x40}, {ym3}], radius: 0.15}}
+trajectory: {{type: line, start: [{x0}, {y0}, 0], speed: {speed}, frames: 5}}
+"""
+
+
+def _utm(x: float, y: float, speed: float = 10.0) -> str:
+    return UTM_SCENE.format(x0=x, x300=x + 300, x40=x + 40, y0=y, y4=y + 4, ym3=y - 3, speed=speed)
+
+
+def test_utm_coordinates_load_and_simulate_as_at_the_origin(tmp_path):
+    from scenes.yamlio import load_scene
+    from simulator import simulate
+
+    (tmp_path / "o.yaml").write_text(_utm(0.0, 0.0))
+    (tmp_path / "u.yaml").write_text(_utm(500000.0, 5000000.0))
+    at_origin = next(iter(simulate(load_scene(tmp_path / "o.yaml"), seed=3, frames=1)))
+    at_utm = next(iter(simulate(load_scene(tmp_path / "u.yaml"), seed=3, frames=1)))
+    assert at_utm.n == at_origin.n > 0
+    np.testing.assert_allclose(at_utm.xy, at_origin.xy, atol=1e-3)
+
+
+@pytest.mark.parametrize(
+    "text, where, problem",
+    [
+        (_utm(0.0, 0.0, speed=1e300), "trajectory.speed", "must be <= 150.0, but was 1e+300"),
+        (
+            _utm(0.0, 1e300),
+            "static[0].points[0][1]",
+            "must be within +-1e+07 (slamfd's bound), but was 1e+300",
+        ),
+        (
+            _utm(-1e300, 0.0),
+            "static[0].points[0][0]",
+            "must be within +-1e+07 (slamfd's bound), but was -1e+300",
+        ),
+        (
+            _utm(0.0, 0.0) + "mobile:\n  - {type: disc, radius: 0.3, center: [5, 1], velocity: [1e300, 0]}\n",
+            "mobile[0].velocity",
+            "must be a speed of at most 150 m/s, but was [1e+300, 0]",
+        ),
+        (_utm(0.0, 0.0) + "sensor: {max_speed: 1e300}\n", "sensor.max_speed", "must be <= 150 m/s"),
+    ],
+)
+def test_absurd_speeds_and_coordinates_are_refused(text, where, problem, tmp_path):
+    from scenes.yamlio import load_scene
+
+    (tmp_path / "s.yaml").write_text(text)
+    with pytest.raises(SceneError) as err:
+        load_scene(tmp_path / "s.yaml")
+    assert str(err.value).startswith(f"{tmp_path / 's.yaml'}: {where}: {problem}"), str(err.value)
+
+
+def test_family_parameters_have_the_same_bounds():
+    from scenes import make_scene
+
+    for family in ("roadside", "corridor", "plaisir-like"):
+        with pytest.raises(SceneError, match=r"params.speed: must be <= 150, but was 1e\+300"):
+            make_scene(family, seed=1, speed=1e300)
+    with pytest.raises(SceneError, match=r"params.offset: must be within \+-1e\+07"):
+        make_scene("roadside", seed=1, offset=1e300)
+    assert make_scene("roadside", seed=1, speed=149.0).trajectory.speed == 149.0
+
+
+def test_carmen_timestamps_and_poses_are_bounded(tmp_path):
+    from realdata.carmen import read_log
+    from slamfd.core.errors import DatasetError
+
+    line = "FLASER 3 1.0 1.5 2.5 {x} {y} 0.0 {x} {y} 0.0 {t} host 11.6\n"
+    bad = {"t": (1, 2, "1e300"), "x": ("1e300", 2, 5.0), "y": (1, "-1e300", 5.0)}
+    for _what, (x, y, t) in bad.items():
+        (tmp_path / "a.log").write_text(line.format(x=x, y=y, t=t))
+        with pytest.raises(
+            DatasetError, match=r"a.log:1: malformed FLASER line \(the (timestamp|coordinate)"
+        ):
+            read_log(tmp_path / "a.log")
+    (tmp_path / "a.log").write_text("ODOM 1.0 1e300 0.1 0.0 0.0 0.0 10.7 host 10.7\n")
+    with pytest.raises(DatasetError, match="beyond slamfd's bound of"):
+        read_log(tmp_path / "a.log")
+    # UTM poses and Unix time are real data
+    (tmp_path / "a.log").write_text(line.format(x=500000.5, y=5000000.25, t=1765000000.5))
+    scan = read_log(tmp_path / "a.log").scans[0]
+    assert scan.t == 1765000000.5 and scan.pose[0] == 500000.5
+
+
+def test_import_carmen_refuses_a_max_range_that_leaves_no_return(tmp_path, capsys):
+    log = tmp_path / "r.log"
+    log.write_text(
+        "".join(f"FLASER 3 1.0 1.5 2.5 {k * 0.1} 0 0 {k * 0.1} 0 0 {10 + k * 0.1} host 0\n" for k in range(4))
+    )
+    out = tmp_path / "r.h5"
+    line = _error(
+        capsys, ["import-carmen", str(log), "--out", str(out), "--no-labels", "--max-range", "0.01"]
+    )
+    assert line == (
+        f"slamfd import-carmen: error: {log}: every one of the 4 scans has 0 returns within max_range 0.01 m "
+        "(--max-range); give the scanner's maximum range, or leave it out to take the log's"
+    )
+    assert not out.exists()
+    assert cli.main(["import-carmen", str(log), "--out", str(out), "--no-labels"]) == 0
+
+
+# -------------------------------------------------------------------------------------------- cosmetic
+
+
+def test_counts_a_sequence_in_the_singular(tmp_path, capsys):
+    from simulator.factory import generate
+
+    generate(SPEC, tmp_path / "one.h5", progress=False)
+    assert cli.main(["info", str(tmp_path / "one.h5")]) == 0
+    assert ": 2 frames, " in capsys.readouterr().out.splitlines()[0]
+    from slamfd.core.dataset import dataset_info, format_info
+
+    first = format_info(dataset_info(tmp_path / "one.h5")).splitlines()[0]
+    assert first.endswith(", 1 sequence, seed 0"), first
+
+
+def test_split_choices_name_none_not_an_empty_string(capsys):
+    for command in ("import-carmen", "import-bag"):
+        line = _usage_error(capsys, [command, "x", "--out", "y.h5", "--split", "nope"])
+        assert line.endswith("(choose from 'train', 'test', 'none')"), line
+        assert "''" not in line
+
+
+def test_a_temporary_file_name_never_reaches_the_user():
+    err = IsADirectoryError(21, "Is a directory", "/d/.emptydir.tmp-14120", None, "/d/emptydir")
+    assert cli._os_message(err) == "/d/emptydir: Is a directory"
+    err = FileExistsError(17, "File exists", "/d/a", None, "/d/b")
+    assert cli._os_message(err) == "/d/a -> /d/b: File exists"
+
+
+def test_label_as_log_refuses_a_directory_as_out(tmp_path, capsys):
+    from simulator.factory import generate
+
+    generate(SPEC, tmp_path / "d.h5", progress=False)
+    (tmp_path / "emptydir").mkdir()
+    line = _error(
+        capsys, ["label-as-log", str(tmp_path / "d.h5"), "--out", str(tmp_path / "emptydir"), "--force"]
+    )
+    assert line.endswith(f"{tmp_path / 'emptydir'}: is a directory; label-as-log writes one dataset file")
+
+
+def test_a_terminal_bar_counts_in_whole_frames(monkeypatch):
+    import io
+
+    from slamfd.core import progress
+
+    stream = io.StringIO()
+    monkeypatch.setattr(progress, "_is_terminal", lambda s: True)
+    monkeypatch.setattr(progress.sys, "stderr", stream)
+    bar = progress.progress_bar(372, "generate", True)
+    bar.update(23)
+    bar.refresh()
+    bar.close()
+    assert "23/372" in stream.getvalue() and "23.0/372" not in stream.getvalue()

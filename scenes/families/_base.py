@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from slamfd.core.bounds import MAX_COORDINATE, MAX_SPEED
 from slamfd.core.errors import SceneError, key_error
 
 from ..model import Circle, LineTrajectory, Polyline, Scene, Volume
@@ -156,11 +157,13 @@ class Param:
             raise fail(f"must be >= {self.ge:g}")
         if self.le is not None and not value <= self.le:
             raise fail(f"must be <= {self.le:g}")
+        if abs(value) > MAX_COORDINATE:
+            raise fail(f"must be within +-{MAX_COORDINATE:g} (slamfd's bound on lengths and coordinates)")
         return value
 
 
 FRAMES = Param("frames", "frames to drive", int, default=100, ge=1)
-SPEED = Param("speed", "vehicle speed", float, default=10.0, gt=0, unit="m/s")
+SPEED = Param("speed", "vehicle speed", float, default=10.0, gt=0, le=MAX_SPEED, unit="m/s")
 
 
 @dataclass(frozen=True)

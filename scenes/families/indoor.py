@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from slamfd.core.bounds import MAX_SPEED
 from slamfd.core.errors import key_error
 
 from ..model import Polygon, Polyline, Scene
@@ -39,7 +40,7 @@ ROBOT_CLEARANCE = 0.5
 #: Reach of a typical indoor robot scanner, metres: what the ``hall`` reading calls "in range".
 ROBOT_SCANNER_RANGE = 30.0
 
-SPEED = Param("speed", "robot speed", float, default=ROBOT_SPEED, gt=0, unit="m/s")
+SPEED = Param("speed", "robot speed", float, default=ROBOT_SPEED, gt=0, le=MAX_SPEED, unit="m/s")
 #: A planned route is long enough for ``frames`` frames at one frame every this many seconds or less (the
 #: 1.5 Hz of a classic logged robot run); the simulator refuses frames past its end.
 PLANNED_PERIOD = 0.7
@@ -56,6 +57,13 @@ ROUTE = Param(
 TURN_RATE = Param(
     "turn_rate", "the robot's turn-rate limit on a planned route", default=1.0, gt=0, unit="rad/s"
 )
+PEOPLE = Param(
+    "people",
+    "people walking along the corridor or aisle (pairs of legs, kind person), per 100 m",
+    default=0.0,
+    ge=0,
+    unit="1/100 m",
+)
 
 
 def _mirror(pts: np.ndarray, side: float) -> np.ndarray:
@@ -71,7 +79,8 @@ def indoor_scene(family: str, spec: ParamSpec, layout, rng: np.random.Generator,
     lead of :data:`PLANNED_LEAD` m, keeps :data:`ROBOT_CLEARANCE` from every wall, door, upright and
     furniture box, stays within 8 m of the line ``y = 0`` (so it may enter the office's rooms through
     their doorways) and turns no faster than ``turn_rate`` at ``speed``. It is long enough for ``frames``
-    frames at one every :data:`PLANNED_PERIOD` s or less.
+    frames at one every :data:`PLANNED_PERIOD` s or less. ``people`` > 0 adds people walking along the
+    corridor or aisle (:func:`_people`), drawn after the layout (the geometry stays that of the seed).
     """
     import shapely
 
@@ -80,6 +89,16 @@ def indoor_scene(family: str, spec: ParamSpec, layout, rng: np.random.Generator,
 
     scene = straight_scene(family, spec, layout, rng, params)
     p = scene.params
+    if p["people"] > 0:
+        scene = Scene(
+            name=scene.name,
+            static=scene.static,
+            volumes=scene.volumes,
+            mobile=scene.mobile + tuple(_people(rng, family, p)),
+            trajectory=scene.trajectory,
+            family=scene.family,
+            params=p,
+        )
     if p["route"] != "planned":
         return scene
     length = p["frames"] * p["speed"] * PLANNED_PERIOD + 5.0
@@ -108,6 +127,39 @@ def indoor_scene(family: str, spec: ParamSpec, layout, rng: np.random.Generator,
         family=scene.family,
         params=p,
     )
+
+
+def _people(rng: np.random.Generator, family: str, p: dict) -> list:
+    """Walking people (:func:`scenes.randomworld.walking_legs`) on straight lines along the corridor or
+    aisle, within its free band (30 cm from the walls or uprights), either way, 0.6-1.5 m/s; ``people``
+    per 100 m of a stretch 30 m beyond both ends of the route."""
+    from ..randomworld import walking_legs  # the random world builds on the families
+
+    if family == "corridor":
+        band = p["width"] / 2.0 - abs(p["offset"]) - 0.3
+    elif family == "office":
+        band = p["width"] / 2.0 - 0.3
+    else:
+        band = p["aisle"] / 2.0 - 0.3
+    length = p["frames"] * p["speed"] * PLANNED_PERIOD
+    duration = p["frames"] * PLANNED_PERIOD
+    out = []
+    for _ in range(int(rng.poisson(p["people"] * (length + 60.0) / 100.0))):
+        y = rng.uniform(-band, band) if band > 0 else 0.0
+        x0, way = rng.uniform(-30.0, length + 30.0), (1.0 if rng.random() < 0.5 else -1.0)
+        speed = float(rng.uniform(0.6, 1.5))
+        path = np.array([[x0, y], [x0 + way * speed * (duration + 40.0), y]])
+        out += walking_legs(
+            path,
+            speed,
+            -30.0,
+            float(rng.uniform(0.3, 0.4)),
+            float(rng.uniform(0.05, 0.08)),
+            float(rng.uniform(0.08, 0.12)),
+            float(rng.uniform(0.2, 0.6)),
+            window=(-30.0, duration + 1.0),
+        )
+    return out
 
 
 # --------------------------------------------------------------------------------------------- corridor
@@ -164,6 +216,7 @@ CORRIDOR = ParamSpec(
         ),
         ROUTE,
         TURN_RATE,
+        PEOPLE,
     ),
 )
 
@@ -265,6 +318,7 @@ OFFICE = ParamSpec(
         Param("furniture", "most furniture boxes (desks, cabinets) per room", int, low=1, high=3, ge=0, le=6),
         ROUTE,
         TURN_RATE,
+        PEOPLE,
     ),
 )
 
@@ -451,6 +505,7 @@ WAREHOUSE = ParamSpec(
         Param("panel_reflectivity", "remission of the back panels", low=0.2, high=0.8, gt=0, le=1),
         ROUTE,
         TURN_RATE,
+        PEOPLE,
     ),
 )
 

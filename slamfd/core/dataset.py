@@ -50,7 +50,7 @@ import h5py
 import numpy as np
 import yaml
 
-from slamfd.core.errors import DatasetError, InputError
+from slamfd.core.errors import DatasetError, InputError, plural
 
 from . import yamlload
 
@@ -895,7 +895,7 @@ class Dataset:
             bad = int(seq[(seq < 0) | (seq >= len(self.sequences))][0])
             raise DatasetError(
                 f"{self.path}: inconsistent dataset: /frames/sequence holds {bad}, but there "
-                f"are {len(self.sequences)} sequences"
+                f"are {plural(len(self.sequences), 'sequence')}"
             )
 
     # ------------------------------------------------------------------------------------ basics
@@ -1366,7 +1366,7 @@ def format_info(info: dict, by: str = "sequence") -> str:
 
     lines = [
         f"dataset {info['path']}: {info['frames']} frames, {info['beams']} returns, "
-        f"{len(info['sequences'])} sequences, seed {info['seed']}"
+        f"{plural(len(info['sequences']), 'sequence')}, seed {info['seed']}"
     ]
     rule = info["label_rule"]
     lines.append(

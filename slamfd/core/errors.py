@@ -72,6 +72,17 @@ def short_repr(value: object, limit: int = QUOTE_LIMIT) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
+def plural(n: int, noun: str, many: str | None = None) -> str:
+    """``"1 sequence"``, ``"2 sequences"``: a count and its noun, in the singular for exactly one.
+
+    Examples
+    --------
+    >>> plural(1, "sequence"), plural(3, "sequence"), plural(0, "family", "families")
+    ('1 sequence', '3 sequences', '0 families')
+    """
+    return f"{n} {noun if n == 1 else (many or noun + 's')}"
+
+
 def did_you_mean(name: object, valid) -> str:
     """The hint ``"did you mean 'x'? "`` for the valid name nearest ``name``, or ``""`` when none is near.
 

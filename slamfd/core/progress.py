@@ -51,7 +51,7 @@ def progress_bar(
         total=total,
         initial=initial,
         unit=unit,
-        unit_scale=True,
+        unit_scale=False,  # counts as they are: "23/372 frame", never "23.0/372"
         dynamic_ncols=True,
         desc=desc,
         leave=leave,

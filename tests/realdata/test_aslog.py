@@ -84,7 +84,7 @@ def test_the_command_refuses_an_existing_output_and_a_missing_dataset(sim, tmp_p
     assert main(["label-as-log", str(sim), "--out", str(out), "--quiet"]) == 0
     assert f"{out}: 12 frames labeled as a real log" in capsys.readouterr().out
     assert main(["label-as-log", str(sim), "--out", str(out), "--quiet"]) == 2
-    assert "exists; pass --force" in capsys.readouterr().err
+    assert "exists; --force replaces it" in capsys.readouterr().err
     assert main(["label-as-log", str(tmp_path / "none.h5"), "--out", str(tmp_path / "x.h5")]) == 2
     assert "no such dataset file" in capsys.readouterr().err
     assert main(["label-as-log", str(sim), "--out", str(sim), "--force"]) == 2
@@ -92,6 +92,7 @@ def test_the_command_refuses_an_existing_output_and_a_missing_dataset(sim, tmp_p
     assert not list(tmp_path.glob(".*tmp*"))
 
 
+@pytest.mark.slow
 def test_predict_takes_the_single_scanner_default_model_for_a_one_scanner_dataset(sim, tmp_path, capsys):
     from detector.learn.data import TRANSFER_REG_COLUMNS
     from detector.learn.predict import (

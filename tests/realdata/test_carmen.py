@@ -459,14 +459,14 @@ def test_times_missing_or_zero_follow_the_index(tmp_path):
 def test_cli_import_carmen_refuses_an_existing_out_and_names_bad_input(tmp_path, capsys):
     log, *_ = room_log(tmp_path)
     out = tmp_path / "cli.h5"
-    assert main(["import-carmen", str(log), "--out", str(out), "--no-labels", "--split", ""]) == 0
+    assert main(["import-carmen", str(log), "--out", str(out), "--no-labels", "--split", "none"]) == 0
     text = capsys.readouterr().out
     assert "4 frames, 708 returns of FLASER (front laser)" in text and "every label +1" in text
     with open_dataset(out) as ds:
         assert ds.sequences[0]["split"] == ""
     assert main(["import-carmen", str(log), "--out", str(out), "--no-labels"]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.endswith("cli.h5: exists; pass --force (force=True) to replace it") and "\n" not in err
+    assert err.endswith("cli.h5: exists; --force replaces it") and "\n" not in err
     assert main(["import-carmen", str(log), "--out", str(out), "--no-labels", "--force"]) == 0
     capsys.readouterr()
     bad = write(tmp_path, "bad.log", "FLASER 2 1.0\n")
