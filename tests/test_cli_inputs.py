@@ -223,3 +223,17 @@ def test_predict_of_two_datasets_is_refused_in_one_line(tiny, tmp_path, capsys):
         "--out"
     )
     assert not (tmp_path / "two.csv").exists()
+
+
+def test_evaluate_shows_its_steps_with_the_time_so_far(tiny, tmp_path, capsys):
+    import re
+
+    argv = ["evaluate", "--train", f"{tiny}:train", "--test", f"{tiny}:test", "--methods", "rules"]
+    assert cli.main([*argv, "--out", str(tmp_path / "ev")]) == 0
+    steps = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("evaluate: ")]
+    want = [f"loading {tiny}:train", f"loading {tiny}:test", "rules (1/1)"]
+    want.append("writing the tables and figures")
+    assert [re.sub(r", \d+ s$", "", ln[len("evaluate: ") :]) for ln in steps] == want, steps
+    assert all(re.search(r", \d+ s$", ln) for ln in steps)
+    assert cli.main([*argv, "--out", str(tmp_path / "quiet"), "--quiet"]) == 0
+    assert "evaluate: " not in capsys.readouterr().err

@@ -96,15 +96,42 @@ def _evaluate(args) -> int:
     say = None if args.quiet else (lambda m: print(f"evaluate: {m}", file=sys.stderr))
     if not args.test and not args.lofo:
         raise InputError("evaluate: give --test TEST (repeatable), or --lofo for leave-one-family-out")
+    steps = _Steps("evaluate", len(methods), quiet=args.quiet)
+    steps.note(f"loading {args.train}")
     train = load_set(args.train, args.columns, progress=not args.quiet, physics=physics)
-    tests = [load_set(t, args.columns, progress=not args.quiet, physics=physics) for t in args.test or ()]
+    tests = []
+    for t in args.test or ():
+        steps.note(f"loading {t}")
+        tests.append(load_set(t, args.columns, progress=not args.quiet, physics=physics))
     if args.lofo:
         return _lofo(args, train, tests, methods, say)
-    ev = evaluate(train, tests, methods, progress=say)
+    ev = evaluate(train, tests, methods, progress=None if args.quiet else steps.method)
+    steps.note("writing the tables and figures")
     written = write_evaluation(ev, args.out)
     print(tables(ev).items[1][4])  # Table II
     print(f"{args.out}: {len(written['tables'])} table files and {len(written['figures'])} figures")
     return 0
+
+
+class _Steps:
+    """Progress lines of a command made of steps: ``evaluate: forest (3/7), 12 s``, on stderr."""
+
+    def __init__(self, command: str, methods: int, quiet: bool = False):
+        import time
+
+        self.command, self.methods, self.quiet = command, methods, quiet
+        self.clock, self.done = time.perf_counter, 0
+        self.start = self.clock()
+
+    def note(self, message: str) -> None:
+        if not self.quiet:
+            seconds = self.clock() - self.start
+            print(f"{self.command}: {message}, {seconds:.0f} s", file=sys.stderr, flush=True)
+
+    def method(self, name: str) -> None:
+        """Told as each method starts: its name, its rank among the methods and the time so far."""
+        self.done += 1
+        self.note(f"{name} ({self.done}/{self.methods})")
 
 
 def _lofo(args, train, tests, methods, say) -> int:
