@@ -69,6 +69,7 @@ class PhysicsDescriptors(TransformerMixin, BaseEstimator):
         self.sigma_r = sigma_r
 
     def fit(self, scans=None, y=None):
+        """Nothing to learn; return self."""
         return self
 
     def transform(self, scans, origins=None) -> np.ndarray:
@@ -80,6 +81,7 @@ class PhysicsDescriptors(TransformerMixin, BaseEstimator):
         return out
 
     def get_feature_names_out(self, input_features=None):
+        """The descriptor names :data:`PHYSICS_NAMES`."""
         return np.array(PHYSICS_NAMES, dtype=object)
 
 
@@ -128,6 +130,7 @@ class ObservabilityClassifier(_ColumnsClassifier):
         self.max_sigma_yaw_deg = max_sigma_yaw_deg
 
     def fit(self, X, y=None):
+        """Check ``X`` (n, 2) and record the classes; nothing is learned."""
         self._check(X)
         self.classes_ = np.array([FAILURE, FAVORABLE])
         self.n_features_in_ = len(self.columns)
@@ -158,6 +161,7 @@ class DegeneracyClassifier(_ColumnsClassifier):
         self.threshold = threshold
 
     def fit(self, X, y):
+        """Learn the threshold on ``X`` (n, 1) against the labels ``y`` (n,) when none is given."""
         X = self._check(X)
         y = np.asarray(y)
         self.classes_ = np.array([FAILURE, FAVORABLE])

@@ -125,6 +125,7 @@ class RealLabelConfig:
         return float(min(w, max(self.max_window, 1.25 * travel)))
 
     def to_dict(self) -> dict:
+        """The settings as a plain dict (tuples as lists), for YAML."""
         d = asdict(self)
         d["odom_noise"] = list(self.odom_noise)
         return d

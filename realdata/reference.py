@@ -126,6 +126,7 @@ class CorrelativeConfig:
         return np.array([s_xy, s_xy, c + d * abs(float(wrap(delta[2])))])
 
     def to_dict(self) -> dict:
+        """The settings as a plain dict (tuples as lists), for YAML."""
         d = asdict(self)
         d["odom_sigma"], d["tolerance"] = list(self.odom_sigma), list(self.tolerance)
         return d

@@ -195,9 +195,11 @@ class BeamTable:
 
     @property
     def n(self) -> int:
+        """Number of beam slots of the table."""
         return len(self.slot_angle)
 
     def to_dict(self) -> dict:
+        """The table as a plain dict for JSON (NaN as None)."""
         def floats(a):
             return [None if not np.isfinite(v) else float(v) for v in a]
 
@@ -210,6 +212,7 @@ class BeamTable:
 
     @classmethod
     def from_dict(cls, d: Mapping) -> BeamTable:
+        """The table stored by :meth:`to_dict` (None as NaN)."""
         def arr(v, dtype):
             return np.array([np.nan if x is None else x for x in v], dtype=dtype)
 

@@ -145,6 +145,7 @@ class Volume:
 
     @property
     def kind(self) -> str:
+        """The object's kind (its ``type``)."""
         return self.type
 
     def segments(self) -> np.ndarray:
@@ -403,10 +404,12 @@ class Scene:
 
     @property
     def first_volume_id(self) -> int:
+        """Object id of the first volume: volumes follow the static objects."""
         return len(self.static)
 
     @property
     def first_mobile_id(self) -> int:
+        """Object id of the first mobile object: mobiles follow the volumes."""
         return len(self.static) + len(self.volumes)
 
     def mobile_windows(self) -> np.ndarray:

@@ -44,6 +44,7 @@ class KitSettings:
 
 
 def pytest_addoption(parser) -> None:
+    """Add the kit's ``--slamfd-*`` options to pytest."""
     group = parser.getgroup("slamfd", "slamfd scenario kit")
     group.addoption(
         "--slamfd-frames", type=int, default=None, help=f"frames per scenario case (default {DEFAULT_FRAMES})"
@@ -71,6 +72,7 @@ def pytest_addoption(parser) -> None:
 
 
 def pytest_configure(config) -> None:
+    """Register the ``slamfd_cases`` marker and check the kit's settings."""
     config.addinivalue_line(
         "markers",
         "slamfd_cases(*names): the Figure 1 cases figure1_case and degenerate_case run for this test",
@@ -152,6 +154,7 @@ def _scene_entries(config) -> list[tuple[str, int | None]]:
 
 
 def pytest_generate_tests(metafunc) -> None:
+    """Parametrize ``figure1_case`` and ``degenerate_case`` with the chosen case names."""
     if "figure1_case" in metafunc.fixturenames:
         names = _chosen_cases(metafunc)
         metafunc.parametrize("figure1_case", names, indirect=True, ids=names)

@@ -333,6 +333,7 @@ class Simulator:
 
     @property
     def period(self) -> float:
+        """Scan period (s)."""
         return self.config.period
 
     def pose(self, t: float) -> np.ndarray:

@@ -101,6 +101,7 @@ class SequenceSpec:
 
     @property
     def is_file(self) -> bool:
+        """Whether the sequence's scene is a scene file rather than a family name."""
         return self.scene not in valid_families()
 
     def sensor_block(self, base: dict | None = None, source: str = "<spec>") -> dict:
@@ -111,6 +112,7 @@ class SequenceSpec:
         return sequence_sensor(self.sensor, self.platform, base, source, "sequence")
 
     def to_dict(self) -> dict:
+        """The sequence as a spec entry (a plain dict, defaults left out)."""
         d = {"scene": self.scene, "frames": self.frames, "seed": self.seed}
         if self.params:
             d["params"] = dict(self.params)
@@ -147,9 +149,11 @@ class DatasetSpec:
 
     @property
     def total_frames(self) -> int:
+        """Frames over every sequence."""
         return sum(s.frames for s in self.sequences)
 
     def to_dict(self) -> dict:
+        """The spec as a plain dict, the form spec files hold."""
         d = {"name": self.name, "seed": self.seed}
         if self.description:
             d["description"] = self.description

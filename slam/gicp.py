@@ -93,6 +93,7 @@ class SmallGicpBackend(Backend):
         self._inserted = 0
 
     def start(self, pose, xy) -> None:
+        """Start a run at ``pose`` (3,) with the first scan ``xy`` (N, 2) in the sensor frame (m)."""
         self._new_map()
         self._pose = np.asarray(pose, dtype=np.float64).copy()
         self._stale = 0.0  # metres travelled since the last map update
@@ -102,6 +103,10 @@ class SmallGicpBackend(Backend):
             self._inserted += 1
 
     def step(self, xy, odom_delta, use_scan: bool = True) -> np.ndarray:
+        """Register scan ``xy`` (N, 2) from the odometry prior ``odom_delta`` (3,); return the pose (3,).
+
+        With ``use_scan`` False the scan is skipped and the pose follows the odometry.
+        """
         odom_delta = np.asarray(odom_delta, dtype=np.float64)
         guess = match.compose(self._pose, odom_delta)
         step = float(np.hypot(odom_delta[0], odom_delta[1]))

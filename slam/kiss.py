@@ -138,6 +138,7 @@ class KissIcpBackend(Backend):
         _require_kiss()
 
     def start(self, pose, xy) -> None:
+        """Start a run at ``pose`` (3,) with the first scan ``xy`` (N, 2) in the sensor frame (m)."""
         from kiss_icp.mapping import get_voxel_hash_map
         from kiss_icp.preprocess import get_preprocessor
         from kiss_icp.registration import get_registration
@@ -165,6 +166,10 @@ class KissIcpBackend(Backend):
         return frame_down, voxel_down_sample(frame_down, v * 1.5)
 
     def step(self, xy, odom_delta, use_scan: bool = True) -> np.ndarray:
+        """Register scan ``xy`` (N, 2) from the odometry prior ``odom_delta`` (3,); return the pose (3,).
+
+        With ``use_scan`` False the scan is skipped and the pose follows the odometry.
+        """
         odom_T = matrix(np.asarray(odom_delta, dtype=np.float64))
         if not use_scan:
             new_pose = self._pose @ odom_T

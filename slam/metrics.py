@@ -76,6 +76,7 @@ class Table4Row:
     total: int
 
     def as_list(self) -> list:
+        """The row's values in the order of :data:`TABLE4_COLUMNS`."""
         return [getattr(self, c) for c in TABLE4_COLUMNS]
 
 

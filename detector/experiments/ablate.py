@@ -276,6 +276,7 @@ class Ablation:
 
     @property
     def learners(self) -> list[str]:
+        """The methods other than the rules, in run order."""
         return [m for m in self.methods if m != "rules"]
 
     def best_learner(self) -> str:
@@ -310,6 +311,7 @@ class Ablation:
         return rows
 
     def importance(self, method: str) -> dict[str, Importance]:
+        """Permutation importance of each column for ``method``, by column name."""
         return {i.column: i for i in self.importances if i.method == method}
 
 
@@ -593,6 +595,7 @@ def _result_value(ab: Ablation, s: DescriptorSet, m: str, what: str) -> float | 
 
 
 def table_sets(ab: Ablation) -> Table:
+    """The table of the descriptor sets of ``ab``: name, kind, group and columns."""
     header = ["set", "kind", "group", "columns", "column names"]
     rows = [[s.name, s.kind, s.group, len(s.columns), " ".join(s.columns)] for s in ab.sets]
     return Table("sets", "The descriptor sets", header, rows, markdown_table(header, rows))
@@ -626,6 +629,7 @@ def table_rates(ab: Ablation, what: str = "rate") -> Table:
 
 
 def table_groups(ab: Ablation) -> Table:
+    """The table of each descriptor group's effect: the drop in correct rate without it, its rate alone."""
     header = ["group", "columns", "mean drop without (pp)", "max drop without (pp)", "learner"]
     header.append("only rate (%)")
     rows = [
@@ -641,6 +645,7 @@ def table_groups(ab: Ablation) -> Table:
 
 
 def table_family(ab: Ablation) -> Table:
+    """The table of each family's correct rate held out and seen, with its test and train frame counts."""
     fams = sorted({f.family for f in ab.families})
     by = {(f.family, f.method): f for f in ab.families}
     header = ["family", "test frames", "failure (%)", "train frames used", "train frames removed"]
@@ -673,6 +678,7 @@ def table_family(ab: Ablation) -> Table:
 
 
 def table_importance(ab: Ablation) -> Table:
+    """The table of each column's permutation importance (pp of correct rate), by method."""
     methods = [m for m in ab.methods if ab.importance(m)]
     header = ["column", "groups", "mean over methods (pp)"]
     for m in methods:

@@ -72,14 +72,17 @@ class Outcome:
 
     @property
     def accuracy(self) -> float:
+        """Correct rate: share of frames whose decision equals the label (NaN without frames)."""
         return float(np.mean(self.decision == self.y)) if len(self.y) else float("nan")
 
     @property
     def confusion(self) -> np.ndarray:
+        """Confusion matrix (2, 2) in percent of the frames (:func:`confusion_percent`)."""
         return confusion_percent(self.y, self.decision)
 
     @property
     def auc(self) -> float:
+        """ROC AUC of the failure score against the labels."""
         return failure_auc(self.y, self.score)
 
     @property
@@ -108,6 +111,7 @@ class Evaluation:
     counts: dict[str, dict[str, int]] = field(default_factory=dict)  # Table I
 
     def outcome(self, method: str, test: str) -> Outcome:
+        """The outcome of ``method`` on the test set named ``test``."""
         return self.outcomes[(method, test)]
 
     def best_learner(self) -> str:
@@ -117,6 +121,7 @@ class Evaluation:
 
 
 def counts_of(ls: LearningSet) -> dict[str, int]:
+    """Frame counts of ``ls``: ``failure``, ``favorable`` and ``total``."""
     return {
         "failure": int(np.sum(ls.y == FAILURE)),
         "favorable": int(np.sum(ls.y == FAVORABLE)),
@@ -299,6 +304,7 @@ class Tables:
     items: tuple
 
     def write(self, out: Path) -> list[Path]:
+        """Write every table as ``out/STEM.csv``; return the paths written."""
         written = []
         for stem, _title, header, rows, _md in self.items:
             path = out / f"{stem}.csv"
@@ -312,6 +318,7 @@ class Tables:
         return written
 
     def markdown(self) -> str:
+        """Every table as markdown, each under a ``###`` title."""
         return "\n\n".join(f"### {title}\n\n{md}" for _stem, title, _h, _r, md in self.items)
 
 

@@ -185,6 +185,7 @@ class Lofo:
     seconds: float = 0.0
 
     def score(self, family: str, method: str) -> FamilyScore:
+        """The score of ``method`` on the held-out ``family``."""
         return self.scores[(family, method)]
 
     def pooled(self, method: str, seen: bool = False) -> dict[str, float]:
@@ -202,6 +203,7 @@ class Lofo:
 
     @property
     def has_seen(self) -> bool:
+        """Whether the in-domain (every family seen) models were run too."""
         return bool(self.seen_decisions)
 
 
@@ -476,6 +478,7 @@ def family_markdown(lo: Lofo) -> str:
 
 
 def title(lo: Lofo) -> str:
+    """The caption of the leave-one-family-out table of ``lo``."""
     seen = "; in parentheses the model trained with every family (seen)" if lo.has_seen else ""
     return (
         f"Leave-one-family-out: correct rate (%) on each family's frames of {lo.test}, by a model trained on "

@@ -133,6 +133,7 @@ class QuickstartResult:
 
     @property
     def test(self) -> str:
+        """Name of the test set the quickstart evaluated on."""
         return self.evaluation.tests[0]
 
 

@@ -76,6 +76,7 @@ class Table:
     note: str = ""
 
     def text(self, i: int, value) -> str:
+        """Cell ``value`` of column ``i`` as text, in the column's format (default ``.2f``)."""
         return cell(value, self.formats.get(i, ".2f"))
 
 
@@ -110,6 +111,7 @@ class Report:
     sections: list = field(default_factory=list)
 
     def add(self, title: str, *blocks) -> Section:
+        """Append a section titled ``title`` holding ``blocks``; return it."""
         section = Section(title, list(blocks))
         self.sections.append(section)
         return section

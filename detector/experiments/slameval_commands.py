@@ -37,6 +37,7 @@ def _slam_eval(args) -> int:
 
 
 def register(sub) -> None:
+    """Add the ``slam-eval`` command to the subparsers ``sub``."""
     from slam import BACKEND_NAMES as BACKENDS
 
     p = sub.add_parser(

@@ -73,10 +73,12 @@ class SignedLog1p(TransformerMixin, BaseEstimator):
     """
 
     def fit(self, X, y=None):
+        """Record the number of features (and their names) of ``X`` (n, k); return self."""
         validate_data(self, X, reset=True)
         return self
 
     def transform(self, X):
+        """``sign(X) * log1p(|X|)``, same shape (n, k) as ``X``."""
         check_is_fitted(self, "n_features_in_")
         X = validate_data(self, X, reset=False, dtype=np.float64)
         return np.sign(X) * np.log1p(np.abs(X))

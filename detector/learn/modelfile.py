@@ -84,6 +84,7 @@ class Model:
 
     @property
     def config(self) -> DetectorConfig:
+        """The detector configuration the model's descriptors were computed with."""
         return DetectorConfig.from_yaml(self.config_yaml)
 
     def _check_width(self, X) -> np.ndarray:
@@ -104,6 +105,7 @@ class Model:
         return failure_score(self.estimator, self._check_width(X))
 
     def meta(self) -> dict:
+        """The model's metadata as stored in its file: format, method, parameters, columns, config."""
         return {
             "format": FORMAT,
             "method": self.method,
@@ -117,6 +119,7 @@ class Model:
 
 
 def package_version() -> str:
+    """The installed slamfd version, recorded in every model file."""
     from slamfd.core.dataset import slamfd_version
 
     return slamfd_version()

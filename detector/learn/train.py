@@ -46,6 +46,7 @@ class TuneResult:
     rows: tuple  # (params dict, mean, std)
 
     def to_markdown(self) -> str:
+        """The grid as a markdown table: each point's CV correct rate, the chosen one marked."""
         lines = [f"| {self.method} hyper-parameters | CV correct rate (mean ± std) |", "|---|---|"]
         for params, mean, std in self.rows:
             mark = " **(chosen)**" if params == self.best else ""

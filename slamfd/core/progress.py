@@ -83,6 +83,7 @@ class LineProgress:
         self.closed = False
 
     def update(self, n: int = 1) -> None:
+        """Count ``n`` more items; print a line when ``interval`` seconds passed since the last."""
         self.n += int(n)
         now = self.clock()
         if now - self.last >= self.interval:
@@ -91,6 +92,7 @@ class LineProgress:
             self.last = now
 
     def close(self) -> None:
+        """Print the final count and time (once)."""
         if self.closed:
             return
         self.closed = True

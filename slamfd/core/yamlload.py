@@ -39,6 +39,7 @@ class Loader(yaml.SafeLoader):
     max_nodes = MAX_NODES
 
     def compose_document(self):
+        """Compose the document, refusing one whose aliases expand past ``max_nodes`` nodes."""
         node = super().compose_document()
         _check_expanded_size(node, self.max_nodes)
         return node
@@ -48,6 +49,7 @@ class StrictLoader(Loader):
     """:class:`Loader` that also refuses duplicate keys and keys that are lists or mappings (scene files)."""
 
     def construct_mapping(self, node, deep=False):
+        """Construct a mapping, refusing duplicate and unhashable keys."""
         seen = set()
         for key_node, _ in node.value:
             key = self.construct_object(key_node, deep=deep)
