@@ -200,6 +200,7 @@ class BeamTable:
 
     def to_dict(self) -> dict:
         """The table as a plain dict for JSON (NaN as None)."""
+
         def floats(a):
             return [None if not np.isfinite(v) else float(v) for v in a]
 
@@ -213,6 +214,7 @@ class BeamTable:
     @classmethod
     def from_dict(cls, d: Mapping) -> BeamTable:
         """The table stored by :meth:`to_dict` (None as NaN)."""
+
         def arr(v, dtype):
             return np.array([np.nan if x is None else x for x in v], dtype=dtype)
 
