@@ -18,7 +18,8 @@ from slamfd.core.errors import SceneError
 
 
 def _arrays(scene: Scene) -> list[np.ndarray]:
-    out = [scene.trajectory.points]
+    traj = scene.trajectory
+    out = [traj.points if isinstance(traj, WaypointTrajectory) else traj.start]
     for o in scene.static:
         out.append(o.center if isinstance(o, Circle) else o.points)
     out += [v.points for v in scene.volumes]
@@ -199,3 +200,22 @@ def test_indoor_worlds_hold_people_clutter_and_doors_with_their_kinds():
         scene = make_scene("random-world", seed=seed, variant="indoor", frames=20, clutter=5.0, people=0.8)
         kinds |= {o.kind for o in scene.objects()}
     assert {"person", "clutter", "door", "wall"} <= kinds
+
+
+@pytest.mark.parametrize("name", ["corridor", "office", "warehouse-aisles"])
+def test_people_walk_the_indoor_families_without_moving_their_geometry(name):
+    from scenes.kinds import KIND_CODE
+    from simulator.simulate import Simulator
+
+    plain = make_scene(name, seed=4, frames=30)
+    busy = make_scene(name, seed=4, frames=30, people=30.0)
+    assert not plain.mobile and busy.mobile and all(m.kind == "person" for m in busy.mobile)
+    for a, b in zip(_arrays(plain), _arrays(busy), strict=False):  # the same static geometry and route
+        np.testing.assert_array_equal(a, b)
+    assert len(plain.static) == len(busy.static)
+    frames = list(Simulator(busy).frames(seed=0, frames=30))
+    person = KIND_CODE["person"]
+    assert sum(int((f.kind == person).sum()) for f in frames) > 0
+    first = busy.first_mobile_id
+    for f in frames:  # every person return is a leg's
+        assert np.all(f.object[f.kind == person] >= first)
