@@ -17,6 +17,10 @@ compiled (and cached) by a warm-up run first, which is not timed. On a machine s
 the wall-clock efficiency is bounded by the free cores, so the CPU time per frame (self + workers) and
 its ratio between 1 and 2 workers are reported too, with the load average.
 
+``--signals`` measures the whole command on that mixed spec with 2 workers, warm, with every label signal
+(``--signals all``: the odometry-prior reading and both backends' aberrance; target >= 150 labeled frames/s)
+and with the geometry signals only (``--signals geometry``), and where the time goes.
+
 ``--command`` measures the whole command as a user runs it instead: ``slamfd generate SPEC --out X.h5
 --workers 2`` as a process, on a mixed spec of urban, roadside, repetitive-poles and mobile-objects
 (``--command-frames`` a family), writing one ``.h5``, in two states:
@@ -79,14 +83,16 @@ def command_spec(frames: int) -> dict:
     }
 
 
-def run_command(spec: Path, out: Path, workers: int, env: dict) -> dict:
-    """``slamfd generate SPEC --out OUT --workers W`` as a process: wall time, and the generation's own
-    time as the command reports it (``... made in S s``)."""
+def run_command(spec: Path, out: Path, workers: int, env: dict, signals: str | None = None) -> dict:
+    """``slamfd generate SPEC --out OUT --workers W [--signals S]`` as a process: wall time, and the
+    generation's own time as the command reports it (``... made in S s``)."""
     import re
 
     exe = shutil.which("slamfd")
     cmd = [exe] if exe else [sys.executable, "-m", "slamfd.cli"]
     cmd += ["generate", str(spec), "--out", str(out), "--workers", str(workers), "--no-progress"]
+    if signals is not None:
+        cmd += ["--signals", signals]
     if out.exists():
         out.unlink()
     t0 = time.perf_counter()
@@ -184,6 +190,27 @@ def command_bench(frames: int, repeat: int, root: Path) -> dict:
     t0, c0 = time.perf_counter(), time.process_time()
     merge_parts(root / "parts", root / "merged.h5")
     res["merge_work"] = {"seconds": time.perf_counter() - t0, "cpu": time.process_time() - c0}
+    return res
+
+
+def signals_bench(frames: int, repeat: int, root: Path) -> dict:
+    """The whole ``slamfd generate`` command on the mixed spec with 2 workers, warm, with every label
+    signal (``--signals all``: the prior reading and both backends' aberrance) and with the geometry
+    signals only (``--signals geometry``)."""
+    import yaml
+
+    spec = root / "command.yaml"
+    spec.write_text(yaml.safe_dump(command_spec(frames), sort_keys=False))
+    env = dict(os.environ)
+    run_command(spec, root / "warm-up.h5", 2, env, "geometry")  # numba caches filled, not timed
+    res = {"load_average": os.getloadavg(), "frames_per_family": frames}
+    for signals in ("all", "geometry"):
+        runs = [run_command(spec, root / f"{signals}.h5", 2, env, signals) for _ in range(repeat)]
+        res[signals] = min(runs, key=lambda r: r["wall"])
+    from simulator.factory import generate
+
+    rep = generate(command_spec(frames), root / "stages.h5", workers=2, progress=False)
+    res["ms_per_frame"] = {k: 1e3 * v / rep.frames for k, v in rep.seconds_by_stage.items()}
     return res
 
 
@@ -318,8 +345,32 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path, default=None, help="also write the results to this JSON file")
     ap.add_argument("--command", action="store_true", help="measure the whole slamfd generate command")
     ap.add_argument("--command-frames", type=int, default=250, help="frames a family of --command (250)")
+    ap.add_argument(
+        "--signals",
+        action="store_true",
+        help="measure the whole command on the --command spec with every label signal (the prior reading "
+        "and the backends' aberrance) and with the geometry signals only (target: >= 150 frames/s on)",
+    )
     args = ap.parse_args(argv)
     root = Path(tempfile.mkdtemp(prefix="slamfd-bench-"))
+    if args.signals:
+        try:
+            res = signals_bench(args.command_frames, args.repeat, root)
+        finally:
+            shutil.rmtree(root, ignore_errors=True)
+        load = ", ".join(f"{v:.2f}" for v in res["load_average"])
+        print(f"slamfd generate, mixed spec, 2 workers, warm; load average before {load}")
+        for signals in ("all", "geometry"):
+            r = res[signals]
+            print(
+                f"  --signals {signals}: {r['fps']:.0f} labeled frames/s ({r['frames']} frames in "
+                f"{r['wall']:.2f} s)" + ("  [target >= 150]" if signals == "all" else "")
+            )
+        ms = ", ".join(f"{k} {v:.2f}" for k, v in res["ms_per_frame"].items() if k not in ("label", "merge"))
+        print(f"  ms/frame with every signal (summed over workers): {ms}")
+        if args.json:
+            args.json.write_text(json.dumps(res, indent=1, default=str))
+        return 0
     if args.command:
         try:
             res = command_bench(args.command_frames, args.repeat, root)

@@ -96,12 +96,10 @@ class Shard:
 
     @property
     def frames(self) -> int:
-        """Number of frames of the shard."""
         return self.stop - self.start
 
     @property
     def file(self) -> str:
-        """The shard's file, relative to the output's parts folder."""
         return f"{SHARD_DIR}/s{self.sequence:05d}-{self.start:08d}-{self.stop:08d}.h5"
 
 
@@ -273,7 +271,8 @@ def run_shard(job: ShardJob) -> ShardResult:
     counts = []
     profile: dict = {}
     extra = {"profile": profile} if _accepts_profile(labeler) else {}
-    prior = "prior" in job.signals
+    # a labeler that cannot give the prior signals (one that takes no ``prior``) stores none
+    prior = "prior" in job.signals and _accepts(labeler, "prior")
     if prior:
         extra["prior"] = True
     backends = [b for b in job.signals if b != "prior"]
@@ -400,10 +399,15 @@ def _sensors_of(scene) -> dict:
 
 
 def _accepts_profile(fn: Callable) -> bool:
+    return _accepts(fn, "profile")
+
+
+def _accepts(fn: Callable, name: str) -> bool:
+    """Whether ``fn`` takes a keyword ``name``."""
     import inspect
 
     try:
-        return "profile" in inspect.signature(fn).parameters
+        return name in inspect.signature(fn).parameters
     except (TypeError, ValueError):
         return False
 
@@ -590,7 +594,6 @@ class GenerationReport:
 
     @property
     def frames_per_second(self) -> float:
-        """Frames generated per second of wall time."""
         return self.frames / self.seconds if self.seconds > 0 else float("inf")
 
 
