@@ -335,9 +335,14 @@ FRAME_WORDS = {
     "crb_sigma_yaw": ("rad", "yaw Cramér-Rao sigma; 1000 (the cap) means unobservable"),
     "ambiguity": (
         "",
-        "`exp(-E / 10)`; above 1 when a far displacement fits better than the truth; NaN: no map",
+        "`exp(-E / 10)`; above 1 when a far displacement fits better than the truth; NaN: no map, or no "
+        "static return",
     ),
-    "match_error": ("m, rad", "small-gicp translation and rotation error; NaN: no map (first frame)"),
+    "match_error": (
+        "m, rad",
+        "small-gicp translation and rotation error; NaN: no map (a real log's first frame); an empty scan: "
+        "the odometry prior's error",
+    ),
     "family": ("", "the scene family of the frame (a circuit's section family, a scene file's name)"),
     "semantic": ("", "the family's Figure 1 label, +1 / -1, 0 for none"),
 }
