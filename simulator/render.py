@@ -37,6 +37,19 @@ KIND_COLORS = {
 }
 
 
+def body_outline(mounts) -> np.ndarray:
+    """The platform's body drawn by :func:`render_png`, (4, 2) corners in the vehicle frame (m): the box
+    around the vehicle origin and the sensor mounts (3,) ``mounts`` (S, 3), 0.05 m wider each side and at
+    least 0.5 m by 0.5 m. The five-Lux car rig gives its 4.6 m x 1.8 m car; one scanner on a robot, a
+    0.5 m robot, not a car in a corridor."""
+    pts = np.vstack([np.zeros((1, 2)), np.asarray(mounts, dtype=np.float64).reshape(-1, 3)[:, :2]])
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    lo[1], hi[1] = lo[1] - 0.05, hi[1] + 0.05
+    mid, half = (lo + hi) / 2, np.maximum((hi - lo) / 2, 0.25)
+    (x0, y0), (x1, y1) = mid - half, mid + half
+    return np.array([[x1, y1], [x0, y1], [x0, y0], [x1, y0]])
+
+
 def to_world(pose, xy):
     """Vehicle-frame points (N, 2) to the world frame of ``pose`` (x, y, yaw)."""
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
@@ -128,7 +141,7 @@ def render_png(
         ax.plot([o[0], o[0] + 3 * np.cos(a[0])], [o[1], o[1] + 3 * np.sin(a[0])], color="0.6", lw=0.6)
         ax.plot([o[0], o[0] + 3 * np.cos(a[1])], [o[1], o[1] + 3 * np.sin(a[1])], color="0.6", lw=0.6)
         ax.plot(*o, "k^" if j == 0 else "k.", ms=5)
-    body = to_world(pose, [[3.7, 0.9], [-0.9, 0.9], [-0.9, -0.9], [3.7, -0.9]])
+    body = to_world(pose, body_outline(sim.rig.mounts))
     ax.add_patch(PolygonPatch(body, closed=True, fc="0.85", ec="k", lw=0.8, zorder=2))
     # returns, coloured by kind
     w = to_world(pose, f.xy)
