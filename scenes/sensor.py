@@ -70,7 +70,6 @@ class LuxConfig:
     sweep : float or None, seconds a sweep lasts; None means ``fov / 360 / rate`` (24.4 ms).
     odom_noise : float, odometry translation error per metre travelled (0.01, i.e. 1 %).
     odom_yaw_noise : float, odometry yaw error in radians per metre travelled (0.001).
-    max_speed : float or None, m/s, the platform's maximum speed (its motion prior); None: the car prior.
     odom_turn_noise : float, odometry yaw error in radians per radian turned (0): the error of a logged
         robot's odometry that grows with rotation as well as distance.
     odom_scale : float > -1, odometry scale bias (0): every increment's translation times ``1 + odom_scale``.
@@ -79,6 +78,7 @@ class LuxConfig:
     odom_tail : float in [0, 1), probability of a heavy-tailed increment (0): its errors are drawn
         ``odom_tail_scale`` times wider (a gaussian scale mixture).
     odom_tail_scale : float >= 1, how much wider a heavy-tailed increment's errors are (8).
+    max_speed : float or None, m/s, the platform's maximum speed (its motion prior); None: the car prior.
     exact : bool, switch off range noise, quantization and all dropouts.
     """
 
@@ -99,12 +99,12 @@ class LuxConfig:
     sweep: float | None = None
     odom_noise: float = 0.01
     odom_yaw_noise: float = 0.001
-    max_speed: float | None = None
     odom_turn_noise: float = 0.0
     odom_scale: float = 0.0
     odom_slip: float = 0.0
     odom_tail: float = 0.0
     odom_tail_scale: float = 8.0
+    max_speed: float | None = None
     exact: bool = False
 
     # ------------------------------------------------------------------------------------ derived
