@@ -13,13 +13,28 @@ thread that runs them (the full frames also in wall-clock time). The default sce
 street built here with the issue's size (501 segments, 50 circles, 2 volumes, 10 mobile objects);
 ``--family`` also runs the ``urban`` family (about 6300 segments and 400 circles). Targets of issue 2:
 >= 2000x shapely, >= 50x numpy, <= 0.25 ms a full frame.
+
+``--before REV`` compares, in the same run, the caster of ``simulator/raycast.py`` at git revision REV
+(``git show REV:simulator/raycast.py``, imported as a module of its own from a folder under the
+temporary directory, where its numba cache stays for the next run) with the working tree's: first that
+both give identical arrays on every frame, then the kernel-only and the full-frame (through
+``simulate()``, the old kernel swapped in) timings and the kernel on the static geometry without
+noise (the caster comparison's case), interleaved ABAB over ``--rounds`` rounds so that
+the load of a shared machine falls on both alike; it reports the medians and their ratio. The old
+module must take the same arguments (true since the kernel took its parameters by position, before
+issue 18's split).
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
@@ -202,6 +217,106 @@ def bench(scene: Scene, frames: int, ks=(0, 60, 120), shapely_repeat: int = 2) -
     )
 
 
+def kernel_at(rev: str):
+    """``simulator/raycast.py`` at git revision ``rev`` as a module of its own (``_raycast_<sha>``)."""
+    root = Path(__file__).resolve().parents[1]
+
+    def git(*args: str) -> str:
+        return subprocess.run(
+            ["git", "-C", str(root), *args], check=True, capture_output=True, text=True
+        ).stdout
+
+    sha = git("rev-parse", "--verify", f"{rev}^{{commit}}").strip()
+    folder = Path(tempfile.gettempdir()) / f"slamfd-bench-raycast-{sha[:12]}"
+    folder.mkdir(exist_ok=True)
+    path = folder / f"_raycast_{sha[:12]}.py"
+    src = git("show", f"{sha}:simulator/raycast.py")
+    if not path.exists() or path.read_text() != src:
+        path.write_text(src)
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[path.stem] = mod
+    spec.loader.exec_module(mod)
+    return mod, sha
+
+
+def compare(rev: str, scene: Scene, frames: int, rounds: int) -> None:
+    """Print the caster at ``rev`` against the working tree's on ``frames`` frames of ``scene`` (ABAB)."""
+    simulate = sys.modules[Simulator.__module__]  # the module (``simulator.simulate`` is also a function)
+
+    old, sha = kernel_at(rev)
+    full = Simulator(scene)
+    poses = [
+        (full.pose(k * full.period), full.pose(k * full.period + full.sweep), k * full.period)
+        for k in range(frames)
+    ]
+    kernels = {"before": old.cast_frame, "after": cast_frame}
+    n_ret = 0
+    for k, (p0, p1, t0) in enumerate(poses):  # identical arrays first (also compiles or loads both)
+        a, b = (fn(p0, p1, t0, full.sweep, *full._tables, 1000 + k) for fn in kernels.values())
+        if len(a) != len(b) or any(
+            x.dtype != y.dtype or x.tobytes() != y.tobytes() for x, y in zip(a, b, strict=True)
+        ):
+            raise SystemExit(f"frame {k}: the kernels at {sha[:12]} and in the working tree differ")
+        n_ret += len(b[1])
+
+    def kernel_only(fn):
+        def run():
+            for p0, p1, t0 in poses:
+                fn(p0, p1, t0, full.sweep, *full._tables, 12345)
+
+        return run
+
+    def through_simulate(fn):
+        def run():
+            simulate.cast_frame = fn
+            try:
+                for _ in full.frames(seed=0, frames=frames):
+                    pass
+            finally:
+                simulate.cast_frame = cast_frame
+
+        return run
+
+    print(
+        f"== {scene.name}: {rev} ({sha[:12]}) vs working tree, {frames} frames "
+        f"({n_ret / frames:.0f} returns a frame): identical arrays on every frame"
+    )
+    static = Simulator(Scene(scene.name, scene.static, trajectory=scene.trajectory, sensor={"exact": True}))
+    static_poses = [
+        (static.pose(k * static.period), static.pose(k * static.period + static.sweep), k * static.period)
+        for k in range(frames)
+    ]
+
+    def static_only(fn):
+        def run():
+            for p0, p1, t0 in static_poses:
+                fn(p0, p1, t0, static.sweep, *static._tables, 12345)
+
+        return run
+
+    for label, make in (
+        ("kernel only", kernel_only),
+        ("full frame through simulate()", through_simulate),
+        ("static geometry, no noise", static_only),
+    ):
+        runs = {name: make(fn) for name, fn in kernels.items()}
+        times = {name: [] for name in runs}
+        for run in runs.values():
+            run()  # warm
+        for _ in range(rounds):
+            for name, run in runs.items():  # ABAB: before, after, before, after, ...
+                t = time.thread_time()
+                run()
+                times[name].append((time.thread_time() - t) / frames)
+        med = {name: float(np.median(v)) for name, v in times.items()}
+        print(
+            f"{label:30s} before {med['before'] * 1e3:.4f} ms  after {med['after'] * 1e3:.4f} ms  "
+            f"after/before {med['after'] / med['before']:.3f}  (medians of {rounds} interleaved rounds, "
+            f"thread CPU a frame; min {min(times['before']) * 1e3:.4f} / {min(times['after']) * 1e3:.4f} ms)"
+        )
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=100, help="frames for the full-frame timing")
@@ -210,7 +325,20 @@ def main(argv=None) -> None:
         action="store_true",
         help="also benchmark make_scene('urban') (the scene family, much larger)",
     )
+    ap.add_argument(
+        "--before",
+        metavar="REV",
+        help="compare against simulator/raycast.py at git revision REV instead (see the module docstring)",
+    )
+    ap.add_argument("--rounds", type=int, default=9, help="interleaved rounds of --before (default: 9)")
     args = ap.parse_args(argv)
+    if args.before:
+        compare(args.before, urban_scene(frames=max(args.frames, 121)), args.frames, args.rounds)
+        if args.family:
+            from scenes.registry import make_scene
+
+            compare(args.before, make_scene("urban", seed=0), min(args.frames, 100), args.rounds)
+        return
     bench(urban_scene(frames=max(args.frames, 121)), args.frames)
     if args.family:
         from scenes.registry import make_scene

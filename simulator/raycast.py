@@ -1,7 +1,11 @@
 """The ray caster: exact beam intersections with a scene, as a per-sensor angular depth buffer.
 
 The compiled core is one numba function, :func:`cast_frame`, that renders a whole frame (every sensor of
-the rig, the stochastic volumes, the mobile objects and the sensor noise) in one call.
+the rig, the stochastic volumes, the mobile objects and the sensor noise) in one call. It reads as the
+steps below: each is a named numba helper (``_static_candidates``, ``_sensor_fan``, ``_cast_segments``,
+``_volume_crossings``, ``_volume_intervals``, ``_volume_echoes``, ``_report_echoes``, ...), inlined
+(``inline="always"``) into ``_render_sensor``, which runs steps 2 to 5 for one sensor without reference
+counting, so that the helpers cost nothing over one long function.
 
 How it works, for each sensor:
 
@@ -718,94 +722,174 @@ class CastTables(NamedTuple):
     object_rmax: np.ndarray
 
 
-# ---------------------------------------------------------------------------------------- the kernel
+# ------------------------------------------------------------------------------ the kernel's records
+#
+# Small records of arrays and scalars the kernel's stages share (numba named tuples: built inside the
+# kernel, read by field name, as cheap as the locals they replace).
 
 
-@njit(cache=True, error_model="numpy")
-def cast_frame(
-    pose0,
-    pose1,
-    t0,
-    sweep,
-    mounts,
-    vcos,
-    vsin,
-    beam_angle,
-    frac,
-    params,
-    seg,
-    seg_object,
-    seg_facing,
-    circle,
-    circle_object,
-    grid,
-    cell_start,
-    cell_items,
-    vseg,
-    vol_start,
-    vol_bbox,
-    vol_density,
-    vol_object,
-    box,
-    box_object,
-    disc,
-    disc_object,
-    object_kind,
-    object_rmax,
-    seed,
-):
-    """Render one frame of the whole rig. See the module docstring for the model.
+class _Rays(NamedTuple):
+    """World-frame beam origins (m) and unit directions of a frame, each (S, B) (:func:`beam_rays`)."""
 
-    Parameters
-    ----------
-    pose0, pose1 : (3,) true vehicle poses at the sweep start ``t0`` and end ``t0 + sweep`` (world frame).
-    t0, sweep : float seconds, the frame's reference time and the sweep duration.
-    mounts : (S, 3) mount poses; vcos, vsin : (S, B) beam directions in the vehicle frame.
-    beam_angle : (B,) beam angles in the sensor frame (rad); frac : (B,) sweep fraction of each beam.
-    params : (10,) float64, :meth:`CastParams.array` (min_range, range_noise, ... by name there).
-    seg ... disc_object : the arrays of :class:`SceneIndex`.
-    object_kind : (O,) int16; object_rmax : (O,) reflectivity-limited maximum range of each object (m).
-    (``mounts`` ... ``object_rmax`` are the fields of :class:`CastTables`, in its order.)
-    seed : int64, the starting counter of the kernel's splitmix64 stream (its bits read as uint64), e.g.
-        :func:`frame_stream` of the frame, advanced past the frame's odometry draws.
+    ox: np.ndarray
+    oy: np.ndarray
+    dx: np.ndarray
+    dy: np.ndarray
 
-    Returns
-    -------
-    tuple of per-return arrays, ordered by sensor, beam, echo: xy (N, 2) vehicle frame at ``t0`` as the
-    sensor reports it, range (N,), angle (N,), sensor (N,) int8, beam (N,) int16, echo (N,) int8,
-    stamp (N,), object (N,) int32, kind (N,) int16, normal (N, 2) vehicle frame at ``t0`` (NaN for
-    volumes), incidence (N,) radians between the beam and the normal (NaN for volumes).
+
+class _Frame(NamedTuple):
+    """The frame's times and start pose: ``t0``, ``sweep`` (s), ``yaw0`` the start yaw and ``dyaw`` the
+    turn over the sweep (rad), ``vdisp`` the vehicle's displacement over the sweep (m), ``c_ref0``,
+    ``s_ref0`` cos and sin of ``yaw0`` (the vehicle frame the returns are reported in)."""
+
+    t0: float
+    sweep: float
+    yaw0: float
+    dyaw: float
+    vdisp: float
+    c_ref0: float
+    s_ref0: float
+
+
+class _Candidates(NamedTuple):
+    """The primitives within reach of a frame: indices into the scene's tables and how many of each
+    (only the first ``n_*`` entries are valid); segments and circles ordered near to far."""
+
+    seg: np.ndarray
+    n_seg: int
+    circle: np.ndarray
+    n_circle: int
+    vol: np.ndarray
+    n_vol: int
+    box: np.ndarray
+    n_box: int
+    disc: np.ndarray
+    n_disc: int
+
+
+class _Fan(NamedTuple):
+    """One sensor's fan at mid-sweep, the frame every angular span is measured in.
+
+    ``cx, cy`` the sensor origin at the middle beam (m), ``cref, sref`` cos and sin of its heading;
+    ``negpsi`` (B,) minus each beam's angle relative to that heading (increasing), ``step`` its spacing
+    when uniform (else 0); ``disp`` bounds how far the beam origins move from ``cx, cy`` (m); ``lim`` the
+    farthest a hit can be (m); ``wedge`` says the fan is narrower than pi, with ``(Lx, Ly)``, ``(Rx, Ry)``
+    the unit directions of its leftmost and rightmost beams.
     """
-    p = _read_params(params)
-    min_range = p.min_range
-    sigma = p.range_noise
-    quant = p.quantization
-    dropout = p.dropout
-    cos_graze = p.cos_grazing_limit
-    max_echoes = int(p.max_echoes)
-    gap = p.echo_gap
-    reach = p.reach
-    max_range = p.max_range
-    uniform = p.uniform_fan > 0.0
 
-    S, B = vcos.shape
-    NS = seg.shape[0]
-    # the splitmix64 counter and the polar method's second value live in locals (registers)
-    rs = np.uint64(seed)
-    has_spare = False
-    spare_v = 0.0
-    ox, oy, dx, dy = beam_rays(pose0, pose1, mounts, vcos, vsin, frac)
+    cx: float
+    cy: float
+    cref: float
+    sref: float
+    negpsi: np.ndarray
+    step: float
+    disp: float
+    lim: float
+    wedge: bool
+    Lx: float
+    Ly: float
+    Rx: float
+    Ry: float
 
-    # vehicle displacement over the sweep bounds how far beam origins move
+
+class _Depth(NamedTuple):
+    """The depth buffer of one sensor, each (B,): the nearest solid hit of every beam.
+
+    ``best`` its distance (m, inf: none), ``kind`` 1 segment, 2 circle, 3 box, 4 disc, ``idx`` its row
+    in that table, ``nx, ny`` the world normal of a mobile hit.
+    """
+
+    best: np.ndarray
+    kind: np.ndarray
+    idx: np.ndarray
+    nx: np.ndarray
+    ny: np.ndarray
+
+
+class _Crossings(NamedTuple):
+    """Volume-edge crossings of every beam of one sensor: ``n`` (B,) how many, ``t, v`` (B, MAX_CROSSINGS)
+    their distances (m) and volumes, ``overflow`` (B,) whether farther ones were dropped. ``state`` (K,)
+    per volume 0 outside, 1 inside (the sensor at mid-sweep), 2 decided per beam by crossing parity;
+    ``inside`` lists the volumes of state 1."""
+
+    n: np.ndarray
+    t: np.ndarray
+    v: np.ndarray
+    overflow: np.ndarray
+    state: np.ndarray
+    inside: np.ndarray
+
+
+class _Walk(NamedTuple):
+    """Scratch of one beam's walk through its volumes: its crossings sorted (``lt``, ``lv``), the volumes
+    it meets (``vlist``, ``vinside``), and the resulting intervals ``lo, hi`` (m) with their total
+    density ``lam`` (1/m) and the object ``obj`` they are reported as."""
+
+    lt: np.ndarray
+    lv: np.ndarray
+    vlist: np.ndarray
+    vinside: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    lam: np.ndarray
+    obj: np.ndarray
+
+
+class _Echoes(NamedTuple):
+    """One beam's echo candidates, near to far: range (m), object, and whether it is the solid hit."""
+
+    r: np.ndarray
+    obj: np.ndarray
+    solid: np.ndarray
+
+
+class _Work(NamedTuple):
+    """The work arrays of one sensor, reused by the next: its depth buffer, crossings, one beam's walk
+    and echoes, ``negpsi`` (B,) for its :class:`_Fan`, and ``ranges`` (3, 2) for :func:`_spans`."""
+
+    depth: _Depth
+    cross: _Crossings
+    walk: _Walk
+    echoes: _Echoes
+    negpsi: np.ndarray
+    ranges: np.ndarray
+
+
+class _Returns(NamedTuple):
+    """The frame's returns as they are reported (see :func:`cast_frame`'s Returns), ``cap`` rows each."""
+
+    xy: np.ndarray
+    range: np.ndarray
+    angle: np.ndarray
+    sensor: np.ndarray
+    beam: np.ndarray
+    echo: np.ndarray
+    stamp: np.ndarray
+    object: np.ndarray
+    kind: np.ndarray
+    normal: np.ndarray
+    incidence: np.ndarray
+
+
+# ------------------------------------------------------------------- stage 2: candidates within reach
+
+
+@njit(cache=True, inline="always")
+def _query_radius(pose0, pose1, mounts, reach):
+    """How far from the start pose the frame's geometry can matter: (vehicle displacement over the
+    sweep, query radius), m. The beam origins move by at most the displacement."""
     vdisp = math.hypot(pose1[0] - pose0[0], pose1[1] - pose0[1])
     mount_r = 0.0
-    for j in range(S):
+    for j in range(mounts.shape[0]):
         mount_r = max(mount_r, math.hypot(mounts[j, 0], mounts[j, 1]))
-    qr = reach + vdisp + mount_r + 1.0
-    vx0 = pose0[0]
-    vy0 = pose0[1]
+    return vdisp, reach + vdisp + mount_r + 1.0
 
-    # ---- candidates from the grid
+
+@njit(cache=True, inline="always")
+def _static_candidates(vx0, vy0, qr, seg, circle, grid, cell_start, cell_items):
+    """Static segments and circles within ``qr`` of (vx0, vy0), from the grid cells of the query square,
+    each ordered near to far: (segments, how many, circles, how many)."""
+    NS = seg.shape[0]
     gx0, gy0, cell = grid[0], grid[1], grid[2]
     gnx, gny = int(grid[3]), int(grid[4])
     i0 = max(0, int((vx0 - qr - gx0) // cell))
@@ -842,18 +926,27 @@ def cast_frame(
                         cand_circ_d[ncc] = d
                         ncc += 1
     # near to far, so that the depth buffer fills early and far, hidden primitives skip their beams
-    cand_seg = _near_first(cand_seg, cand_seg_d, ncs, qr)
-    cand_circ = _near_first(cand_circ, cand_circ_d, ncc, qr)
-    cand_vol = np.empty(vol_density.shape[0], dtype=np.int32)
+    return _near_first(cand_seg, cand_seg_d, ncs, qr), ncs, _near_first(cand_circ, cand_circ_d, ncc, qr), ncc
+
+
+@njit(cache=True, inline="always")
+def _volume_candidates(vx0, vy0, qr, vol_bbox):
+    """Volumes whose bounding box comes within ``qr`` of (vx0, vy0): (indices, how many)."""
+    cand_vol = np.empty(vol_bbox.shape[0], dtype=np.int32)
     ncv = 0
-    for v in range(vol_density.shape[0]):
+    for v in range(vol_bbox.shape[0]):
         inx = vol_bbox[v, 0] - qr <= vx0 and vx0 <= vol_bbox[v, 2] + qr
         iny = vol_bbox[v, 1] - qr <= vy0 and vy0 <= vol_bbox[v, 3] + qr
         if inx and iny:
             cand_vol[ncv] = v
             ncv += 1
+    return cand_vol, ncv
 
-    # mobile objects that exist during the sweep and can come within reach
+
+@njit(cache=True, inline="always")
+def _mobile_candidates(box, disc, t0, sweep, vx0, vy0, qr):
+    """Mobile boxes and discs that exist during the sweep and can come within ``qr`` of (vx0, vy0):
+    (boxes, how many, discs, how many)."""
     t_end = t0 + sweep
     tm = t0 + 0.5 * sweep
     cand_box = np.empty(box.shape[0], dtype=np.int32)
@@ -875,465 +968,801 @@ def cast_frame(
         if far - 0.5 * sweep * math.hypot(disc[k, 2], disc[k, 3]) <= qr:
             cand_disc[ncd] = k
             ncd += 1
+    return cand_box, ncb, cand_disc, ncd
 
-    cap = S * B * max_echoes
-    out_xy = np.empty((cap, 2))
-    out_r = np.empty(cap)
-    out_a = np.empty(cap)
-    out_s = np.empty(cap, dtype=np.int8)
-    out_b = np.empty(cap, dtype=np.int16)
-    out_e = np.empty(cap, dtype=np.int8)
-    out_t = np.empty(cap)
-    out_o = np.empty(cap, dtype=np.int32)
-    out_k = np.empty(cap, dtype=np.int16)
-    out_n = np.empty((cap, 2))
-    out_inc = np.empty(cap)
-    n_out = 0
 
-    best = np.empty(B)
-    best_type = np.empty(B, dtype=np.int8)
-    best_idx = np.empty(B, dtype=np.int32)
-    best_nx = np.empty(B)
-    best_ny = np.empty(B)
-    ncross = np.empty(B, dtype=np.int32)
-    cross_t = np.empty((B, MAX_CROSSINGS))
-    cross_v = np.empty((B, MAX_CROSSINGS), dtype=np.int32)
-    negpsi = np.empty(B)
-    ranges = np.empty((3, 2), dtype=np.int64)
-    # echo candidates of one beam
-    e_r = np.empty(max_echoes)
-    e_o = np.empty(max_echoes, dtype=np.int32)
-    e_solid = np.empty(max_echoes, dtype=np.bool_)
-    overflow = np.zeros(B, dtype=np.bool_)
-    vol_state = np.zeros(max(1, vol_density.shape[0]), dtype=np.int8)
-    inside_list = np.empty(max(1, vol_density.shape[0]), dtype=np.int32)
-    lt = np.empty(MAX_CROSSINGS)
-    iv_lo = np.empty(MAX_CROSSINGS + 1)
-    iv_hi = np.empty(MAX_CROSSINGS + 1)
-    iv_lam = np.empty(MAX_CROSSINGS + 1)
-    iv_obj = np.empty(MAX_CROSSINGS + 1, dtype=np.int32)
-    lv = np.empty(MAX_CROSSINGS, dtype=np.int32)
-    vlist = np.empty(MAX_CROSSINGS + vol_density.shape[0], dtype=np.int32)
-    vinside = np.empty(MAX_CROSSINGS + vol_density.shape[0], dtype=np.bool_)
-    c_ref0 = math.cos(pose0[2])
-    s_ref0 = math.sin(pose0[2])
+# ---------------------------------------------------------------------- the kernel's buffers
 
-    dyaw = _wrap(pose1[2] - pose0[2])
+
+@njit(cache=True, inline="always")
+def _return_buffers(cap):
+    """Room for ``cap`` returns (:class:`_Returns`)."""
+    return _Returns(
+        np.empty((cap, 2)),
+        np.empty(cap),
+        np.empty(cap),
+        np.empty(cap, dtype=np.int8),
+        np.empty(cap, dtype=np.int16),
+        np.empty(cap, dtype=np.int8),
+        np.empty(cap),
+        np.empty(cap, dtype=np.int32),
+        np.empty(cap, dtype=np.int16),
+        np.empty((cap, 2)),
+        np.empty(cap),
+    )
+
+
+@njit(cache=True, inline="always")
+def _work_buffers(B, n_vol, max_echoes):
+    """The :class:`_Work` arrays for ``B`` beams, ``n_vol`` volumes and ``max_echoes`` echoes a beam."""
+    depth = _Depth(
+        np.empty(B), np.empty(B, dtype=np.int8), np.empty(B, dtype=np.int32), np.empty(B), np.empty(B)
+    )
+    cross = _Crossings(
+        np.empty(B, dtype=np.int32),
+        np.empty((B, MAX_CROSSINGS)),
+        np.empty((B, MAX_CROSSINGS), dtype=np.int32),
+        np.zeros(B, dtype=np.bool_),
+        np.zeros(max(1, n_vol), dtype=np.int8),
+        np.empty(max(1, n_vol), dtype=np.int32),
+    )
+    walk = _Walk(
+        np.empty(MAX_CROSSINGS),
+        np.empty(MAX_CROSSINGS, dtype=np.int32),
+        np.empty(MAX_CROSSINGS + n_vol, dtype=np.int32),
+        np.empty(MAX_CROSSINGS + n_vol, dtype=np.bool_),
+        np.empty(MAX_CROSSINGS + 1),
+        np.empty(MAX_CROSSINGS + 1),
+        np.empty(MAX_CROSSINGS + 1),
+        np.empty(MAX_CROSSINGS + 1, dtype=np.int32),
+    )
+    echoes = _Echoes(
+        np.empty(max_echoes), np.empty(max_echoes, dtype=np.int32), np.empty(max_echoes, dtype=np.bool_)
+    )
+    return _Work(depth, cross, walk, echoes, np.empty(B), np.empty((3, 2), dtype=np.int64))
+
+
+# ---------------------------------------------------------- stage 2: one sensor's fan at mid-sweep
+
+
+@njit(cache=True, inline="always")
+def _sensor_fan(j, rays, frame, mounts, beam_angle, frac, negpsi, uniform, reach):
+    """The :class:`_Fan` of sensor ``j`` (filling ``negpsi``).
+
+    The reference is the sensor origin and heading at the middle beam. The beam directions are yaw(t_i)
+    + mount yaw + a_i with yaw(t_i) linear in the sweep fraction, so relative to the reference heading a
+    beam's angle is a_i + (frac_i - frac_mid) * dyaw: no trigonometry needed.
+    """
+    B = negpsi.shape[0]
     im = B // 2
-    for j in range(S):
-        # mid-sweep reference: the sensor origin and heading at the middle beam. The beam directions are
-        # yaw(t_i) + mount yaw + a_i with yaw(t_i) linear in the sweep fraction, so relative to the
-        # reference heading a beam's angle is a_i + (frac_i - frac_mid) * dyaw: no trigonometry needed.
-        cxm = ox[j, im]
-        cym = oy[j, im]
-        yref = pose0[2] + frac[im] * dyaw + mounts[j, 2]
-        cref = math.cos(yref)
-        sref = math.sin(yref)
-        for i in range(B):
-            negpsi[i] = -(beam_angle[i] + (frac[i] - frac[im]) * dyaw)
-            best[i] = np.inf
-            best_type[i] = 0
-            ncross[i] = 0
-            overflow[i] = False
-        step = (negpsi[B - 1] - negpsi[0]) / (B - 1) if uniform and B > 1 else 0.0
-        # beam origins stay within the vehicle displacement plus the mount's turn of the reference
-        disp = vdisp + math.hypot(mounts[j, 0], mounts[j, 1]) * abs(dyaw)
-        # the fan's extreme beam directions, for a cheap half-plane cull before any atan2
-        wedge = (negpsi[B - 1] - negpsi[0]) < math.pi - 1e-3
-        aL = yref - negpsi[0] + 1e-9
-        aR = yref - negpsi[B - 1] - 1e-9
-        Lx = math.cos(aL)
-        Ly = math.sin(aL)
-        Rx = math.cos(aR)
-        Ry = math.sin(aR)
-        disp += 1e-9
-        lim = reach + disp
+    dyaw = frame.dyaw
+    yref = frame.yaw0 + frac[im] * dyaw + mounts[j, 2]
+    for i in range(B):
+        negpsi[i] = -(beam_angle[i] + (frac[i] - frac[im]) * dyaw)
+    step = (negpsi[B - 1] - negpsi[0]) / (B - 1) if uniform and B > 1 else 0.0
+    # beam origins stay within the vehicle displacement plus the mount's turn of the reference
+    disp = frame.vdisp + math.hypot(mounts[j, 0], mounts[j, 1]) * abs(dyaw)
+    # the fan's extreme beam directions, for a cheap half-plane cull before any atan2
+    wedge = (negpsi[B - 1] - negpsi[0]) < math.pi - 1e-3
+    aL = yref - negpsi[0] + 1e-9
+    aR = yref - negpsi[B - 1] - 1e-9
+    disp += 1e-9
+    return _Fan(
+        rays.ox[j, im],
+        rays.oy[j, im],
+        math.cos(yref),
+        math.sin(yref),
+        negpsi,
+        step,
+        disp,
+        reach + disp,
+        wedge,
+        math.cos(aL),
+        math.sin(aL),
+        math.cos(aR),
+        math.sin(aR),
+    )
 
-        # mobile boxes, each at its pose at the beam's time, if it exists then
-        for q in range(ncb):
-            k = cand_box[q]
-            x, y, _, _ = _box_pose(box[k], tm)
-            hl = box[k, 6]
-            hw = box[k, 7]
-            rad = math.hypot(hl, hw)
-            speed = math.hypot(box[k, 3], box[k, 4])
-            mdisp = disp + 0.5 * sweep * (speed + rad * abs(box[k, 5])) + 1e-9
-            lo, hi, dist = _disc_span(x, y, rad, cxm, cym, cref, sref, mdisp)
-            if dist > lim + mdisp:
+
+@njit(cache=True, inline="always")
+def _clear(depth, cross):
+    """Empty the depth buffer and the crossing lists of every beam."""
+    for i in range(depth.best.shape[0]):
+        depth.best[i] = np.inf
+        depth.kind[i] = 0
+        cross.n[i] = 0
+        cross.overflow[i] = False
+
+
+# ------------------------------------------------------------ stage 3: the depth buffer, per primitive
+
+
+@njit(cache=True, inline="always")
+def _cast_boxes(j, rays, fan, ranges, t0, sweep, frac, box, cand, n, depth):
+    """Mobile boxes into the depth buffer, each at its pose at the beam's time, if it exists then."""
+    tm = t0 + 0.5 * sweep
+    for q in range(n):
+        k = cand[q]
+        x, y, _, _ = _box_pose(box[k], tm)
+        hl = box[k, 6]
+        hw = box[k, 7]
+        rad = math.hypot(hl, hw)
+        speed = math.hypot(box[k, 3], box[k, 4])
+        mdisp = fan.disp + 0.5 * sweep * (speed + rad * abs(box[k, 5])) + 1e-9
+        lo, hi, dist = _disc_span(x, y, rad, fan.cx, fan.cy, fan.cref, fan.sref, mdisp)
+        if dist > fan.lim + mdisp:
+            continue
+        nr = _spans(lo, hi, fan.negpsi, ranges, fan.step)
+        turning = abs(box[k, 5]) >= 1e-12
+        bc = math.cos(box[k, 2])
+        bs = math.sin(box[k, 2])
+        for rr in range(nr):
+            for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
+                tb = t0 + frac[i] * sweep
+                if tb < box[k, 8] or tb > box[k, 9]:
+                    continue
+                if turning:
+                    bx, by, bc, bs = _box_pose(box[k], tb)
+                else:
+                    bx = box[k, 0] + box[k, 3] * tb
+                    by = box[k, 1] + box[k, 4] * tb
+                t, nx, ny = _ray_box(
+                    rays.ox[j, i], rays.oy[j, i], rays.dx[j, i], rays.dy[j, i], bx, by, bc, bs, hl, hw
+                )
+                if t < depth.best[i]:
+                    depth.best[i] = t
+                    depth.kind[i] = 3
+                    depth.idx[i] = k
+                    depth.nx[i] = nx
+                    depth.ny[i] = ny
+
+
+@njit(cache=True, inline="always")
+def _cast_discs(j, rays, fan, ranges, t0, sweep, frac, disc, cand, n, depth):
+    """Mobile discs into the depth buffer, each at its place at the beam's time, if it exists then."""
+    tm = t0 + 0.5 * sweep
+    for q in range(n):
+        k = cand[q]
+        r = disc[k, 4]
+        speed = math.hypot(disc[k, 2], disc[k, 3])
+        mdisp = fan.disp + 0.5 * sweep * speed + 1e-9
+        x = disc[k, 0] + disc[k, 2] * tm
+        y = disc[k, 1] + disc[k, 3] * tm
+        lo, hi, dist = _disc_span(x, y, r, fan.cx, fan.cy, fan.cref, fan.sref, mdisp)
+        if dist > fan.lim + mdisp:
+            continue
+        nr = _spans(lo, hi, fan.negpsi, ranges, fan.step)
+        for rr in range(nr):
+            for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
+                tb = t0 + frac[i] * sweep
+                if tb < disc[k, 5] or tb > disc[k, 6]:
+                    continue
+                x = disc[k, 0] + disc[k, 2] * tb
+                y = disc[k, 1] + disc[k, 3] * tb
+                t = _ray_circle(rays.ox[j, i], rays.oy[j, i], rays.dx[j, i], rays.dy[j, i], x, y, r)
+                if t < depth.best[i]:
+                    depth.best[i] = t
+                    depth.kind[i] = 4
+                    depth.idx[i] = k
+                    hx = rays.ox[j, i] + t * rays.dx[j, i] - x
+                    hy = rays.oy[j, i] + t * rays.dy[j, i] - y
+                    depth.nx[i] = hx / r
+                    depth.ny[i] = hy / r
+
+
+@njit(cache=True, inline="always")
+def _cast_segments(j, rays, fan, ranges, seg, seg_facing, cand, n, depth):
+    """Static segments into the depth buffer, near to far; back faces and segments outside the fan are
+    skipped before any trigonometry, and a beam with a nearer hit already skips the segment."""
+    disp = fan.disp
+    for q in range(n):
+        k = cand[q]
+        px = seg[k, 0]
+        py = seg[k, 1]
+        qx = seg[k, 2]
+        qy = seg[k, 3]
+        fx = seg_facing[k, 0]
+        fy = seg_facing[k, 1]
+        if (fan.cx - px) * fx + (fan.cy - py) * fy < -disp:
+            continue  # back face of a closed polygon: a front face is always nearer
+        if fan.wedge and _outside_wedge(
+            px - fan.cx, py - fan.cy, qx - fan.cx, qy - fan.cy, fan.Lx, fan.Ly, fan.Rx, fan.Ry, disp
+        ):
+            continue
+        lo, hi, dist = _segment_span(px, py, qx, qy, fan.cx, fan.cy, fan.cref, fan.sref, disp)
+        if dist > fan.lim:
+            continue
+        dmin = dist - disp
+        ex = qx - px
+        ey = qy - py
+        nr = _spans(lo, hi, fan.negpsi, ranges, fan.step)
+        for rr in range(nr):
+            for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
+                if depth.best[i] <= dmin:
+                    continue  # a nearer hit already: this segment cannot win this beam
+                t = _ray_segment(rays.ox[j, i], rays.oy[j, i], rays.dx[j, i], rays.dy[j, i], px, py, ex, ey)
+                if t < depth.best[i]:
+                    depth.best[i] = t
+                    depth.kind[i] = 1
+                    depth.idx[i] = k
+
+
+@njit(cache=True, inline="always")
+def _cast_circles(j, rays, fan, ranges, circle, cand, n, depth):
+    """Static circles into the depth buffer, near to far, like :func:`_cast_segments`."""
+    disp = fan.disp
+    for q in range(n):
+        k = cand[q]
+        x = circle[k, 0]
+        y = circle[k, 1]
+        r = circle[k, 2]
+        if fan.wedge and _outside_wedge(
+            x - fan.cx, y - fan.cy, x - fan.cx, y - fan.cy, fan.Lx, fan.Ly, fan.Rx, fan.Ry, disp + r
+        ):
+            continue
+        lo, hi, dist = _disc_span(x, y, r, fan.cx, fan.cy, fan.cref, fan.sref, disp)
+        if dist > fan.lim:
+            continue
+        dmin = dist - disp
+        nr = _spans(lo, hi, fan.negpsi, ranges, fan.step)
+        for rr in range(nr):
+            for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
+                if depth.best[i] <= dmin:
+                    continue
+                t = _ray_circle(rays.ox[j, i], rays.oy[j, i], rays.dx[j, i], rays.dy[j, i], x, y, r)
+                if t < depth.best[i]:
+                    depth.best[i] = t
+                    depth.kind[i] = 2
+                    depth.idx[i] = k
+
+
+# --------------------------------------------------------- stage 4: volumes, their edges' crossings
+
+
+@njit(cache=True, inline="always")
+def _volume_state(v, fan, vseg, vol_start):
+    """Whether the sensor (at mid-sweep) is inside volume ``v``: 1 inside, 0 outside (point in polygon),
+    2 undecided because the boundary passes within ``disp`` of it (the sensor may cross it during the
+    sweep: each beam's crossing parity decides)."""
+    near = np.inf
+    odd = False
+    for k in range(vol_start[v], vol_start[v + 1]):
+        px = vseg[k, 0]
+        py = vseg[k, 1]
+        qx = vseg[k, 2]
+        qy = vseg[k, 3]
+        near = min(near, _point_segment_distance(fan.cx, fan.cy, px, py, qx, qy))
+        if (py > fan.cy) != (qy > fan.cy) and fan.cx < px + (fan.cy - py) * (qx - px) / (qy - py):
+            odd = not odd
+    if near <= fan.disp * 1.000001 + 1e-9:
+        return 2
+    return 1 if odd else 0
+
+
+@njit(cache=True, inline="always")
+def _record_crossing(cross, i, t, v):
+    """Add a crossing of volume ``v`` at ``t`` to beam ``i``; past MAX_CROSSINGS keep the nearest ones
+    (the walk then stops at the farthest kept one)."""
+    c = cross.n[i]
+    if c < MAX_CROSSINGS:
+        cross.t[i, c] = t
+        cross.v[i, c] = v
+        cross.n[i] = c + 1
+    else:
+        far = 0
+        for a in range(1, MAX_CROSSINGS):
+            if cross.t[i, a] > cross.t[i, far]:
+                far = a
+        if t < cross.t[i, far]:
+            cross.t[i, far] = t
+            cross.v[i, far] = v
+        cross.overflow[i] = True
+
+
+@njit(cache=True, inline="always")
+def _volume_crossings(j, rays, fan, ranges, vseg, vol_start, vol_density, cand, n, max_range, best, cross):
+    """The inside state of every candidate volume and where its edges cross each beam.
+
+    Known volumes only need the crossings nearer than the beam's solid hit (and max range). Returns
+    (how many volumes the sensor is inside, their total density in 1/m), listing them in
+    ``cross.inside``.
+    """
+    n_inside = 0
+    lam_inside = 0.0
+    for q in range(n):
+        v = cand[q]
+        st = _volume_state(v, fan, vseg, vol_start)
+        cross.state[v] = st
+        if st == 1:
+            cross.inside[n_inside] = v
+            n_inside += 1
+            lam_inside += vol_density[v]
+        parity = st == 2
+        for k in range(vol_start[v], vol_start[v + 1]):
+            px = vseg[k, 0]
+            py = vseg[k, 1]
+            qx = vseg[k, 2]
+            qy = vseg[k, 3]
+            if fan.wedge and _outside_wedge(
+                px - fan.cx, py - fan.cy, qx - fan.cx, qy - fan.cy, fan.Lx, fan.Ly, fan.Rx, fan.Ry, fan.disp
+            ):
                 continue
-            nr = _spans(lo, hi, negpsi, ranges, step)
-            turning = abs(box[k, 5]) >= 1e-12
-            bc = math.cos(box[k, 2])
-            bs = math.sin(box[k, 2])
-            for rr in range(nr):
-                for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
-                    tb = t0 + frac[i] * sweep
-                    if tb < box[k, 8] or tb > box[k, 9]:
-                        continue
-                    if turning:
-                        bx, by, bc, bs = _box_pose(box[k], tb)
-                    else:
-                        bx = box[k, 0] + box[k, 3] * tb
-                        by = box[k, 1] + box[k, 4] * tb
-                    t, nx, ny = _ray_box(ox[j, i], oy[j, i], dx[j, i], dy[j, i], bx, by, bc, bs, hl, hw)
-                    if t < best[i]:
-                        best[i] = t
-                        best_type[i] = 3
-                        best_idx[i] = k
-                        best_nx[i] = nx
-                        best_ny[i] = ny
-        # mobile discs
-        for q in range(ncd):
-            k = cand_disc[q]
-            r = disc[k, 4]
-            speed = math.hypot(disc[k, 2], disc[k, 3])
-            mdisp = disp + 0.5 * sweep * speed + 1e-9
-            x = disc[k, 0] + disc[k, 2] * tm
-            y = disc[k, 1] + disc[k, 3] * tm
-            lo, hi, dist = _disc_span(x, y, r, cxm, cym, cref, sref, mdisp)
-            if dist > lim + mdisp:
+            lo, hi, dist = _segment_span(px, py, qx, qy, fan.cx, fan.cy, fan.cref, fan.sref, fan.disp)
+            if not parity and dist - fan.disp > max_range:
                 continue
-            nr = _spans(lo, hi, negpsi, ranges, step)
-            for rr in range(nr):
-                for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
-                    tb = t0 + frac[i] * sweep
-                    if tb < disc[k, 5] or tb > disc[k, 6]:
-                        continue
-                    x = disc[k, 0] + disc[k, 2] * tb
-                    y = disc[k, 1] + disc[k, 3] * tb
-                    t = _ray_circle(ox[j, i], oy[j, i], dx[j, i], dy[j, i], x, y, r)
-                    if t < best[i]:
-                        best[i] = t
-                        best_type[i] = 4
-                        best_idx[i] = k
-                        hx = ox[j, i] + t * dx[j, i] - x
-                        hy = oy[j, i] + t * dy[j, i] - y
-                        best_nx[i] = hx / r
-                        best_ny[i] = hy / r
-        # static segments
-        for q in range(ncs):
-            k = cand_seg[q]
-            px = seg[k, 0]
-            py = seg[k, 1]
-            qx = seg[k, 2]
-            qy = seg[k, 3]
-            fx = seg_facing[k, 0]
-            fy = seg_facing[k, 1]
-            if (cxm - px) * fx + (cym - py) * fy < -disp:
-                continue  # back face of a closed polygon: a front face is always nearer
-            if wedge and _outside_wedge(px - cxm, py - cym, qx - cxm, qy - cym, Lx, Ly, Rx, Ry, disp):
-                continue
-            lo, hi, dist = _segment_span(px, py, qx, qy, cxm, cym, cref, sref, disp)
-            if dist > lim:
-                continue
-            dmin = dist - disp
             ex = qx - px
             ey = qy - py
-            nr = _spans(lo, hi, negpsi, ranges, step)
+            nr = _spans(lo, hi, fan.negpsi, ranges, fan.step)
             for rr in range(nr):
                 for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
-                    if best[i] <= dmin:
-                        continue  # a nearer hit already: this segment cannot win this beam
-                    t = _ray_segment(ox[j, i], oy[j, i], dx[j, i], dy[j, i], px, py, ex, ey)
-                    if t < best[i]:
-                        best[i] = t
-                        best_type[i] = 1
-                        best_idx[i] = k
-        # static circles
-        for q in range(ncc):
-            k = cand_circ[q]
-            x = circle[k, 0]
-            y = circle[k, 1]
-            r = circle[k, 2]
-            if wedge and _outside_wedge(x - cxm, y - cym, x - cxm, y - cym, Lx, Ly, Rx, Ry, disp + r):
-                continue
-            lo, hi, dist = _disc_span(x, y, r, cxm, cym, cref, sref, disp)
-            if dist > lim:
-                continue
-            dmin = dist - disp
-            nr = _spans(lo, hi, negpsi, ranges, step)
-            for rr in range(nr):
-                for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
-                    if best[i] <= dmin:
+                    t = _ray_segment(
+                        rays.ox[j, i], rays.oy[j, i], rays.dx[j, i], rays.dy[j, i], px, py, ex, ey
+                    )
+                    if t == np.inf or (not parity and (t >= best[i] or t >= max_range)):
                         continue
-                    t = _ray_circle(ox[j, i], oy[j, i], dx[j, i], dy[j, i], x, y, r)
-                    if t < best[i]:
-                        best[i] = t
-                        best_type[i] = 2
-                        best_idx[i] = k
-        # volumes. Whether the sensor starts inside a volume comes from a point-in-polygon test at the
-        # mid-sweep origin, unless the boundary passes within ``disp`` of it (the sensor may cross it during
-        # the sweep): then that volume's inside state comes from the parity of all the beam's crossings.
-        # Known volumes only need the crossings nearer than the beam's solid hit (and max range).
-        n_inside = 0
-        lam_inside = 0.0
-        for q in range(ncv):
-            v = cand_vol[q]
-            near = np.inf
-            odd = False
-            for k in range(vol_start[v], vol_start[v + 1]):
-                px = vseg[k, 0]
-                py = vseg[k, 1]
-                qx = vseg[k, 2]
-                qy = vseg[k, 3]
-                near = min(near, _point_segment_distance(cxm, cym, px, py, qx, qy))
-                if (py > cym) != (qy > cym) and cxm < px + (cym - py) * (qx - px) / (qy - py):
-                    odd = not odd
-            if near <= disp * 1.000001 + 1e-9:
-                vol_state[v] = 2
-            elif odd:
-                vol_state[v] = 1
-                inside_list[n_inside] = v
-                n_inside += 1
-                lam_inside += vol_density[v]
-            else:
-                vol_state[v] = 0
-            parity = vol_state[v] == 2
-            for k in range(vol_start[v], vol_start[v + 1]):
-                px = vseg[k, 0]
-                py = vseg[k, 1]
-                qx = vseg[k, 2]
-                qy = vseg[k, 3]
-                if wedge and _outside_wedge(px - cxm, py - cym, qx - cxm, qy - cym, Lx, Ly, Rx, Ry, disp):
-                    continue
-                lo, hi, dist = _segment_span(px, py, qx, qy, cxm, cym, cref, sref, disp)
-                if not parity and dist - disp > max_range:
-                    continue
-                ex = qx - px
-                ey = qy - py
-                nr = _spans(lo, hi, negpsi, ranges, step)
-                for rr in range(nr):
-                    for i in range(ranges[rr, 0], ranges[rr, 1] + 1):
-                        t = _ray_segment(ox[j, i], oy[j, i], dx[j, i], dy[j, i], px, py, ex, ey)
-                        if t == np.inf or (not parity and (t >= best[i] or t >= max_range)):
-                            continue
-                        c = ncross[i]
-                        if c < MAX_CROSSINGS:
-                            cross_t[i, c] = t
-                            cross_v[i, c] = v
-                            ncross[i] = c + 1
-                        else:  # keep the nearest crossings; the walk stops at the farthest kept one
-                            far = 0
-                            for a in range(1, MAX_CROSSINGS):
-                                if cross_t[i, a] > cross_t[i, far]:
-                                    far = a
-                            if t < cross_t[i, far]:
-                                cross_t[i, far] = t
-                                cross_v[i, far] = v
-                            overflow[i] = True
+                    _record_crossing(cross, i, t, v)
+    return n_inside, lam_inside
 
-        # ---- echoes and returns of each beam
-        mcx = mounts[j, 0]
-        mcy = mounts[j, 1]
-        for i in range(B):
-            solid = best[i]
-            if solid > max_range:
-                solid = np.inf
-            ne = 0
-            s_next = 0.0
-            n = ncross[i]
-            # the beam's volume intervals (start, end, rate, object), near to far
-            niv = 0
-            if n == 0 and n_inside > 0:
-                # fast path: the sensor is inside volumes and the beam leaves none before its limit
-                iv_lo[0] = 0.0
-                iv_hi[0] = min(solid, max_range)
-                iv_lam[0] = lam_inside
-                iv_obj[0] = vol_object[inside_list[0]]
-                niv = 1
-            elif (
-                n == 1
-                and not overflow[i]
-                and vol_state[cross_v[i, 0]] != 2
-                and (n_inside == 0 or (n_inside == 1 and cross_v[i, 0] == inside_list[0]))
-            ):
-                # fast path: one crossing of a known volume, leaving the one the sensor is in or entering
-                # one; the same draws as the general path below
-                v = cross_v[i, 0]
-                iv_lo[0] = 0.0
-                iv_hi[0] = min(solid, max_range)
-                if n_inside == 1:
-                    iv_hi[0] = min(iv_hi[0], cross_t[i, 0])
-                else:
-                    iv_lo[0] = cross_t[i, 0]
-                iv_lam[0] = vol_density[v]
-                iv_obj[0] = vol_object[v]
-                niv = 1
-            elif n > 0 or n_inside > 0:
-                for a in range(n):
-                    lt[a] = cross_t[i, a]
-                    lv[a] = cross_v[i, a]
-                for a in range(1, n):  # insertion sort by distance
-                    tv = lt[a]
-                    vv = lv[a]
-                    b = a - 1
-                    while b >= 0 and lt[b] > tv:
-                        lt[b + 1] = lt[b]
-                        lv[b + 1] = lv[b]
-                        b -= 1
-                    lt[b + 1] = tv
-                    lv[b + 1] = vv
-                nv = 0
-                for a in range(n_inside):
-                    vlist[nv] = inside_list[a]
-                    nv += 1
-                for a in range(n):
-                    found = -1
-                    for b in range(nv):
-                        if vlist[b] == lv[a]:
-                            found = b
-                    if found < 0:
-                        vlist[nv] = lv[a]
-                        vinside[nv] = False
-                        found = nv
-                        nv += 1
-                    vinside[found] = not vinside[found]  # parity: odd means the origin is inside
-                for b in range(nv):
-                    st = vol_state[vlist[b]]
-                    if st != 2:
-                        vinside[b] = st == 1
-                limit = min(solid, max_range)
-                if overflow[i] and n > 0:
-                    limit = min(limit, lt[n - 1])
-                pos = 0.0
-                for a in range(n + 1):
-                    end = lt[a] if a < n else np.inf
-                    if end > limit:
-                        end = limit
-                    lam = 0.0
-                    vid = -1
-                    for b in range(nv):
-                        if vinside[b]:
-                            lam += vol_density[vlist[b]]
-                            if vid < 0:
-                                vid = vlist[b]
-                    if lam > 0.0 and end > pos:
-                        iv_lo[niv] = pos
-                        iv_hi[niv] = end
-                        iv_lam[niv] = lam
-                        iv_obj[niv] = vol_object[vid]
-                        niv += 1
-                    if a < n:
-                        for b in range(nv):
-                            if vlist[b] == lv[a]:
-                                vinside[b] = not vinside[b]
-                        pos = lt[a]
-                    if end >= limit:
-                        break
-            # Beer-Lambert along the intervals: the distance to the next echo is exponential (inversion of
-            # one uniform); after an echo the pulse goes on and the next one is at least ``gap`` farther.
-            # (One loop for every path, so the fast paths make the same draws as the general walk.)
-            for a in range(niv):
-                z = max(iv_lo[a], s_next)
-                end = iv_hi[a]
-                lam = iv_lam[a]
-                while z < end and ne < max_echoes:
-                    rs += GOLDEN
-                    z += -math.log(1.0 - _to_unit(_mix(rs))) / lam
-                    if z >= end:
-                        break
-                    e_r[ne] = z
-                    e_o[ne] = iv_obj[a]
-                    e_solid[ne] = False
-                    ne += 1
-                    z += gap
-                    s_next = z
-            if solid < np.inf and ne < max_echoes and solid >= s_next:
-                e_r[ne] = solid
-                e_solid[ne] = True
-                tp = best_type[i]
-                k = best_idx[i]
-                if tp == 1:
-                    e_o[ne] = seg_object[k]
-                elif tp == 2:
-                    e_o[ne] = circle_object[k]
-                elif tp == 3:
-                    e_o[ne] = box_object[k]
-                else:
-                    e_o[ne] = disc_object[k]
-                ne += 1
-            if ne == 0:
+
+@njit(cache=True, inline="always")
+def _sort_crossings(i, cross, walk):
+    """Beam ``i``'s crossings into ``walk.lt`` (distance) and ``walk.lv`` (volume), sorted near to far
+    (insertion sort: a handful of crossings); returns how many."""
+    n = cross.n[i]
+    for a in range(n):
+        walk.lt[a] = cross.t[i, a]
+        walk.lv[a] = cross.v[i, a]
+    for a in range(1, n):
+        tv = walk.lt[a]
+        vv = walk.lv[a]
+        b = a - 1
+        while b >= 0 and walk.lt[b] > tv:
+            walk.lt[b + 1] = walk.lt[b]
+            walk.lv[b + 1] = walk.lv[b]
+            b -= 1
+        walk.lt[b + 1] = tv
+        walk.lv[b + 1] = vv
+    return n
+
+
+@njit(cache=True, inline="always")
+def _beam_volumes(n, cross, n_inside, walk):
+    """The volumes a beam meets into ``walk.vlist`` (those the sensor is inside first, then those its
+    ``n`` sorted crossings name) with whether its origin is inside each, ``walk.vinside``: known for the
+    volumes of state 0 or 1, else the parity of the beam's crossings. Returns how many volumes."""
+    nv = 0
+    for a in range(n_inside):
+        walk.vlist[nv] = cross.inside[a]
+        nv += 1
+    for a in range(n):
+        found = -1
+        for b in range(nv):
+            if walk.vlist[b] == walk.lv[a]:
+                found = b
+        if found < 0:
+            walk.vlist[nv] = walk.lv[a]
+            walk.vinside[nv] = False
+            found = nv
+            nv += 1
+        walk.vinside[found] = not walk.vinside[found]  # parity: odd means the origin is inside
+    for b in range(nv):
+        st = cross.state[walk.vlist[b]]
+        if st != 2:
+            walk.vinside[b] = st == 1
+    return nv
+
+
+@njit(cache=True, inline="always")
+def _walk_volumes(i, limit, cross, n_inside, tb, walk):
+    """The general walk of beam ``i`` through its volumes up to ``limit``: its crossings sorted, each
+    volume's inside state by parity (or known), and the intervals where the pulse is inside at least
+    one (overlapping volumes add their densities). Returns how many intervals it wrote into ``walk``."""
+    n = _sort_crossings(i, cross, walk)
+    nv = _beam_volumes(n, cross, n_inside, walk)
+    if cross.overflow[i] and n > 0:
+        limit = min(limit, walk.lt[n - 1])
+    niv = 0
+    pos = 0.0
+    for a in range(n + 1):
+        end = walk.lt[a] if a < n else np.inf
+        if end > limit:
+            end = limit
+        lam = 0.0
+        vid = -1
+        for b in range(nv):
+            if walk.vinside[b]:
+                lam += tb.vol_density[walk.vlist[b]]
+                if vid < 0:
+                    vid = walk.vlist[b]
+        if lam > 0.0 and end > pos:
+            walk.lo[niv] = pos
+            walk.hi[niv] = end
+            walk.lam[niv] = lam
+            walk.obj[niv] = tb.vol_object[vid]
+            niv += 1
+        if a < n:
+            for b in range(nv):
+                if walk.vlist[b] == walk.lv[a]:
+                    walk.vinside[b] = not walk.vinside[b]
+            pos = walk.lt[a]
+        if end >= limit:
+            break
+    return niv
+
+
+@njit(cache=True, inline="always")
+def _volume_intervals(i, solid, max_range, cross, n_inside, lam_inside, tb, walk):
+    """Beam ``i``'s volume intervals (start, end, rate, object) near to far, in ``walk``; returns how many.
+
+    Two fast paths (the sensor inside volumes that the beam does not leave; one crossing of a known
+    volume) write the same intervals as the general walk (:func:`_walk_volumes`).
+    """
+    n = cross.n[i]
+    if n == 0 and n_inside > 0:
+        # fast path: the sensor is inside volumes and the beam leaves none before its limit
+        walk.lo[0] = 0.0
+        walk.hi[0] = min(solid, max_range)
+        walk.lam[0] = lam_inside
+        walk.obj[0] = tb.vol_object[cross.inside[0]]
+        return 1
+    if (
+        n == 1
+        and not cross.overflow[i]
+        and cross.state[cross.v[i, 0]] != 2
+        and (n_inside == 0 or (n_inside == 1 and cross.v[i, 0] == cross.inside[0]))
+    ):
+        # fast path: one crossing of a known volume, leaving the one the sensor is in or entering one
+        v = cross.v[i, 0]
+        walk.lo[0] = 0.0
+        walk.hi[0] = min(solid, max_range)
+        if n_inside == 1:
+            walk.hi[0] = min(walk.hi[0], cross.t[i, 0])
+        else:
+            walk.lo[0] = cross.t[i, 0]
+        walk.lam[0] = tb.vol_density[v]
+        walk.obj[0] = tb.vol_object[v]
+        return 1
+    if n > 0 or n_inside > 0:
+        return _walk_volumes(i, min(solid, max_range), cross, n_inside, tb, walk)
+    return 0
+
+
+@njit(cache=True, inline="always")
+def _volume_echoes(rs, walk, niv, max_echoes, gap, echoes):
+    """Beer-Lambert along the intervals: the distance to the next echo is exponential (inversion of one
+    uniform); after an echo the pulse goes on and the next one is at least ``gap`` farther. (One loop for
+    every path, so the fast paths make the same draws as the general walk.)
+
+    Returns the advanced counter ``rs``, the number of echoes written and where the next may start (m).
+    """
+    ne = 0
+    s_next = 0.0
+    for a in range(niv):
+        z = max(walk.lo[a], s_next)
+        end = walk.hi[a]
+        lam = walk.lam[a]
+        while z < end and ne < max_echoes:
+            rs += GOLDEN
+            z += -math.log(1.0 - _to_unit(_mix(rs))) / lam
+            if z >= end:
+                break
+            echoes.r[ne] = z
+            echoes.obj[ne] = walk.obj[a]
+            echoes.solid[ne] = False
+            ne += 1
+            z += gap
+            s_next = z
+    return rs, ne, s_next
+
+
+# ------------------------------------------------------------------- stage 5: the returns of a beam
+
+
+@njit(cache=True, inline="always")
+def _hit_object(kind, k, tb):
+    """The object id of depth-buffer hit ``k`` of ``kind`` (1 segment, 2 circle, 3 box, 4 disc)."""
+    if kind == 1:
+        return tb.seg_object[k]
+    if kind == 2:
+        return tb.circle_object[k]
+    if kind == 3:
+        return tb.box_object[k]
+    return tb.disc_object[k]
+
+
+@njit(cache=True, inline="always")
+def _solid_normal(j, i, solid, rays, depth, tb):
+    """World unit normal of beam ``i``'s solid hit at ``solid`` m, turned toward the sensor, and the
+    cosine of its incidence: (nx, ny, cos)."""
+    kind = depth.kind[i]
+    k = depth.idx[i]
+    if kind == 1:
+        wnx = tb.seg_facing[k, 2]
+        wny = tb.seg_facing[k, 3]
+    elif kind == 2:
+        wnx = (rays.ox[j, i] + solid * rays.dx[j, i] - tb.circle[k, 0]) / tb.circle[k, 2]
+        wny = (rays.oy[j, i] + solid * rays.dy[j, i] - tb.circle[k, 1]) / tb.circle[k, 2]
+    else:
+        wnx = depth.nx[i]
+        wny = depth.ny[i]
+    dot = wnx * rays.dx[j, i] + wny * rays.dy[j, i]
+    if dot > 0.0:
+        wnx = -wnx
+        wny = -wny
+        dot = -dot
+    return wnx, wny, min(1.0, -dot)
+
+
+@njit(cache=True, inline="always")
+def _beam_echoes(i, rs, tb, p, work, n_inside, lam_inside):
+    """Echo candidates of beam ``i``, near to far, into ``work.echoes``: the volume echoes, then the solid
+    hit (the last echo, if the pulse gets that far). Returns (the advanced counter ``rs``, how many echoes,
+    the solid hit's distance in m or inf)."""
+    depth = work.depth
+    echoes = work.echoes
+    max_echoes = int(p.max_echoes)
+    solid = depth.best[i]
+    if solid > p.max_range:
+        solid = np.inf
+    niv = _volume_intervals(i, solid, p.max_range, work.cross, n_inside, lam_inside, tb, work.walk)
+    rs, ne, s_next = _volume_echoes(rs, work.walk, niv, max_echoes, p.echo_gap, echoes)
+    if solid < np.inf and ne < max_echoes and solid >= s_next:
+        echoes.r[ne] = solid
+        echoes.solid[ne] = True
+        echoes.obj[ne] = _hit_object(depth.kind[i], depth.idx[i], tb)
+        ne += 1
+    return rs, ne, solid
+
+
+@njit(cache=True, inline="always")
+def _report_echoes(j, i, ne, solid, rng, frame, tb, p, rays, work, out, n_out):
+    """Report the echoes of beam ``i`` of sensor ``j`` that the sensor sees into ``out`` from row ``n_out``.
+
+    An echo is reported if it lies within ``[min_range, r_max(object)]``, survives the random dropout and
+    (a solid one) its incidence is below the grazing limit; its range gets gaussian noise and quantization,
+    and it is placed in the vehicle frame with the mount pose only (normals: in the vehicle frame at
+    ``t0``). ``rng`` is the stream's state (counter, whether a second
+    normal is spare, that normal). Returns (the advanced ``rng``, the next free row).
+    """
+    rs, has_spare, spare_v = rng
+    echoes = work.echoes
+    # solid normal (world), toward the sensor
+    wnx = np.nan
+    wny = np.nan
+    cinc = 1.0
+    if echoes.solid[ne - 1]:
+        wnx, wny, cinc = _solid_normal(j, i, solid, rays, work.depth, tb)
+    c_ref0 = frame.c_ref0
+    s_ref0 = frame.s_ref0
+    mcx = tb.mounts[j, 0]
+    mcy = tb.mounts[j, 1]
+    echo = 0
+    for e in range(ne):
+        r = echoes.r[e]
+        o = echoes.obj[e]
+        if r < p.min_range or r > tb.object_rmax[o]:
+            continue
+        if p.dropout > 0.0:
+            rs += GOLDEN
+            if _to_unit(_mix(rs)) < p.dropout:
                 continue
-            # solid normal (world), toward the sensor
-            wnx = np.nan
-            wny = np.nan
-            cinc = 1.0
-            if e_solid[ne - 1]:
-                tp = best_type[i]
-                k = best_idx[i]
-                if tp == 1:
-                    wnx = seg_facing[k, 2]
-                    wny = seg_facing[k, 3]
-                elif tp == 2:
-                    wnx = (ox[j, i] + solid * dx[j, i] - circle[k, 0]) / circle[k, 2]
-                    wny = (oy[j, i] + solid * dy[j, i] - circle[k, 1]) / circle[k, 2]
-                else:
-                    wnx = best_nx[i]
-                    wny = best_ny[i]
-                dot = wnx * dx[j, i] + wny * dy[j, i]
-                if dot > 0.0:
-                    wnx = -wnx
-                    wny = -wny
-                    dot = -dot
-                cinc = min(1.0, -dot)
-            echo = 0
-            for e in range(ne):
-                r = e_r[e]
-                o = e_o[e]
-                if r < min_range or r > object_rmax[o]:
-                    continue
-                if dropout > 0.0:
-                    rs += GOLDEN
-                    if _to_unit(_mix(rs)) < dropout:
-                        continue
-                if e_solid[e] and cinc < cos_graze:
-                    continue
-                if sigma > 0.0:
-                    if has_spare:
-                        has_spare = False
-                        g = spare_v
-                    else:
-                        rs, g, spare_v = _gauss2(rs)
-                        has_spare = True
-                    r = r + sigma * g
-                if quant > 0.0:
-                    r = math.floor(r / quant + 0.5) * quant
-                out_xy[n_out, 0] = mcx + r * vcos[j, i]
-                out_xy[n_out, 1] = mcy + r * vsin[j, i]
-                out_r[n_out] = r
-                out_a[n_out] = beam_angle[i]
-                out_s[n_out] = j
-                out_b[n_out] = i
-                out_e[n_out] = echo
-                out_t[n_out] = t0 + frac[i] * sweep
-                out_o[n_out] = o
-                out_k[n_out] = object_kind[o]
-                if e_solid[e]:
-                    out_n[n_out, 0] = c_ref0 * wnx + s_ref0 * wny
-                    out_n[n_out, 1] = -s_ref0 * wnx + c_ref0 * wny
-                    out_inc[n_out] = cinc
-                else:
-                    out_n[n_out, 0] = np.nan
-                    out_n[n_out, 1] = np.nan
-                    out_inc[n_out] = np.nan
-                n_out += 1
-                echo += 1
-    m = n_out
-    for q in range(m):  # a separate pass, so that it vectorizes
-        out_inc[q] = _acos01(out_inc[q])
-    return (
-        out_xy[:m].copy(),
-        out_r[:m].copy(),
-        out_a[:m].copy(),
-        out_s[:m].copy(),
-        out_b[:m].copy(),
-        out_e[:m].copy(),
-        out_t[:m].copy(),
-        out_o[:m].copy(),
-        out_k[:m].copy(),
-        out_n[:m].copy(),
-        out_inc[:m].copy(),
+        if echoes.solid[e] and cinc < p.cos_grazing_limit:
+            continue
+        if p.range_noise > 0.0:
+            if has_spare:
+                has_spare = False
+                g = spare_v
+            else:
+                rs, g, spare_v = _gauss2(rs)
+                has_spare = True
+            r = r + p.range_noise * g
+        if p.quantization > 0.0:
+            r = math.floor(r / p.quantization + 0.5) * p.quantization
+        out.xy[n_out, 0] = mcx + r * tb.vcos[j, i]
+        out.xy[n_out, 1] = mcy + r * tb.vsin[j, i]
+        out.range[n_out] = r
+        out.angle[n_out] = tb.beam_angle[i]
+        out.sensor[n_out] = j
+        out.beam[n_out] = i
+        out.echo[n_out] = echo
+        out.stamp[n_out] = frame.t0 + tb.frac[i] * frame.sweep
+        out.object[n_out] = o
+        out.kind[n_out] = tb.object_kind[o]
+        if echoes.solid[e]:
+            out.normal[n_out, 0] = c_ref0 * wnx + s_ref0 * wny
+            out.normal[n_out, 1] = -s_ref0 * wnx + c_ref0 * wny
+            out.incidence[n_out] = cinc
+        else:
+            out.normal[n_out, 0] = np.nan
+            out.normal[n_out, 1] = np.nan
+            out.incidence[n_out] = np.nan
+        n_out += 1
+        echo += 1
+    return (rs, has_spare, spare_v), n_out
+
+
+# ---------------------------------------------------------------------------------------- the kernel
+
+
+@njit(cache=True, error_model="numpy", _nrt=False)
+def _render_sensor(j, rng, n_out, frame, tb, p, rays, cand, work, out):
+    """Steps 2 to 5 for sensor ``j``: its returns into ``out`` from row ``n_out``.
+
+    Its stages are inlined here, in a function without reference counting (``_nrt=False``: it allocates
+    nothing), so that reading the records' arrays in the loops costs nothing. Returns (the advanced
+    stream state ``rng``, the next free row).
+    """
+    depth = work.depth
+    cross = work.cross
+    ranges = work.ranges
+    # 2. the sensor's fan at mid-sweep, where the candidates' angular spans are measured
+    fan = _sensor_fan(
+        j, rays, frame, tb.mounts, tb.beam_angle, tb.frac, work.negpsi, p.uniform_fan > 0.0, p.reach
     )
+    _clear(depth, cross)
+    # 3. depth buffer: the nearest solid hit of each beam
+    _cast_boxes(j, rays, fan, ranges, frame.t0, frame.sweep, tb.frac, tb.box, cand.box, cand.n_box, depth)
+    _cast_discs(j, rays, fan, ranges, frame.t0, frame.sweep, tb.frac, tb.disc, cand.disc, cand.n_disc, depth)
+    _cast_segments(j, rays, fan, ranges, tb.seg, tb.seg_facing, cand.seg, cand.n_seg, depth)
+    _cast_circles(j, rays, fan, ranges, tb.circle, cand.circle, cand.n_circle, depth)
+    # 4. volumes: the inside state and the edge crossings of each beam
+    n_inside, lam_inside = _volume_crossings(
+        j,
+        rays,
+        fan,
+        ranges,
+        tb.vseg,
+        tb.vol_start,
+        tb.vol_density,
+        cand.vol,
+        cand.n_vol,
+        p.max_range,
+        depth.best,
+        cross,
+    )
+    # 4-5. echoes and returns of each beam
+    for i in range(depth.best.shape[0]):
+        rs, ne, solid = _beam_echoes(i, rng[0], tb, p, work, n_inside, lam_inside)
+        rng = (rs, rng[1], rng[2])
+        if ne > 0:
+            rng, n_out = _report_echoes(j, i, ne, solid, rng, frame, tb, p, rays, work, out, n_out)
+    return rng, n_out
+
+
+@njit(cache=True, inline="always")
+def _trimmed(out, m):
+    """The first ``m`` returns as the kernel's output tuple, the incidence cosines turned into angles."""
+    inc = out.incidence
+    for q in range(m):  # a separate pass, so that it vectorizes
+        inc[q] = _acos01(inc[q])
+    return (
+        out.xy[:m].copy(),
+        out.range[:m].copy(),
+        out.angle[:m].copy(),
+        out.sensor[:m].copy(),
+        out.beam[:m].copy(),
+        out.echo[:m].copy(),
+        out.stamp[:m].copy(),
+        out.object[:m].copy(),
+        out.kind[:m].copy(),
+        out.normal[:m].copy(),
+        out.incidence[:m].copy(),
+    )
+
+
+# The arrays stay positional parameters: numba's dispatcher types a tuple argument (a CastTables) in
+# Python, about 6 us a call (2 % of a frame); CastTables names them and a test holds the order.
+@njit(cache=True, error_model="numpy")
+def cast_frame(  # noqa: PLR0913, PLR0917
+    pose0,
+    pose1,
+    t0,
+    sweep,
+    mounts,
+    vcos,
+    vsin,
+    beam_angle,
+    frac,
+    params,
+    seg,
+    seg_object,
+    seg_facing,
+    circle,
+    circle_object,
+    grid,
+    cell_start,
+    cell_items,
+    vseg,
+    vol_start,
+    vol_bbox,
+    vol_density,
+    vol_object,
+    box,
+    box_object,
+    disc,
+    disc_object,
+    object_kind,
+    object_rmax,
+    seed,
+):
+    """Render one frame of the whole rig. See the module docstring for the model; the stages below are
+    its numbered steps.
+
+    Parameters
+    ----------
+    pose0, pose1 : (3,) true vehicle poses at the sweep start ``t0`` and end ``t0 + sweep`` (world frame).
+    t0, sweep : float seconds, the frame's reference time and the sweep duration.
+    mounts : (S, 3) mount poses; vcos, vsin : (S, B) beam directions in the vehicle frame.
+    beam_angle : (B,) beam angles in the sensor frame (rad); frac : (B,) sweep fraction of each beam.
+    params : (10,) float64, :meth:`CastParams.array` (min_range, range_noise, ... by name there).
+    seg ... disc_object : the arrays of :class:`SceneIndex`.
+    object_kind : (O,) int16; object_rmax : (O,) reflectivity-limited maximum range of each object (m).
+    (``mounts`` ... ``object_rmax`` are the fields of :class:`CastTables`, in its order.)
+    seed : int64, the starting counter of the kernel's splitmix64 stream (its bits read as uint64), e.g.
+        :func:`frame_stream` of the frame, advanced past the frame's odometry draws.
+
+    Returns
+    -------
+    tuple of per-return arrays, ordered by sensor, beam, echo: xy (N, 2) vehicle frame at ``t0`` as the
+    sensor reports it, range (N,), angle (N,), sensor (N,) int8, beam (N,) int16, echo (N,) int8,
+    stamp (N,), object (N,) int32, kind (N,) int16, normal (N, 2) vehicle frame at ``t0`` (NaN for
+    volumes), incidence (N,) radians between the beam and the normal (NaN for volumes).
+    """
+    p = _read_params(params)
+    tb = CastTables(
+        mounts,
+        vcos,
+        vsin,
+        beam_angle,
+        frac,
+        params,
+        seg,
+        seg_object,
+        seg_facing,
+        circle,
+        circle_object,
+        grid,
+        cell_start,
+        cell_items,
+        vseg,
+        vol_start,
+        vol_bbox,
+        vol_density,
+        vol_object,
+        box,
+        box_object,
+        disc,
+        disc_object,
+        object_kind,
+        object_rmax,
+    )
+    S, B = vcos.shape
+    # the splitmix64 counter and the polar method's spare normal (a tuple of locals: registers)
+    rng = (np.uint64(seed), False, 0.0)
+
+    # 1. beam rays
+    ox, oy, dx, dy = beam_rays(pose0, pose1, mounts, vcos, vsin, frac)
+    rays = _Rays(ox, oy, dx, dy)
+
+    # 2. candidates: the static geometry from the grid, volumes and mobile objects within reach
+    vdisp, qr = _query_radius(pose0, pose1, mounts, p.reach)
+    cand_seg, ncs, cand_circ, ncc = _static_candidates(
+        pose0[0], pose0[1], qr, seg, circle, grid, cell_start, cell_items
+    )
+    cand_vol, ncv = _volume_candidates(pose0[0], pose0[1], qr, vol_bbox)
+    cand_box, ncb, cand_disc, ncd = _mobile_candidates(box, disc, t0, sweep, pose0[0], pose0[1], qr)
+    cand = _Candidates(cand_seg, ncs, cand_circ, ncc, cand_vol, ncv, cand_box, ncb, cand_disc, ncd)
+    frame = _Frame(
+        t0, sweep, pose0[2], _wrap(pose1[2] - pose0[2]), vdisp, math.cos(pose0[2]), math.sin(pose0[2])
+    )
+
+    max_echoes = int(p.max_echoes)
+    out = _return_buffers(S * B * max_echoes)
+    work = _work_buffers(B, vol_density.shape[0], max_echoes)
+    n_out = 0
+    for j in range(S):  # steps 2 to 5, sensor by sensor
+        rng, n_out = _render_sensor(j, rng, n_out, frame, tb, p, rays, cand, work, out)
+    return _trimmed(out, n_out)
 
 
 # ------------------------------------------------------------------------------ reference (shapely)

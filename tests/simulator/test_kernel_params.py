@@ -4,7 +4,7 @@ import dataclasses
 import inspect
 import re
 
-from simulator import Simulator
+from simulator import Simulator, raycast
 from simulator.raycast import CastParams, CastTables, SceneIndex, _read_params, cast_frame
 
 from .util import scene, wall_x
@@ -67,6 +67,8 @@ def test_the_simulator_packs_each_setting_under_its_name():
 
 
 def test_every_cast_setting_is_read_by_the_kernel():
-    src = inspect.getsource(cast_frame.py_func)
+    # the kernel and its stages read the settings as ``p.<name>`` (p = _read_params(params))
+    src = inspect.getsource(raycast).replace(inspect.getsource(CastParams), "")
     for name in CastParams._fields:
         assert re.search(rf"\bp\.{name}\b", src), f"{name} is packed but never read"
+    assert src.count("params[") == inspect.getsource(_read_params.py_func).count("params[")
