@@ -70,7 +70,14 @@ from slamfd.core.bounds import MAX_COORDINATE, MAX_TIME
 from slamfd.core.errors import DatasetError, InputError
 from slamfd.core.poses import compose, inverse, relative, wrap
 
-from .names import OLD_TYPES, RAW_TYPES, RECORD_TYPES, ROBOT_TYPES
+from .names import (
+    ODOMETRY_MODES,
+    ODOMETRY_READINGS,  # noqa: F401 (re-exported: realdata.carmen.ODOMETRY_READINGS)
+    OLD_TYPES,
+    RAW_TYPES,
+    RECORD_TYPES,
+    ROBOT_TYPES,
+)
 
 #: The laser each record type describes.
 LASER_OF = {
@@ -88,11 +95,6 @@ LASERS = ("front", "rear", "laser3", "laser4")
 _MOUNT_PARAMS = {"front": "robot_frontlaser", "rear": "robot_rearlaser"}
 _MOUNT_KEYS = ("offset", "side_offset", "angular_offset")
 _BYTES_TYPES = {t.encode(): t for t in RECORD_TYPES}
-#: The odometry readings of a CARMEN log (:meth:`CarmenLog.odometry`): ``auto`` takes the first of them,
-#: in this order, whose median step agrees with the corrected poses' (:data:`STEP_AGREEMENT`).
-ODOMETRY_READINGS = ("chained", "interpolate", "preceding-chained", "preceding", "record")
-#: Where :meth:`CarmenLog.odometry` takes the odometry from.
-ODOMETRY_MODES = ("auto", *ODOMETRY_READINGS)
 #: An odometry reading agrees with the corrected poses when its median step (translation between two
 #: consecutive scans) is within these factors of theirs.
 STEP_AGREEMENT = (0.7, 1.4)

@@ -9,27 +9,7 @@ import math
 import sys
 import time
 
-from .names import RECORD_TYPES
-
-
-class _OdometryModes:
-    """The choices of ``--odometry`` (:data:`realdata.carmen.ODOMETRY_MODES`), read when argparse first
-    looks at them (a check or a help), so that registering the command loads no numpy."""
-
-    @staticmethod
-    def _modes() -> tuple[str, ...]:
-        from .carmen import ODOMETRY_MODES
-
-        return ODOMETRY_MODES
-
-    def __iter__(self):
-        return iter(self._modes())
-
-    def __contains__(self, value) -> bool:
-        return value in self._modes()
-
-    def __len__(self) -> int:
-        return len(self._modes())
+from .names import ODOMETRY_MODES, RECORD_TYPES
 
 
 def _positive(text: str) -> float:
@@ -175,8 +155,7 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--odometry",
-        choices=_OdometryModes(),
-        metavar="MODE",
+        choices=ODOMETRY_MODES,
         default="auto",
         help="odometry reading: auto takes the first of chained, interpolate, preceding-chained, "
         "preceding, record whose median step is 0.7-1.4 times the corrected poses' and refuses the "

@@ -11,8 +11,7 @@ import pytest
 
 from slamfd import cli
 
-#: What no help or argument error may import (numpy is allowed only where a help lists choices that live
-#: beside numpy code: none today but import-carmen's --odometry modes).
+#: What no help or argument error may import.
 HEAVY = ("numba", "sklearn", "matplotlib", "shapely", "scipy", "h5py", "small_gicp", "kiss_icp", "skops")
 
 
@@ -36,11 +35,10 @@ def _commands() -> list[str]:
 def test_every_command_help_and_argument_error_loads_nothing_heavy():
     commands = _commands()
     assert {"generate", "predict", "evaluate", "import-carmen", "slam-eval"} <= set(commands)
-    commands.remove("import-carmen")  # last: its help lists the odometry modes, beside numpy code
     code = (
         "import contextlib, io, sys\n"
         "from slamfd.cli import main\n"
-        f"for c in {commands + ['import-carmen']!r}:\n"
+        f"for c in {commands!r}:\n"
         "    for argv in ([c, '--help'], [c, '--no-such-option']):\n"
         "        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):\n"
         "            try:\n"
@@ -52,7 +50,7 @@ def test_every_command_help_and_argument_error_loads_nothing_heavy():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     loaded = {line.split()[0]: line.split()[1:] for line in out.stdout.splitlines()}
-    assert loaded == {c: [] for c in commands} | {"import-carmen": ["numpy"]}
+    assert loaded == {c: [] for c in commands}
 
 
 def test_a_help_exits_zero_and_an_argument_error_two(capsys):
@@ -110,4 +108,5 @@ def test_the_light_name_modules_agree_with_the_library():
     assert methods.METHODS == ("rules", *methods.LEARNERS) and set(methods.FACTORIES) >= set(methods.METHODS)
     assert ablate.GROUPS is names.GROUPS and quickstart.SEED == names.QUICKSTART_SEED
     assert set(carmen.LASER_OF) == set(carmen.RECORD_TYPES)
+    assert carmen.ODOMETRY_MODES == ("auto", *carmen.ODOMETRY_READINGS)
     assert dataset_commands._preset_names() == spec.presets()
