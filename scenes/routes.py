@@ -33,7 +33,7 @@ MAX_CORNER = math.radians(90.0)
 def obstacles(static, bounds=None) -> shapely.Geometry:
     """The union (shapely) of static objects: polylines as lines, polygons as areas, circles as discs;
     only those whose bounding box meets ``bounds`` (x0, y0, x1, y1) if given."""
-    geoms = []
+    centres, radii, polys, lines = [], [], [], []
     for o in static:
         if bounds is not None:
             pts = o.center[None, :] if isinstance(o, Circle) else o.points
@@ -42,11 +42,15 @@ def obstacles(static, bounds=None) -> shapely.Geometry:
             if lo[0] > bounds[2] or hi[0] < bounds[0] or lo[1] > bounds[3] or hi[1] < bounds[1]:
                 continue
         if isinstance(o, Circle):
-            geoms.append(shapely.Point(o.center).buffer(o.radius, quad_segs=8))
+            centres.append(o.center)
+            radii.append(o.radius)
         elif isinstance(o, Polygon):
-            geoms.append(shapely.Polygon(o.points))
+            polys.append(o.points)
         elif isinstance(o, Polyline):
-            geoms.append(shapely.LineString(o.points))
+            lines.append(o.points)
+    geoms = [shapely.polygons(p) for p in polys] + [shapely.linestrings(p) for p in lines]
+    if centres:  # every disc in one vectorized call
+        geoms += list(shapely.buffer(shapely.points(np.array(centres)), np.array(radii), quad_segs=8))
     return shapely.union_all(geoms) if geoms else shapely.GeometryCollection()
 
 
