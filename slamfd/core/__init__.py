@@ -9,4 +9,6 @@
 - :mod:`slamfd.core.clustering`: connected components over the eq. 1 window (the detector's clustering,
   also used to estimate normals on real scans).
 - :mod:`slamfd.core.progress`, :mod:`slamfd.core.cliargs`: progress display and CLI argument types.
+- :mod:`slamfd.core.lazy`: package exports imported on first use, so that the command line and the pytest
+  plugin start without numba, scikit-learn or matplotlib.
 """
