@@ -9,7 +9,7 @@ import pytest
 import shapely
 
 from scenes import make_scene, semantic_label
-from scenes.model import Circle, Disc, Polygon, Polyline, Scene, WaypointTrajectory
+from scenes.model import Circle, Disc, LineTrajectory, Polygon, Polyline, Scene, WaypointTrajectory
 from scenes.randomworld import RANDOM_WORLD, door_leaf, walking_legs
 from scenes.registry import FAMILIES, UNLABELED
 from scenes.routes import ROUTE_STEP, clearance_of, fillet, plan_route, turn_rates
@@ -182,15 +182,16 @@ def test_closed_door_blocks_the_beam_and_an_open_one_does_not():
     }
 
     def centre_return(doors):
-        scene = Scene("door", static=tuple(walls + doors), sensor=sensor)
+        still = LineTrajectory(np.zeros(3), speed=0.0, frames=1)  # no motion during the sweep
+        scene = Scene("door", static=tuple(walls + doors), trajectory=still, sensor=sensor)
         f = Simulator(scene).render(0, np.random.default_rng(0), np.zeros(3))
         k = np.flatnonzero((f.beam == 1) & (f.echo == 0))[0]
         return f.range[k], scene.objects()[f.object[k]].kind
 
     closed = door_leaf((5.0, -0.5), 1.0, math.pi / 2, 0.0)
     opened = door_leaf((5.0, -0.5), 1.0, math.pi / 2, -math.pi / 2)  # swung into the room beyond
-    assert centre_return([closed]) == (pytest.approx(5.0, abs=0.01), "door")
-    assert centre_return([opened]) == (pytest.approx(9.0, abs=0.01), "wall")
+    assert centre_return([closed]) == (pytest.approx(5.0, abs=1e-9), "door")
+    assert centre_return([opened]) == (pytest.approx(9.0, abs=1e-9), "wall")
     np.testing.assert_allclose(opened.points[1], [6.0, -0.5], atol=1e-12)
 
 
