@@ -47,6 +47,12 @@ import tempfile
 import time
 from pathlib import Path
 
+# run as a script, this folder is on sys.path, and its slam.py (the SLAM benchmark) would hide the slam
+# package the factory imports (the editable install's finder comes after sys.path): drop it
+_HERE = str(Path(__file__).resolve().parent)
+while _HERE in sys.path:
+    sys.path.remove(_HERE)
+
 FAMILIES = (
     "parallel-walls",
     "tunnel",
@@ -207,6 +213,7 @@ def signals_bench(frames: int, repeat: int, root: Path) -> dict:
     for signals in ("all", "geometry"):
         runs = [run_command(spec, root / f"{signals}.h5", 2, env, signals) for _ in range(repeat)]
         res[signals] = min(runs, key=lambda r: r["wall"])
+        print(f"  --signals {signals}: {res[signals]['fps']:.0f} frames/s", file=sys.stderr, flush=True)
     from simulator.factory import generate
 
     rep = generate(command_spec(frames), root / "stages.h5", workers=2, progress=False)

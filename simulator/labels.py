@@ -584,7 +584,8 @@ def _prior_signals(frame, local_map: LocalMap, prev_odom, config) -> dict:
         return prior_signals(frame, static, None, np.zeros(3), np.zeros(3), config, ambiguity)
     true_delta = relative(local_map.last_pose, frame.pose)
     odom_delta = relative(prev_odom, frame.odom)
-    return prior_signals(frame, static, local_map.points(), true_delta, odom_delta, config, ambiguity)
+    points = local_map.points()
+    return prior_signals(frame, static, points, true_delta, odom_delta, config, ambiguity, AMBIGUITY_FAR)
 
 
 def labeled_frames(

@@ -10,7 +10,10 @@ constrain is harmless, and only a competitor inside the odometry's uncertainty c
   the frame's odometry increment (:func:`odometry_sigmas`);
 - ``ambiguity_prior``: :func:`simulator.labels.ambiguity` over the disc of radius ``3 s_xy`` around the
   odometry's prediction (instead of the kinematic window around the previous pose), with rotations up to
-  ``3 s_yaw`` (at most the geometry reading's 1.5 degrees).
+  ``3 s_yaw`` (at most the geometry reading's 1.5 degrees). When that disc lies within
+  :data:`simulator.labels.AMBIGUITY_FAR` of the truth, no displacement far from the truth can compete
+  and the signal is 0 without a search: even a scan with little evidence (which the geometry reading calls
+  ambiguous) cannot pull a matcher started at the prediction out of the window.
 
 The increment's sigmas are those of the platform's gaussian odometry error (:class:`scenes.sensor.LuxConfig`
 ``odom_noise``, ``odom_yaw_noise``, ``odom_turn_noise``) at the frame's true motion; the systematic terms
@@ -52,7 +55,7 @@ def posterior_sigmas(info, sxy: float, syaw: float) -> tuple[float, float]:
     return sigmas_of(bound_of(np.asarray(info, dtype=np.float64) + prior))
 
 
-def prior_signals(frame, static, map_xy, true_delta, odom_delta, config, ambiguity) -> dict:
+def prior_signals(frame, static, map_xy, true_delta, odom_delta, config, ambiguity, far: float = 0.5) -> dict:
     """The prior signals of one frame.
 
     Parameters
@@ -63,6 +66,7 @@ def prior_signals(frame, static, map_xy, true_delta, odom_delta, config, ambigui
     true_delta, odom_delta : (3,) the true and the odometry increment (frame t in frame t-1).
     config : the sequence's :class:`scenes.sensor.LuxConfig`.
     ambiguity : :func:`simulator.labels.ambiguity` (passed in: this module sits beside it).
+    far : metres, its :data:`~simulator.labels.AMBIGUITY_FAR`.
 
     Returns
     -------
@@ -72,13 +76,17 @@ def prior_signals(frame, static, map_xy, true_delta, odom_delta, config, ambigui
     info = fisher_information(frame.xy[static], frame.normal[static], frame.incidence[static])
     pxy, pyaw = posterior_sigmas(info, sxy, syaw)
     amb = float("nan")
-    if map_xy is not None and len(map_xy):
+    window = WINDOW_SIGMAS * sxy
+    reach = window + math.hypot(float(odom_delta[0] - true_delta[0]), float(odom_delta[1] - true_delta[1]))
+    if map_xy is not None and len(map_xy) and reach <= far:
+        amb = 0.0  # no candidate of the window is far from the truth: nothing competes
+    elif map_xy is not None and len(map_xy):
         yaw = min(MAX_YAW_DEG, math.degrees(WINDOW_SIGMAS * syaw))
         amb = ambiguity(
             frame.xy,
             map_xy,
             true_delta,
-            WINDOW_SIGMAS * sxy,
+            window,
             center=np.asarray(odom_delta[:2], dtype=np.float64),
             yaws_deg=(-yaw, 0.0, yaw) if yaw > 0 else (0.0,),
         )

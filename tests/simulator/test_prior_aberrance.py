@@ -54,6 +54,16 @@ def test_prior_signals_clear_a_corridor_that_the_geometry_reading_fails():
         assert "ambiguity_prior" not in a
 
 
+def test_a_poor_odometry_leaves_the_corridor_ambiguous_under_the_prior_too():
+    from dataclasses import replace
+
+    scene = make_scene("parallel-walls", seed=2, frames=4)
+    scene = replace(scene, sensor={**(scene.sensor or {}), "odom_noise": 1.0})  # 100 % of the distance
+    for _frame, sig in list(labeled_frames(scene, sim_seed(2), 0, 4, prior=True))[1:]:
+        # a 2.4 m window (3 sigma of 0.8 m) around the prediction: the corridor's other modes are in it
+        assert sig["crb_prior_sigma_xy"] == pytest.approx(0.8, rel=1e-3) and sig["ambiguity_prior"] > 0.5
+
+
 def test_errors_of_a_jump_and_its_snap_back():
     true = np.c_[np.arange(10.0), np.zeros(10), np.zeros(10)]
     est = true.copy()
