@@ -1408,7 +1408,8 @@ def format_info(info: dict, by: str = "sequence") -> str:
             g["n"] += 1
         lines += table("sequence family", [(f"{k} ({g['n']} seq.)", g) for k, g in groups.items()])
     qs = "  ".join(f"{'q' + format(q * 100, 'g'):>10}" for q in QUANTILES)
-    head = f"{'label signal':<22}  {qs}  {'NaN':>6}  {'failing':>7}"
+    lw = max([22] + [len(f"{n} ({s['unit']})") for n, s in info["signals"].items()])
+    head = f"{'label signal':<{lw}}  {qs}  {'NaN':>6}  {'failing':>7}"
     lines += [head, "-" * len(head)]
     reading = info.get("reading", "geometry")
     for name, s in info["signals"].items():
@@ -1420,7 +1421,7 @@ def format_info(info: dict, by: str = "sequence") -> str:
             group = None
         failing = info["failing"].get(group, "")
         label = f"{name} ({s['unit']})" if s["unit"] else name
-        lines.append(f"{label:<22}  {vals}  {s['nan']:>6}  {failing:>7}")
+        lines.append(f"{label:<{lw}}  {vals}  {s['nan']:>6}  {failing:>7}")
     lines.append(
         "('failing' counts frames whose signal group (crb, ambiguity, match) exceeds the stored "
         "rule; a crb sigma of 1000 is the cap: unobservable)"
