@@ -132,6 +132,7 @@ def main(argv=None) -> int:
     p.add_argument("--variants", default="full,no-spread", help="candidate variants")
     p.add_argument("--regimes", default="sim,logs,both", help="training regimes")
     p.add_argument("--boot", type=int, default=1000, help="bootstrap resamples")
+    p.add_argument("--learners", default="logistic,forest", help="learners of the nested choice")
     args = p.parse_args(argv)
 
     from detector.experiments.logs import leave_one_log_out, log_table
@@ -166,7 +167,9 @@ def main(argv=None) -> int:
                 continue
             for variant in args.variants.split(","):
                 t0 = time.perf_counter()
-                sc = leave_one_log_out(logs, sim, ref, regime, variant, log=log)
+                sc = leave_one_log_out(
+                    logs, sim, ref, regime, variant, log=log, learners=tuple(args.learners.split(","))
+                )
                 scorers[f"{ref}: trained on {regime}, {variant}"] = sc.scores
                 chosen[f"{ref}: trained on {regime}, {variant}"] = sc.chosen
                 log(f"{ref} {regime} {variant}: {time.perf_counter() - t0:.0f} s")

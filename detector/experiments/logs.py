@@ -29,7 +29,6 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from sklearn.metrics import roc_auc_score
 
 from slamfd.core.errors import InputError
 
@@ -84,18 +83,33 @@ class LogSet:
     groups: np.ndarray | None = None
 
     def mask(self, ref: str) -> np.ndarray:
+        """(F,) bool: the frames ``ref`` judges whose features are all finite."""
         return self.valid.get(ref, np.ones(len(self.X), bool)) & np.isfinite(self.X).all(axis=1)
 
     def cols(self, names) -> np.ndarray:
+        """The features of the columns ``names``, (F, len(names))."""
         return self.X[:, column_indices(names, self.columns)]
 
 
 def auc(y, s) -> float:
-    """ROC AUC of score ``s`` for failures ``y`` (bool); NaN with one class."""
+    """ROC AUC of score ``s`` for failures ``y`` (bool); NaN with one class. The Mann-Whitney statistic
+    from mid-ranks (ties count one half), equal to ``sklearn.metrics.roc_auc_score`` and faster, for the
+    bootstrap.
+
+    Examples
+    --------
+    >>> auc(np.array([True, False, True, False]), np.array([0.9, 0.1, 0.5, 0.5]))
+    0.875
+    """
+    from scipy.stats import rankdata
+
     y = np.asarray(y, bool)
-    if y.all() or not y.any():
+    n1 = int(y.sum())
+    n0 = len(y) - n1
+    if n1 == 0 or n0 == 0:
         return float("nan")
-    return float(roc_auc_score(y, s))
+    r = rankdata(np.asarray(s, dtype=np.float64))
+    return float((r[y].sum() - n1 * (n1 + 1) / 2.0) / (n1 * n0))
 
 
 def bootstrap_auc(y, s, n_boot: int = 1000, block: int = 25, seed: int = 0) -> tuple[float, float, float]:
@@ -226,14 +240,18 @@ def leave_one_log_out(
     variant: str = "full",
     inner_folds: int = 3,
     log: Callable[[str], None] | None = None,
+    learners: tuple | None = None,
 ) -> Scored:
     """Scores of every log by a model chosen and fitted without it (module docstring), for one reference,
-    training regime (``sim``, ``logs`` or ``both``) and candidate variant (``full`` or ``no-spread``)."""
+    training regime (``sim``, ``logs`` or ``both``) and candidate variant (``full`` or ``no-spread``);
+    ``learners`` keeps only the candidates of those learners (default all)."""
     if regime not in REGIMES:
         raise InputError(f"regime must be one of {', '.join(REGIMES)}, but was {regime!r}")
     if regime != "logs" and sim is None:
         raise InputError(f"regime {regime!r} needs a simulated training set")
-    cands = CANDIDATES[variant]
+    cands = tuple(c for c in CANDIDATES[variant] if learners is None or c[0] in learners)
+    if not cands:
+        raise InputError(f"no candidate of the learners {learners} in the variant {variant!r}")
     out = Scored(f"{regime}/{variant}")
     cache: dict = {}
     fixed = None

@@ -67,6 +67,17 @@ def test_sim_only_training_makes_one_choice_for_every_log(logs):
     assert not any(c in COLUMN_SETS["transfer-reg-no-spread"] for c in ("reg_spread_xy", "reg_spread_yaw"))
 
 
+def test_the_rank_auc_is_sklearns():
+    from sklearn.metrics import roc_auc_score
+
+    from detector.experiments.logs import auc
+
+    rng = np.random.default_rng(5)
+    y = rng.random(300) < 0.25
+    s = np.round(y + rng.normal(0, 1, 300), 1)  # with ties
+    assert auc(y, s) == pytest.approx(roc_auc_score(y, s), abs=1e-12)
+
+
 def test_bootstrap_interval_brackets_the_auc():
     rng = np.random.default_rng(0)
     y = rng.random(400) < 0.3
