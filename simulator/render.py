@@ -97,17 +97,15 @@ def render_png(
     Frame
         the rendered frame.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from matplotlib.collections import LineCollection
+    from matplotlib.figure import Figure
     from matplotlib.patches import Circle as CirclePatch
     from matplotlib.patches import Polygon as PolygonPatch
 
     sim, f = render_frame(scene, seed, frame)
     pose = f.pose
-    fig, ax = plt.subplots(figsize=(10, 10))
+    fig = Figure(figsize=(10, 10))
+    ax = fig.subplots()
     # static geometry
     lines = {}
     for obj in scene.static:
@@ -166,7 +164,6 @@ def render_png(
     ax.grid(alpha=0.2)
     out = Path(out)
     fig.savefig(out, dpi=110, bbox_inches="tight")
-    plt.close(fig)
     return f
 
 
@@ -260,16 +257,14 @@ def render_dataset_png(path, k: int, out, overlay=None, extent: float | None = N
     dict
         The frame's record (see :func:`dataset_frame_title`), with ``decision`` (+1/-1 or None).
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
     from types import SimpleNamespace
 
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     title, rec = dataset_frame_title(path, k)
     xy, kind = rec["xy"], rec["kind"]
-    fig, ax = plt.subplots(figsize=(10, 10))
+    fig = Figure(figsize=(10, 10))
+    ax = fig.subplots()
     for code in np.unique(kind):
         m = kind == code
         name = KINDS[code] if 0 <= code < len(KINDS) else "none"
@@ -298,5 +293,4 @@ def render_dataset_png(path, k: int, out, overlay=None, extent: float | None = N
     ax.legend(loc="upper right", fontsize=7, markerscale=3)
     ax.grid(alpha=0.2)
     fig.savefig(Path(out), dpi=110, bbox_inches="tight")
-    plt.close(fig)
     return rec

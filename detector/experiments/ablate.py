@@ -737,20 +737,14 @@ def write_table(t: Table, out: Path) -> list[Path]:
 # -------------------------------------------------------------------------------------------- figures
 
 
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def _heat(values: np.ndarray, rows: list[str], cols: list[str], title: str, path: Path, vmin: float) -> Path:
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(1.3 * len(cols) + 3.0, 0.32 * len(rows) + 1.6))
+    import matplotlib
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(1.3 * len(cols) + 3.0, 0.32 * len(rows) + 1.6))
+    ax = fig.subplots()
     masked = np.ma.masked_invalid(values)
-    cmap = plt.get_cmap("viridis").with_extremes(bad="0.85")
+    cmap = matplotlib.colormaps["viridis"].with_extremes(bad="0.85")
     im = ax.imshow(masked, cmap=cmap, vmin=vmin, vmax=100.0, aspect="auto")
     for (i, j), v in np.ndenumerate(values):
         if not np.isnan(v):
@@ -763,7 +757,6 @@ def _heat(values: np.ndarray, rows: list[str], cols: list[str], title: str, path
     fig.colorbar(im, ax=ax, label="correct rate (%)", fraction=0.04)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
-    plt.close(fig)
     return path
 
 
@@ -792,10 +785,12 @@ def plot_family(ab: Ablation, path: Path) -> Path:
 
 def plot_importance(ab: Ablation, path: Path) -> Path:
     """Bars of the permutation importance (mean ± std) of every descriptor, one bar per method."""
-    plt = _plt()
+    from matplotlib.figure import Figure
+
     methods = [m for m in ab.methods if ab.importance(m)]
     cols = list(ab.sets[0].columns)
-    fig, ax = plt.subplots(figsize=(max(8.0, 0.6 * len(cols) + 2), 4.0))
+    fig = Figure(figsize=(max(8.0, 0.6 * len(cols) + 2), 4.0))
+    ax = fig.subplots()
     width = 0.8 / max(len(methods), 1)
     x = np.arange(len(cols))
     for k, m in enumerate(methods):
@@ -816,7 +811,6 @@ def plot_importance(ab: Ablation, path: Path) -> Path:
     ax.legend(fontsize=7, ncol=min(len(methods), 3))
     fig.tight_layout()
     fig.savefig(path, dpi=100)
-    plt.close(fig)
     return path
 
 

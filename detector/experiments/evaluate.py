@@ -384,15 +384,13 @@ def tables(ev: Evaluation) -> Tables:
 
 def plot_confusions(ev: Evaluation, test: str, path: Path) -> Path:
     """One panel per method: the percent confusion matrix on ``test``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     n = len(ev.methods)
     cols = min(n, 4)
     rows = -(-n // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.0 * rows), squeeze=False)
+    fig = Figure(figsize=(3.2 * cols, 3.0 * rows))
+    axes = fig.subplots(rows, cols, squeeze=False)
     for ax in axes.ravel()[n:]:
         ax.axis("off")
     for ax, m in zip(axes.ravel(), ev.methods, strict=False):
@@ -412,18 +410,16 @@ def plot_confusions(ev: Evaluation, test: str, path: Path) -> Path:
     fig.suptitle(f"Confusion matrices on {test} (trained on {ev.train})", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
-    plt.close(fig)
     return path
 
 
 def plot_roc(ev: Evaluation, test: str, path: Path) -> Path:
     """ROC curves of the failure score of every method on ``test`` (failure as the positive class)."""
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    fig = Figure(figsize=(5, 4.5))
 
-    fig, ax = plt.subplots(figsize=(5, 4.5))
+    ax = fig.subplots()
     for m in ev.methods:
         o = ev.outcome(m, test)
         if len(np.unique(o.y)) < 2:
@@ -444,11 +440,11 @@ def plot_roc(ev: Evaluation, test: str, path: Path) -> Path:
     ax.legend(fontsize=7, loc="lower right")
     fig.tight_layout()
     fig.savefig(path, dpi=100)
-    plt.close(fig)
     return path
 
 
 def slug(name: str) -> str:
+    """``name`` as a file-name stem: characters other than letters, digits, ``-`` and ``_`` become ``-``."""
     return "".join(ch if ch.isalnum() or ch in "-_" else "-" for ch in name).strip("-") or "test"
 
 

@@ -339,14 +339,12 @@ def _write_spec(path: Path, spec: dict) -> Path:
 
 def plot_family_rates(ev: Evaluation, test: str, path: Path) -> Path:
     """Grouped bars: the correct rate of every method on every family of ``test``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     families = list(ev.outcome(ev.methods[0], test).per_family())
     rates = np.array([[100.0 * ev.outcome(m, test).per_family()[f][1] for f in families] for m in ev.methods])
-    fig, ax = plt.subplots(figsize=(max(7.0, 1.1 * len(families) + 2), 4.2))
+    fig = Figure(figsize=(max(7.0, 1.1 * len(families) + 2), 4.2))
+    ax = fig.subplots()
     width = 0.8 / len(ev.methods)
     x = np.arange(len(families))
     for i, m in enumerate(ev.methods):
@@ -360,7 +358,6 @@ def plot_family_rates(ev: Evaluation, test: str, path: Path) -> Path:
     ax.legend(fontsize=7, ncol=4, loc="upper center", frameon=False)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
-    plt.close(fig)
     return path
 
 

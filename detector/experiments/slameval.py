@@ -569,13 +569,11 @@ def _write_tables(out, det, comps, results, frames, keep) -> None:
 
 
 def _figures(out, results, keep, det, frames) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
     n = len(results)
-    fig, axes = plt.subplots(1, n, figsize=(5.5 * n, 4), squeeze=False)
+    fig = Figure(figsize=(5.5 * n, 4))
+    axes = fig.subplots(1, n, squeeze=False)
     for ax, r in zip(axes[0], results, strict=True):
         e = 100.0 * r.errors[:, 0]
         ok = np.isfinite(e)
@@ -599,9 +597,10 @@ def _figures(out, results, keep, det, frames) -> None:
     fig.suptitle("Figure 3: displacement errors with and without the failure detector")
     fig.tight_layout()
     fig.savefig(out / "figure3.png", dpi=110)
-    plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(6, 4.5))
+    fig = Figure(figsize=(6, 4.5))
+
+    ax = fig.subplots()
     for r in results:
         _, kept, ab = kept_curve(r.errors, det.score, frames.first)
         ax.plot(kept, ab, label=r.name)
@@ -615,7 +614,6 @@ def _figures(out, results, keep, det, frames) -> None:
     ax.legend()
     fig.tight_layout()
     fig.savefig(out / "curve.png", dpi=110)
-    plt.close(fig)
 
 
 def _pct(a, b) -> str:

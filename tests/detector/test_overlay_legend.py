@@ -61,12 +61,14 @@ def _legend_entries(ax) -> dict:
 
 @pytest.mark.parametrize("family", ["repetitive-poles", "urban"])
 def test_render_detector_legend_entries_are_distinguishable(family, tmp_path, monkeypatch):
-    import matplotlib.pyplot as plt
+    drawn_on = []
 
-    figures = []
-    monkeypatch.setattr(plt, "close", lambda fig=None: figures.append(fig))
-    render_png(make_scene(family, seed=0), tmp_path / "f.png", seed=0, frame=0, overlay=draw)
-    (ax,) = figures[0].axes
+    def overlay(ax, frame, tw):
+        drawn_on.append(ax)  # the figure's one axes, which render_png finishes (legend) and saves
+        return draw(ax, frame, tw)
+
+    render_png(make_scene(family, seed=0), tmp_path / "f.png", seed=0, frame=0, overlay=overlay)
+    (ax,) = drawn_on[0].figure.axes
     entries = _legend_entries(ax)
     legend = [t.get_text() for t in ax.get_legend().get_texts()]
     assert set(legend) == set(entries)

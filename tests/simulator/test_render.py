@@ -1,3 +1,7 @@
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -59,3 +63,34 @@ def test_slamfd_render_cli(tmp_path, capsys):
     assert not (tmp_path / "late.png").exists()
     with pytest.raises(SystemExit):
         cli.main(["render", str(y), "--extent", "-5", "--out", str(out)])
+
+
+LIBRARY = ("slamfd", "scenes", "simulator", "slam", "realdata", "detector")
+
+
+def test_library_draws_on_figure_objects_without_pyplot_or_a_backend_switch():
+    root = Path(__file__).resolve().parents[2]
+    offenders = [
+        f"{path.relative_to(root)}: {word}"
+        for package in LIBRARY
+        for path in sorted((root / package).rglob("*.py"))
+        for word in ("matplotlib.pyplot", "matplotlib.use(")
+        if word in path.read_text()
+    ]
+    assert offenders == []
+
+
+def test_render_png_leaves_the_backend_and_pyplot_alone(tmp_path):
+    # in a fresh interpreter: the caller's backend stays, and pyplot is never imported
+    out = tmp_path / "x.png"
+    code = (
+        "import sys, matplotlib; matplotlib.use('pdf')\n"
+        "from tests.simulator.test_render import _scene\n"
+        "from simulator.render import render_png\n"
+        f"render_png(_scene(), {str(out)!r}, seed=0, frame=0)\n"
+        "print(matplotlib.get_backend(), 'matplotlib.pyplot' in sys.modules)\n"
+    )
+    root = Path(__file__).resolve().parents[2]
+    run = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, check=True)
+    assert run.stdout.split() == ["pdf", "False"]
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
