@@ -27,7 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 from sklearn.base import BaseEstimator, ClassifierMixin, TransformerMixin
-from sklearn.utils.validation import check_array, check_is_fitted
+from sklearn.utils.multiclass import check_classification_targets
+from sklearn.utils.validation import check_is_fitted, validate_data
 
 from slamfd.core.errors import InputError
 
@@ -69,11 +70,22 @@ class PhysicsDescriptors(TransformerMixin, BaseEstimator):
         self.sigma_r = sigma_r
 
     def fit(self, scans=None, y=None):
-        """Nothing to learn; return self."""
+        """Check ``scans`` (a list of (N_k, 2) arrays) when given; nothing is learned. Return self."""
+        if scans is not None:
+            self._scans(scans)
         return self
+
+    @staticmethod
+    def _scans(scans) -> list:
+        if isinstance(scans, (str, bytes)) or not hasattr(scans, "__len__"):
+            raise InputError(
+                f"PhysicsDescriptors: expected a list of (N, 2) scans, but got {type(scans).__name__}"
+            )
+        return list(scans)
 
     def transform(self, scans, origins=None) -> np.ndarray:
         """``scans``: list of (N_k, 2) arrays; ``origins``: optional (n, 2) sensor centres, one a scan."""
+        scans = self._scans(scans)
         out = np.zeros((len(scans), len(PHYSICS_NAMES)))
         for k, xy in enumerate(scans):
             o = (0.0, 0.0) if origins is None else origins[k]
@@ -84,15 +96,26 @@ class PhysicsDescriptors(TransformerMixin, BaseEstimator):
         """The descriptor names :data:`PHYSICS_NAMES`."""
         return np.array(PHYSICS_NAMES, dtype=object)
 
+    def __sklearn_is_fitted__(self) -> bool:
+        return True  # stateless: nothing to fit
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        tags.requires_fit = False
+        return tags
+
 
 class _ColumnsClassifier(ClassifierMixin, BaseEstimator):
     """A classifier that reads named physics columns: ``X`` is (n, k) in the order of :attr:`columns`."""
 
     columns: tuple[str, ...] = ()
 
-    def _check(self, X) -> np.ndarray:
+    def _check(self, X, reset: bool = False) -> np.ndarray:
+        """``X`` validated by scikit-learn (``reset``: records ``n_features_in_``), ``len(columns)`` wide."""
+        if not reset:
+            check_is_fitted(self)
         try:
-            X = check_array(X, dtype=np.float64)
+            X = validate_data(self, X, reset=reset, dtype=np.float64)
         except ValueError as err:
             raise InputError(f"{type(self).__name__}: {err}") from None
         if X.shape[1] != len(self.columns):
@@ -102,7 +125,17 @@ class _ColumnsClassifier(ClassifierMixin, BaseEstimator):
             )
         return X
 
+    @staticmethod
+    def _labels(y) -> np.ndarray:
+        """``y`` (n,) checked: class labels, each FAILURE (-1) or FAVORABLE (+1)."""
+        y = np.asarray(y)
+        check_classification_targets(y)
+        if not np.isin(y, (FAILURE, FAVORABLE)).all():
+            raise InputError(f"labels must be {FAILURE} (failure) or {FAVORABLE} (favorable)")
+        return y
+
     def predict(self, X) -> np.ndarray:
+        """FAILURE (-1) or FAVORABLE (+1) for every row of ``X``."""
         return np.where(self.decision_score(X) > 0, FAILURE, FAVORABLE).astype(np.int64)
 
     def decision_function(self, X) -> np.ndarray:
@@ -130,10 +163,11 @@ class ObservabilityClassifier(_ColumnsClassifier):
         self.max_sigma_yaw_deg = max_sigma_yaw_deg
 
     def fit(self, X, y=None):
-        """Check ``X`` (n, 2) and record the classes; nothing is learned."""
-        self._check(X)
+        """Check ``X`` (n, 2) (and ``y`` when given) and record the classes; nothing is learned."""
+        X = self._check(X, reset=True)
+        if y is not None:
+            check_classification_targets(y)  # labels are not used
         self.classes_ = np.array([FAILURE, FAVORABLE])
-        self.n_features_in_ = len(self.columns)
         return self
 
     def decision_score(self, X) -> np.ndarray:
@@ -160,12 +194,15 @@ class DegeneracyClassifier(_ColumnsClassifier):
     def __init__(self, threshold: float | None = None):
         self.threshold = threshold
 
-    def fit(self, X, y):
+    def fit(self, X, y=None):
         """Learn the threshold on ``X`` (n, 1) against the labels ``y`` (n,) when none is given."""
-        X = self._check(X)
-        y = np.asarray(y)
+        if y is None:
+            raise InputError("DegeneracyClassifier requires y to be passed, but the target y is None")
+        X = self._check(X, reset=True)
+        y = self._labels(y)
+        if len(y) != len(X):
+            raise InputError(f"DegeneracyClassifier: {len(X)} rows of X but {len(y)} labels")
         self.classes_ = np.array([FAILURE, FAVORABLE])
-        self.n_features_in_ = 1
         if self.threshold is not None:
             self.threshold_ = float(self.threshold)
             return self
@@ -185,5 +222,5 @@ class DegeneracyClassifier(_ColumnsClassifier):
 
     def decision_score(self, X) -> np.ndarray:
         """Failure score: how many decades the factor lies below the threshold (> 0 means failure)."""
-        check_is_fitted(self, "threshold_")
-        return self.threshold_ - self._check(X)[:, 0]
+        X = self._check(X)
+        return self.threshold_ - X[:, 0]
