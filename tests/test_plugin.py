@@ -127,12 +127,14 @@ def test_the_plugin_defaults_are_the_cases_defaults():
     assert testing.DEFAULT_SHARE == pytest_plugin.DEFAULT_SHARE == pytest_plugin.KitSettings().share
 
 
+@pytest.mark.slow
 def test_user_project_passes_for_a_correct_detector(user_project):
     res = run_user(user_project, "paper-rules")
     assert res.returncode == 0, res.stdout + res.stderr
     assert "10 passed" in res.stdout
 
 
+@pytest.mark.slow
 def test_user_project_fails_for_an_always_favorable_detector(user_project):
     res = run_user(user_project, "always-favorable")
     assert res.returncode == 1, res.stdout + res.stderr
@@ -142,12 +144,14 @@ def test_user_project_fails_for_an_always_favorable_detector(user_project):
         assert f"flags as failures 0% of the 6 frames of {case}" in res.stdout
 
 
+@pytest.mark.slow
 def test_user_project_without_the_plugin_has_no_fixtures(user_project):
     res = run_user(user_project, "paper-rules", "-p", "no:slamfd")
     assert res.returncode != 0
     assert "fixture 'figure1_case' not found" in res.stdout
 
 
+@pytest.mark.slow
 def test_user_project_bad_settings_are_one_usage_error(user_project):
     res = run_user(user_project, "paper-rules", "--slamfd-cases", "tunel")
     assert res.returncode == 4  # pytest's usage error

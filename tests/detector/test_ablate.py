@@ -56,6 +56,7 @@ def result(data):
     return ablate(train, test, METHODS, user_sets={"geometry": ("d1", "d2")}, repeats=3, jobs=1)
 
 
+@pytest.mark.slow
 def test_removing_the_informative_group_drops_to_chance_and_alone_it_suffices(result, data):
     _, test = data
     assert 0.4 < float(np.mean(test.y == 1)) < 0.6  # balanced: chance is about 0.5
@@ -74,6 +75,7 @@ def test_removing_the_informative_group_drops_to_chance_and_alone_it_suffices(re
     assert effects[0]["mean_drop"] > 30.0
 
 
+@pytest.mark.slow
 def test_sets_cover_every_group_both_ways(result):
     names = [s.name for s in result.sets]
     assert names[0] == "all" and names[-1] == "geometry"
@@ -86,6 +88,7 @@ def test_sets_cover_every_group_both_ways(result):
         descriptor_sets(user={"all": ("d1",)})
 
 
+@pytest.mark.slow
 def test_permutation_importance_ranks_the_informative_columns_first(result):
     for m in METHODS:
         imp = result.importance(m)
@@ -95,6 +98,7 @@ def test_permutation_importance_ranks_the_informative_columns_first(result):
         assert informative > 0.1 and informative > others + 0.05, m
 
 
+@pytest.mark.slow
 def test_leave_one_family_out_counts_frames_independently(result, data):
     train, test = data
     assert {f.family for f in result.families} == set(FAMILIES)
@@ -109,6 +113,7 @@ def test_leave_one_family_out_counts_frames_independently(result, data):
         assert f.accuracy > 0.85
 
 
+@pytest.mark.slow
 def test_written_csv_equals_the_results(result, tmp_path):
     written = write_ablation(result, tmp_path)
     for name in ("ablation.md", "correct_rate.png", "importance.png", "family.png"):
@@ -141,6 +146,7 @@ def test_written_csv_equals_the_results(result, tmp_path):
     assert "without circle-arc" in report and "Leave-one-family-out" in report
 
 
+@pytest.mark.slow
 def test_jobs_do_not_change_the_numbers(data):
     train, test = data
     small = train.subset(np.arange(0, len(train), 3))

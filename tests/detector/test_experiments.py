@@ -15,6 +15,7 @@ from slamfd.cli import main
 from slamfd.core.errors import DatasetError
 
 
+@pytest.mark.slow
 def test_experiment1_trains_on_fd_train_and_tests_on_unseen_fd_environments(tmp_path):
     scale = 0.01
     result = experiment1(
@@ -52,6 +53,7 @@ def test_experiment1_trains_on_fd_train_and_tests_on_unseen_fd_environments(tmp_
     )
 
 
+@pytest.mark.slow
 def test_a_dataset_made_from_another_spec_is_not_silently_reused(tmp_path):
     path = ensure_dataset("fd", tmp_path, scale=0.005, progress=False)
     other = dataset_path(tmp_path, "kitti01", 0.05, None)
@@ -69,6 +71,7 @@ def test_experiment_command_bad_input_is_one_line(tmp_path, capsys):
 # ------------------------------------------------------------------------------------- the default model
 
 
+@pytest.mark.slow
 def test_shipped_default_model_carries_its_recipe_and_predict_uses_it(tiny_dataset):
     model = load_model(DEFAULT_MODEL)
     assert model.trained_on["recipe"] == DEFAULT_RECIPE
@@ -79,6 +82,7 @@ def test_shipped_default_model_carries_its_recipe_and_predict_uses_it(tiny_datas
     np.testing.assert_array_equal(default.decision, explicit.decision)
 
 
+@pytest.mark.slow
 def test_the_recipe_at_a_reduced_size_still_reproduces_the_shipped_decisions(tmp_path, tiny_dataset):
     from detector.learn.predict import train_default_model
 

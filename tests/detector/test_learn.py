@@ -56,6 +56,7 @@ def toy_set(n: int = 400, seed: int = 0, informative=(0,)) -> LearningSet:
 # ------------------------------------------------------------------------------------------- learners
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", LEARNERS)
 def test_every_learner_scores_failure_higher_and_decides_it(method):
     ls = toy_set()
@@ -106,6 +107,7 @@ def test_group_folds_never_split_a_sequence(groups, k):
 # ---------------------------------------------------------------------------------------- model files
 
 
+@pytest.mark.slow
 def test_model_file_round_trip_gives_identical_decisions_and_scores(tmp_path):
     ls = toy_set()
     for method in ("adaboost", "mlp", "hgb", "ensemble-mlp", "forest", "logistic"):
@@ -169,6 +171,7 @@ def test_learning_set_reads_the_stored_descriptors_and_splits(tiny_dataset):
     assert other.config_yaml != ls.config_yaml and other.X.shape == ls.X.shape
 
 
+@pytest.mark.slow
 def test_evaluate_tables_match_independent_metrics(tiny_dataset, tmp_path):
     ls = load_learning_set(tiny_dataset)
     train, test = ls.of_split("train"), ls.of_split("test")
@@ -252,7 +255,11 @@ def test_train_and_predict_commands_write_a_model_and_the_csv(tiny_dataset, tmp_
             ["train", "{ds}", "--method", "logistic", "--out", "{tmp}/m.skops", "--columns", "d1,d99"],
             "unknown descriptor column 'd99'",
         ),
-        (["train", "{ds}:test", "--method", "hgb", "--out", "{tmp}/no/m.skops"], "does not exist"),
+        pytest.param(
+            ["train", "{ds}:test", "--method", "hgb", "--out", "{tmp}/no/m.skops"],
+            "does not exist",
+            marks=pytest.mark.slow,  # trains before it finds the folder missing
+        ),
         (
             ["evaluate", "--train", "{ds}", "--test", "{ds}", "--out", "{tmp}/e", "--methods", "rules,svm"],
             "unknown method 'svm'",
@@ -305,6 +312,7 @@ def test_derived_transfer_columns_are_shares_of_the_scan_and_degeneracy_per_retu
     assert not {"d3", "d4", "d6", "degeneracy"} & set(TRANSFER_COLUMNS)
 
 
+@pytest.mark.slow
 def test_transfer_columns_train_predict_and_evaluate_round_trip(tiny_dataset, tmp_path):
     from detector.learn.data import TRANSFER_COLUMNS
 
@@ -359,6 +367,7 @@ def test_transfer_columns_train_predict_and_evaluate_round_trip(tiny_dataset, tm
     assert {r["method"] for r in rows} == {"rules", "forest", "observability", "degeneracy"}
 
 
+@pytest.mark.slow
 def test_transfer_reg_columns_read_the_registration_of_each_frame_onto_the_previous(tiny_dataset):
     from detector.learn.data import TRANSFER_REG_COLUMNS
     from detector.registration import REGISTRATION_NAMES, registration_descriptors

@@ -7,6 +7,7 @@ in :data:`EXPECTED_FAILED` with the reason, and scikit-learn verifies that they 
 
 from __future__ import annotations
 
+import pytest
 from sklearn.ensemble import BaggingClassifier, RandomForestClassifier
 from sklearn.neural_network import MLPClassifier
 from sklearn.utils.estimator_checks import parametrize_with_checks
@@ -75,6 +76,7 @@ def _expected_failed(estimator) -> dict:
     return EXPECTED_FAILED.get(type(estimator), {})
 
 
+@pytest.mark.slow
 @parametrize_with_checks(_estimators(), expected_failed_checks=_expected_failed)
 def test_sklearn_contract(estimator, check):
     check(estimator)

@@ -37,6 +37,7 @@ def _stored_labels_and_splits(path):
     return labels, split, seq
 
 
+@pytest.mark.slow
 def test_the_dataset_covers_every_family_and_is_split_by_environment(run):
     result, messages = run
     spec = quickstart_spec()
@@ -49,6 +50,7 @@ def test_the_dataset_covers_every_family_and_is_split_by_environment(run):
     assert any("[3/5]" in m for m in messages)  # progress went to the log, by stage
 
 
+@pytest.mark.slow
 def test_report_html_is_self_contained_and_embeds_every_figure(run):
     result, _ = run
     out = result.out
@@ -74,6 +76,7 @@ def test_report_html_is_self_contained_and_embeds_every_figure(run):
         assert command in page
 
 
+@pytest.mark.slow
 def test_report_md_has_the_same_tables(run):
     result, _ = run
     md = result.report_md.read_text(encoding="utf-8")
@@ -93,6 +96,7 @@ def test_report_md_has_the_same_tables(run):
         assert (result.out / link).is_file(), link
 
 
+@pytest.mark.slow
 def test_table2_equals_accuracies_recomputed_from_the_decisions(run):
     result, _ = run
     ev = result.evaluation
@@ -119,6 +123,7 @@ def test_table2_equals_accuracies_recomputed_from_the_decisions(run):
     assert len(set(rates)) > 1 or len(y_test) < 10  # not one number copied into every column
 
 
+@pytest.mark.slow
 def test_examples_show_one_test_frame_per_family_with_its_decisions(run):
     result, _ = run
     ev = result.evaluation
@@ -139,6 +144,7 @@ def test_examples_show_one_test_frame_per_family_with_its_decisions(run):
         assert inline_html(e.caption) in page
 
 
+@pytest.mark.slow
 def test_a_second_run_reuses_the_dataset_and_rewrites_the_report(run, capsys):
     result, _ = run
     data_mtime = result.dataset.stat().st_mtime_ns
@@ -182,6 +188,7 @@ def test_an_out_that_is_a_file_is_refused(tmp_path, capsys):
     assert out.read_text() == "not a folder"
 
 
+@pytest.mark.slow
 def test_report_sets_in_domain_and_leave_one_family_out_accuracy_side_by_side(run):
     result, _ = run
     md = result.report_md.read_text(encoding="utf-8")

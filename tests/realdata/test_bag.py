@@ -89,6 +89,7 @@ def _same_frames(a_path, b_path, beams=BEAM_COLS, echo0=False):
 # ------------------------------------------------------------------------------------------ export
 
 
+@pytest.mark.slow
 def test_rosbags_reader_gives_back_ranges_angles_stamps_poses_labels(dataset, exported):
     bag, res = exported
     with open_dataset(dataset) as ds:

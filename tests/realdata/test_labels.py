@@ -60,6 +60,7 @@ def test_the_estimated_bound_of_a_corridor_is_unbounded_along_it():
     assert estimated_crb(corner, config=cfg)[0] < 0.01
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("family", "expected"),
     [
@@ -90,6 +91,7 @@ def test_a_simulated_sequence_imported_as_a_log_gets_the_simulators_labels(famil
     assert np.mean((real["crb_sigma_xy"] > rule.crb_sigma_xy) == sim_crb) >= 0.9
 
 
+@pytest.mark.slow
 def test_signals_are_deterministic_and_the_first_frame_has_no_map():
     scene = make_scene("urban", seed=2, frames=6)
     frames = [f for f, _ in labeled_frames(scene, seed=2, start=0, stop=6)]

@@ -11,6 +11,7 @@ from slamfd.core.errors import SceneError
 WALL = [{"type": "polyline", "points": [[-50, 4], [50, 4]]}]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(FAMILIES))
 def test_every_family_scene_round_trips_with_its_tag(tmp_path, name):
     scene = make_scene(name, seed=3, frames=20)

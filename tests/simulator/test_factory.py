@@ -82,6 +82,7 @@ def test_reference_holds_every_frame_once_in_order(reference):
         assert yaml.safe_load(ds.attrs["spec"])["sequences"][0]["seed"] == 3
 
 
+@pytest.mark.slow
 def test_two_workers_and_other_shard_sizes_give_identical_arrays(reference, tmp_path):
     ref, _ = reference
     generate(SPEC, tmp_path / "w2", workers=2, shard_frames=2, progress=False)
@@ -91,6 +92,7 @@ def test_two_workers_and_other_shard_sizes_give_identical_arrays(reference, tmp_
     assert not (tmp_path / "one.h5.parts").exists()
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_identical_arrays(reference, tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     ref, _ = reference
@@ -128,6 +130,7 @@ def _spec_file(tmp_path, spec=SPEC) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_resume_after_kill_9_gives_the_uninterrupted_arrays(reference, tmp_path):
     ref, _ = reference
     spec = _spec_file(tmp_path)
@@ -363,6 +366,7 @@ def test_mixed_preset_holds_every_family_and_circuit_in_environments_apart_from_
     assert not seeds & others  # no environment of an evaluation preset is in the training mix
 
 
+@pytest.mark.slow
 def test_indoor_preset_is_seen_by_one_180_degree_scanner_on_a_robot(tmp_path):
     from scenes.families import CORRIDOR, HALL, OFFICE, WAREHOUSE
     from simulator.factory import generate

@@ -142,6 +142,7 @@ def _assert_resumes_to(reference: str, spec_file: Path, out: Path) -> None:
     assert not list(out.parent.glob(f"{out.name}.tmp-*"))
 
 
+@pytest.mark.slow
 def test_kill_9_of_the_parent_leaves_no_worker_and_resumes_to_the_same_bytes(reference, spec_file, tmp_path):
     out = tmp_path / "parent.h5"
     proc = _start(spec_file, out)
@@ -154,6 +155,7 @@ def test_kill_9_of_the_parent_leaves_no_worker_and_resumes_to_the_same_bytes(ref
     _assert_resumes_to(reference, spec_file, out)
 
 
+@pytest.mark.slow
 def test_kill_9_of_a_worker_is_one_line_and_stops_the_other(reference, spec_file, tmp_path):
     out = tmp_path / "worker.h5"
     proc = _start(spec_file, out)
@@ -167,6 +169,7 @@ def test_kill_9_of_a_worker_is_one_line_and_stops_the_other(reference, spec_file
     _assert_resumes_to(reference, spec_file, out)
 
 
+@pytest.mark.slow
 def test_kill_9_during_the_merge_resumes_to_the_same_bytes(reference, spec_file, tmp_path):
     out = tmp_path / "merge.h5"
     # the same command, whose merge kills its own process at its third part (a deterministic point)
@@ -197,6 +200,7 @@ def test_kill_9_during_the_merge_resumes_to_the_same_bytes(reference, spec_file,
     assert not list(out.parent.glob(f"{out.name}.tmp-*"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_sigterm_and_ctrl_c_stop_the_pool_and_say_how_to_resume(reference, spec_file, tmp_path, sig, code):
     out = tmp_path / f"{sig.name}.h5"
@@ -213,6 +217,7 @@ def test_sigterm_and_ctrl_c_stop_the_pool_and_say_how_to_resume(reference, spec_
     _assert_resumes_to(reference, spec_file, out)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("limit", [60_000, 600_000])
 def test_a_file_size_limit_is_one_clear_line_and_resume_completes(reference, spec_file, tmp_path, limit):
     """60 kB: every shard's write fails (nothing is kept, the run starts afresh); 600 kB: the shards fit,
@@ -233,6 +238,7 @@ def test_a_file_size_limit_is_one_clear_line_and_resume_completes(reference, spe
     _assert_resumes_to(reference, spec_file, out)
 
 
+@pytest.mark.slow
 def test_killed_while_removing_the_parts_the_merged_file_stands(reference, spec_file, tmp_path):
     """A kill after the merged file is in place but before its parts are gone: resume only tidies up."""
     out = tmp_path / "tidy.h5"

@@ -178,6 +178,7 @@ def _random_scene(rng, n_seg=25, n_circ=8, n_poly=4, turning=False):
     return sc
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed, turning", [(0, False), (1, False), (2, False), (3, True), (4, True)])
 def test_agrees_with_a_shapely_reference_caster(seed, turning):
     rng = np.random.default_rng(seed)

@@ -42,6 +42,7 @@ def _rows(path):
         return list(csv.DictReader(fh))
 
 
+@pytest.mark.slow
 def test_table4_csv_has_the_contract_columns_and_one_row_per_backend_and_tolerance(evaluated):
     _, out = evaluated
     with open(out / "table4.csv", newline="") as fh:
@@ -53,6 +54,7 @@ def test_table4_csv_has_the_contract_columns_and_one_row_per_backend_and_toleran
     ]
 
 
+@pytest.mark.slow
 def test_counts_match_a_recount_of_the_per_frame_errors(evaluated):
     _, out = evaluated
     frames = _rows(out / "errors.csv")
@@ -68,6 +70,7 @@ def test_counts_match_a_recount_of_the_per_frame_errors(evaluated):
         assert int(r["kept"]) == sum(kept) and int(r["total"]) == 24 == sum(valid)
 
 
+@pytest.mark.slow
 def test_keep_column_is_the_keep_rule_per_sequence(evaluated):
     _, out = evaluated
     frames = _rows(out / "errors.csv")
@@ -78,6 +81,7 @@ def test_keep_column_is_the_keep_rule_per_sequence(evaluated):
     assert np.isnan(float(frames[14]["kiss-icp_translation"]))
 
 
+@pytest.mark.slow
 def test_trajectories_summary_and_configs(evaluated):
     from slamfd.core.dataset import open_dataset
 
@@ -112,6 +116,7 @@ def test_trajectories_summary_and_configs(evaluated):
     assert len(baselines) == 36
 
 
+@pytest.mark.slow
 def test_baseline_counts_follow_their_own_decisions(evaluated):
     from detector.learn.data import load_learning_set
     from detector.physics import DegeneracyClassifier
@@ -132,6 +137,7 @@ def test_baseline_counts_follow_their_own_decisions(evaluated):
         assert int(r["kept"]) == keep.sum() and int(r["slam_fd"]) == (bad & keep).sum()
 
 
+@pytest.mark.slow
 def test_same_input_gives_identical_outputs(evaluated, tmp_path):
     data, out = evaluated
     code = main(
@@ -156,6 +162,7 @@ def test_same_input_gives_identical_outputs(evaluated, tmp_path):
     assert _rows(tmp_path / "table4.csv") == ours
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("args", "message"),
     [
@@ -178,6 +185,7 @@ def test_unknown_backend_is_refused_by_the_parser(capsys):
     assert exc.value.code == 2 and "invalid choice: 'pml'" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_by_family_counts_match_a_recount(evaluated):
     _, out = evaluated
     frames = _rows(out / "errors.csv")
@@ -195,6 +203,7 @@ def test_by_family_counts_match_a_recount(evaluated):
         assert int(r["aberrant_kept_15cm"]) == sum(f["kept"] == "1" for f in bad)
 
 
+@pytest.mark.slow
 def test_backend_settings_file_reaches_the_run_and_config_json(evaluated, tmp_path):
     data, _ = evaluated
     cfg = tmp_path / "backends.yaml"
