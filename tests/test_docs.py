@@ -102,7 +102,7 @@ def test_yaml_example_loads(page, text, tmp_path):
         rule = doc.get("label_rule", doc)
         assert (
             LabelRule.from_dict(rule, page).to_dict().items()
-            >= {k: float(v) for k, v in rule.items()}.items()
+            >= {k: v if isinstance(v, str) else float(v) for k, v in rule.items()}.items()
         )
 
 
