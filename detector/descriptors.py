@@ -293,7 +293,10 @@ class SceneDescriptors(TransformerMixin, BaseEstimator):
     fixed-size range scans (a laser scan's usual form): row ``i`` holds the ranges (m, >= 0) of ``k`` beams
     evenly spread over ``range_fov`` centred on the x axis, beam ``j`` at bearing ``-fov/2 + fov * (j + 0.5) /
     k``, from the vehicle origin. This is also what scikit-learn's estimator checks feed. Output: ndarray of
-    shape (n, 20), columns ``d1`` .. ``d20``. ``fit`` learns nothing.
+    shape (n, 20), columns ``d1`` .. ``d20``. ``fit`` learns nothing. One (N, 2) array passed to
+    ``transform`` is refused (InputError: a list of (N, 2) scans is expected, pass one scan as ``[scan]``):
+    it would otherwise read as N range rows of 2 beams; range rows of 2 beams are taken only after ``fit``
+    saw that width.
 
     It passes every check of ``sklearn.utils.estimator_checks.check_estimator`` (scikit-learn 1.9), which
     exercise the range-row form; ``check_array_api_input`` is skipped unless ``SCIPY_ARRAY_API=1``.
@@ -316,6 +319,14 @@ class SceneDescriptors(TransformerMixin, BaseEstimator):
         )
 
     def _scans(self, X, reset: bool) -> list:
+        fitted_two = getattr(self, "n_features_in_", None) == 2
+        shape = tuple(getattr(X, "shape", ()))
+        if _is_matrix(X) and len(shape) == 2 and shape[1] == 2 and not (reset or fitted_two):
+            # one (N, 2) scan, or N range rows of 2 beams: refused, unless fit() took 2-beam rows first
+            raise InputError(
+                f"SceneDescriptors: got one array of shape {shape}; a list of (N, 2) scans is expected "
+                f"(a single scan is passed as [scan]), or range rows of at least 3 beams"
+            )
         if _is_matrix(X):
             # range rows: scikit-learn's own validation (finite, numeric, non-empty, dense, n_features_in_)
             R = validate_data(self, X, reset=reset, dtype=np.float64)

@@ -74,7 +74,7 @@ class RuleClassifier(ClassifierMixin, BaseEstimator):
 
     def _check(self, X, reset: bool = False) -> np.ndarray:
         try:
-            X = check_array(X, dtype=np.float64)
+            X = check_array(X, dtype=np.float64, ensure_all_finite="allow-nan")
         except ValueError as err:
             raise InputError(f"RuleClassifier: descriptors: {err}") from None
         if X.shape[1] != N_DESCRIPTORS:
@@ -86,10 +86,17 @@ class RuleClassifier(ClassifierMixin, BaseEstimator):
         return X
 
     def predict(self, X) -> np.ndarray:
-        """+1 (favorable) or -1 (failure) for every row of ``X`` (n, 20)."""
+        """+1 (favorable) or -1 (failure) for every row of ``X`` (n, 20); a row with a NaN descriptor (a
+        scan that could not be described) is decided -1, as :meth:`detector.learn.modelfile.Model.predict`
+        decides it. An infinite descriptor is refused (InputError)."""
         if hasattr(self, "classes_"):
             check_is_fitted(self)
-        return apply_rules(self._check(X))
+        X = self._check(X)
+        nan = np.isnan(X).any(axis=1)
+        out = np.full(len(X), FAILURE, dtype=np.int64)
+        if (~nan).any():
+            out[~nan] = apply_rules(X[~nan])
+        return out
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()

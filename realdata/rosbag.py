@@ -884,8 +884,15 @@ def _open_reader(bag: Path):
         reader = AnyReader([bag], default_typestore=ts)
         reader.open()
     except (AnyReaderError, OSError, ValueError, KeyError) as err:
-        raise DatasetError(f"{bag}: not a readable ROS bag ({err})") from None
+        raise DatasetError(f"{bag}: not a readable ROS bag ({_one_line(err)})") from None
     return reader
+
+
+def _one_line(err: BaseException, limit: int = 200) -> str:
+    """An exception's message on one line (rosbags quotes PyYAML's multi-line marks), at most ``limit``
+    characters."""
+    text = " ".join(str(err).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def bag_topics(reader) -> dict[str, tuple[str, int]]:

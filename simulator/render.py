@@ -163,7 +163,7 @@ def render_png(
     ax.legend(loc="upper right", fontsize=7, markerscale=3)
     ax.grid(alpha=0.2)
     out = Path(out)
-    fig.savefig(out, dpi=110, bbox_inches="tight")
+    _save_png(fig, out)
     return f
 
 
@@ -292,5 +292,10 @@ def render_dataset_png(path, k: int, out, overlay=None, extent: float | None = N
     ax.set_title(title, fontsize=9)
     ax.legend(loc="upper right", fontsize=7, markerscale=3)
     ax.grid(alpha=0.2)
-    fig.savefig(Path(out), dpi=110, bbox_inches="tight")
+    _save_png(fig, out)
     return rec
+
+
+def _save_png(fig, out) -> None:
+    """Write ``fig`` as a PNG to exactly ``out`` (matplotlib would add ``.png`` to a name without one)."""
+    fig.savefig(Path(out), dpi=110, bbox_inches="tight", format="png")

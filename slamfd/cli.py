@@ -95,7 +95,41 @@ def build_parser(modules=COMMAND_MODULES) -> argparse.ArgumentParser:
         importlib.import_module(name).register(sub)
     for command in sub.choices.values():  # every command shows its defaults the same way
         command.formatter_class = HelpFormatter
+        command.set_defaults(out_kind=_out_kind(command))
     return parser
+
+
+def _out_kind(command: argparse.ArgumentParser) -> str | None:
+    """What a command's ``--out`` names, from its metavar and help: ``"dir"`` (a folder it creates),
+    ``"file"`` (a file in an existing folder), or None (no ``--out``, or one the command checks itself)."""
+    for action in command._actions:
+        if action.dest != "out":
+            continue
+        words = f"{action.metavar or ''} {action.help or ''}".lower()
+        if "dir" in words.split() or "folder" in words or "bag" in words.split():
+            return "dir"
+        if action.metavar in ("PATH", None):
+            return None
+        return "file"
+    return None
+
+
+def check_out(out, kind: str | None) -> None:
+    """Refuse an ``--out`` that cannot be written, before any work: a file where a folder is asked for, a
+    folder where a file is, or a file in a folder that does not exist."""
+    from pathlib import Path
+
+    from slamfd.core.errors import InputError
+
+    if out is None or kind is None:
+        return
+    path = Path(out)
+    if kind == "dir" and path.exists() and not path.is_dir():
+        raise InputError(f"--out {out}: is a file, and this command writes a folder there")
+    if kind == "file" and path.is_dir():
+        raise InputError(f"--out {out}: is a folder, and this command writes a file there")
+    if kind == "file" and not path.parent.is_dir():
+        raise InputError(f"--out {out}: the folder {path.parent} does not exist")
 
 
 class HelpFormatter(argparse.HelpFormatter):
@@ -160,13 +194,14 @@ def _run(args) -> int:
     from slamfd.core.errors import SlamfdError
 
     try:
+        check_out(getattr(args, "out", None), getattr(args, "out_kind", None))
         code = args.func(args)
     except BrokenPipeError:
         # whoever read our output went away (``slamfd info DATA | head``): not an error of ours
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except SlamfdError as err:
-        print(f"slamfd {args.command}: error: {err}", file=sys.stderr)
+        print(f"slamfd {args.command}: error: {' '.join(str(err).split())}", file=sys.stderr)  # one line
         return EXIT_ERROR
     except OSError as err:
         print(f"slamfd {args.command}: error: {_os_message(err)}", file=sys.stderr)

@@ -491,3 +491,169 @@ def test_a_terminal_bar_counts_in_whole_frames(monkeypatch):
     bar.refresh()
     bar.close()
     assert "23/372" in stream.getvalue() and "23.0/372" not in stream.getvalue()
+
+
+# ------------------------------------------------------------------------------------- predict, NaN
+
+
+@pytest.fixture(scope="module")
+def two_rigs(tmp_path_factory):
+    """A car-rig dataset (five Lux) and an indoor one seen by one SICK scanner, both described."""
+    from simulator.factory import generate
+
+    root = tmp_path_factory.mktemp("rigs")
+    car = {
+        "name": "car",
+        "sequences": [
+            {"scene": "tunnel", "frames": 4, "seed": 1, "split": "train"},
+            {"scene": "urban", "frames": 4, "seed": 2, "split": "train"},
+        ],
+    }
+    robot = {
+        "name": "robot",
+        "sequences": [{"scene": "corridor", "frames": 3, "seed": 3, "sensor": "sick-lms"}],
+    }
+    generate(car, root / "car.h5", progress=False)
+    generate(robot, root / "robot.h5", progress=False)
+    return root
+
+
+def test_predict_warns_of_a_model_from_another_rig_and_strict_refuses(two_rigs, tmp_path, capsys):
+    car, robot = two_rigs / "car.h5", two_rigs / "robot.h5"
+    model = tmp_path / "car.skops"
+    assert cli.main(["train", str(car), "--method", "forest", "--out", str(model), "--quiet"]) == 0
+    capsys.readouterr()
+    from detector.learn.modelfile import load_model
+
+    assert load_model(model).trained_on["rig"] == {
+        "sensors": 5,
+        "fov_left": 50.0,
+        "fov_right": -60.0,
+        "resolution": 0.25,
+        "max_range": 200.0,
+    }
+    out = tmp_path / "p.csv"
+    assert cli.main(["predict", str(model), str(robot), "--out", str(out), "--quiet"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(
+        "slamfd: warning: the model (forest, trained on car) was trained on "
+        "5 sensors, 110 deg at 0.25 deg, 200 m, but "
+    ), err
+    assert "is seen by 1 sensor, 180 deg at " in err[0]
+    line = _error(capsys, ["predict", str(model), str(robot), "--out", str(out), "--strict"])
+    assert line.startswith("slamfd predict: error: refused (--strict): the model (forest, trained on car)")
+    assert cli.main(["predict", str(model), str(car), "--out", str(out), "--strict", "--quiet"]) == 0
+    assert "warning" not in capsys.readouterr().err
+
+
+def test_nan_descriptors_are_decided_failure_by_every_method_and_counted(two_rigs, tmp_path, capsys):
+    from detector import RuleClassifier
+    from detector.learn.modelfile import load_model
+    from detector.learn.predict import rules_model
+
+    X = np.zeros((3, 20))
+    X[:, [4, 10]] = 1  # one smooth-curve element: favorable by the rules
+    X[1, 3] = np.nan
+    np.testing.assert_array_equal(RuleClassifier().predict(X), [1, -1, 1])
+    np.testing.assert_array_equal(rules_model().predict(X), [1, -1, 1])
+    assert np.isinf(rules_model().score(X)[1]) and np.isfinite(rules_model().score(X)[[0, 2]]).all()
+    with pytest.raises(Exception, match="infinity|inf"):
+        RuleClassifier().predict(np.where(np.isnan(X), np.inf, X))
+    model = tmp_path / "m.skops"
+    assert (
+        cli.main(["train", str(two_rigs / "car.h5"), "--method", "forest", "--out", str(model), "--quiet"])
+        == 0
+    )
+    m = load_model(model)
+    got = m.predict(X)
+    assert got[1] == -1 and m.score(X)[1] == np.inf
+    np.testing.assert_array_equal(got[[0, 2]], m.estimator.predict(X[[0, 2]]))
+
+
+def test_predict_counts_the_nan_frames_in_its_line(two_rigs, tmp_path, capsys, monkeypatch):
+    from detector.learn import predict as predict_module
+    from detector.learn.predict import Predictions
+
+    real = predict_module.predict_dataset
+
+    def with_nan(*args, **kwargs):
+        p = real(*args, **kwargs)
+        return Predictions(p.decision, p.score, p.method, p.frames, nan_frames=2)
+
+    monkeypatch.setattr(predict_module, "predict_dataset", with_nan)
+    out = tmp_path / "p.csv"
+    assert cli.main(["predict", "rules", str(two_rigs / "car.h5"), "--out", str(out), "--quiet"]) == 0
+    assert capsys.readouterr().out.strip().endswith(", 2 of them for NaN descriptors")
+
+
+def test_scene_descriptors_refuse_one_scan_in_place_of_a_list():
+    from detector import SceneDescriptors
+    from slamfd.core.errors import InputError
+
+    scan = np.c_[np.linspace(-10, 10, 50), np.full(50, 4.0)]
+    with pytest.raises(
+        InputError,
+        match=r"^SceneDescriptors: got one array of shape \(50, 2\); a list of \(N, 2\) "
+        r"scans is expected \(a single scan is passed as \[scan\]\)",
+    ):
+        SceneDescriptors().transform(scan)
+    one = SceneDescriptors().transform([scan])
+    assert one.shape == (1, 20) and one[0, 6] >= 1  # the wall is a line segment (d7)
+    rows = np.full((4, 2), 3.0)  # range rows of 2 beams, on purpose: fit() saw that width first
+    assert SceneDescriptors().fit(rows).transform(rows).shape == (4, 20)
+
+
+def test_render_writes_the_path_it_was_given(tmp_path, capsys):
+    out = tmp_path / "noext"
+    assert cli.main(["render", "tunnel", "--out", str(out)]) == 0
+    assert capsys.readouterr().out.startswith(f"{out}: tunnel")
+    assert out.read_bytes()[:4] == b"\x89PNG" and not (tmp_path / "noext.png").exists()
+
+
+def test_a_split_that_does_not_exist_names_the_valid_ones(two_rigs, capsys):
+    car = two_rigs / "car.h5"
+    line = _error(
+        capsys, ["evaluate", "--train", f"{car}:validation", "--test", str(car), "--out", "x", "--quiet"]
+    )
+    assert line.endswith(
+        f"{car}:validation: no split 'validation'; a dataset's splits are train and test (PATH:train, "
+        "PATH:test), or give PATH alone for every frame"
+    )
+
+
+# ------------------------------------------------------------------------------------- outputs first
+
+
+@pytest.mark.parametrize(
+    "argv, kind",
+    [
+        (["evaluate", "--train", "{car}", "--test", "{car}", "--quiet"], "dir"),
+        (["experiment", "1", "--scale", "0.01"], "dir"),
+        (["quickstart", "--scale", "0.01", "--quiet"], "dir"),
+        (["train", "{car}", "--method", "forest", "--quiet"], "file"),
+        (["predict", "rules", "{car}", "--quiet"], "file"),
+        (["render", "tunnel"], "file"),
+        (["import-carmen", "{car}"], "file"),
+    ],
+)
+def test_every_command_checks_its_out_before_any_work(argv, kind, two_rigs, tmp_path, capsys, monkeypatch):
+    import simulator.factory
+    from detector.experiments import evaluate
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("work started before --out was checked")
+
+    monkeypatch.setattr(simulator.factory, "generate", no_work)
+    monkeypatch.setattr(evaluate, "evaluate", no_work)
+    argv = [a.format(car=two_rigs / "car.h5") for a in argv]
+    if kind == "dir":
+        out = tmp_path / "a-file"
+        out.write_text("")
+        want = f"--out {out}: is a file, and this command writes a folder there"
+    else:
+        out = tmp_path / "a-folder"
+        out.mkdir()
+        want = f"--out {out}: is a folder, and this command writes a file there"
+    start = time.process_time()
+    assert _error(capsys, [*argv, "--out", str(out)]) == f"slamfd {argv[0]}: error: {want}"
+    assert time.process_time() - start < 5

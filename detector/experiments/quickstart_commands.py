@@ -15,14 +15,24 @@ def _quickstart(args) -> int:
     def log(message: str) -> None:
         print(f"quickstart: {message}", file=sys.stderr, flush=True)
 
-    result = quickstart(
-        args.out,
-        scale=args.scale,
-        seed=args.seed,
-        workers=args.workers,
-        progress=not args.quiet,
-        log=None if args.quiet else log,
-    )
+    from simulator.factory import GenerationInterrupted
+
+    try:
+        result = quickstart(
+            args.out,
+            scale=args.scale,
+            seed=args.seed,
+            workers=args.workers,
+            progress=not args.quiet,
+            log=None if args.quiet else log,
+        )
+    except GenerationInterrupted as err:  # the shell's convention: 128 + the signal number (130: Ctrl-C)
+        print(
+            f"slamfd quickstart: interrupted; the frames made so far are kept in {args.out}: run the same "
+            f"slamfd quickstart command again to resume",
+            file=sys.stderr,
+        )
+        return 128 + err.signum
     ev = result.evaluation
     if not args.quiet:
         best = ev.best_learner()

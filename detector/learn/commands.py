@@ -69,7 +69,7 @@ def _predict(args) -> int:
     if not out_dir.is_dir():  # before any work
         raise InputError(f"{args.out}: the folder {out_dir} does not exist")
     model = resolve_model(args.model, dataset=dataset if args.model is None else None)
-    pred = predict_dataset(dataset, model, progress=not args.quiet, split=split)
+    pred = predict_dataset(dataset, model, progress=not args.quiet, split=split, strict=args.strict)
     pred.write_csv(args.out)
     flagged = int((pred.decision == -1).sum())
     if args.model is None:
@@ -82,6 +82,7 @@ def _predict(args) -> int:
     print(
         f"{args.out}: {len(pred)} frames{which} decided by {model.method}{how}; {flagged} flagged failure "
         f"({100 * flagged / max(len(pred), 1):.1f} %)"
+        + (f", {pred.nan_frames} of them for NaN descriptors" if pred.nan_frames else "")
     )
     return 0
 
@@ -228,6 +229,12 @@ def register(subparsers) -> None:
         "dataset", metavar="DATASET", help="dataset file or shard directory, optionally :train or :test"
     )
     p.add_argument("--out", required=True, metavar="FILE.csv", help="CSV file to write")
+    p.add_argument(
+        "--strict",
+        action="store_true",
+        help="refuse a model trained on another rig (sensors, field of view, resolution, range) than the "
+        "dataset's, instead of a warning",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_predict)
 

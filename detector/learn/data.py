@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from slamfd.core import yamlload
 from slamfd.core.errors import InputError
 
 from ..config import DetectorConfig
@@ -385,6 +386,40 @@ def same_config(yaml_text: str, cfg: DetectorConfig) -> bool:
         return False
 
 
+def rig_of(ds) -> dict:
+    """What a model must share with the data it decides: the dataset's sensor count and the sensor settings
+    that shape a scan (field of view, resolution, maximum range), from ``/sensors``; {} when none is
+    stored."""
+    out: dict = {}
+    try:
+        mounts = np.asarray(ds.sensors.get("mount_poses"), dtype=np.float64).reshape(-1, 3)
+        out["sensors"] = int(len(mounts))
+    except (TypeError, ValueError):
+        return {}
+    try:
+        settings = yamlload.load(str(ds.sensors.get("settings", "")) or "{}")
+    except Exception:  # an unreadable settings record: the sensor count alone
+        settings = {}
+    if isinstance(settings, dict):
+        for key in ("fov_left", "fov_right", "resolution", "max_range"):
+            if isinstance(settings.get(key), (int, float)) and not isinstance(settings.get(key), bool):
+                out[key] = float(settings[key])
+    return out
+
+
+def describe_rig(rig: dict) -> str:
+    """A rig of :func:`rig_of` in words: ``5 sensors, 110 deg at 0.25 deg, 200 m``."""
+    if not rig:
+        return "an unknown rig"
+    words = [f"{rig.get('sensors', '?')} sensor{'s' if rig.get('sensors') != 1 else ''}"]
+    if "fov_left" in rig and "fov_right" in rig:
+        fov = f"{rig['fov_left'] - rig['fov_right']:g} deg"
+        words.append(f"{fov} at {rig['resolution']:g} deg" if "resolution" in rig else fov)
+    if "max_range" in rig:
+        words.append(f"{rig['max_range']:g} m")
+    return ", ".join(words)
+
+
 def dataset_and_split(text: str) -> tuple[str, str | None]:
     """``PATH`` or ``PATH:SPLIT`` (SPLIT ``train`` or ``test``): a dataset, or the frames of one split."""
     path, split = text, None
@@ -392,4 +427,11 @@ def dataset_and_split(text: str) -> tuple[str, str | None]:
         head, sep, tail = text.rpartition(":")
         if sep and tail in ("train", "test"):
             path, split = head, tail
+        elif sep and head and "/" not in tail and Path(head).exists():
+            from slamfd.core.errors import InputError
+
+            raise InputError(
+                f"{text}: no split {tail!r}; a dataset's splits are train and test (PATH:train, PATH:test), "
+                f"or give PATH alone for every frame"
+            )
     return path, split

@@ -97,12 +97,27 @@ class Model:
         return X
 
     def predict(self, X) -> np.ndarray:
-        """Decisions (n,), int64, +1 favorable / -1 failure, for descriptor rows (n, len(columns))."""
-        return np.asarray(self.estimator.predict(self._check_width(X)), dtype=np.int64)
+        """Decisions (n,), int64, +1 favorable / -1 failure, for descriptor rows (n, len(columns)).
+
+        A row with a NaN descriptor (a scan that could not be described: too few returns, a registration
+        that did not run) is decided -1, failure, whatever the method: SLAM should not trust what the
+        detector cannot see. The estimator never sees such a row. ``RuleClassifier`` decides it alike."""
+        X = self._check_width(X)
+        nan = np.isnan(X).any(axis=1)
+        out = np.full(len(X), -1, dtype=np.int64)
+        if (~nan).any():
+            out[~nan] = np.asarray(self.estimator.predict(X[~nan]), dtype=np.int64)
+        return out
 
     def score(self, X) -> np.ndarray:
-        """Failure scores (n,), higher for a more likely failure (:func:`methods.failure_score`)."""
-        return failure_score(self.estimator, self._check_width(X))
+        """Failure scores (n,), higher for a more likely failure (:func:`methods.failure_score`); ``inf``
+        for a row with a NaN descriptor (decided failure by :meth:`predict`)."""
+        X = self._check_width(X)
+        nan = np.isnan(X).any(axis=1)
+        out = np.full(len(X), np.inf)
+        if (~nan).any():
+            out[~nan] = failure_score(self.estimator, X[~nan])
+        return out
 
     def meta(self) -> dict:
         """The model's metadata as stored in its file: format, method, parameters, columns, config."""

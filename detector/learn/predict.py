@@ -132,6 +132,8 @@ class Predictions:
     score: np.ndarray
     method: str
     frames: np.ndarray | None = None
+    #: frames with a NaN descriptor (decided failure).
+    nan_frames: int = 0
 
     def __len__(self) -> int:
         return len(self.decision)
@@ -152,18 +154,52 @@ class Predictions:
         return path
 
 
-def predict_dataset(path, model: Model, progress: bool = False, split: str | None = None) -> Predictions:
+def rig_mismatch(model: Model, ds) -> str | None:
+    """Why ``model`` was trained on another rig than dataset ``ds``'s, naming both, or None when they agree
+    (or the model file records no rig: older files)."""
+    from .data import describe_rig, rig_of
+
+    trained = (model.trained_on or {}).get("rig") or {}
+    if not trained:
+        return None
+    here = rig_of(ds)
+    differ = [k for k in trained if k in here and not np.isclose(float(trained[k]), float(here[k]))]
+    if not differ:
+        return None
+    return (
+        f"the model ({model.method}, trained on {model.trained_on.get('name', '?')}) was trained on "
+        f"{describe_rig(trained)}, but {ds.path} is seen by {describe_rig(here)}: its decisions may not "
+        f"hold here"
+    )
+
+
+def predict_dataset(
+    path, model: Model, progress: bool = False, split: str | None = None, strict: bool = False
+) -> Predictions:
     """Decide every frame of the dataset at ``path`` with ``model`` (only the frames of ``split``,
     ``train`` or ``test``, when given).
 
     The descriptors are computed with the model's own detector config (the stored ones are used when they
-    were made with it) and the model's columns are taken from them.
+    were made with it) and the model's columns are taken from them. A frame with a NaN descriptor is
+    decided failure (:meth:`Model.predict`); :attr:`Predictions.nan_frames` counts them.
+
+    A model trained on another rig (sensor count, field of view, resolution, maximum range: what its file
+    records) gives a :class:`~slamfd.core.errors.SlamfdWarning` naming both rigs; with ``strict`` an
+    :class:`~slamfd.core.errors.InputError` instead, before any descriptor is computed.
     """
+    import warnings
+
     from slamfd.core.dataset import open_dataset
+    from slamfd.core.errors import SlamfdWarning
 
     from .data import feature_matrix, needs_physics, needs_registration
 
     with open_dataset(path) as ds:
+        mismatch = rig_mismatch(model, ds)
+        if mismatch and strict:
+            raise InputError(f"refused (--strict): {mismatch}")
+        if mismatch:
+            warnings.warn(mismatch, SlamfdWarning, stacklevel=2)
         X, names = feature_matrix(
             ds,
             dataset_descriptors(ds, model.config, progress=progress),
@@ -177,7 +213,8 @@ def predict_dataset(path, model: Model, progress: bool = False, split: str | Non
             if not len(frames):
                 raise InputError(f"{path}: no frames in the {split!r} split")
     X = X[frames][:, column_indices(model.columns, names)]
-    return Predictions(model.predict(X), model.score(X), model.method, frames)
+    nan = int(np.isnan(X).any(axis=1).sum())
+    return Predictions(model.predict(X), model.score(X), model.method, frames, nan_frames=nan)
 
 
 def train_default_model(

@@ -119,6 +119,21 @@ def fit_method(ls: LearningSet, method: str, params: dict | None = None) -> Mode
             "failures": int((ls.y == -1).sum()),
             "sequences": len(np.unique(ls.groups)),
             "splits": splits,
+            "rig": _rig_of_path(ls.path),
         },
         version=package_version(),
     )
+
+
+def _rig_of_path(path) -> dict:
+    """The rig (:func:`detector.learn.data.rig_of`) of the dataset at ``path``; {} when it does not open."""
+    from slamfd.core.dataset import open_dataset
+    from slamfd.core.errors import SlamfdError
+
+    from .data import rig_of
+
+    try:
+        with open_dataset(path) as ds:
+            return rig_of(ds)
+    except (SlamfdError, OSError, TypeError):
+        return {}

@@ -58,7 +58,12 @@ def test_fit_is_a_no_op_that_records_classes_and_clones():
     assert clf.score(X, [y for _, y in CASES]) == 1.0
 
 
-@pytest.mark.parametrize("X", [np.zeros((3, 19)), np.full((2, 20), np.nan)])
+@pytest.mark.parametrize("X", [np.zeros((3, 19)), np.full((2, 20), np.inf)])
 def test_bad_descriptors_are_rejected(X):
     with pytest.raises(InputError):
         RuleClassifier().predict(X)
+
+
+def test_nan_descriptors_are_decided_failure():
+    """One behaviour with Model.predict (docs/decision.md): a frame that could not be described is -1."""
+    np.testing.assert_array_equal(RuleClassifier().predict(np.full((2, 20), np.nan)), [-1, -1])
