@@ -657,3 +657,51 @@ def test_every_command_checks_its_out_before_any_work(argv, kind, two_rigs, tmp_
     start = time.process_time()
     assert _error(capsys, [*argv, "--out", str(out)]) == f"slamfd {argv[0]}: error: {want}"
     assert time.process_time() - start < 5
+
+
+def test_ctrl_c_in_quickstart_exits_130_and_says_how_to_resume(tmp_path, capsys, monkeypatch):
+    import signal
+
+    from detector.experiments import quickstart as qs
+    from simulator.factory import GenerationInterrupted
+
+    def interrupted(*args, **kwargs):
+        raise GenerationInterrupted(
+            "interrupted; resume with slamfd generate SPEC --out x --resume", signal.SIGINT
+        )
+
+    monkeypatch.setattr(qs, "quickstart", interrupted)
+    out = tmp_path / "qs"
+    assert cli.main(["quickstart", "--out", str(out), "--quiet"]) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [
+        f"slamfd quickstart: interrupted; the frames made so far are kept in {out}: run the same slamfd "
+        "quickstart command again to resume"
+    ]
+
+
+def test_a_bag_with_a_bad_metadata_file_is_one_line(tmp_path, capsys):
+    pytest.importorskip("rosbags")
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    (bag / "metadata.yaml").write_text("rosbag2_bagfile_information:\n  version: [\n")
+    line = _error(capsys, ["import-bag", str(bag), "--scan", "/scan", "--out", str(tmp_path / "b.h5")])
+    assert line.startswith(f"slamfd import-bag: error: {bag}: not a readable ROS bag (") and line.endswith(
+        ")"
+    )
+
+
+def test_every_error_reaches_the_user_on_one_line(capsys, monkeypatch):
+    import argparse
+
+    from slamfd.core.errors import DatasetError
+
+    def two_lines(args):
+        raise DatasetError("first line\n  second line")
+
+    monkeypatch.setattr(
+        argparse.ArgumentParser,
+        "parse_args",
+        lambda self, argv=None: argparse.Namespace(command="x", func=two_lines),
+    )
+    assert _error(capsys, ["x"]) == "slamfd x: error: first line second line"
