@@ -96,10 +96,12 @@ class Shard:
 
     @property
     def frames(self) -> int:
+        """Number of frames of the shard."""
         return self.stop - self.start
 
     @property
     def file(self) -> str:
+        """The shard's file, relative to the output's parts folder."""
         return f"{SHARD_DIR}/s{self.sequence:05d}-{self.start:08d}-{self.stop:08d}.h5"
 
 
@@ -594,6 +596,7 @@ class GenerationReport:
 
     @property
     def frames_per_second(self) -> float:
+        """Frames generated per second of wall time."""
         return self.frames / self.seconds if self.seconds > 0 else float("inf")
 
 
