@@ -257,7 +257,10 @@ SPEC_TOP = {
 SPEC_SEQ = {
     "scene": "a family or circuit name, or a scene `.yaml` file relative to the spec file (required)",
     "frames": "frames to simulate, integer >= 1 (required); a family's route is made this long",
-    "seed": "the sequence seed, an integer from 0 to 2**63 - 1; default: derived from the dataset seed and the position",
+    "seed": (
+        "the sequence seed, an integer from 0 to 2**63 - 1; default: derived from the dataset seed and the "
+        "position"
+    ),
     "params": "family parameters (not for a scene file); those not given are drawn from the seed",
     "split": "`train`, `test` or empty",
     "name": "the sequence's name in `/sequences` (default: the scene's name); unique when given",

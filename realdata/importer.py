@@ -162,6 +162,7 @@ def _check_some_returns(log, scans, max_range) -> None:
 
     warnings.warn(f"{log}: every one of the {len(scans)} scans has 0 returns", SlamfdWarning, stacklevel=3)
 
+
 def import_carmen(
     log,
     out,

@@ -386,7 +386,13 @@ class Simulator:
     def _odom_key(self, seed: int) -> tuple:
         cfg = self.config
         model = odometry_model(cfg)
-        return (int(seed), cfg.rate, cfg.odom_noise, cfg.odom_yaw_noise, None if model is None else tuple(model))
+        return (
+            int(seed),
+            cfg.rate,
+            cfg.odom_noise,
+            cfg.odom_yaw_noise,
+            None if model is None else tuple(model),
+        )
 
     def odometry_before(self, seed: int, start: int) -> tuple:
         """The odometry pose (x, y, yaw) of frame ``start - 1`` (the true start pose for ``start == 0``).

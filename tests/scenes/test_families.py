@@ -13,7 +13,8 @@ from scenes.families import CLEARANCE, MARGIN, ROBOT_CLEARANCE, SENSOR_REACH
 from scenes.model import Box, Circle, Polygon, Polyline, WaypointTrajectory
 from scenes.registry import FAMILIES, pole_window
 
-#: The Figure 1 and indoor families (the random world has a label of its own, 0: tests/scenes/test_randomworld.py).
+#: The Figure 1 and indoor families (the random world has a label of its own, 0:
+#: tests/scenes/test_randomworld.py).
 NINE = [name for name, f in FAMILIES.items() if not f.circuit and name != "random-world"]
 #: The indoor families (scenes.families.indoor): a robot keeps ROBOT_CLEARANCE from the walls, not CLEARANCE.
 INDOOR = ("corridor", "office", "hall", "warehouse-aisles")

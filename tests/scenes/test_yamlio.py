@@ -204,8 +204,8 @@ REJECTED = [
     ),
     (
         "static:\n  - {type: circle, center: [0, 0], radius: 1, kind: car}\n",
-        "my.yaml: static[0].kind: must be one of boulder, building, clutter, curb, door, guardrail, parked-car, "
-        "pole, tree, wall, but was 'car'",
+        "my.yaml: static[0].kind: must be one of boulder, building, clutter, curb, door, guardrail, "
+        "parked-car, pole, tree, wall, but was 'car'",
     ),
     (
         "mobile:\n  - {type: box, size: [4, 2], pose: [0, 0, 0], kind: wall}\n",

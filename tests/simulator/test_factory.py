@@ -354,7 +354,8 @@ def test_mixed_preset_holds_every_family_and_circuit_in_environments_apart_from_
     mixed = load_spec("mixed")
     scenes = {s.scene for s in mixed.sequences}
     indoor = {spec.family for spec in (CORRIDOR, OFFICE, HALL, WAREHOUSE)}
-    # every car family, mobile-objects included, and the circuits (the random worlds have presets of their own)
+    # every car family, mobile-objects included, and the circuits (the random worlds have presets of their
+    # own)
     assert scenes == set(FAMILIES) - indoor - {"random-world"}
     for split in ("train", "test"):
         assert scenes == {s.scene for s in mixed.sequences if s.split == split}
