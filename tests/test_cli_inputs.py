@@ -197,6 +197,7 @@ def test_the_entry_point_loads_the_packages_inside_main():
     assert out.strip() == "[]"
 
 
+@pytest.mark.slow
 def test_predict_takes_a_split_suffix_and_names_the_default_model(tiny, tmp_path, capsys):
     out = tmp_path / "p.csv"
     assert cli.main(["predict", f"{tiny}:test", "--out", str(out), "--quiet"]) == 0

@@ -84,6 +84,7 @@ def test_a_sequence_contains_its_family_and_its_primitives(data):
     assert fams[8] == fams[9] == {"random-world", "tunnel", "urban"}
 
 
+@pytest.mark.slow
 def test_random_worlds_of_the_family_go_out_of_training_with_it(data):
     ls, sequences = data
     lo = leave_one_family_out(ls, methods=("forest",), train_sequences=sequences)

@@ -43,6 +43,7 @@ def test_the_nested_choice_takes_the_registration_columns(logs):
     assert scores[("logistic", "transfer-reg")] > 0.95 and scores[("logistic", "transfer")] < 0.75
 
 
+@pytest.mark.slow
 def test_the_left_out_log_is_scored_by_a_model_fitted_without_it(logs):
     # the left-out log's labels are inverted: a model that saw it could not rank it so badly
     odd = [*logs[:3], _log("odd", 200, 9, invert=True)]

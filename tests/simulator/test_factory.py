@@ -424,6 +424,7 @@ def test_fd_preset_splits_environments_four_fifths_one_fifth():
     assert all(s.frames >= 1 for s in small.sequences) and small.total_frames == len(fd.sequences)
 
 
+@pytest.mark.slow
 def test_indoor_logs_preset_scans_every_0_67_m_with_a_logged_robots_odometry(tmp_path):
     from simulator.factory import generate
     from slam.match import relative

@@ -121,6 +121,7 @@ def made(tmp_path_factory):
     return root
 
 
+@pytest.mark.slow
 def test_aberrance_does_not_depend_on_shards_workers_or_resume(made):
     one = _frames(made / "one.h5")
     assert {"aberrance_kiss-icp", "aberrance_small-gicp", "crb_prior_sigma_xy", "ambiguity_prior"} <= set(one)
@@ -141,6 +142,7 @@ def test_aberrance_does_not_depend_on_shards_workers_or_resume(made):
     assert report.shards_run == 1 and lost.read_bytes() == before
 
 
+@pytest.mark.slow
 def test_resume_refuses_other_signals(made, tmp_path):
     from slamfd.core.errors import DatasetError
 
@@ -149,6 +151,7 @@ def test_resume_refuses_other_signals(made, tmp_path):
         generate(SPEC, made / "dir", shard_frames=37, resume=True, progress=False, signals="geometry")
 
 
+@pytest.mark.slow
 def test_relabel_by_named_rules_and_info_shows_them(made, tmp_path):
     path = tmp_path / "d.h5"
     path.write_bytes((made / "one.h5").read_bytes())

@@ -80,6 +80,7 @@ def test_library_draws_on_figure_objects_without_pyplot_or_a_backend_switch():
     assert offenders == []
 
 
+@pytest.mark.slow
 def test_render_png_leaves_the_backend_and_pyplot_alone(tmp_path):
     # in a fresh interpreter: the caller's backend stays, and pyplot is never imported
     out = tmp_path / "x.png"

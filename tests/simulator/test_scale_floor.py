@@ -37,6 +37,7 @@ def test_a_scale_above_the_floor_says_nothing():
         assert [s.frames for s in load_spec(SPEC, scale=1.0).sequences] == [40, 400]
 
 
+@pytest.mark.slow
 def test_the_command_line_shows_it_as_one_warning_line(tmp_path, capsys):
     import yaml
 
