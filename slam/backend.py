@@ -37,11 +37,60 @@ class Trajectory:
     seconds : (F,) float64, the wall time the backend spent on each frame.
     used_scan : (F,) bool, whether the scan matcher updated the pose on that frame (False where gated;
         the first frame of a run only starts the map and counts as used).
+    diagnostics : (F, len(DIAGNOSTIC_NAMES)) float64, the backend's own record of each frame's
+        registration (:data:`DIAGNOSTIC_NAMES`; NaN where it registered nothing: frame 0, a gated frame,
+        an empty scan or map, or a backend that keeps no record), or None.
     """
 
     poses: np.ndarray
     seconds: np.ndarray
     used_scan: np.ndarray
+    diagnostics: np.ndarray | None = None
+
+
+#: The per-frame record a backend keeps of its registration (:attr:`Backend.diagnostics`), in order:
+#:
+#: - ``residual``: the backend's own cost per inlier correspondence at the solution: the squared distance,
+#:   m^2, for KISS-ICP's point-to-point ICP; the squared Mahalanobis distance (unitless) for small-gicp;
+#: - ``inliers``: the share of the scan's (downsampled) points with a correspondence at the solution;
+#: - ``hessian_xy``: smallest eigenvalue of the translational block of the backend's Gauss-Newton
+#:   Hessian at the solution, per inlier (1 for a point-to-point ICP such as KISS-ICP's);
+#: - ``hessian_yaw``: the yaw entry of that Hessian per inlier, m^2;
+#: - ``odom_translation``, ``odom_rotation``: how far the solution lies from the odometry's prediction,
+#:   metres and radians (the disagreement with odometry).
+DIAGNOSTIC_NAMES: tuple[str, ...] = (
+    "residual",
+    "inliers",
+    "hessian_xy",
+    "hessian_yaw",
+    "odom_translation",
+    "odom_rotation",
+)
+
+
+def no_diagnostics() -> np.ndarray:
+    """The record (len(DIAGNOSTIC_NAMES),) of a frame where nothing was registered: all NaN."""
+    return np.full(len(DIAGNOSTIC_NAMES), np.nan)
+
+
+def diagnostics_record(residual, inliers, hessian_xyyaw, guess, pose) -> np.ndarray:
+    """A frame's record (len(DIAGNOSTIC_NAMES),) from the registration's outcome.
+
+    Parameters
+    ----------
+    residual : float, mean squared inlier residual (m^2).
+    inliers : float, share of the scan's points with a correspondence.
+    hessian_xyyaw : (3, 3) Hessian per inlier in the order (x, y, yaw).
+    guess, pose : (3,) the odometry's predicted and the estimated world pose.
+    """
+    from slamfd.core.poses import wrap
+
+    H = np.asarray(hessian_xyyaw, dtype=np.float64).reshape(3, 3)
+    lam = float(np.linalg.eigvalsh(H[:2, :2])[0]) if np.all(np.isfinite(H)) else np.nan
+    d = relative(np.asarray(guess, dtype=np.float64), np.asarray(pose, dtype=np.float64))
+    return np.array(
+        [float(residual), float(inliers), lam, float(H[2, 2]), float(np.hypot(d[0], d[1])), abs(wrap(d[2]))]
+    )
 
 
 class Backend(ABC):
@@ -56,6 +105,11 @@ class Backend(ABC):
 
     def __init__(self, config):
         self.config = config
+        self.diagnostics = no_diagnostics()
+
+    #: diagnostics : (len(DIAGNOSTIC_NAMES),) float64, the record of the last :meth:`step`'s registration
+    #: (:data:`DIAGNOSTIC_NAMES`); all NaN where it registered nothing. A backend that keeps no record
+    #: leaves it NaN.
 
     @abstractmethod
     def start(self, pose, xy) -> None:
@@ -127,19 +181,22 @@ def run_odometry(backend: Backend, scans, odom, start, gate=None) -> Trajectory:
     inc = odometry_increments(odom)
     poses = np.zeros((F, 3))
     seconds = np.zeros(F)
+    diag = np.full((F, len(DIAGNOSTIC_NAMES)), np.nan)
     if F == 0:
-        return Trajectory(poses, seconds, np.zeros(0, dtype=bool))
+        return Trajectory(poses, seconds, np.zeros(0, dtype=bool), diag)
     t0 = time.perf_counter()
     backend.start(np.asarray(start, dtype=np.float64), scans[0])
     seconds[0] = time.perf_counter() - t0
     poses[0] = start
     for k in range(1, F):
         t0 = time.perf_counter()
+        backend.diagnostics = no_diagnostics()
         poses[k] = backend.step(scans[k], inc[k], use_scan=not gate[k])
         seconds[k] = time.perf_counter() - t0
+        diag[k] = backend.diagnostics
     used = ~gate
     used[0] = True
-    return Trajectory(poses, seconds, used)
+    return Trajectory(poses, seconds, used, diag)
 
 
 def dead_reckoning(odom, start) -> np.ndarray:

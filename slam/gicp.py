@@ -128,11 +128,25 @@ class SmallGicpBackend(Backend):
                 max_iterations=self.config.max_iterations,
             )
             pose = planar(result.T_target_source)
+            self.diagnostics = _gicp_diagnostics(result, cloud.size(), guess, pose)
         if cloud is not None:
             self._map.insert(cloud, matrix(pose))
             self._inserted += 1
         self._pose = pose
         return pose.copy()
+
+
+def _gicp_diagnostics(result, n_points: int, guess, pose) -> np.ndarray:
+    """The record (:data:`slam.backend.DIAGNOSTIC_NAMES`) of one small-gicp registration: its error and
+    Hessian (order rx, ry, rz, tx, ty, tz; kept: x, y, yaw) per inlier."""
+    from .backend import diagnostics_record
+
+    n = max(int(result.num_inliers), 1)
+    H = np.asarray(result.H, dtype=np.float64)[np.ix_([3, 4, 2], [3, 4, 2])] / n
+    # small-gicp's error is half the sum of squared (Mahalanobis) residuals
+    return diagnostics_record(
+        2.0 * float(result.error) / n, result.num_inliers / max(n_points, 1), H, guess, pose
+    )
 
 
 def _extruded(xy) -> np.ndarray:

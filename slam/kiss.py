@@ -155,6 +155,32 @@ class KissIcpBackend(Backend):
         frame, _ = self._voxelize(xy)
         self._map.update(frame, self._pose)
 
+    def _diagnostics(self, source, pose_T, guess_T, max_distance: float, kernel: float) -> np.ndarray:
+        """The record (:data:`slam.backend.DIAGNOSTIC_NAMES`) of the registration that gave ``pose_T``:
+        KISS-ICP's point-to-point correspondences (nearest map point within ``max_distance``) at the
+        solution, their Geman-McClure weights (``kernel``) in the Hessian (order x, y, yaw) per inlier."""
+        from scipy.spatial import cKDTree
+
+        from .backend import diagnostics_record, no_diagnostics
+
+        cloud = np.asarray(self._map.point_cloud(), dtype=np.float64).reshape(-1, 3)
+        if len(cloud) == 0 or len(source) == 0:
+            return no_diagnostics()
+        p = np.asarray(source, dtype=np.float64)[:, :2] @ pose_T[:2, :2].T + pose_T[:2, 3]
+        dist, idx = cKDTree(cloud[:, :2]).query(p, distance_upper_bound=max_distance)
+        ok = np.isfinite(dist)
+        n = int(ok.sum())
+        if n == 0:
+            return diagnostics_record(np.nan, 0.0, np.full((3, 3), np.nan), planar(guess_T), planar(pose_T))
+        r2 = dist[ok] ** 2
+        w = kernel**2 / (kernel + r2) ** 2
+        lever = p[ok] - pose_T[:2, 3]  # d(R p + t)/d yaw = perp(R p)
+        J = np.zeros((n, 2, 3))
+        J[:, 0, 0] = J[:, 1, 1] = 1.0
+        J[:, 0, 2], J[:, 1, 2] = -lever[:, 1], lever[:, 0]
+        H = np.einsum("n,nij,nik->jk", w, J, J) / max(float(w.sum()), 1e-12)
+        return diagnostics_record(float(r2.mean()), n / len(p), H, planar(guess_T), planar(pose_T))
+
     def _voxelize(self, xy):
         from kiss_icp.voxelization import voxel_down_sample
 
@@ -193,6 +219,7 @@ class KissIcpBackend(Backend):
                     kernel=sigma,
                 )
                 self._threshold.update_model_deviation(np.linalg.inv(guess) @ new_pose)
+                self.diagnostics = self._diagnostics(source, new_pose, guess, 3.0 * sigma, sigma)
             new_pose = matrix(planar(new_pose))
             self._map.update(frame_down, new_pose)
         self._delta = np.linalg.inv(self._pose) @ new_pose
