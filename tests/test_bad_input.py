@@ -475,7 +475,12 @@ def test_label_as_log_refuses_a_directory_as_out(tmp_path, capsys):
     line = _error(
         capsys, ["label-as-log", str(tmp_path / "d.h5"), "--out", str(tmp_path / "emptydir"), "--force"]
     )
-    assert line.endswith(f"{tmp_path / 'emptydir'}: is a directory; label-as-log writes one dataset file")
+    assert line.endswith(f"--out {tmp_path / 'emptydir'}: is a folder, and this command writes a file there")
+    from realdata.aslog import label_as_log
+    from slamfd.core.errors import InputError
+
+    with pytest.raises(InputError, match="emptydir: is a directory; label-as-log writes one dataset file"):
+        label_as_log(tmp_path / "d.h5", tmp_path / "emptydir", force=True)
 
 
 def test_a_terminal_bar_counts_in_whole_frames(monkeypatch):

@@ -229,7 +229,9 @@ SPEC_BASE = {
     "sequences": [
         {"scene": "tunnel", "frames": 5, "seed": 1, "split": "train"},
         {"scene": "roadside", "frames": 3, "params": {"boulder": True}, "split": "test"},
-        {"scene": "repetitive-poles", "frames": 2, "sensor": "sick-lms", "platform": "indoor-robot"},
+        # a platform, but the rig of the others: a dataset holds one rig (a sensor: sick-lms here made the
+        # base itself invalid, so the campaign saw only errors on this surface)
+        {"scene": "repetitive-poles", "frames": 2, "platform": "indoor-robot"},
     ],
     "label_rule": {"match_translation": 0.15, "match_rotation_deg": 1.0},
 }
@@ -251,6 +253,11 @@ def _spec_check(spec):
 @given(doc=mutated(SPEC_BASE))
 def test_dataset_spec(doc):
     _run("dataset-spec", lambda: load_spec(doc), _spec_check)
+
+
+def test_the_spec_base_is_valid():
+    """The mutations start from a valid spec (else every input is an error and nothing is checked)."""
+    assert _spec_check(load_spec(SPEC_BASE)) is True
 
 
 @FUZZ
