@@ -101,9 +101,10 @@ def run_command(spec: Path, out: Path, workers: int, env: dict, signals: str | N
         cmd += ["--signals", signals]
     if out.exists():
         out.unlink()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), os.times()
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
-    wall = time.perf_counter() - t0
+    wall, c1 = time.perf_counter() - t0, os.times()
+    cpu = (c1.children_user - c0.children_user) + (c1.children_system - c0.children_system)
     m = re.search(r": (\d+) frames, .* made in ([0-9.]+) s", proc.stdout)
     frames, inner = int(m.group(1)), float(m.group(2))
     return {
@@ -112,6 +113,9 @@ def run_command(spec: Path, out: Path, workers: int, env: dict, signals: str | N
         "fps": frames / wall,
         "generation": inner,
         "outside": wall - inner,
+        "cpu": cpu,
+        # what 2 free cores would give: the command's CPU time (itself and its workers) spread on both
+        "fps_2_free_cores": frames / (cpu / 2) if cpu > 0 else float("inf"),
     }
 
 
@@ -371,7 +375,9 @@ def main(argv=None) -> int:
             r = res[signals]
             print(
                 f"  --signals {signals}: {r['fps']:.0f} labeled frames/s ({r['frames']} frames in "
-                f"{r['wall']:.2f} s)" + ("  [target >= 150]" if signals == "all" else "")
+                f"{r['wall']:.2f} s; {1e3 * r['cpu'] / r['frames']:.1f} ms CPU a frame, "
+                f"{r['fps_2_free_cores']:.0f} frames/s on 2 free cores)"
+                + ("  [target >= 150]" if signals == "all" else "")
             )
         ms = ", ".join(f"{k} {v:.2f}" for k, v in res["ms_per_frame"].items() if k not in ("label", "merge"))
         print(f"  ms/frame with every signal (summed over workers): {ms}")
