@@ -556,3 +556,25 @@ def test_shard_directory_manifest_naming_files_outside(made, data, tmp_path_fact
     else:
         check = lambda got: "it read a shard file outside the dataset directory"  # noqa: E731
     _run("manifest-path", lambda: _everything(bad), check)
+
+
+# ------------------------------------------------------------------------------------- YAML aliases
+
+
+@FUZZ
+@given(levels=st.integers(1, 12), width=st.integers(1, 9), where=st.sampled_from(["spec", "scene"]))
+def test_yaml_alias_nesting(levels, width, where, tmp_path_factory):
+    """Nested anchors (an alias bomb when deep and wide): refused at once as one line when they expand past
+    the loader's limit, else read (and then refused or accepted by the schema) like any document."""
+    lines = ["x0: &x0 [1, 2, 3]"]
+    for i in range(1, levels):
+        lines.append(f"x{i}: &x{i} [" + ", ".join([f"*x{i - 1}"] * width) + "]")
+    top = f"*x{levels - 1}"
+    path = tmp_path_factory.getbasetemp() / f"fuzz-alias-{os.getpid()}.yaml"
+    if where == "spec":
+        seq = f"{{scene: roadside, frames: 2, params: {{offset: {top}}}}}"
+        path.write_text("\n".join(lines) + f"\nsequences:\n  - {seq}\n")
+        _run("yaml-alias", lambda: load_spec(str(path)), _spec_check)
+    else:
+        path.write_text("\n".join(lines) + f"\nname: x\nstatic: {top}\n")
+        _run("yaml-alias", lambda: load_scene(path), _scene_check)
