@@ -94,8 +94,48 @@ def _label_as_log(args: argparse.Namespace) -> int:
     return 0
 
 
+def _scene_from_log(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from slamfd.core.errors import InputError
+
+    from .scene_from_log import SceneFromLogConfig, scene_from_log
+
+    out = Path(args.out)
+    if out.exists() and not args.force:
+        raise InputError(f"{out}: exists; --force replaces it")
+    config = SceneFromLogConfig(
+        cell=args.cell,
+        min_scans=args.min_scans,
+        max_range=args.use_range,
+        tolerance=args.tolerance,
+        speed=args.speed,
+    )
+    built = scene_from_log(
+        args.log,
+        config,
+        record=args.record,
+        fov=math.radians(args.fov),
+        max_range=args.max_range,
+        trajectory=not args.no_trajectory,
+        skip_bad_lines=args.skip_bad_lines,
+    )
+    built.dump(out)
+    route = (
+        f"the log's path as {len(built.data['trajectory']['points'])} waypoints"
+        if "trajectory" in built.data
+        else "no trajectory (set one)"
+    )
+    print(
+        f"{out}: {built.polylines} wall polylines ({built.wall_length:.0f} m), {built.circles} circles "
+        f"from {built.scans} scans of {args.log} ({built.cells} occupied cells of {args.cell:g} m); "
+        f"{route}; {built.seconds:.1f} s"
+    )
+    return 0
+
+
 def register(subparsers) -> None:
-    """Add ``import-carmen`` and ``label-as-log`` to the ``slamfd`` subcommands."""
+    """Add ``import-carmen``, ``label-as-log`` and ``scene-from-log`` to the ``slamfd`` subcommands."""
     p = subparsers.add_parser(
         "label-as-log",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
@@ -184,3 +224,38 @@ def register(subparsers) -> None:
         "of refusing the log (the default: strict)",
     )
     p.set_defaults(func=_import)
+
+    p = subparsers.add_parser(
+        "scene-from-log",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        help="build a scene file from a real CARMEN log (walls as polylines, blobs as circles)",
+        description="Place the scans of a real CARMEN log at its corrected poses, thin them on an occupancy "
+        "grid, and write the walls as polylines and the small blobs as circles into a scene file, with the "
+        "log's scanner as its sensor block and the log's path as its trajectory. A spec sequence "
+        "`scene: OUT.yaml` then drives new routes through the building. Never build a scene from a log "
+        "that is then used to test.",
+    )
+    p.add_argument("log", metavar="LOG", help="the CARMEN log file (plain, .gz or one-file .zip)")
+    p.add_argument("--out", required=True, metavar="SCENE.yaml", help="the scene file to write")
+    p.add_argument("--cell", type=_positive, default=0.1, metavar="M", help="occupancy grid cell, metres")
+    p.add_argument(
+        "--min-scans", type=int, default=3, metavar="N", help="a cell is kept when N different scans hit it"
+    )
+    p.add_argument(
+        "--use-range", type=_positive, default=20.0, metavar="M", help="returns farther than M m are left out"
+    )
+    p.add_argument(
+        "--tolerance",
+        type=_positive,
+        default=0.08,
+        metavar="M",
+        help="Douglas-Peucker tolerance of the walls",
+    )
+    p.add_argument("--speed", type=_positive, default=0.5, metavar="M/S", help="speed along the log's path")
+    p.add_argument("--no-trajectory", action="store_true", help="write no trajectory (set one yourself)")
+    p.add_argument("--record", choices=RECORD_TYPES, default=None, metavar="TYPE", help="as import-carmen")
+    p.add_argument("--fov", type=_fov, default=180.0, metavar="DEG", help="as import-carmen")
+    p.add_argument("--max-range", type=_positive, default=None, metavar="M", help="as import-carmen")
+    p.add_argument("--skip-bad-lines", action="store_true", help="as import-carmen")
+    p.add_argument("--force", action="store_true", help="replace an existing --out")
+    p.set_defaults(func=_scene_from_log)
