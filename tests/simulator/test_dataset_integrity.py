@@ -39,7 +39,7 @@ def test_out_of_range_sequence_index_is_refused(small, tmp_path, capsys):
     path = _copy(small, tmp_path)
     with h5py.File(path, "r+") as f:
         f["frames/sequence"][...] = 7
-    with pytest.raises(DatasetError, match=r"/frames/sequence holds 7, but there are 1 sequences"):
+    with pytest.raises(DatasetError, match=r"/frames/sequence holds 7, but there are 1 sequence$"):
         open_dataset(path)
     assert cli_main(["info", str(path)]) == 2
     assert "holds 7" in capsys.readouterr().err
