@@ -1,0 +1,152 @@
+"""The two-mode SLAM failure detector on kitti01 (issue 16 item 3): train, calibrate, test.
+
+Usage::
+
+    slamfd generate kitti01 --seed S --out /tmp/k01/k01_S.h5      # for every seed used
+    python benchmarks/slamdetect.py --features 0,1,2 --data /tmp/k01     # per-seed columns, cached
+    python benchmarks/slamdetect.py --train 5,6 --calibrate 7 --test 0,1,2,3,4 --data /tmp/k01 --out r.md
+
+Per seed and odometry (``sim``: the dataset's own white-noise odometry; ``intel``: an Intel-like error,
+:func:`detector.slamdetect.intel_like_odometry`, over the same scans and truth), the cache holds the scan
+columns and, per backend, the plain run's poses and diagnostics. Models are trained on the train seeds'
+``sim`` odometry (labels: the ``aberrance/<backend>`` rule on the run's own aberrance), thresholds
+calibrated on the calibration seeds at a share of the target (``--margin``), and every test seed is
+reported with both odometries: ROC AUC against the backend's aberrance at 15 cm, the shares of aberrant
+estimates and of good frames kept, and the APE plain, gated by the detector and gated by the truth.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+sys.path = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
+
+import numpy as np  # noqa: E402
+
+BACKENDS = ("kiss-icp", "small-gicp")
+ODOMETRIES = ("sim", "intel")
+TARGETS = {"scan": 0.034, "backend": 0.03}
+
+
+def _cache(data, seed, odo):
+    return os.path.join(data, "cache", f"k01_{seed}_{odo}.npz")
+
+
+def features(data: str, seed: int) -> None:
+    """Compute and cache one seed's columns and plain runs, for both odometries."""
+    from detector.experiments.slameval import load_frames
+    from detector.slamdetect import intel_like_odometry, run_backend, scan_columns
+
+    os.makedirs(os.path.join(data, "cache"), exist_ok=True)
+    frames = load_frames(os.path.join(data, f"k01_{seed}.h5"))
+    for odo in ODOMETRIES:
+        path = _cache(data, seed, odo)
+        if os.path.exists(path):
+            continue
+        t0 = time.perf_counter()
+        odom = frames.odom if odo == "sim" else intel_like_odometry(frames.pose, frames.first, 1000 + seed)
+        cols, _ = scan_columns(frames, odom)
+        out = {"scan": cols, "odom": odom, "pose": frames.pose, "first": frames.first, "t": frames.t}
+        for b in BACKENDS:
+            poses, diag = run_backend(b, frames, odom)
+            out[f"{b}_poses"], out[f"{b}_diag"] = poses, diag
+        np.savez(path, **out)
+        print(f"seed {seed} {odo}: {time.perf_counter() - t0:.0f} s", flush=True)
+
+
+def _load(data, seed, odo):
+    return dict(np.load(_cache(data, seed, odo)))
+
+
+def _labels_errors(c, b):
+    from detector.slamdetect import aberrance_columns, aberrance_labels
+
+    ab = aberrance_columns(c[f"{b}_poses"], c["pose"], c["first"])
+    return aberrance_labels(ab, b), ab[:, :2]
+
+
+def evaluate(data, train, calib, test, margin, out, gate=True):
+    from detector.experiments.slameval import Sequence, load_frames
+    from detector.slamdetect import MODES, ModeDetector, kept_shares, mode_matrix, roc_auc, run_backend
+    from slam.metrics import ape_rmse
+
+    lines = ["| backend | mode | odometry | seed | aberrant | ROC AUC | aberrant kept | good kept | "
+             "APE plain | APE gated | APE truth-gated |", "|" + "---|" * 11]  # fmt: skip
+    summary = []
+    for b in BACKENDS:
+        for mode in MODES:
+            Xs, ys = [], []
+            for s in train:
+                c = _load(data, s, "sim")
+                y, _ = _labels_errors(c, b)
+                Xs.append(mode_matrix(mode, c["scan"], c[f"{b}_diag"], c["first"]))
+                ys.append(y)
+            det = ModeDetector(mode, b).fit(np.vstack(Xs), np.concatenate(ys))
+            sc, er, fi = [], [], []
+            for s in calib:
+                c = _load(data, s, "sim")
+                sc.append(det.score(mode_matrix(mode, c["scan"], c[f"{b}_diag"], c["first"])))
+                er.append(_labels_errors(c, b)[1])
+                fi.append(c["first"])
+            from detector.slamdetect import calibrate
+
+            det.threshold = calibrate(np.concatenate(sc), np.vstack(er), np.concatenate(fi),
+                                      margin * TARGETS[mode])  # fmt: skip
+            for odo in ODOMETRIES:
+                for s in test:
+                    c = _load(data, s, odo)
+                    _, err = _labels_errors(c, b)
+                    score = det.score(mode_matrix(mode, c["scan"], c[f"{b}_diag"], c["first"]))
+                    auc = roc_auc(score, err)
+                    abk, gk = kept_shares(score, det.threshold, err, c["first"])
+                    ape = [ape_rmse(c["t"], c[f"{b}_poses"], c["pose"]), np.nan, np.nan]
+                    if gate:
+                        fr = load_frames(os.path.join(data, f"k01_{s}.h5"))
+                        fr = Sequence(fr.t, fr.pose, c["odom"], fr.first, fr.scans, fr.family)
+                        g, _ = run_backend(b, fr, c["odom"], gate=score > det.threshold)
+                        o, _ = run_backend(b, fr, c["odom"], gate=np.nan_to_num(err[:, 0]) > 0.15)
+                        ape[1], ape[2] = ape_rmse(c["t"], g, c["pose"]), ape_rmse(c["t"], o, c["pose"])
+                    n_ab = int((np.nan_to_num(err[:, 0]) > 0.15).sum())
+                    row = [b, mode, odo, s, n_ab, auc, abk, gk, *ape]
+                    summary.append(row)
+                    lines.append("| " + " | ".join(_fmt(v) for v in row) + " |")
+                    print(lines[-1], flush=True)
+    text = "\n".join(lines) + "\n"
+    if out:
+        with open(out, "w") as fh:
+            fh.write(text)
+    return summary
+
+
+def _fmt(v):
+    if isinstance(v, float):
+        return "nan" if v != v else f"{v:.3f}"
+    return str(v)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--data", default="/tmp/k01")
+    ap.add_argument("--features", default="")
+    ap.add_argument("--train", default="5,6")
+    ap.add_argument("--calibrate", default="7")
+    ap.add_argument("--test", default="")
+    ap.add_argument("--margin", type=float, default=0.75, help="calibrate at this share of each target")
+    ap.add_argument("--no-gate", action="store_true", help="skip the gated runs (APE)")
+    ap.add_argument("--out", default="")
+    a = ap.parse_args(argv)
+
+    def ints(t):
+        return [int(x) for x in t.split(",") if x]
+
+    for s in ints(a.features):
+        features(a.data, s)
+    if a.test:
+        evaluate(a.data, ints(a.train), ints(a.calibrate), ints(a.test), a.margin, a.out, not a.no_gate)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,315 @@
+"""A failure detector for one SLAM backend, in two modes (issue 16 item 3).
+
+Both modes score every frame of a sequence with the probability that the backend's displacement estimate
+of that frame is aberrant, learned from the backend's aberrance (the ``aberrance/<backend>`` label rule,
+:class:`slamfd.core.labelrule.LabelRule`, translation above ``tolerance`` metres, snap-back frames
+favorable) on simulated sequences:
+
+``scan``
+    What a SLAM has before it matches: the scan, the previous scans and the odometry increment. Per
+    frame the registration descriptors (:mod:`detector.registration`: the scan registered onto the
+    previous one from the odometry prior), the physics descriptors (:mod:`detector.physics`), the
+    odometry increment's length and turn, and the scan's point count (log10); then a **causal window**
+    (:func:`causal_window`): the rolling max and mean of those columns over the last ``window`` frames of
+    the sequence, the frame itself included and no later frame.
+``backend``
+    The scan columns and the backend's own record of its registration (:data:`slam.backend.DIAGNOSTIC_NAMES`:
+    its cost per inlier, inlier share, Hessian at the solution, disagreement with the odometry's
+    prediction; logs of the positive ones), with their causal window too.
+
+A frame is flagged when its score exceeds a threshold **calibrated on other sequences** than those
+tested (:func:`calibrate`): the largest threshold whose keep rule (:func:`slam.metrics.keep_rule`) keeps
+at most a target share of the aberrant estimates there.
+
+Frames are read as :class:`detector.experiments.slameval.Sequence` records (scans, odometry, truth); the
+odometry can be replaced with a logged robot's kind of error (:func:`intel_like_odometry`) to test a mode
+away from the simulator's white odometry noise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from slamfd.core.errors import InputError
+
+#: Modes, in report order.
+MODES: tuple[str, ...] = ("scan", "backend")
+#: Frames of the causal window (the frame itself and the ``WINDOW - 1`` before it).
+WINDOW = 5
+#: Metres: the aberrance tolerance the detector learns (Table IV's headline, 15 cm).
+TOLERANCE = 0.15
+#: Per-frame scan columns before the window (the registration and physics descriptors are appended by name).
+ODOMETRY_NAMES: tuple[str, ...] = ("odom_step", "odom_turn", "log_points")
+
+
+def causal_window(X, first, window: int = WINDOW) -> np.ndarray:
+    """Rolling max and mean of every column over the last ``window`` frames, never a later one.
+
+    Parameters
+    ----------
+    X : (F, D) float, per-frame columns in frame order (NaN ignored; a window of NaN only gives NaN).
+    first : (F,) bool, True on the first frame of each sequence: a window never reaches into the sequence
+        before.
+    window : int >= 1.
+
+    Returns
+    -------
+    (F, 2 D): ``[max over frames k - window + 1 .. k, mean over the same frames]`` of each column.
+    """
+    X = np.asarray(X, dtype=np.float64)
+    if X.ndim != 2:
+        raise InputError(f"causal window: X must be (F, D), but has shape {X.shape}")
+    first = np.asarray(first, dtype=bool).reshape(-1)
+    if len(first) != len(X):
+        raise InputError(f"causal window: {len(X)} frames but {len(first)} first flags")
+    if window < 1:
+        raise InputError(f"causal window: window must be >= 1, but was {window}")
+    F, D = X.shape
+    seq_start = np.maximum.accumulate(np.where(first | (np.arange(F) == 0), np.arange(F), 0))
+    lo = np.maximum(np.arange(F) - window + 1, seq_start)
+    out = np.full((F, 2 * D), np.nan)
+    for k in range(F):
+        w = X[lo[k] : k + 1]
+        ok = np.isfinite(w)
+        if not ok.any():
+            continue
+        with np.errstate(invalid="ignore"):
+            out[k, :D] = np.where(ok.any(0), np.nanmax(np.where(ok, w, -np.inf), axis=0), np.nan)
+            out[k, D:] = np.where(
+                ok.any(0), np.nansum(np.where(ok, w, 0.0), axis=0) / ok.sum(0).clip(1), np.nan
+            )
+    return out
+
+
+def window_names(names, window: int = WINDOW) -> list[str]:
+    """Column names of :func:`causal_window` of columns ``names``."""
+    return [f"{n}_max{window}" for n in names] + [f"{n}_mean{window}" for n in names]
+
+
+def scan_columns(frames, odom=None) -> tuple[np.ndarray, list[str]]:
+    """The per-frame scan columns (F, 3 + 6 + 3) of ``frames`` (a slam-eval Sequence), before the window.
+
+    ``odom`` : optional (F, 3) odometry poses replacing ``frames.odom`` (the registration prior and the
+    increment read it).
+    """
+    from slam.backend import odometry_increments
+
+    from .physics import PHYSICS_NAMES, PhysicsDescriptors
+    from .registration import REGISTRATION_NAMES, registration_descriptors
+
+    odom = frames.odom if odom is None else np.asarray(odom, dtype=np.float64)
+    seq = np.cumsum(frames.first)
+    inc = odometry_increments(odom)
+    inc[frames.first] = 0.0
+    base = np.c_[
+        np.hypot(inc[:, 0], inc[:, 1]),
+        np.abs(inc[:, 2]),
+        np.log10(1.0 + np.array([len(s) for s in frames.scans], dtype=np.float64)),
+    ]
+    reg = registration_descriptors(frames.scans, odom, seq)
+    phys = PhysicsDescriptors().transform(list(frames.scans), [(0.0, 0.0)] * len(frames.scans))
+    return np.c_[base, reg, phys], [*ODOMETRY_NAMES, *REGISTRATION_NAMES, *PHYSICS_NAMES]
+
+
+def backend_columns(diagnostics) -> tuple[np.ndarray, list[str]]:
+    """The per-frame backend columns (F, 6) from a run's diagnostics (F, 6)
+    (:data:`slam.backend.DIAGNOSTIC_NAMES`): log10 of the cost, the Hessian entries and the disagreement
+    (with floors), the inlier share as is."""
+    from slam.backend import DIAGNOSTIC_NAMES
+
+    d = np.asarray(diagnostics, dtype=np.float64).reshape(-1, len(DIAGNOSTIC_NAMES))
+    floors = {"residual": 1e-6, "hessian_xy": 1e-9, "hessian_yaw": 1e-9, "odom_translation": 1e-4,
+              "odom_rotation": 1e-5}  # fmt: skip
+    out = np.empty_like(d)
+    for i, n in enumerate(DIAGNOSTIC_NAMES):
+        out[:, i] = d[:, i] if n == "inliers" else np.log10(floors[n] + np.clip(d[:, i], 0.0, None))
+    return out, [f"bk_{n}" for n in DIAGNOSTIC_NAMES]
+
+
+def mode_matrix(mode: str, scan_cols, diagnostics, first, window: int = WINDOW) -> np.ndarray:
+    """The feature matrix of ``mode`` (:data:`MODES`): per-frame columns and their causal window."""
+    if mode not in MODES:
+        raise InputError(f"unknown detector mode {mode!r}; modes: {', '.join(MODES)}")
+    X = np.asarray(scan_cols, dtype=np.float64)
+    if mode == "backend":
+        X = np.c_[X, backend_columns(diagnostics)[0]]
+    return np.c_[X, causal_window(X, first, window)]
+
+
+def aberrance_columns(est, true, first) -> np.ndarray:
+    """A run's aberrance (F, 4) as the factory stores it (:mod:`simulator.aberrance`: the one-frame and
+    the two-frame displacement errors, translation m and rotation rad), per sequence; NaN where a frame
+    has no frame (or two) before in its sequence."""
+    from slam import displacement_errors
+    from slamfd.core.poses import relative, wrap
+
+    est = np.asarray(est, dtype=np.float64)
+    true = np.asarray(true, dtype=np.float64)
+    first = np.asarray(first, dtype=bool)
+    out = np.full((len(est), 4), np.nan)
+    out[:, :2] = displacement_errors(est, true, first)
+    second = np.r_[True, True, first[2:] | first[1:-1]][: len(est)]
+    for k in np.flatnonzero(~second):
+        e = relative(relative(true[k - 2], true[k]), relative(est[k - 2], est[k]))
+        out[k, 2:] = (np.hypot(e[0], e[1]), abs(float(wrap(e[2]))))
+    return out
+
+
+def aberrance_labels(aberrance, backend: str, tolerance: float = TOLERANCE) -> np.ndarray:
+    """Labels (F,) +1 aberrant / 0 favorable from aberrance columns (F, 4), by the named label rule
+    ``aberrance/<backend>`` (translation above ``tolerance`` metres; rotation not bounded, as in Table IV;
+    snap-back frames favorable)."""
+    from slamfd.core.labelrule import LabelRule
+
+    rule = LabelRule(reading=f"aberrance/{backend}", match_translation=tolerance, match_rotation_deg=180.0)
+    fail = rule.failures({f"aberrance/{backend}": np.asarray(aberrance, dtype=np.float64)})["aberrance"]
+    return np.asarray(fail, dtype=np.int64)
+
+
+def aberrant(errors, tolerance: float = TOLERANCE) -> np.ndarray:
+    """(F,) bool: Table IV's aberrant frames, translation error (``errors`` column 0) above ``tolerance``."""
+    e = np.asarray(errors, dtype=np.float64)
+    e = e[:, 0] if e.ndim == 2 else e
+    return np.nan_to_num(e) > tolerance
+
+
+def kept_shares(score, threshold: float, errors, first, tolerance: float = TOLERANCE) -> tuple[float, float]:
+    """Under the keep rule with favorable = ``score <= threshold``: the share of aberrant estimates kept
+    and the share of good frames kept (frames with a displacement only)."""
+    from slam.metrics import keep_rule
+
+    keep = keep_rule(np.where(np.asarray(score) <= threshold, 1, -1), first)
+    has = np.isfinite(np.asarray(errors, dtype=np.float64).reshape(len(keep), -1)[:, 0])
+    ab = aberrant(errors, tolerance) & has
+    good = has & ~ab
+    return (
+        float((keep & ab).sum() / ab.sum()) if ab.any() else float("nan"),
+        float((keep & good).sum() / good.sum()) if good.any() else float("nan"),
+    )
+
+
+def calibrate(score, errors, first, target: float, tolerance: float = TOLERANCE) -> float:
+    """The largest score threshold whose keep rule keeps at most ``target`` of the aberrant estimates on
+    these (calibration) frames; -inf when none does."""
+    s = np.asarray(score, dtype=np.float64)
+    cands = np.unique(s[np.isfinite(s)])
+    best = -np.inf
+    lo, hi = 0, len(cands) - 1
+    while lo <= hi:  # the aberrant share kept grows with the threshold
+        mid = (lo + hi) // 2
+        ab_kept, _ = kept_shares(s, cands[mid], errors, first, tolerance)
+        if ab_kept <= target:
+            best, lo = float(cands[mid]), mid + 1
+        else:
+            hi = mid - 1
+    return best
+
+
+def roc_auc(score, errors, tolerance: float = TOLERANCE) -> float:
+    """ROC AUC of ``score`` against Table IV's aberrance (frames with a displacement only)."""
+    from sklearn.metrics import roc_auc_score
+
+    e = np.asarray(errors, dtype=np.float64)
+    e = e[:, 0] if e.ndim == 2 else e
+    ok = np.isfinite(e) & np.isfinite(score)
+    y = e[ok] > tolerance
+    if y.all() or not y.any():
+        return float("nan")
+    return float(roc_auc_score(y, np.asarray(score)[ok]))
+
+
+@dataclass
+class ModeDetector:
+    """One mode's learner for one backend: gradient-boosted trees on :func:`mode_matrix`, and a threshold.
+
+    Attributes
+    ----------
+    mode, backend : str.
+    window : int, the causal window.
+    threshold : float, flag a frame whose score exceeds it (set by :meth:`calibrate`).
+    """
+
+    mode: str
+    backend: str
+    window: int = WINDOW
+    threshold: float = float("inf")
+    model: object = field(default=None, repr=False)
+
+    def fit(self, X, y) -> ModeDetector:
+        """Learn from ``X`` (F, D) and labels ``y`` (F,) 1 aberrant / 0 favorable."""
+        from sklearn.ensemble import HistGradientBoostingClassifier
+
+        y = np.asarray(y).astype(int)
+        if len(np.unique(y)) < 2:
+            raise InputError(f"{self.mode} detector for {self.backend}: the training labels have one class")
+        self.model = HistGradientBoostingClassifier(
+            max_iter=200, learning_rate=0.05, max_leaf_nodes=15, l2_regularization=1.0, random_state=0
+        ).fit(np.asarray(X, dtype=np.float64), y)
+        return self
+
+    def score(self, X) -> np.ndarray:
+        """Failure scores (F,): the learned probability of aberrance."""
+        if self.model is None:
+            raise InputError(f"{self.mode} detector for {self.backend}: not fitted")
+        return self.model.predict_proba(np.asarray(X, dtype=np.float64))[:, 1]
+
+    def calibrate(self, X, errors, first, target: float) -> float:
+        """Set :attr:`threshold` on calibration frames (see :func:`calibrate`) and return it."""
+        self.threshold = calibrate(self.score(X), errors, first, target)
+        return self.threshold
+
+    def decide(self, X) -> np.ndarray:
+        """Decisions (F,) +1 favorable / -1 failure at :attr:`threshold`."""
+        return np.where(self.score(X) <= self.threshold, 1, -1)
+
+
+def intel_like_odometry(pose, first, seed: int = 0, sigma_xy: float = 0.05, sigma_yaw_deg: float = 2.6,
+                        slip: float = 0.15, rho: float = 0.7) -> np.ndarray:  # fmt: skip
+    """Odometry poses (F, 3) with a logged indoor robot's kind of error, from the true poses.
+
+    Each true increment gets an error that is correlated from step to step (AR(1) with coefficient
+    ``rho``, marginal standard deviations ``sigma_xy`` metres per axis and ``sigma_yaw_deg`` degrees a
+    step, about Intel's odometry against its corrected poses), and slip while turning: a yaw error of
+    ``slip`` times the true turn (the wheels under-report it) and a lateral drift of ``slip`` times the
+    turn times the step length. Each sequence starts at its true first pose.
+    """
+    from slamfd.core.poses import compose, relative
+
+    pose = np.asarray(pose, dtype=np.float64)
+    first = np.asarray(first, dtype=bool)
+    rng = np.random.default_rng(seed)
+    sd = np.array([sigma_xy, sigma_xy, np.radians(sigma_yaw_deg)])
+    out = pose.copy()
+    e = np.zeros(3)
+    for k in range(len(pose)):
+        if first[k] or k == 0:
+            out[k], e = pose[k], np.zeros(3)
+            continue
+        d = relative(pose[k - 1], pose[k])
+        e = rho * e + np.sqrt(1.0 - rho**2) * sd * rng.standard_normal(3)
+        step = float(np.hypot(d[0], d[1]))
+        noisy = d + e + np.array([0.0, slip * d[2] * step, -slip * d[2]])
+        out[k] = compose(out[k - 1], noisy)
+    return out
+
+
+def run_backend(name: str, frames, odom=None, gate=None) -> tuple[np.ndarray, np.ndarray]:
+    """Run backend ``name`` (:data:`slam.BACKENDS`, default config) over every sequence of ``frames``,
+    each anchored at its true first pose: estimated poses (F, 3) and diagnostics (F, 6)."""
+    from slam import BACKENDS, run_odometry
+
+    if name not in BACKENDS:
+        raise InputError(f"unknown backend {name!r}; backends: {', '.join(BACKENDS)}")
+    odom = frames.odom if odom is None else np.asarray(odom, dtype=np.float64)
+    F = len(frames.scans)
+    gate = np.zeros(F, dtype=bool) if gate is None else np.asarray(gate, dtype=bool)
+    starts = np.flatnonzero(frames.first)
+    ends = np.r_[starts[1:], F]
+    poses, diag = np.zeros((F, 3)), np.full((F, 6), np.nan)
+    cls = BACKENDS[name]
+    for a, b in zip(starts, ends, strict=True):
+        tr = run_odometry(cls(cls.config_type()), frames.scans[a:b], odom[a:b], frames.pose[a], gate[a:b])
+        poses[a:b], diag[a:b] = tr.poses, tr.diagnostics
+    return poses, diag
