@@ -233,7 +233,7 @@ def quickstart(
 
     try:
         with threadpool_limits(limits=1, user_api="openmp"):
-            lofo = leave_one_family_out(train, test, METHODS)
+            lofo = leave_one_family_out(train, test, METHODS, jobs=workers)
     except InputError as err:  # a family whose absence leaves one label: no out-of-family figure
         lofo_error = str(err)
     seconds["leave-one-family-out"] = clock() - t0
