@@ -68,14 +68,14 @@ def _labels_errors(c, b):
     return aberrance_labels(ab, b), ab[:, :2]
 
 
-def evaluate(data, train, calib, test, margin, out, gate=True):
+def evaluate(data, train, calib, test, margin, out, gate=("small-gicp",), save=None):
     from detector.experiments.slameval import Sequence, load_frames
     from detector.slamdetect import MODES, ModeDetector, kept_shares, mode_matrix, roc_auc, run_backend
     from slam.metrics import ape_rmse
 
     lines = ["| backend | mode | odometry | seed | aberrant | ROC AUC | aberrant kept | good kept | "
              "APE plain | APE gated | APE truth-gated |", "|" + "---|" * 11]  # fmt: skip
-    summary = []
+    summary, dets, truth_gated = [], [], {}
     for b in BACKENDS:
         for mode in MODES:
             Xs, ys = [], []
@@ -95,6 +95,7 @@ def evaluate(data, train, calib, test, margin, out, gate=True):
 
             det.threshold = calibrate(np.concatenate(sc), np.vstack(er), np.concatenate(fi),
                                       margin * TARGETS[mode])  # fmt: skip
+            dets.append(det)
             for odo in ODOMETRIES:
                 for s in test:
                     c = _load(data, s, odo)
@@ -103,17 +104,25 @@ def evaluate(data, train, calib, test, margin, out, gate=True):
                     auc = roc_auc(score, err)
                     abk, gk = kept_shares(score, det.threshold, err, c["first"])
                     ape = [ape_rmse(c["t"], c[f"{b}_poses"], c["pose"]), np.nan, np.nan]
-                    if gate:
+                    if b in gate and odo == "sim":  # the gated runs with the dataset's own odometry only
                         fr = load_frames(os.path.join(data, f"k01_{s}.h5"))
                         fr = Sequence(fr.t, fr.pose, c["odom"], fr.first, fr.scans, fr.family)
                         g, _ = run_backend(b, fr, c["odom"], gate=score > det.threshold)
-                        o, _ = run_backend(b, fr, c["odom"], gate=np.nan_to_num(err[:, 0]) > 0.15)
-                        ape[1], ape[2] = ape_rmse(c["t"], g, c["pose"]), ape_rmse(c["t"], o, c["pose"])
+                        if (b, s) not in truth_gated:
+                            o, _ = run_backend(b, fr, c["odom"], gate=np.nan_to_num(err[:, 0]) > 0.15)
+                            truth_gated[b, s] = ape_rmse(c["t"], o, c["pose"])
+                        ape[1], ape[2] = ape_rmse(c["t"], g, c["pose"]), truth_gated[b, s]
                     n_ab = int((np.nan_to_num(err[:, 0]) > 0.15).sum())
                     row = [b, mode, odo, s, n_ab, auc, abk, gk, *ape]
                     summary.append(row)
                     lines.append("| " + " | ".join(_fmt(v) for v in row) + " |")
                     print(lines[-1], flush=True)
+    if save:
+        from detector.slamdetect import save_modes
+
+        about = {"trained_on": f"kitti01 seeds {train}", "calibrated_on": f"kitti01 seeds {calib}",
+                 "margin": margin, "targets": TARGETS}  # fmt: skip
+        save_modes(save, dets, about)
     text = "\n".join(lines) + "\n"
     if out:
         with open(out, "w") as fh:
@@ -135,8 +144,9 @@ def main(argv=None):
     ap.add_argument("--calibrate", default="7")
     ap.add_argument("--test", default="")
     ap.add_argument("--margin", type=float, default=0.75, help="calibrate at this share of each target")
-    ap.add_argument("--no-gate", action="store_true", help="skip the gated runs (APE)")
+    ap.add_argument("--gate", default="small-gicp", help="backends whose gated runs (APE) are made ('' none)")
     ap.add_argument("--out", default="")
+    ap.add_argument("--save-modes", default="", help="write the fitted detectors here (slam-eval --modes)")
     a = ap.parse_args(argv)
 
     def ints(t):
@@ -144,8 +154,9 @@ def main(argv=None):
 
     for s in ints(a.features):
         features(a.data, s)
-    if a.test:
-        evaluate(a.data, ints(a.train), ints(a.calibrate), ints(a.test), a.margin, a.out, not a.no_gate)
+    if a.test or a.save_modes:
+        evaluate(a.data, ints(a.train), ints(a.calibrate), ints(a.test), a.margin, a.out, a.gate.split(","),
+                 a.save_modes or None)  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -8,8 +8,9 @@ favorable) on simulated sequences:
 ``scan``
     What a SLAM has before it matches: the scan, the previous scans and the odometry increment. Per
     frame the registration descriptors (:mod:`detector.registration`: the scan registered onto the
-    previous one from the odometry prior), the physics descriptors (:mod:`detector.physics`), the
-    odometry increment's length and turn, and the scan's point count (log10); then a **causal window**
+    previous one from the odometry prior), the odometry increment's length and turn, and the scan's
+    point count (log10); optionally the physics descriptors (:mod:`detector.physics`; off by default,
+    they cost some 50-800 ms a frame against the registration's 15-70); then a **causal window**
     (:func:`causal_window`): the rolling max and mean of those columns over the last ``window`` frames of
     the sequence, the frame itself included and no later frame.
 ``backend``
@@ -88,11 +89,11 @@ def window_names(names, window: int = WINDOW) -> list[str]:
     return [f"{n}_max{window}" for n in names] + [f"{n}_mean{window}" for n in names]
 
 
-def scan_columns(frames, odom=None) -> tuple[np.ndarray, list[str]]:
-    """The per-frame scan columns (F, 3 + 6 + 3) of ``frames`` (a slam-eval Sequence), before the window.
+def scan_columns(frames, odom=None, physics: bool = False) -> tuple[np.ndarray, list[str]]:
+    """The per-frame scan columns (F, 3 + 6 [+ 3]) of ``frames`` (a slam-eval Sequence), before the window.
 
     ``odom`` : optional (F, 3) odometry poses replacing ``frames.odom`` (the registration prior and the
-    increment read it).
+    increment read it). ``physics`` : append the three physics descriptors.
     """
     from slam.backend import odometry_increments
 
@@ -109,6 +110,8 @@ def scan_columns(frames, odom=None) -> tuple[np.ndarray, list[str]]:
         np.log10(1.0 + np.array([len(s) for s in frames.scans], dtype=np.float64)),
     ]
     reg = registration_descriptors(frames.scans, odom, seq)
+    if not physics:
+        return np.c_[base, reg], [*ODOMETRY_NAMES, *REGISTRATION_NAMES]
     phys = PhysicsDescriptors().transform(list(frames.scans), [(0.0, 0.0)] * len(frames.scans))
     return np.c_[base, reg, phys], [*ODOMETRY_NAMES, *REGISTRATION_NAMES, *PHYSICS_NAMES]
 
@@ -313,3 +316,88 @@ def run_backend(name: str, frames, odom=None, gate=None) -> tuple[np.ndarray, np
         tr = run_odometry(cls(cls.config_type()), frames.scans[a:b], odom[a:b], frames.pose[a], gate[a:b])
         poses[a:b], diag[a:b] = tr.poses, tr.diagnostics
     return poses, diag
+
+
+#: The format tag of a saved set of mode detectors (:func:`save_modes`).
+MODES_FORMAT = "slamfd-slam-modes/1"
+
+
+def save_modes(path, detectors, about: dict | None = None) -> None:
+    """Write fitted :class:`ModeDetector` objects (a list) and their provenance ``about`` to ``path``."""
+    import pickle
+
+    with open(path, "wb") as fh:
+        pickle.dump({"format": MODES_FORMAT, "detectors": list(detectors), "about": about or {}}, fh)
+
+
+def load_modes(path) -> tuple[list, dict]:
+    """The detectors and provenance saved by :func:`save_modes` at ``path`` (a file this project wrote:
+    it is unpickled)."""
+    import pickle
+    from pathlib import Path
+
+    if not Path(path).is_file():
+        raise InputError(f"{path}: no such mode-detector file")
+    try:
+        with open(path, "rb") as fh:
+            d = pickle.load(fh)
+    except (pickle.UnpicklingError, EOFError, AttributeError, ImportError) as err:
+        raise InputError(f"{path}: not a mode-detector file ({type(err).__name__})") from None
+    if not isinstance(d, dict) or d.get("format") != MODES_FORMAT:
+        raise InputError(f"{path}: not a mode-detector file (expected format {MODES_FORMAT})")
+    return d["detectors"], d.get("about", {})
+
+
+def mode_rows(detectors, scan_cols, runs: dict, first, tolerance: float = TOLERANCE) -> list[dict]:
+    """Each detector's figures on one dataset: ROC AUC against its backend's aberrance and the shares of
+    aberrant estimates and of good frames its keep rule keeps at its threshold.
+
+    Parameters
+    ----------
+    detectors : :class:`ModeDetector` objects.
+    scan_cols : (F, 9) :func:`scan_columns` of the dataset (as the detectors were trained).
+    runs : backend name -> (errors (F, 2), diagnostics (F, 6)) of its plain run.
+    first : (F,) bool.
+    """
+    rows = []
+    for det in detectors:
+        if det.backend not in runs:
+            continue
+        err, diag = runs[det.backend]
+        score = det.score(mode_matrix(det.mode, scan_cols, diag, first, det.window))
+        ab_kept, good_kept = kept_shares(score, det.threshold, err, first, tolerance)
+        rows.append(
+            {
+                "backend": det.backend,
+                "mode": det.mode,
+                "roc_auc": roc_auc(score, err, tolerance),
+                "threshold": float(det.threshold),
+                "aberrant_kept_share": ab_kept,
+                "good_kept_share": good_kept,
+                "score": score,
+            }
+        )
+    return rows
+
+
+def read_ceiling(path) -> dict:
+    """The ceiling ROC AUCs per backend from ``benchmarks/ceiling.py``'s Markdown output: backend ->
+    list of (seed, pair mean, leave-one-run-out) rows."""
+    import re
+    from pathlib import Path
+
+    if not Path(path).is_file():
+        raise InputError(f"{path}: no such ceiling file")
+    out: dict = {}
+    for line in Path(path).read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) >= 5 and re.fullmatch(r"\d+", cells[0]):
+            try:
+                pair = float(cells[3].split()[0])
+                loo = float(cells[4].split()[0])
+            except (ValueError, IndexError):
+                continue
+            out.setdefault(cells[1], []).append((int(cells[0]), pair, loo))
+    if not out:
+        raise InputError(f"{path}: no ceiling rows (| seed | backend | ... |) in it")
+    return out

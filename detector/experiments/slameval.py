@@ -113,19 +113,25 @@ def _one_clock(t, first) -> np.ndarray:
     return t
 
 
-def run_backend(backend: Backend, frames: Sequence, gate=None):
+def run_backend(backend: Backend, frames: Sequence, gate=None, diagnostics: list | None = None):
     """Run ``backend`` over every sequence of ``frames`` (each anchored at its true first pose).
 
-    Returns poses (F, 3), seconds (F,) and used_scan (F,) bool, sequences concatenated.
+    Returns poses (F, 3), seconds (F,) and used_scan (F,) bool, sequences concatenated. A list given as
+    ``diagnostics`` receives the run's (F, 6) diagnostics (:data:`slam.backend.DIAGNOSTIC_NAMES`).
     """
     F = len(frames.t)
     gate = np.zeros(F, dtype=bool) if gate is None else np.asarray(gate, dtype=bool)
     starts = np.flatnonzero(frames.first)
     ends = np.r_[starts[1:], F]
     poses, seconds, used = np.zeros((F, 3)), np.zeros(F), np.zeros(F, dtype=bool)
+    diag = np.full((F, 6), np.nan)
     for a, b in zip(starts, ends, strict=True):
         tr = run_odometry(backend, frames.scans[a:b], frames.odom[a:b], frames.pose[a], gate[a:b])
         poses[a:b], seconds[a:b], used[a:b] = tr.poses, tr.seconds, tr.used_scan
+        if tr.diagnostics is not None:
+            diag[a:b] = tr.diagnostics
+    if diagnostics is not None:
+        diagnostics.append(diag)
     return poses, seconds, used
 
 
@@ -324,6 +330,8 @@ def slam_eval(
     pair_pairs: int = PAIR_TIMING_PAIRS,
     progress: bool = False,
     log=None,
+    modes=None,
+    ceiling=None,
 ) -> dict:
     """Run experiment 3 and the gated odometry on ``dataset``; write the results into the folder ``out``.
 
@@ -340,6 +348,10 @@ def slam_eval(
     pair_pairs : consecutive scan pairs timed with the plain small-gicp pair registration.
     progress : show progress bars while descriptors are computed.
     log : optional callable taking a str: one line at each stage, with the elapsed time.
+    modes : optional path of the two-mode SLAM detectors (:func:`detector.slamdetect.save_modes`): each
+        mode's ROC AUC against its backend's aberrance, and its keep rule's shares, go to ``modes.csv``
+        and the report beside Table IV.
+    ceiling : optional path of ``benchmarks/ceiling.py``'s Markdown output, shown beside them.
 
     Returns
     -------
@@ -362,6 +374,12 @@ def slam_eval(
     bks = make_backends(list(backends), backend_config)
     detector_model = resolve_detector(model, dataset)  # bad names fail here, before any work
     baseline_models = [resolve_detector(str(b)) for b in baselines]
+    mode_detectors = None
+    if modes is not None:
+        from detector.slamdetect import load_modes, read_ceiling
+
+        mode_detectors, mode_about = load_modes(modes)
+    ceiling_rows = read_ceiling(ceiling) if ceiling is not None else None
     out.mkdir(parents=True, exist_ok=True)
     frames = load_frames(dataset)
     F = len(frames.t)
@@ -383,11 +401,13 @@ def slam_eval(
     write_tum(out / "odometry.tum", frames.t, odo)
     ape_odom = ape_rmse(frames.t, odo, frames.pose)
 
-    results = []
+    results, runs = [], {}
     for b in bks:
-        plain, sec, _ = run_backend(b, frames)
+        diag = []
+        plain, sec, _ = run_backend(b, frames, diagnostics=diag)
         gated, gsec, _ = run_backend(b, frames, gate=flagged)
         err = displacement_errors(plain, frames.pose, frames.first)
+        runs[b.name] = (err, diag[0])
         gerr = displacement_errors(gated, frames.pose, frames.first)
         # the same gate drawn from the truth: the plain run's aberrant frames (a reference, not a detector)
         oracle, _, _ = run_backend(b, frames, gate=np.nan_to_num(err[:, 0]) > HEADLINE_CM / 100.0)
@@ -417,6 +437,11 @@ def slam_eval(
         )
     pair_sec = time_pair_registration(frames, pair_pairs)
     summary = _summary(dataset, det, comps, results, ape_odom, pair_sec, keep, flagged)
+    if mode_detectors is not None or ceiling_rows is not None:
+        summary["modes"] = _modes(
+            out, mode_detectors, mode_about if modes else {}, runs, frames, ceiling_rows
+        )
+        say(f"detector modes: {len(summary['modes']['rows'])} rows")
     _write_tables(out, det, comps, results, frames, keep)
     _figures(out, results, keep, det, frames)
     summary["wall_seconds"] = time.perf_counter() - t_start
@@ -441,6 +466,36 @@ def slam_eval(
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     _report(out, summary, results, comps)
     return summary
+
+
+#: Columns of ``modes.csv``: each SLAM detector mode against its backend's aberrance at 15 cm.
+MODES_COLUMNS: tuple[str, ...] = (
+    "backend",
+    "mode",
+    "roc_auc",
+    "threshold",
+    "aberrant_kept_share",
+    "good_kept_share",
+)
+
+
+def _modes(out, detectors, about, runs, frames, ceiling) -> dict:
+    """The two-mode detectors' figures (and the ceiling's) on this dataset: written to ``modes.csv``."""
+    rows = []
+    if detectors:
+        from detector.slamdetect import mode_rows, scan_columns
+
+        rows = mode_rows(detectors, scan_columns(frames)[0], runs, frames.first, HEADLINE_CM / 100.0)
+    _csv(
+        out / "modes.csv",
+        MODES_COLUMNS,
+        [[_g(r[c]) if isinstance(r[c], float) else r[c] for c in MODES_COLUMNS] for r in rows],
+    )
+    return {
+        "about": about,
+        "rows": [{c: r[c] for c in MODES_COLUMNS} for r in rows],
+        "ceiling": {k: [list(v) for v in rs] for k, rs in (ceiling or {}).items()},
+    }
 
 
 def _row_at(rows, tol=HEADLINE_CM):
@@ -649,6 +704,30 @@ def _report(out, summary, results, comps) -> None:
                 ["tolerance (cm)", "aberrant", "dropped", "precision", "recall"],
                 [[p["tolerance_cm"], p["aberrant"], p["dropped"], p["precision"], p["recall"]] for p in r.pr],
                 files=("precision_recall.csv",),
+            ),
+        )
+    if "modes" in summary:
+        m = summary["modes"]
+        rows = [
+            [r["backend"], r["mode"], r["roc_auc"], r["aberrant_kept_share"], r["good_kept_share"]]
+            for r in m["rows"]
+        ]
+        for name, crows in m["ceiling"].items():
+            for seed, pair, loo in crows:
+                rows.append([name, f"ceiling, seed {seed}: another run's error", pair, "", ""])
+                rows.append([name, f"ceiling, seed {seed}: the other runs' aberrant share", loo, "", ""])
+        rep.add(
+            "SLAM detector modes",
+            f"Each mode's score against its backend's aberrance ({HEADLINE_CM} cm) on this dataset; the "
+            "kept shares are the keep rule's at the threshold calibrated on other sequences "
+            f"({m['about'].get('calibrated_on', 'see the mode file')}). The ceiling rows are the ROC AUC of "
+            "one run's errors (and of the other runs' aberrant share) against another run's aberrance over "
+            "the same world: no detector can be expected to beat them.",
+            Table(
+                "ROC AUC and shares kept",
+                ["backend", "mode", "ROC AUC", "aberrant kept", "good kept"],
+                rows,
+                files=("modes.csv",),
             ),
         )
     with open(out / "by_family.csv", newline="") as fh:

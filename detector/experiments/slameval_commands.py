@@ -25,6 +25,8 @@ def _slam_eval(args) -> int:
         baselines=baselines,
         backend_config=args.config,
         log=log,
+        modes=args.modes,
+        ceiling=args.ceiling,
     )
     for name, b in s["backends"].items():
         h = next(r for r in b["table4"] if r["tolerance_cm"] == 15)
@@ -70,6 +72,19 @@ def register(sub) -> None:
         help="a comparison detector: observability, degeneracy@TRAIN_DATASET[:SPLIT], rules or a model "
         "file (repeatable; default "
         "observability; 'none' for none)",
+    )
+    p.add_argument(
+        "--modes",
+        metavar="MODES.pkl",
+        default=None,
+        help="two-mode SLAM detectors (scan only, backend state) saved by benchmarks/slamdetect.py "
+        "--save-modes: each mode's ROC AUC against each backend's aberrance, beside Table IV (modes.csv)",
+    )
+    p.add_argument(
+        "--ceiling",
+        metavar="CEILING.md",
+        default=None,
+        help="benchmarks/ceiling.py's output: its ceiling ROC AUCs shown beside the modes",
     )
     p.add_argument(
         "--config",
