@@ -722,7 +722,8 @@ def _report(out, summary, results, comps) -> None:
             "kept shares are the keep rule's at the threshold calibrated on other sequences "
             f"({m['about'].get('calibrated_on', 'see the mode file')}). The ceiling rows are the ROC AUC of "
             "one run's errors (and of the other runs' aberrant share) against another run's aberrance over "
-            "the same world: no detector can be expected to beat them.",
+            "the same world: the most a detector that reads the world, not this run's noise, can be "
+            "expected to reach. The backend mode reads the run's own state and can exceed them.",
             Table(
                 "ROC AUC and shares kept",
                 ["backend", "mode", "ROC AUC", "aberrant kept", "good kept"],
