@@ -44,7 +44,7 @@ import numpy as np
 from simulator.labels import ambiguity
 from slam.match import pose_error, prepare, register_clouds, relative, transform
 from slamfd.core.errors import InputError
-from slamfd.core.observability import estimated_crb
+from slamfd.core.observability import NormalConfig, estimated_crb
 
 
 @dataclass(frozen=True)
@@ -97,14 +97,15 @@ class RealLabelConfig:
         indoor scans (the car defaults of :mod:`slam.match` are 0.4, 2 and 1 m).
     """
 
-    sigma_r: float = 0.03
-    normal_radius: float = 2.0
-    neighbours: int = 96
-    min_neighbours: int = 5
-    small_radius: float = 0.3
-    link_max: float = 0.6
-    normal_voxel: float = 0.1
-    max_flatness: float = 0.05
+    # the normals' settings default to NormalConfig's, their one home
+    sigma_r: float = NormalConfig.sigma_r
+    normal_radius: float = NormalConfig.normal_radius
+    neighbours: int = NormalConfig.neighbours
+    min_neighbours: int = NormalConfig.min_neighbours
+    small_radius: float = NormalConfig.small_radius
+    link_max: float = NormalConfig.link_max
+    normal_voxel: float = NormalConfig.normal_voxel
+    max_flatness: float = NormalConfig.max_flatness
     map_distance: float = 3.0
     map_frames: int = 10
     max_speed: float = 1.5

@@ -106,7 +106,10 @@ def test_a_missing_extra_is_an_install_hint(capsys, monkeypatch, module):
     import importlib
 
     def needs(args):
-        monkeypatch.setitem(__import__("sys").modules, module.partition(".")[0], None)
+        modules = __import__("sys").modules
+        # the package and the module both: an earlier test may have imported the module already
+        monkeypatch.setitem(modules, module.partition(".")[0], None)
+        monkeypatch.setitem(modules, module, None)
         importlib.import_module(module)
 
     _fake_command(monkeypatch, needs)

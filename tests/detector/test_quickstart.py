@@ -168,7 +168,6 @@ def test_a_second_run_reuses_the_dataset_and_rewrites_the_report(run, capsys):
         (["--scale", "0"], "scale"),
         (["--scale", "nan"], "scale"),
         (["--workers", "0"], "workers"),
-        (["--seed", "-1"], "seed"),
     ],
 )
 def test_bad_options_give_one_line_and_exit_code_2(tmp_path, capsys, args, word):
@@ -179,12 +178,25 @@ def test_bad_options_give_one_line_and_exit_code_2(tmp_path, capsys, args, word)
     assert not out.exists()
 
 
+def test_a_seed_out_of_range_is_an_argument_error(tmp_path, capsys):
+    out = tmp_path / "never"
+    with pytest.raises(SystemExit) as exit_:
+        main(["quickstart", "--out", str(out), "--seed", "-1"])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert (
+        err[-1]
+        == "slamfd quickstart: error: argument --seed: must be an integer from 0 to 2**63 - 1, but was -1"
+    )
+    assert not out.exists()
+
+
 def test_an_out_that_is_a_file_is_refused(tmp_path, capsys):
     out = tmp_path / "report.txt"
     out.write_text("not a folder")
     assert main(["quickstart", "--out", str(out), "--scale", str(SCALE)]) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and str(out) in err and "existing file" in err
+    assert len(err.splitlines()) == 1 and str(out) in err and "is a file" in err
     assert out.read_text() == "not a folder"
 
 

@@ -477,7 +477,8 @@ def test_cli_import_carmen_refuses_an_existing_out_and_names_bad_input(tmp_path,
     assert main(["import-carmen", str(tmp_path / "nope.log"), "--out", str(tmp_path / "n.h5")]) == 2
     assert "no such CARMEN log" in capsys.readouterr().err
     assert main(["import-carmen", str(log), "--out", str(tmp_path / "no" / "dir.h5")]) == 2
-    assert "no such directory" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "no/dir.h5: the folder" in err and err.rstrip().endswith("does not exist")
     with pytest.raises(SystemExit):
         main(["import-carmen", str(log), "--out", str(out), "--fov", "400"])
     with pytest.raises(SystemExit):
