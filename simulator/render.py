@@ -198,7 +198,11 @@ def dataset_frame_title(path, k: int) -> tuple[str, dict]:
         k = k % n
         beams = ds.frame(k, ("xy", "kind", "sensor"))
         seq = ds.sequences[int(ds.frames["sequence"][k])]
-        signals = {name: float(v[k]) for name, v in ds.signals.items()}
+        # each signal of frame k: a float, or an array for the (F, 4) aberrance/<backend> columns
+        signals = {
+            name: float(v[k]) if np.ndim(v) == 1 else np.asarray(v[k], dtype=np.float64)
+            for name, v in ds.signals.items()
+        }
         rule = LabelRule.from_yaml(ds.attrs.get("label_rule", "") or "{}", f"{path}: label_rule")
         failing = [g for g, bad in rule.failures(signals).items() if bool(bad)]
         label = int(ds.frames["label"][k])
