@@ -14,24 +14,13 @@ from slamfd import cli
 from slamfd.core import yamlload
 from slamfd.core.cliargs import SEED_LIMIT
 from slamfd.core.errors import SceneError, SpecError, key_error
+from tests.common import cli_error, cli_usage_error
 
 SPEC = {"name": "tiny", "sequences": [{"scene": "tunnel", "frames": 2, "seed": 1}]}
 
 
-def _error(capsys, argv) -> str:
-    code = cli.main(argv)
-    err = capsys.readouterr().err
-    assert code == cli.EXIT_ERROR, err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in err, err
-    return lines[0]
-
-
-def _usage_error(capsys, argv) -> str:
-    with pytest.raises(SystemExit) as exc:
-        cli.main(argv)
-    assert exc.value.code == 2
-    return capsys.readouterr().err.strip().splitlines()[-1]
+_error = cli_error
+_usage_error = cli_usage_error
 
 
 # ------------------------------------------------------------------------------------------------ seeds

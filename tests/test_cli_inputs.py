@@ -11,6 +11,7 @@ from simulator.factory import generate
 from slamfd import cli
 from slamfd.core.dataset import open_dataset
 from slamfd.core.errors import InputError
+from tests.common import cli_error, cli_usage_error
 
 SPEC = {
     "name": "tiny",
@@ -29,20 +30,8 @@ def tiny(tmp_path_factory):
     return d / "tiny.h5"
 
 
-def _error(capsys, argv) -> str:
-    code = cli.main(argv)
-    err = capsys.readouterr().err
-    assert code == cli.EXIT_ERROR, err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in err, err
-    return lines[0]
-
-
-def _usage_error(capsys, argv) -> str:
-    with pytest.raises(SystemExit) as exc:
-        cli.main(argv)
-    assert exc.value.code == 2
-    return capsys.readouterr().err.strip().splitlines()[-1]
+_error = cli_error
+_usage_error = cli_usage_error
 
 
 def test_describe_batch_zero_is_a_usage_error(tiny, capsys):
