@@ -69,9 +69,7 @@ def _import(args: argparse.Namespace) -> int:
 
     block = yamlload.load(record) or {}
     if labeler is None:
-        labels = "no label signals (NaN), every label +1" + (
-            "" if args.no_labels else ": realdata.labels is not available"
-        )
+        labels = "no label signals (NaN), every label +1 (--no-labels)"
     else:
         labels = f"labeled by the default rule: {flagged} failure"
     print(

@@ -31,21 +31,6 @@ from slamfd.core.cliargs import seed_problem
 from slamfd.core.errors import SlamfdError, SpecError, did_you_mean, short_repr
 
 PRESET_DIR = Path(__file__).resolve().parent / "presets"
-#: The contract family and circuit names, used when the scene registry cannot be imported.
-CONTRACT_FAMILIES = (
-    "roadside",
-    "converging-roadsides",
-    "parallel-walls",
-    "tunnel",
-    "concentric-arcs",
-    "repetitive-poles",
-    "vegetation",
-    "mobile-objects",
-    "urban",
-    "plaisir-like",
-    "amsterdam-like",
-    "kitti01-like",
-)
 SPLITS = ("train", "test", "")
 _TOP_KEYS = ("name", "description", "seed", "sequences", "label_rule")
 _SEQ_KEYS = ("scene", "frames", "seed", "params", "split", "name", "sensor", "platform")
