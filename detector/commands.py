@@ -23,16 +23,28 @@ def _describe(args) -> int:
             raise InputError(f"{path}: cannot read the detector config: {err.strerror or err}") from None
         cfg = DetectorConfig.from_yaml(text, str(path))
     n = describe_dataset(
-        args.dataset, cfg, batch=args.batch, progress=not args.quiet, registration=args.registration
+        args.dataset,
+        cfg,
+        batch=args.batch,
+        progress=not args.quiet,
+        registration=args.registration,
+        physics=args.physics,
     )
     if not args.quiet:
         from slamfd.core.dataset import open_dataset
 
         from .descriptors import DESCRIPTOR_NAMES
+        from .physics import PHYSICS_NAMES
+        from .registration import REGISTRATION_NAMES
 
         with open_dataset(args.dataset) as ds:
             desc = ds.descriptors
-            extra = " and the registration descriptors" if len(desc.names) > len(DESCRIPTOR_NAMES) else ""
+            kinds = [
+                kind
+                for kind, cols in (("registration", REGISTRATION_NAMES), ("physics", PHYSICS_NAMES))
+                if set(cols) <= set(desc.names)
+            ]
+            extra = f" and the {' and '.join(kinds)} descriptors" if kinds else ""
             print(f"described {n} frames of {args.dataset}{extra}")
             print(decision_summary(desc.values[:, : len(DESCRIPTOR_NAMES)], ds.frames["label"]))
     return 0
@@ -68,6 +80,14 @@ def register(subparsers) -> None:
         help="also store the registration descriptors (small-gicp registration of each scan onto the "
         "previous one), which predict and evaluate then reuse; default: for a dataset seen by one scanner "
         "(an imported log), whose default model reads them",
+    )
+    p.add_argument(
+        "--physics",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="also store the physics descriptors (Cramér-Rao bounds and degeneracy factor from estimated "
+        "normals), which the transfer column sets and the physics baselines read; default: as "
+        "--registration",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.set_defaults(func=_describe)

@@ -16,9 +16,11 @@ def describe_dataset(
     batch: int = 512,
     progress: bool = False,
     registration: bool | None = None,
+    physics: bool | None = None,
 ) -> int:
     """Compute the 20 descriptors of every frame of a dataset and store them in it, tagged with the config;
-    with the registration descriptors (:mod:`detector.registration`) after them when asked.
+    with the registration descriptors (:mod:`detector.registration`) and the physics descriptors
+    (:mod:`detector.physics`) after them when asked.
 
     Parameters
     ----------
@@ -42,7 +44,8 @@ def describe_dataset(
     """
     from slamfd.core.dataset import open_dataset
 
-    from .learn.data import compute_descriptors, dataset_registration, is_single_scanner
+    from .learn.data import compute_descriptors, dataset_physics, dataset_registration, is_single_scanner
+    from .physics import PHYSICS_NAMES
     from .registration import REGISTRATION_NAMES
 
     cfg = config or DetectorConfig()
@@ -51,9 +54,13 @@ def describe_dataset(
     with open_dataset(path, mode="a") as ds:
         values = compute_descriptors(ds, cfg, batch=batch, progress=progress)
         names = DESCRIPTOR_NAMES
-        if registration or (registration is None and is_single_scanner(ds)):
+        single = is_single_scanner(ds)
+        if registration or (registration is None and single):
             values = np.c_[values, dataset_registration(ds, progress=progress)]
             names = names + REGISTRATION_NAMES
+        if physics or (physics is None and single):
+            values = np.c_[values, dataset_physics(ds, progress=progress, stored=False)]
+            names = names + PHYSICS_NAMES
         ds.write_descriptors(values, names, cfg.to_yaml())
         return len(ds)
 

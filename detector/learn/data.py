@@ -263,11 +263,28 @@ def dataset_descriptors(ds, config: DetectorConfig, progress: bool = False) -> n
     return compute_descriptors(ds, config, progress=progress)
 
 
-def dataset_physics(ds, progress: bool = False) -> np.ndarray:
+def stored_physics(ds) -> np.ndarray | None:
+    """The physics descriptors (F, 3) that ``slamfd describe`` stored beside the 20 descriptors of the open
+    dataset ``ds`` (they depend on the scans and the stored sensor settings only, not on the detector
+    config), or None when none are stored."""
+    stored = ds.descriptors
+    if stored is None or not set(PHYSICS_NAMES) <= set(stored.names):
+        return None
+    names = list(stored.names)
+    return np.asarray(stored.values, dtype=np.float64)[:, [names.index(n) for n in PHYSICS_NAMES]]
+
+
+def dataset_physics(ds, progress: bool = False, stored: bool = True) -> np.ndarray:
     """The physics descriptors (F, 3) of the open dataset ``ds`` (:mod:`detector.physics`), seen from the
     sensor of a single-sensor rig, or from the vehicle origin for a rig of several sensors, with the range
-    noise of the stored sensor settings (default 0.03 m)."""
+    noise of the stored sensor settings (default 0.03 m): the ones ``slamfd describe`` stored, unless
+    ``stored`` is False or none are stored, else computed now."""
     import yaml
+
+    if stored:
+        values = stored_physics(ds)
+        if values is not None:
+            return values
 
     from slamfd.core import yamlload
 

@@ -113,32 +113,45 @@ def test_predict_takes_the_single_scanner_default_model_for_a_one_scanner_datase
     assert "12 frames decided by forest" in capsys.readouterr().out
 
 
-def test_describe_stores_the_registration_descriptors_and_predict_reuses_them(sim, tmp_path, monkeypatch):
+def test_describe_stores_the_registration_and_physics_descriptors_and_predict_reuses_them(
+    sim, tmp_path, monkeypatch
+):
     import shutil
 
     import detector.learn.data as data
     from detector.describe import describe_dataset
     from detector.descriptors import DESCRIPTOR_NAMES
     from detector.learn.predict import predict_dataset, resolve_model
+    from detector.physics import PHYSICS_NAMES
     from detector.registration import REGISTRATION_NAMES
 
     path = tmp_path / "one-scanner.h5"
     shutil.copy(sim, path)
     model = resolve_model(None, dataset=path)  # the single-scanner default model reads them
     before = predict_dataset(path, model)
-    describe_dataset(path)  # one scanner: registration stored by default
+    describe_dataset(path)  # one scanner: registration and physics stored by default
     with open_dataset(path) as ds:
-        assert tuple(ds.descriptors.names) == DESCRIPTOR_NAMES + REGISTRATION_NAMES
+        assert tuple(ds.descriptors.names) == DESCRIPTOR_NAMES + REGISTRATION_NAMES + PHYSICS_NAMES
         stored = data.stored_registration(ds)
         np.testing.assert_array_equal(stored, data.dataset_registration(ds))
+        np.testing.assert_array_equal(data.stored_physics(ds), data.dataset_physics(ds, stored=False))
 
     def no_registration(*args, **kwargs):
         raise AssertionError("registered the scans again")
 
+    def no_physics(*args, **kwargs):
+        raise AssertionError("computed the physics descriptors again")
+
     monkeypatch.setattr(data, "dataset_registration", no_registration)
+    monkeypatch.setattr("detector.physics.PhysicsDescriptors.transform", no_physics)
     after = predict_dataset(path, model)
     np.testing.assert_array_equal(after.decision, before.decision)
     np.testing.assert_array_equal(after.score, before.score)
+    monkeypatch.undo()
     assert main(["describe", str(path), "--no-registration", "--quiet"]) == 0
     with open_dataset(path) as ds:
-        assert tuple(ds.descriptors.names) == DESCRIPTOR_NAMES and data.stored_registration(ds) is None
+        assert tuple(ds.descriptors.names) == DESCRIPTOR_NAMES + PHYSICS_NAMES
+        assert data.stored_registration(ds) is None and data.stored_physics(ds) is not None
+    assert main(["describe", str(path), "--no-registration", "--no-physics", "--quiet"]) == 0
+    with open_dataset(path) as ds:
+        assert tuple(ds.descriptors.names) == DESCRIPTOR_NAMES and data.stored_physics(ds) is None
