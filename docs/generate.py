@@ -253,6 +253,10 @@ SPEC_TOP = {
     "seed": "the dataset seed, an integer from 0 to 2**63 - 1 (default 0; `--seed` overrides it)",
     "sequences": "the list of sequences to simulate (required, at least one)",
     "label_rule": "thresholds of the label rule (see docs/labels.md); keys not given keep the defaults",
+    "noise_seed": (
+        "an independent draw of the sensor and odometry noise over the same worlds, an integer from 0 to "
+        "2**63 - 1 (default: none, the noise the seeds give; `--noise-seed` overrides it)"
+    ),
 }
 SPEC_SEQ = {
     "scene": "a family or circuit name, or a scene `.yaml` file relative to the spec file (required)",

@@ -48,6 +48,14 @@ def register(subparsers) -> None:
         default=None,
         help="dataset seed (overrides the spec's seed, which defaults to 0)",
     )
+    p.add_argument(
+        "--noise-seed",
+        type=seed_type,
+        default=None,
+        metavar="N",
+        help="an independent draw of the sensor and odometry noise over the same worlds (overrides the "
+        "spec's noise_seed; default none: the noise the seed gives)",
+    )
     p.add_argument("--workers", type=_positive_int, default=1, metavar="W", help="local worker processes")
     p.add_argument(
         "--scheduler",
@@ -160,6 +168,7 @@ def _generate(args: argparse.Namespace) -> int:
             shard_frames=args.shard_frames or DEFAULT_SHARD_FRAMES,
             compression=None if args.compression == "none" else args.compression,
             signals=args.signals,
+            noise_seed=args.noise_seed,
         )
     except GenerationInterrupted as err:  # the shell's convention: 128 + the signal number
         print(f"slamfd generate: {err}", file=sys.stderr)

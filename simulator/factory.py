@@ -32,7 +32,8 @@ Faults (see ``tests/simulator/test_faults.py`` and ``benchmarks/faults.py``):
   :data:`~slamfd.core.dataset.DATASET_REVISION`.
 
 Seeds: the scene of a sequence is ``make_scene(scene, seed=sequence_seed, **params)``; the simulation
-and labeling seed is derived from it, ``SeedSequence(sequence_seed).spawn(1)[0]``.
+and labeling seed is derived from it, ``SeedSequence(sequence_seed).spawn(1)[0]``, or, with a spec's
+``noise_seed`` n (``--noise-seed``), from it and n (:func:`sim_seed`): the same world with another noise.
 
 Sensor: a sequence's ``sensor:`` and ``platform:`` (:mod:`scenes.profiles`) replace the scene's
 ``sensor:`` block before it is simulated, so the frames, the labels (the odometry and the ambiguity
@@ -117,9 +118,18 @@ def plan_shards(spec: DatasetSpec, shard_frames: int = DEFAULT_SHARD_FRAMES) -> 
     return shards
 
 
-def sim_seed(sequence_seed: int) -> int:
-    """The simulation and labeling seed of a sequence, derived from its seed."""
-    return int(np.random.SeedSequence(int(sequence_seed)).spawn(1)[0].generate_state(1)[0])
+def sim_seed(sequence_seed: int, noise_seed: int | None = None) -> int:
+    """The simulation and labeling seed of a sequence, derived from its seed (and its noise seed).
+
+    The world (scene, route, traffic) comes from ``sequence_seed`` alone; this seed draws the noise: the
+    sensor noise and dropouts and the odometry noise of every frame (the pre-roll too). ``noise_seed``
+    None: ``SeedSequence(sequence_seed).spawn(1)[0]`` (every dataset made before noise seeds existed);
+    an integer n: ``SeedSequence([that seed, n])``, an independent draw over the same world.
+    """
+    base = int(np.random.SeedSequence(int(sequence_seed)).spawn(1)[0].generate_state(1)[0])
+    if noise_seed is None:
+        return base
+    return int(np.random.SeedSequence([base, int(noise_seed)]).generate_state(1)[0])
 
 
 # ------------------------------------------------------------------------------------------------ shard
@@ -244,6 +254,14 @@ def family_params(seq: SequenceSpec) -> dict:
     return params
 
 
+def sequence_scene(seq: SequenceSpec, scene_maker: Callable | None = None):
+    """The scene sequence ``seq`` is simulated in, exactly as :func:`run_shard` makes it (its family's
+    ``make_scene`` with the sequence seed and :func:`family_params`, its ``sensor``/``platform`` applied):
+    with ``Simulator(scene).frames(sim_seed(seq.seed, seq.noise_seed))`` it gives a dataset's frames."""
+    maker = scene_maker or _default_scene_maker()
+    return _scene_cached(maker, seq.scene, seq.seed, dumps_yaml(family_params(seq)), _sensor_yaml(seq))
+
+
 def run_shard(job: ShardJob) -> ShardResult:
     """Simulate, label and write one shard; the file appears only when it is complete."""
     t0 = time.perf_counter()
@@ -281,7 +299,8 @@ def run_shard(job: ShardJob) -> ShardResult:
     kept: dict[int, tuple] = {}  # the shard's frames, for the backends
     prior_cols: dict[str, list] = {}
     label_rule = rule if rule.reading == "geometry" else replace(rule, reading="geometry")
-    frames_iter = labeler(scene, sim_seed(seq.seed), shard.start, shard.stop, rule=label_rule, **extra)
+    noise = sim_seed(seq.seed, seq.noise_seed)
+    frames_iter = labeler(scene, noise, shard.start, shard.stop, rule=label_rule, **extra)
     for j, (frame, sig) in enumerate(frames_iter):
         _check_stop()  # a stop signal swallowed by a finalizer (in this process: workers=1)
         k = shard.start + j
@@ -325,7 +344,7 @@ def run_shard(job: ShardJob) -> ShardResult:
         from .simulate import Simulator
 
         sim = Simulator(scene)
-        ab = sequence_aberrance(sim, sim_seed(seq.seed), shard.start, shard.stop, kept, backends, profile)
+        ab = sequence_aberrance(sim, noise, shard.start, shard.stop, kept, backends, profile)
         for name, v in ab.items():
             frames[ABERRANCE_PREFIX + name] = v
         del kept
@@ -481,7 +500,7 @@ def _prewarm(job: ShardJob) -> None:
     seq, shard = job.seq, job.shard
     scene = _scene_cached(maker, seq.scene, seq.seed, dumps_yaml(family_params(seq)), _sensor_yaml(seq))
     rule = _rule_cached(dumps_yaml(job.rule), job.rule_source)
-    for _ in labeler(scene, sim_seed(seq.seed), shard.start, shard.start + 1, rule=rule):
+    for _ in labeler(scene, sim_seed(seq.seed, seq.noise_seed), shard.start, shard.start + 1, rule=rule):
         pass
 
 
@@ -748,11 +767,13 @@ def _out_of_space(err: OSError) -> bool:
     )
 
 
-def _resume_command(spec_or_preset, out, seed, scale) -> str:
+def _resume_command(spec_or_preset, out, seed, scale, noise_seed=None) -> str:
     spec = str(spec_or_preset) if isinstance(spec_or_preset, (str, os.PathLike)) else "SPEC"
     cmd = f"slamfd generate {spec} --out {out}"
     if seed is not None:
         cmd += f" --seed {seed}"
+    if noise_seed is not None:
+        cmd += f" --noise-seed {noise_seed}"
     if scale != 1.0:
         cmd += f" --scale {scale:g}"
     return cmd + " --resume"
@@ -773,6 +794,7 @@ def generate(
     shard_frames: int = DEFAULT_SHARD_FRAMES,
     compression: str | None = DEFAULT_COMPRESSION,
     signals=None,
+    noise_seed: int | None = None,
 ) -> GenerationReport:
     """Generate a labeled dataset from a spec or preset into ``out``.
 
@@ -795,6 +817,10 @@ def generate(
     signals : the optional signal groups to compute besides the geometry ones (:func:`check_signals`):
         ``prior`` and backend names (``kiss-icp``, ``small-gicp``), ``backends`` for all of them, or a
         comma-separated string of them; None (default): all. ``--resume`` needs the same groups.
+    noise_seed : the noise draw (overrides the spec's ``noise_seed``): the same worlds (scenes, routes,
+        traffic) with independent sensor, dropout and odometry noise (:func:`sim_seed`); None (default):
+        the spec's, or none, which gives the bytes of every dataset made before noise seeds existed.
+        ``--resume`` needs the same one (it is part of the stored spec).
 
     Returns
     -------
@@ -826,6 +852,7 @@ def generate(
         shard_frames,
         compression,
         check_signals(signals),
+        noise_seed,
     )
     out = request.out
     run = _Run()
@@ -865,6 +892,7 @@ class _Request(NamedTuple):
     shard_frames: int
     compression: str | None
     signals: tuple = ()
+    noise_seed: int | None = None
 
 
 @dataclass
@@ -902,7 +930,9 @@ class _Target(NamedTuple):
 
     @classmethod
     def of(cls, request: _Request) -> _Target:
-        spec = load_spec(request.spec_or_preset, seed=request.seed, scale=request.scale)
+        spec = load_spec(
+            request.spec_or_preset, seed=request.seed, scale=request.scale, noise_seed=request.noise_seed
+        )
         rule_yaml = parse_rule(spec.label_rule, f"{spec.source}: label_rule").to_yaml()  # with defaults
         out = request.out
         single = out.suffix.lower() in H5_SUFFIXES
@@ -933,7 +963,7 @@ def _stopped(request: _Request, why: str, run: _Run) -> str:
         return f"{out}: {why}; nothing was kept, run the command again"
     done = _count_shards(Path(work))
     total = "?" if run.plan is None else len(run.plan)
-    command = _resume_command(request.spec_or_preset, out, request.seed, request.scale)
+    command = _resume_command(request.spec_or_preset, out, request.seed, request.scale, request.noise_seed)
     if request.signals != optional_signals():
         command = command.replace(" --resume", f" --signals {_groups(request.signals)} --resume")
     return (

@@ -9,11 +9,12 @@ The minimal form (docs/dataset-spec.md describes every key)::
       - {scene: roadside, frames: 100, params: {boulder: true}}
     label_rule: {match_translation: 0.15, match_rotation_deg: 1.0}
 
-Extensions: a top-level ``seed`` (the dataset seed, overridden by ``--seed``; default 0) and
-``description``; per sequence ``split`` (``train``, ``test`` or empty), ``name``, ``sensor`` (a sensor profile
-name, ``{profile: NAME, ...overrides}`` or sensor settings) and ``platform`` (a motion prior), see
-:mod:`scenes.profiles`. A sequence without a
-``seed`` gets one derived from the dataset seed and its position (``SeedSequence(seed).spawn``).
+Extensions: a top-level ``seed`` (the dataset seed, overridden by ``--seed``; default 0), ``noise_seed``
+(the noise draw over the same worlds, overridden by ``--noise-seed``; default none: see
+:class:`DatasetSpec`) and ``description``; per sequence ``split`` (``train``, ``test`` or empty),
+``name``, ``sensor`` (a sensor profile name, ``{profile: NAME, ...overrides}`` or sensor settings)
+and ``platform`` (a motion prior), see :mod:`scenes.profiles`. A sequence without a ``seed`` gets one
+derived from the dataset seed and its position (``SeedSequence(seed).spawn``).
 
 The presets ``fd``, ``plaisir``, ``amsterdam`` and ``kitti01`` are spec files in ``simulator/presets``.
 """
@@ -32,7 +33,7 @@ from slamfd.core.errors import SlamfdError, SpecError, did_you_mean, short_repr
 
 PRESET_DIR = Path(__file__).resolve().parent / "presets"
 SPLITS = ("train", "test", "")
-_TOP_KEYS = ("name", "description", "seed", "sequences", "label_rule")
+_TOP_KEYS = ("name", "description", "seed", "noise_seed", "sequences", "label_rule")
 _SEQ_KEYS = ("scene", "frames", "seed", "params", "split", "name", "sensor", "platform")
 
 
@@ -73,6 +74,8 @@ class SequenceSpec:
     name : display name (default: the scene entry).
     sensor : the spec's ``sensor:`` value as written (a profile name or a mapping), or None.
     platform : the spec's ``platform:`` value as written, or None.
+    noise_seed : the dataset's noise draw (:attr:`DatasetSpec.noise_seed`), or None; the spec stores it
+        once, at the top level, so :meth:`to_dict` leaves it out.
     """
 
     scene: str
@@ -83,6 +86,7 @@ class SequenceSpec:
     name: str = ""
     sensor: str | dict | None = None
     platform: str | dict | None = None
+    noise_seed: int | None = None
 
     @property
     def is_file(self) -> bool:
@@ -123,6 +127,10 @@ class DatasetSpec:
     sequences : tuple of :class:`SequenceSpec`, every seed resolved.
     label_rule : the label rule as a plain dict (validated by ``LabelRule.from_dict``).
     source : where it came from (a file path or ``preset:NAME``), for messages.
+    noise_seed : None (the default): every sequence is simulated with the noise seed derived from its
+        sequence seed alone, as always. An integer: the same worlds (scene, route, traffic: all from the
+        sequence seeds) with an independent draw of the sensor, dropout and odometry noise, per sequence
+        ``simulator.factory.sim_seed(seed, noise_seed)``.
     """
 
     name: str
@@ -131,6 +139,7 @@ class DatasetSpec:
     label_rule: dict = field(default_factory=dict)
     source: str = "<spec>"
     description: str = ""
+    noise_seed: int | None = None
 
     @property
     def total_frames(self) -> int:
@@ -140,6 +149,8 @@ class DatasetSpec:
     def to_dict(self) -> dict:
         """The spec as a plain dict, the form spec files hold."""
         d = {"name": self.name, "seed": self.seed}
+        if self.noise_seed is not None:  # left out by default: a default spec's YAML (and bytes) as before
+            d["noise_seed"] = self.noise_seed
         if self.description:
             d["description"] = self.description
         d["sequences"] = [s.to_dict() for s in self.sequences]
@@ -246,7 +257,9 @@ def check_scale(scale) -> float:
     return value
 
 
-def load_spec(spec_or_preset, seed: int | None = None, scale: float = 1.0) -> DatasetSpec:
+def load_spec(
+    spec_or_preset, seed: int | None = None, scale: float = 1.0, noise_seed: int | None = None
+) -> DatasetSpec:
     """Load a spec file or a preset name into a :class:`DatasetSpec`.
 
     Parameters
@@ -256,6 +269,8 @@ def load_spec(spec_or_preset, seed: int | None = None, scale: float = 1.0) -> Da
     seed : the dataset seed; overrides the spec's ``seed`` (default 0).
     scale : frame-count factor, > 0 (each sequence keeps at least one frame; a circuit keeps all its
         sections, each shortened: :meth:`DatasetSpec.scaled`).
+    noise_seed : the noise draw over the same worlds; overrides the spec's ``noise_seed`` (default none,
+        see :class:`DatasetSpec`).
 
     Raises
     ------
@@ -265,9 +280,11 @@ def load_spec(spec_or_preset, seed: int | None = None, scale: float = 1.0) -> Da
     check_scale(scale)
     if isinstance(spec_or_preset, DatasetSpec):
         spec = spec_or_preset if seed is None else _reseed(spec_or_preset, seed)
+        if noise_seed is not None:
+            spec = _renoise(spec, noise_seed)
         return check_size(spec.scaled(scale))
     if isinstance(spec_or_preset, dict):
-        return check_size(parse_spec(spec_or_preset, "<spec>", Path.cwd(), seed).scaled(scale))
+        return check_size(parse_spec(spec_or_preset, "<spec>", Path.cwd(), seed, noise_seed).scaled(scale))
     text = str(spec_or_preset)
     path = Path(text)
     if path.is_dir():
@@ -288,14 +305,24 @@ def load_spec(spec_or_preset, seed: int | None = None, scale: float = 1.0) -> Da
     except yaml.YAMLError as err:
         line = str(err).replace("\n", " ")
         raise SpecError(f"{source}: not valid YAML: {line}") from None
-    return check_size(parse_spec(doc, source, path.resolve().parent, seed).scaled(scale))
+    return check_size(parse_spec(doc, source, path.resolve().parent, seed, noise_seed).scaled(scale))
 
 
 def _reseed(spec: DatasetSpec, seed: int) -> DatasetSpec:
     return parse_spec(spec.to_dict() | {"seed": seed}, spec.source, Path.cwd(), None)
 
 
-def parse_spec(doc, source: str, base_dir: Path, seed: int | None = None) -> DatasetSpec:
+def _renoise(spec: DatasetSpec, noise_seed: int) -> DatasetSpec:
+    problem = seed_problem(noise_seed)
+    if problem:
+        raise _err(spec.source, "noise_seed", noise_seed, problem)
+    seqs = tuple(replace(s, noise_seed=int(noise_seed)) for s in spec.sequences)
+    return replace(spec, noise_seed=int(noise_seed), sequences=seqs)
+
+
+def parse_spec(
+    doc, source: str, base_dir: Path, seed: int | None = None, noise_seed: int | None = None
+) -> DatasetSpec:
     """Validate a parsed spec document; see :func:`load_spec`."""
     if not isinstance(doc, dict):
         raise _err(source, "<root>", type(doc).__name__, "a spec must be a mapping")
@@ -314,6 +341,11 @@ def parse_spec(doc, source: str, base_dir: Path, seed: int | None = None) -> Dat
         seed = doc.get("seed", 0)
     if seed_problem(seed):
         raise _err(source, "seed", seed, seed_problem(seed))
+    if noise_seed is None:
+        noise_seed = doc.get("noise_seed")
+    if noise_seed is not None and seed_problem(noise_seed):
+        raise _err(source, "noise_seed", noise_seed, seed_problem(noise_seed))
+    noise_seed = None if noise_seed is None else int(noise_seed)
     seqs = doc.get("sequences")
     if not isinstance(seqs, list) or not seqs:
         raise _err(source, "sequences", seqs, "must be a non-empty list")
@@ -324,7 +356,7 @@ def parse_spec(doc, source: str, base_dir: Path, seed: int | None = None) -> Dat
         seq, block = _parse_sequence(
             entry, f"sequences[{i}]", source, base_dir, families, int(derived[i].generate_state(1)[0])
         )
-        out.append(seq)
+        out.append(seq if noise_seed is None else replace(seq, noise_seed=noise_seed))
         blocks.append(block)
     _check_unique_names(out, source)
     if any(s.sensor is not None for s in out):
@@ -341,6 +373,7 @@ def parse_spec(doc, source: str, base_dir: Path, seed: int | None = None) -> Dat
         label_rule=rule,
         source=source,
         description=str(desc or ""),
+        noise_seed=noise_seed,
     )
 
 
