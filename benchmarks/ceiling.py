@@ -1,29 +1,36 @@
-"""The ceiling of a SLAM failure detector (issue 16 item 1): how well does one run's per-frame aberrance
-predict another's over the same world?
+"""The ceiling of a SLAM failure detector (issue 16 item 1): how well the world predicts a run's aberrance.
 
 Usage::
 
-    python benchmarks/ceiling.py --seeds 0,1 --runs 3 --out ceiling.md [--frames 1101]
+    python benchmarks/ceiling.py --seeds 0,1,2,3,4 --runs 10 --cache /tmp/kruns/cache --out ceiling.md
+    python benchmarks/ceiling.py --preset amsterdam --frames 600 --seeds 0 --runs 10 --cache DIR --no-gated
 
-For every seed S, the world is the one of ``slamfd generate kitti01 --seed S`` (the kitti01-like scene
-built from the sequence seed the spec derives from S), and run r simulates it with the noise seed of that
-dataset for r = 0 (the same frames as the generated dataset) and with independent noise seeds for r > 0
-(``SeedSequence([sim_seed, r])``): the sensor noise, dropouts and odometry noise change, the geometry,
-the route and the traffic do not. The factory ties the two together (the simulation seed is derived from
-the scene seed, ``simulator.factory.sim_seed``), so this script drives ``simulator.simulate.Simulator``
-directly instead of ``slamfd generate``: it needs no labels, only scans, odometry and truth.
+For every seed S, the world is the one of ``slamfd generate PRESET --seed S`` (the scene of its first
+sequence, :func:`simulator.factory.sequence_scene`), and run r is the frames of ``slamfd generate PRESET
+--seed S --noise-seed r`` (run 0: no noise seed, the dataset's own frames): the sensor noise, dropouts and
+odometry noise change, the geometry, the route and the traffic do not. The script drives
+``simulator.simulate.Simulator`` with the factory's seeds (``simulator.factory.sim_seed``) instead of
+``slamfd generate``: it needs no labels, only scans, odometry and truth. ``--frames`` shortens the preset
+(``load_spec(..., scale=frames / preset frames)``: a circuit keeps every section, each shortened).
 
-Both backends (``slam.BACKENDS``) run over every run (detector/experiments/slameval.py's
-``run_backend``). Per frame, aberrance is the displacement error above 15 cm. Reported per seed and
-backend:
+Both backends (``slam.BACKENDS``) run over every run, over the whole sequence (``run_backend``), as
+``slamfd slam-eval`` runs them. Per frame, aberrance is the displacement error above 15 cm. Reported per
+seed and backend:
 
 - the aberrant share of each run;
-- the **ceiling ROC AUC**: one run's translation error as the score of another run's aberrance, over
-  every ordered pair of runs (mean and range), and the K-1 other runs' aberrance probability as the score
-  (leave one run out);
-- APE (translation RMSE, no alignment) plain and **gated by the truth** (the run skips the scan matcher on
-  its own aberrant frames), and gated by *another* run's aberrant frames (what a detector that knew the
-  world's hard frames, but not this run's noise, would give).
+- the **ceiling ROC AUC against a fresh draw**: run 0 is the draw a detector is tested on (the dataset's
+  frames), and the share of runs 1..K-1 aberrant at a frame (the world's aberrance probability, estimated
+  from K-1 draws) is the score; beside it the same with 1 and 3 of those runs (the estimate rises with the
+  runs it has: the true probability's AUC is above the K-1 figure);
+- one run's translation error as the score of another run's aberrance, over every ordered pair (mean);
+- APE (translation RMSE, no alignment) of run 0 plain, **gated by its own truth** (it skips the scan
+  matcher on its own aberrant frames) and gated by the world's probability (the frames where at least half
+  of runs 1..K-1 are aberrant: what a detector that knew the world, not this draw, would give).
+
+``--cache DIR`` stores each world's runs (``runs_<preset>_<seed>.npz``: per backend the aberrance columns
+(K, F, 4) of :func:`detector.slamdetect.aberrance_columns` and run 0's poses and diagnostics; run 0's
+truth, odometry and times), which
+``benchmarks/slamdetect.py --kruns DIR`` trains and tests the detectors on; a cached world is not run again.
 """
 
 from __future__ import annotations
@@ -39,21 +46,38 @@ sys.path = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(
 import numpy as np  # noqa: E402
 
 TOL = 0.15
+BACKENDS = ("kiss-icp", "small-gicp")
 
 
-def world_and_noise(seed: int, preset: str = "kitti01"):
-    """The scene of the preset's single sequence at dataset seed ``seed`` and that dataset's noise seed."""
-    from scenes import make_scene
-    from simulator.factory import family_params, sim_seed
+def world(seed: int, preset: str = "kitti01", frames: int | None = None):
+    """The first sequence of ``preset`` at dataset seed ``seed`` (shortened to ``frames``) and its scene."""
+    from simulator.factory import sequence_scene
     from simulator.spec import load_spec
 
     spec = load_spec(preset, seed=seed)
+    if frames is not None and frames != spec.sequences[0].frames:
+        spec = load_spec(preset, seed=seed, scale=frames / spec.sequences[0].frames)
     seq = spec.sequences[0]
-    return make_scene(seq.scene, seed=seq.seed, **family_params(seq)), sim_seed(seq.seed), seq.frames
+    return seq, sequence_scene(seq)
+
+
+def run_seed(seq, run: int) -> int:
+    """The simulation seed of run ``run``: that of ``slamfd generate --noise-seed run`` (run 0: none)."""
+    from simulator.factory import sim_seed
+
+    return sim_seed(seq.seed, None if run == 0 else run)
+
+
+def world_and_noise(seed: int, preset: str = "kitti01"):
+    """The scene of the preset's first sequence at dataset seed ``seed``, that dataset's simulation seed
+    and its frame count (kept for older callers; see :func:`world`)."""
+    seq, scene = world(seed, preset)
+    return scene, run_seed(seq, 0), seq.frames
 
 
 def noise_seed(base: int, run: int) -> int:
-    """Run 0: the dataset's own noise seed; run r > 0: an independent one."""
+    """Run 0: ``base``; run r > 0: ``SeedSequence([base, r])``, as :func:`simulator.factory.sim_seed`
+    derives a noise seed r's simulation seed from the sequence's own (``base``)."""
     if run == 0:
         return int(base)
     return int(np.random.SeedSequence([int(base), int(run)]).generate_state(1)[0])
@@ -79,7 +103,9 @@ def ceiling_auc(errors: list[np.ndarray], tol: float = TOL) -> dict:
     """Ceiling ROC AUCs from the translation errors (F,) of K >= 2 runs (NaN on frames without one).
 
     ``pair``: run i's error scoring run j's aberrance (error > tol), for every ordered pair i != j;
-    ``loo``: the share of the other K-1 runs aberrant at a frame scoring run j's aberrance."""
+    ``loo``: the share of the other K-1 runs aberrant at a frame scoring run j's aberrance (mean over j);
+    ``fresh``: the share of runs 1..K-1 aberrant scoring run 0's aberrance, and ``fresh_m`` (m -> AUC) the
+    same with the share of runs 1..m only."""
     from sklearn.metrics import roc_auc_score
 
     E = np.vstack(errors)
@@ -97,72 +123,119 @@ def ceiling_auc(errors: list[np.ndarray], tol: float = TOL) -> dict:
         others = np.delete(A, j, axis=0).mean(axis=0)
         loo.append(roc_auc_score(A[j], others))
     nan = float("nan")
+    fresh = {}
+    if K >= 2 and A[0].any() and not A[0].all():
+        for m in sorted({1, min(3, K - 1), K - 1}):
+            fresh[m] = float(roc_auc_score(A[0], A[1 : m + 1].mean(axis=0)))
     return {
         "pair_mean": float(np.mean(pair)) if pair else nan,
         "pair_min": float(np.min(pair)) if pair else nan,
         "pair_max": float(np.max(pair)) if pair else nan,
         "loo_mean": float(np.mean(loo)) if loo else nan,
+        "fresh": fresh.get(K - 1, nan),
+        "fresh_m": fresh,
     }
+
+
+def cache_path(cache: str, preset: str, seed: int) -> str:
+    return os.path.join(cache, f"runs_{preset}_{seed}.npz")
+
+
+def make_runs(seq, scene, runs: int, backends=BACKENDS, log=print) -> dict:
+    """Simulate ``runs`` draws of one world and run every backend over each: a dict of arrays (see the
+    module docstring, ``--cache``)."""
+    from detector.slamdetect import aberrance_columns, run_backend
+
+    out: dict = {}
+    for r in range(runs):
+        t0 = time.perf_counter()
+        fr = simulate_run(scene, run_seed(seq, r), seq.frames)
+        if r == 0:
+            out.update(t=fr.t, pose=fr.pose, odom=fr.odom, first=fr.first)
+        for b in backends:
+            poses, diag = run_backend(b, fr)
+            out.setdefault(f"{b}_errors", []).append(aberrance_columns(poses, fr.pose, fr.first))
+            if r == 0:
+                out[f"{b}_poses"], out[f"{b}_diag"] = poses, diag
+        log(f"{seq.scene} seed {seq.seed} run {r}: {seq.frames} frames in {time.perf_counter() - t0:.0f} s")
+    return {k: np.asarray(v) for k, v in out.items()}
+
+
+def load_runs(cache: str, preset: str, seed: int) -> dict:
+    return dict(np.load(cache_path(cache, preset, seed)))
+
+
+def gated_apes(seq, scene, runs: dict, backend: str, tol: float = TOL) -> tuple[float, float, float]:
+    """Run 0's APE plain, gated by its own aberrant frames and gated by the other runs' probability."""
+    from detector.slamdetect import run_backend
+    from slam.metrics import ape_rmse
+
+    fr = simulate_run(scene, run_seed(seq, 0), seq.frames)
+    E = runs[f"{backend}_errors"][:, :, 0]
+    own = np.nan_to_num(E[0]) > tol
+    world_p = (np.nan_to_num(E[1:]) > tol).mean(axis=0)
+    plain = ape_rmse(fr.t, runs[f"{backend}_poses"], fr.pose)
+    g_own, _ = run_backend(backend, fr, gate=own)
+    g_world, _ = run_backend(backend, fr, gate=world_p >= 0.5)
+    return plain, ape_rmse(fr.t, g_own, fr.pose), ape_rmse(fr.t, g_world, fr.pose)
+
+
+HEADER = [
+    "| seed | backend | aberrant @15 cm per run (%) | ceiling AUC, run i -> run j: mean [min, max] | "
+    "ceiling AUC, other runs' share | ceiling AUC vs the fresh draw (run 0): 1 / 3 / K-1 runs | "
+    "APE plain (m) | APE gated by own truth (m) | APE gated by the world (m) |",
+    "|---|---|---|---|---|---|---|---|---|",
+]
+
+
+def row(seed: int, name: str, runs: dict, apes=None, tol: float = TOL) -> str:
+    """One Markdown row of the ceiling table (``detector.slamdetect.read_ceiling`` reads columns 1-5)."""
+    E = runs[f"{name}_errors"][:, :, 0]
+    c = ceiling_auc(list(E), tol)
+    shares = " / ".join(f"{100 * np.nanmean(e > tol):.1f}" for e in E)
+    fresh = " / ".join(f"{v:.3f}" for v in c["fresh_m"].values())
+    a = ["", "", ""] if apes is None else [f"{v:.2f}" for v in apes]
+    return (
+        f"| {seed} | {name} | {shares} | {c['pair_mean']:.3f} [{c['pair_min']:.3f}, {c['pair_max']:.3f}] | "
+        f"{c['loo_mean']:.3f} | {fresh} | {a[0]} | {a[1]} | {a[2]} |"
+    )
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--preset", default="kitti01")
     p.add_argument("--seeds", default="0,1,2,3,4")
-    p.add_argument("--runs", type=int, default=10)
-    p.add_argument("--frames", type=int, default=None, help="frames per run (default the preset's)")
-    p.add_argument("--backends", default="kiss-icp,small-gicp")
+    p.add_argument("--runs", type=int, default=10, help="K: draws of each world (run 0 the dataset's)")
+    p.add_argument("--frames", type=int, default=None, help="frames of the sequence (default the preset's)")
+    p.add_argument("--backends", default=",".join(BACKENDS))
+    p.add_argument("--cache", default=None, help="folder for the runs (read when there, written when not)")
+    p.add_argument("--no-gated", action="store_true", help="skip the gated APE runs")
     p.add_argument("--out", default=None)
     args = p.parse_args(argv)
-
-    from detector.experiments.slameval import make_backends, run_backend
-    from slam.displacement import displacement_errors
-    from slam.metrics import ape_rmse
+    backends = tuple(args.backends.split(","))
 
     def log(m):
         print(m, file=sys.stderr, flush=True)
 
     lines = [
-        f"# Ceiling: {args.runs} runs of independent sensor and odometry noise over one world per seed",
+        f"# Ceiling: {args.runs} runs of independent sensor and odometry noise over one world per seed "
+        f"({args.preset})",
         "",
-        "| seed | backend | aberrant @15 cm per run (%) | ceiling AUC, run i -> run j: mean [min, max] | "
-        "ceiling AUC, other runs' share | APE plain (m) | APE gated by own truth (m) | "
-        "APE gated by another run's aberrance (m) |",
-        "|---|---|---|---|---|---|---|---|",
+        *HEADER,
     ]
-    for seed in [int(s) for s in args.seeds.split(",")]:
-        scene, base, frames = world_and_noise(seed)
-        frames = args.frames or frames
-        runs = []
-        for r in range(args.runs):
-            t0 = time.perf_counter()
-            runs.append(simulate_run(scene, noise_seed(base, r), frames))
-            log(f"seed {seed} run {r}: {frames} frames simulated in {time.perf_counter() - t0:.0f} s")
-        for name in args.backends.split(","):
-            errs, ape, ape_own, ape_other = [], [], [], []
-            for fr in runs:
-                (b,) = make_backends([name])
-                plain, _, _ = run_backend(b, fr)
-                e = displacement_errors(plain, fr.pose, fr.first)[:, 0]
-                errs.append(e)
-                ape.append(ape_rmse(fr.t, plain, fr.pose))
-                (b,) = make_backends([name])
-                own, _, _ = run_backend(b, fr, gate=np.nan_to_num(e) > TOL)
-                ape_own.append(ape_rmse(fr.t, own, fr.pose))
-            for r, fr in enumerate(runs):  # gated by the next run's aberrant frames
-                other = errs[(r + 1) % len(runs)]
-                (b,) = make_backends([name])
-                g, _, _ = run_backend(b, fr, gate=np.nan_to_num(other) > TOL)
-                ape_other.append(ape_rmse(fr.t, g, fr.pose))
-            c = ceiling_auc(errs)
-            shares = " / ".join(f"{100 * np.nanmean(e > TOL):.1f}" for e in errs)
-
-            def mr(v):
-                return f"{np.mean(v):.2f} [{np.min(v):.2f}, {np.max(v):.2f}]"
-
-            lines.append(
-                f"| {seed} | {name} | {shares} | {c['pair_mean']:.3f} [{c['pair_min']:.3f}, "
-                f"{c['pair_max']:.3f}] | {c['loo_mean']:.3f} | {mr(ape)} | {mr(ape_own)} | {mr(ape_other)} |"
-            )
+    for seed in [int(s) for s in args.seeds.split(",") if s]:
+        seq, scene = world(seed, args.preset, args.frames)
+        path = cache_path(args.cache, args.preset, seed) if args.cache else None
+        if path and os.path.exists(path):
+            runs = load_runs(args.cache, args.preset, seed)
+        else:
+            runs = make_runs(seq, scene, args.runs, backends, log)
+            if path:
+                os.makedirs(args.cache, exist_ok=True)
+                np.savez(path, **runs)
+        for name in backends:
+            apes = None if args.no_gated else gated_apes(seq, scene, runs, name)
+            lines.append(row(seed, name, runs, apes))
             log(lines[-1])
     text = "\n".join(lines) + "\n"
     if args.out:

@@ -18,6 +18,12 @@ favorable) on simulated sequences:
     its cost per inlier, inlier share, Hessian at the solution, disagreement with the odometry's
     prediction; logs of the positive ones), with their causal window too.
 
+Either mode learns from one run's labels (a 0/1 target, one draw of the noise), or from the world's
+**aberrance probability** (:func:`aberrance_probability`: the share of K runs over the same world, with
+independent sensor and odometry noise, that are aberrant at the frame): a soft target in [0, 1], fitted by
+the log loss of :func:`soft_target_rows` (each frame once as aberrant with weight p and once as favorable
+with weight 1 - p).
+
 A frame is flagged when its score exceeds a threshold **calibrated on other sequences** than those
 tested (:func:`calibrate`): the largest threshold whose keep rule (:func:`slam.metrics.keep_rule`) keeps
 at most a target share of the aberrant estimates there.
@@ -171,6 +177,52 @@ def aberrance_labels(aberrance, backend: str, tolerance: float = TOLERANCE) -> n
     return np.asarray(fail, dtype=np.int64)
 
 
+def aberrance_probability(aberrances, backend: str, tolerance: float = TOLERANCE) -> np.ndarray:
+    """The per-frame aberrance probability (F,) over K runs of one world: the share of runs whose
+    ``aberrance/<backend>`` label (:func:`aberrance_labels`) is aberrant at the frame.
+
+    Parameters
+    ----------
+    aberrances : (K, F, 4) aberrance columns of K runs (:func:`aberrance_columns`), K >= 1, the same
+        frames (same world and route, independent noise).
+    """
+    A = np.asarray(aberrances, dtype=np.float64)
+    if A.ndim != 3 or A.shape[2] != 4 or len(A) < 1:
+        raise InputError(f"aberrance probability: expected (K, F, 4) columns of K >= 1 runs, got {A.shape}")
+    return np.mean([aberrance_labels(a, backend, tolerance) for a in A], axis=0)
+
+
+def soft_target_rows(X, p) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Rows that fit a classifier to the probabilities ``p`` by weighted log loss.
+
+    A frame with p in {0, 1} is one row labeled p (weight 1); a frame with 0 < p < 1 is two rows, labeled
+    1 with weight p and 0 with weight 1 - p. The weighted log loss of the rows is then the cross-entropy
+    of the scores against p. Weights are None when every p is 0 or 1, so 0/1 probabilities fit exactly as
+    hard labels do.
+
+    Parameters
+    ----------
+    X : (F, D) features. p : (F,) probabilities in [0, 1].
+
+    Returns
+    -------
+    X (R, D), y (R,) int 0/1, weights (R,) or None; R = F + (frames with 0 < p < 1).
+    """
+    X = np.asarray(X, dtype=np.float64)
+    p = np.asarray(p, dtype=np.float64).reshape(-1)
+    if len(p) != len(X):
+        raise InputError(f"soft target: {len(X)} frames but {len(p)} probabilities")
+    if not np.all((p >= 0.0) & (p <= 1.0)):
+        raise InputError("soft target: probabilities must lie in [0, 1] (and not be NaN)")
+    mid = (p > 0.0) & (p < 1.0)
+    if not mid.any():
+        return X, p.astype(np.int64), None
+    X2 = np.vstack([X, X[mid]])
+    y2 = np.r_[(p > 0.0).astype(np.int64), np.zeros(int(mid.sum()), np.int64)]
+    w2 = np.r_[np.where(mid, p, 1.0), 1.0 - p[mid]]
+    return X2, y2, w2
+
+
 def aberrant(errors, tolerance: float = TOLERANCE) -> np.ndarray:
     """(F,) bool: Table IV's aberrant frames, translation error (``errors`` column 0) above ``tolerance``."""
     e = np.asarray(errors, dtype=np.float64)
@@ -232,6 +284,8 @@ class ModeDetector:
     mode, backend : str.
     window : int, the causal window.
     threshold : float, flag a frame whose score exceeds it (set by :meth:`calibrate`).
+    target : ``draw`` (fitted on one run's 0/1 labels) or ``probability`` (on the K-run aberrance
+        probability, :func:`aberrance_probability`), set by :meth:`fit`.
     """
 
     mode: str
@@ -239,17 +293,27 @@ class ModeDetector:
     window: int = WINDOW
     threshold: float = float("inf")
     model: object = field(default=None, repr=False)
+    target: str = "draw"
 
     def fit(self, X, y) -> ModeDetector:
-        """Learn from ``X`` (F, D) and labels ``y`` (F,) 1 aberrant / 0 favorable."""
+        """Learn from ``X`` (F, D) and targets ``y`` (F,): labels 1 aberrant / 0 favorable, or aberrance
+        probabilities in [0, 1] (then by the weighted log loss of :func:`soft_target_rows`; with only 0
+        and 1 the fit is the labels' own)."""
         from sklearn.ensemble import HistGradientBoostingClassifier
 
-        y = np.asarray(y).astype(int)
-        if len(np.unique(y)) < 2:
+        y = np.asarray(y, dtype=np.float64).reshape(-1)
+        Xr, yr, w = soft_target_rows(X, y)
+        if len(np.unique(yr)) < 2:
             raise InputError(f"{self.mode} detector for {self.backend}: the training labels have one class")
+        self.target = "draw" if w is None else "probability"
         self.model = HistGradientBoostingClassifier(
-            max_iter=200, learning_rate=0.05, max_leaf_nodes=15, l2_regularization=1.0, random_state=0
-        ).fit(np.asarray(X, dtype=np.float64), y)
+            max_iter=200,
+            learning_rate=0.05,
+            max_leaf_nodes=15,
+            l2_regularization=1.0,
+            early_stopping=False,
+            random_state=0,
+        ).fit(Xr, yr, sample_weight=w)
         return self
 
     def score(self, X) -> np.ndarray:
@@ -350,7 +414,8 @@ def load_modes(path) -> tuple[list, dict]:
 
 def mode_rows(detectors, scan_cols, runs: dict, first, tolerance: float = TOLERANCE) -> list[dict]:
     """Each detector's figures on one dataset: ROC AUC against its backend's aberrance and the shares of
-    aberrant estimates and of good frames its keep rule keeps at its threshold.
+    aberrant estimates and of good frames its keep rule keeps at its threshold. A detector fitted on the
+    aberrance probability is named ``<mode> (probability)``.
 
     Parameters
     ----------
@@ -369,7 +434,8 @@ def mode_rows(detectors, scan_cols, runs: dict, first, tolerance: float = TOLERA
         rows.append(
             {
                 "backend": det.backend,
-                "mode": det.mode,
+                # a detector fitted on the K-run aberrance probability says so (old files: one draw)
+                "mode": det.mode if getattr(det, "target", "draw") == "draw" else f"{det.mode} (probability)",
                 "roc_auc": roc_auc(score, err, tolerance),
                 "threshold": float(det.threshold),
                 "aberrant_kept_share": ab_kept,

@@ -9,12 +9,14 @@ from detector.slamdetect import (
     ModeDetector,
     aberrance_columns,
     aberrance_labels,
+    aberrance_probability,
     calibrate,
     causal_window,
     intel_like_odometry,
     kept_shares,
     mode_matrix,
     roc_auc,
+    soft_target_rows,
 )
 from slamfd.core.errors import InputError
 
@@ -116,3 +118,56 @@ def test_intel_like_odometry_has_the_stated_step_error_and_slips_in_turns():
     turning = odometry_increments(pose)[1:, 2] > 0.1
     assert np.mean(es[turning] - e[turning, 2]) == pytest.approx(-0.15 * 0.2, abs=1e-9)
     assert np.all(odom[0] == pose[0])
+
+
+def test_the_aberrance_probability_is_the_share_of_runs_so_labeled():
+    # three runs of 4 frames: frame 1 aberrant in two runs, frame 2 in all, frame 3 a snap-back in run 0
+    A = np.zeros((3, 4, 4))
+    A[:, 0] = np.nan  # no displacement
+    A[[0, 2], 1, 0] = A[[0, 2], 1, 2] = 0.3
+    A[:, 2, 0] = A[:, 2, 2] = 0.5
+    A[0, 3, 0], A[0, 3, 2] = 0.5, 0.01  # undoes frame 2's error: favorable
+    p = aberrance_probability(A, "kiss-icp")
+    np.testing.assert_array_equal(p, [0.0, 2 / 3, 1.0, 0.0])
+    np.testing.assert_array_equal(
+        aberrance_probability(A[:1], "kiss-icp"), aberrance_labels(A[0], "kiss-icp")
+    )
+    with pytest.raises(InputError, match=r"\(K, F, 4\)"):
+        aberrance_probability(A[0], "kiss-icp")
+
+
+def test_soft_target_rows_give_the_cross_entropy_against_the_probability():
+    from sklearn.metrics import log_loss
+
+    X = np.arange(10.0).reshape(5, 2)
+    p = np.array([0.0, 1.0, 0.25, 0.5, 1.0])
+    Xr, yr, w = soft_target_rows(X, p)
+    assert len(Xr) == 7 and yr.tolist() == [0, 1, 1, 1, 1, 0, 0]
+    np.testing.assert_array_equal(Xr[5:], X[2:4])  # the two fractional frames, once more as favorable
+    np.testing.assert_allclose(w, [1.0, 1.0, 0.25, 0.5, 1.0, 0.75, 0.5])
+    q = np.array([0.1, 0.8, 0.3, 0.6, 0.9])  # any scores: the rows' weighted log loss is the cross-entropy
+    rows_q = np.r_[q, q[2:4]]
+    cross = -np.sum(p * np.log(q) + (1 - p) * np.log(1 - q))
+    assert log_loss(yr, rows_q, sample_weight=w, normalize=False) == pytest.approx(cross)
+    X0, y0, w0 = soft_target_rows(X, [0, 1, 1, 0, 1])  # 0/1: the labels themselves, unweighted
+    assert w0 is None and X0.shape == X.shape and y0.tolist() == [0, 1, 1, 0, 1]
+    with pytest.raises(InputError, match=r"in \[0, 1\]"):
+        soft_target_rows(X, [0, 1, 1.5, 0, np.nan])
+    with pytest.raises(InputError, match="5 frames but 2"):
+        soft_target_rows(X, [0, 1])
+
+
+def test_a_detector_fitted_on_probabilities_learns_them_and_on_0_1_the_labels():
+    rng = np.random.default_rng(4)
+    X = rng.uniform(0, 1, size=(600, 2))
+    y = (X[:, 0] > 0.5).astype(int)
+    hard = ModeDetector("scan", "kiss-icp").fit(X, y)
+    same = ModeDetector("scan", "kiss-icp").fit(X, y.astype(float))
+    np.testing.assert_array_equal(hard.score(X), same.score(X))
+    assert hard.target == same.target == "draw"
+    # the world's probability rises in steps of x0: 0.1, 0.3, 0.6, 0.9 (no frame is sure)
+    p = np.array([0.1, 0.3, 0.6, 0.9])[np.minimum((X[:, 0] * 4).astype(int), 3)]
+    soft = ModeDetector("scan", "kiss-icp").fit(X, p)
+    assert soft.target == "probability"
+    centres = np.c_[[0.125, 0.375, 0.625, 0.875], [0.5] * 4]
+    np.testing.assert_allclose(soft.score(centres), [0.1, 0.3, 0.6, 0.9], atol=0.05)  # not 0/1 labels
