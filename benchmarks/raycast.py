@@ -20,15 +20,17 @@ temporary directory, where its numba cache stays for the next run) with the work
 both give identical arrays on every frame, then the kernel-only and the full-frame (through
 ``simulate()``, the old kernel swapped in) timings and the kernel on the static geometry without
 noise (the caster comparison's case), interleaved ABAB over ``--rounds`` rounds so that
-the load of a shared machine falls on both alike; it reports the medians and their ratio. The old
-module must take the same arguments (true since the kernel took its parameters by position, before
-issue 18's split).
+the load of a shared machine falls on both alike; it reports the medians and their ratio. Each kernel
+gets the tables its own ``CastTables`` names, taken by name from the working tree's (a revision before
+the glass tables takes the same arrays without them; one before ``CastTables`` the leading ones, by
+position), so the scene must be one both can render: without glass.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib.util
+import inspect
 import os
 import subprocess
 import sys
@@ -240,6 +242,17 @@ def kernel_at(rev: str):
     return mod, sha
 
 
+def tables_for(mod, tables) -> tuple:
+    """The arrays the kernel of module ``mod`` takes between ``sweep`` and ``seed``, from the working
+    tree's :class:`~simulator.raycast.CastTables` ``tables``: by the names of ``mod.CastTables``, or (a
+    module without it) the leading ones, as many as its kernel takes."""
+    fields = getattr(getattr(mod, "CastTables", None), "_fields", None)
+    if fields is None:
+        n = len(inspect.signature(mod.cast_frame.py_func).parameters) - 5
+        return tuple(tables)[:n]
+    return tuple(getattr(tables, f) for f in fields)
+
+
 def compare(rev: str, scene: Scene, frames: int, rounds: int) -> None:
     """Print the caster at ``rev`` against the working tree's on ``frames`` frames of ``scene`` (ABAB)."""
     simulate = sys.modules[Simulator.__module__]  # the module (``simulator.simulate`` is also a function)
@@ -250,31 +263,40 @@ def compare(rev: str, scene: Scene, frames: int, rounds: int) -> None:
         (full.pose(k * full.period), full.pose(k * full.period + full.sweep), k * full.period)
         for k in range(frames)
     ]
+    if full.index.glass.shape[0]:
+        raise SystemExit(f"{scene.name} has glass: --before compares scenes that both kernels can render")
     kernels = {"before": old.cast_frame, "after": cast_frame}
+    args = {"before": tables_for(old, full._tables), "after": tuple(full._tables)}
     n_ret = 0
     for k, (p0, p1, t0) in enumerate(poses):  # identical arrays first (also compiles or loads both)
-        a, b = (fn(p0, p1, t0, full.sweep, *full._tables, 1000 + k) for fn in kernels.values())
+        a, b = (fn(p0, p1, t0, full.sweep, *args[name], 1000 + k) for name, fn in kernels.items())
         if len(a) != len(b) or any(
             x.dtype != y.dtype or x.tobytes() != y.tobytes() for x, y in zip(a, b, strict=True)
         ):
             raise SystemExit(f"frame {k}: the kernels at {sha[:12]} and in the working tree differ")
         n_ret += len(b[1])
 
-    def kernel_only(fn):
+    def kernel_only(name):
+        fn, tables = kernels[name], args[name]
+
         def run():
             for p0, p1, t0 in poses:
-                fn(p0, p1, t0, full.sweep, *full._tables, 12345)
+                fn(p0, p1, t0, full.sweep, *tables, 12345)
 
         return run
 
-    def through_simulate(fn):
+    def through_simulate(name):
+        fn, tables, mine = kernels[name], args[name], full._tables
+
         def run():
             simulate.cast_frame = fn
+            full._tables = tables  # the simulator passes ``*self._tables``: the kernel's own arguments
             try:
                 for _ in full.frames(seed=0, frames=frames):
                     pass
             finally:
                 simulate.cast_frame = cast_frame
+                full._tables = mine
 
         return run
 
@@ -288,10 +310,14 @@ def compare(rev: str, scene: Scene, frames: int, rounds: int) -> None:
         for k in range(frames)
     ]
 
-    def static_only(fn):
+    static_args = {"before": tables_for(old, static._tables), "after": tuple(static._tables)}
+
+    def static_only(name):
+        fn, tables = kernels[name], static_args[name]
+
         def run():
             for p0, p1, t0 in static_poses:
-                fn(p0, p1, t0, static.sweep, *static._tables, 12345)
+                fn(p0, p1, t0, static.sweep, *tables, 12345)
 
         return run
 
@@ -300,7 +326,7 @@ def compare(rev: str, scene: Scene, frames: int, rounds: int) -> None:
         ("full frame through simulate()", through_simulate),
         ("static geometry, no noise", static_only),
     ):
-        runs = {name: make(fn) for name, fn in kernels.items()}
+        runs = {name: make(name) for name in kernels}
         times = {name: [] for name in runs}
         for run in runs.values():
             run()  # warm

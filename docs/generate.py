@@ -75,6 +75,11 @@ SCENE_KEYS = {
     "radius": ("number > 0", "radius, metres"),
     "reflectivity": ("number in (0, 1]", "remission; sets the reflectivity-limited range of the sensor"),
     "kind": ("kind name", "what the object is (ground truth, see the kinds table)"),
+    "glass": (
+        "mapping or none",
+        "the glass material of a pane (needs `kind: glass`; default material for a pane): `pane_return`, "
+        "`pane_angle_deg`, `reflectance`, see [Glass](#glass)",
+    ),
     "density": ("number > 0", "extinction coefficient, 1/m: the rate a beam is stopped per metre inside"),
     "size": ("[length, width]", "box size, metres"),
     "pose": ("[x, y, yaw]", "box centre (m) and heading (rad) at t = 0"),
@@ -132,7 +137,7 @@ def scene_tables() -> str:
 
 
 def kinds_table() -> str:
-    from scenes.kinds import KINDS, MOBILE_KINDS, STATIC_KINDS, VOLUME_KINDS
+    from scenes.kinds import GLASS_RETURN_KINDS, KINDS, MOBILE_KINDS, STATIC_KINDS, VOLUME_KINDS
 
     defaults = {
         "wall": "default of `polyline`",
@@ -140,6 +145,9 @@ def kinds_table() -> str:
         "pole": "default of `circle`",
         "car": "default of `box`",
         "pedestrian": "default of `disc`",
+        "glass": "a pane: `polyline` only, and its returns from the pane (see [Glass](#glass))",
+        "glass-through": "what a beam saw through a pane (its `object` is the object hit)",
+        "glass-phantom": "a mirror phantom: what a beam saw in a pane, placed behind it",
     }
     rows = []
     for code, name in enumerate(KINDS):
@@ -150,6 +158,8 @@ def kinds_table() -> str:
             if name in VOLUME_KINDS
             else "mobile"
             if name in MOBILE_KINDS
+            else "(a return only)"
+            if name in GLASS_RETURN_KINDS
             else "(no object: code 0)"
         )
         rows.append([code, f"`{name}`", where, defaults.get(name, "")])

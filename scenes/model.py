@@ -9,6 +9,7 @@ the mobile objects. Every return of the simulator carries the id of the object i
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -46,23 +47,83 @@ def _window(value, name: str) -> tuple[float, float]:
 # --------------------------------------------------------------------------------------------- static
 
 
+@dataclass(frozen=True)
+class Glass:
+    """The glass material of a pane (a polyline of kind ``glass``): what a beam that hits it does.
+
+    A beam that meets the pane at incidence ``theta`` (between the beam and the pane's normal) returns from
+    the pane with probability ``p_pane = pane_return * cos(theta) ** k``, where ``k = ln 2 / -ln
+    cos(pane_angle_deg)`` (so ``p_pane`` is half of ``pane_return`` at ``pane_angle_deg``); otherwise it is
+    reflected specularly with the Schlick reflectance ``R = reflectance + (1 - reflectance) * (1 -
+    cos(theta)) ** 5`` or passes through the pane: ``p_mirror = (1 - p_pane) R``, ``p_through = (1 -
+    p_pane) (1 - R)``. One glass interaction a beam (a bounce limit of 1): after it, the next surface the
+    beam meets returns it, glass or not.
+
+    Parameters
+    ----------
+    pane_return : float in [0, 1], probability of a return from the pane at normal incidence.
+    pane_angle_deg : float in (0, 90), degrees, the incidence at which that probability has halved.
+    reflectance : float in [0, 1], the specular reflectance at normal incidence (Schlick's R0; 0.04 for
+        plain float glass, more for a coated pane).
+    """
+
+    pane_return: float = 0.9
+    pane_angle_deg: float = 15.0
+    reflectance: float = 0.1
+
+    def __post_init__(self):
+        for name, lo, hi, open_ in (
+            ("pane_return", 0.0, 1.0, False),
+            ("pane_angle_deg", 0.0, 90.0, True),
+            ("reflectance", 0.0, 1.0, False),
+        ):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)):
+                raise SceneError(f"glass.{name} must be a number, but was {v!r}")
+            v = float(v)
+            bad = not (lo < v < hi) if open_ else not (lo <= v <= hi)
+            if bad:
+                span = f"in ({lo:g}, {hi:g})" if open_ else f"in [{lo:g}, {hi:g}]"
+                raise SceneError(f"glass.{name} must be {span}, but was {v!r}")
+            object.__setattr__(self, name, v)
+
+    @property
+    def exponent(self) -> float:
+        """The exponent ``k`` of ``cos(theta) ** k`` in the pane-return probability."""
+        return math.log(2.0) / -math.log(math.cos(math.radians(self.pane_angle_deg)))
+
+    def probabilities(self, theta) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The probabilities (pane, mirror, through) at the incidence ``theta`` (radians, array-like)."""
+        c = np.abs(np.cos(np.asarray(theta, dtype=np.float64)))
+        pane = self.pane_return * c**self.exponent
+        r = self.reflectance + (1.0 - self.reflectance) * (1.0 - c) ** 5
+        return pane, (1.0 - pane) * r, (1.0 - pane) * (1.0 - r)
+
+
 @dataclass(frozen=True, eq=False)
 class Polyline:
-    """An open chain of segments (roadside, wall, guardrail, curb).
+    """An open chain of segments (roadside, wall, guardrail, curb, glass pane).
 
     Parameters
     ----------
     points : array of shape (M, 2), M >= 2, metres, world frame.
     reflectivity : float in (0, 1], remission of the surface.
     kind : one of :data:`scenes.kinds.STATIC_KINDS`.
+    glass : the :class:`Glass` material of a pane: set (the defaults) when ``kind`` is ``glass``, and only
+        then; None for an opaque polyline.
     """
 
     points: np.ndarray
     reflectivity: float = 0.5
     kind: str = "wall"
+    glass: Glass | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "points", _points(self.points, "polyline points"))
+        if self.kind == "glass" and self.glass is None:
+            object.__setattr__(self, "glass", Glass())
+        if self.glass is not None and self.kind != "glass":
+            raise SceneError(f"a polyline with a glass material must have kind glass, but had {self.kind!r}")
 
     def segments(self) -> np.ndarray:
         """Segments as an array of shape (M-1, 4): x0, y0, x1, y1."""
@@ -87,6 +148,8 @@ class Polygon:
 
     def __post_init__(self):
         object.__setattr__(self, "points", _points(self.points, "polygon points"))
+        if self.kind == "glass":
+            raise SceneError("glass is a material of polylines only, not of a polygon")
 
     def segments(self) -> np.ndarray:
         """Edges as an array of shape (M, 4): x0, y0, x1, y1 (closing edge included)."""
@@ -113,6 +176,8 @@ class Circle:
 
     def __post_init__(self):
         object.__setattr__(self, "center", _vec(self.center, 2, "circle center"))
+        if self.kind == "glass":
+            raise SceneError("glass is a material of polylines only, not of a circle")
 
 
 Static = Polyline | Polygon | Circle
@@ -472,6 +537,8 @@ class Scene:
             ("mobile", self.mobile, MOBILE_KINDS),
         ):
             for i, o in enumerate(objs):
+                if o.kind == "glass" and not isinstance(o, Polyline):
+                    raise SceneError(f"{role}[{i}].kind: glass is a material of polylines only")
                 if o.kind not in allowed:
                     raise SceneError(
                         f"{role}[{i}].kind: must be one of {', '.join(sorted(allowed))}, but was {o.kind!r}"

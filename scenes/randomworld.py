@@ -21,8 +21,9 @@ Two variants (``variant``):
   its corners within the platform's turn-rate limit. The building is a chain of corridor legs of random
   width, length and turn (some curved, some wide halls with pillar grids or rack rows with uprights), side
   rooms behind a wall with doorways whose doors are open, closed or missing, clutter (chairs and tables by
-  their legs, boxes, cables) and walking people (pairs of legs, kind ``person``). The sensor is one SICK
-  LMS-style scanner (180 degrees at 1 degree).
+  their legs, boxes, cables), walking people (pairs of legs, kind ``person``) and glass panes in a share
+  ``glass`` of the wall segments (:mod:`scenes.glass`, drawn last). The sensor is one SICK LMS-style
+  scanner (180 degrees at 1 degree).
 
 The per-sequence factors are parameters like any other (so they are recorded, and can be fixed); those
 marked ``auto`` depend on the variant and are drawn from the seed unless given.
@@ -42,6 +43,7 @@ from .families import _base as base
 from .families._base import CLEARANCE, Param, ParamSpec, RoadFrame, line, rectangle, star_polygon
 from .families.indoor import ROBOT_CLEARANCE
 from .families.traffic import Lanes, Traffic
+from .glass import glaze
 from .model import Circle, Disc, Polygon, Polyline, Scene, Volume, WaypointTrajectory
 from .profiles import PROFILES
 from .routes import ROUTE_STEP, plan_route
@@ -164,6 +166,14 @@ RANDOM_WORLD = ParamSpec(
             ge=0,
         ),
         Param("people", "indoor: walking people per 100 m2 of floor", low=0.0, high=1.0, ge=0),
+        Param(
+            "glass",
+            "indoor: fraction of the wall segments that hold a glass pane of 1-4 m (scenes.glass; drawn "
+            "after the route, so the rest of the world stays that of the seed)",
+            default=0.15,
+            ge=0,
+            le=1,
+        ),
     ),
 )
 
@@ -527,6 +537,9 @@ def _indoor_world(rng: np.random.Generator, p: dict, route_length: float, period
     seg = np.hypot(*np.diff(route, axis=0).T)
     s = np.concatenate([[0.0], np.cumsum(seg)])
     route = route[s >= lead - 1e-9]
+    static = glaze(rng, static, p["glass"])  # last: the panes lie on the walls the route was planned past
+    if any(o.kind == "glass" for o in static):
+        features.add("glass")
     record = {
         "primitives": sorted(primitives),
         "features": sorted(features),

@@ -46,6 +46,7 @@ from .model import (
     Box,
     Circle,
     Disc,
+    Glass,
     LineTrajectory,
     Polygon,
     Polyline,
@@ -60,9 +61,15 @@ TOP_KEYS = ("name", "static", "volumes", "mobile", "trajectory", "sensor", "fami
 
 #: For each ``type`` of each list: the class, the allowed keys and the required ones.
 _STATIC = {
-    "polyline": (Polyline, ("type", "points", "reflectivity", "kind"), ("points",)),
+    "polyline": (Polyline, ("type", "points", "reflectivity", "kind", "glass"), ("points",)),
     "polygon": (Polygon, ("type", "points", "reflectivity", "kind"), ("points",)),
     "circle": (Circle, ("type", "center", "radius", "reflectivity", "kind"), ("center", "radius")),
+}
+#: The keys of a pane's ``glass:`` mapping: (low, high, whether both bounds are open).
+_GLASS_KEYS = {
+    "pane_return": (0.0, 1.0, False),
+    "pane_angle_deg": (0.0, 90.0, True),
+    "reflectance": (0.0, 1.0, False),
 }
 _VOLUME_KEYS = ("type", "points", "density", "reflectivity")
 _MOBILE = {
@@ -248,7 +255,29 @@ def _static(r: _Reader, d, path: str):
     r.reflectivity(d, path, kw)
     if "kind" in d:
         kw["kind"] = r.choice(d["kind"], _join(path, "kind"), STATIC_KINDS)
+        if kw["kind"] == "glass" and typ != "polyline":
+            raise r.error(_join(path, "kind"), "glass", "glass is a material of polylines only")
+    if "glass" in d:
+        if kw.get("kind") != "glass":
+            raise r.error(_join(path, "glass"), d["glass"], "is the material of a pane: needs kind: glass")
+        kw["glass"] = _glass(r, d["glass"], _join(path, "glass"))
     return cls(**kw)
+
+
+def _glass(r: _Reader, d, path: str) -> Glass:
+    """A polyline's ``glass:`` mapping (every key optional, the :class:`Glass` defaults)."""
+    if d is None:
+        return Glass()
+    r.mapping(d, path, _GLASS_KEYS)
+    kw = {}
+    for key, (lo, hi, open_) in _GLASS_KEYS.items():
+        if key in d:
+            kpath = _join(path, key)
+            v = r.number(d[key], kpath, **({"gt": lo} if open_ else {"ge": lo}))
+            if (open_ and not v < hi) or v > hi:
+                raise r.error(kpath, d[key], f"must be {'<' if open_ else '<='} {hi:g}")
+            kw[key] = v
+    return Glass(**kw)
 
 
 def _volume(r: _Reader, d, path: str) -> Volume:
@@ -444,6 +473,10 @@ def _object_dict(obj, typ: str) -> dict:
             continue
         value = getattr(obj, f.name)
         if f.name == "active" and tuple(value) == ALWAYS:
+            continue
+        if f.name == "glass":
+            if value is not None:
+                out["glass"] = dataclasses.asdict(value)
             continue
         out[f.name] = _plain(value)
     return out

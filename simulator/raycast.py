@@ -55,7 +55,8 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from scenes.model import Box, Circle, Disc, Polygon, Scene
+from scenes.kinds import KIND_CODE
+from scenes.model import Box, Circle, Disc, Polygon, Polyline, Scene
 
 EPS = 1e-9
 # volume-edge crossings kept per beam, the nearest ones (8 hedges); past the farthest kept crossing a beam
@@ -63,6 +64,13 @@ EPS = 1e-9
 MAX_CROSSINGS = 16
 
 TWO_PI = 2.0 * math.pi
+
+#: What a beam did at a glass pane (``_Depth.glass``): nothing (no pane, or no glass in the scene), returned
+#: from the pane, passed through it, was reflected by it.
+GLASS_NONE, GLASS_PANE, GLASS_THROUGH, GLASS_MIRROR = 0, 1, 2, 3
+#: The kind codes of the returns seen through a pane and in it (mirror phantoms).
+KIND_GLASS_THROUGH = KIND_CODE["glass-through"]
+KIND_GLASS_PHANTOM = KIND_CODE["glass-phantom"]
 
 
 # ---------------------------------------------------------------------------------------- scene index
@@ -90,6 +98,9 @@ class SceneIndex:
         window start, end (s); box_object : (Nb,) int32.
     disc : (Nd, 7) x, y, vx, vy, r at t = 0, window start, end; disc_object : (Nd,) int32.
     object_kind : (O,) int16; object_reflectivity : (O,) float64.
+    object_glass : (O,) int32, the row of each object's material in ``glass``, -1 for an opaque object.
+    glass : (G, 3) float64, one row a glass pane: ``pane_return``, the exponent ``k`` of ``cos(theta) ** k``
+        and ``reflectance`` (:class:`scenes.model.Glass`); (0, 3) in a scene without glass.
     """
 
     seg: np.ndarray
@@ -111,6 +122,8 @@ class SceneIndex:
     disc_object: np.ndarray
     object_kind: np.ndarray
     object_reflectivity: np.ndarray
+    object_glass: np.ndarray
+    glass: np.ndarray
 
 
 _INDEX_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -141,6 +154,12 @@ def scene_index(scene: Scene) -> SceneIndex:
             disc_obj.append(oid)
         else:  # pragma: no cover - the model has only these two
             raise TypeError(f"unknown mobile object {type(m).__name__}")
+    object_glass = np.full(len(c.object_kind), -1, dtype=np.int32)
+    glass = []
+    for oid, obj in enumerate(scene.static):
+        if isinstance(obj, Polyline) and obj.glass is not None:
+            object_glass[oid] = len(glass)
+            glass.append([obj.glass.pane_return, obj.glass.exponent, obj.glass.reflectance])
     index = SceneIndex(
         seg=seg,
         seg_object=np.ascontiguousarray(c.seg_object, dtype=np.int32),
@@ -161,6 +180,8 @@ def scene_index(scene: Scene) -> SceneIndex:
         disc_object=np.array(disc_obj, dtype=np.int32),
         object_kind=np.ascontiguousarray(c.object_kind, dtype=np.int16),
         object_reflectivity=np.ascontiguousarray(c.object_reflectivity, dtype=np.float64),
+        object_glass=object_glass,
+        glass=np.array(glass, dtype=np.float64).reshape(-1, 3),
     )
     _INDEX_CACHE[scene] = index
     return index
@@ -693,6 +714,7 @@ class CastTables(NamedTuple):
     params : (10,) float64, :meth:`CastParams.array`.
     seg ... object_kind : the arrays of :class:`SceneIndex` of the same names.
     object_rmax : (O,) reflectivity-limited maximum range of each object (m).
+    object_glass, glass : the glass materials, :class:`SceneIndex`'s arrays of the same names.
     """
 
     mounts: np.ndarray
@@ -720,6 +742,8 @@ class CastTables(NamedTuple):
     disc_object: np.ndarray
     object_kind: np.ndarray
     object_rmax: np.ndarray
+    object_glass: np.ndarray
+    glass: np.ndarray
 
 
 # ------------------------------------------------------------------------------ the kernel's records
@@ -796,7 +820,11 @@ class _Depth(NamedTuple):
     """The depth buffer of one sensor, each (B,): the nearest solid hit of every beam.
 
     ``best`` its distance (m, inf: none), ``kind`` 1 segment, 2 circle, 3 box, 4 disc, ``idx`` its row
-    in that table, ``nx, ny`` the world normal of a mobile hit.
+    in that table, ``nx, ny`` the world normal of a mobile hit. After a glass pane (:func:`_glass_beams`)
+    ``best`` is the length of the beam's path, ``kind`` 5, ``idx`` the object id of the hit beyond the
+    pane and ``nx, ny`` the normal it is reported with; ``glass`` (B,) says what the beam did at a pane
+    (``GLASS_*``) and ``pane`` (B,) how far the pane is (m). In a scene without glass those two are
+    (1,) and never read.
     """
 
     best: np.ndarray
@@ -804,6 +832,8 @@ class _Depth(NamedTuple):
     idx: np.ndarray
     nx: np.ndarray
     ny: np.ndarray
+    glass: np.ndarray
+    pane: np.ndarray
 
 
 class _Crossings(NamedTuple):
@@ -993,10 +1023,18 @@ def _return_buffers(cap):
 
 
 @njit(cache=True, inline="always")
-def _work_buffers(B, n_vol, max_echoes):
-    """The :class:`_Work` arrays for ``B`` beams, ``n_vol`` volumes and ``max_echoes`` echoes a beam."""
+def _work_buffers(B, n_vol, max_echoes, n_glass):
+    """The :class:`_Work` arrays for ``B`` beams, ``n_vol`` volumes, ``max_echoes`` echoes a beam and
+    ``n_glass`` glass panes."""
+    bg = B if n_glass > 0 else 1
     depth = _Depth(
-        np.empty(B), np.empty(B, dtype=np.int8), np.empty(B, dtype=np.int32), np.empty(B), np.empty(B)
+        np.empty(B),
+        np.empty(B, dtype=np.int8),
+        np.empty(B, dtype=np.int32),
+        np.empty(B),
+        np.empty(B),
+        np.zeros(bg, dtype=np.int8),
+        np.empty(bg),
     )
     cross = _Crossings(
         np.empty(B, dtype=np.int32),
@@ -1214,6 +1252,133 @@ def _cast_circles(j, rays, fan, ranges, circle, cand, n, depth):
                     depth.best[i] = t
                     depth.kind[i] = 2
                     depth.idx[i] = k
+
+
+# ------------------------------------------------------------------- stage 3b: glass panes
+
+
+@njit(cache=True, inline="always")
+def _first_hit(ox, oy, dx, dy, skip, tb, cand, tbeam):
+    """The nearest hit of the ray from (ox, oy) along (dx, dy) among the frame's candidates (the mobile
+    ones at the beam's time ``tbeam``), segment ``skip`` left out: (distance in m or inf, object id, world
+    unit normal of the surface hit, either side)."""
+    best = np.inf
+    obj = -1
+    nx = 0.0
+    ny = 0.0
+    for q in range(cand.n_seg):
+        k = cand.seg[q]
+        if k == skip:
+            continue
+        px = tb.seg[k, 0]
+        py = tb.seg[k, 1]
+        t = _ray_segment(ox, oy, dx, dy, px, py, tb.seg[k, 2] - px, tb.seg[k, 3] - py)
+        if t < best:
+            best = t
+            obj = tb.seg_object[k]
+            nx = tb.seg_facing[k, 2]
+            ny = tb.seg_facing[k, 3]
+    for q in range(cand.n_circle):
+        k = cand.circle[q]
+        r = tb.circle[k, 2]
+        t = _ray_circle(ox, oy, dx, dy, tb.circle[k, 0], tb.circle[k, 1], r)
+        if t < best:
+            best = t
+            obj = tb.circle_object[k]
+            nx = (ox + t * dx - tb.circle[k, 0]) / r
+            ny = (oy + t * dy - tb.circle[k, 1]) / r
+    for q in range(cand.n_box):
+        k = cand.box[q]
+        if tbeam < tb.box[k, 8] or tbeam > tb.box[k, 9]:
+            continue
+        bx, by, bc, bs = _box_pose(tb.box[k], tbeam)
+        t, bnx, bny = _ray_box(ox, oy, dx, dy, bx, by, bc, bs, tb.box[k, 6], tb.box[k, 7])
+        if t < best:
+            best = t
+            obj = tb.box_object[k]
+            nx = bnx
+            ny = bny
+    for q in range(cand.n_disc):
+        k = cand.disc[q]
+        if tbeam < tb.disc[k, 5] or tbeam > tb.disc[k, 6]:
+            continue
+        x = tb.disc[k, 0] + tb.disc[k, 2] * tbeam
+        y = tb.disc[k, 1] + tb.disc[k, 3] * tbeam
+        r = tb.disc[k, 4]
+        t = _ray_circle(ox, oy, dx, dy, x, y, r)
+        if t < best:
+            best = t
+            obj = tb.disc_object[k]
+            nx = (ox + t * dx - x) / r
+            ny = (oy + t * dy - y) / r
+    return best, obj, nx, ny
+
+
+@njit(cache=True, inline="always")
+def _glass_beams(j, rng, rays, frame, tb, cand, depth):
+    """What each beam of sensor ``j`` whose nearest hit is a glass pane does there (one uniform a beam):
+    it returns from the pane, passes through it, or is reflected (see :class:`scenes.model.Glass`).
+
+    A beam that goes on is cast again from its point on the pane, straight on or along the mirrored
+    direction, against every candidate but the pane's segment (a bounce limit of 1: the next surface
+    returns it, glass or not). Its depth-buffer entry becomes the path's length (so a mirror phantom lies
+    on the straight extension of the beam, behind the pane), the object hit and the normal it is reported
+    with (a phantom's: the real one mirrored in the pane); a beam that then hits nothing has no solid hit.
+    Fills ``depth.glass`` and ``depth.pane``; returns the advanced stream state ``rng``.
+    """
+    rs = rng[0]
+    for i in range(depth.best.shape[0]):
+        depth.glass[i] = GLASS_NONE
+        if depth.kind[i] != 1:
+            continue
+        k = depth.idx[i]
+        g = tb.object_glass[tb.seg_object[k]]
+        if g < 0:
+            continue
+        t1 = depth.best[i]
+        ox = rays.ox[j, i]
+        oy = rays.oy[j, i]
+        dx = rays.dx[j, i]
+        dy = rays.dy[j, i]
+        pnx = tb.seg_facing[k, 2]
+        pny = tb.seg_facing[k, 3]
+        dn = dx * pnx + dy * pny
+        c = min(1.0, abs(dn))
+        p_pane = tb.glass[g, 0] * c ** tb.glass[g, 1]
+        refl = tb.glass[g, 2] + (1.0 - tb.glass[g, 2]) * (1.0 - c) ** 5
+        rs += GOLDEN
+        u = _to_unit(_mix(rs))
+        depth.pane[i] = t1
+        if u < p_pane:
+            depth.glass[i] = GLASS_PANE
+            continue
+        hx = ox + t1 * dx
+        hy = oy + t1 * dy
+        tbeam = frame.t0 + tb.frac[i] * frame.sweep
+        if u < p_pane + (1.0 - p_pane) * refl:
+            rdx = dx - 2.0 * dn * pnx
+            rdy = dy - 2.0 * dn * pny
+            t2, obj, nx, ny = _first_hit(hx, hy, rdx, rdy, k, tb, cand, tbeam)
+            if nx * rdx + ny * rdy > 0.0:  # toward the reflected ray, then mirrored in the pane
+                nx = -nx
+                ny = -ny
+            nd = nx * pnx + ny * pny
+            nx = nx - 2.0 * nd * pnx
+            ny = ny - 2.0 * nd * pny
+            depth.glass[i] = GLASS_MIRROR
+        else:
+            t2, obj, nx, ny = _first_hit(hx, hy, dx, dy, k, tb, cand, tbeam)
+            depth.glass[i] = GLASS_THROUGH
+        if t2 == np.inf:
+            depth.best[i] = np.inf
+            depth.kind[i] = 0
+        else:
+            depth.best[i] = t1 + t2
+            depth.kind[i] = 5
+            depth.idx[i] = obj
+            depth.nx[i] = nx
+            depth.ny[i] = ny
+    return (rs, rng[1], rng[2])
 
 
 # --------------------------------------------------------- stage 4: volumes, their edges' crossings
@@ -1460,14 +1625,17 @@ def _volume_echoes(rs, walk, niv, max_echoes, gap, echoes):
 
 @njit(cache=True, inline="always")
 def _hit_object(kind, k, tb):
-    """The object id of depth-buffer hit ``k`` of ``kind`` (1 segment, 2 circle, 3 box, 4 disc)."""
+    """The object id of depth-buffer hit ``k`` of ``kind`` (1 segment, 2 circle, 3 box, 4 disc, 5 the
+    object ``k`` itself, beyond a glass pane)."""
     if kind == 1:
         return tb.seg_object[k]
     if kind == 2:
         return tb.circle_object[k]
     if kind == 3:
         return tb.box_object[k]
-    return tb.disc_object[k]
+    if kind == 4:
+        return tb.disc_object[k]
+    return k
 
 
 @njit(cache=True, inline="always")
@@ -1494,17 +1662,21 @@ def _solid_normal(j, i, solid, rays, depth, tb):
 
 
 @njit(cache=True, inline="always")
-def _beam_echoes(i, rs, tb, p, work, n_inside, lam_inside):
+def _beam_echoes(i, rs, tb, p, work, n_inside, lam_inside, has_glass):
     """Echo candidates of beam ``i``, near to far, into ``work.echoes``: the volume echoes, then the solid
-    hit (the last echo, if the pulse gets that far). Returns (the advanced counter ``rs``, how many echoes,
-    the solid hit's distance in m or inf)."""
+    hit (the last echo, if the pulse gets that far; a beam reflected by a glass pane meets volumes only
+    up to the pane). Returns (the advanced counter ``rs``, how many echoes, the solid hit's distance in m
+    or inf)."""
     depth = work.depth
     echoes = work.echoes
     max_echoes = int(p.max_echoes)
     solid = depth.best[i]
     if solid > p.max_range:
         solid = np.inf
-    niv = _volume_intervals(i, solid, p.max_range, work.cross, n_inside, lam_inside, tb, work.walk)
+    vlimit = solid
+    if has_glass and depth.glass[i] == GLASS_MIRROR:
+        vlimit = min(solid, depth.pane[i])
+    niv = _volume_intervals(i, vlimit, p.max_range, work.cross, n_inside, lam_inside, tb, work.walk)
     rs, ne, s_next = _volume_echoes(rs, work.walk, niv, max_echoes, p.echo_gap, echoes)
     if solid < np.inf and ne < max_echoes and solid >= s_next:
         echoes.r[ne] = solid
@@ -1521,11 +1693,13 @@ def _report_echoes(j, i, ne, solid, rng, frame, tb, p, rays, work, out, n_out):
     An echo is reported if it lies within ``[min_range, r_max(object)]``, survives the random dropout and
     (a solid one) its incidence is below the grazing limit; its range gets gaussian noise and quantization,
     and it is placed in the vehicle frame with the mount pose only (normals: in the vehicle frame at
-    ``t0``). ``rng`` is the stream's state (counter, whether a second
+    ``t0``). The solid echo of a beam that went through a glass pane, or was reflected by one, is of
+    kind ``glass-through`` or ``glass-phantom``. ``rng`` is the stream's state (counter, whether a second
     normal is spare, that normal). Returns (the advanced ``rng``, the next free row).
     """
     rs, has_spare, spare_v = rng
     echoes = work.echoes
+    has_glass = tb.glass.shape[0] > 0
     # solid normal (world), toward the sensor
     wnx = np.nan
     wny = np.nan
@@ -1568,6 +1742,12 @@ def _report_echoes(j, i, ne, solid, rng, frame, tb, p, rays, work, out, n_out):
         out.stamp[n_out] = frame.t0 + tb.frac[i] * frame.sweep
         out.object[n_out] = o
         out.kind[n_out] = tb.object_kind[o]
+        if has_glass and echoes.solid[e]:
+            mode = work.depth.glass[i]
+            if mode == GLASS_THROUGH:
+                out.kind[n_out] = KIND_GLASS_THROUGH
+            elif mode == GLASS_MIRROR:
+                out.kind[n_out] = KIND_GLASS_PHANTOM
         if echoes.solid[e]:
             out.normal[n_out, 0] = c_ref0 * wnx + s_ref0 * wny
             out.normal[n_out, 1] = -s_ref0 * wnx + c_ref0 * wny
@@ -1605,6 +1785,9 @@ def _render_sensor(j, rng, n_out, frame, tb, p, rays, cand, work, out):
     _cast_discs(j, rays, fan, ranges, frame.t0, frame.sweep, tb.frac, tb.disc, cand.disc, cand.n_disc, depth)
     _cast_segments(j, rays, fan, ranges, tb.seg, tb.seg_facing, cand.seg, cand.n_seg, depth)
     _cast_circles(j, rays, fan, ranges, tb.circle, cand.circle, cand.n_circle, depth)
+    has_glass = tb.glass.shape[0] > 0
+    if has_glass:  # 3b. glass panes: a return from the pane, through it, or a mirror phantom
+        rng = _glass_beams(j, rng, rays, frame, tb, cand, depth)
     # 4. volumes: the inside state and the edge crossings of each beam
     n_inside, lam_inside = _volume_crossings(
         j,
@@ -1622,7 +1805,7 @@ def _render_sensor(j, rng, n_out, frame, tb, p, rays, cand, work, out):
     )
     # 4-5. echoes and returns of each beam
     for i in range(depth.best.shape[0]):
-        rs, ne, solid = _beam_echoes(i, rng[0], tb, p, work, n_inside, lam_inside)
+        rs, ne, solid = _beam_echoes(i, rng[0], tb, p, work, n_inside, lam_inside, has_glass)
         rng = (rs, rng[1], rng[2])
         if ne > 0:
             rng, n_out = _report_echoes(j, i, ne, solid, rng, frame, tb, p, rays, work, out, n_out)
@@ -1683,6 +1866,8 @@ def cast_frame(  # noqa: PLR0913, PLR0917
     disc_object,
     object_kind,
     object_rmax,
+    object_glass,
+    glass,
     seed,
 ):
     """Render one frame of the whole rig. See the module docstring for the model; the stages below are
@@ -1697,7 +1882,8 @@ def cast_frame(  # noqa: PLR0913, PLR0917
     params : (10,) float64, :meth:`CastParams.array` (min_range, range_noise, ... by name there).
     seg ... disc_object : the arrays of :class:`SceneIndex`.
     object_kind : (O,) int16; object_rmax : (O,) reflectivity-limited maximum range of each object (m).
-    (``mounts`` ... ``object_rmax`` are the fields of :class:`CastTables`, in its order.)
+    object_glass, glass : the glass materials (:class:`SceneIndex`).
+    (``mounts`` ... ``glass`` are the fields of :class:`CastTables`, in its order.)
     seed : int64, the starting counter of the kernel's splitmix64 stream (its bits read as uint64), e.g.
         :func:`frame_stream` of the frame, advanced past the frame's odometry draws.
 
@@ -1705,8 +1891,9 @@ def cast_frame(  # noqa: PLR0913, PLR0917
     -------
     tuple of per-return arrays, ordered by sensor, beam, echo: xy (N, 2) vehicle frame at ``t0`` as the
     sensor reports it, range (N,), angle (N,), sensor (N,) int8, beam (N,) int16, echo (N,) int8,
-    stamp (N,), object (N,) int32, kind (N,) int16, normal (N, 2) vehicle frame at ``t0`` (NaN for
-    volumes), incidence (N,) radians between the beam and the normal (NaN for volumes).
+    stamp (N,), object (N,) int32, kind (N,) int16 (``glass-through`` / ``glass-phantom`` for a return
+    beyond a glass pane, whose object is the one hit there), normal (N, 2) vehicle frame at ``t0`` (NaN
+    for volumes), incidence (N,) radians between the beam and the normal (NaN for volumes).
     """
     p = _read_params(params)
     tb = CastTables(
@@ -1735,6 +1922,8 @@ def cast_frame(  # noqa: PLR0913, PLR0917
         disc_object,
         object_kind,
         object_rmax,
+        object_glass,
+        glass,
     )
     S, B = vcos.shape
     # the splitmix64 counter and the polar method's spare normal (a tuple of locals: registers)
@@ -1758,7 +1947,7 @@ def cast_frame(  # noqa: PLR0913, PLR0917
 
     max_echoes = int(p.max_echoes)
     out = _return_buffers(S * B * max_echoes)
-    work = _work_buffers(B, vol_density.shape[0], max_echoes)
+    work = _work_buffers(B, vol_density.shape[0], max_echoes, glass.shape[0])
     n_out = 0
     for j in range(S):  # steps 2 to 5, sensor by sensor
         rng, n_out = _render_sensor(j, rng, n_out, frame, tb, p, rays, cand, work, out)

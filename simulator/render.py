@@ -34,6 +34,9 @@ KIND_COLORS = {
     "person": "darkorchid",
     "clutter": "burlywood",
     "door": "navy",
+    "glass": "deepskyblue",  # glass panes: drawn as a thick translucent band under a thin line
+    "glass-through": "teal",
+    "glass-phantom": "red",
 }
 
 
@@ -115,6 +118,11 @@ def render_png(
             pts = obj.points if not isinstance(obj, Polygon) else np.vstack([obj.points, obj.points[:1]])
             lines.setdefault(obj.kind, []).append(pts)
     for kind, segs in lines.items():
+        if kind == "glass":  # a pane: a wide translucent band, so that it stands out from the walls
+            band = LineCollection(
+                segs, colors=KIND_COLORS[kind], linewidths=5.0, alpha=0.35, label="glass pane"
+            )
+            ax.add_collection(band)
         ax.add_collection(LineCollection(segs, colors=KIND_COLORS[kind], linewidths=1.2, alpha=0.8))
     for vol in scene.volumes:
         ax.add_patch(PolygonPatch(vol.points, closed=True, fc=KIND_COLORS[vol.kind], alpha=0.25, ec="none"))

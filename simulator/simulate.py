@@ -67,7 +67,10 @@ class Frame:
     echo : (N,) int8, 0 = first (nearest) echo of the beam.
     stamp : (N,) float64 absolute time of the beam, seconds.
     object : (N,) int32 object id (see :mod:`scenes.model`); ground truth.
-    kind : (N,) int16 kind code (see :mod:`scenes.kinds`); ground truth.
+    kind : (N,) int16 kind code (see :mod:`scenes.kinds`); ground truth. A return from a glass pane is of
+        kind ``glass``; one from beyond a pane of kind ``glass-through`` (seen through it) or
+        ``glass-phantom`` (a mirror phantom, on the beam's extension behind the pane), its ``object`` the
+        one hit there (docs/scene-file.md#glass).
     normal : (N, 2) true unit surface normal, vehicle frame at ``t``, toward the sensor; NaN for volumes.
     incidence : (N,) radians between the beam and the normal; NaN for volumes.
     """
@@ -328,6 +331,8 @@ class Simulator:
             disc_object=index.disc_object,
             object_kind=index.object_kind,
             object_rmax=self.object_rmax,
+            object_glass=index.object_glass,
+            glass=index.glass,
         )
         self._keys: dict[int, np.ndarray] = {}
 

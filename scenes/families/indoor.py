@@ -16,7 +16,9 @@ Figure 1 readings (``scenes.registry``):
   (crb): +1 when the door pitch is beyond the motion-prior reach, -1 within it, where a shift by one pitch
   fits the scan as well as the truth (the repetitive-poles logic; the default pitch of 2.2-2.8 m is within
   the car prior's 2.97 m at 1 m/s, a robot platform's prior is far shorter).
-- ``office``: a corridor with side rooms whose doorways and furniture show corners: +1.
+- ``office``: a corridor with side rooms whose doorways and furniture show corners: +1. Its corridor
+  walls hold glass panes (``glass``, the share of wall pieces with one; :mod:`scenes.glass`): a beam on a
+  pane returns from it near normal incidence, and otherwise passes into the room or shows a mirror phantom.
 - ``hall``: a large open room; -1 when nothing static is within :data:`ROBOT_SCANNER_RANGE` (30 m) of the
   route (no pillars and every wall farther), +1 otherwise.
 - ``warehouse-aisles``: rack uprights at a regular pitch in front of the racks' back panels: -1 when the
@@ -30,6 +32,7 @@ import numpy as np
 from slamfd.core.bounds import MAX_SPEED
 from slamfd.core.errors import key_error
 
+from ..glass import glaze, random_glass
 from ..model import Polygon, Polyline, Scene
 from ._base import FRAMES, Param, ParamSpec, Parts, line, rectangle, route_length, straight_scene
 
@@ -316,6 +319,13 @@ OFFICE = ParamSpec(
             unit="m",
         ),
         Param("furniture", "most furniture boxes (desks, cabinets) per room", int, low=1, high=3, ge=0, le=6),
+        Param(
+            "glass",
+            "fraction of the corridor wall pieces that hold a glass pane of 1-4 m (0: no glass)",
+            default=0.4,
+            ge=0,
+            le=1,
+        ),
         ROUTE,
         TURN_RATE,
         PEOPLE,
@@ -367,11 +377,16 @@ def _rooms(rng: np.random.Generator, p: dict, x0: float, x1: float, half: float,
 def office_layout(rng: np.random.Generator, p: dict, x0: float, x1: float) -> Parts:
     """A corridor ``width`` wide lined on both sides with rooms of irregular widths and depths; each room
     opens onto the corridor by a doorway (whose jambs and the room's far corners are in view) and holds a
-    few furniture boxes."""
+    few furniture boxes. With ``glass`` > 0 the corridor wall pieces of both sides are glazed after the
+    rooms are laid out (:func:`scenes.glass.glaze`, one glass material for the floor)."""
     half = p["width"] / 2.0
+    sides = [_rooms(rng, p, x0, x1, half, side) for side in (1.0, -1.0)]
+    glass = None
     static = []
-    for side in (1.0, -1.0):
-        rooms, pieces, boxes = _rooms(rng, p, x0, x1, half, side)
+    for rooms, pieces, boxes in sides:
+        if p["glass"] > 0:
+            glass = glass or random_glass(rng)
+            pieces = glaze(rng, pieces, p["glass"], glass)
         static += pieces + rooms + boxes
     return Parts(static)
 

@@ -117,7 +117,9 @@ def test_corridor_rejects_a_width_the_robot_does_not_fit_in():
 
 @pytest.mark.parametrize("seed", range(3))
 def test_office_has_doorways_with_corners_rooms_and_furniture(seed):
-    scene = make_scene("office", seed=seed)
+    # the layout without the panes cut into its corridor walls afterwards (tests/simulator/test_glass.py
+    # holds that they only split the walls)
+    scene = make_scene("office", seed=seed, glass=0.0)
     p = scene.params
     half = p["width"] / 2
     walls = [o for o in scene.static if isinstance(o, Polyline)]

@@ -204,7 +204,7 @@ REJECTED = [
     ),
     (
         "static:\n  - {type: circle, center: [0, 0], radius: 1, kind: car}\n",
-        "my.yaml: static[0].kind: must be one of boulder, building, clutter, curb, door, guardrail, "
+        "my.yaml: static[0].kind: must be one of boulder, building, clutter, curb, door, glass, guardrail, "
         "parked-car, pole, tree, wall, but was 'car'",
     ),
     (
