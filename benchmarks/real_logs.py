@@ -40,28 +40,33 @@ sys.path = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(
 import numpy as np  # noqa: E402
 
 
-def _features(path: Path, cache: Path, log) -> dict:
-    """Features, labels and the correlative reference of one dataset, cached as npz."""
+def _features(path: Path, cache: Path, log, reference: bool = True) -> dict:
+    """Features, labels and (with ``reference``) the correlative reference of one dataset, cached as npz;
+    the odometry and the sequences are read from the dataset each time (cheap)."""
+    from slamfd.core.dataset import open_dataset
+
     st = path.stat()
     key = cache / f"{path.stem}-{st.st_size}-{int(st.st_mtime)}.npz"
+    with open_dataset(path) as ds:
+        odom = np.asarray(ds.frames["odom"], dtype=np.float64)
+        seq = np.asarray(ds.frames["sequence"])
     if key.is_file():
         z = np.load(key, allow_pickle=True)
-        return {k: z[k] for k in z.files}
+        out = {k: z[k] for k in z.files}
+        out.update(odom=odom, sequence=seq)
+        return out
     from detector.learn.data import load_learning_set
     from realdata.reference import correlative_reference
-    from slamfd.core.dataset import open_dataset
 
     t0 = time.perf_counter()
     ls = load_learning_set(path, physics=True, registration=True)
     t1 = time.perf_counter()
     with open_dataset(path) as ds:
-        scans = [xy for _, b in ds.iter_scans(batch=512) for xy in b]
         poses = np.asarray(ds.frames["pose"], dtype=np.float64)
-        odom = np.asarray(ds.frames["odom"], dtype=np.float64)
-        seq = np.asarray(ds.frames["sequence"])
-    corr = np.zeros(len(scans), bool)
-    valid = np.zeros(len(scans), bool)
-    for s in np.unique(seq):  # a simulated set: every sequence is a log of its own
+        scans = [xy for _, b in ds.iter_scans(batch=512) for xy in b] if reference else []
+    corr = np.zeros(len(ls), bool)
+    valid = np.zeros(len(ls), bool)
+    for s in np.unique(seq) if reference else ():  # a simulated set: every sequence is a log of its own
         idx = np.flatnonzero(seq == s)
         r = correlative_reference([scans[i] for i in idx], poses[idx])
         corr[idx], valid[idx] = r.failure, np.isfinite(r.returned)
@@ -75,21 +80,51 @@ def _features(path: Path, cache: Path, log) -> dict:
         "correlative": corr,
         "correlative_valid": valid,
         "groups": ls.groups,
+        "split": np.asarray(ls.split, dtype=str),
         "odom_ratio": np.float64(ratio),
     }
     np.savez(key, **out)
     log(f"{path.name}: {len(ls)} frames, features {t1 - t0:.0f} s, correlative reference {t2 - t1:.0f} s")
+    out.update(odom=odom, sequence=seq)
+    return out
+
+
+def _verifier_features(path: Path, cache: Path, log, seed: int) -> dict:
+    """The CorAl verifier's features of one log, cached as npz: injected pairs (training, exact labels)
+    and the pairs placed by small-gicp from the odometry prior (scoring, one a frame)."""
+    from realdata.verifier import injected_pairs, registered_pairs
+    from slamfd.core.dataset import open_dataset
+
+    st = path.stat()
+    key = cache / f"verifier-{path.stem}-{st.st_size}-{int(st.st_mtime)}-{seed}.npz"
+    if key.is_file():
+        z = np.load(key)
+        return {k: z[k] for k in z.files}
+    t0 = time.perf_counter()
+    with open_dataset(path) as ds:
+        scans = [xy for _, b in ds.iter_scans(batch=512) for xy in b]
+        poses = np.asarray(ds.frames["pose"], dtype=np.float64)
+        odom = np.asarray(ds.frames["odom"], dtype=np.float64)
+        seq = np.asarray(ds.frames["sequence"])
+    Xi, yi, _ = injected_pairs(scans, poses, seed=seed)
+    Xr = registered_pairs(scans, odom, seq)
+    out = {"injected_X": Xi, "injected_y": yi, "registered_X": Xr}
+    np.savez(key, **out)
+    log(f"{path.name}: verifier features of {len(yi)} + {len(Xr)} pairs, {time.perf_counter() - t0:.0f} s")
     return out
 
 
 def _logset(name, d):
-    from detector.experiments.logs import LogSet
+    from detector.experiments.logs import LogSet, with_window
 
     ok = np.asarray(d["correlative_valid"], bool)
+    X, cols = with_window(
+        np.asarray(d["X"], dtype=np.float64), tuple(d["columns"].tolist()), d["odom"], d["sequence"]
+    )
     return LogSet(
         name,
-        np.asarray(d["X"], dtype=np.float64),
-        tuple(d["columns"].tolist()),
+        X,
+        cols,
         {"real": np.asarray(d["real"], bool), "correlative": np.asarray(d["correlative"], bool)},
         {"correlative": ok, "real": np.ones(len(ok), bool)},
         np.asarray(d["groups"]),
@@ -122,10 +157,167 @@ def _fmt_rows(rows) -> str:
     return "; ".join(cells)
 
 
+def _verifier_scores(paths, cache, log) -> dict:
+    """Leave-one-log-out scores of the CorAl-style verifier: for every log, a forest trained on the pairs
+    injected into the other logs (exact labels), scoring the log's pairs as small-gicp placed them."""
+    from realdata.verifier import Verifier
+
+    feats = {pp.stem: _verifier_features(pp, cache, log, seed=i) for i, pp in enumerate(paths)}
+    out = {}
+    for name in feats:
+        X = np.vstack([f["injected_X"] for n, f in feats.items() if n != name])
+        y = np.concatenate([f["injected_y"] for n, f in feats.items() if n != name])
+        out[name] = Verifier(model="forest").fit(X, y).score(feats[name]["registered_X"])
+    return out
+
+
+def _table(logs, scorers: dict, ref: str, boot: int) -> list[str]:
+    """A markdown table of every scorer against ``ref``: per log with >= 30 failures AUC [95 %] / recall
+    at 20 %, the pooled others, the mean AUC and recall over the per-log rows, and the pooled AUC."""
+    from detector.experiments.logs import log_table
+
+    tables = {name: log_table(logs, sc, ref, n_boot=boot) for name, sc in scorers.items()}
+    first = next(iter(tables.values()))
+    big = [r for r in first if r["log"] not in ("pooled others", "mean", "pooled all")]
+    small = [r for r in first if r["log"] == "pooled others"]
+    head = [f"{r['log']} ({r['failures']}/{r['frames']})" for r in big]
+    head += [f"pooled others ({r['failures']}/{r['frames']})" for r in small]
+    lines = ["| scorer | " + " | ".join(head) + " | mean AUC | mean recall | pooled all |"]
+    lines.append("|---" * (len(head) + 4) + "|")
+    for name, rows in tables.items():
+        by = {r["log"]: r for r in rows}
+        cells = []
+        for r in big + small:
+            q = by[r["log"]]
+            ci = f" [{q['lo']:.2f}, {q['hi']:.2f}]" if np.isfinite(q["lo"]) else ""
+            cells.append(f"{q['auc']:.3f}{ci} / {100 * q['recall']:.0f} %")
+        m, a = by.get("mean"), by["pooled all"]
+        mean = [f"{m['auc']:.3f}", f"{100 * m['recall']:.0f} %"] if m else ["", ""]
+        lines.append(f"| {name} | " + " | ".join(cells + mean + [f"{a['auc']:.3f}"]) + " |")
+    return lines
+
+
+def _decisions(logs, result, ref: str) -> str:
+    """Per log: the balanced accuracy and the flagged share at the threshold calibrated without it."""
+    from detector.experiments.logs import _balanced
+
+    dec = result.outer_decisions()
+    cells = []
+    for L in logs:
+        m = L.mask(ref)
+        y, d = L.labels[ref][m], dec[L.name][m]
+        b = _balanced(y, d)
+        cells.append(f"{L.name} {b:.2f} / {100 * d.mean():.0f} % at {result.threshold[L.name]:g}")
+    return "; ".join(cells)
+
+
+def recipe_main(args, log) -> int:
+    """The nested leave-one-log-out choice of the single-scanner recipe and its sim-to-real table."""
+    import json
+
+    from detector.experiments.logs import SCANNER_CANDIDATES, _balanced, nested_recipe
+    from detector.learn.predict import resolve_model
+
+    cache = Path(args.cache)
+    cache.mkdir(parents=True, exist_ok=True)
+    paths = [Path(x) for x in args.datasets]
+    data = {pp.stem: _features(pp, cache, log) for pp in paths}
+    logs = [_logset(n, d) for n, d in data.items()]
+    sims = {}
+    for item in args.sim or ():
+        name, _, path = item.partition("=")
+        d = _features(Path(path), cache, log, reference=False)
+        keep = np.asarray(d["split"]) == "train"  # the recipe trains on the training split
+        d = {k: (v[keep] if np.ndim(v) and len(v) == len(keep) else v) for k, v in d.items()}
+        sims[name] = _logset(name, d)
+        log(f"sim {name}: {len(sims[name].X)} frames, {int(sims[name].labels['real'].sum())} failures")
+    refs = args.refs.split(",")
+    t0 = time.perf_counter()
+    res = nested_recipe(logs, sims, SCANNER_CANDIDATES, refs, log=log)
+    log(f"nested choice: {time.perf_counter() - t0:.0f} s")
+    ns_cands = tuple(dict.fromkeys(c.without_spread() for c in SCANNER_CANDIDATES))
+    ns_scores = {c: res.scores[c] for c in ns_cands if c in res.scores}
+    from detector.experiments.logs import COLUMN_SETS, fit_candidate, score_log
+
+    for c in ns_cands:
+        if c not in ns_scores:
+            est = fit_candidate(c, sims)
+            ns_scores[c] = {L.name: score_log(est, L, COLUMN_SETS[c.columns]) for L in logs}
+    res_ns = nested_recipe(logs, sims, ns_cands, refs, scores=ns_scores)
+    scorers = {
+        "recipe, nested (held out)": res.outer_scores(),
+        "... without reg_spread_*": res_ns.outer_scores(),
+    }
+    fixed = _fixed_scores(logs, paths)
+    scorers["shipped scanner model (file)"] = fixed["shipped scanner model"]
+    scorers["observability baseline"] = fixed["observability"]
+    scorers["degeneracy baseline"] = fixed["degeneracy"]
+    if not args.no_verifier:
+        scorers["CorAl-style verifier (trained on the other logs)"] = _verifier_scores(paths, cache, log)
+    lines = ["# The single-scanner recipe by nested leave-one-log-out", ""]
+    lines += ["| log | frames | real failures | correlative failures | both | odometry step / pose step |"]
+    lines += ["|---|---|---|---|---|---|"]
+    for L in logs:
+        r, c = L.labels["real"], L.labels["correlative"] & L.valid["correlative"]
+        lines.append(
+            f"| {L.name} | {len(r)} | {int(r.sum())} | {int(c.sum())} | {int((r & c).sum())} | "
+            f"{float(data[L.name]['odom_ratio']):.2f} |"
+        )
+    for name, S in sims.items():
+        lines.append(f"| (sim) {name} | {len(S.X)} | {int(S.labels['real'].sum())} | | | |")
+    for ref in refs:
+        lines += ["", f"## Against the `{ref}` reference", "", *_table(logs, scorers, ref, args.boot)]
+        lines += ["", "At the threshold calibrated without the log (balanced accuracy / flagged):"]
+        lines += [_decisions(logs, res, ref)]
+    model = resolve_model(None, dataset=paths[0])
+    if "threshold" in model.trained_on:
+        t = float(model.trained_on["threshold"])
+        lines += ["", f"The shipped scanner model at its threshold {t:g} (balanced accuracy / flagged):"]
+        for ref in refs:
+            cells = []
+            for L in logs:
+                m = L.mask(ref)
+                d = fixed["shipped scanner model"][L.name][m] >= t
+                cells.append(f"{L.name} {_balanced(L.labels[ref][m], d):.2f} / {100 * d.mean():.0f} %")
+            lines.append(f"- {ref}: " + "; ".join(cells))
+    lines += ["", "## Choices", ""]
+    lines.append(f"- final (every log): {res.final.name} at threshold {res.final_threshold:g}")
+    lines.append(f"- final without reg_spread_*: {res_ns.final.name} at {res_ns.final_threshold:g}")
+    for name, c in res.chosen.items():
+        lines.append(f"- without {name}: {c.name} at {res.threshold[name]:g}")
+    lines += ["", "## Inner criterion of every candidate on every log (mean AUC over the references)", ""]
+    for c in sorted(res.final_inner, key=lambda c: -res.final_inner[c]):
+        lines.append(f"- {c.name}: {res.final_inner[c]:.3f}")
+    text = "\n".join(lines) + "\n"
+    if args.out:
+        Path(args.out).write_text(text)
+        final = {
+            "train": list(res.final.train),
+            "columns": res.final.columns,
+            "method": res.final.method,
+            "params": dict(res.final.params),
+            "threshold": res.final_threshold,
+        }
+        Path(args.out).with_suffix(".json").write_text(json.dumps(final, indent=1))
+    print(text)
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("datasets", nargs="+", help="imported real logs (.h5)")
-    p.add_argument("--sim", default=None, help="a simulated training set labeled as a log (.h5)")
+    p.add_argument(
+        "--sim",
+        action="append",
+        help="a simulated training set labeled as a log: NAME=PATH.h5 (repeat); in --mode regimes one PATH",
+    )
+    p.add_argument(
+        "--mode",
+        default="recipe",
+        choices=("recipe", "regimes"),
+        help="recipe: the single-scanner recipe's nested choice (sim-trained); regimes: sim / logs / both",
+    )
+    p.add_argument("--no-verifier", action="store_true", help="leave the CorAl-style verifier out")
     p.add_argument("--cache", default="/tmp/slamfd-real-logs", help="cache folder of the features")
     p.add_argument("--out", default=None, help="write the markdown tables here")
     p.add_argument("--refs", default="real,correlative", help="references to score against")
@@ -140,12 +332,16 @@ def main(argv=None) -> int:
     def log(m):
         print(m, file=sys.stderr, flush=True)
 
+    if args.mode == "recipe":
+        return recipe_main(args, log)
     cache = Path(args.cache)
     cache.mkdir(parents=True, exist_ok=True)
     paths = [Path(x) for x in args.datasets]
     data = {pp.stem: _features(pp, cache, log) for pp in paths}
     logs = [_logset(n, d) for n, d in data.items()]
-    sim = _logset("sim", _features(Path(args.sim), cache, log)) if args.sim else None
+    sim = None
+    if args.sim:
+        sim = _logset("sim", _features(Path(args.sim[0].partition("=")[2] or args.sim[0]), cache, log))
     refs = args.refs.split(",")
     lines = ["# Leave-one-log-out on real logs", ""]
     lines += ["| log | frames | real failures | correlative failures | both | odometry step / pose step |"]

@@ -37,7 +37,15 @@ import numpy as np
 from slamfd.core.errors import InputError
 from slamfd.core.poses import compose, relative, transform
 
-__all__ = ["BASE_FEATURES", "Verifier", "VerifierConfig", "feature_names", "injected_pairs", "pair_features"]
+__all__ = [
+    "BASE_FEATURES",
+    "Verifier",
+    "VerifierConfig",
+    "feature_names",
+    "injected_pairs",
+    "pair_features",
+    "registered_pairs",
+]
 
 #: The features of a pair at one radius (module docstring).
 BASE_FEATURES = ("mean_gain", "median_gain", "q90_gain", "overlap", "separate")
@@ -200,6 +208,42 @@ def injected_pairs(scans, poses, config: VerifierConfig | None = None, seed: int
         np.array(y, dtype=np.int64),
         np.array(offsets).reshape(-1, 3),
     )
+
+
+def registered_pairs(scans, odom, sequence=None, config: VerifierConfig | None = None) -> np.ndarray:
+    """The CorAl features of every frame's registration, as a SLAM would have it: scan k registered onto
+    scan k - 1 by small-gicp (:func:`slam.match.register`) from the odometry prior, then judged by the
+    features of the pair so placed. This scores the same frames the failure detector scores, after the
+    registration that the detector judges before it.
+
+    Parameters
+    ----------
+    scans : list of F arrays (N_k, 2), metres, each scan in its robot frame.
+    odom : array (F, 3), the odometry poses: the prior of scan k is ``relative(odom[k-1], odom[k])``.
+    sequence : optional (F,), the sequence of every frame: a sequence's first frame has no pair.
+    config : :class:`VerifierConfig`.
+
+    Returns
+    -------
+    (F, 5 R) float64; a frame without a previous scan gets the features of :data:`NO_OVERLAP`.
+    """
+    from slam.match import register
+
+    cfg = config or VerifierConfig()
+    odom = np.asarray(odom, dtype=np.float64).reshape(-1, 3)
+    F = len(scans)
+    if len(odom) != F:
+        raise InputError(f"{F} scans need {F} odometry poses, but there were {len(odom)}")
+    seq = np.zeros(F, dtype=np.int64) if sequence is None else np.asarray(sequence).reshape(F)
+    out = np.tile(NO_OVERLAP, (F, len(cfg.radii)))
+    for k in range(1, F):
+        if seq[k] != seq[k - 1]:
+            continue
+        a = np.asarray(scans[k - 1], dtype=np.float64).reshape(-1, 2)
+        b = np.asarray(scans[k], dtype=np.float64).reshape(-1, 2)
+        placed = register(b, a, relative(odom[k - 1], odom[k]))
+        out[k] = pair_features(a, transform(placed, b), cfg)
+    return out
 
 
 class Verifier:

@@ -32,16 +32,71 @@ import numpy as np
 
 from slamfd.core.errors import InputError
 
+from ..descriptors import DESCRIPTOR_NAMES
 from ..learn.data import TRANSFER_COLUMNS, TRANSFER_REG_COLUMNS, column_indices
+from ..registration import REGISTRATION_NAMES
+from ..slamdetect import WINDOW, causal_window, window_names
 from .evaluate import at_flag_rate
 
 REG_SPREAD = ("reg_spread_xy", "reg_spread_yaw")
+#: The odometry increment of a frame: the length (m) and the absolute turn (rad) of the odometry's relative
+#: pose from the frame before (0 on a sequence's first frame), what a SLAM has before it matches.
+ODOMETRY_COLUMNS = ("odom_step", "odom_turn")
+#: The columns whose causal window (:func:`detector.slamdetect.causal_window`, max and mean over the frame
+#: and the ``WINDOW - 1`` frames before it) :func:`with_window` appends.
+WINDOW_BASE = REGISTRATION_NAMES + ODOMETRY_COLUMNS
+WINDOW_COLUMNS = tuple(window_names(WINDOW_BASE, WINDOW))
+
+
+def without_spread(columns) -> tuple[str, ...]:
+    """``columns`` without the ``reg_spread_*`` columns and their window columns."""
+    return tuple(c for c in columns if not any(c == s or c.startswith(f"{s}_") for s in REG_SPREAD))
+
+
 #: Named column sets of the candidates.
 COLUMN_SETS = {
+    "paper": DESCRIPTOR_NAMES,
     "transfer": TRANSFER_COLUMNS,
     "transfer-reg": TRANSFER_REG_COLUMNS,
-    "transfer-reg-no-spread": tuple(c for c in TRANSFER_REG_COLUMNS if c not in REG_SPREAD),
+    "transfer-reg-no-spread": without_spread(TRANSFER_REG_COLUMNS),
+    "transfer-reg-window": TRANSFER_REG_COLUMNS + ODOMETRY_COLUMNS + WINDOW_COLUMNS,
+    "transfer-reg-window-no-spread": without_spread(TRANSFER_REG_COLUMNS + ODOMETRY_COLUMNS + WINDOW_COLUMNS),
 }
+
+
+def with_window(X, columns, odom, sequence) -> tuple[np.ndarray, tuple[str, ...]]:
+    """Append the odometry increment (:data:`ODOMETRY_COLUMNS`) and the causal window of
+    :data:`WINDOW_BASE` (:data:`WINDOW_COLUMNS`) to features ``X`` (F, D) with names ``columns`` (which
+    must hold the registration descriptors).
+
+    Parameters
+    ----------
+    X : (F, D) float64, frames in order.
+    columns : the D names.
+    odom : (F, 3) odometry poses (x m, y m, yaw rad), world frame.
+    sequence : (F,) the sequence of every frame; a window never reaches into the sequence before.
+
+    Returns
+    -------
+    ``(X', columns')``, ``X'`` of shape (F, D + 2 + 2 * 8).
+    """
+    from slam.backend import odometry_increments
+
+    X = np.asarray(X, dtype=np.float64)
+    odom = np.asarray(odom, dtype=np.float64).reshape(-1, 3)
+    seq = np.asarray(sequence).reshape(-1)
+    if not (len(X) == len(odom) == len(seq)):
+        raise InputError(f"with_window: {len(X)} frames, {len(odom)} odometry poses, {len(seq)} sequences")
+    first = np.r_[True, seq[1:] != seq[:-1]] if len(seq) else np.zeros(0, bool)
+    inc = odometry_increments(odom) if len(odom) else np.zeros((0, 3))
+    inc[first] = 0.0
+    odo = np.c_[np.hypot(inc[:, 0], inc[:, 1]), np.abs(inc[:, 2])]
+    cols = tuple(columns) + ODOMETRY_COLUMNS
+    X = np.c_[X, odo]
+    base = X[:, column_indices(WINDOW_BASE, cols)]
+    return np.c_[X, causal_window(base, first, WINDOW)], cols + WINDOW_COLUMNS
+
+
 #: Candidates of the nested choice: (learner, column set), with the ``reg_spread_*`` columns or without.
 CANDIDATES = {
     "full": (
@@ -357,3 +412,216 @@ def log_table(
         }
     )
     return rows
+
+
+# --- The single-scanner recipe: trained on simulation, chosen by nested leave-one-log-out --------------
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One candidate recipe of the single-scanner model: what it trains on and how.
+
+    Attributes
+    ----------
+    train : names of the simulated sets (labeled as a log) it is fitted on, together.
+    columns : a column set name of :data:`COLUMN_SETS`.
+    method : a learner of :data:`detector.learn.methods.LEARNERS`.
+    params : hyper-parameters as sorted ``(name, value)`` pairs (hashable).
+    """
+
+    train: tuple
+    columns: str
+    method: str
+    params: tuple = ()
+
+    @property
+    def name(self) -> str:
+        """``train+train/columns/method(k=v,...)``, one line."""
+        kw = ",".join(f"{k}={v}" for k, v in self.params)
+        return f"{'+'.join(self.train)}/{self.columns}/{self.method}" + (f"({kw})" if kw else "")
+
+    def without_spread(self) -> Candidate:
+        """The same candidate on its column set without the ``reg_spread_*`` columns."""
+        if self.columns.startswith("transfer-reg") and not self.columns.endswith("no-spread"):
+            return Candidate(self.train, f"{self.columns}-no-spread", self.method, self.params)
+        return self
+
+
+#: The learners of the recipe's candidates, with their declared hyper-parameters.
+RECIPE_LEARNERS = (
+    ("logistic", (("C", 0.1),)),
+    ("forest", (("min_samples_leaf", 10),)),
+    ("forest", (("min_samples_leaf", 40),)),
+    ("hgb", (("learning_rate", 0.05), ("max_leaf_nodes", 15), ("max_iter", 200))),
+)
+#: The simulated training sets of the recipe's candidates (names of the presets, labeled as a log).
+RECIPE_TRAIN = (("indoor-logs",), ("random-indoor",), ("indoor-logs", "random-indoor"))
+#: The column sets of the recipe's candidates.
+RECIPE_COLUMNS = ("paper", "transfer", "transfer-reg", "transfer-reg-window")
+#: Every candidate of the single-scanner recipe (3 training sets x 4 column sets x 4 learners = 48),
+#: declared here: the nested loop chooses among these and nothing else.
+SCANNER_CANDIDATES: tuple[Candidate, ...] = tuple(
+    Candidate(t, c, m, p) for t in RECIPE_TRAIN for c in RECIPE_COLUMNS for m, p in RECIPE_LEARNERS
+)
+#: Decision thresholds on the failure probability among which the threshold is calibrated.
+THRESHOLDS: tuple[float, ...] = tuple(round(0.05 * k, 2) for k in range(1, 20))
+#: A log enters an inner criterion under a reference only with at least this many failures under it.
+INNER_MIN_FAILURES = 10
+
+
+def fit_candidate(cand: Candidate, sims: dict, ref: str = "real"):
+    """The estimator of ``cand`` fitted on its simulated sets (``sims``: name -> :class:`LogSet`), labeled
+    by ``ref``; frames with a non-finite feature are left out."""
+    from threadpoolctl import threadpool_limits
+
+    from ..learn.methods import make_estimator
+
+    missing = [t for t in cand.train if t not in sims]
+    if missing:
+        raise InputError(f"candidate {cand.name}: no simulated set named {', '.join(missing)}")
+    X, y = _stack([sims[t] for t in cand.train], ref, COLUMN_SETS[cand.columns])
+    if len(np.unique(y)) < 2:
+        raise InputError(f"candidate {cand.name}: its training frames hold one class only")
+    with threadpool_limits(1):
+        return make_estimator(cand.method, **dict(cand.params)).fit(X, np.where(y, -1, 1))
+
+
+def score_log(estimator, L: LogSet, columns) -> np.ndarray:
+    """Failure scores (F,) of every frame of ``L`` by ``estimator`` on ``columns``; ``inf`` where a feature
+    is not finite (such a frame is decided failure, as :meth:`detector.learn.modelfile.Model.score`)."""
+    from threadpoolctl import threadpool_limits
+
+    from ..learn.methods import failure_score
+
+    X = L.cols(columns)
+    ok = np.isfinite(X).all(axis=1)
+    out = np.full(len(X), np.inf)
+    if ok.any():
+        with threadpool_limits(1):
+            out[ok] = failure_score(estimator, X[ok])
+    return out
+
+
+def _balanced(y, decide) -> float:
+    """Balanced accuracy of failure decisions ``decide`` (bool) for failures ``y`` (bool); NaN with one
+    class."""
+    if y.all() or not y.any():
+        return float("nan")
+    return 0.5 * (float(decide[y].mean()) + float((~decide[~y]).mean()))
+
+
+def inner_criteria(
+    logs: list[LogSet], scores: dict, refs, min_failures: int = INNER_MIN_FAILURES
+) -> tuple[dict, dict]:
+    """The criteria of the choice on ``logs`` (the inner logs, never the one scored after).
+
+    Parameters
+    ----------
+    logs : the logs the choice may read.
+    scores : candidate -> log name -> (F,) failure scores.
+    refs : references; a log enters a reference's mean with at least ``min_failures`` failures under it.
+
+    Returns
+    -------
+    ``(auc, balanced)``: candidate -> the mean over ``refs`` of the mean per-log ROC AUC; and candidate ->
+    (len(THRESHOLDS),) the same mean of the per-log balanced accuracy at every threshold of
+    :data:`THRESHOLDS`.
+    """
+    auc_of, bal_of = {}, {}
+    for cand, per_log in scores.items():
+        a_ref, b_ref = [], []
+        for ref in refs:
+            a_log, b_log = [], []
+            for L in logs:
+                m = L.mask(ref)
+                y = L.labels[ref][m]
+                if int(y.sum()) < min_failures or y.all():
+                    continue
+                s = np.asarray(per_log[L.name])[m]
+                a_log.append(auc(y, s))
+                b_log.append([_balanced(y, s >= t) for t in THRESHOLDS])
+            if a_log:
+                a_ref.append(float(np.mean(a_log)))
+                b_ref.append(np.mean(np.asarray(b_log), axis=0))
+        auc_of[cand] = float(np.mean(a_ref)) if a_ref else float("nan")
+        bal_of[cand] = np.mean(np.asarray(b_ref), axis=0) if b_ref else np.full(len(THRESHOLDS), np.nan)
+    return auc_of, bal_of
+
+
+def choose_recipe(logs: list[LogSet], scores: dict, refs, min_failures: int = INNER_MIN_FAILURES):
+    """The candidate with the best inner mean ROC AUC (:func:`inner_criteria`) on ``logs``, and its
+    calibrated threshold: the one of :data:`THRESHOLDS` with the best inner mean balanced accuracy (the
+    lower of tied ones). Reads only ``logs``. Returns ``(candidate, threshold, auc criteria)``."""
+    auc_of, bal_of = inner_criteria(logs, scores, refs, min_failures)
+    ranked = [c for c in scores if np.isfinite(auc_of[c])]
+    if not ranked:
+        raise InputError("choose_recipe: no inner log has enough failures to choose on")
+    best = max(ranked, key=lambda c: auc_of[c])
+    bal = np.where(np.isfinite(bal_of[best]), bal_of[best], -np.inf)
+    return best, float(THRESHOLDS[int(np.argmax(bal))]), auc_of
+
+
+@dataclass
+class RecipeResult:
+    """The nested choice of :func:`nested_recipe`.
+
+    Attributes
+    ----------
+    scores : candidate -> log name -> (F,) failure scores (every candidate is fitted on simulation only).
+    chosen : outer log name -> the candidate chosen without it.
+    threshold : outer log name -> the threshold calibrated without it.
+    inner : outer log name -> candidate -> its inner criterion.
+    final : the candidate chosen on every log (the shipped recipe), with ``final_threshold``.
+    """
+
+    scores: dict
+    chosen: dict = field(default_factory=dict)
+    threshold: dict = field(default_factory=dict)
+    inner: dict = field(default_factory=dict)
+    final: Candidate | None = None
+    final_threshold: float = float("nan")
+    final_inner: dict = field(default_factory=dict)
+
+    def outer_scores(self) -> dict:
+        """Log name -> (F,) scores of the candidate chosen without that log."""
+        return {name: self.scores[c][name] for name, c in self.chosen.items()}
+
+    def outer_decisions(self) -> dict:
+        """Log name -> (F,) bool failure decisions at the threshold calibrated without that log."""
+        return {name: self.scores[c][name] >= self.threshold[name] for name, c in self.chosen.items()}
+
+
+def nested_recipe(
+    logs: list[LogSet],
+    sims: dict,
+    candidates=SCANNER_CANDIDATES,
+    refs=("real", "correlative"),
+    fit_ref: str = "real",
+    min_failures: int = INNER_MIN_FAILURES,
+    log: Callable[[str], None] | None = None,
+    scores: dict | None = None,
+) -> RecipeResult:
+    """Nested leave-one-log-out choice of the single-scanner recipe.
+
+    Every candidate is fitted once on its simulated sets (labeled by ``fit_ref``; no real frame is ever
+    trained on) and scores every log. For each outer log L, :func:`choose_recipe` picks the candidate and
+    its threshold on the other logs only; L is scored by that choice. The final (shipped) choice is made
+    the same way on every log. ``scores`` (candidate -> log -> scores) skips the fitting when given.
+    """
+    if scores is None:
+        scores = {}
+        for cand in candidates:
+            est = fit_candidate(cand, sims, fit_ref)
+            scores[cand] = {L.name: score_log(est, L, COLUMN_SETS[cand.columns]) for L in logs}
+            if log:
+                log(f"fitted {cand.name}")
+    out = RecipeResult(scores)
+    for L in logs:
+        inner = [s for s in logs if s.name != L.name]
+        out.chosen[L.name], out.threshold[L.name], out.inner[L.name] = choose_recipe(
+            inner, scores, refs, min_failures
+        )
+        if log:
+            log(f"outer {L.name}: {out.chosen[L.name].name} at {out.threshold[L.name]:g}")
+    out.final, out.final_threshold, out.final_inner = choose_recipe(logs, scores, refs, min_failures)
+    return out

@@ -28,16 +28,22 @@ DEFAULT_RECIPE = {"preset": "mixed", "scale": 1.0, "seed": None, "split": "train
 #: The default model of a dataset seen by ONE scanner (an imported robot log, a user's own 2D lidar): the
 #: car model above reads a 180-beam scan as a sparse, failing car scene and flags nearly every frame.
 DEFAULT_SCANNER_MODEL = DEFAULT_MODEL.with_name("default-scanner-model.skops")
-#: How the single-scanner default model is made (``slamfd train-default --scanner``): the indoor-logs
-#: preset labeled as a real log (:func:`realdata.aslog.label_as_log`), the transfer and registration columns.
+#: How the single-scanner default model is made (``slamfd train-default --scanner``): trained on simulation
+#: only, the training split of the ``presets`` labeled as a real log (:func:`realdata.aslog.label_as_log`).
+#: The training set, columns, learner, hyper-parameters and decision threshold (on the failure probability)
+#: were chosen among the declared candidates of :data:`detector.experiments.logs.SCANNER_CANDIDATES` and
+#: :data:`~detector.experiments.logs.THRESHOLDS` by nested leave-one-log-out over ten real logs
+#: (``benchmarks/real_logs.py``; docs/real-logs.md gives the held-out figures).
 DEFAULT_SCANNER_RECIPE = {
-    "preset": "indoor-logs",
+    "presets": ["random-indoor"],
     "scale": 1.0,
     "seed": None,
     "split": "train",
-    "method": "forest",
+    "method": "logistic",
+    "params": {"C": 0.1},
     "columns": "transfer-reg",
     "label_as_log": True,
+    "threshold": 0.5,
 }
 #: Columns of the CSV that ``slamfd predict`` writes (one home for them).
 PREDICTION_COLUMNS = ("frame", "decision", "score")
@@ -236,17 +242,90 @@ def train_default_model(
     r = dict(DEFAULT_SCANNER_RECIPE if scanner else DEFAULT_RECIPE)
     if scale is not None:
         r["scale"] = float(scale)
-    path = ensure_dataset(r["preset"], data_dir, r["scale"], r["seed"], workers, progress, log=log)
-    if r.get("label_as_log"):
-        from realdata.aslog import label_as_log
+    sets, paths = [], []
+    for preset in r.get("presets") or [r["preset"]]:
+        path = ensure_dataset(preset, data_dir, r["scale"], r["seed"], workers, progress, log=log)
+        if r.get("label_as_log"):
+            from realdata.aslog import label_as_log
 
-        logged = path.with_name(f"{path.stem}-aslog{path.suffix}")
-        if not logged.exists() or logged.stat().st_mtime < path.stat().st_mtime:
-            label_as_log(path, logged, force=True, progress=progress)
-        path = logged
-    ls = load_learning_set(path, columns=r.get("columns")).of_split(r["split"])
-    model = fit_method(ls, r["method"])
+            logged = path.with_name(f"{path.stem}-aslog{path.suffix}")
+            if not logged.exists() or logged.stat().st_mtime < path.stat().st_mtime:
+                label_as_log(path, logged, force=True, progress=progress)
+            path = logged
+        sets.append(load_learning_set(path, columns=r.get("columns")).of_split(r["split"]))
+        paths.append(path)
+    ls = sets[0] if len(sets) == 1 else _joined(sets)
+    model = fit_method(ls, r["method"], r.get("params"))
+    if len(paths) > 1:
+        model.trained_on["rig"] = _common_rig(paths)
+    if r.get("threshold") is not None:
+        model = with_threshold(model, float(r["threshold"]))
     model.trained_on["recipe"] = r
-    model.trained_on["path"] = path.name  # not this machine's folder: the recipe says how to remake it
+    # not this machine's folder: the recipe says how to remake it
+    model.trained_on["path"] = "+".join(p.name for p in paths)
     save_model(model, out or (DEFAULT_SCANNER_MODEL if scanner else DEFAULT_MODEL))
     return model
+
+
+def _joined(sets):
+    """One :class:`~detector.learn.data.LearningSet` of the frames of ``sets`` (same columns), their
+    sequences kept apart."""
+    from dataclasses import replace
+
+    groups, offset = [], 0
+    for s in sets:
+        groups.append(np.asarray(s.groups) + offset)
+        offset += int(np.max(s.groups)) + 1 if len(s.groups) else 0
+    return replace(
+        sets[0],
+        name="+".join(s.name for s in sets),
+        path="+".join(str(s.path) for s in sets),
+        X=np.vstack([s.X for s in sets]),
+        y=np.concatenate([s.y for s in sets]),
+        groups=np.concatenate(groups),
+        family=np.concatenate([s.family for s in sets]),
+        split=np.concatenate([s.split for s in sets]),
+        spec_hash="+".join(s.spec_hash for s in sets),
+    )
+
+
+def _common_rig(paths) -> dict:
+    """The rig settings (:func:`detector.learn.data.rig_of`) that every dataset of ``paths`` shares."""
+    from slamfd.core.dataset import open_dataset
+
+    from .data import rig_of
+
+    rigs = []
+    for p in paths:
+        with open_dataset(p) as ds:
+            rigs.append(rig_of(ds))
+    return {k: v for k, v in rigs[0].items() if all(k in g and np.isclose(g[k], v) for g in rigs[1:])}
+
+
+def with_threshold(model: Model, threshold: float) -> Model:
+    """``model`` deciding failure where its failure probability is at least ``threshold`` (a calibrated
+    decision threshold): its estimator wrapped in scikit-learn's ``FixedThresholdClassifier``, the
+    threshold recorded in ``params`` and ``trained_on``. The scores are unchanged."""
+    from dataclasses import replace
+
+    from sklearn.frozen import FrozenEstimator
+    from sklearn.model_selection import FixedThresholdClassifier
+
+    from ..rules import FAILURE, FAVORABLE
+
+    if not 0.0 < threshold < 1.0:
+        raise InputError(f"a decision threshold on the failure probability lies in (0, 1), not {threshold:g}")
+    est = FixedThresholdClassifier(
+        FrozenEstimator(model.estimator),
+        threshold=threshold,
+        pos_label=FAILURE,
+        response_method="predict_proba",
+    )
+    # fitting a frozen estimator fits nothing: these two rows only let the wrapper take its classes
+    est.fit(np.zeros((2, len(model.columns))), np.array([FAILURE, FAVORABLE]))
+    return replace(
+        model,
+        estimator=est,
+        params={**model.params, "threshold": threshold},
+        trained_on={**model.trained_on, "threshold": threshold},
+    )

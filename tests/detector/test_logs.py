@@ -100,3 +100,114 @@ def test_logs_with_few_failures_are_pooled():
     pooled = rows[1]
     assert pooled["failures"] == 30 and pooled["frames"] == 300
     assert rows[0]["recall"] == pytest.approx(1.0)  # 60 failures in the top 20 % (60 frames)
+
+
+# --- the single-scanner recipe's nested choice ----------------------------------------------------------
+
+
+def _scored_logs(seed: int = 0):
+    """Three logs and two candidates' fixed scores: candidate A ranks the two 'plain' logs better than B,
+    B ranks the 'odd' log perfectly and A ranks it backwards, so whether 'odd' is read flips the choice."""
+    from detector.experiments.logs import Candidate
+
+    rng = np.random.default_rng(seed)
+    A = Candidate(("sim",), "transfer", "logistic")
+    B = Candidate(("sim",), "transfer-reg", "logistic")
+    logs, scores = [], {A: {}, B: {}}
+    for name in ("plain0", "plain1", "odd"):
+        y = rng.random(300) < 0.3
+        logs.append(LogSet(name, rng.normal(size=(300, len(COLS))), COLS, {"ref": y}))
+        if name == "odd":
+            scores[A][name], scores[B][name] = 1.0 - y + 0.01 * rng.random(300), y + 0.01 * rng.random(300)
+        else:
+            scores[A][name] = y + rng.normal(0, 0.8, 300)
+            scores[B][name] = y + rng.normal(0, 2.0, 300)
+    return logs, scores, A, B
+
+
+def test_the_recipe_choice_for_a_log_never_reads_that_log():
+    from detector.experiments.logs import auc, choose_recipe, nested_recipe
+
+    logs, scores, A, B = _scored_logs()
+    by = {L.name: L for L in logs}
+    a = {n: auc(by[n].labels["ref"], scores[A][n]) for n in by}
+    b = {n: auc(by[n].labels["ref"], scores[B][n]) for n in by}
+    assert min(a["plain0"], a["plain1"]) > max(b["plain0"], b["plain1"]) and a["odd"] < 0.05 < 0.95 < b["odd"]
+    res = nested_recipe(logs, {}, (A, B), refs=("ref",), scores=scores, min_failures=1)
+    assert res.chosen["odd"] == A  # chosen on the plain logs only: 'odd' would have turned it to B
+    assert res.chosen["plain0"] == res.chosen["plain1"] == B == res.final  # 'odd' is read here
+    for L in logs:
+        others = [s for s in logs if s.name != L.name]
+        assert (res.chosen[L.name], res.threshold[L.name]) == choose_recipe(others, scores, ("ref",), 1)[:2]
+        np.testing.assert_array_equal(res.outer_scores()[L.name], scores[res.chosen[L.name]][L.name])
+    # the outer log's own labels and scores can be anything: its choice and threshold stay
+    flipped = [
+        LogSet(s.name, s.X, s.columns, {"ref": ~s.labels["ref"]}) if s.name == "odd" else s for s in logs
+    ]
+    noisy = {c: {**v, "odd": np.random.default_rng(1).random(300)} for c, v in scores.items()}
+    res2 = nested_recipe(flipped, {}, (A, B), refs=("ref",), scores=noisy, min_failures=1)
+    assert (res2.chosen["odd"], res2.threshold["odd"]) == (res.chosen["odd"], res.threshold["odd"])
+
+
+def test_the_recipe_candidates_are_fitted_on_simulation_only():
+    from detector.experiments.logs import (
+        COLUMN_SETS,
+        Candidate,
+        fit_candidate,
+        nested_recipe,
+        score_log,
+    )
+
+    sim = _log("sim", 400, 11)
+    sim = LogSet("sim", sim.X, COLS, {"real": sim.labels["ref"]})
+    # the real logs' labels are the opposite of the simulation's: a model fitted on them would rank well
+    logs = [LogSet(f"log{i}", s.X, COLS, {"real": ~s.labels["ref"]}) for i, s in enumerate(_logs4())]
+    cands = (Candidate(("sim",), "transfer", "logistic"), Candidate(("sim",), "transfer-reg", "logistic"))
+    res = nested_recipe(logs, {"sim": sim}, cands, refs=("real",), min_failures=1)
+    for L in logs:
+        c = res.chosen[L.name]
+        expect = score_log(fit_candidate(c, {"sim": sim}), L, COLUMN_SETS[c.columns])
+        np.testing.assert_allclose(res.outer_scores()[L.name], expect)
+    from detector.experiments.logs import auc
+
+    assert auc(logs[0].labels["real"], res.scores[cands[1]]["log0"]) < 0.1  # ranked as the simulation taught
+
+
+def _logs4():
+    return [_log(f"log{i}", 200, i) for i in range(4)]
+
+
+def test_the_threshold_is_the_best_balanced_accuracy_of_the_declared_grid():
+    from detector.experiments.logs import THRESHOLDS, Candidate, choose_recipe
+
+    rng = np.random.default_rng(3)
+    A = Candidate(("sim",), "transfer", "logistic")
+    for cut, expect in ((0.6, 0.6), (0.33, 0.35), (0.871, 0.85)):
+        logs, scores = [], {A: {}}
+        for i in range(3):
+            s = rng.random(4000)
+            logs.append(LogSet(f"l{i}", np.zeros((4000, 1)), ("d1",), {"ref": s >= cut}))
+            scores[A][f"l{i}"] = s
+        best, t, _ = choose_recipe(logs, scores, ("ref",), 1)
+        assert best == A and t == expect and t in THRESHOLDS
+
+
+def test_window_columns_are_causal_and_restart_with_each_sequence():
+    from detector.experiments.logs import ODOMETRY_COLUMNS, WINDOW_COLUMNS, with_window
+
+    F = 12
+    X = np.arange(F * len(COLS), dtype=float).reshape(F, len(COLS))
+    odom = np.c_[np.arange(F) * 0.5, np.zeros(F), np.arange(F) * 0.1]
+    seq = np.r_[np.zeros(6, int), np.ones(6, int)]
+    Xw, cols = with_window(X, COLS, odom, seq)
+    assert cols == COLS + ODOMETRY_COLUMNS + WINDOW_COLUMNS
+    step, turn = Xw[:, cols.index("odom_step")], Xw[:, cols.index("odom_turn")]
+    np.testing.assert_allclose(step, np.where(np.arange(F) % 6 == 0, 0.0, 0.5))
+    np.testing.assert_allclose(turn, np.where(np.arange(F) % 6 == 0, 0.0, 0.1), atol=1e-12)
+    inl = cols.index("reg_inliers_max5"), cols.index("reg_inliers_mean5")
+    np.testing.assert_allclose(Xw[:, inl[0]], X[:, INF])  # rising column: the max is the frame itself
+    np.testing.assert_allclose(Xw[6, inl[1]], X[6, INF])  # a new sequence does not look back
+    np.testing.assert_allclose(Xw[5, inl[1]], X[1:6, INF].mean())
+    later = X.copy()
+    later[8:] = -1e6  # later frames never reach an earlier frame's window
+    np.testing.assert_array_equal(with_window(later, COLS, odom, seq)[0][:8], Xw[:8])

@@ -94,7 +94,7 @@ def test_the_command_refuses_an_existing_output_and_a_missing_dataset(sim, tmp_p
 
 @pytest.mark.slow
 def test_predict_takes_the_single_scanner_default_model_for_a_one_scanner_dataset(sim, tmp_path, capsys):
-    from detector.learn.data import TRANSFER_REG_COLUMNS
+    from detector.learn.data import expand_columns
     from detector.learn.predict import (
         DEFAULT_MODEL,
         DEFAULT_SCANNER_MODEL,
@@ -105,12 +105,13 @@ def test_predict_takes_the_single_scanner_default_model_for_a_one_scanner_datase
 
     assert default_model_path(sim) == DEFAULT_SCANNER_MODEL and default_model_path() == DEFAULT_MODEL
     model = resolve_model(None, dataset=sim)
-    assert model.method == DEFAULT_SCANNER_RECIPE["method"] and model.columns == TRANSFER_REG_COLUMNS
+    recipe = DEFAULT_SCANNER_RECIPE
+    assert model.method == recipe["method"] and model.columns == tuple(expand_columns(recipe["columns"]))
     assert model.trained_on["recipe"] == DEFAULT_SCANNER_RECIPE
     assert resolve_model(None).method == "adaboost"  # the car rig's default
     out = tmp_path / "p.csv"
     assert main(["predict", str(sim), "--out", str(out), "--quiet"]) == 0
-    assert "12 frames decided by forest" in capsys.readouterr().out
+    assert f"12 frames decided by {recipe['method']}" in capsys.readouterr().out
 
 
 def test_describe_stores_the_registration_and_physics_descriptors_and_predict_reuses_them(

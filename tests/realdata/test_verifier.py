@@ -109,3 +109,24 @@ def test_no_overlap_bad_labels_and_offsets_that_cannot_misalign():
         Verifier().fit(np.zeros((3, 10)), [1, 1, 1])
     with pytest.raises(InputError, match="offset_translation"):
         injected_pairs([a, a], np.zeros((2, 3)), VerifierConfig(offset_translation=0.1, offset_rotation=0.01))
+
+
+def test_registered_pairs_judge_the_pair_as_small_gicp_placed_it():
+    from realdata.verifier import registered_pairs
+    from slamfd.core.poses import compose, inverse, relative
+
+    rng = np.random.default_rng(11)
+    truth = np.array([[0.0, 0.0, 0.0], [0.3, 0.1, 0.05], [0.6, 0.15, 0.1]])
+    scans = [transform(inverse(p), room_scan(rng)) for p in truth]  # each in its robot frame
+    odom = truth.copy()
+    odom[1] = compose(truth[1], np.array([0.12, -0.08, math.radians(2.0)]))  # the prior errs
+    X = registered_pairs(scans, odom, sequence=np.array([0, 0, 1]))
+    np.testing.assert_array_equal(X[0], np.tile(NO_OVERLAP, 2))  # no previous scan
+    np.testing.assert_array_equal(X[2], np.tile(NO_OVERLAP, 2))  # a new sequence: no pair
+    at_truth = pair_features(scans[0], transform(relative(truth[0], truth[1]), scans[1]))
+    at_prior = pair_features(scans[0], transform(relative(odom[0], odom[1]), scans[1]))
+    mean_gain = BASE_FEATURES.index("mean_gain")
+    assert at_prior[mean_gain] > at_truth[mean_gain] + 0.3  # the prior alone would look misaligned
+    np.testing.assert_allclose(X[1], at_truth, atol=0.05)  # registered: judged at the true placement
+    with pytest.raises(InputError, match="odometry poses"):
+        registered_pairs(scans, odom[:2])

@@ -1,0 +1,61 @@
+"""The single-scanner default model: a calibrated decision threshold decides its frames, and the shipped file
+records the recipe it was made by (one of the declared candidates of the nested choice), its threshold and the
+rig it was trained for."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from detector.config import DetectorConfig
+from detector.learn.methods import make_estimator
+from detector.learn.modelfile import Model, load_model, save_model
+from detector.learn.predict import DEFAULT_SCANNER_MODEL, DEFAULT_SCANNER_RECIPE, with_threshold
+from slamfd.core.errors import InputError
+
+
+def _model():
+    rng = np.random.default_rng(0)
+    X = rng.normal(size=(400, 3))
+    y = np.where(X[:, 0] + 0.5 * rng.normal(size=400) > 0.8, -1, 1)  # about a fifth fail
+    est = make_estimator("logistic").fit(X, y)
+    return Model(est, "logistic", ("a", "b", "c"), DetectorConfig().to_yaml()), rng.normal(size=(300, 3))
+
+
+@pytest.mark.parametrize("threshold", [0.1, 0.3, 0.75])
+def test_a_thresholded_model_decides_failure_at_its_threshold_and_keeps_its_scores(tmp_path, threshold):
+    model, X = _model()
+    thr = with_threshold(model, threshold)
+    np.testing.assert_array_equal(thr.score(X), model.score(X))
+    np.testing.assert_array_equal(thr.predict(X), np.where(model.score(X) >= threshold, -1, 1))
+    assert thr.trained_on["threshold"] == thr.params["threshold"] == threshold
+    back = load_model(save_model(thr, tmp_path / "m.skops"))  # a standard scikit-learn type: trusted
+    np.testing.assert_array_equal(back.predict(X), thr.predict(X))
+    assert back.trained_on["threshold"] == threshold
+
+
+def test_the_threshold_changes_the_decisions_and_must_be_a_probability():
+    model, X = _model()
+    low, high = with_threshold(model, 0.1).predict(X), with_threshold(model, 0.9).predict(X)
+    assert (low == -1).sum() > (model.predict(X) == -1).sum() > (high == -1).sum()
+    for bad in (0.0, 1.0, 1.5):
+        with pytest.raises(InputError, match="threshold"):
+            with_threshold(model, bad)
+
+
+def test_the_shipped_scanner_model_records_its_recipe_threshold_and_rig():
+    from sklearn.model_selection import FixedThresholdClassifier
+
+    from detector.experiments.logs import COLUMN_SETS, SCANNER_CANDIDATES, THRESHOLDS, Candidate
+
+    r = DEFAULT_SCANNER_RECIPE
+    cand = Candidate(tuple(r["presets"]), r["columns"], r["method"], tuple(sorted(r["params"].items())))
+    assert cand in SCANNER_CANDIDATES and r["threshold"] in THRESHOLDS  # chosen among the declared ones
+    model = load_model(DEFAULT_SCANNER_MODEL)
+    assert model.trained_on["recipe"] == r
+    assert model.method == r["method"] and model.columns == tuple(COLUMN_SETS[r["columns"]])
+    assert isinstance(model.estimator, FixedThresholdClassifier)
+    assert model.estimator.threshold == model.trained_on["threshold"] == r["threshold"]
+    assert {k: model.params[k] for k in r["params"]} == r["params"]
+    rig = model.trained_on["rig"]
+    assert rig["sensors"] == 1 and rig["fov_left"] - rig["fov_right"] == pytest.approx(180.0, abs=1.5)
