@@ -286,8 +286,9 @@ def register(subparsers) -> None:
     p.add_argument(
         "--scanner",
         action="store_true",
-        help="remake the single-scanner default model instead (preset 'indoor-logs' labeled as a real log, "
-        "forest on the transfer columns), the one predict uses for a dataset seen by one scanner",
+        help="remake the single-scanner default model instead, by its own recipe (simulation labeled as "
+        "a real log, chosen on real logs: docs/real-logs.md), the one predict uses for a dataset seen by "
+        "one scanner",
     )
     p.add_argument("--scale", type=float, default=None, metavar="F", help="shrink the training mix")
     p.add_argument("--workers", type=int, default=2, metavar="W", help="generation worker processes")
