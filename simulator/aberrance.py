@@ -45,15 +45,128 @@ def backend_names() -> tuple[str, ...]:
 def _errors(est: np.ndarray, true: np.ndarray) -> np.ndarray:
     """(F, 4) errors of one run (see the module docstring): the one-frame and the two-frame displacement
     errors, NaN where the run has no frame (or two) before."""
-    from slam import displacement_errors
-    from slamfd.core.poses import relative, wrap
+    from slam.displacement import displacement_errors, relative_rows
+    from slamfd.core.poses import wrap
 
     out = np.full((len(est), WIDTH), np.nan)
     out[:, :2] = displacement_errors(est, true)
-    for k in range(2, len(est)):
-        e = relative(relative(true[k - 2], true[k]), relative(est[k - 2], est[k]))
-        out[k, 2:] = (np.hypot(e[0], e[1]), abs(float(wrap(e[2]))))
+    if len(est) > 2:
+        e = relative_rows(relative_rows(true[:-2], true[2:]), relative_rows(est[:-2], est[2:]))
+        out[2:, 2] = np.hypot(e[:, 0], e[:, 1])
+        out[2:, 3] = np.abs(wrap(e[:, 2]))
     return out
+
+
+class ShardAberrance:
+    """The aberrance columns of frames ``start .. stop - 1`` of one simulated sequence, fed frame by frame.
+
+    The shard's own frames are given in order with :meth:`add` as they are simulated; the frames its
+    backend runs need before ``start`` (a block's pre-roll, or the block's frames before a shard that
+    starts inside it) are simulated here first. Each frame is fed at once to every run that holds it (a
+    block's run and, over its last :data:`PREROLL` frames, the next block's), each backend's
+    preprocessing of it made once, so no frame waits in memory. :meth:`columns` gives the result, the
+    same as :func:`sequence_aberrance`'s.
+
+    Parameters
+    ----------
+    sim : the sequence's :class:`simulator.simulate.Simulator`, or a callable without arguments that
+        makes it (called only when there are backends to run).
+    seed : the simulation seed.
+    start, stop : the frame range (a shard).
+    backends : names of :data:`slam.BACKENDS` to run (none: :meth:`add` does nothing, :meth:`columns`
+        is empty).
+    profile : dict, optional; seconds are added to its keys ``backends`` and ``simulate``.
+    """
+
+    def __init__(self, sim, seed: int, start: int, stop: int, backends, profile=None):
+        from slam import BACKENDS
+
+        self.start, self.stop = int(start), int(stop)
+        self.backends = tuple(backends)
+        self.profile = profile
+        n = max(self.stop - self.start, 0)
+        self.out = {b: np.full((n, WIDTH), np.nan) for b in self.backends}
+        self._runs: list = []  # [block, first frame, {name: backend}, est rows, true rows]
+        self._next = self.start  # the next frame add() takes
+        self._prev_odom = None
+        if n == 0 or not self.backends:
+            return
+        # one backend object per name serves every run's preprocessing (it is stateless)
+        self._prep = {b: BACKENDS[b](BACKENDS[b].config_type()) for b in self.backends}
+        self._first_block = self.start // BLOCK
+        self._last_block = (self.stop - 1) // BLOCK
+        self._k = self._first_block * BLOCK - PREROLL  # the next frame fed to the runs
+        if self._k < self.start:
+            t0 = time.perf_counter()
+            early = _frames(sim() if callable(sim) else sim, seed, self._k, self.start, {})
+            self._add_time("simulate", time.perf_counter() - t0)
+            for xy, odom, pose in early:
+                self._feed(xy, odom, pose)
+
+    def _add_time(self, key: str, seconds: float) -> None:
+        if self.profile is not None:
+            self.profile[key] = self.profile.get(key, 0.0) + seconds
+
+    def add(self, k: int, xy, odom, pose) -> None:
+        """Feed shard frame ``k`` (the frames come in order ``start, start + 1, ...``): its scan ``xy``
+        (N, 2), odometry ``odom`` (3,) and true pose ``pose`` (3,)."""
+        if not self.backends:
+            return
+        if k != self._next:
+            from slamfd.core.errors import SlamfdError
+
+            raise SlamfdError(f"aberrance: frame {k} given where frame {self._next} was expected")
+        self._next += 1
+        t0 = time.perf_counter()
+        self._feed(xy, odom, pose)
+        self._add_time("backends", time.perf_counter() - t0)
+
+    def _feed(self, xy, odom, pose) -> None:
+        from slam import BACKENDS
+        from slamfd.core.poses import relative
+
+        k = self._k
+        self._k += 1
+        odom = np.asarray(odom, dtype=np.float64)
+        pose = np.asarray(pose, dtype=np.float64)
+        if (k + PREROLL) % BLOCK == 0 and self._first_block <= (k + PREROLL) // BLOCK <= self._last_block:
+            self._runs.append([(k + PREROLL) // BLOCK, k, None, [], []])
+        prepared = {b: self._prep[b].prepare(xy) for b in self.backends}
+        inc = relative(self._prev_odom, odom) if self._prev_odom is not None else None
+        self._prev_odom = odom
+        for run in self._runs:
+            if run[2] is None:  # the run's first frame: each backend starts at the true pose
+                run[2] = {b: BACKENDS[b](BACKENDS[b].config_type()) for b in self.backends}
+                est = {}
+                for b, backend in run[2].items():
+                    backend.record_diagnostics = False
+                    backend.start(pose, xy, prepared=prepared[b])
+                    est[b] = pose
+            else:
+                est = {b: backend.step(xy, inc, prepared=prepared[b]) for b, backend in run[2].items()}
+            run[3].append(est)
+            run[4].append(pose)
+        for run in [r for r in self._runs if k == min((r[0] + 1) * BLOCK, self.stop) - 1]:
+            self._finish(run)
+            self._runs.remove(run)
+
+    def _finish(self, run) -> None:
+        block, lo, _, est, true = run
+        keep = slice(max(block * BLOCK, self.start) - lo, len(true))
+        a = max(block * BLOCK, self.start) - self.start
+        true = np.array(true, dtype=np.float64)
+        for b in self.backends:
+            rows = _errors(np.array([e[b] for e in est], dtype=np.float64), true)[keep]
+            self.out[b][a : a + len(rows)] = rows
+
+    def columns(self) -> dict:
+        """dict backend name -> (stop - start, 4) float64 (see the module docstring), once every shard
+        frame was added."""
+        if self.backends and self._next != self.stop:
+            from slamfd.core.errors import SlamfdError
+
+            raise SlamfdError(f"aberrance: frames {self._next}..{self.stop - 1} were not given")
+        return self.out
 
 
 def sequence_aberrance(sim, seed: int, start: int, stop: int, frames: dict, backends, profile=None) -> dict:
@@ -73,32 +186,15 @@ def sequence_aberrance(sim, seed: int, start: int, stop: int, frames: dict, back
     -------
     dict backend name -> (stop - start, 4) float64 (see the module docstring).
     """
-    from slam import BACKENDS, run_odometry
-
-    n = stop - start
-    out = {b: np.full((n, WIDTH), np.nan) for b in backends}
-    if n <= 0 or not backends:
-        return out
-    clock = time.perf_counter
-    for block in range(start // BLOCK, (stop - 1) // BLOCK + 1):
-        lo, hi = block * BLOCK - PREROLL, min((block + 1) * BLOCK, stop)
-        t0 = clock()
-        run = _frames(sim, seed, lo, hi, frames)
-        t1 = clock()
-        scans = [r[0] for r in run]
-        odom = np.array([r[1] for r in run], dtype=np.float64)
-        pose = np.array([r[2] for r in run], dtype=np.float64)
-        keep = slice(max(block * BLOCK, start) - lo, hi - lo)
-        for name in backends:
-            cls = BACKENDS[name]
-            tr = run_odometry(cls(cls.config_type()), scans, odom, pose[0])
-            rows = _errors(tr.poses, pose)[keep]
-            a = max(block * BLOCK, start) - start
-            out[name][a : a + len(rows)] = rows
+    runs = ShardAberrance(sim, seed, start, stop, backends, profile)
+    if stop > start:
+        t0 = time.perf_counter()
+        shard = _frames(sim, seed, start, stop, frames)
         if profile is not None:
-            profile["simulate"] = profile.get("simulate", 0.0) + (t1 - t0)
-            profile["backends"] = profile.get("backends", 0.0) + (clock() - t1)
-    return out
+            profile["simulate"] = profile.get("simulate", 0.0) + (time.perf_counter() - t0)
+        for k, (xy, odom, pose) in enumerate(shard, start):
+            runs.add(k, xy, odom, pose)
+    return runs.columns()
 
 
 def _frames(sim, seed: int, lo: int, hi: int, have: dict) -> list:

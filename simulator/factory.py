@@ -296,10 +296,14 @@ def run_shard(job: ShardJob) -> ShardResult:
     if prior:
         extra["prior"] = True
     backends = [b for b in job.signals if b != "prior"]
-    kept: dict[int, tuple] = {}  # the shard's frames, for the backends
     prior_cols: dict[str, list] = {}
     label_rule = rule if rule.reading == "geometry" else replace(rule, reading="geometry")
     noise = sim_seed(seq.seed, seq.noise_seed)
+    from .aberrance import ShardAberrance
+    from .simulate import Simulator
+
+    # the backends' runs, fed each frame as it is made (nothing to do without backends)
+    aberrance = ShardAberrance(lambda: Simulator(scene), noise, shard.start, shard.stop, backends, profile)
     frames_iter = labeler(scene, noise, shard.start, shard.stop, rule=label_rule, **extra)
     for j, (frame, sig) in enumerate(frames_iter):
         _check_stop()  # a stop signal swallowed by a finalizer (in this process: workers=1)
@@ -321,8 +325,7 @@ def run_shard(job: ShardJob) -> ShardResult:
         if prior:
             for s in PRIOR_SIGNALS:
                 prior_cols.setdefault(s, []).append(sig.get(s, np.nan))
-        if backends:
-            kept[k] = (frame.xy, frame.odom, frame.pose)
+        aberrance.add(k, frame.xy, frame.odom, frame.pose)
         family, semantic = _frame_family(scene, float(frame.t))
         cols["family"].append(family.encode()[:32])
         cols["semantic"].append(semantic)
@@ -339,15 +342,8 @@ def run_shard(job: ShardJob) -> ShardResult:
     frames = {c: np.asarray(v) for c, v in cols.items()}
     for c, v in prior_cols.items():
         frames[c] = np.asarray(v, dtype=np.float64)
-    if backends:
-        from .aberrance import sequence_aberrance
-        from .simulate import Simulator
-
-        sim = Simulator(scene)
-        ab = sequence_aberrance(sim, noise, shard.start, shard.stop, kept, backends, profile)
-        for name, v in ab.items():
-            frames[ABERRANCE_PREFIX + name] = v
-        del kept
+    for name, v in aberrance.columns().items():
+        frames[ABERRANCE_PREFIX + name] = v
     if rule.reading != "geometry":  # a reading the labeler does not see (a backend's aberrance)
         sig = signals_of(frames)
         sig.update({c: frames[c] for c in PRIOR_SIGNALS if c in frames})

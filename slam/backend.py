@@ -106,20 +106,32 @@ class Backend(ABC):
     def __init__(self, config):
         self.config = config
         self.diagnostics = no_diagnostics()
+        #: Whether :meth:`step` computes :attr:`diagnostics` (False: it stays NaN, and a frame costs less;
+        #: the poses are the same).
+        self.record_diagnostics = True
 
     #: diagnostics : (len(DIAGNOSTIC_NAMES),) float64, the record of the last :meth:`step`'s registration
     #: (:data:`DIAGNOSTIC_NAMES`); all NaN where it registered nothing. A backend that keeps no record
     #: leaves it NaN.
 
-    @abstractmethod
-    def start(self, pose, xy) -> None:
-        """Begin a run at the world ``pose`` (3,) with the first scan ``xy`` (N, 2): the first map."""
+    def prepare(self, xy):
+        """The backend's preprocessing of a scan ``xy`` (N, 2), a tuple that :meth:`start` and :meth:`step`
+        take as ``prepared=`` in place of preprocessing ``xy`` again: a scan fed to several runs of one
+        config is preprocessed once. It depends on the config and ``xy`` alone (no run state). The
+        default, None, means the backend has no separate preprocessing."""
+        return None
 
     @abstractmethod
-    def step(self, xy, odom_delta, use_scan: bool = True) -> np.ndarray:
+    def start(self, pose, xy, prepared=None) -> None:
+        """Begin a run at the world ``pose`` (3,) with the first scan ``xy`` (N, 2): the first map.
+        ``prepared``: :meth:`prepare` of ``xy`` (of this config), when already made."""
+
+    @abstractmethod
+    def step(self, xy, odom_delta, use_scan: bool = True, prepared=None) -> np.ndarray:
         """Take the next scan ``xy`` (N, 2) and the odometry increment ``odom_delta`` (3,); return the
         estimated world pose (3,). With ``use_scan`` False the pose is the previous one composed with
-        ``odom_delta`` and the map is left as it is."""
+        ``odom_delta`` and the map is left as it is. ``prepared``: :meth:`prepare` of ``xy``, when
+        already made."""
 
     def describe(self) -> dict:
         """The backend's name and its config as plain data (written beside the results)."""
@@ -154,7 +166,7 @@ def odometry_increments(odom) -> np.ndarray:
     return out
 
 
-def run_odometry(backend: Backend, scans, odom, start, gate=None) -> Trajectory:
+def run_odometry(backend: Backend, scans, odom, start, gate=None, diagnostics: bool = True) -> Trajectory:
     """Run ``backend`` over one sequence.
 
     Parameters
@@ -164,6 +176,8 @@ def run_odometry(backend: Backend, scans, odom, start, gate=None) -> Trajectory:
     odom : (F, 3) wheel-odometry poses, world frame (only their increments are used).
     start : (3,) the world pose of frame 0 (the run is anchored there).
     gate : optional (F,) bool, True on the frames whose scan must not be used (flagged frames).
+    diagnostics : bool, default True; False skips the backend's per-frame record (the trajectory's
+        ``diagnostics`` is then None; the poses are the same, in less time).
 
     Returns
     -------
@@ -184,6 +198,7 @@ def run_odometry(backend: Backend, scans, odom, start, gate=None) -> Trajectory:
     diag = np.full((F, len(DIAGNOSTIC_NAMES)), np.nan)
     if F == 0:
         return Trajectory(poses, seconds, np.zeros(0, dtype=bool), diag)
+    backend.record_diagnostics = bool(diagnostics)
     t0 = time.perf_counter()
     backend.start(np.asarray(start, dtype=np.float64), scans[0])
     seconds[0] = time.perf_counter() - t0
@@ -196,7 +211,7 @@ def run_odometry(backend: Backend, scans, odom, start, gate=None) -> Trajectory:
         diag[k] = backend.diagnostics
     used = ~gate
     used[0] = True
-    return Trajectory(poses, seconds, used, diag)
+    return Trajectory(poses, seconds, used, diag if diagnostics else None)
 
 
 def dead_reckoning(odom, start) -> np.ndarray:

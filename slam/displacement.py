@@ -20,8 +20,24 @@ from pathlib import Path
 
 import numpy as np
 
-from slam.match import relative, wrap
+from slam.match import wrap
 from slamfd.core.errors import InputError
+
+
+def relative_rows(a, b) -> np.ndarray:
+    """``relative(a[i], b[i])`` (:func:`slamfd.core.poses.relative`) of every row: (F, 3) from two (F, 3)
+    pose arrays, with the same floating-point operations row by row (so the same bits), in one pass."""
+    a = np.asarray(a, dtype=np.float64).reshape(-1, 3)
+    b = np.asarray(b, dtype=np.float64).reshape(-1, 3)
+    c, s = np.cos(a[:, 2]), np.sin(a[:, 2])
+    rot = np.empty((len(a), 2, 2))
+    rot[:, 0, 0], rot[:, 0, 1], rot[:, 1, 0], rot[:, 1, 1] = c, -s, s, c
+    # relative() maps b's position by inverse_transform: (1, 2) @ (2, 2), one row at a time
+    d = np.matmul(b[:, None, :2] - a[:, None, :2], rot)[:, 0]
+    out = np.empty((len(a), 3))
+    out[:, :2] = d
+    out[:, 2] = wrap(b[:, 2] - a[:, 2])
+    return out
 
 
 def displacements(poses, first=None) -> np.ndarray:
@@ -32,8 +48,8 @@ def displacements(poses, first=None) -> np.ndarray:
     poses = np.asarray(poses, dtype=np.float64).reshape(-1, 3)
     first = _first(first, len(poses))
     out = np.full_like(poses, np.nan)
-    for k in np.flatnonzero(~first):
-        out[k] = relative(poses[k - 1], poses[k])
+    k = np.flatnonzero(~first)
+    out[k] = relative_rows(poses[k - 1], poses[k])
     return out
 
 
@@ -61,9 +77,10 @@ def displacement_errors(estimated, true, first=None) -> np.ndarray:
     first = _first(first, len(est))
     de, dt = displacements(est, first), displacements(ref, first)
     out = np.full((len(est), 2), np.nan)
-    for k in np.flatnonzero(~first):
-        e = relative(dt[k], de[k])
-        out[k] = (np.hypot(e[0], e[1]), abs(float(wrap(e[2]))))
+    k = np.flatnonzero(~first)
+    e = relative_rows(dt[k], de[k])
+    out[k, 0] = np.hypot(e[:, 0], e[:, 1])
+    out[k, 1] = np.abs(wrap(e[:, 2]))
     return out
 
 

@@ -87,22 +87,27 @@ class SmallGicpBackend(Backend):
     def _prepare(self, xy):
         return match.prepare(xy, max_points=self.config.max_points, downsampling=self.config.downsampling)
 
+    def prepare(self, xy):
+        """The scan's matcher cloud, ``(cloud,)``: :func:`slam.match.prepare` at this config's downsampling
+        and point cap (``cloud`` None when the scan has too few points)."""
+        return (self._prepare(xy),)
+
     def _new_map(self) -> None:
         self._map = small_gicp.GaussianVoxelMap(self.config.voxel_resolution)
         self._map.set_lru(horizon=self.config.lru_horizon, clear_cycle=1)
         self._inserted = 0
 
-    def start(self, pose, xy) -> None:
+    def start(self, pose, xy, prepared=None) -> None:
         """Start a run at ``pose`` (3,) with the first scan ``xy`` (N, 2) in the sensor frame (m)."""
         self._new_map()
         self._pose = np.asarray(pose, dtype=np.float64).copy()
         self._stale = 0.0  # metres travelled since the last map update
-        cloud = self._prepare(xy)
+        (cloud,) = self.prepare(xy) if prepared is None else prepared
         if cloud is not None:
             self._map.insert(cloud, matrix(self._pose))
             self._inserted += 1
 
-    def step(self, xy, odom_delta, use_scan: bool = True) -> np.ndarray:
+    def step(self, xy, odom_delta, use_scan: bool = True, prepared=None) -> np.ndarray:
         """Register scan ``xy`` (N, 2) from the odometry prior ``odom_delta`` (3,); return the pose (3,).
 
         With ``use_scan`` False the scan is skipped and the pose follows the odometry.
@@ -117,7 +122,7 @@ class SmallGicpBackend(Backend):
         if self._stale + step > self.config.restart_after:
             self._new_map()
         self._stale = 0.0
-        cloud = self._prepare(xy)
+        (cloud,) = self.prepare(xy) if prepared is None else prepared
         pose = guess
         if cloud is not None and self._inserted > 0 and self._map.size() > 0:
             result = small_gicp.align(
@@ -128,7 +133,8 @@ class SmallGicpBackend(Backend):
                 max_iterations=self.config.max_iterations,
             )
             pose = planar(result.T_target_source)
-            self.diagnostics = _gicp_diagnostics(result, cloud.size(), guess, pose)
+            if self.record_diagnostics:
+                self.diagnostics = _gicp_diagnostics(result, cloud.size(), guess, pose)
         if cloud is not None:
             self._map.insert(cloud, matrix(pose))
             self._inserted += 1

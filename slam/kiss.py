@@ -136,23 +136,30 @@ class KissIcpBackend(Backend):
     def __init__(self, config: KissIcpConfig | None = None):
         super().__init__(config or KissIcpConfig())
         _require_kiss()
-
-    def start(self, pose, xy) -> None:
-        """Start a run at ``pose`` (3,) with the first scan ``xy`` (N, 2) in the sensor frame (m)."""
-        from kiss_icp.mapping import get_voxel_hash_map
         from kiss_icp.preprocess import get_preprocessor
         from kiss_icp.registration import get_registration
+
+        # stateless: made once, not at every start
+        self._kiss = self.config.kiss_config()
+        self._preprocessor = get_preprocessor(self._kiss)
+        self._registration = get_registration(self._kiss)
+
+    def prepare(self, xy):
+        """KISS-ICP's preprocessing of a scan ``xy`` (N, 2): (frame (M, 3), the map's points; source
+        (S, 3), the registration's), the range clipping and the double voxel downsampling."""
+        return self._voxelize(xy)
+
+    def start(self, pose, xy, prepared=None) -> None:
+        """Start a run at ``pose`` (3,) with the first scan ``xy`` (N, 2) in the sensor frame (m)."""
+        from kiss_icp.mapping import get_voxel_hash_map
         from kiss_icp.threshold import get_threshold_estimator
 
-        kc = self.config.kiss_config()
-        self._threshold = get_threshold_estimator(kc)
-        self._preprocessor = get_preprocessor(kc)
-        self._registration = get_registration(kc)
-        self._map = get_voxel_hash_map(kc)
+        self._threshold = get_threshold_estimator(self._kiss)
+        self._map = get_voxel_hash_map(self._kiss)
         self._pose = matrix(np.asarray(pose, dtype=np.float64))
         self._delta = np.eye(4)
         self._stale = 0.0  # metres travelled since the last map update
-        frame, _ = self._voxelize(xy)
+        frame, _ = self._voxelize(xy) if prepared is None else prepared
         self._map.update(frame, self._pose)
 
     def _diagnostics(self, source, pose_T, guess_T, max_distance: float, kernel: float) -> np.ndarray:
@@ -191,7 +198,7 @@ class KissIcpBackend(Backend):
         frame_down = voxel_down_sample(frame, v * 0.5)
         return frame_down, voxel_down_sample(frame_down, v * 1.5)
 
-    def step(self, xy, odom_delta, use_scan: bool = True) -> np.ndarray:
+    def step(self, xy, odom_delta, use_scan: bool = True, prepared=None) -> np.ndarray:
         """Register scan ``xy`` (N, 2) from the odometry prior ``odom_delta`` (3,); return the pose (3,).
 
         With ``use_scan`` False the scan is skipped and the pose follows the odometry.
@@ -201,7 +208,7 @@ class KissIcpBackend(Backend):
             new_pose = self._pose @ odom_T
             self._stale += float(np.hypot(odom_delta[0], odom_delta[1]))
         else:
-            frame_down, source = self._voxelize(xy)
+            frame_down, source = self._voxelize(xy) if prepared is None else prepared
             guess = self._pose @ (odom_T if self.config.prior == "odometry" else self._delta)
             if self._stale + float(np.hypot(odom_delta[0], odom_delta[1])) > self.config.restart_after:
                 self._map.clear()
@@ -219,7 +226,8 @@ class KissIcpBackend(Backend):
                     kernel=sigma,
                 )
                 self._threshold.update_model_deviation(np.linalg.inv(guess) @ new_pose)
-                self.diagnostics = self._diagnostics(source, new_pose, guess, 3.0 * sigma, sigma)
+                if self.record_diagnostics:
+                    self.diagnostics = self._diagnostics(source, new_pose, guess, 3.0 * sigma, sigma)
             new_pose = matrix(planar(new_pose))
             self._map.update(frame_down, new_pose)
         self._delta = np.linalg.inv(self._pose) @ new_pose

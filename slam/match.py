@@ -69,6 +69,11 @@ def voxel_downsample(xy, voxel: float) -> np.ndarray:
     return np.c_[np.bincount(inv, xy[:, 0]) / count, np.bincount(inv, xy[:, 1]) / count]
 
 
+#: How many of the newest :func:`prepare` results are kept (see :func:`prepare`).
+RECENT = 8
+_recent: list = []  # (settings, xy (N, 2) copy, cloud), newest last
+
+
 def prepare(xy, max_points: int | None = MAX_POINTS, downsampling: float = DOWNSAMPLING):
     """Preprocess a 2D scan for small-gicp: downsample, extrude to two z layers, estimate covariances.
 
@@ -82,7 +87,30 @@ def prepare(xy, max_points: int | None = MAX_POINTS, downsampling: float = DOWNS
     -------
     ``small_gicp.PointCloud`` with covariances, or None when the scan has fewer than
     ``NUM_NEIGHBORS`` downsampled points (nothing to match).
+
+    Notes
+    -----
+    The result depends on ``xy``, ``max_points`` and ``downsampling`` alone, so the last :data:`RECENT`
+    results are kept: a scan whose points are bit for bit those of a recent call with the same settings
+    gets that call's cloud (the label matcher and the small-gicp backend prepare each frame once between
+    them). Nothing in the project changes a cloud after it is made (registration and voxel-map
+    insertion only read it).
     """
+    xy = np.ascontiguousarray(xy, dtype=np.float64).reshape(-1, 2)
+    settings = (max_points, float(downsampling), len(xy))
+    bits = xy.view(np.uint64)
+    for i in range(len(_recent) - 1, -1, -1):
+        entry = _recent[i]
+        if entry[0] == settings and np.array_equal(entry[1].view(np.uint64), bits):
+            return entry[2]
+    cloud = _prepare(xy, max_points, downsampling)
+    _recent.append((settings, xy.copy(), cloud))
+    if len(_recent) > RECENT:
+        del _recent[0]
+    return cloud
+
+
+def _prepare(xy, max_points, downsampling):
     down = voxel_downsample(xy, downsampling)
     if max_points is not None and len(down) > max_points:
         down = down[:: int(np.ceil(len(down) / max_points))]
