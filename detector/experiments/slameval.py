@@ -13,7 +13,13 @@ For a dataset (``kitti01``: a highway with traffic, where the true displacement 
    matcher (the pose follows the wheel odometry, the map is not updated). Its APE beside the plain run's
    and beside the wheel odometry alone; and, as a reference, the run gated by the truth (the frames where
    the plain run was aberrant at 15 cm are skipped).
-5. A plain small-gicp pair registration (:func:`slam.gicp.pair_registration`) is timed on consecutive
+5. Gating by direction (:mod:`slam.directional`, as X-ICP does): the plain run's per-frame displacements
+   fused with the odometry increments per direction of (x, y, yaw), the scan's component where its
+   estimated Fisher information clears the odometry's by a factor and agrees with the odometry, the
+   odometry's where it does not: on every frame, and on the frames the detector flags only (the backend
+   keeps its map; the flagged frame keeps what its scan knows instead of being thrown away whole), with
+   the truth's aberrant frames as the reference. Their APE beside the others.
+6. A plain small-gicp pair registration (:func:`slam.gicp.pair_registration`) is timed on consecutive
    scan pairs in the same run, as the yardstick of the backends' per-frame times.
 
 Everything is written to the output folder (see :func:`slam_eval`), with the configs that made it.
@@ -24,7 +30,7 @@ from __future__ import annotations
 import csv
 import json
 import time
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -300,6 +306,20 @@ def make_backends(names, config=None) -> list[Backend]:
     return out
 
 
+def direction_config(direction):
+    """The :class:`slam.directional.DirectionConfig` of ``direction`` (see :func:`slam_eval`), or None."""
+    from slam.backend import config_from_dict
+    from slam.directional import DirectionConfig
+
+    if direction is False or direction is None:
+        return None
+    if direction is True:
+        return DirectionConfig()
+    if isinstance(direction, DirectionConfig):
+        return direction
+    return config_from_dict(DirectionConfig, direction, "direction gate")
+
+
 @dataclass
 class BackendResult:
     """Everything measured for one backend."""
@@ -318,6 +338,13 @@ class BackendResult:
     ape_gated: float
     ape_oracle: float
     baseline_rows: dict = field(default_factory=dict)
+    direction: np.ndarray | None = None
+    direction_errors: np.ndarray | None = None
+    direction_from_scan: np.ndarray | None = None
+    ape_direction: float = float("nan")
+    gated_direction: np.ndarray | None = None
+    ape_gated_direction: float = float("nan")
+    ape_gated_direction_oracle: float = float("nan")
 
 
 def slam_eval(
@@ -332,6 +359,7 @@ def slam_eval(
     log=None,
     modes=None,
     ceiling=None,
+    direction=True,
 ) -> dict:
     """Run experiment 3 and the gated odometry on ``dataset``; write the results into the folder ``out``.
 
@@ -352,6 +380,9 @@ def slam_eval(
         mode's ROC AUC against its backend's aberrance, and its keep rule's shares, go to ``modes.csv``
         and the report beside Table IV.
     ceiling : optional path of ``benchmarks/ceiling.py``'s Markdown output, shown beside them.
+    direction : the direction gate (:mod:`slam.directional`): True for the default
+        :class:`slam.directional.DirectionConfig`, a config or a mapping of its fields, or False to skip
+        it (it estimates the normals of every scan, some 30 ms a frame).
 
     Returns
     -------
@@ -362,7 +393,8 @@ def slam_eval(
     ``table4.csv`` (:data:`slam.metrics.TABLE4_COLUMNS`), ``baselines.csv``, ``precision_recall.csv``,
     ``curve.csv``, ``errors.csv`` (per frame), ``report.md`` and ``report.html``, ``figure3.png``,
     ``curve.png``, ``config.json`` (backends' configs, detector, dataset), ``summary.json`` and TUM
-    trajectories ``truth.tum``, ``odometry.tum``, ``<backend>-plain.tum``, ``<backend>-gated.tum``.
+    trajectories ``truth.tum``, ``odometry.tum``, ``<backend>-plain.tum``, ``<backend>-gated.tum``,
+    ``<backend>-direction.tum``, ``<backend>-gated-direction.tum``.
     """
     t_start = time.perf_counter()
     _log = log or (lambda s: None)
@@ -380,6 +412,7 @@ def slam_eval(
 
         mode_detectors, mode_about = load_modes(modes)
     ceiling_rows = read_ceiling(ceiling) if ceiling is not None else None
+    dir_cfg = direction_config(direction)
     out.mkdir(parents=True, exist_ok=True)
     frames = load_frames(dataset)
     F = len(frames.t)
@@ -400,6 +433,13 @@ def slam_eval(
     odo = odometry_trajectory(frames)
     write_tum(out / "odometry.tum", frames.t, odo)
     ape_odom = ape_rmse(frames.t, odo, frames.pose)
+
+    infos = None
+    if dir_cfg is not None:
+        from slam.directional import scan_information
+
+        infos = np.stack([scan_information(xy, dir_cfg) for xy in frames.scans])
+        say(f"direction gate: the scans' information ({dir_cfg.rule}, ratio {dir_cfg.ratio:g})")
 
     results, runs = [], {}
     for b in bks:
@@ -430,10 +470,27 @@ def slam_eval(
             r.baseline_rows[c.name] = table4(b.name, err, keep_rule(c.decision, frames.first))
         write_tum(out / f"{b.name}-plain.tum", frames.t, plain)
         write_tum(out / f"{b.name}-gated.tum", frames.t, gated)
+        if infos is not None:
+            from slam.directional import fuse_trajectory
+
+            r.direction, r.direction_from_scan = fuse_trajectory(
+                plain, frames.odom, frames.first, infos, dir_cfg
+            )
+            r.direction_errors = displacement_errors(r.direction, frames.pose, frames.first)
+            r.ape_direction = ape_rmse(frames.t, r.direction, frames.pose)
+            write_tum(out / f"{b.name}-direction.tum", frames.t, r.direction)
+            # the detector's flag: the frame's scan is fused by direction, the others kept whole
+            r.gated_direction, _ = fuse_trajectory(plain, frames.odom, frames.first, infos, dir_cfg, flagged)
+            r.ape_gated_direction = ape_rmse(frames.t, r.gated_direction, frames.pose)
+            write_tum(out / f"{b.name}-gated-direction.tum", frames.t, r.gated_direction)
+            truth_gate = np.nan_to_num(err[:, 0]) > HEADLINE_CM / 100.0
+            od, _ = fuse_trajectory(plain, frames.odom, frames.first, infos, dir_cfg, truth_gate)
+            r.ape_gated_direction_oracle = ape_rmse(frames.t, od, frames.pose)
         results.append(r)
         say(
             f"{b.name}: {1000 * np.median(sec[1:]):.2f} ms a frame, APE plain {r.ape_plain:.2f} m, "
             f"gated {r.ape_gated:.2f} m"
+            + (f", by direction {r.ape_direction:.2f} m" if infos is not None else "")
         )
     pair_sec = time_pair_registration(frames, pair_pairs)
     summary = _summary(dataset, det, comps, results, ape_odom, pair_sec, keep, flagged)
@@ -453,6 +510,7 @@ def slam_eval(
                 "baselines": [c.about for c in comps],
                 "backends": [r.config for r in results],
                 "tolerances_cm": list(TOLERANCES_CM),
+                "direction_gate": None if dir_cfg is None else asdict(dir_cfg),
                 "pair_registration": {
                     "pairs": int(len(pair_sec)),
                     "registration": "GICP",
@@ -531,6 +589,14 @@ def _summary(dataset, det, comps, results, ape_odom, pair_sec, keep, flagged) ->
             "ape_plain_m": r.ape_plain,
             "ape_gated_m": r.ape_gated,
             "ape_gated_by_truth_m": r.ape_oracle,
+            "ape_direction_m": r.ape_direction,
+            "ape_gated_direction_m": r.ape_gated_direction,
+            "ape_gated_direction_by_truth_m": r.ape_gated_direction_oracle,
+            "direction_scan_directions_mean": (
+                float(np.nanmean(r.direction_from_scan))
+                if r.direction_from_scan is not None
+                else float("nan")
+            ),
             "ms_per_frame": {
                 "mean": 1000 * float(r.seconds[1:].mean()),
                 "median": 1000 * float(np.median(r.seconds[1:])),
@@ -614,11 +680,15 @@ def _write_tables(out, det, comps, results, frames, keep) -> None:
             f"{r.name}_gated_translation",
             f"{r.name}_gated_rotation",
         ]
+        if r.direction_errors is not None:
+            header += [f"{r.name}_direction_translation", f"{r.name}_direction_rotation"]
     body = []
     for k in range(len(keep)):
         row = [k, fam[k], int(det.decision[k]), _g(float(det.score[k])), int(keep[k])]
         for r in results:
             row += [_g(float(v)) for v in (*r.errors[k], *r.gated_errors[k])]
+            if r.direction_errors is not None:
+                row += [_g(float(v)) for v in r.direction_errors[k]]
         body.append(row)
     _csv(out / "errors.csv", header, body)
 
@@ -769,11 +839,23 @@ def _report(out, summary, results, comps) -> None:
                 r.ape_oracle,
             ],
         ]
+        if r.direction is not None:
+            rows += [
+                [r.name, "gated by direction, every frame", r.ape_direction],
+                [r.name, "flagged frames gated by direction (the map kept)", r.ape_gated_direction],
+                [r.name, "aberrant frames gated by direction (a reference)", r.ape_gated_direction_oracle],
+            ]
     rep.add(
         "Detector-gated odometry",
         f"Flagged frames ({summary['flagged']} of {summary['frames']}) do not use the scan matcher: the "
         "pose follows the wheel odometry and the map is not updated. The run gated by the truth skips "
-        "the frames where the plain run was aberrant: what a detector that knew the truth would give.",
+        "the frames where the plain run was aberrant: what a detector that knew the truth would give. "
+        "The run gated by direction fuses each of the plain run's displacements with the odometry "
+        "increment: the scan's component in the directions its information constrains (estimated "
+        "normals; the eigenvalues of the information whitened by the odometry's covariance above the "
+        "ratio in config.json) and where it agrees with the odometry (within max_sigmas of its standard "
+        "deviation), the odometry's in the others. The flagged frames gated by direction: the plain run "
+        "(its map kept up to date), where only the frames the detector flags are fused by direction.",
         Table("APE (translation RMSE, m, no alignment)", ["backend", "run", "APE"], rows),
     )
     pr = summary["pair_registration_ms"]

@@ -16,6 +16,9 @@ def _slam_eval(args) -> int:
         raise InputError(f"{args.dataset}: no such dataset")
     backends = args.backend or list(BACKENDS)
     baselines = DEFAULT_BASELINES if args.baseline is None else tuple(b for b in args.baseline if b != "none")
+    direction = False if args.direction == "off" else {"rule": args.direction}
+    if direction and args.direction_ratio is not None:
+        direction["ratio"] = args.direction_ratio
     log = None if args.quiet else (lambda s: print(s, file=sys.stderr, flush=True))
     s = slam_eval(
         args.dataset,
@@ -27,12 +30,14 @@ def _slam_eval(args) -> int:
         log=log,
         modes=args.modes,
         ceiling=args.ceiling,
+        direction=direction,
     )
     for name, b in s["backends"].items():
         h = next(r for r in b["table4"] if r["tolerance_cm"] == 15)
         print(
             f"{name}: at 15 cm SLAM {h['slam']} aberrant, SLAM+FD {h['slam_fd']} of {h['kept']} kept "
             f"({h['total']} frames); APE plain {b['ape_plain_m']:.2f} m, gated {b['ape_gated_m']:.2f} m"
+            + ("" if args.direction == "off" else f", by direction {b['ape_direction_m']:.2f} m")
         )
     print(f"{args.out}: table4.csv, report.md, figure3.png ({s['wall_seconds']:.1f} s)")
     return 0
@@ -92,6 +97,21 @@ def register(sub) -> None:
         default=None,
         help="backend settings: a YAML mapping of backend name to config fields, e.g. "
         "'kiss-icp: {restart_after: 30}' (default: each backend's defaults; all written to config.json)",
+    )
+    p.add_argument(
+        "--direction",
+        choices=("threshold", "weighted", "off"),
+        default="threshold",
+        help="gating by direction: each displacement fused with the odometry per direction of (x, y, yaw), "
+        "the scan's component where its information clears the odometry's by --direction-ratio "
+        "(threshold) or weighted by it (weighted); off skips it (default threshold)",
+    )
+    p.add_argument(
+        "--direction-ratio",
+        type=float,
+        default=None,
+        metavar="R",
+        help="the direction gate's ratio of scan to odometry information (default: DirectionConfig's)",
     )
     p.add_argument("--quiet", action="store_true", help="no progress lines")
     p.set_defaults(func=_slam_eval)
