@@ -21,6 +21,13 @@ correlated, so blocks of ``block`` frames are resampled, :func:`bootstrap_auc`) 
 least ``min_failures`` failures under the reference; the others are **pooled** into one row (their frames
 together, each scored by its own fold's model). Recall when each log's top ``rate`` share of frames by
 score is flagged (:func:`detector.experiments.evaluate.at_flag_rate`).
+
+**The single-scanner recipe** (:func:`nested_recipe`): the shipped single-scanner model is trained on
+simulation only, and the logs only choose among :data:`SCANNER_CANDIDATES` (training set, column set,
+learner and hyper-parameters, all declared here) and :data:`THRESHOLDS`. Every candidate is fitted once on
+its simulated sets; for each outer log, :func:`choose_recipe` picks the candidate by its mean inner ROC AUC
+and the threshold by its mean inner balanced accuracy, reading the other logs only, and the outer log is
+scored by that choice. The same choice on every log is the shipped recipe.
 """
 
 from __future__ import annotations

@@ -59,3 +59,23 @@ def test_the_shipped_scanner_model_records_its_recipe_threshold_and_rig():
     assert {k: model.params[k] for k in r["params"]} == r["params"]
     rig = model.trained_on["rig"]
     assert rig["sensors"] == 1 and rig["fov_left"] - rig["fov_right"] == pytest.approx(180.0, abs=1.5)
+
+
+def test_two_training_sets_join_with_their_sequences_kept_apart():
+    from detector.learn.data import LearningSet
+    from detector.learn.predict import _joined
+
+    def ls(name, n, seqs, seed):
+        rng = np.random.default_rng(seed)
+        return LearningSet(
+            name, f"{name}.h5", rng.normal(size=(n, 2)), np.where(rng.random(n) < 0.3, -1, 1), ("a", "b"),
+            np.repeat(np.arange(seqs), n // seqs), np.array([f"s{i}" for i in range(seqs)]),
+            np.full(n, "f"), np.full(n, "train"), f"hash-{name}", "",
+        )  # fmt: skip
+
+    a, b = ls("one", 6, 2, 0), ls("two", 9, 3, 1)
+    j = _joined([a, b])
+    np.testing.assert_array_equal(j.X, np.vstack([a.X, b.X]))
+    np.testing.assert_array_equal(j.y, np.r_[a.y, b.y])
+    np.testing.assert_array_equal(j.groups, [0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4])
+    assert j.name == "one+two" and j.spec_hash == "hash-one+hash-two"
