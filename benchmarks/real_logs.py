@@ -7,6 +7,10 @@ Usage::
     # a simulated training set labeled as a log (the shipped scanner model's recipe):
     slamfd generate indoor-logs --out il.h5 && slamfd label-as-log il.h5 --out il-aslog.h5
     python benchmarks/real_logs.py DIR/*.h5 --sim il-aslog.h5 --cache /tmp/real-logs --out report.md
+    # real-to-sim: a set simulated in each log's building (slamfd scene-from-log LOG, new routes, labeled
+    # as a log), named after its log; a fold never trains on the set of a log it scores:
+    python benchmarks/real_logs.py DIR/*.h5 --sim random-indoor=ri-aslog.h5 \
+        --sim real-to-sim@intel=r2s-intel-aslog.h5 ...   # one per log
 
 For every log: the feature matrix (the 20 descriptors, the physics descriptors, the derived transfer
 columns and the registration descriptors) and two references of scan-matching failure, cached in
@@ -215,7 +219,7 @@ def recipe_main(args, log) -> int:
     """The nested leave-one-log-out choice of the single-scanner recipe and its sim-to-real table."""
     import json
 
-    from detector.experiments.logs import SCANNER_CANDIDATES, _balanced, nested_recipe
+    from detector.experiments.logs import SCANNER_CANDIDATES, _balanced, nested_recipe, source_log
     from detector.learn.predict import resolve_model
 
     cache = Path(args.cache)
@@ -243,11 +247,26 @@ def recipe_main(args, log) -> int:
         if c not in ns_scores:
             est = fit_candidate(c, sims)
             ns_scores[c] = {L.name: score_log(est, L, COLUMN_SETS[c.columns]) for L in logs}
-    res_ns = nested_recipe(logs, sims, ns_cands, refs, scores=ns_scores)
-    scorers = {
-        "recipe, nested (held out)": res.outer_scores(),
-        "... without reg_spread_*": res_ns.outer_scores(),
-    }
+    scorers = {"recipe, nested (held out)": res.outer_scores()}
+    if not args.no_spread_ablation:
+        res_ns = nested_recipe(logs, sims, ns_cands, refs, scores=ns_scores)
+        scorers["... without reg_spread_*"] = res_ns.outer_scores()
+    res_all = res_r2s = None
+    if any(source_log(n) is not None for n in sims):  # real-to-sim sets: their candidates join the choice
+        from detector.experiments.logs import REAL_TO_SIM_CANDIDATES, real_to_sim_scores
+
+        t0 = time.perf_counter()
+        r2s_scores, r2s_pair = {}, {}
+        for c in REAL_TO_SIM_CANDIDATES:
+            r2s_scores[c], r2s_pair[c] = real_to_sim_scores(c, logs, sims)
+            log(f"fitted {c.name} per held-out log and pair of logs")
+        log(f"real-to-sim candidates: {time.perf_counter() - t0:.0f} s")
+        res_all = nested_recipe(
+            logs, sims, (), refs, scores={**res.scores, **r2s_scores}, pair_scores=r2s_pair
+        )
+        res_r2s = nested_recipe(logs, sims, (), refs, scores=r2s_scores, pair_scores=r2s_pair)
+        scorers["recipe with the real-to-sim candidates, nested (held out)"] = res_all.outer_scores()
+        scorers["real-to-sim candidates only, nested (held out)"] = res_r2s.outer_scores()
     fixed = _fixed_scores(logs, paths)
     scorers["shipped scanner model (file)"] = fixed["shipped scanner model"]
     scorers["observability baseline"] = fixed["observability"]
@@ -269,6 +288,8 @@ def recipe_main(args, log) -> int:
         lines += ["", f"## Against the `{ref}` reference", "", *_table(logs, scorers, ref, args.boot)]
         lines += ["", "At the threshold calibrated without the log (balanced accuracy / flagged):"]
         lines += [_decisions(logs, res, ref)]
+        if res_all is not None:
+            lines += ["", "... with the real-to-sim candidates:", _decisions(logs, res_all, ref)]
     model = resolve_model(None, dataset=paths[0])
     if "threshold" in model.trained_on:
         t = float(model.trained_on["threshold"])
@@ -282,12 +303,22 @@ def recipe_main(args, log) -> int:
             lines.append(f"- {ref}: " + "; ".join(cells))
     lines += ["", "## Choices", ""]
     lines.append(f"- final (every log): {res.final.name} at threshold {res.final_threshold:g}")
-    lines.append(f"- final without reg_spread_*: {res_ns.final.name} at {res_ns.final_threshold:g}")
+    if not args.no_spread_ablation:
+        lines.append(f"- final without reg_spread_*: {res_ns.final.name} at {res_ns.final_threshold:g}")
     for name, c in res.chosen.items():
         lines.append(f"- without {name}: {c.name} at {res.threshold[name]:g}")
+    for title, rr in (("with the real-to-sim candidates", res_all), ("real-to-sim only", res_r2s)):
+        if rr is None:
+            continue
+        lines += ["", f"### {title}", ""]
+        lines.append(f"- final (every log): {rr.final.name} at threshold {rr.final_threshold:g}")
+        for name, c in rr.chosen.items():
+            inner = rr.inner[name]
+            lines.append(f"- without {name}: {c.name} at {rr.threshold[name]:g} (inner {inner[c]:.3f})")
     lines += ["", "## Inner criterion of every candidate on every log (mean AUC over the references)", ""]
-    for c in sorted(res.final_inner, key=lambda c: -res.final_inner[c]):
-        lines.append(f"- {c.name}: {res.final_inner[c]:.3f}")
+    top = res_all if res_all is not None else res
+    for c in sorted(top.final_inner, key=lambda c: -top.final_inner[c]):
+        lines.append(f"- {c.name}: {top.final_inner[c]:.3f}")
     text = "\n".join(lines) + "\n"
     if args.out:
         Path(args.out).write_text(text)
@@ -298,6 +329,12 @@ def recipe_main(args, log) -> int:
             "params": dict(res.final.params),
             "threshold": res.final_threshold,
         }
+        if res_all is not None:
+            final["with_real_to_sim"] = {
+                "name": res_all.final.name,
+                "threshold": res_all.final_threshold,
+                "chosen": {k: c.name for k, c in res_all.chosen.items()},
+            }
         Path(args.out).with_suffix(".json").write_text(json.dumps(final, indent=1))
     print(text)
     return 0
@@ -309,7 +346,9 @@ def main(argv=None) -> int:
     p.add_argument(
         "--sim",
         action="append",
-        help="a simulated training set labeled as a log: NAME=PATH.h5 (repeat); in --mode regimes one PATH",
+        help="a simulated training set labeled as a log: NAME=PATH.h5 (repeat); in --mode regimes one PATH. "
+        "NAME real-to-sim@LOG: a set simulated in the scene built from LOG (slamfd scene-from-log), which "
+        "the real-to-sim candidates train on whenever LOG is not held out",
     )
     p.add_argument(
         "--mode",
@@ -318,6 +357,9 @@ def main(argv=None) -> int:
         help="recipe: the single-scanner recipe's nested choice (sim-trained); regimes: sim / logs / both",
     )
     p.add_argument("--no-verifier", action="store_true", help="leave the CorAl-style verifier out")
+    p.add_argument(
+        "--no-spread-ablation", action="store_true", help="leave out the choice without reg_spread_*"
+    )
     p.add_argument("--cache", default="/tmp/slamfd-real-logs", help="cache folder of the features")
     p.add_argument("--out", default=None, help="write the markdown tables here")
     p.add_argument("--refs", default="real,correlative", help="references to score against")

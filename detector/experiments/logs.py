@@ -28,6 +28,12 @@ learner and hyper-parameters, all declared here) and :data:`THRESHOLDS`. Every c
 its simulated sets; for each outer log, :func:`choose_recipe` picks the candidate by its mean inner ROC AUC
 and the threshold by its mean inner balanced accuracy, reading the other logs only, and the outer log is
 scored by that choice. The same choice on every log is the shipped recipe.
+
+**Real-to-sim candidates** (:data:`REAL_TO_SIM_CANDIDATES`) train on sets simulated in the buildings of
+the logs (``real-to-sim@LOG``: new routes through the scene ``slamfd scene-from-log`` built from LOG). A
+log is never scored by a model that saw its building: the outer log L by the candidate fitted without L's
+set, and, inside the choice for L, every inner log j by it fitted without the sets of L and j
+(:func:`real_to_sim_scores`, :func:`training_sets`).
 """
 
 from __future__ import annotations
@@ -476,17 +482,68 @@ THRESHOLDS: tuple[float, ...] = tuple(round(0.05 * k, 2) for k in range(1, 20))
 INNER_MIN_FAILURES = 10
 
 
-def fit_candidate(cand: Candidate, sims: dict, ref: str = "real"):
+#: The training-set name of the real-to-sim candidates: every simulated set built from a log's scene
+#: (``slamfd scene-from-log``), named ``real-to-sim@<log name>``, except those built from a held-out log.
+REAL_TO_SIM = "real-to-sim"
+#: The real-to-sim candidates (2 training sets x 2 column sets x 2 learners = 8, from the declared grid):
+#: the real-to-sim sets alone or with ``random-indoor``; ``transfer-reg`` with or without the causal
+#: window; logistic regression (C = 0.1) or a forest with leaves of at least 40.
+REAL_TO_SIM_CANDIDATES: tuple[Candidate, ...] = tuple(
+    Candidate(t, c, m, p)
+    for t in ((REAL_TO_SIM,), (REAL_TO_SIM, "random-indoor"))
+    for c in ("transfer-reg", "transfer-reg-window")
+    for m, p in (RECIPE_LEARNERS[0], RECIPE_LEARNERS[2])
+)
+
+
+def source_log(sim_name: str) -> str | None:
+    """The log a simulated set was built from, by its name (``real-to-sim@intel`` -> ``intel``); None
+    for a set built from no log."""
+    head, sep, log = str(sim_name).partition("@")
+    return log if sep and head == REAL_TO_SIM and log else None
+
+
+def is_real_to_sim(cand: Candidate) -> bool:
+    """Whether ``cand`` trains on sets built from logs (its training set depends on the held-out logs)."""
+    return REAL_TO_SIM in cand.train
+
+
+def training_sets(cand: Candidate, sims: dict, exclude=()) -> list[str]:
+    """Names of the simulated sets of ``sims`` that ``cand`` is fitted on with the logs ``exclude`` held
+    out: every name of ``cand.train``, :data:`REAL_TO_SIM` standing for every ``real-to-sim@LOG`` set whose
+    LOG is not in ``exclude``. A set built from a held-out log is never among them.
+
+    Raises
+    ------
+    InputError
+        For a training-set name with no set in ``sims``, or no real-to-sim set left.
+    """
+    exclude = set(exclude)
+    out, missing = [], []
+    for t in cand.train:
+        if t == REAL_TO_SIM:
+            got = sorted(n for n in sims if source_log(n) is not None and source_log(n) not in exclude)
+            if not got:
+                missing.append(f"{REAL_TO_SIM}@LOG (a log other than {', '.join(sorted(exclude)) or 'none'})")
+            out += got
+        elif t in sims:
+            out.append(t)
+        else:
+            missing.append(t)
+    if missing:
+        raise InputError(f"candidate {cand.name}: no simulated set named {', '.join(missing)}")
+    return out
+
+
+def fit_candidate(cand: Candidate, sims: dict, ref: str = "real", exclude=()):
     """The estimator of ``cand`` fitted on its simulated sets (``sims``: name -> :class:`LogSet`), labeled
-    by ``ref``; frames with a non-finite feature are left out."""
+    by ``ref``; frames with a non-finite feature are left out. ``exclude``: names of logs held out, whose
+    real-to-sim sets are left out (:func:`training_sets`; no effect on other candidates)."""
     from threadpoolctl import threadpool_limits
 
     from ..learn.methods import make_estimator
 
-    missing = [t for t in cand.train if t not in sims]
-    if missing:
-        raise InputError(f"candidate {cand.name}: no simulated set named {', '.join(missing)}")
-    X, y = _stack([sims[t] for t in cand.train], ref, COLUMN_SETS[cand.columns])
+    X, y = _stack([sims[t] for t in training_sets(cand, sims, exclude)], ref, COLUMN_SETS[cand.columns])
     if len(np.unique(y)) < 2:
         raise InputError(f"candidate {cand.name}: its training frames hold one class only")
     with threadpool_limits(1):
@@ -579,6 +636,9 @@ class RecipeResult:
     threshold : outer log name -> the threshold calibrated without it.
     inner : outer log name -> candidate -> its inner criterion.
     final : the candidate chosen on every log (the shipped recipe), with ``final_threshold``.
+    pair : real-to-sim candidate -> (outer log, inner log) -> the inner log's scores by the candidate
+        fitted without the real-to-sim sets of both logs (:func:`real_to_sim_scores`). For a real-to-sim
+        candidate, ``scores[c][L]`` is by the candidate fitted without L's set.
     """
 
     scores: dict
@@ -588,6 +648,7 @@ class RecipeResult:
     final: Candidate | None = None
     final_threshold: float = float("nan")
     final_inner: dict = field(default_factory=dict)
+    pair: dict = field(default_factory=dict)
 
     def outer_scores(self) -> dict:
         """Log name -> (F,) scores of the candidate chosen without that log."""
@@ -607,6 +668,7 @@ def nested_recipe(
     min_failures: int = INNER_MIN_FAILURES,
     log: Callable[[str], None] | None = None,
     scores: dict | None = None,
+    pair_scores: dict | None = None,
 ) -> RecipeResult:
     """Nested leave-one-log-out choice of the single-scanner recipe.
 
@@ -614,21 +676,61 @@ def nested_recipe(
     trained on) and scores every log. For each outer log L, :func:`choose_recipe` picks the candidate and
     its threshold on the other logs only; L is scored by that choice. The final (shipped) choice is made
     the same way on every log. ``scores`` (candidate -> log -> scores) skips the fitting when given.
+
+    A real-to-sim candidate (:func:`is_real_to_sim`) is fitted per held-out set of logs instead
+    (:func:`real_to_sim_scores`): L is scored by it fitted without L's real-to-sim set, and within the
+    choice for L each inner log j by it fitted without the sets of L and j, so that no log is ever
+    scored, inside or outside, by a model that saw its building. ``pair_scores`` gives those inner
+    scores when ``scores`` is given.
     """
+    pair = dict(pair_scores or {})
     if scores is None:
         scores = {}
         for cand in candidates:
-            est = fit_candidate(cand, sims, fit_ref)
-            scores[cand] = {L.name: score_log(est, L, COLUMN_SETS[cand.columns]) for L in logs}
+            if is_real_to_sim(cand):
+                scores[cand], pair[cand] = real_to_sim_scores(cand, logs, sims, fit_ref)
+            else:
+                est = fit_candidate(cand, sims, fit_ref)
+                scores[cand] = {L.name: score_log(est, L, COLUMN_SETS[cand.columns]) for L in logs}
             if log:
                 log(f"fitted {cand.name}")
-    out = RecipeResult(scores)
+    missing = [c.name for c in scores if is_real_to_sim(c) and c not in pair]
+    if missing:
+        raise InputError(f"nested_recipe: no inner scores (pair_scores) of {', '.join(missing)}")
+    out = RecipeResult(scores, pair=pair)
     for L in logs:
         inner = [s for s in logs if s.name != L.name]
+        fold = {
+            c: ({s.name: pair[c][(L.name, s.name)] for s in inner} if is_real_to_sim(c) else v)
+            for c, v in scores.items()
+        }
         out.chosen[L.name], out.threshold[L.name], out.inner[L.name] = choose_recipe(
-            inner, scores, refs, min_failures
+            inner, fold, refs, min_failures
         )
         if log:
             log(f"outer {L.name}: {out.chosen[L.name].name} at {out.threshold[L.name]:g}")
     out.final, out.final_threshold, out.final_inner = choose_recipe(logs, scores, refs, min_failures)
     return out
+
+
+def real_to_sim_scores(
+    cand: Candidate, logs: list[LogSet], sims: dict, ref: str = "real"
+) -> tuple[dict, dict]:
+    """The scores of a real-to-sim candidate with the held-out logs' sets left out of its training.
+
+    Returns
+    -------
+    ``(scores, pair)``: log name -> (F,) scores of the log by ``cand`` fitted without that log's set
+    (:func:`training_sets` with ``exclude={log}``); and (k, j) -> (F_j,) scores of log j by ``cand``
+    fitted without the sets of logs k and j (one fit for each pair, scoring both logs), for every two
+    logs k != j.
+    """
+    cols = COLUMN_SETS[cand.columns]
+    scores = {L.name: score_log(fit_candidate(cand, sims, ref, {L.name}), L, cols) for L in logs}
+    pair = {}
+    for a, A in enumerate(logs):
+        for B in logs[a + 1 :]:
+            est = fit_candidate(cand, sims, ref, {A.name, B.name})
+            pair[(A.name, B.name)] = score_log(est, B, cols)
+            pair[(B.name, A.name)] = score_log(est, A, cols)
+    return scores, pair

@@ -211,3 +211,80 @@ def test_window_columns_are_causal_and_restart_with_each_sequence():
     later = X.copy()
     later[8:] = -1e6  # later frames never reach an earlier frame's window
     np.testing.assert_array_equal(with_window(later, COLS, odom, seq)[0][:8], Xw[:8])
+
+
+# --- real-to-sim candidates: sets simulated in the logs' own buildings --------------------------------
+
+
+def _memory_world(n_logs: int = 4, n: int = 150):
+    """Logs whose failures are random (nothing to learn), and for each log a real-to-sim set that is the
+    log itself: a model that trained on a log's set ranks that log almost perfectly, any other at chance."""
+    from detector.experiments.logs import Candidate
+
+    rng = np.random.default_rng(7)
+    logs, sims = [], {}
+    for i in range(n_logs):
+        X = rng.normal(size=(n, len(COLS)))
+        y = rng.random(n) < 0.3
+        logs.append(LogSet(f"log{i}", X, COLS, {"real": y}))
+        sims[f"real-to-sim@log{i}"] = LogSet(f"real-to-sim@log{i}", X.copy(), COLS, {"real": y.copy()})
+    sims["random-indoor"] = LogSet(
+        "random-indoor", rng.normal(size=(n, len(COLS))), COLS, {"real": rng.random(n) < 0.3}
+    )
+    memorizer = Candidate(
+        ("real-to-sim",), "transfer-reg", "forest", (("min_samples_leaf", 1), ("n_estimators", 25))
+    )
+    return logs, sims, memorizer
+
+
+def test_a_real_to_sim_fold_never_trains_on_the_set_of_a_held_out_log():
+    from detector.experiments.logs import REAL_TO_SIM_CANDIDATES, source_log, training_sets
+
+    logs, sims, memorizer = _memory_world()
+    names = [L.name for L in logs]
+    for cand in (memorizer, *REAL_TO_SIM_CANDIDATES):
+        for k in names:
+            for j in [*names, None]:
+                held = {k} if j is None else {k, j}
+                got = training_sets(cand, sims, held)
+                sources = {source_log(t) for t in got} - {None}
+                assert sources == set(names) - held  # every other log's set, none of the held-out ones
+                assert ("random-indoor" in got) == ("random-indoor" in cand.train)
+    assert source_log("random-indoor") is None and source_log("real-to-sim@") is None
+    assert source_log("real-to-sim@intel") == "intel"
+    with pytest.raises(Exception, match="no simulated set named"):
+        training_sets(memorizer, {"random-indoor": sims["random-indoor"]}, ())
+
+
+def test_real_to_sim_scores_never_come_from_a_model_that_saw_the_log():
+    from detector.experiments.logs import (
+        COLUMN_SETS,
+        Candidate,
+        auc,
+        fit_candidate,
+        nested_recipe,
+        score_log,
+    )
+
+    logs, sims, memorizer = _memory_world()
+    cols = COLUMN_SETS[memorizer.columns]
+    leaky = fit_candidate(memorizer, sims, "real", ())  # trained on every log's set: memory
+    assert all(auc(L.labels["real"], score_log(leaky, L, cols)) > 0.95 for L in logs)
+    plain = Candidate(("random-indoor",), "transfer-reg", "logistic")
+    res = nested_recipe(logs, sims, (memorizer, plain), refs=("real",), min_failures=1)
+    names = [L.name for L in logs]
+    assert set(res.pair[memorizer]) == {(k, j) for k in names for j in names if k != j}
+    for L in logs:
+        # outer: fitted without L's set (and exactly that model)
+        expect = score_log(fit_candidate(memorizer, sims, "real", {L.name}), L, cols)
+        np.testing.assert_allclose(res.scores[memorizer][L.name], expect)
+        assert auc(L.labels["real"], res.scores[memorizer][L.name]) < 0.7
+        # inner: the choice for L read every inner log scored without its own set and L's
+        assert res.inner[L.name][memorizer] < 0.7
+        for j in names:
+            if j != L.name:
+                both = fit_candidate(memorizer, sims, "real", {L.name, j})
+                by = {s.name: s for s in logs}
+                np.testing.assert_allclose(res.pair[memorizer][(L.name, j)], score_log(both, by[j], cols))
+    with pytest.raises(Exception, match="pair_scores"):
+        nested_recipe(logs, sims, (), refs=("real",), scores=res.scores, min_failures=1)
