@@ -24,6 +24,9 @@ the load of a shared machine falls on both alike; it reports the medians and the
 gets the tables its own ``CastTables`` names, taken by name from the working tree's (a revision before
 the glass tables takes the same arrays without them; one before ``CastTables`` the leading ones, by
 position), so the scene must be one both can render: without glass.
+
+``--glass`` times what glass costs: the kernel on the same frames of an ``office`` floor (a SICK LMS-style
+scanner, the route planned) with its default glazing and with ``glass: 0``, interleaved ABAB.
 """
 
 from __future__ import annotations
@@ -343,6 +346,56 @@ def compare(rev: str, scene: Scene, frames: int, rounds: int) -> None:
         )
 
 
+def glass_cost(frames: int, rounds: int, seed: int = 0) -> None:
+    """Print the kernel's time a frame on an office floor with its glass panes and without (ABAB)."""
+    from scenes.profiles import PROFILES
+    from scenes.registry import make_scene
+
+    sims = {}
+    for name, glass in (("no glass", 0.0), ("glass", None)):
+        params = {"route": "planned"} if glass is None else {"route": "planned", "glass": glass}
+        sc = make_scene("office", seed=seed, **params)
+        sensor = dict(PROFILES["sick-lms"], rate=5.0)
+        sims[name] = Simulator(Scene(sc.name, sc.static, sc.volumes, sc.mobile, sc.trajectory, sensor=sensor))
+    runs, counts = {}, {}
+    for name, sim in sims.items():
+        poses = [
+            (sim.pose(k * sim.period), sim.pose(k * sim.period + sim.sweep), k * sim.period)
+            for k in range(frames)
+        ]
+        outs = [
+            cast_frame(p0, p1, t0, sim.sweep, *sim._tables, 7 + k) for k, (p0, p1, t0) in enumerate(poses)
+        ]
+        counts[name] = np.bincount(np.concatenate([o[8] for o in outs]), minlength=21)
+
+        def run(sim=sim, poses=poses):
+            for p0, p1, t0 in poses:
+                cast_frame(p0, p1, t0, sim.sweep, *sim._tables, 12345)
+
+        runs[name] = run
+    times = {name: [] for name in runs}
+    for _ in range(rounds):
+        for name, run in runs.items():
+            t = time.thread_time()
+            run()
+            times[name].append((time.thread_time() - t) / frames)
+    med = {name: float(np.median(v)) for name, v in times.items()}
+    from scenes.kinds import KIND_CODE
+
+    g = counts["glass"]
+    print(
+        f"== office seed {seed}, {frames} frames: {len(sims['glass'].index.glass)} panes; returns a frame "
+        + ", ".join(
+            f"{k} {g[KIND_CODE[k]] / frames:.1f}" for k in ("glass", "glass-through", "glass-phantom")
+        )
+        + f" of {g.sum() / frames:.1f}"
+    )
+    print(
+        f"kernel a frame: no glass {med['no glass'] * 1e3:.4f} ms, glass {med['glass'] * 1e3:.4f} ms, "
+        f"ratio {med['glass'] / med['no glass']:.3f} (medians of {rounds} interleaved rounds, thread CPU)"
+    )
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=100, help="frames for the full-frame timing")
@@ -357,7 +410,11 @@ def main(argv=None) -> None:
         help="compare against simulator/raycast.py at git revision REV instead (see the module docstring)",
     )
     ap.add_argument("--rounds", type=int, default=9, help="interleaved rounds of --before (default: 9)")
+    ap.add_argument("--glass", action="store_true", help="time an office floor with and without its glass")
     args = ap.parse_args(argv)
+    if args.glass:
+        glass_cost(min(args.frames, 60), args.rounds)
+        return
     if args.before:
         compare(args.before, urban_scene(frames=max(args.frames, 121)), args.frames, args.rounds)
         if args.family:

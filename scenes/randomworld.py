@@ -170,7 +170,7 @@ RANDOM_WORLD = ParamSpec(
             "glass",
             "indoor: fraction of the wall segments that hold a glass pane of 1-4 m (scenes.glass; drawn "
             "after the route, so the rest of the world stays that of the seed)",
-            default=0.15,
+            default=0.3,
             ge=0,
             le=1,
         ),
