@@ -11,9 +11,15 @@ threshold in the :class:`LabelRule`, and favorable (+1) otherwise.
    likelihood field of the local map M_{t-1} at every displacement within the prior window; the signal is
    ``exp(-E / 10)`` where E, the evidence, is how many scan cells (0.3 m) the truth explains better than
    the best displacement FAR from it. About 1 means that some wrong displacement explains the scan as well
-   as the truth.
-3. ``match`` (:func:`slam.match.match_error`): the error of small-gicp (VGICP on a Gaussian voxel
-   map of M_{t-1}) started from the odometry prior, as (translation m, rotation rad).
+   as the truth. Returns seen at grazing incidence (beyond :data:`AMBIGUITY_MAX_INCIDENCE`) are not scored.
+3. ``match`` (:func:`slam.match.register_clouds`): the error of small-gicp (VGICP on a Gaussian voxel
+   map of M_{t-1}, at each voxel size of :data:`MATCH_VOXELS`, the better estimate) started from the
+   odometry prior, as (translation m, rotation rad).
+
+None of the three should move with the platform's speed for the same scene (docs/labels.md, "Speed"):
+the map covers a distance, the grazing returns whose visibility hangs on the exact viewpoint are left out
+of the ambiguity, and the matcher works at two voxel sizes (:data:`MATCH_VOXELS`). The kinematic window does
+grow the reach of the ambiguity search with the speed (``window + v * DT``), by design.
 
 The local map M_{t-1} (:class:`simulator.localmap.LocalMap`) holds ``MAP_FRAMES`` previous frames' returns
 placed at their true poses, spread over ``MAP_SPACING`` m of travel each: a distance, so that the same
@@ -54,10 +60,13 @@ from .localmap import MAP_FRAMES, MAP_SPACING, LocalMap, map_buffer
 
 __all__ = [
     "AMBIGUITY_FAR",
+    "AMBIGUITY_MAX_INCIDENCE",
+    "AMBIGUITY_REFINE",
     "DT",
     "EVIDENCE_SCALE",
     "MAP_FRAMES",
     "MAP_SPACING",
+    "MATCH_VOXELS",
     "PRIOR_WINDOW",
     "SIGMA_CAP",
     "V_MAX",
@@ -107,6 +116,28 @@ PRIOR_WINDOW = V_MAX * DT
 AMBIGUITY_FAR = 0.5
 #: Evidence (scan cells that contradict the best far displacement) at which ``ambiguity`` is 1/e.
 EVIDENCE_SCALE = 10.0
+#: Scan returns seen at an incidence beyond this (degrees, from the true normals) are left out of the
+#: geometry reading's ``ambiguity``: whether a grazing return behind a row of occluders (rack uprights,
+#: poles before a wall) shows up depends on the exact viewpoint, so the map explains it at the truth only
+#: when one of its frames was taken from nearly the same place, that is at a short step (a slow
+#: platform), and one pitch off when a map frame lies one pitch behind. Without the cut a rack aisle
+#: read unique at 1 m/s and ambiguous at 12 m/s (docs/labels.md, "Speed").
+AMBIGUITY_MAX_INCIDENCE = 75.0
+#: Levels of the refinement of the best far candidate, each on a grid four times finer (3: down to
+#: step / 64, 4 mm for the 0.25 m step), so that a shift by a repetition's exact pitch scores as well as
+#: the truth, which is itself a candidate (one level, 6 cm, left the truth a few cells ahead).
+AMBIGUITY_REFINE = 3
+#: Voxel sizes (m) of the matcher behind the ``match`` label signal: small-gicp's Gaussian voxel map
+#: (:func:`slam.match.register_clouds`) at each, the signal the better of the estimates (the smaller
+#: error in Table IV tolerances). 2 m voxels mix an aisle's rack uprights with the back panels behind
+#: them; a scan taken one long step away sees other parts of each voxel, and the matcher's minimum itself
+#: moves by 10-20 cm (a warehouse aisle with 4.5 m between uprights: 0 % of frames over 15 cm at 1 m/s,
+#: 31-42 % at 12 m/s; with 1 m voxels 4 % and 4 %). 1 m voxels alone hold too few points of sparse car
+#: scenes (poles every 5.2 m: 13 % of frames over 15 cm, 0 % with 2 m): a scene is matchable when the
+#: matcher registers it at either scale.
+MATCH_VOXELS = (2.0, 1.0)
+#: The tolerances (m, rad) that rank the estimates of the voxel sizes (the paper's Table IV).
+_MATCH_SCALE = np.array([0.15, math.radians(1.0)])
 
 
 @njit(cache=True)
@@ -362,6 +393,7 @@ def ambiguity(
     max_points: int = 300,
     evidence_scale: float = EVIDENCE_SCALE,
     center=None,
+    incidence=None,
 ) -> float:
     """The ``ambiguity`` label signal: does a displacement far from the truth score as well as the truth?
 
@@ -375,7 +407,11 @@ def ambiguity(
     (the true yaw change per metre of the last period), so that sliding along a curved road, around
     concentric arcs, is one of the candidates. The competitors are the far candidates (translation > ``far``
     from the truth) that are local maxima of the score over their neighbours in x, y and yaw: other modes,
-    not the flank of the truth's own peak. The best one is refined on a grid four times finer.
+    not the flank of the truth's own peak. The best one is refined :data:`AMBIGUITY_REFINE` times, each
+    on a grid four times finer, so that a shift by a repetition's exact pitch is found as well as the
+    truth itself. With ``incidence`` given, the returns seen beyond :data:`AMBIGUITY_MAX_INCIDENCE` are
+    left out first: whether a grazing return shows between occluders depends on the exact viewpoint, and
+    so on the step between the scan and the newest map frame rather than on the scene.
 
     The evidence for the truth is ``E = (best near score - best far score) * C``, C the number of occupied
     thinning cells, with scores the mean field value over the scored points: about how many scan cells
@@ -403,6 +439,9 @@ def ambiguity(
     center : array of shape (2,), metres, frame t-1, optional: the centre of the window (default the
         previous pose, the origin); the prior reading (:mod:`simulator.prior`) centres it on the
         odometry's prediction.
+    incidence : array of shape (N,), radians, optional: each return's angle between beam and surface
+        normal (NaN: unknown, kept). Returns beyond :data:`AMBIGUITY_MAX_INCIDENCE` (75 degrees) are
+        not scored; None scores every return.
 
     Returns
     -------
@@ -413,7 +452,15 @@ def ambiguity(
     scan_xy = np.asarray(scan_xy, dtype=np.float64).reshape(-1, 2)
     map_xy = np.asarray(map_xy, dtype=np.float64).reshape(-1, 2)
     d = np.asarray(true_pose_delta, dtype=np.float64)
-    scan_xy = scan_xy[np.hypot(scan_xy[:, 0], scan_xy[:, 1]) <= max_range]
+    keep = np.hypot(scan_xy[:, 0], scan_xy[:, 1]) <= max_range
+    if incidence is not None:
+        beta = np.abs(np.asarray(incidence, dtype=np.float64).reshape(-1))
+        if beta.shape != keep.shape:
+            raise InputError(
+                f"ambiguity: incidence must have one angle per return ({len(keep)}), but had {beta.size}"
+            )
+        keep &= ~(beta > math.radians(AMBIGUITY_MAX_INCIDENCE))  # NaN (unknown) is kept
+    scan_xy = scan_xy[keep]
     if len(scan_xy) == 0 or len(map_xy) == 0:
         return float("nan")
     scan_xy, cells = _thin(scan_xy, voxel, max_points)
@@ -481,7 +528,18 @@ def ambiguity(
     r = np.hypot(fine[:, 0], fine[:, 1])
     fine = fine[(r > far) & (np.hypot(fine[:, 0] + d[0] - cx0, fine[:, 1] + d[1] - cy0) <= window + 1e-9)]
     fine = np.vstack([offsets[o : o + 1], fine])
-    far_best = float(_scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], candidates(fine, yaws[a])).max())
+    fs = _scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], candidates(fine, yaws[a]))
+    far_best = float(fs.max())
+    h = 0.25 * step
+    for _ in range(AMBIGUITY_REFINE - 1):  # each level around the best so far, four times finer
+        c0 = fine[int(np.argmax(fs))]
+        fine = _disc_offsets_cached(0.5 * h, 0.25 * h) + c0
+        r = np.hypot(fine[:, 0], fine[:, 1])
+        fine = fine[(r > far) & (np.hypot(fine[:, 0] + d[0] - cx0, fine[:, 1] + d[1] - cy0) <= window + 1e-9)]
+        fine = np.vstack([c0[None], fine])
+        fs = _scores(grid, x0, y0, resolution, sx, sy, d[0], d[1], candidates(fine, yaws[a]))
+        far_best = max(far_best, float(fs.max()))
+        h *= 0.25
     # the scores are means over the scored points: scale to all occupied cells, so that thinning to
     # max_points does not change the evidence
     evidence = cells * (near_best - far_best)
@@ -550,11 +608,13 @@ def frame_signals(
     prior = relative(prev_odom, frame.odom)
     map_xy = local_map.points()
     t1 = clock()
-    amb = ambiguity(frame.xy, map_xy, true_delta, window)
+    amb = ambiguity(frame.xy, map_xy, true_delta, window, incidence=frame.incidence)
     t2 = clock()
     if cloud is None:
         cloud = prepare(frame.xy)
-    merr = pose_error(true_delta, register_clouds(cloud, local_map.clouds(), prior))
+    targets = local_map.clouds()
+    errors = [pose_error(true_delta, register_clouds(cloud, targets, prior, v)) for v in MATCH_VOXELS]
+    merr = min(errors, key=lambda e: float(np.max(e / _MATCH_SCALE)))
     t3 = clock()
     _add(profile, "crb+map", t1 - t0)
     _add(profile, "ambiguity", t2 - t1)

@@ -76,8 +76,13 @@ MANIFEST = "manifest.json"
 #: Revisions: 0, datasets written before the attribute existed (read as 0 when it is missing);
 #: 1, the first recorded revision (the arrays of the factory of slamfd 0.1.0 as of this attribute);
 #: 2, the local map of the ambiguity and match signals spread over 3.2 m of travel
-#: (:mod:`simulator.localmap`): the labels of frames slower than 0.8 m a frame change.
-DATASET_REVISION = 3
+#: (:mod:`simulator.localmap`): the labels of frames slower than 0.8 m a frame change;
+#: 3, the prior and backend-aberrance signals;
+#: 4, speed-independent geometry signals (docs/labels.md, "Speed"): the ambiguity leaves out grazing
+#: returns (incidence > 75 degrees) and refines its best far candidate to 4 mm, the match signal is the
+#: better of small-gicp's estimates with 2 m and 1 m voxels, and the random indoor world draws its sensor
+#: noise and dropouts within the ranges fitted to real logs.
+DATASET_REVISION = 4
 #: The oldest revision readers still open. Raise it only when a change makes older files unreadable.
 OLDEST_READABLE_REVISION = 0
 REVISION_ATTR = "dataset_revision"

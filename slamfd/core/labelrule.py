@@ -73,6 +73,11 @@ class LabelRule:
       0.59; the frames above 0.9 are the first ones of the sequence, whose map holds one or two frames).
     - ``match_translation`` 0.15 m and ``match_rotation_deg`` 1 deg are the paper's Table IV values.
 
+    The figures above were measured with the signals of dataset revision 3. Revision 4 made the geometry
+    signals independent of the platform's speed (docs/labels.md, "Speed": no grazing returns in the
+    ambiguity, a finer refinement of its far candidate, small-gicp at 2 m and 1 m voxels for match) and
+    kept the thresholds: every Figure 1 scenario test still gets its reading.
+
     ``reading`` names the rule's signals (:data:`READINGS`): ``geometry`` (the default: the Figure 1
     reading of the laser alone), ``prior`` (``crb_prior_*`` and ``ambiguity_prior`` instead of ``crb_*``
     and ``ambiguity``, the same thresholds) or ``aberrance/<backend>`` (that backend's displacement error,
