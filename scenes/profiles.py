@@ -46,6 +46,8 @@ max_echoes     3                            1                              1
 - ``hokuyo-utm``: a Hokuyo UTM-30LX-style scanner: 270 degrees at 0.25 degree, 25 ms a scan, 0.1-30 m
   (30 m on white paper, about 90 % remission, hence 10 m on a 10 % target), about 0.03 m noise,
   millimetre output.
+- ``sick-lms`` keeps its data-sheet noise; the range noise and dropouts fitted to real indoor logs
+  (3.9-39 mm and 0-0.05 %, :data:`FITTED_INDOOR`) are what the random indoor world draws from.
 - Both sit at the robot's front, 0.2 m ahead of the vehicle-frame origin (the wheel axle of a robot, the
   rear axle of the family scenes' car), looking forward; override ``mounts`` to move them. The vehicle
   body is not an occluder. Their grazing limit is the Lux one (85 degrees).
@@ -105,6 +107,26 @@ PROFILES: dict[str, dict] = {
         "dropout": 0.0,
         "max_echoes": 1,
     },
+}
+
+
+def _fitted_indoor() -> dict:
+    """The table ``scenes/data/fitted_noise.yaml``: range noise and dropouts fitted to real indoor scans
+    (:mod:`realdata.noisefit`; ``slamfd fit-noise LOGS --out`` recomputes it)."""
+    from importlib import resources
+
+    import yaml
+
+    text = resources.files("scenes").joinpath("data/fitted_noise.yaml").read_text()
+    return yaml.safe_load(text)
+
+
+#: Range noise (m) and dropout ranges fitted to the scans of real indoor logs (SICK LMS-style scanners):
+#: ``{"range_noise": (low, high), "dropout": (low, high)}``, the span of the per-log fits in
+#: ``scenes/data/fitted_noise.yaml`` (its ``logs`` hold each log's numbers). The ``random-world``
+#: family's indoor variant draws its sensor noise and dropouts within them.
+FITTED_INDOOR: dict[str, tuple[float, float]] = {
+    key: (float(lo), float(hi)) for key, (lo, hi) in _fitted_indoor()["ranges"].items()
 }
 
 #: The keys of a ``platform:`` block (its motion prior).

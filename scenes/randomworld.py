@@ -45,7 +45,7 @@ from .families.indoor import ROBOT_CLEARANCE
 from .families.traffic import Lanes, Traffic
 from .glass import glaze
 from .model import Circle, Disc, Polygon, Polyline, Scene, Volume, WaypointTrajectory
-from .profiles import PROFILES
+from .profiles import FITTED_INDOOR, PROFILES
 from .routes import ROUTE_STEP, plan_route
 
 VARIANTS = ("road", "indoor")
@@ -95,14 +95,22 @@ RANDOM_WORLD = ParamSpec(
         ),
         Param(
             "range_noise",
-            "standard deviation of the range noise",
+            "standard deviation of the range noise (indoor: mapped log-uniformly into the range fitted to "
+            "real logs, scenes.profiles.FITTED_INDOOR)",
             low=0.005,
             high=0.06,
             log=True,
             ge=0,
             unit="m",
         ),
-        Param("dropout", "probability that a return is lost at random", low=0.0, high=0.08, ge=0, le=0.9),
+        Param(
+            "dropout",
+            "probability that a return is lost at random (indoor: mapped into the range fitted to real logs)",
+            low=0.0,
+            high=0.08,
+            ge=0,
+            le=0.9,
+        ),
         Param(
             "odom_noise",
             "odometry translation error per metre travelled",
@@ -203,6 +211,8 @@ def random_world(rng: np.random.Generator, **params) -> Scene:
     for key, value in drawn.items():
         if p[key] is None:
             p[key] = float(value)
+    if variant == "indoor":
+        p.update(_fitted_noise(p, params))
     period = p["subsample"] / p["rate"]
     route_length = (p["frames"] + 2) * p["speed"] * period + 5.0
     if variant == "road":
@@ -252,6 +262,24 @@ def _sensor(p: dict) -> dict:
         max_speed=p["prior_factor"] * p["speed"],
     )
     return block
+
+
+def _fitted_noise(p: dict, given: dict) -> dict:
+    """The indoor variant's range noise and dropout: each drawn value moved to the same quantile of the
+    range fitted to real indoor scans (:data:`scenes.profiles.FITTED_INDOOR`, log-uniform for the noise),
+    so the draws stay those of the seed; a value the caller gave is kept."""
+    out = {}
+    for key in ("range_noise", "dropout"):
+        if key in given:
+            continue
+        par = RANDOM_WORLD._by_name[key]
+        lo, hi = FITTED_INDOOR[key]
+        if par.log and lo > 0:
+            u = math.log(p[key] / par.low) / math.log(par.high / par.low)
+            out[key] = float(lo * (hi / lo) ** u)
+        else:
+            out[key] = float(lo + (p[key] - par.low) / (par.high - par.low) * (hi - lo))
+    return out
 
 
 # ------------------------------------------------------------------------------------------------ road

@@ -31,6 +31,7 @@ COMMAND_MODULES = (
     "detector.experiments.quickstart_commands",
     "realdata.commands",
     "realdata.bag_commands",
+    "realdata.noisefit_commands",
     "detector.experiments.slameval_commands",
 )
 
