@@ -180,6 +180,8 @@ class Lofo:
     scores: dict[tuple[str, str], FamilyScore] = field(default_factory=dict)
     decisions: dict[str, np.ndarray] = field(default_factory=dict)  # method -> held-out decision, test order
     seen_decisions: dict[str, np.ndarray] = field(default_factory=dict)
+    #: method -> held-out failure score (test order; higher: more likely a failure), NaN off the families
+    failure_scores: dict[str, np.ndarray] = field(default_factory=dict)
     y: np.ndarray | None = None  # the test labels of the held-out frames (test order)
     tested: np.ndarray | None = None  # bool: test frames of a held-out family (all, normally)
     seconds: float = 0.0
@@ -364,7 +366,7 @@ def leave_one_family_out(
             lo.seen_decisions[f.method] = decision
         else:
             held[f.method][f.where], held_score[f.method][f.where] = decision, score
-    lo.decisions = held
+    lo.decisions, lo.failure_scores = held, held_score
     for f in fits:
         if f.family is not None:
             lo.scores[(f.family, f.method)] = _family_score(lo, f, train, test, held_score[f.method])

@@ -113,6 +113,9 @@ def test_decisions_are_those_of_a_model_fitted_without_the_family(data):
     est = make_estimator("logistic").fit(ls.X[keep], ls.y[keep])
     where = ls.family == "tunnel"
     np.testing.assert_array_equal(lo.decisions["logistic"][where], est.predict(ls.X[where]))
+    # the held-out failure scores are that model's probability of failure (for calibrating a threshold)
+    proba = est.predict_proba(ls.X[where])[:, list(est.classes_).index(-1)]
+    np.testing.assert_allclose(lo.failure_scores["logistic"][where], proba)
     assert not lo.has_seen  # tested on the training set itself: no in-domain figure
 
 

@@ -1,0 +1,82 @@
+# Held-out car scene (benchmarks/heldout_car.py): never used to train, tune or choose anything.
+# Figure 1d, failure: a street in dense traffic, four lanes one way (the vehicle in the second) and two
+# oncoming, cars ahead and behind in its own lane, trucks among them, and nothing static in range.
+name: heldout-dense-traffic
+mobile:
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [-55.5, -3.6, 0.0], velocity: [11.0, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-38.2, -3.6, 0.0], velocity: [10.5, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [-24.9, -3.6, 0.0], velocity: [11.3, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [-5.2, -3.6, 0.0], velocity: [11.1, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [12.7, -3.6, 0.0], velocity: [9.8, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [25.9, -3.6, 0.0], velocity: [10.2, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [46.8, -3.6, 0.0], velocity: [9.8, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [58.7, -3.6, 0.0], velocity: [10.6, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [78.8, -3.6, 0.0], velocity: [11.2, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [89.3, -3.6, 0.0], velocity: [11.2, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [100.8, -3.6, 0.0], velocity: [10.1, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-54.3, 3.6, 0.0], velocity: [9.2, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-42.8, 3.6, 0.0], velocity: [9.0, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-32.7, 3.6, 0.0], velocity: [8.5, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-22.1, 3.6, 0.0], velocity: [8.2, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-11.6, 3.6, 0.0], velocity: [8.5, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [1.9, 3.6, 0.0], velocity: [9.2, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [12.7, 3.6, 0.0], velocity: [8.8, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [26.6, 3.6, 0.0], velocity: [8.9, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [43.8, 3.6, 0.0], velocity: [9.0, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [63.2, 3.6, 0.0], velocity: [8.7, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [77.1, 3.6, 0.0], velocity: [8.3, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [90.4, 3.6, 0.0], velocity: [8.5, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [103.3, 3.6, 0.0], velocity: [8.5, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-55.8, 7.2, 0.0], velocity: [10.6, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-45.3, 7.2, 0.0], velocity: [11.8, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-31.5, 7.2, 0.0], velocity: [10.9, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [-19.4, 7.2, 0.0], velocity: [11.2, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [0.8, 7.2, 0.0], velocity: [10.6, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [11.7, 7.2, 0.0], velocity: [11.7, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [31.3, 7.2, 0.0], velocity: [10.9, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [49.9, 7.2, 0.0], velocity: [11.6, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [59.9, 7.2, 0.0], velocity: [11.0, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [70.6, 7.2, 0.0], velocity: [10.4, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [81.6, 7.2, 0.0], velocity: [10.7, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [93.1, 7.2, 0.0], velocity: [10.9, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [105.6, 7.2, 0.0], velocity: [11.2, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-54.0, -7.2, 0.0], velocity: [7.8, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [-40.9, -7.2, 0.0], velocity: [7.8, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-22.2, -7.2, 0.0], velocity: [8.0, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [-9.1, -7.2, 0.0], velocity: [9.1, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [8.1, -7.2, 0.0], velocity: [8.3, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [21.6, -7.2, 0.0], velocity: [8.8, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [35.6, -7.2, 0.0], velocity: [8.1, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [48.4, -7.2, 0.0], velocity: [9.2, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [68.6, -7.2, 0.0], velocity: [8.0, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [86.6, -7.2, 0.0], velocity: [9.0, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [107.2, -7.2, 0.0], velocity: [8.4, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-59.0, 12.0, 3.14159], velocity: [-9.5, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-45.6, 12.0, 3.14159], velocity: [-10.7, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-33.1, 12.0, 3.14159], velocity: [-9.3, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-19.4, 12.0, 3.14159], velocity: [-10.8, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-5.8, 12.0, 3.14159], velocity: [-9.5, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [8.0, 12.0, 3.14159], velocity: [-9.6, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [18.5, 12.0, 3.14159], velocity: [-9.8, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [37.8, 12.0, 3.14159], velocity: [-10.5, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [57.7, 12.0, 3.14159], velocity: [-9.7, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [68.9, 12.0, 3.14159], velocity: [-10.2, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [88.2, 12.0, 3.14159], velocity: [-10.0, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [101.1, 12.0, 3.14159], velocity: [-10.0, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-59.7, 15.6, 3.14159], velocity: [-11.6, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-48.4, 15.6, 3.14159], velocity: [-11.9, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-36.2, 15.6, 3.14159], velocity: [-11.9, 0.0]}
+  - {type: box, kind: truck, size: [12.0, 2.5], pose: [-24.9, 15.6, 3.14159], velocity: [-11.5, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [-6.3, 15.6, 3.14159], velocity: [-12.7, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [4.5, 15.6, 3.14159], velocity: [-12.2, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [17.1, 15.6, 3.14159], velocity: [-11.8, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [28.9, 15.6, 3.14159], velocity: [-12.4, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [42.0, 15.6, 3.14159], velocity: [-11.8, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [52.7, 15.6, 3.14159], velocity: [-11.2, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [63.1, 15.6, 3.14159], velocity: [-11.4, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [73.6, 15.6, 3.14159], velocity: [-12.4, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [84.3, 15.6, 3.14159], velocity: [-12.7, 0.0]}
+  - {type: box, kind: car, size: [4.6, 1.9], pose: [98.1, 15.6, 3.14159], velocity: [-12.1, 0.0]}
+  - {type: box, size: [4.6, 1.9], pose: [12.0, 0.0, 0.0], velocity: [10.0, 0.0]}
+  - {type: box, size: [4.6, 1.9], pose: [-10.0, 0.0, 0.0], velocity: [10.0, 0.0]}
+trajectory: {type: line, start: [0, 0, 0], speed: 10.0, frames: 40}
