@@ -97,13 +97,13 @@ def evaluate(data, train, calib, test, margin, out, gate=("small-gicp",), save=N
             for s in train:
                 c = _load(data, s, "sim")
                 y, _ = _labels_errors(c, b)
-                Xs.append(mode_matrix(mode, c["scan"], c[f"{b}_diag"], c["first"]))
+                Xs.append(mode_matrix(mode, c["scan"], c.get(f"{b}_diag"), c["first"]))
                 ys.append(y)
             det = ModeDetector(mode, b).fit(np.vstack(Xs), np.concatenate(ys))
             sc, er, fi = [], [], []
             for s in calib:
                 c = _load(data, s, "sim")
-                sc.append(det.score(mode_matrix(mode, c["scan"], c[f"{b}_diag"], c["first"])))
+                sc.append(det.score(mode_matrix(mode, c["scan"], c.get(f"{b}_diag"), c["first"])))
                 er.append(_labels_errors(c, b)[1])
                 fi.append(c["first"])
             from detector.slamdetect import calibrate
@@ -115,7 +115,7 @@ def evaluate(data, train, calib, test, margin, out, gate=("small-gicp",), save=N
                 for s in test:
                     c = _load(data, s, odo)
                     _, err = _labels_errors(c, b)
-                    score = det.score(mode_matrix(mode, c["scan"], c[f"{b}_diag"], c["first"]))
+                    score = det.score(mode_matrix(mode, c["scan"], c.get(f"{b}_diag"), c["first"]))
                     auc = roc_auc(score, err)
                     abk, gk = kept_shares(score, det.threshold, err, c["first"])
                     ape = [ape_rmse(c["t"], c[f"{b}_poses"], c["pose"]), np.nan, np.nan]
@@ -195,7 +195,7 @@ def evaluate_kruns(cache, train, calib, test, margin, out, modes=("scan",), save
     ceiling = _ceiling_module()
     worlds = {w: kruns_features(cache, *w) for w in {*train, *calib, *test}}
     lines = ["| backend | mode | target | world | seed | aberrant | ROC AUC | ceiling AUC | aberrant kept | "
-             "good kept |", "|" + "---|" * 10]  # fmt: skip
+             "good kept | ceiling good kept |", "|" + "---|" * 11]  # fmt: skip
     summary, dets = [], []
     for b in BACKENDS:
         for mode in modes:
@@ -203,7 +203,7 @@ def evaluate_kruns(cache, train, calib, test, margin, out, modes=("scan",), save
                 Xs, ys = [], []
                 for w in train:
                     c = worlds[w]
-                    Xs.append(mode_matrix(mode, c["scan"], c[f"{b}_diag"], c["first"]))
+                    Xs.append(mode_matrix(mode, c["scan"], c.get(f"{b}_diag"), c["first"]))
                     ab = c[f"{b}_errors"]
                     ys.append(
                         aberrance_labels(ab[0], b) if target == "draw" else aberrance_probability(ab, b)
@@ -212,7 +212,7 @@ def evaluate_kruns(cache, train, calib, test, margin, out, modes=("scan",), save
                 sc, er, fi = [], [], []
                 for w in calib:
                     c = worlds[w]
-                    sc.append(det.score(mode_matrix(mode, c["scan"], c[f"{b}_diag"], c["first"])))
+                    sc.append(det.score(mode_matrix(mode, c["scan"], c.get(f"{b}_diag"), c["first"])))
                     er.append(c[f"{b}_errors"][0][:, :2])
                     fi.append(c["first"])
                 det.threshold = calibrate(np.concatenate(sc), np.vstack(er), np.concatenate(fi),
@@ -221,11 +221,16 @@ def evaluate_kruns(cache, train, calib, test, margin, out, modes=("scan",), save
                 for w in test:
                     c = worlds[w]
                     err = c[f"{b}_errors"][0][:, :2]
-                    score = det.score(mode_matrix(mode, c["scan"], c[f"{b}_diag"], c["first"]))
+                    score = det.score(mode_matrix(mode, c["scan"], c.get(f"{b}_diag"), c["first"]))
                     abk, gk = kept_shares(score, det.threshold, err, c["first"])
                     ceil = ceiling.ceiling_auc(list(c[f"{b}_errors"][:, :, 0]))["fresh"]
+                    # the world's probability (runs 1..K-1) as the score, its threshold set on this very
+                    # draw: the good frames a detector of the world could keep within the target
+                    world_p = (np.nan_to_num(c[f"{b}_errors"][1:, :, 0]) > 0.15).mean(axis=0)
+                    th = calibrate(world_p, err, c["first"], TARGETS[mode])
+                    ceil_gk = kept_shares(world_p, th, err, c["first"])[1]
                     n_ab = int((np.nan_to_num(err[:, 0]) > 0.15).sum())
-                    row = [b, mode, target, w[0], w[1], n_ab, roc_auc(score, err), ceil, abk, gk]
+                    row = [b, mode, target, w[0], w[1], n_ab, roc_auc(score, err), ceil, abk, gk, ceil_gk]
                     summary.append(row)
                     lines.append("| " + " | ".join(_fmt(v) for v in row) + " |")
                     print(lines[-1], flush=True)
