@@ -171,3 +171,23 @@ def test_a_detector_fitted_on_probabilities_learns_them_and_on_0_1_the_labels():
     assert soft.target == "probability"
     centres = np.c_[[0.125, 0.375, 0.625, 0.875], [0.5] * 4]
     np.testing.assert_allclose(soft.score(centres), [0.1, 0.3, 0.6, 0.9], atol=0.05)  # not 0/1 labels
+
+
+def test_mode_rows_name_a_detector_fitted_on_the_probability():
+    from detector.slamdetect import mode_rows
+
+    rng = np.random.default_rng(5)
+    X = rng.uniform(0, 1, size=(300, 3))
+    first = np.zeros(300, bool)
+    first[0] = True
+    p = np.clip(X[:, 0], 0.05, 0.95)
+    M = mode_matrix("scan", X, None, first)
+    draw = ModeDetector("scan", "kiss-icp").fit(M, (X[:, 0] > 0.5).astype(int))
+    prob = ModeDetector("scan", "small-gicp").fit(M, p)
+    err = np.c_[np.where(X[:, 0] > 0.5, 0.3, 0.01), np.zeros(300)]
+    rows = mode_rows([draw, prob], X, {"kiss-icp": (err, None), "small-gicp": (err, None)}, first)
+    assert [(r["backend"], r["mode"]) for r in rows] == [
+        ("kiss-icp", "scan"),
+        ("small-gicp", "scan (probability)"),
+    ]
+    assert rows[1]["roc_auc"] > 0.9  # the probability follows x0, as the aberrance does
