@@ -515,7 +515,8 @@ def two_rigs(tmp_path_factory):
 def test_predict_warns_of_a_model_from_another_rig_and_strict_refuses(two_rigs, tmp_path, capsys):
     car, robot = two_rigs / "car.h5", two_rigs / "robot.h5"
     model = tmp_path / "car.skops"
-    assert cli.main(["train", str(car), "--method", "forest", "--out", str(model), "--quiet"]) == 0
+    # logistic: the rig check does not depend on the method, and a forest takes seconds to train
+    assert cli.main(["train", str(car), "--method", "logistic", "--out", str(model), "--quiet"]) == 0
     capsys.readouterr()
     from detector.learn.modelfile import load_model
 
@@ -530,12 +531,12 @@ def test_predict_warns_of_a_model_from_another_rig_and_strict_refuses(two_rigs, 
     assert cli.main(["predict", str(model), str(robot), "--out", str(out), "--quiet"]) == 0
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(
-        "slamfd: warning: the model (forest, trained on car) was trained on "
+        "slamfd: warning: the model (logistic, trained on car) was trained on "
         "5 sensors, 110 deg at 0.25 deg, 200 m, but "
     ), err
     assert "is seen by 1 sensor, 180 deg at " in err[0]
     line = _error(capsys, ["predict", str(model), str(robot), "--out", str(out), "--strict"])
-    assert line.startswith("slamfd predict: error: refused (--strict): the model (forest, trained on car)")
+    assert line.startswith("slamfd predict: error: refused (--strict): the model (logistic, trained on car)")
     assert cli.main(["predict", str(model), str(car), "--out", str(out), "--strict", "--quiet"]) == 0
     assert "warning" not in capsys.readouterr().err
 
