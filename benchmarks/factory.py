@@ -19,7 +19,12 @@ its ratio between 1 and 2 workers are reported too, with the load average.
 
 ``--signals`` measures the whole command on that mixed spec with 2 workers, warm, with every label signal
 (``--signals all``: the odometry-prior reading and both backends' aberrance; target >= 150 labeled frames/s)
-and with the geometry signals only (``--signals geometry``), and where the time goes.
+and with the geometry signals only (``--signals geometry``), and where the time goes. ``--indoor`` measures
+the whole command on the ``random-indoor`` preset against the ``indoor`` preset (target: within 20 % of
+indoor's labeled frames/s). Both run their cases interleaved (``--repeat`` rounds of A, B) and report the
+median run of each and the median of the per-round ratios, which a machine shared with other work
+disturbs far less than the frames/s themselves; ``--baseline TREE`` runs every case on a copy of the
+project tree too, in the same rounds (a before/after comparison).
 
 ``--command`` measures the whole command as a user runs it instead: ``slamfd generate SPEC --out X.h5
 --workers 2`` as a process, on a mixed spec of urban, roadside, repetitive-poles and mobile-objects
@@ -41,6 +46,7 @@ import argparse
 import json
 import os
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -89,9 +95,11 @@ def command_spec(frames: int) -> dict:
     }
 
 
-def run_command(spec: Path, out: Path, workers: int, env: dict, signals: str | None = None) -> dict:
-    """``slamfd generate SPEC --out OUT --workers W [--signals S]`` as a process: wall time, and the
-    generation's own time as the command reports it (``... made in S s``)."""
+def run_command(
+    spec: Path | str, out: Path, workers: int, env: dict, signals: str | None = None, extra=()
+) -> dict:
+    """``slamfd generate SPEC --out OUT --workers W [--signals S] [EXTRA...]`` as a process: wall time,
+    and the generation's own time as the command reports it (``... made in S s``)."""
     import re
 
     exe = shutil.which("slamfd")
@@ -99,6 +107,7 @@ def run_command(spec: Path, out: Path, workers: int, env: dict, signals: str | N
     cmd += ["generate", str(spec), "--out", str(out), "--workers", str(workers), "--no-progress"]
     if signals is not None:
         cmd += ["--signals", signals]
+    cmd += list(extra)
     if out.exists():
         out.unlink()
     t0, c0 = time.perf_counter(), os.times()
@@ -203,26 +212,97 @@ def command_bench(frames: int, repeat: int, root: Path) -> dict:
     return res
 
 
-def signals_bench(frames: int, repeat: int, root: Path) -> dict:
+def _median_run(runs: list[dict]) -> dict:
+    """The run of median wall time (the lower middle one of an even count), with every run's fps."""
+    ordered = sorted(runs, key=lambda r: r["wall"])
+    return dict(ordered[(len(ordered) - 1) // 2], all_fps=[r["fps"] for r in runs])
+
+
+def interleaved(cases: dict, repeat: int, root: Path, baseline: Path | None = None) -> dict:
+    """Run each case (name -> (spec or preset, workers, signals, extra arguments)) ``repeat`` times,
+    interleaved (ABAB...), so that the load of a shared machine falls on every case alike; per case the
+    median run, and per other case the median of the per-round fps ratios against the first case. With
+    ``baseline`` (a copy of the project tree, put first on PYTHONPATH) every case also runs on it, in
+    the same rounds, as ``NAME@baseline``."""
+    env = dict(os.environ)
+    envs = {"": env}
+    if baseline is not None:
+        envs["@baseline"] = dict(env, PYTHONPATH=os.pathsep.join([str(baseline), env.get("PYTHONPATH", "")]))
+    cases = {name + tag: (*case, e) for tag, e in envs.items() for name, case in cases.items()}
+    runs: dict[str, list] = {name: [] for name in cases}
+    for _ in range(repeat):
+        for name, (spec, workers, signals, extra, e) in cases.items():
+            runs[name].append(run_command(spec, root / "bench.h5", workers, e, signals, extra))
+            print(f"  {name}: {runs[name][-1]['fps']:.0f} frames/s", file=sys.stderr, flush=True)
+    res = {name: _median_run(r) for name, r in runs.items()}
+    first = next(iter(cases))
+    for name in list(cases)[1:]:
+        ratios = [b["fps"] / a["fps"] for a, b in zip(runs[first], runs[name], strict=True)]
+        res[name]["ratio"] = statistics.median(ratios)
+        res[name]["ratios"] = ratios
+    return res
+
+
+def warm_up(spec, signals, baseline: Path | None, root: Path, extra=()) -> None:
+    """One untimed run (numba caches filled), on the baseline tree too."""
+    env = dict(os.environ)
+    run_command(spec, root / "bench.h5", 2, env, signals, extra)
+    if baseline is not None:
+        env["PYTHONPATH"] = os.pathsep.join([str(baseline), env.get("PYTHONPATH", "")])
+        run_command(spec, root / "bench.h5", 2, env, signals, extra)
+
+
+def indoor_bench(repeat: int, root: Path, baseline: Path | None = None, scale: float = 1.0) -> dict:
+    """``slamfd generate`` of the ``random-indoor`` preset against the ``indoor`` preset (every signal, 2
+    workers, warm), interleaved; the target is random-indoor at >= 80 % of indoor's labeled frames/s."""
+    extra = ("--scale", f"{scale:g}") if scale != 1.0 else ()
+    for preset in ("random-indoor", "indoor"):  # a frame a sequence compiles every kernel they use
+        warm_up(preset, None, baseline, root, ("--scale", "0.001"))
+    res = {"load_average": os.getloadavg(), "scale": scale}
+    cases = {"indoor": ("indoor", 2, None, extra), "random-indoor": ("random-indoor", 2, None, extra)}
+    res.update(interleaved(cases, repeat, root, baseline))
+    return res
+
+
+def signals_bench(frames: int, repeat: int, root: Path, baseline: Path | None = None) -> dict:
     """The whole ``slamfd generate`` command on the mixed spec with 2 workers, warm, with every label
     signal (``--signals all``: the prior reading and both backends' aberrance) and with the geometry
-    signals only (``--signals geometry``)."""
+    signals only (``--signals geometry``), interleaved; medians."""
     import yaml
 
     spec = root / "command.yaml"
     spec.write_text(yaml.safe_dump(command_spec(frames), sort_keys=False))
-    env = dict(os.environ)
-    run_command(spec, root / "warm-up.h5", 2, env, "geometry")  # numba caches filled, not timed
+    warm_up(spec, "all", baseline, root)
     res = {"load_average": os.getloadavg(), "frames_per_family": frames}
-    for signals in ("all", "geometry"):
-        runs = [run_command(spec, root / f"{signals}.h5", 2, env, signals) for _ in range(repeat)]
-        res[signals] = min(runs, key=lambda r: r["wall"])
-        print(f"  --signals {signals}: {res[signals]['fps']:.0f} frames/s", file=sys.stderr, flush=True)
+    cases = {"geometry": (spec, 2, "geometry", ()), "all": (spec, 2, "all", ())}
+    res.update(interleaved(cases, repeat, root, baseline))
     from simulator.factory import generate
 
     rep = generate(command_spec(frames), root / "stages.h5", workers=2, progress=False)
     res["ms_per_frame"] = {k: 1e3 * v / rep.frames for k, v in rep.seconds_by_stage.items()}
     return res
+
+
+def print_interleaved(res: dict, cases: tuple, target: str, repeat: int) -> None:
+    """The medians of an interleaved run (:func:`interleaved`) and the ratio of its two cases."""
+    load = ", ".join(f"{v:.2f}" for v in res["load_average"])
+    print(f"slamfd generate, 2 workers, warm, {repeat} interleaved rounds (medians); load before {load}")
+    for tag in ("", "@baseline"):
+        if cases[0] + tag not in res:
+            continue
+        for name in cases:
+            r = res[name + tag]
+            rounds = ", ".join(f"{v:.0f}" for v in r["all_fps"])
+            print(
+                f"  {name + tag}: {r['fps']:.0f} labeled frames/s ({r['frames']} frames in "
+                f"{r['wall']:.2f} s; {1e3 * r['cpu'] / r['frames']:.1f} ms CPU a frame, "
+                f"{r['fps_2_free_cores']:.0f} frames/s on 2 free cores; rounds {rounds})"
+            )
+        r = res[cases[1] + tag]
+        print(f"  {cases[1]}/{cases[0]}{tag}: median ratio {r['ratio']:.3f}  [target: {target}]")
+    if "ms_per_frame" in res:
+        ms = ", ".join(f"{k} {v:.2f}" for k, v in res["ms_per_frame"].items() if k not in ("label", "merge"))
+        print(f"  ms/frame with every signal (summed over workers, in process): {ms}")
 
 
 def print_command(res: dict) -> None:
@@ -350,7 +430,12 @@ def compression_costs(frames: int, root: Path) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=2000, help="frames of the throughput runs (2000)")
-    ap.add_argument("--repeat", type=int, default=2, help="runs per configuration, the fastest is kept (2)")
+    ap.add_argument(
+        "--repeat",
+        type=int,
+        default=2,
+        help="runs per configuration, the fastest is kept (2); --signals/--indoor: rounds, median kept",
+    )
     ap.add_argument("--rss-frames", type=int, default=100, help="N of the N / 10 N memory runs (100)")
     ap.add_argument("--no-rss", action="store_true", help="skip the memory runs")
     ap.add_argument("--json", type=Path, default=None, help="also write the results to this JSON file")
@@ -362,25 +447,33 @@ def main(argv=None) -> int:
         help="measure the whole command on the --command spec with every label signal (the prior reading "
         "and the backends' aberrance) and with the geometry signals only (target: >= 150 frames/s on)",
     )
+    ap.add_argument(
+        "--indoor",
+        action="store_true",
+        help="measure the whole command on the random-indoor preset against the indoor preset, interleaved "
+        "(target: random-indoor within 20 %% of indoor's frames/s)",
+    )
+    ap.add_argument("--scale", type=float, default=1.0, help="--indoor: the presets' --scale (1)")
+    ap.add_argument(
+        "--baseline",
+        type=Path,
+        default=None,
+        help="--signals/--indoor: also run every case on this copy of the project tree (first on "
+        "PYTHONPATH), in the same rounds: a before/after comparison under the same load",
+    )
     args = ap.parse_args(argv)
     root = Path(tempfile.mkdtemp(prefix="slamfd-bench-"))
-    if args.signals:
+    if args.signals or args.indoor:
         try:
-            res = signals_bench(args.command_frames, args.repeat, root)
+            if args.signals:
+                res = signals_bench(args.command_frames, args.repeat, root, args.baseline)
+                cases, target = ("geometry", "all"), "all >= 150 frames/s"
+            else:
+                res = indoor_bench(args.repeat, root, args.baseline, args.scale)
+                cases, target = ("indoor", "random-indoor"), "random-indoor >= 0.80 of indoor"
         finally:
             shutil.rmtree(root, ignore_errors=True)
-        load = ", ".join(f"{v:.2f}" for v in res["load_average"])
-        print(f"slamfd generate, mixed spec, 2 workers, warm; load average before {load}")
-        for signals in ("all", "geometry"):
-            r = res[signals]
-            print(
-                f"  --signals {signals}: {r['fps']:.0f} labeled frames/s ({r['frames']} frames in "
-                f"{r['wall']:.2f} s; {1e3 * r['cpu'] / r['frames']:.1f} ms CPU a frame, "
-                f"{r['fps_2_free_cores']:.0f} frames/s on 2 free cores)"
-                + ("  [target >= 150]" if signals == "all" else "")
-            )
-        ms = ", ".join(f"{k} {v:.2f}" for k, v in res["ms_per_frame"].items() if k not in ("label", "merge"))
-        print(f"  ms/frame with every signal (summed over workers): {ms}")
+        print_interleaved(res, cases, target, args.repeat)
         if args.json:
             args.json.write_text(json.dumps(res, indent=1, default=str))
         return 0
