@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import fcntl
+import os
+import shutil
 from pathlib import Path
 
 import pytest
@@ -28,3 +31,24 @@ def cli_usage_error(capsys, argv) -> str:
         cli.main(argv)
     assert exc.value.code == 2
     return capsys.readouterr().err.strip().splitlines()[-1]
+
+
+def built_once(tmp_path_factory, name: str, build) -> Path:
+    """Run ``build(folder)`` once in a test run and return the folder, shared by every xdist worker.
+
+    The first worker to ask builds it under a file lock while the others wait; a folder whose build
+    failed is built again. The tests must only read what is in it (a session fixture gives the same
+    folder to every test of a worker anyway). Without xdist it is a folder of this run's temporary root.
+    """
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent  # the run's root, above the workers' popen-gw<N> folders
+    folder, done = root / name, root / f"{name}.done"
+    with open(root / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not done.exists():
+            shutil.rmtree(folder, ignore_errors=True)
+            folder.mkdir()
+            build(folder)
+            done.touch()
+    return folder

@@ -23,11 +23,14 @@ TINY_SPEC = {
 
 @pytest.fixture(scope="session")
 def tiny_dataset(tmp_path_factory):
-    """Path of a described 96-frame dataset with a train and a test split (environments disjoint)."""
+    """Path of a described 96-frame dataset with a train and a test split (environments disjoint), built
+    once for the xdist workers (about 5 s of CPU each; the tests only read it)."""
     from detector.describe import describe_dataset
     from simulator.factory import generate
+    from tests.common import built_once
 
-    path = tmp_path_factory.mktemp("tiny") / "tiny.h5"
-    generate(TINY_SPEC, path, progress=False)
-    describe_dataset(path)
-    return path
+    def build(folder):
+        generate(TINY_SPEC, folder / "tiny.h5", progress=False)
+        describe_dataset(folder / "tiny.h5")
+
+    return built_once(tmp_path_factory, "tiny", build) / "tiny.h5"
