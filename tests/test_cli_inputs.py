@@ -194,9 +194,7 @@ def test_predict_takes_a_split_suffix_and_names_the_default_model(tiny, tmp_path
     out = tmp_path / "p.csv"
     assert cli.main(["predict", f"{tiny}:test", "--out", str(out), "--quiet"]) == 0
     line = capsys.readouterr().out.strip()
-    assert line.startswith(
-        f"{out}: 3 frames of the test split decided by adaboost (default-model.skops, the "
-    )
+    assert line.startswith(f"{out}: 3 frames of the test split decided by forest (default-model.skops, the ")
     assert "default model for a dataset seen by several scanners" in line
     rows = out.read_text().splitlines()
     with open_dataset(tiny) as ds:

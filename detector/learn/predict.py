@@ -23,8 +23,23 @@ from .methods import LEARNERS, METHODS, make_estimator
 from .modelfile import Model, load_model, package_version
 
 DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "data" / "default-model.skops"
-#: How the default model is made: ``slamfd train-default`` runs exactly this recipe.
-DEFAULT_RECIPE = {"preset": "mixed", "scale": 1.0, "seed": None, "split": "train", "method": "adaboost"}
+#: How the default model is made: ``slamfd train-default`` runs exactly this recipe. The car model: the
+#: training splits of ``mixed`` at a tenth and of ``random-road`` (at ten times the recipe's scale: all of
+#: it), the physics and registration columns (no point count, no family-shaped descriptor), a decision
+#: forest, a threshold of 0.5 on the failure probability. Chosen among declared candidates (training mix,
+#: column set, causal window, learner, threshold) by leave-one-family-out pooled balanced accuracy
+#: (``slamfd evaluate --lofo``) and the pytest kit's Figure 1 cases (docs/decision.md gives the candidates,
+#: the rule and the figures), never by the held-out scenes of ``benchmarks/heldout_car.py``.
+DEFAULT_RECIPE = {
+    "presets": ["mixed", {"preset": "random-road", "relative_scale": 10.0}],
+    "scale": 0.1,
+    "seed": None,
+    "split": "train",
+    "method": "forest",
+    "columns": "crb_xy,crb_yaw,degeneracy/d3,reg_lambda_xy,reg_lambda_yaw,reg_condition,reg_inliers,"
+    "reg_spread_xy,reg_spread_yaw",
+    "threshold": 0.5,
+}
 #: The default model of a dataset seen by ONE scanner (an imported robot log, a user's own 2D lidar): the
 #: car model above reads a 180-beam scan as a sparse, failing car scene and flags nearly every frame.
 DEFAULT_SCANNER_MODEL = DEFAULT_MODEL.with_name("default-scanner-model.skops")
@@ -243,8 +258,10 @@ def train_default_model(
     if scale is not None:
         r["scale"] = float(scale)
     sets, paths = [], []
-    for preset in r.get("presets") or [r["preset"]]:
-        path = ensure_dataset(preset, data_dir, r["scale"], r["seed"], workers, progress, log=log)
+    for entry in r.get("presets") or [r["preset"]]:
+        preset, factor = _preset_entry(entry)
+        size = round(r["scale"] * factor, 9)
+        path = ensure_dataset(preset, data_dir, size, r["seed"], workers, progress, log=log)
         if r.get("label_as_log"):
             from realdata.aslog import label_as_log
 
@@ -265,6 +282,14 @@ def train_default_model(
     model.trained_on["path"] = "+".join(p.name for p in paths)
     save_model(model, out or (DEFAULT_SCANNER_MODEL if scanner else DEFAULT_MODEL))
     return model
+
+
+def _preset_entry(entry) -> tuple[str, float]:
+    """A recipe's ``presets`` entry as ``(preset, factor)``: a preset name (factor 1), or a mapping
+    ``{"preset": NAME, "relative_scale": F}``, generated at F times the recipe's ``scale``."""
+    if isinstance(entry, str):
+        return entry, 1.0
+    return str(entry["preset"]), float(entry.get("relative_scale", 1.0))
 
 
 def _joined(sets):

@@ -73,10 +73,17 @@ def test_experiment_command_bad_input_is_one_line(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_shipped_default_model_carries_its_recipe_and_predict_uses_it(tiny_dataset):
+    from detector.learn.data import expand_columns
+
     model = load_model(DEFAULT_MODEL)
     assert model.trained_on["recipe"] == DEFAULT_RECIPE
     assert model.method == DEFAULT_RECIPE["method"]
-    assert model.spec_hash and model.columns == tuple(f"d{i}" for i in range(1, 21))
+    assert model.spec_hash and model.columns == tuple(expand_columns(DEFAULT_RECIPE["columns"]))
+    # trained on the car rig: five sensors, 110 degrees at 0.25 degrees (predict warns on another rig)
+    rig = model.trained_on["rig"]
+    assert rig["sensors"] == 5 and rig["fov_left"] - rig["fov_right"] == 110 and rig["resolution"] == 0.25
+    assert model.trained_on["threshold"] == DEFAULT_RECIPE["threshold"]
+    assert model.trained_on["path"] == "mixed-x0.1.h5+random-road.h5"
     default = predict_dataset(tiny_dataset, resolve_model(None))
     explicit = predict_dataset(tiny_dataset, model)
     np.testing.assert_array_equal(default.decision, explicit.decision)
@@ -86,9 +93,11 @@ def test_shipped_default_model_carries_its_recipe_and_predict_uses_it(tiny_datas
 def test_the_recipe_at_a_reduced_size_still_reproduces_the_shipped_decisions(tmp_path, tiny_dataset):
     from detector.learn.predict import train_default_model
 
-    retrained = train_default_model(tmp_path / "data", tmp_path / "m.skops", scale=0.05, progress=False)
-    assert retrained.trained_on["recipe"] == {**DEFAULT_RECIPE, "scale": 0.05}
+    retrained = train_default_model(tmp_path / "data", tmp_path / "m.skops", scale=0.03, progress=False)
+    assert retrained.trained_on["recipe"] == {**DEFAULT_RECIPE, "scale": 0.03}
+    # every preset of the mix at the recipe's share of the reduced scale
+    assert retrained.trained_on["path"] == "mixed-x0.03.h5+random-road-x0.3.h5"
     shipped = load_model(DEFAULT_MODEL)
-    ls = load_learning_set(tiny_dataset)
+    ls = load_learning_set(tiny_dataset, columns=DEFAULT_RECIPE["columns"])
     agree = np.mean(retrained.predict(ls.X) == shipped.predict(ls.X))
     assert agree >= 0.9  # 96 frames of four families, none of them in the training mix

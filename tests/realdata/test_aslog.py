@@ -97,6 +97,7 @@ def test_predict_takes_the_single_scanner_default_model_for_a_one_scanner_datase
     from detector.learn.data import expand_columns
     from detector.learn.predict import (
         DEFAULT_MODEL,
+        DEFAULT_RECIPE,
         DEFAULT_SCANNER_MODEL,
         DEFAULT_SCANNER_RECIPE,
         default_model_path,
@@ -108,7 +109,7 @@ def test_predict_takes_the_single_scanner_default_model_for_a_one_scanner_datase
     recipe = DEFAULT_SCANNER_RECIPE
     assert model.method == recipe["method"] and model.columns == tuple(expand_columns(recipe["columns"]))
     assert model.trained_on["recipe"] == DEFAULT_SCANNER_RECIPE
-    assert resolve_model(None).method == "adaboost"  # the car rig's default
+    assert resolve_model(None).method == DEFAULT_RECIPE["method"]  # the car rig's default
     out = tmp_path / "p.csv"
     assert main(["predict", str(sim), "--out", str(out), "--quiet"]) == 0
     assert f"12 frames decided by {recipe['method']}" in capsys.readouterr().out
