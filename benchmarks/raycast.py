@@ -25,6 +25,11 @@ gets the tables its own ``CastTables`` names, taken by name from the working tre
 the glass tables takes the same arrays without them; one before ``CastTables`` the leading ones, by
 position), so the scene must be one both can render: without glass.
 
+``--before`` also takes the path of a ``.py`` file, a variant of ``simulator/raycast.py``, and ``--after
+FILE`` times such a file in place of the working tree's caster (each imported as a module of its own, named
+by a hash of its text, so its numba cache stays valid), so that variants of the kernel can be compared
+without editing the working tree.
+
 ``--glass`` times what glass costs: the kernel on the same frames of an ``office`` floor (a SICK LMS-style
 scanner, the route planned) with its default glazing and with ``glass: 0``, interleaved ABAB.
 """
@@ -32,6 +37,7 @@ scanner, the route planned) with its default glazing and with ``glass: 0``, inte
 from __future__ import annotations
 
 import argparse
+import hashlib
 import importlib.util
 import inspect
 import os
@@ -223,7 +229,8 @@ def bench(scene: Scene, frames: int, ks=(0, 60, 120), shapely_repeat: int = 2) -
 
 
 def kernel_at(rev: str):
-    """``simulator/raycast.py`` at git revision ``rev`` as a module of its own (``_raycast_<sha>``)."""
+    """``simulator/raycast.py`` at git revision ``rev`` (or the ``.py`` file at path ``rev``) as a module
+    of its own (``_raycast_<sha>``, the commit's, or a hash of the file's text); returns (module, sha)."""
     root = Path(__file__).resolve().parents[1]
 
     def git(*args: str) -> str:
@@ -231,11 +238,15 @@ def kernel_at(rev: str):
             ["git", "-C", str(root), *args], check=True, capture_output=True, text=True
         ).stdout
 
-    sha = git("rev-parse", "--verify", f"{rev}^{{commit}}").strip()
+    if rev.endswith(".py") and Path(rev).is_file():
+        src = Path(rev).read_text()
+        sha = hashlib.sha1(src.encode()).hexdigest()
+    else:
+        sha = git("rev-parse", "--verify", f"{rev}^{{commit}}").strip()
+        src = git("show", f"{sha}:simulator/raycast.py")
     folder = Path(tempfile.gettempdir()) / f"slamfd-bench-raycast-{sha[:12]}"
     folder.mkdir(exist_ok=True)
     path = folder / f"_raycast_{sha[:12]}.py"
-    src = git("show", f"{sha}:simulator/raycast.py")
     if not path.exists() or path.read_text() != src:
         path.write_text(src)
     spec = importlib.util.spec_from_file_location(path.stem, path)
@@ -256,11 +267,13 @@ def tables_for(mod, tables) -> tuple:
     return tuple(getattr(tables, f) for f in fields)
 
 
-def compare(rev: str, scene: Scene, frames: int, rounds: int) -> None:
-    """Print the caster at ``rev`` against the working tree's on ``frames`` frames of ``scene`` (ABAB)."""
+def compare(rev: str, scene: Scene, frames: int, rounds: int, after: str | None = None) -> None:
+    """Print the caster at ``rev`` against the working tree's (or the file ``after``'s) on ``frames``
+    frames of ``scene`` (ABAB)."""
     simulate = sys.modules[Simulator.__module__]  # the module (``simulator.simulate`` is also a function)
 
     old, sha = kernel_at(rev)
+    new = kernel_at(after)[0] if after else None
     full = Simulator(scene)
     poses = [
         (full.pose(k * full.period), full.pose(k * full.period + full.sweep), k * full.period)
@@ -268,8 +281,11 @@ def compare(rev: str, scene: Scene, frames: int, rounds: int) -> None:
     ]
     if full.index.glass.shape[0]:
         raise SystemExit(f"{scene.name} has glass: --before compares scenes that both kernels can render")
-    kernels = {"before": old.cast_frame, "after": cast_frame}
-    args = {"before": tables_for(old, full._tables), "after": tuple(full._tables)}
+    kernels = {"before": old.cast_frame, "after": new.cast_frame if new else cast_frame}
+    args = {
+        "before": tables_for(old, full._tables),
+        "after": tables_for(new, full._tables) if new else tuple(full._tables),
+    }
     n_ret = 0
     for k, (p0, p1, t0) in enumerate(poses):  # identical arrays first (also compiles or loads both)
         a, b = (fn(p0, p1, t0, full.sweep, *args[name], 1000 + k) for name, fn in kernels.items())
@@ -304,7 +320,7 @@ def compare(rev: str, scene: Scene, frames: int, rounds: int) -> None:
         return run
 
     print(
-        f"== {scene.name}: {rev} ({sha[:12]}) vs working tree, {frames} frames "
+        f"== {scene.name}: {rev} ({sha[:12]}) vs {after or 'working tree'}, {frames} frames "
         f"({n_ret / frames:.0f} returns a frame): identical arrays on every frame"
     )
     static = Simulator(Scene(scene.name, scene.static, trajectory=scene.trajectory, sensor={"exact": True}))
@@ -313,7 +329,10 @@ def compare(rev: str, scene: Scene, frames: int, rounds: int) -> None:
         for k in range(frames)
     ]
 
-    static_args = {"before": tables_for(old, static._tables), "after": tuple(static._tables)}
+    static_args = {
+        "before": tables_for(old, static._tables),
+        "after": tables_for(new, static._tables) if new else tuple(static._tables),
+    }
 
     def static_only(name):
         fn, tables = kernels[name], static_args[name]
@@ -407,7 +426,12 @@ def main(argv=None) -> None:
     ap.add_argument(
         "--before",
         metavar="REV",
-        help="compare against simulator/raycast.py at git revision REV instead (see the module docstring)",
+        help="compare against simulator/raycast.py at git revision REV, or a .py file (see the docstring)",
+    )
+    ap.add_argument(
+        "--after",
+        metavar="FILE",
+        help="with --before: time this variant of simulator/raycast.py instead of the working tree's",
     )
     ap.add_argument("--rounds", type=int, default=9, help="interleaved rounds of --before (default: 9)")
     ap.add_argument("--glass", action="store_true", help="time an office floor with and without its glass")
@@ -416,11 +440,11 @@ def main(argv=None) -> None:
         glass_cost(min(args.frames, 60), args.rounds)
         return
     if args.before:
-        compare(args.before, urban_scene(frames=max(args.frames, 121)), args.frames, args.rounds)
+        compare(args.before, urban_scene(frames=max(args.frames, 121)), args.frames, args.rounds, args.after)
         if args.family:
             from scenes.registry import make_scene
 
-            compare(args.before, make_scene("urban", seed=0), min(args.frames, 100), args.rounds)
+            compare(args.before, make_scene("urban", seed=0), min(args.frames, 100), args.rounds, args.after)
         return
     bench(urban_scene(frames=max(args.frames, 121)), args.frames)
     if args.family:
