@@ -5,7 +5,9 @@ the rig, the stochastic volumes, the mobile objects and the sensor noise) in one
 steps below: each is a named numba helper (``_static_candidates``, ``_sensor_fan``, ``_cast_segments``,
 ``_volume_crossings``, ``_volume_intervals``, ``_volume_echoes``, ``_report_echoes``, ...), inlined
 (``inline="always"``) into ``_render_sensor``, which runs steps 2 to 5 for one sensor without reference
-counting, so that the helpers cost nothing over one long function.
+counting, so that the helpers are not real calls. They are not free: the static-geometry path without
+noise runs 13-21 % slower than the single long function it replaced (commit 3b0bada; the full frame 3-8 %),
+in near-identical instruction streams (``benchmarks/raycast.py --before c691c0f`` measures it).
 
 How it works, for each sensor:
 
