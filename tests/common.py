@@ -14,6 +14,33 @@ from slamfd import cli
 ROOT = Path(__file__).resolve().parents[1]
 CARMEN = ROOT.parent / "shared" / "data" / "carmen"
 
+#: A two-sequence spec that generates in seconds (parallel walls, then urban in the test split).
+TINY_SPEC = {
+    "name": "tiny",
+    "sequences": [
+        {"scene": "parallel-walls", "frames": 5, "seed": 3},
+        {"scene": "urban", "frames": 4, "split": "test"},
+    ],
+    "label_rule": {"match_translation": 0.15, "match_rotation_deg": 1.0},
+}
+
+
+def dataset_arrays(path, spec: bool = False) -> dict:
+    """Every array of a dataset: frame columns, each beam column concatenated over frames, the sequence
+    table, and with ``spec`` the stored spec YAML."""
+    import numpy as np
+
+    from slamfd.core.dataset import BEAM_COLUMNS, open_dataset
+
+    with open_dataset(path) as ds:
+        out = {f"frames/{c}": ds.frames[c].copy() for c in ds.frames}
+        for c in BEAM_COLUMNS:
+            out[f"beams/{c}"] = np.concatenate([ds.frame(k)[c] for k in range(len(ds))])
+        out["sequences"] = ds.sequences
+        if spec:
+            out["spec"] = str(ds.attrs["spec"])
+    return out
+
 
 def cli_error(capsys, argv) -> str:
     """Run ``slamfd argv``; assert exit 2 and one stderr line without a traceback; return that line."""

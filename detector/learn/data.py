@@ -175,15 +175,21 @@ def is_single_scanner(ds) -> bool:
         return False
 
 
+def _stored_columns(ds, columns) -> np.ndarray | None:
+    """The stored descriptor ``columns`` (F, len(columns)) of the open dataset ``ds``, or None unless
+    ``slamfd describe`` stored every one of them."""
+    stored = ds.descriptors
+    if stored is None or not set(columns) <= set(stored.names):
+        return None
+    names = list(stored.names)
+    return np.asarray(stored.values, dtype=np.float64)[:, [names.index(n) for n in columns]]
+
+
 def stored_registration(ds) -> np.ndarray | None:
     """The registration descriptors (F, 6) that ``slamfd describe`` stored beside the 20 descriptors of the
     open dataset ``ds`` (they depend on the scans, the odometry and the sequences only, not on the detector
     config), or None when none are stored."""
-    stored = ds.descriptors
-    if stored is None or not set(REGISTRATION_NAMES) <= set(stored.names):
-        return None
-    names = list(stored.names)
-    return np.asarray(stored.values, dtype=np.float64)[:, [names.index(n) for n in REGISTRATION_NAMES]]
+    return _stored_columns(ds, REGISTRATION_NAMES)
 
 
 def feature_matrix(ds, X, physics: bool, registration: bool, progress: bool = False):
@@ -267,11 +273,7 @@ def stored_physics(ds) -> np.ndarray | None:
     """The physics descriptors (F, 3) that ``slamfd describe`` stored beside the 20 descriptors of the open
     dataset ``ds`` (they depend on the scans and the stored sensor settings only, not on the detector
     config), or None when none are stored."""
-    stored = ds.descriptors
-    if stored is None or not set(PHYSICS_NAMES) <= set(stored.names):
-        return None
-    names = list(stored.names)
-    return np.asarray(stored.values, dtype=np.float64)[:, [names.index(n) for n in PHYSICS_NAMES]]
+    return _stored_columns(ds, PHYSICS_NAMES)
 
 
 def dataset_physics(ds, progress: bool = False, stored: bool = True) -> np.ndarray:

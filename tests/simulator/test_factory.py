@@ -18,29 +18,14 @@ import yaml
 from simulator.factory import LOCK_FILE, SHARD_DIR, generate, plan_shards
 from simulator.spec import load_spec, presets, valid_families
 from slamfd.cli import main as cli_main
-from slamfd.core.dataset import BEAM_COLUMNS, MANIFEST, open_dataset
+from slamfd.core.dataset import MANIFEST, open_dataset
 from slamfd.core.errors import DatasetError, SlamfdError, SpecError
+from tests.common import TINY_SPEC, dataset_arrays
 
 ROOT = Path(__file__).resolve().parents[2]
 
-SPEC = {
-    "name": "tiny",
-    "sequences": [
-        {"scene": "parallel-walls", "frames": 5, "seed": 3},
-        {"scene": "urban", "frames": 4, "split": "test"},
-    ],
-    "label_rule": {"match_translation": 0.15, "match_rotation_deg": 1.0},
-}
-
-
-def _arrays(path) -> dict:
-    """Every array of a dataset: frame columns, and each beam column concatenated over frames."""
-    with open_dataset(path) as ds:
-        out = {f"frames/{c}": ds.frames[c].copy() for c in ds.frames}
-        for c in BEAM_COLUMNS:
-            out[f"beams/{c}"] = np.concatenate([ds.frame(k)[c] for k in range(len(ds))])
-        out["sequences"] = ds.sequences
-    return out
+SPEC = TINY_SPEC
+_arrays = dataset_arrays
 
 
 def _assert_identical(a: dict, b: dict) -> None:

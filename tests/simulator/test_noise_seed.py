@@ -9,27 +9,15 @@ from simulator.factory import SHARD_DIR, _resume_command, generate, sequence_sce
 from simulator.simulate import Simulator
 from simulator.spec import load_spec
 from slamfd.cli import main as cli_main
-from slamfd.core.dataset import BEAM_COLUMNS, MANIFEST, open_dataset
+from slamfd.core.dataset import MANIFEST, open_dataset
 from slamfd.core.errors import DatasetError, SpecError
+from tests.common import TINY_SPEC, dataset_arrays
 
-SPEC = {
-    "name": "tiny",
-    "sequences": [
-        {"scene": "parallel-walls", "frames": 5, "seed": 3},
-        {"scene": "urban", "frames": 4, "split": "test"},
-    ],
-    "label_rule": {"match_translation": 0.15, "match_rotation_deg": 1.0},
-}
+SPEC = TINY_SPEC
 
 
 def _arrays(path) -> dict:
-    with open_dataset(path) as ds:
-        out = {f"frames/{c}": ds.frames[c].copy() for c in ds.frames}
-        for c in BEAM_COLUMNS:
-            out[f"beams/{c}"] = np.concatenate([ds.frame(k)[c] for k in range(len(ds))])
-        out["sequences"] = ds.sequences
-        out["spec"] = str(ds.attrs["spec"])
-    return out
+    return dataset_arrays(path, spec=True)
 
 
 def _identical(a: dict, b: dict) -> bool:
