@@ -202,7 +202,7 @@ def load_model(path, config: DetectorConfig | str | None = None, columns=None) -
     if not isinstance(meta, dict) or meta.get("format") != FORMAT or "estimator" not in doc:
         raise ModelError(f"{path}: not a slamfd model file (format {FORMAT} expected)")
     model = Model(
-        estimator=doc["estimator"],
+        estimator=fill_missing_params(doc["estimator"]),
         method=str(meta["method"]),
         columns=tuple(meta["columns"]),
         config_yaml=str(meta["config"]),
@@ -226,6 +226,40 @@ def load_model(path, config: DetectorConfig | str | None = None, columns=None) -
                 f"but was given {','.join(cols)}"
             )
     return model
+
+
+def fill_missing_params(estimator):
+    """Give every scikit-learn estimator inside ``estimator`` (itself, pipeline steps, wrapped and fitted
+    sub-estimators) each constructor parameter it lacks, at the parameter's default; return ``estimator``.
+
+    A model file written by a newer scikit-learn holds no attribute for a parameter that version removed
+    (``LogisticRegression(multi_class=...)``, removed in 1.8), while an older scikit-learn still reads it in
+    ``predict_proba`` and ``get_params``: without it, a model file made with scikit-learn 1.9 fails on the
+    declared floor (1.6) with an AttributeError. The default is what the newer version behaves as, since
+    removing a parameter keeps its default's behaviour.
+    """
+    import inspect
+
+    from sklearn.base import BaseEstimator
+
+    seen: set[int] = set()
+    todo = [estimator]
+    while todo:
+        obj = todo.pop()
+        if id(obj) in seen:
+            continue
+        seen.add(id(obj))
+        if isinstance(obj, BaseEstimator):
+            for name, par in inspect.signature(type(obj).__init__).parameters.items():
+                named = par.kind in (par.POSITIONAL_OR_KEYWORD, par.KEYWORD_ONLY)
+                if named and name != "self" and par.default is not par.empty and not hasattr(obj, name):
+                    setattr(obj, name, par.default)
+            todo.extend(vars(obj).values())
+        elif isinstance(obj, (list, tuple)):
+            todo.extend(obj)
+        elif isinstance(obj, dict):
+            todo.extend(obj.values())
+    return estimator
 
 
 def _config_diff(a: DetectorConfig, b: DetectorConfig) -> str:

@@ -79,3 +79,43 @@ def test_two_training_sets_join_with_their_sequences_kept_apart():
     np.testing.assert_array_equal(j.y, np.r_[a.y, b.y])
     np.testing.assert_array_equal(j.groups, [0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4])
     assert j.name == "one+two" and j.spec_hash == "hash-one+hash-two"
+
+
+def test_a_model_file_without_a_parameter_its_reader_expects_gets_the_default_and_decides_alike(tmp_path):
+    """A file written by a newer scikit-learn lacks the parameters that version removed (multi_class in
+    1.8); read by an older one, each missing parameter is given its default, so get_params and the
+    decisions work and are unchanged."""
+    from sklearn.linear_model import LogisticRegression
+
+    from detector.learn.modelfile import fill_missing_params
+
+    model, X = _model()
+    thr = with_threshold(model, 0.3)
+    path = save_model(thr, tmp_path / "m.skops")
+    back = load_model(path)
+    logistic = [o for o in _estimators(back.estimator) if isinstance(o, LogisticRegression)]
+    assert logistic, "the pipeline holds a logistic regression"
+    for est in logistic:  # as a file of a version without these parameters reads
+        del est.C, est.max_iter
+    with pytest.raises(AttributeError):
+        logistic[0].get_params()
+    assert fill_missing_params(back.estimator) is back.estimator
+    assert all(est.C == 1.0 and est.max_iter == 100 for est in logistic)  # LogisticRegression's defaults
+    np.testing.assert_array_equal(back.predict(X), thr.predict(X))
+    np.testing.assert_array_equal(back.score(X), thr.score(X))
+    back.estimator.get_params(deep=True)
+
+
+def _estimators(obj, seen=None):
+    """Every object reachable from ``obj`` through attributes, lists, tuples and dicts."""
+    seen = set() if seen is None else seen
+    if id(obj) in seen or isinstance(obj, (np.ndarray, str, int, float)):
+        return []
+    seen.add(id(obj))
+    found = [obj]
+    children = vars(obj).values() if hasattr(obj, "__dict__") else ()
+    if isinstance(obj, (list, tuple)):
+        children = obj
+    for child in children:
+        found += _estimators(child, seen)
+    return found
