@@ -362,24 +362,27 @@ def plot_family_rates(ev: Evaluation, test: str, path: Path) -> Path:
 
 
 def _scenes_of(ds):
-    """A function ``sequence number -> scene`` for the open dataset ``ds``, building a scene as the factory
-    did: a family from the stored spec's sequence (seed and parameters), a scene file from its stored YAML.
+    """A function ``sequence number -> (scene, simulation seed)`` for the open dataset ``ds``, building a
+    scene as the factory did (a family from the stored spec's sequence: seed and parameters; a scene file
+    from its stored YAML) and the seed its frames were simulated with (the noise seed included, so a
+    dataset made with ``--noise-seed`` is drawn with its own noise).
     """
     from scenes import make_scene
-    from simulator.factory import family_params
+    from simulator.factory import family_params, sim_seed
     from simulator.spec import parse_spec
 
     specs = parse_spec(yamlload.load(str(ds.attrs["spec"])), str(ds.path), Path.cwd()).sequences
     sequences = ds.sequences
 
     def scene(i: int):
-        stored = sequences[i]
+        stored, seq = sequences[i], specs[i]
+        seed = sim_seed(seq.seed, seq.noise_seed)
         if stored.get("scene_yaml"):
             from scenes.yamlio import scene_from_dict
 
-            return scene_from_dict(yamlload.load(stored["scene_yaml"]), stored.get("name") or stored["scene"])
-        seq = specs[i]
-        return make_scene(seq.scene, seed=seq.seed, **family_params(seq))
+            yaml = yamlload.load(stored["scene_yaml"])
+            return scene_from_dict(yaml, stored.get("name") or stored["scene"]), seed
+        return make_scene(seq.scene, seed=seq.seed, **family_params(seq)), seed
 
     return scene
 
@@ -404,7 +407,6 @@ def draw_examples(dataset, ls: LearningSet, test_rows, ev: Evaluation, methods, 
     on the seed and k), drawn with the detector's clusters, fits and classes, and titled with its label
     and the decisions. Stale PNG files of ``out`` are removed first.
     """
-    from simulator.factory import sim_seed
     from simulator.render import render_png
     from slamfd.core.dataset import open_dataset
 
@@ -434,10 +436,11 @@ def draw_examples(dataset, ls: LearningSet, test_rows, ev: Evaluation, methods, 
             path = out / f"{slug(family)}.png"
             if log:
                 log(f"  drawing {path.name}")
+            scene, seed = scene_of(i_seq)
             frame = render_png(
-                scene_of(i_seq),
+                scene,
                 path,
-                seed=sim_seed(int(seq["seed"])),
+                seed=seed,
                 frame=int(index[row]),
                 overlay=draw,
                 title=title,
