@@ -194,6 +194,9 @@ _SIDE_FAMILY = {
     "buildings": "urban",
     "boulders": "roadside",
 }
+#: Walls on both sides of a stretch, each at most this far from the route (m), are a tunnel's primitive
+#: (the ``tunnel`` family draws its walls 2.5 to 5 m from the route).
+TUNNEL_REACH = 5.0
 _SIDES = ("open", "wall", "slanted", "poles", "hedge", "buildings", "boulders")
 _SIDE_WEIGHTS = np.array([0.12, 0.26, 0.08, 0.16, 0.12, 0.16, 0.10])
 
@@ -380,15 +383,16 @@ _SIDE_BUILDERS = {
 }
 
 
-def _side(rng, kind: str, side: float, edge: float, length: float, p: dict) -> tuple[list, list]:
-    """Static objects and volumes of one side of a stretch, road frame (x along [0, length])."""
+def _side(rng, kind: str, side: float, edge: float, length: float, p: dict) -> tuple[list, list, float]:
+    """Static objects and volumes of one side of a stretch, road frame (x along [0, length]), and the
+    side's distance from the route (m)."""
     static, volumes = [], []
     off = edge + rng.uniform(0.5, 6.0)
     refl = float(rng.uniform(0.1, 0.9))
     build = _SIDE_BUILDERS.get(kind)
     if build is not None:
         build(rng, side, edge, off, refl, length, p, static, volumes)
-    return static, volumes
+    return static, volumes, float(off)
 
 
 def _road_world(rng: np.random.Generator, p: dict, route_length: float, period: float):
@@ -420,16 +424,19 @@ def _road_world(rng: np.random.Generator, p: dict, route_length: float, period: 
             curvature = next((c for c in (k, -k) if abs(pose[2] + c * length) <= HEADING_BAND), 0.0)
         frame = RoadFrame(pose.copy(), length, curvature)
         kinds = [str(_SIDES[int(rng.choice(len(_SIDES), p=_SIDE_WEIGHTS))]) for _ in range(2)]
-        local_static, local_volumes = [], []
+        local_static, local_volumes, offsets = [], [], []
         for kind, side in zip(kinds, (1.0, -1.0), strict=True):
-            s, v = _side(rng, kind, side, edges[side], length, p)
+            s, v, off = _side(rng, kind, side, edges[side], length, p)
             local_static += s
             local_volumes += v
+            offsets.append(off)
             if kind in _SIDE_FAMILY:
                 primitives.add(_SIDE_FAMILY[kind])
         lines = [k for k in kinds if k in ("wall", "slanted")]
         if kinds.count("wall") == 2:
             primitives.add("parallel-walls")
+            if max(offsets) <= TUNNEL_REACH:
+                primitives.add("tunnel")
         if curvature and lines:
             primitives.add("concentric-arcs")
         if rng.random() < 0.1:  # a dusty stretch: a dust cloud over the road

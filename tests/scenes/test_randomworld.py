@@ -10,7 +10,7 @@ import shapely
 
 from scenes import make_scene, semantic_label
 from scenes.model import Circle, Disc, LineTrajectory, Polygon, Polyline, Scene, WaypointTrajectory
-from scenes.randomworld import RANDOM_WORLD, door_leaf, walking_legs
+from scenes.randomworld import RANDOM_WORLD, TUNNEL_REACH, door_leaf, walking_legs
 from scenes.registry import FAMILIES, UNLABELED
 from scenes.routes import ROUTE_STEP, clearance_of, fillet, plan_route, turn_rates
 from scenes.sensor import LuxConfig
@@ -220,3 +220,33 @@ def test_people_walk_the_indoor_families_without_moving_their_geometry(name):
     first = busy.first_mobile_id
     for f in frames:  # every person return is a leg's
         assert np.all(f.object[f.kind == person] >= first)
+
+
+def _walls_close_on_both_sides(scene, reach: float) -> bool:
+    """Whether, at some metre of the route, a wall, guardrail or curb lies within ``reach`` on both sides
+    (shapely: a perpendicular segment of that length to each side crosses one)."""
+    kinds = ("wall", "guardrail", "curb")
+    lines = [o.points for o in scene.static if isinstance(o, Polyline) and o.kind in kinds]
+    walls = shapely.union_all([shapely.LineString(p) for p in lines])
+    tr = scene.trajectory
+    for s in np.arange(1.0, tr.length - 1.0, 1.0):
+        p = tr.point_at_distance(s)
+        d = tr.point_at_distance(s + 0.5) - tr.point_at_distance(s - 0.5)
+        n = np.array([-d[1], d[0]]) / np.linalg.norm(d)
+        left, right = shapely.LineString([p, p + reach * n]), shapely.LineString([p, p - reach * n])
+        if left.intersects(walls) and right.intersects(walls):
+            return True
+    return False
+
+
+def test_a_road_world_names_tunnel_where_walls_close_in_on_both_sides():
+    # leave-one-family-out holds a random world out with every family it names: a stretch walled on both
+    # sides within the tunnel family's reach is a tunnel's primitive, and only then
+    named = []
+    for seed in range(12):
+        scene = make_scene("random-world", seed=seed, variant="road")
+        tunnel = "tunnel" in scene.params["primitives"]
+        assert tunnel == _walls_close_on_both_sides(scene, TUNNEL_REACH), seed
+        assert not tunnel or "parallel-walls" in scene.params["primitives"]
+        named.append(tunnel)
+    assert named.count(True) == 1  # seed 8
