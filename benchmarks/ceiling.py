@@ -30,7 +30,9 @@ seed and backend:
 ``--cache DIR`` stores each world's runs (``runs_<preset>_<seed>.npz``: per backend the aberrance columns
 (K, F, 4) of :func:`detector.slamdetect.aberrance_columns` and run 0's poses and diagnostics; run 0's
 truth, odometry and times), which
-``benchmarks/slamdetect.py --kruns DIR`` trains and tests the detectors on; a cached world is not run again.
+``benchmarks/slamdetect.py --kruns DIR`` trains and tests the detectors on; a cached world is not run again,
+and one cached with fewer than K runs gets only the missing draws (``--verify R`` first re-runs its draw R
+and stops unless the cache matches the code to the bit).
 """
 
 from __future__ import annotations
@@ -141,24 +143,53 @@ def cache_path(cache: str, preset: str, seed: int) -> str:
     return os.path.join(cache, f"runs_{preset}_{seed}.npz")
 
 
-def make_runs(seq, scene, runs: int, backends=BACKENDS, log=print) -> dict:
-    """Simulate ``runs`` draws of one world and run every backend over each: a dict of arrays (see the
-    module docstring, ``--cache``)."""
+def one_run(seq, scene, r: int, backends=BACKENDS):
+    """Run ``r`` of one world: its frames and, per backend, (aberrance columns (F, 4), poses, diagnostics)."""
     from detector.slamdetect import aberrance_columns, run_backend
 
+    fr = simulate_run(scene, run_seed(seq, r), seq.frames)
+    res = {}
+    for b in backends:
+        poses, diag = run_backend(b, fr)
+        res[b] = (aberrance_columns(poses, fr.pose, fr.first), poses, diag)
+    return fr, res
+
+
+def make_runs(seq, scene, runs: int, backends=BACKENDS, log=print, have: dict | None = None) -> dict:
+    """Simulate ``runs`` draws of one world and run every backend over each: a dict of arrays (see the
+    module docstring, ``--cache``). ``have``: a cached dict of fewer runs, extended with the missing draws
+    (runs ``len(have)`` to ``runs - 1``; the draws are independent, so the cached ones are kept)."""
     out: dict = {}
-    for r in range(runs):
+    start = 0
+    if have is not None:
+        out = {k: (list(v) if k.endswith("_errors") else v) for k, v in have.items()}
+        start = min(len(out[f"{b}_errors"]) for b in backends)
+        for b in backends:
+            out[f"{b}_errors"] = out[f"{b}_errors"][:start]
+    for r in range(start, runs):
         t0 = time.perf_counter()
-        fr = simulate_run(scene, run_seed(seq, r), seq.frames)
+        fr, res = one_run(seq, scene, r, backends)
         if r == 0:
             out.update(t=fr.t, pose=fr.pose, odom=fr.odom, first=fr.first)
         for b in backends:
-            poses, diag = run_backend(b, fr)
-            out.setdefault(f"{b}_errors", []).append(aberrance_columns(poses, fr.pose, fr.first))
+            cols, poses, diag = res[b]
+            out.setdefault(f"{b}_errors", []).append(cols)
             if r == 0:
                 out[f"{b}_poses"], out[f"{b}_diag"] = poses, diag
         log(f"{seq.scene} seed {seq.seed} run {r}: {seq.frames} frames in {time.perf_counter() - t0:.0f} s")
     return {k: np.asarray(v) for k, v in out.items()}
+
+
+def verify_run(seq, scene, runs: dict, r: int, backends=BACKENDS) -> dict:
+    """Re-run cached draw ``r`` with the current code: per backend the largest absolute difference of its
+    aberrance columns from the cached ones (0.0: the cache matches the code)."""
+    _, res = one_run(seq, scene, r, backends)
+    out = {}
+    for b in backends:
+        a, c = res[b][0], runs[f"{b}_errors"][r]
+        same = np.isnan(a) == np.isnan(c)
+        out[b] = float(np.nanmax(np.abs(a - c))) if same.all() else float("inf")
+    return out
 
 
 def load_runs(cache: str, preset: str, seed: int) -> dict:
@@ -210,6 +241,13 @@ def main(argv=None) -> int:
     p.add_argument("--backends", default=",".join(BACKENDS))
     p.add_argument("--cache", default=None, help="folder for the runs (read when there, written when not)")
     p.add_argument("--no-gated", action="store_true", help="skip the gated APE runs")
+    p.add_argument(
+        "--verify",
+        type=int,
+        default=None,
+        metavar="R",
+        help="re-run cached draw R of each cached world and stop unless it matches to the bit",
+    )
     p.add_argument("--out", default=None)
     args = p.parse_args(argv)
     backends = tuple(args.backends.split(","))
@@ -226,10 +264,16 @@ def main(argv=None) -> int:
     for seed in [int(s) for s in args.seeds.split(",") if s]:
         seq, scene = world(seed, args.preset, args.frames)
         path = cache_path(args.cache, args.preset, seed) if args.cache else None
-        if path and os.path.exists(path):
-            runs = load_runs(args.cache, args.preset, seed)
+        have = load_runs(args.cache, args.preset, seed) if path and os.path.exists(path) else None
+        if have is not None and args.verify is not None:
+            diff = verify_run(seq, scene, have, args.verify, backends)
+            log(f"seed {seed}: cached run {args.verify} re-run, largest difference {diff}")
+            if any(v != 0.0 for v in diff.values()):
+                raise SystemExit(f"seed {seed}: cached run {args.verify} differs from the code's: {diff}")
+        if have is not None and min(len(have[f"{b}_errors"]) for b in backends) >= args.runs:
+            runs = {k: (v[: args.runs] if k.endswith("_errors") else v) for k, v in have.items()}
         else:
-            runs = make_runs(seq, scene, args.runs, backends, log)
+            runs = make_runs(seq, scene, args.runs, backends, log, have=have)
             if path:
                 os.makedirs(args.cache, exist_ok=True)
                 np.savez(path, **runs)
