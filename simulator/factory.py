@@ -300,10 +300,11 @@ def run_shard(job: ShardJob) -> ShardResult:
     label_rule = rule if rule.reading == "geometry" else replace(rule, reading="geometry")
     noise = sim_seed(seq.seed, seq.noise_seed)
     from .aberrance import ShardAberrance
-    from .simulate import Simulator
+    from .labels import simulator_of
 
-    # the backends' runs, fed each frame as it is made (nothing to do without backends)
-    aberrance = ShardAberrance(lambda: Simulator(scene), noise, shard.start, shard.stop, backends, profile)
+    # the backends' runs, fed each frame as it is made (nothing to do without backends); they share the
+    # labeler's simulator (its ray-caster tables are built once)
+    aberrance = ShardAberrance(lambda: simulator_of(scene), noise, shard.start, shard.stop, backends, profile)
     frames_iter = labeler(scene, noise, shard.start, shard.stop, rule=label_rule, **extra)
     for j, (frame, sig) in enumerate(frames_iter):
         _check_stop()  # a stop signal swallowed by a finalizer (in this process: workers=1)

@@ -44,7 +44,7 @@ from numba import njit
 from scenes.families import FRAME_DT
 from scenes.kinds import KIND_CODE, KINDS, STATIC_KINDS
 from scenes.registry import V_MAX as _V_MAX
-from slam.match import match_error, pose_error, prepare, register_clouds, relative
+from slam.match import match_error, pose_error, prepare, register_clouds_at, relative
 from slamfd.core.errors import InputError
 from slamfd.core.labelrule import LabelRule, default_rule
 from slamfd.core.observability import (
@@ -582,6 +582,7 @@ def frame_signals(
     profile: dict | None = None,
     cloud=None,
     window: float = PRIOR_WINDOW,
+    prior_config=None,
 ) -> dict:
     """Label signals of one frame against the map of the frames before it (no ``label`` key).
 
@@ -589,21 +590,33 @@ def frame_signals(
     odometry pose (3,) of the newest frame in ``local_map`` (ignored when the map is empty). ``cloud`` is
     the frame's matcher cloud (:func:`slam.match.prepare`), made here when not given; the map's
     frames must carry theirs (``LocalMap.add(..., cloud=...)``). If ``profile`` is a dict, the seconds
-    of each stage are added to its keys ``crb+map``, ``ambiguity`` and ``match``. ``window`` is the
-    motion-prior window of the ambiguity signal (:func:`prior_window`).
+    of each stage are added to its keys ``crb+map``, ``ambiguity``, ``match`` and ``prior``. ``window`` is
+    the motion-prior window of the ambiguity signal (:func:`prior_window`). With ``prior_config`` (the
+    sequence's :class:`scenes.sensor.LuxConfig`) the odometry-prior signals
+    (:func:`simulator.prior.prior_signals`) are added too, from the same Fisher information, increments
+    and map points as the geometry ones (computed once).
     """
+    from .prior import prior_signals
+
     clock = time.perf_counter
     t0 = clock()
     static = static_mask(frame.kind)
-    sxy, syaw = crb_sigmas(frame.xy[static], frame.normal[static], frame.incidence[static])
+    info = fisher_information(frame.xy[static], frame.normal[static], frame.incidence[static])
+    sxy, syaw = sigmas_of(bound_of(info))  # crb_sigmas of the static returns
     if len(local_map) == 0:
         _add(profile, "crb+map", clock() - t0)
-        return {
+        out = {
             "crb_sigma_xy": sxy,
             "crb_sigma_yaw": syaw,
             "ambiguity": float("nan"),
             "match_error": np.full(2, np.nan),
         }
+        if prior_config is not None:
+            t1 = clock()
+            zero = np.zeros(3)
+            out.update(prior_signals(frame, static, None, zero, zero, prior_config, ambiguity, info=info))
+            _add(profile, "prior", clock() - t1)
+        return out
     true_delta = relative(local_map.last_pose, frame.pose)
     prior = relative(prev_odom, frame.odom)
     map_xy = local_map.points()
@@ -612,14 +625,22 @@ def frame_signals(
     t2 = clock()
     if cloud is None:
         cloud = prepare(frame.xy)
-    targets = local_map.clouds()
-    errors = [pose_error(true_delta, register_clouds(cloud, targets, prior, v)) for v in MATCH_VOXELS]
+    estimates = register_clouds_at(cloud, local_map.clouds(), prior, MATCH_VOXELS)
+    errors = [pose_error(true_delta, e) for e in estimates]
     merr = min(errors, key=lambda e: float(np.max(e / _MATCH_SCALE)))
     t3 = clock()
     _add(profile, "crb+map", t1 - t0)
     _add(profile, "ambiguity", t2 - t1)
     _add(profile, "match", t3 - t2)
-    return {"crb_sigma_xy": sxy, "crb_sigma_yaw": syaw, "ambiguity": amb, "match_error": merr}
+    out = {"crb_sigma_xy": sxy, "crb_sigma_yaw": syaw, "ambiguity": amb, "match_error": merr}
+    if prior_config is not None:
+        out.update(
+            prior_signals(
+                frame, static, map_xy, true_delta, prior, prior_config, ambiguity, AMBIGUITY_FAR, info=info
+            )
+        )
+        _add(profile, "prior", clock() - t3)
+    return out
 
 
 def local_map_length(scene) -> tuple[int, float]:
@@ -635,17 +656,25 @@ def local_map_length(scene) -> tuple[int, float]:
     )
 
 
-def _prior_signals(frame, local_map: LocalMap, prev_odom, config) -> dict:
-    """The odometry-prior signals of one frame (:func:`simulator.prior.prior_signals`)."""
-    from .prior import prior_signals
+#: The newest (scene, simulator) pairs of :func:`simulator_of`, newest last.
+_SIMULATORS: list = []
 
-    static = static_mask(frame.kind)
-    if len(local_map) == 0:
-        return prior_signals(frame, static, None, np.zeros(3), np.zeros(3), config, ambiguity)
-    true_delta = relative(local_map.last_pose, frame.pose)
-    odom_delta = relative(prev_odom, frame.odom)
-    points = local_map.points()
-    return prior_signals(frame, static, points, true_delta, odom_delta, config, ambiguity, AMBIGUITY_FAR)
+
+def simulator_of(scene):
+    """The :class:`simulator.simulate.Simulator` of ``scene`` (its own sensor settings and rig), made
+    once for a scene object: the labeler and the backends' runs of a shard (and the shards of one
+    sequence in a process) share its ray-caster tables instead of building them each. A simulator's
+    frames depend on the seed and the frame index alone, so sharing it changes no frame."""
+    from .simulate import Simulator
+
+    for entry in _SIMULATORS:
+        if entry[0] is scene:
+            return entry[1]
+    sim = Simulator(scene)
+    _SIMULATORS.append((scene, sim))
+    if len(_SIMULATORS) > 2:
+        del _SIMULATORS[0]
+    return sim
 
 
 def labeled_frames(
@@ -688,8 +717,6 @@ def labeled_frames(
         :meth:`simulator.simulate.Simulator.preroll`) fill the map of the first frames, so frame 0 is
         labeled from all three signals like any other.
     """
-    from .simulate import Simulator
-
     start, stop = int(start), int(stop)
     if start < 0 or stop < start:
         raise InputError(f"frame range must satisfy 0 <= start <= stop, but was start={start}, stop={stop}")
@@ -699,7 +726,7 @@ def labeled_frames(
         return
     rule = default_rule() if rule is None else rule
     clock = time.perf_counter
-    sim = Simulator(scene)
+    sim = simulator_of(scene)
     window = prior_window(sim.config)
     map_frames, map_spacing = local_map_length(scene)
     buffer = map_buffer(trajectory_step(sim), map_frames, map_spacing)
@@ -722,11 +749,9 @@ def labeled_frames(
         cloud = prepare(frame.xy)
         _add(profile, "match", clock() - t1)
         if frame.index >= start:
-            signals = frame_signals(frame, local_map, prev_odom, profile, cloud, window)
-            if prior:
-                t3 = clock()
-                signals.update(_prior_signals(frame, local_map, prev_odom, sim.config))
-                _add(profile, "prior", clock() - t3)
+            signals = frame_signals(
+                frame, local_map, prev_odom, profile, cloud, window, sim.config if prior else None
+            )
             signals["label"] = rule.apply(signals)[()]
             if profile is not None:
                 profile["frames"] = profile.get("frames", 0) + 1

@@ -70,6 +70,7 @@ class LocalMap:
         self._travel: deque = deque(maxlen=buffer)
         self._last_pose: np.ndarray | None = None
         self._chosen: list[int] | None = None
+        self._points: np.ndarray | None = None  # points() until the next add
 
     def __len__(self) -> int:
         """Number of frames in the map (at most ``frames``)."""
@@ -96,6 +97,7 @@ class LocalMap:
         self._travel.append(travel)
         self._last_pose = pose.copy()
         self._chosen = None
+        self._points = None
 
     def _selection(self) -> list[int]:
         """Buffer indices of the map's frames, oldest first: the newest frame, then for each ``j`` the
@@ -128,7 +130,11 @@ class LocalMap:
         return [(self._clouds[i], relative(self._last_pose, self._poses[i])) for i in self._selection()]
 
     def points(self) -> np.ndarray:
-        """All map points (M, 2) in the vehicle frame of the newest frame (t-1)."""
+        """All map points (M, 2) in the vehicle frame of the newest frame (t-1); read-only (made once
+        between two :meth:`add` calls)."""
         if self._last_pose is None:
             return np.zeros((0, 2))
-        return inverse_transform(self._last_pose, self.points_world())
+        if self._points is None:
+            self._points = inverse_transform(self._last_pose, self.points_world())
+            self._points.setflags(write=False)
+        return self._points

@@ -55,7 +55,9 @@ def posterior_sigmas(info, sxy: float, syaw: float) -> tuple[float, float]:
     return sigmas_of(bound_of(np.asarray(info, dtype=np.float64) + prior))
 
 
-def prior_signals(frame, static, map_xy, true_delta, odom_delta, config, ambiguity, far: float = 0.5) -> dict:
+def prior_signals(
+    frame, static, map_xy, true_delta, odom_delta, config, ambiguity, far: float = 0.5, info=None
+) -> dict:
     """The prior signals of one frame.
 
     Parameters
@@ -67,13 +69,16 @@ def prior_signals(frame, static, map_xy, true_delta, odom_delta, config, ambigui
     config : the sequence's :class:`scenes.sensor.LuxConfig`.
     ambiguity : :func:`simulator.labels.ambiguity` (passed in: this module sits beside it).
     far : metres, its :data:`~simulator.labels.AMBIGUITY_FAR`.
+    info : (3, 3) the Fisher information of the static returns
+        (:func:`slamfd.core.observability.fisher_information`), when already computed.
 
     Returns
     -------
     dict with ``crb_prior_sigma_xy`` (m), ``crb_prior_sigma_yaw`` (rad) and ``ambiguity_prior``.
     """
     sxy, syaw = odometry_sigmas(config, true_delta)
-    info = fisher_information(frame.xy[static], frame.normal[static], frame.incidence[static])
+    if info is None:
+        info = fisher_information(frame.xy[static], frame.normal[static], frame.incidence[static])
     pxy, pyaw = posterior_sigmas(info, sxy, syaw)
     amb = float("nan")
     window = WINDOW_SIGMAS * sxy

@@ -157,7 +157,7 @@ class KissIcpBackend(Backend):
         self._threshold = get_threshold_estimator(self._kiss)
         self._map = get_voxel_hash_map(self._kiss)
         self._pose = matrix(np.asarray(pose, dtype=np.float64))
-        self._delta = np.eye(4)
+        self._before = None  # the pose (4, 4) of the frame before, None at the start (no motion yet)
         self._stale = 0.0  # metres travelled since the last map update
         frame, _ = self._voxelize(xy) if prepared is None else prepared
         self._map.update(frame, self._pose)
@@ -209,7 +209,7 @@ class KissIcpBackend(Backend):
             self._stale += float(np.hypot(odom_delta[0], odom_delta[1]))
         else:
             frame_down, source = self._voxelize(xy) if prepared is None else prepared
-            guess = self._pose @ (odom_T if self.config.prior == "odometry" else self._delta)
+            guess = self._pose @ (odom_T if self.config.prior == "odometry" else self._velocity())
             if self._stale + float(np.hypot(odom_delta[0], odom_delta[1])) > self.config.restart_after:
                 self._map.clear()
                 guess = self._pose @ odom_T
@@ -230,6 +230,13 @@ class KissIcpBackend(Backend):
                     self.diagnostics = self._diagnostics(source, new_pose, guess, 3.0 * sigma, sigma)
             new_pose = matrix(planar(new_pose))
             self._map.update(frame_down, new_pose)
-        self._delta = np.linalg.inv(self._pose) @ new_pose
+        self._before = self._pose
         self._pose = new_pose
         return planar(new_pose)
+
+    def _velocity(self) -> np.ndarray:
+        """The constant-velocity model's motion (4, 4): the last frame's displacement (made only when
+        the ``constant-velocity`` prior asks for it)."""
+        if self._before is None:
+            return np.eye(4)
+        return np.linalg.inv(self._before) @ self._pose

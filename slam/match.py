@@ -28,6 +28,7 @@ __all__ = [
     "prepare",
     "register",
     "register_clouds",
+    "register_clouds_at",
     "relative",
     "transform",
     "voxel_downsample",
@@ -151,23 +152,40 @@ def register_clouds(
     array of shape (3,): the estimated pose of frame t in frame t-1; the prior itself when either side
     is empty.
     """
+    return register_clouds_at(source, targets, prior_delta, (voxel_resolution,), max_correspondence)[0]
+
+
+def register_clouds_at(
+    source,
+    targets,
+    prior_delta,
+    voxel_resolutions=(VOXEL_RESOLUTION,),
+    max_correspondence: float = MAX_CORRESPONDENCE,
+) -> list:
+    """:func:`register_clouds` at each Gaussian voxel size of ``voxel_resolutions`` (metres), the
+    targets' transforms made once for all of them: a list of (3,) estimates, one a voxel size, each the
+    same as :func:`register_clouds` at that size."""
     prior_delta = np.asarray(prior_delta, dtype=np.float64)
-    voxels = small_gicp.GaussianVoxelMap(voxel_resolution)
-    inserted = 0
-    for cloud, pose in targets:
-        if cloud is not None:
-            voxels.insert(cloud, matrix(np.asarray(pose, dtype=np.float64)))
-            inserted += 1
-    if source is None or inserted == 0:
-        return prior_delta.copy()
-    result = small_gicp.align(
-        voxels,
-        source,
-        init_T_target_source=matrix(prior_delta),
-        max_correspondence_distance=max_correspondence,
-        max_iterations=MAX_ITERATIONS,
-    )
-    return planar(result.T_target_source)
+    placed = [
+        (cloud, matrix(np.asarray(pose, dtype=np.float64))) for cloud, pose in targets if cloud is not None
+    ]
+    if source is None or not placed:
+        return [prior_delta.copy() for _ in voxel_resolutions]
+    init = matrix(prior_delta)
+    out = []
+    for resolution in voxel_resolutions:
+        voxels = small_gicp.GaussianVoxelMap(resolution)
+        for cloud, T in placed:
+            voxels.insert(cloud, T)
+        result = small_gicp.align(
+            voxels,
+            source,
+            init_T_target_source=init,
+            max_correspondence_distance=max_correspondence,
+            max_iterations=MAX_ITERATIONS,
+        )
+        out.append(planar(result.T_target_source))
+    return out
 
 
 def register(scan_xy, map_xy, prior_delta) -> np.ndarray:
