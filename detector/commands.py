@@ -29,6 +29,7 @@ def _describe(args) -> int:
         progress=not args.quiet,
         registration=args.registration,
         physics=args.physics,
+        scanshape=args.scanshape,
     )
     if not args.quiet:
         from slamfd.core.dataset import open_dataset
@@ -36,12 +37,17 @@ def _describe(args) -> int:
         from .descriptors import DESCRIPTOR_NAMES
         from .physics import PHYSICS_NAMES
         from .registration import REGISTRATION_NAMES
+        from .scanshape import SCANSHAPE_NAMES
 
         with open_dataset(args.dataset) as ds:
             desc = ds.descriptors
             kinds = [
                 kind
-                for kind, cols in (("registration", REGISTRATION_NAMES), ("physics", PHYSICS_NAMES))
+                for kind, cols in (
+                    ("registration", REGISTRATION_NAMES),
+                    ("physics", PHYSICS_NAMES),
+                    ("scan-shape", SCANSHAPE_NAMES),
+                )
                 if set(cols) <= set(desc.names)
             ]
             extra = f" and the {' and '.join(kinds)} descriptors" if kinds else ""
@@ -88,6 +94,13 @@ def register(subparsers) -> None:
         help="also store the physics descriptors (Cramér-Rao bounds and degeneracy factor from estimated "
         "normals), which the transfer column sets and the physics baselines read; default: as "
         "--registration",
+    )
+    p.add_argument(
+        "--scanshape",
+        action="store_true",
+        help="also store the scan-shape descriptors (the registration's disagreement with the odometry, "
+        "the worst direction of the full Fisher information, the scan's self-ambiguity within the "
+        "motion-prior window), which the physics-reg-shape columns read",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.set_defaults(func=_describe)

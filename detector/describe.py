@@ -17,6 +17,7 @@ def describe_dataset(
     progress: bool = False,
     registration: bool | None = None,
     physics: bool | None = None,
+    scanshape: bool = False,
 ) -> int:
     """Compute the 20 descriptors of every frame of a dataset and store them in it, tagged with the config;
     with the registration descriptors (:mod:`detector.registration`) and the physics descriptors
@@ -36,6 +37,12 @@ def describe_dataset(
         :data:`detector.registration.REGISTRATION_NAMES` after ``d1`` ... ``d20``), which ``predict`` and
         ``evaluate`` then read instead of registering every scan again. Default (None): when the dataset
         is seen by one scanner (an imported log), whose default model reads them.
+    physics : bool, optional
+        Also compute and store the physics descriptors (:data:`detector.physics.PHYSICS_NAMES`); default
+        (None) as ``registration``.
+    scanshape : bool
+        Also compute and store the scan-shape descriptors (:data:`detector.scanshape.SCANSHAPE_NAMES`,
+        after the others), which the ``physics-reg-shape`` columns read.
 
     Returns
     -------
@@ -44,9 +51,16 @@ def describe_dataset(
     """
     from slamfd.core.dataset import open_dataset
 
-    from .learn.data import compute_descriptors, dataset_physics, dataset_registration, is_single_scanner
+    from .learn.data import (
+        compute_descriptors,
+        dataset_physics,
+        dataset_registration,
+        dataset_scanshape,
+        is_single_scanner,
+    )
     from .physics import PHYSICS_NAMES
     from .registration import REGISTRATION_NAMES
+    from .scanshape import SCANSHAPE_NAMES
 
     cfg = config or DetectorConfig()
     if batch < 1:
@@ -61,6 +75,9 @@ def describe_dataset(
         if physics or (physics is None and single):
             values = np.c_[values, dataset_physics(ds, progress=progress, stored=False)]
             names = names + PHYSICS_NAMES
+        if scanshape:
+            values = np.c_[values, dataset_scanshape(ds, progress=progress, stored=False)]
+            names = names + SCANSHAPE_NAMES
         ds.write_descriptors(values, names, cfg.to_yaml())
         return len(ds)
 

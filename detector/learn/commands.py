@@ -21,7 +21,14 @@ def load_set(text: str, columns=None, progress: bool = False, physics: bool = Fa
     """Load ``PATH[:SPLIT]`` as a learning set named after the dataset (and the split)."""
     from dataclasses import replace
 
-    from .data import dataset_and_split, expand_columns, load_learning_set, needs_physics, needs_registration
+    from .data import (
+        dataset_and_split,
+        expand_columns,
+        load_learning_set,
+        needs_physics,
+        needs_registration,
+        needs_scanshape,
+    )
 
     path, split = dataset_and_split(text)
     chosen = expand_columns(columns)
@@ -30,6 +37,7 @@ def load_set(text: str, columns=None, progress: bool = False, physics: bool = Fa
         progress=progress,
         physics=physics or needs_physics(chosen),
         registration=needs_registration(chosen),
+        scanshape=needs_scanshape(chosen),
     )
     if chosen is not None:
         # the learners read the chosen columns; the rules and the physics baselines keep their own

@@ -19,6 +19,7 @@ from ..config import DetectorConfig
 from ..descriptors import DESCRIPTOR_NAMES
 from ..physics import PHYSICS_NAMES
 from ..registration import REGISTRATION_NAMES
+from ..scanshape import SCANSHAPE_NAMES
 
 
 @dataclass(frozen=True)
@@ -60,7 +61,7 @@ class LearningSet:
         (loaded only for the physics baselines)."""
         if self.features is not None:
             return self.features
-        extra = (*PHYSICS_NAMES, *DERIVED_COLUMNS, *REGISTRATION_NAMES)
+        extra = (*PHYSICS_NAMES, *DERIVED_COLUMNS, *REGISTRATION_NAMES, *SCANSHAPE_NAMES)
         return tuple(c for c in self.columns if c not in extra)
 
     def __len__(self) -> int:
@@ -112,11 +113,19 @@ DERIVED_COLUMNS: tuple[str, ...] = SHARE_COLUMNS + ("degeneracy/d3",)
 #: The transfer columns and the registration descriptors (:mod:`detector.registration`), which read the
 #: previous scan and the odometry increment too.
 TRANSFER_REG_COLUMNS: tuple[str, ...] = TRANSFER_COLUMNS + REGISTRATION_NAMES
+#: The physics and registration columns of the car's default recipe (no point count, no family-shaped
+#: descriptor).
+PHYSICS_REG_COLUMNS: tuple[str, ...] = ("crb_xy", "crb_yaw", "degeneracy/d3") + REGISTRATION_NAMES
+#: Those and the scan-shape descriptors (:mod:`detector.scanshape`): the odometry gap, the worst direction
+#: of the full Fisher information and the self-ambiguity within the motion-prior window.
+PHYSICS_REG_SHAPE_COLUMNS: tuple[str, ...] = PHYSICS_REG_COLUMNS + SCANSHAPE_NAMES
 #: Named column sets that ``columns`` accepts instead of a list.
 COLUMN_SETS: dict[str, tuple[str, ...]] = {
     "paper": DESCRIPTOR_NAMES,
     "transfer": TRANSFER_COLUMNS,
     "transfer-reg": TRANSFER_REG_COLUMNS,
+    "physics-reg": PHYSICS_REG_COLUMNS,
+    "physics-reg-shape": PHYSICS_REG_SHAPE_COLUMNS,
 }
 
 
@@ -146,6 +155,11 @@ def needs_physics(columns) -> bool:
 def needs_registration(columns) -> bool:
     """Whether ``columns`` (names) read the registration descriptors."""
     return any(c in REGISTRATION_NAMES for c in (columns or ()))
+
+
+def needs_scanshape(columns) -> bool:
+    """Whether ``columns`` (names) read the scan-shape descriptors (:mod:`detector.scanshape`)."""
+    return any(c in SCANSHAPE_NAMES for c in (columns or ()))
 
 
 def dataset_registration(ds, progress: bool = False) -> np.ndarray:
@@ -192,10 +206,10 @@ def stored_registration(ds) -> np.ndarray | None:
     return _stored_columns(ds, REGISTRATION_NAMES)
 
 
-def feature_matrix(ds, X, physics: bool, registration: bool, progress: bool = False):
-    """The descriptors ``X`` (F, 20) of the open dataset ``ds`` with the physics and derived columns and the
-    registration descriptors (the stored ones when ``slamfd describe`` stored them, else computed now)
-    appended as asked: ``(matrix, column names)``."""
+def feature_matrix(ds, X, physics: bool, registration: bool, progress: bool = False, scanshape: bool = False):
+    """The descriptors ``X`` (F, 20) of the open dataset ``ds`` with the physics and derived columns, the
+    registration descriptors and the scan-shape descriptors (the stored ones when ``slamfd describe`` stored
+    them, else computed now) appended as asked: ``(matrix, column names)``."""
     names = DESCRIPTOR_NAMES
     if physics:
         phys = dataset_physics(ds, progress=progress)
@@ -205,6 +219,9 @@ def feature_matrix(ds, X, physics: bool, registration: bool, progress: bool = Fa
         reg = stored_registration(ds)
         X = np.c_[X, dataset_registration(ds, progress=progress) if reg is None else reg]
         names = names + REGISTRATION_NAMES
+    if scanshape:
+        X = np.c_[X, dataset_scanshape(ds, progress=progress)]
+        names = names + SCANSHAPE_NAMES
     return X, names
 
 
@@ -319,6 +336,65 @@ def dataset_physics(ds, progress: bool = False, stored: bool = True) -> np.ndarr
     return out
 
 
+def stored_scanshape(ds) -> np.ndarray | None:
+    """The scan-shape descriptors (F, 3) that ``slamfd describe`` stored in the open dataset ``ds``, or None
+    when none are stored."""
+    return _stored_columns(ds, SCANSHAPE_NAMES)
+
+
+def _sensor_origin_noise(ds) -> tuple[tuple[float, float], float]:
+    """The sensor centre of a single-sensor rig (else the vehicle origin) and the stored range noise
+    (default 0.03 m) of the open dataset ``ds``."""
+    import yaml
+
+    origin, sigma_r = (0.0, 0.0), 0.03
+    try:
+        mounts = np.asarray(ds.sensors.get("mount_poses"), dtype=np.float64).reshape(-1, 3)
+        if len(mounts) == 1:
+            origin = (float(mounts[0, 0]), float(mounts[0, 1]))
+    except (TypeError, ValueError):
+        pass
+    try:
+        settings = yamlload.load(str(ds.sensors.get("settings", "")) or "{}")
+        if isinstance(settings, dict) and isinstance(settings.get("range_noise"), (int, float)):
+            sigma_r = float(settings["range_noise"])
+    except yaml.YAMLError:
+        pass
+    return origin, sigma_r
+
+
+def dataset_scanshape(ds, progress: bool = False, stored: bool = True) -> np.ndarray:
+    """The scan-shape descriptors (F, 3) of the open dataset ``ds`` (:mod:`detector.scanshape`): the stored
+    ones unless ``stored`` is False or none are stored, else computed now, seen from the sensor of a
+    single-sensor rig (else the vehicle origin), with the stored range noise and the odometry model of the
+    ``indoor-robot`` platform for a single-scanner dataset, of the ``car`` otherwise."""
+    if stored:
+        values = stored_scanshape(ds)
+        if values is not None:
+            return values
+    from scenes.profiles import PLATFORMS
+    from slamfd.core.progress import progress_bar
+
+    from ..scanshape import scanshape_descriptors
+
+    origin, sigma_r = _sensor_origin_noise(ds)
+    platform = PLATFORMS["indoor-robot" if is_single_scanner(ds) else "car"]
+    scans = [xy for _, batch in ds.iter_scans(batch=512) for xy in batch]
+    bar = progress_bar(len(ds), "scan shape", progress, leave=False)
+    out = scanshape_descriptors(
+        scans,
+        np.asarray(ds.frames["odom"]),
+        np.asarray(ds.frames["sequence"]),
+        origin=origin,
+        sigma_r=sigma_r,
+        platform=platform,
+        progress=(lambda _k: bar.update(1)) if bar is not None else None,
+    )
+    if bar is not None:
+        bar.close()
+    return out
+
+
 def load_learning_set(
     path,
     config: DetectorConfig | None = None,
@@ -326,6 +402,7 @@ def load_learning_set(
     progress: bool = False,
     physics: bool = False,
     registration: bool = False,
+    scanshape: bool = False,
 ) -> LearningSet:
     """Open a dataset and return it as a :class:`LearningSet`.
 
@@ -341,6 +418,8 @@ def load_learning_set(
         Implied when ``columns`` names any of them (``columns="transfer"``).
     registration : also compute the registration descriptors (:data:`REGISTRATION_NAMES`); implied when
         ``columns`` names any of them (``columns="transfer-reg"``).
+    scanshape : also compute the scan-shape descriptors (:data:`detector.scanshape.SCANSHAPE_NAMES`);
+        implied when ``columns`` names any of them (``columns="physics-reg-shape"``).
 
     Raises
     ------
@@ -353,9 +432,10 @@ def load_learning_set(
     columns = expand_columns(columns)
     physics = physics or needs_physics(columns)
     registration = registration or needs_registration(columns)
+    scanshape = scanshape or needs_scanshape(columns)
     with open_dataset(path) as ds:
         X, column_names = feature_matrix(
-            ds, dataset_descriptors(ds, cfg, progress=progress), physics, registration, progress
+            ds, dataset_descriptors(ds, cfg, progress=progress), physics, registration, progress, scanshape
         )
         y = np.asarray(ds.frames["label"], dtype=np.int64)
         seq = np.asarray(ds.frames["sequence"], dtype=np.int64)

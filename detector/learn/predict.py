@@ -213,7 +213,7 @@ def predict_dataset(
     from slamfd.core.dataset import open_dataset
     from slamfd.core.errors import SlamfdWarning
 
-    from .data import feature_matrix, needs_physics, needs_registration
+    from .data import feature_matrix, needs_physics, needs_registration, needs_scanshape
 
     with open_dataset(path) as ds:
         mismatch = rig_mismatch(model, ds)
@@ -227,6 +227,7 @@ def predict_dataset(
             needs_physics(model.columns),
             needs_registration(model.columns),
             progress,
+            needs_scanshape(model.columns),
         )
         frames = np.arange(len(ds))
         if split is not None:

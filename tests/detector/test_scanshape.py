@@ -1,0 +1,184 @@
+"""The scan-shape descriptors on analytic scenes: a corridor, a ring, a roundabout's island, a pole row,
+a static world and a world that moved."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from detector.scanshape import (
+    GAP_FLOOR,
+    ROTATION_LEVER,
+    SCANSHAPE_NAMES,
+    expected_odometry_error,
+    odometry_gap,
+    scan_information,
+    scanshape_descriptors,
+    self_ambiguity,
+    worst_direction_crb,
+)
+from slamfd.core.observability import fisher_information
+from slamfd.core.poses import compose, inverse_transform
+
+
+def _wall(x0, y0, x1, y1, step=0.05):
+    n = int(math.hypot(x1 - x0, y1 - y0) / step) + 1
+    t = np.linspace(0.0, 1.0, n)
+    return np.c_[x0 + t * (x1 - x0), y0 + t * (y1 - y0)]
+
+
+def _circle(cx, cy, r, n):
+    a = np.linspace(0.0, 2 * math.pi, n, endpoint=False)
+    return np.c_[cx + r * np.cos(a), cy + r * np.sin(a)]
+
+
+def _noisy(xy, seed=0, sigma=0.005):
+    return xy + np.random.default_rng(seed).normal(0.0, sigma, xy.shape)
+
+
+def test_a_straight_corridor_leaves_translation_along_it_free():
+    xy = _noisy(np.vstack([_wall(-40, 3, 40, 3), _wall(-40, -3, 40, -3)]))
+    info = scan_information(xy)
+    lam, vec = np.linalg.eigh(info)
+    assert lam[0] < 1e-3 * lam[1]  # along the corridor: (almost) no information
+    assert abs(vec[0, 0]) > 0.99  # and that direction is x
+    sigma, direction = worst_direction_crb(info)
+    assert sigma > 10.0 and abs(direction[0]) > 0.99
+    # a closed room constrains every direction
+    room = _noisy(
+        np.vstack(
+            [_wall(-10, 3, 10, 3), _wall(-10, -3, 10, -3), _wall(-10, -3, -10, 3), _wall(10, -3, 10, 3)]
+        )
+    )
+    assert worst_direction_crb(scan_information(room))[0] < 0.01
+
+
+def test_a_ring_around_the_sensor_leaves_the_rotation_free():
+    xy = _noisy(_circle(0.0, 0.0, 10.0, 1200))
+    sigma, direction = worst_direction_crb(scan_information(xy))
+    assert sigma > 10.0
+    assert abs(direction[2]) > 0.99  # the free direction is the yaw
+
+
+def test_concentric_arcs_leave_the_rotation_about_their_centre_free():
+    # a curved road: two arcs of radius 20 and 30 m about (0, 25), the sensor between them. A rotation
+    # about the centre c moves no surface: the direction (c_y, -c_x, 1) in (x, y, yaw)
+    c = np.array([0.0, 25.0])
+    a = np.linspace(-0.5 * math.pi - 0.8, -0.5 * math.pi + 0.8, 1500)
+    normals = np.tile(np.c_[np.cos(a), np.sin(a)], (2, 1))
+    xy = np.vstack([c + r * np.c_[np.cos(a), np.sin(a)] for r in (20.0, 30.0)])
+    expected = np.array([c[1], -c[0], ROTATION_LEVER])  # in (x, y, lever * yaw)
+    expected /= np.linalg.norm(expected)
+    exact = fisher_information(xy, normals, np.zeros(len(xy)), sigma_r=0.03)
+    sigma, direction = worst_direction_crb(exact)
+    assert sigma > 100.0 and abs(float(direction @ expected)) > 0.999
+    # neither per-axis reading sees it: the yaw alone and the translation alone are well determined
+    assert exact[2, 2] > 1e6 * np.linalg.eigvalsh(exact)[0]
+    assert np.linalg.eigvalsh(exact[:2, :2])[0] > 1e6 * np.linalg.eigvalsh(exact)[0]
+    # from normals estimated on a noisy scan: the same direction, five times worse than a closed room
+    est = scan_information(_noisy(xy))
+    sigma_est, direction_est = worst_direction_crb(est)
+    assert abs(float(direction_est @ expected)) > 0.99
+    room = _noisy(
+        np.vstack(
+            [_wall(-10, 3, 10, 3), _wall(-10, -3, 10, -3), _wall(-10, -3, -10, 3), _wall(10, -3, 10, 3)]
+        )
+    )
+    assert sigma_est > 5.0 * worst_direction_crb(scan_information(room))[0]
+
+
+def test_a_regular_pole_row_has_a_secondary_minimum_at_its_pitch():
+    pitch = 2.0
+    poles = np.vstack([_circle(x, 4.0, 0.1, 24) for x in np.arange(-30.0, 30.1, pitch)])
+    residual, offset = self_ambiguity(poles)
+    assert residual < 0.1
+    assert abs(abs(offset[0]) - pitch) < 1e-9 and abs(offset[1]) < 1e-9
+    # poles farther apart than the window: no shift fits; an irregular scene likewise
+    wide = np.vstack([_circle(x, 4.0, 0.1, 24) for x in np.arange(-30.0, 30.1, 6.0)])
+    assert self_ambiguity(wide)[0] > 0.9
+    rng = np.random.default_rng(3)
+    clutter = np.vstack([_circle(x, y, 0.3, 30) for x, y in rng.uniform(-20, 20, (40, 2))])
+    assert self_ambiguity(clutter)[0] > 0.5
+
+
+def test_a_corridor_is_ambiguous_along_itself_and_a_room_is_not():
+    corridor = np.vstack([_wall(-40, 3, 40, 3), _wall(-40, -3, 40, -3)])
+    residual, offset = self_ambiguity(corridor)
+    assert residual < 0.05 and abs(offset[1]) < 1e-9 and abs(offset[0]) > 0.5
+    # a square room: a shift along one pair of walls leaves the other pair (half of the points) unmatched
+    room = np.vstack([_wall(-4, 4, 4, 4), _wall(-4, -4, 4, -4), _wall(-4, -4, -4, 4), _wall(4, -4, 4, 4)])
+    assert self_ambiguity(room)[0] > 0.4
+
+
+def test_the_odometry_gap_is_in_units_of_the_odometry_error():
+    inc = np.array([2.0, 0.0, 0.1])
+    st, sy = expected_odometry_error(inc, 0.01, 0.001, 0.05)
+    assert st == pytest.approx(GAP_FLOOR[0] + 0.02) and sy == pytest.approx(GAP_FLOOR[1] + 0.002 + 0.005)
+    assert odometry_gap(inc + [3 * st, 0.0, 0.0], inc, 0.01, 0.001, 0.05) == pytest.approx(3.0)
+    assert odometry_gap(inc + [0.0, 0.0, -2 * sy], inc, 0.01, 0.001, 0.05) == pytest.approx(2.0)
+
+
+def _room_world():
+    walls = [_wall(-20, -8, 20, -8), _wall(-20, 8, 20, 8), _wall(-20, -8, -20, 8), _wall(20, -8, 20, 8)]
+    walls += [_circle(5.0, 3.0, 0.5, 60), _circle(-6.0, -4.0, 0.8, 80), _wall(-3, 2, 2, 5)]
+    return np.vstack(walls)
+
+
+def test_a_static_world_disagrees_with_the_odometry_by_its_noise_and_a_moved_one_by_far_more():
+    world = _room_world()
+    poses = np.array([[0.0, 0.0, 0.0], [1.5, 0.2, 0.03]])
+    scans = [_noisy(inverse_transform(p, world), seed=k) for k, p in enumerate(poses)]
+    sigma_t = GAP_FLOOR[0] + 0.01 * math.hypot(1.5, 0.2)
+    odom = np.array([poses[0], compose(poses[1], [0.0, sigma_t, 0.0])])  # one expected error off, sideways
+    gap = scanshape_descriptors(scans, odom)[1, 0]
+    assert 0.5 < gap < 1.5
+    # the whole world moved 1 m between the scans (a convoy filling the view): the registration follows
+    # it, the odometry does not
+    moved = world + [1.0, 0.0]
+    scans2 = [scans[0], _noisy(inverse_transform(poses[1], moved), seed=1)]
+    assert scanshape_descriptors(scans2, np.array([poses[0], poses[1]]))[1, 0] > 20.0
+
+
+def test_the_descriptors_of_a_sequence():
+    world = _room_world()
+    poses = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]])
+    scans = [inverse_transform(p, world) for p in poses]
+    out = scanshape_descriptors(scans, poses, sequence=[0, 0, 1])
+    assert out.shape == (3, len(SCANSHAPE_NAMES))
+    assert out[0, 0] == 0.0 and out[2, 0] == 0.0  # the first frame of each sequence
+    assert out[1, 0] < 1.0
+    np.testing.assert_array_equal(out, scanshape_descriptors(scans, poses, sequence=[0, 0, 1]))
+    with pytest.raises(Exception, match="3 scans need 3 odometry poses"):
+        scanshape_descriptors(scans, poses[:2])
+
+
+def test_describe_stores_them_and_the_learning_set_reads_them(tmp_path, capsys):
+    from detector.learn.data import dataset_scanshape, load_learning_set, stored_scanshape
+    from simulator.factory import generate
+    from slamfd.cli import main as cli_main
+    from slamfd.core.dataset import open_dataset
+    from tests.common import TINY_SPEC
+
+    path = tmp_path / "tiny.h5"
+    generate(TINY_SPEC, path, progress=False)
+    with open_dataset(path) as ds:
+        assert stored_scanshape(ds) is None
+        expected = scanshape_descriptors(
+            [xy for _, b in ds.iter_scans(batch=64) for xy in b],
+            np.asarray(ds.frames["odom"]),
+            np.asarray(ds.frames["sequence"]),
+            sigma_r=0.04,  # the stored Lux range noise
+        )
+    assert cli_main(["describe", str(path), "--no-registration", "--no-physics", "--scanshape"]) == 0
+    assert "and the scan-shape descriptors" in capsys.readouterr().out
+    with open_dataset(path) as ds:
+        assert tuple(ds.descriptors.names)[-3:] == SCANSHAPE_NAMES
+        np.testing.assert_array_equal(stored_scanshape(ds), expected)
+        np.testing.assert_array_equal(dataset_scanshape(ds), expected)
+    ls = load_learning_set(path, columns="physics-reg-shape")
+    assert ls.columns[-3:] == SCANSHAPE_NAMES and len(ls.columns) == 12
+    np.testing.assert_array_equal(ls.X[:, -3:], expected)
+    # the first frame of each sequence has nothing to disagree with
+    assert np.all(expected[np.r_[0, 5], 0] == 0.0)
