@@ -5,6 +5,10 @@ Same frames, same run: :func:`detector.describe` against a straightforward refer
 ``scipy.interpolate.make_smoothing_spline`` per cluster, numpy descriptors). The reference follows the same
 definitions, so the run also reports how often both give the same element class and descriptor vector.
 
+The last column, ``phys cpu``, is the CPU ms per frame of the three physics descriptors
+(:func:`detector.physics.physics_vector`: estimated normals, debiased Cramér-Rao bound, degeneracy) of the
+same frames, seen from the vehicle origin.
+
 Usage::
 
     python benchmarks/descriptors.py [--frames 200] [--reference-frames 40] [--scenes urban kitti01-like]
@@ -18,7 +22,12 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMB
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
+
+# run as a script, this folder is first on sys.path, and its slam.py would shadow the slam package (which
+# the physics descriptors import)
+sys.path = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
 
 import numpy as np  # noqa: E402
 from scipy.interpolate import make_smoothing_spline  # noqa: E402
@@ -26,6 +35,7 @@ from scipy.spatial import cKDTree  # noqa: E402
 
 from detector import DetectorConfig, describe, extract  # noqa: E402
 from detector.fit import smoothing_spline, spline_polyline  # noqa: E402
+from detector.physics import physics_vector  # noqa: E402
 
 
 # ------------------------------------------------------------------------------------------- reference
@@ -202,6 +212,8 @@ def bench(frames, cfg, reference_frames, repeat=3):
     fast, fast_cpu, _ = _timed(lambda xy: describe(xy, config=cfg), frames, repeat)
     sub = frames[:reference_frames]
     slow, slow_cpu, ref = _timed(lambda xy: reference_extract(xy, cfg), sub)
+    physics_vector(frames[0])  # the physics descriptors (detector.physics) of the same frames
+    _, phys_cpu, _ = _timed(physics_vector, frames)
     same_cls = same_d = n_el = 0
     for xy, (cls, d) in zip(sub, ref, strict=True):
         a = extract(xy, config=cfg)
@@ -220,6 +232,7 @@ def bench(frames, cfg, reference_frames, repeat=3):
         "speedup": slow / fast,
         "class_agreement": same_cls / max(n_el, 1),
         "descriptor_agreement": same_d / len(sub),
+        "physics_cpu_ms": phys_cpu * 1e3,
     }
 
 
@@ -233,7 +246,8 @@ def main(argv=None) -> int:
     cfg = DetectorConfig()
     print("wall-clock ms per frame (best pass) and CPU ms (process time), one thread")
     print(f"{'scene':14s} {'pts/frame':>9s} {'ms/frame':>9s} {'cpu ms':>7s} {'frames/s':>9s} {'ref ms':>9s} "
-          f"{'ref cpu':>8s} {'ref f/s':>8s} {'speedup':>8s} {'same cls':>8s} {'same D':>7s}")  # fmt: skip
+          f"{'ref cpu':>8s} {'ref f/s':>8s} {'speedup':>8s} {'same cls':>8s} {'same D':>7s} "
+          f"{'phys cpu':>8s}")  # fmt: skip
     for name in args.scenes:
         frames = load_frames(name, args.frames, args.seed)
         r = bench(frames, cfg, min(args.reference_frames, len(frames)))
@@ -241,7 +255,7 @@ def main(argv=None) -> int:
             f"{name:14s} {r['points']:9.0f} {r['fast_ms']:9.3f} {r['fast_cpu_ms']:7.3f} {r['fast_fps']:9.0f} "
             f"{r['ref_ms']:9.2f} {r['ref_cpu_ms']:8.2f} {r['ref_fps']:8.1f} {r['speedup']:8.1f} "
             f"{r['class_agreement']:8.3f} "
-            f"{r['descriptor_agreement']:7.3f}"
+            f"{r['descriptor_agreement']:7.3f} {r['physics_cpu_ms']:8.2f}"
         )
     return 0
 

@@ -42,12 +42,12 @@ _TINY = 1e-12
 def physics_vector(xy, origin=(0.0, 0.0), sigma_r: float = 0.03) -> np.ndarray:
     """The three physics descriptors (3,) of one scan ``xy`` (N, 2), metres, seen from ``origin``."""
     from realdata.labels import RealLabelConfig
-    from slamfd.core.observability import estimate_normals, estimated_crb
+    from slamfd.core.observability import debiased_crb, estimate_normals
 
     cfg = RealLabelConfig(sigma_r=sigma_r)
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-    sxy, syaw = estimated_crb(xy, origin, cfg)
-    normal, beta, _ = estimate_normals(xy, origin, cfg)
+    normal, beta, var = estimate_normals(xy, origin, cfg)  # once, for the bound and the degeneracy
+    sxy, syaw = debiased_crb(xy, normal, beta, var, sigma_r=cfg.sigma_r)
     ok = np.isfinite(beta)
     lam = _TINY
     if ok.sum() >= 3:

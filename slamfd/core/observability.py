@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy.spatial import cKDTree
 
 from .clustering import cluster_points, windows
@@ -24,6 +25,7 @@ __all__ = [
     "NormalConfig",
     "estimate_normals",
     "estimated_crb",
+    "debiased_crb",
     "SIGMA_CAP",
     "bound_of",
     "crb_covariance",
@@ -227,14 +229,28 @@ def estimated_crb(xy, origin=(0.0, 0.0), config=None) -> tuple[float, float]:
     """
     cfg = config or NormalConfig()
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-    normal, beta, var = estimate_normals(xy, origin, cfg)
+    return debiased_crb(xy, *estimate_normals(xy, origin, cfg), sigma_r=cfg.sigma_r)
+
+
+def debiased_crb(xy, normal, incidence, angle_var, sigma_r: float = 0.03) -> tuple[float, float]:
+    """:func:`estimated_crb` of normals already estimated: ``(sigma_xy, sigma_yaw)`` (m, rad).
+
+    Parameters
+    ----------
+    xy : array of shape (N, 2), metres: the returns.
+    normal, incidence, angle_var : arrays (N, 2), (N,), (N,): the output of :func:`estimate_normals` on
+        ``xy`` (NaN where no normal was estimated; those returns are left out).
+    sigma_r : float, range noise standard deviation, metres.
+    """
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    beta = incidence
     ok = np.isfinite(beta)
     if not ok.any():
         return SIGMA_CAP, SIGMA_CAP
-    p, n, var = xy[ok], normal[ok], var[ok]
+    p, n, var = xy[ok], normal[ok], angle_var[ok]
     t = np.c_[-n[:, 1], n[:, 0]]
-    info = fisher_information(p, n, beta[ok], sigma_r=cfg.sigma_r)
-    w = 1.0 / (cfg.sigma_r**2 * np.cos(np.minimum(beta[ok], np.deg2rad(MAX_INCIDENCE_DEG))) ** 2)
+    info = fisher_information(p, n, beta[ok], sigma_r=sigma_r)
+    w = 1.0 / (sigma_r**2 * np.cos(np.minimum(beta[ok], np.deg2rad(MAX_INCIDENCE_DEG))) ** 2)
     K = np.c_[t, p[:, 0] * t[:, 1] - p[:, 1] * t[:, 0]]
     info -= (K * (w * var)[:, None]).T @ K
     return sigmas_of(bound_of(info))
@@ -252,16 +268,44 @@ def _pca_normals(xy, tree, surface, radius: float, k: int, min_count: int, max_f
     rows = np.arange(len(xy)) if rows is None else rows
     q = xy[rows]
     k = min(k, len(xy))
-    dist, idx = tree.query(q, k=k)
+    # the k nearest within a hair over the radius (a pruned search; those beyond it are never nearer than
+    # the ones inside, so the neighbourhood is that of the k nearest overall); a missing one has index N
+    dist, idx = tree.query(q, k=k, distance_upper_bound=radius * (1.0 + 1e-9))
     dist, idx = dist.reshape(len(q), k), idx.reshape(len(q), k)
-    w = ((dist <= radius) & (surface[idx] == surface[rows][:, None])).astype(np.float64)
-    count = w.sum(axis=1)
-    nb = xy[idx]
-    mean = (nb * w[:, :, None]).sum(axis=1) / np.maximum(count, 1.0)[:, None]
-    centred = (nb - mean[:, None, :]) * np.sqrt(w)[:, :, None]
-    cov = np.einsum("nki,nkj->nij", centred, centred) / np.maximum(count, 1.0)[:, None, None]
+    count, cov = _neighbourhood_moments(xy, idx, dist, surface, np.asarray(rows, np.int64), float(radius))
     lam, vec = np.linalg.eigh(cov)  # ascending: vec[:, :, 0] is the minor axis, the normal
     ok = (count >= min_count) & (lam[:, 0] <= max_flatness * lam[:, 1]) & (lam[:, 1] > 0)
     # variance of the normal's angle: that of the slope of a line fitted to `count` points
     var = lam[:, 0] / (np.maximum(count, 1.0) * np.maximum(lam[:, 1], 1e-300))
     return vec[:, :, 0].copy(), ok, var
+
+
+@njit(cache=True)
+def _neighbourhood_moments(xy, idx, dist, surface, rows, radius):  # pragma: no cover - numba
+    """Count (n,) and covariance (n, 2, 2) of each query's neighbours ``idx[r]`` (n, k) that lie within
+    ``radius`` and on the surface of ``rows[r]`` (an index of ``len(xy)`` is no neighbour)."""
+    n, k = idx.shape
+    count = np.zeros(n)
+    cov = np.zeros((n, 2, 2))
+    for r in range(n):
+        use = np.zeros(k, np.bool_)
+        c, mx, my = 0.0, 0.0, 0.0
+        for j in range(k):
+            i = idx[r, j]
+            if i < len(xy) and dist[r, j] <= radius and surface[i] == surface[rows[r]]:
+                use[j] = True
+                c += 1.0
+                mx += xy[i, 0]
+                my += xy[i, 1]
+        d = max(c, 1.0)
+        mx, my = mx / d, my / d
+        sxx, sxy, syy = 0.0, 0.0, 0.0
+        for j in range(k):
+            if use[j]:
+                dx, dy = xy[idx[r, j], 0] - mx, xy[idx[r, j], 1] - my
+                sxx += dx * dx
+                sxy += dx * dy
+                syy += dy * dy
+        count[r] = c
+        cov[r, 0, 0], cov[r, 0, 1], cov[r, 1, 0], cov[r, 1, 1] = sxx / d, sxy / d, sxy / d, syy / d
+    return count, cov
