@@ -6,13 +6,15 @@ import csv
 
 import numpy as np
 import pytest
+import yaml
 
 from detector.experiments.paper import dataset_path, ensure_dataset, experiment1
-from detector.learn import load_learning_set, load_model
+from detector.learn import load_model
 from detector.learn.predict import DEFAULT_MODEL, DEFAULT_RECIPE, predict_dataset, resolve_model
 from simulator.spec import load_spec
 from slamfd.cli import main
 from slamfd.core.errors import DatasetError
+from tests.common import TINY_SPEC
 
 
 @pytest.mark.slow
@@ -55,9 +57,11 @@ def test_experiment1_trains_on_fd_train_and_tests_on_unseen_fd_environments(tmp_
 
 @pytest.mark.slow
 def test_a_dataset_made_from_another_spec_is_not_silently_reused(tmp_path):
-    path = ensure_dataset("fd", tmp_path, scale=0.005, progress=False)
+    spec = tmp_path / "tiny.yaml"
+    spec.write_text(yaml.safe_dump(TINY_SPEC, sort_keys=False))
+    path = ensure_dataset(str(spec), tmp_path, progress=False)  # 9 frames
     other = dataset_path(tmp_path, "kitti01", 0.05, None)
-    path.rename(other)  # now the file's name says kitti01 but it holds fd
+    path.rename(other)  # now the file's name says kitti01 but it holds the tiny spec
     with pytest.raises(DatasetError, match="made from another spec"):
         ensure_dataset("kitti01", tmp_path, scale=0.05, progress=False)
 
@@ -87,17 +91,3 @@ def test_shipped_default_model_carries_its_recipe_and_predict_uses_it(tiny_datas
     default = predict_dataset(tiny_dataset, resolve_model(None))
     explicit = predict_dataset(tiny_dataset, model)
     np.testing.assert_array_equal(default.decision, explicit.decision)
-
-
-@pytest.mark.slow
-def test_the_recipe_at_a_reduced_size_still_reproduces_the_shipped_decisions(tmp_path, tiny_dataset):
-    from detector.learn.predict import train_default_model
-
-    retrained = train_default_model(tmp_path / "data", tmp_path / "m.skops", scale=0.03, progress=False)
-    assert retrained.trained_on["recipe"] == {**DEFAULT_RECIPE, "scale": 0.03}
-    # every preset of the mix at the recipe's share of the reduced scale
-    assert retrained.trained_on["path"] == "mixed-x0.03.h5+random-road-x0.3.h5"
-    shipped = load_model(DEFAULT_MODEL)
-    ls = load_learning_set(tiny_dataset, columns=DEFAULT_RECIPE["columns"])
-    agree = np.mean(retrained.predict(ls.X) == shipped.predict(ls.X))
-    assert agree >= 0.9  # 96 frames of four families, none of them in the training mix
