@@ -499,6 +499,13 @@ def _prewarm(job: ShardJob) -> None:
     rule = _rule_cached(dumps_yaml(job.rule), job.rule_source)
     for _ in labeler(scene, sim_seed(seq.seed, seq.noise_seed), shard.start, shard.start + 1, rule=rule):
         pass
+    # the backends import their packages when first made (kiss-icp brings pydantic: 0.27 s a process):
+    # made here once, the workers inherit them
+    from slam import BACKENDS
+
+    for name in job.signals:
+        if name in BACKENDS:
+            BACKENDS[name](BACKENDS[name].config_type())
 
 
 def _stop_pool(pool, futures) -> None:
