@@ -93,6 +93,35 @@ def _features(path: Path, cache: Path, log, reference: bool = True) -> dict:
     return out
 
 
+def _scanshape(path: Path, cache: Path, log) -> np.ndarray:
+    """The scan-shape descriptors (F, 3) of one dataset (:mod:`detector.scanshape`), cached as npz (keyed
+    like the features)."""
+    from detector.learn.data import dataset_scanshape
+    from slamfd.core.dataset import open_dataset
+
+    st = path.stat()
+    key = cache / f"scanshape-{path.stem}-{st.st_size}-{int(st.st_mtime)}.npz"
+    if key.is_file():
+        return np.load(key)["X"]
+    t0 = time.process_time()
+    with open_dataset(path) as ds:
+        X = dataset_scanshape(ds)
+    np.savez(key, X=X)
+    log(f"{path.name}: scan-shape descriptors of {len(X)} frames, {time.process_time() - t0:.0f} s of CPU")
+    return X
+
+
+def _with_scanshape(d: dict, path: Path, cache: Path, log) -> dict:
+    """The features ``d`` of :func:`_features` with the scan-shape descriptors appended as columns."""
+    from detector.scanshape import SCANSHAPE_NAMES
+
+    S = _scanshape(path, cache, log)
+    cols = tuple(d["columns"].tolist())
+    if SCANSHAPE_NAMES[0] in cols:
+        return d
+    return {**d, "X": np.c_[d["X"], S], "columns": np.array(cols + SCANSHAPE_NAMES, dtype=object)}
+
+
 def _verifier_features(path: Path, cache: Path, log, seed: int) -> dict:
     """The CorAl verifier's features of one log, cached as npz: injected pairs (training, exact labels)
     and the pairs placed by small-gicp from the odometry prior (scoring, one a frame)."""
@@ -215,6 +244,53 @@ def _decisions(logs, result, ref: str) -> str:
     return "; ".join(cells)
 
 
+def _inputs_digest(paths, sim_items) -> str:
+    """A digest of the inputs of the candidates' scores: every log's and simulated set's path, size and
+    modification time (as the feature cache keys them) and the sets' names. The fitting code is not in
+    it: after changing how a candidate is fitted, empty ``--cache`` of its ``scores-*`` files."""
+    import hashlib
+
+    h = hashlib.sha256()
+    for pp in [*paths, *(Path(x.partition("=")[2] or x) for x in sim_items)]:
+        st = Path(pp).stat()
+        h.update(f"{pp}|{st.st_size}|{int(st.st_mtime)}|".encode())
+    for item in sim_items:
+        h.update(item.partition("=")[0].encode())
+    return h.hexdigest()[:16]
+
+
+def _reads_scanshape(cand) -> bool:
+    """Whether ``cand`` reads the scan-shape descriptors."""
+    from detector.experiments.logs import COLUMN_SETS
+    from detector.scanshape import SCANSHAPE_NAMES
+
+    return any(c in SCANSHAPE_NAMES for c in COLUMN_SETS[cand.columns])
+
+
+def _candidate_scores(cand, logs, sims) -> dict:
+    """Log name -> (F,) scores of every log by ``cand`` fitted on its simulated sets."""
+    from detector.experiments.logs import COLUMN_SETS, fit_candidate, score_log
+
+    est = fit_candidate(cand, sims)
+    return {L.name: score_log(est, L, COLUMN_SETS[cand.columns]) for L in logs}
+
+
+def _cached(cache: Path, digest: str, cand, compute, log):
+    """``compute()`` of ``cand`` (its scores), pickled in ``cache`` under the inputs' digest and the
+    candidate's name, so that a rerun with new candidates fits only those."""
+    import hashlib
+    import pickle
+
+    key = cache / f"scores-{digest}-{hashlib.sha256(cand.name.encode()).hexdigest()[:16]}.pkl"
+    if key.is_file():
+        return pickle.loads(key.read_bytes())
+    t0 = time.process_time()
+    out = compute()
+    key.write_bytes(pickle.dumps(out))
+    log(f"fitted {cand.name}: {time.process_time() - t0:.1f} s of CPU")
+    return out
+
+
 def recipe_main(args, log) -> int:
     """The nested leave-one-log-out choice of the single-scanner recipe and its sim-to-real table."""
     import json
@@ -226,27 +302,34 @@ def recipe_main(args, log) -> int:
     cache.mkdir(parents=True, exist_ok=True)
     paths = [Path(x) for x in args.datasets]
     data = {pp.stem: _features(pp, cache, log) for pp in paths}
+    if not args.no_scanshape:
+        data = {pp.stem: _with_scanshape(data[pp.stem], pp, cache, log) for pp in paths}
     logs = [_logset(n, d) for n, d in data.items()]
     sims = {}
     for item in args.sim or ():
         name, _, path = item.partition("=")
         d = _features(Path(path), cache, log, reference=False)
+        if not args.no_scanshape and source_log(name) is None:  # the real-to-sim candidates do not read them
+            d = _with_scanshape(d, Path(path), cache, log)
         keep = np.asarray(d["split"]) == "train"  # the recipe trains on the training split
         d = {k: (v[keep] if np.ndim(v) and len(v) == len(keep) else v) for k, v in d.items()}
         sims[name] = _logset(name, d)
         log(f"sim {name}: {len(sims[name].X)} frames, {int(sims[name].labels['real'].sum())} failures")
     refs = args.refs.split(",")
     t0 = time.perf_counter()
-    res = nested_recipe(logs, sims, SCANNER_CANDIDATES, refs, log=log)
+    digest = _inputs_digest(paths, args.sim or ())
+    candidates = tuple(c for c in SCANNER_CANDIDATES if not (args.no_scanshape and _reads_scanshape(c)))
+    cand_scores = {
+        c: _cached(cache, digest, c, lambda c=c: _candidate_scores(c, logs, sims), log) for c in candidates
+    }
+    res = nested_recipe(logs, sims, candidates, refs, log=log, scores=cand_scores)
     log(f"nested choice: {time.perf_counter() - t0:.0f} s")
-    ns_cands = tuple(dict.fromkeys(c.without_spread() for c in SCANNER_CANDIDATES))
+    ns_cands = tuple(dict.fromkeys(c.without_spread() for c in candidates))
     ns_scores = {c: res.scores[c] for c in ns_cands if c in res.scores}
-    from detector.experiments.logs import COLUMN_SETS, fit_candidate, score_log
 
     for c in ns_cands:
         if c not in ns_scores:
-            est = fit_candidate(c, sims)
-            ns_scores[c] = {L.name: score_log(est, L, COLUMN_SETS[c.columns]) for L in logs}
+            ns_scores[c] = _cached(cache, digest, c, lambda c=c: _candidate_scores(c, logs, sims), log)
     scorers = {"recipe, nested (held out)": res.outer_scores()}
     if not args.no_spread_ablation:
         res_ns = nested_recipe(logs, sims, ns_cands, refs, scores=ns_scores)
@@ -258,7 +341,9 @@ def recipe_main(args, log) -> int:
         t0 = time.perf_counter()
         r2s_scores, r2s_pair = {}, {}
         for c in REAL_TO_SIM_CANDIDATES:
-            r2s_scores[c], r2s_pair[c] = real_to_sim_scores(c, logs, sims)
+            r2s_scores[c], r2s_pair[c] = _cached(
+                cache, digest, c, lambda c=c: real_to_sim_scores(c, logs, sims), log
+            )
             log(f"fitted {c.name} per held-out log and pair of logs")
         log(f"real-to-sim candidates: {time.perf_counter() - t0:.0f} s")
         res_all = nested_recipe(
@@ -272,7 +357,12 @@ def recipe_main(args, log) -> int:
     scorers["observability baseline"] = fixed["observability"]
     scorers["degeneracy baseline"] = fixed["degeneracy"]
     if not args.no_verifier:
-        scorers["CorAl-style verifier (trained on the other logs)"] = _verifier_scores(paths, cache, log)
+        import pickle
+
+        key = cache / f"verifier-scores-{_inputs_digest(paths, ())}.pkl"
+        if not key.is_file():
+            key.write_bytes(pickle.dumps(_verifier_scores(paths, cache, log)))
+        scorers["CorAl-style verifier (trained on the other logs)"] = pickle.loads(key.read_bytes())
     lines = ["# The single-scanner recipe by nested leave-one-log-out", ""]
     lines += ["| log | frames | real failures | correlative failures | both | odometry step / pose step |"]
     lines += ["|---|---|---|---|---|---|"]
@@ -327,6 +417,7 @@ def recipe_main(args, log) -> int:
             "columns": res.final.columns,
             "method": res.final.method,
             "params": dict(res.final.params),
+            "blend": res.final.blend,
             "threshold": res.final_threshold,
         }
         if res_all is not None:
@@ -357,6 +448,11 @@ def main(argv=None) -> int:
         help="recipe: the single-scanner recipe's nested choice (sim-trained); regimes: sim / logs / both",
     )
     p.add_argument("--no-verifier", action="store_true", help="leave the CorAl-style verifier out")
+    p.add_argument(
+        "--no-scanshape",
+        action="store_true",
+        help="skip the scan-shape descriptors (detector/scanshape.py) and the candidates that read them",
+    )
     p.add_argument(
         "--no-spread-ablation", action="store_true", help="leave out the choice without reg_spread_*"
     )

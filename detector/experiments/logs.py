@@ -46,7 +46,8 @@ import numpy as np
 from slamfd.core.errors import InputError
 
 from ..descriptors import DESCRIPTOR_NAMES
-from ..learn.data import TRANSFER_COLUMNS, TRANSFER_REG_COLUMNS, column_indices
+from ..learn.blend import BLENDS as _BLENDS
+from ..learn.data import TRANSFER_COLUMNS, TRANSFER_REG_COLUMNS, TRANSFER_REG_SHAPE_COLUMNS, column_indices
 from ..registration import REGISTRATION_NAMES
 from ..slamdetect import WINDOW, causal_window, window_names
 from .evaluate import at_flag_rate
@@ -74,6 +75,8 @@ COLUMN_SETS = {
     "transfer-reg-no-spread": without_spread(TRANSFER_REG_COLUMNS),
     "transfer-reg-window": TRANSFER_REG_COLUMNS + ODOMETRY_COLUMNS + WINDOW_COLUMNS,
     "transfer-reg-window-no-spread": without_spread(TRANSFER_REG_COLUMNS + ODOMETRY_COLUMNS + WINDOW_COLUMNS),
+    "transfer-reg-shape": TRANSFER_REG_SHAPE_COLUMNS,
+    "transfer-reg-shape-no-spread": without_spread(TRANSFER_REG_SHAPE_COLUMNS),
 }
 
 
@@ -446,17 +449,19 @@ class Candidate:
     columns: str
     method: str
     params: tuple = ()
+    blend: str = ""
 
     @property
     def name(self) -> str:
-        """``train+train/columns/method(k=v,...)``, one line."""
+        """``train+train/columns/method(k=v,...)[+blend]``, one line."""
         kw = ",".join(f"{k}={v}" for k, v in self.params)
-        return f"{'+'.join(self.train)}/{self.columns}/{self.method}" + (f"({kw})" if kw else "")
+        name = f"{'+'.join(self.train)}/{self.columns}/{self.method}" + (f"({kw})" if kw else "")
+        return name + (f"+{self.blend}" if self.blend else "")
 
     def without_spread(self) -> Candidate:
         """The same candidate on its column set without the ``reg_spread_*`` columns."""
         if self.columns.startswith("transfer-reg") and not self.columns.endswith("no-spread"):
-            return Candidate(self.train, f"{self.columns}-no-spread", self.method, self.params)
+            return Candidate(self.train, f"{self.columns}-no-spread", self.method, self.params, self.blend)
         return self
 
 
@@ -470,11 +475,23 @@ RECIPE_LEARNERS = (
 #: The simulated training sets of the recipe's candidates (names of the presets, labeled as a log).
 RECIPE_TRAIN = (("indoor-logs",), ("random-indoor",), ("indoor-logs", "random-indoor"))
 #: The column sets of the recipe's candidates.
-RECIPE_COLUMNS = ("paper", "transfer", "transfer-reg", "transfer-reg-window")
-#: Every candidate of the single-scanner recipe (3 training sets x 4 column sets x 4 learners = 48),
-#: declared here: the nested loop chooses among these and nothing else.
+RECIPE_COLUMNS = ("paper", "transfer", "transfer-reg", "transfer-reg-window", "transfer-reg-shape")
+#: Blends of the recipe's candidates (:data:`detector.learn.blend.BLENDS`): the learner's failure
+#: probability and the observability baseline's margin averaged by rank, on the column sets that hold
+#: ``crb_xy`` and ``crb_yaw`` and that a model file can read (:data:`BLEND_COLUMNS`).
+BLENDS = _BLENDS
+BLEND_COLUMNS = ("transfer-reg", "transfer-reg-shape")
+#: Every candidate of the single-scanner recipe, declared here: the nested loop chooses among these and
+#: nothing else. 3 training sets x 5 column sets x 4 learners = 60, and the 3 x 2 x 4 of
+#: :data:`BLEND_COLUMNS` blended with the observability baseline (:data:`BLENDS`) = 24 more.
 SCANNER_CANDIDATES: tuple[Candidate, ...] = tuple(
     Candidate(t, c, m, p) for t in RECIPE_TRAIN for c in RECIPE_COLUMNS for m, p in RECIPE_LEARNERS
+) + tuple(
+    Candidate(t, c, m, p, b)
+    for b in BLENDS
+    for c in BLEND_COLUMNS
+    for t in RECIPE_TRAIN
+    for m, p in RECIPE_LEARNERS
 )
 #: Decision thresholds on the failure probability among which the threshold is calibrated.
 THRESHOLDS: tuple[float, ...] = tuple(round(0.05 * k, 2) for k in range(1, 20))
@@ -543,11 +560,17 @@ def fit_candidate(cand: Candidate, sims: dict, ref: str = "real", exclude=()):
 
     from ..learn.methods import make_estimator
 
-    X, y = _stack([sims[t] for t in training_sets(cand, sims, exclude)], ref, COLUMN_SETS[cand.columns])
+    cols = COLUMN_SETS[cand.columns]
+    X, y = _stack([sims[t] for t in training_sets(cand, sims, exclude)], ref, cols)
     if len(np.unique(y)) < 2:
         raise InputError(f"candidate {cand.name}: its training frames hold one class only")
+    est = make_estimator(cand.method, **dict(cand.params))
+    if cand.blend:
+        from ..learn.blend import blended
+
+        est = blended(est, cand.blend, cols)
     with threadpool_limits(1):
-        return make_estimator(cand.method, **dict(cand.params)).fit(X, np.where(y, -1, 1))
+        return est.fit(X, np.where(y, -1, 1))
 
 
 def score_log(estimator, L: LogSet, columns) -> np.ndarray:

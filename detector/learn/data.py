@@ -119,6 +119,8 @@ PHYSICS_REG_COLUMNS: tuple[str, ...] = ("crb_xy", "crb_yaw", "degeneracy/d3") + 
 #: Those and the scan-shape descriptors (:mod:`detector.scanshape`): the odometry gap, the worst direction
 #: of the full Fisher information and the self-ambiguity within the motion-prior window.
 PHYSICS_REG_SHAPE_COLUMNS: tuple[str, ...] = PHYSICS_REG_COLUMNS + SCANSHAPE_NAMES
+#: The transfer-reg columns and the scan-shape descriptors (a candidate set of the single-scanner recipe).
+TRANSFER_REG_SHAPE_COLUMNS: tuple[str, ...] = TRANSFER_REG_COLUMNS + SCANSHAPE_NAMES
 #: Named column sets that ``columns`` accepts instead of a list.
 COLUMN_SETS: dict[str, tuple[str, ...]] = {
     "paper": DESCRIPTOR_NAMES,
@@ -126,6 +128,7 @@ COLUMN_SETS: dict[str, tuple[str, ...]] = {
     "transfer-reg": TRANSFER_REG_COLUMNS,
     "physics-reg": PHYSICS_REG_COLUMNS,
     "physics-reg-shape": PHYSICS_REG_SHAPE_COLUMNS,
+    "transfer-reg-shape": TRANSFER_REG_SHAPE_COLUMNS,
 }
 
 

@@ -43,7 +43,7 @@ SUFFIX = ".skops"
 #: Types a model file may instantiate beyond those skops trusts by default (numpy, builtins and
 #: scikit-learn's estimators): this package's own transformers and the learners' fitted internals.
 TRUSTED: tuple[str, ...] = (
-    "detector.learn.gate.OdometryGate",
+    "detector.learn.blend.ObservabilityBlend",
     "detector.learn.methods.SignedLog1p",
     "detector.physics.DegeneracyClassifier",
     "detector.physics.ObservabilityClassifier",

@@ -48,7 +48,8 @@ DEFAULT_SCANNER_MODEL = DEFAULT_MODEL.with_name("default-scanner-model.skops")
 #: The training set, columns, learner, hyper-parameters and decision threshold (on the failure probability)
 #: were chosen among the declared candidates of :data:`detector.experiments.logs.SCANNER_CANDIDATES` and
 #: :data:`~detector.experiments.logs.THRESHOLDS` by nested leave-one-log-out over ten real logs
-#: (``benchmarks/real_logs.py``; docs/real-logs.md gives the held-out figures).
+#: (``benchmarks/real_logs.py``; docs/real-logs.md gives the held-out figures). ``blend``: the learner's
+#: probability averaged by rank with the observability baseline (:mod:`detector.learn.blend`).
 DEFAULT_SCANNER_RECIPE = {
     "presets": ["random-indoor"],
     "scale": 1.0,
@@ -56,9 +57,10 @@ DEFAULT_SCANNER_RECIPE = {
     "split": "train",
     "method": "logistic",
     "params": {"C": 0.1},
-    "columns": "transfer-reg",
+    "columns": "transfer-reg-shape",
+    "blend": "observability",
     "label_as_log": True,
-    "threshold": 0.5,
+    "threshold": 0.95,
 }
 #: Columns of the CSV that ``slamfd predict`` writes (one home for them).
 PREDICTION_COLUMNS = ("frame", "decision", "score")
@@ -274,6 +276,13 @@ def train_default_model(
         paths.append(path)
     ls = sets[0] if len(sets) == 1 else _joined(sets)
     model = fit_method(ls, r["method"], r.get("params"))
+    if r.get("blend"):  # the learner averaged by rank with a baseline (detector.learn.blend)
+        from dataclasses import replace
+
+        from .blend import blended
+
+        est = blended(make_estimator(r["method"], **(r.get("params") or {})), r["blend"], ls.columns)
+        model = replace(model, estimator=est.fit(ls.X, ls.y), params={**model.params, "blend": r["blend"]})
     if len(paths) > 1:
         model.trained_on["rig"] = _common_rig(paths)
     if r.get("threshold") is not None:

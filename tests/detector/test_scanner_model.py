@@ -49,7 +49,8 @@ def test_the_shipped_scanner_model_records_its_recipe_threshold_and_rig():
     from detector.experiments.logs import COLUMN_SETS, SCANNER_CANDIDATES, THRESHOLDS, Candidate
 
     r = DEFAULT_SCANNER_RECIPE
-    cand = Candidate(tuple(r["presets"]), r["columns"], r["method"], tuple(sorted(r["params"].items())))
+    params = tuple(sorted(r["params"].items()))
+    cand = Candidate(tuple(r["presets"]), r["columns"], r["method"], params, r.get("blend", ""))
     assert cand in SCANNER_CANDIDATES and r["threshold"] in THRESHOLDS  # chosen among the declared ones
     model = load_model(DEFAULT_SCANNER_MODEL)
     assert model.trained_on["recipe"] == r
