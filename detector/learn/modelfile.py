@@ -44,6 +44,7 @@ SUFFIX = ".skops"
 #: scikit-learn's estimators): this package's own transformers and the learners' fitted internals.
 TRUSTED: tuple[str, ...] = (
     "detector.learn.blend.ObservabilityBlend",
+    "detector.learn.gate.OdometryGate",
     "detector.learn.methods.SignedLog1p",
     "detector.physics.DegeneracyClassifier",
     "detector.physics.ObservabilityClassifier",
