@@ -288,3 +288,29 @@ def test_real_to_sim_scores_never_come_from_a_model_that_saw_the_log():
                 np.testing.assert_allclose(res.pair[memorizer][(L.name, j)], score_log(both, by[j], cols))
     with pytest.raises(Exception, match="pair_scores"):
         nested_recipe(logs, sims, (), refs=("real",), scores=res.scores, min_failures=1)
+
+
+def test_a_blend_candidate_is_fitted_as_the_learner_averaged_by_rank_with_the_observability_margin():
+    from detector.experiments.logs import SCANNER_CANDIDATES, Candidate, auc, fit_candidate, score_log
+    from detector.learn.blend import ObservabilityBlend
+
+    rng = np.random.default_rng(5)
+    X = rng.normal(size=(400, len(COLS)))
+    crb = [COLS.index("crb_xy"), COLS.index("crb_yaw")]
+    X[:, crb] = rng.normal([-1.6, -2.4], 0.4, size=(400, 2))
+    margin = np.max(X[:, crb] - np.log10([0.05, np.deg2rad(0.33)]), axis=1)
+    y = (X[:, INF] < -0.8) | (margin > 0.3)  # a registration failure or an unobservable scan
+    sim = LogSet("sim", X, COLS, {"real": y})
+    plain = Candidate(("sim",), "transfer-reg", "logistic")
+    blend = Candidate(("sim",), "transfer-reg", "logistic", (), "observability")
+    assert blend.name == "sim/transfer-reg/logistic+observability" and blend != plain
+    assert blend.without_spread().blend == "observability"
+    est = fit_candidate(blend, {"sim": sim})
+    assert isinstance(est, ObservabilityBlend) and est.crb_columns == tuple(crb)
+    s = score_log(est, sim, COLS)
+    np.testing.assert_array_equal(s, est.blend_score(X))
+    assert ((s >= 0) & (s <= 1)).all() and auc(y, s) > 0.8
+    # the declared candidates: every blend reads a column set that holds the bound's columns
+    blends = [c for c in SCANNER_CANDIDATES if c.blend]
+    assert blends and all({"crb_xy", "crb_yaw"} <= set(COLUMN_SETS[c.columns]) for c in blends)
+    assert len({c.name for c in SCANNER_CANDIDATES}) == len(SCANNER_CANDIDATES)
