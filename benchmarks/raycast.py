@@ -20,7 +20,8 @@ temporary directory, where its numba cache stays for the next run) with the work
 both give identical arrays on every frame, then the kernel-only and the full-frame (through
 ``simulate()``, the old kernel swapped in) timings and the kernel on the static geometry without
 noise (the caster comparison's case), interleaved ABAB over ``--rounds`` rounds so that
-the load of a shared machine falls on both alike; it reports the medians and their ratio. Each kernel
+the load of a shared machine falls on both alike; it reports the medians, their ratio and the median of
+the rounds' own ratios (after / before of one round, the steadier figure on a loaded machine). Each kernel
 gets the tables its own ``CastTables`` names, taken by name from the working tree's (a revision before
 the glass tables takes the same arrays without them; one before ``CastTables`` the leading ones, by
 position), so the scene must be one both can render: without glass.
@@ -358,10 +359,13 @@ def compare(rev: str, scene: Scene, frames: int, rounds: int, after: str | None 
                 run()
                 times[name].append((time.thread_time() - t) / frames)
         med = {name: float(np.median(v)) for name, v in times.items()}
+        # each round's ratio: a load that slows one round slows both of its runs alike
+        ratio = float(np.median(np.array(times["after"]) / np.array(times["before"])))
         print(
             f"{label:30s} before {med['before'] * 1e3:.4f} ms  after {med['after'] * 1e3:.4f} ms  "
-            f"after/before {med['after'] / med['before']:.3f}  (medians of {rounds} interleaved rounds, "
-            f"thread CPU a frame; min {min(times['before']) * 1e3:.4f} / {min(times['after']) * 1e3:.4f} ms)"
+            f"after/before {med['after'] / med['before']:.3f}, per round {ratio:.3f}  (medians of {rounds} "
+            f"interleaved rounds, thread CPU a frame; min {min(times['before']) * 1e3:.4f} / "
+            f"{min(times['after']) * 1e3:.4f} ms)"
         )
 
 

@@ -5,9 +5,10 @@ the rig, the stochastic volumes, the mobile objects and the sensor noise) in one
 steps below: each is a named numba helper (``_static_candidates``, ``_sensor_fan``, ``_cast_segments``,
 ``_volume_crossings``, ``_volume_intervals``, ``_volume_echoes``, ``_report_echoes``, ...), inlined
 (``inline="always"``) into ``_render_sensor``, which runs steps 2 to 5 for one sensor without reference
-counting, so that the helpers are not real calls. They are not free: the static-geometry path without
-noise runs 13-21 % slower than the single long function it replaced (commit 3b0bada; the full frame 3-8 %),
-in near-identical instruction streams (``benchmarks/raycast.py --before c691c0f`` measures it).
+counting, so that the helpers are not real calls. What the split first cost (the static-geometry path
+14-19 % slower than the single long function it replaced, commit 3b0bada) came from the records' arrays
+arriving as separate arguments; ``_render_sensor`` says why and how its rows are written instead.
+``benchmarks/raycast.py --before c691c0f`` compares the two kernels.
 
 How it works, for each sensor:
 
@@ -1613,9 +1614,10 @@ def _volume_echoes(rs, walk, niv, max_echoes, gap, echoes):
             z += -math.log(1.0 - _to_unit(_mix(rs))) / lam
             if z >= end:
                 break
-            echoes.r[ne] = z
-            echoes.obj[ne] = walk.obj[a]
-            echoes.solid[ne] = False
+            e = np.uint64(ne)  # unsigned: no negative-index wraparound (see _render_sensor)
+            echoes.r[e] = z
+            echoes.obj[e] = walk.obj[a]
+            echoes.solid[e] = False
             ne += 1
             z += gap
             s_next = z
@@ -1681,9 +1683,10 @@ def _beam_echoes(i, rs, tb, p, work, n_inside, lam_inside, has_glass):
     niv = _volume_intervals(i, vlimit, p.max_range, work.cross, n_inside, lam_inside, tb, work.walk)
     rs, ne, s_next = _volume_echoes(rs, work.walk, niv, max_echoes, p.echo_gap, echoes)
     if solid < np.inf and ne < max_echoes and solid >= s_next:
-        echoes.r[ne] = solid
-        echoes.solid[ne] = True
-        echoes.obj[ne] = _hit_object(depth.kind[i], depth.idx[i], tb)
+        e = np.uint64(ne)  # unsigned: no negative-index wraparound (see _render_sensor)
+        echoes.r[e] = solid
+        echoes.solid[e] = True
+        echoes.obj[e] = _hit_object(depth.kind[i], depth.idx[i], tb)
         ne += 1
     return rs, ne, solid
 
@@ -1734,30 +1737,31 @@ def _report_echoes(j, i, ne, solid, rng, frame, tb, p, rays, work, out, n_out):
             r = r + p.range_noise * g
         if p.quantization > 0.0:
             r = math.floor(r / p.quantization + 0.5) * p.quantization
-        out.xy[n_out, 0] = mcx + r * tb.vcos[j, i]
-        out.xy[n_out, 1] = mcy + r * tb.vsin[j, i]
-        out.range[n_out] = r
-        out.angle[n_out] = tb.beam_angle[i]
-        out.sensor[n_out] = j
-        out.beam[n_out] = i
-        out.echo[n_out] = echo
-        out.stamp[n_out] = frame.t0 + tb.frac[i] * frame.sweep
-        out.object[n_out] = o
-        out.kind[n_out] = tb.object_kind[o]
+        row = np.uint64(n_out)  # unsigned: no negative-index wraparound per column (see _render_sensor)
+        out.xy[row, 0] = mcx + r * tb.vcos[j, i]
+        out.xy[row, 1] = mcy + r * tb.vsin[j, i]
+        out.range[row] = r
+        out.angle[row] = tb.beam_angle[i]
+        out.sensor[row] = j
+        out.beam[row] = i
+        out.echo[row] = echo
+        out.stamp[row] = frame.t0 + tb.frac[i] * frame.sweep
+        out.object[row] = o
+        out.kind[row] = tb.object_kind[o]
         if has_glass and echoes.solid[e]:
             mode = work.depth.glass[i]
             if mode == GLASS_THROUGH:
-                out.kind[n_out] = KIND_GLASS_THROUGH
+                out.kind[row] = KIND_GLASS_THROUGH
             elif mode == GLASS_MIRROR:
-                out.kind[n_out] = KIND_GLASS_PHANTOM
+                out.kind[row] = KIND_GLASS_PHANTOM
         if echoes.solid[e]:
-            out.normal[n_out, 0] = c_ref0 * wnx + s_ref0 * wny
-            out.normal[n_out, 1] = -s_ref0 * wnx + c_ref0 * wny
-            out.incidence[n_out] = cinc
+            out.normal[row, 0] = c_ref0 * wnx + s_ref0 * wny
+            out.normal[row, 1] = -s_ref0 * wnx + c_ref0 * wny
+            out.incidence[row] = cinc
         else:
-            out.normal[n_out, 0] = np.nan
-            out.normal[n_out, 1] = np.nan
-            out.incidence[n_out] = np.nan
+            out.normal[row, 0] = np.nan
+            out.normal[row, 1] = np.nan
+            out.incidence[row] = np.nan
         n_out += 1
         echo += 1
     return (rs, has_spare, spare_v), n_out
@@ -1773,6 +1777,13 @@ def _render_sensor(j, rng, n_out, frame, tb, p, rays, cand, work, out):
     Its stages are inlined here, in a function without reference counting (``_nrt=False``: it allocates
     nothing), so that reading the records' arrays in the loops costs nothing. Returns (the advanced
     stream state ``rng``, the next free row).
+
+    The records' arrays arrive as separate arguments, so the compiler does not know what it knew of the
+    arrays the single long kernel allocated itself: that the eleven columns of ``out`` (and the three of
+    ``work.echoes``) have one length. Numba wraps a negative signed index (a compare and a select against
+    the array's length), and on every return that was eleven loads and selects where the long kernel had
+    one: the static-geometry path ran 14-19 % slower. Rows of ``out`` and ``work.echoes`` are therefore
+    written through an unsigned index (``np.uint64``), which numba does not wrap.
     """
     depth = work.depth
     cross = work.cross
