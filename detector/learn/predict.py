@@ -25,9 +25,11 @@ from .modelfile import Model, load_model, package_version
 DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "data" / "default-model.skops"
 #: How the default model is made: ``slamfd train-default`` runs exactly this recipe. The car model: the
 #: training splits of ``mixed`` at a tenth and of ``random-road`` (at ten times the recipe's scale: all of
-#: it), the physics and registration columns (no point count, no family-shaped descriptor), a decision
-#: forest, a threshold of 0.5 on the failure probability. Chosen among declared candidates (training mix,
-#: column set, causal window, learner, threshold) by leave-one-family-out pooled balanced accuracy
+#: it), the physics and registration columns and the scan's self-ambiguity (no point count, no
+#: family-shaped descriptor), a decision forest behind a rule (failure where the registration disagrees
+#: with the odometry by more than 20 expected errors, :mod:`detector.learn.gate`), a threshold of 0.5 on
+#: the failure probability. Chosen among declared candidates (training mix, column set, causal window,
+#: learner, threshold, the rule's bound) by leave-one-family-out pooled balanced accuracy
 #: (``slamfd evaluate --lofo``) and the pytest kit's Figure 1 cases (docs/decision.md gives the candidates,
 #: the rule and the figures), never by the held-out scenes of ``benchmarks/heldout_car.py``.
 DEFAULT_RECIPE = {
@@ -37,7 +39,8 @@ DEFAULT_RECIPE = {
     "split": "train",
     "method": "forest",
     "columns": "crb_xy,crb_yaw,degeneracy/d3,reg_lambda_xy,reg_lambda_yaw,reg_condition,reg_inliers,"
-    "reg_spread_xy,reg_spread_yaw",
+    "reg_spread_xy,reg_spread_yaw,shape_ambiguity,shape_odom_gap",
+    "gate": {"column": "shape_odom_gap", "k": 20.0},
     "threshold": 0.5,
 }
 #: The default model of a dataset seen by ONE scanner (an imported robot log, a user's own 2D lidar): the
@@ -276,6 +279,13 @@ def train_default_model(
         paths.append(path)
     ls = sets[0] if len(sets) == 1 else _joined(sets)
     model = fit_method(ls, r["method"], r.get("params"))
+    if r.get("gate"):  # a rule in front of the learner (detector.learn.gate)
+        from dataclasses import replace
+
+        from .gate import gated
+
+        est = gated(make_estimator(r["method"], **(r.get("params") or {})), r["gate"], ls.columns)
+        model = replace(model, estimator=est.fit(ls.X, ls.y), params={**model.params, "gate": r["gate"]})
     if r.get("blend"):  # the learner averaged by rank with a baseline (detector.learn.blend)
         from dataclasses import replace
 
