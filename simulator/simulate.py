@@ -43,7 +43,17 @@ from scenes.rig import Rig
 from scenes.sensor import LuxConfig, check_returns_per_frame
 from slamfd.core.errors import InputError, SceneError
 
-from .raycast import CastParams, CastTables, _gauss2, beam_rays, cast_frame, frame_stream, scene_index
+from . import raycast
+from .raycast import (
+    CastParams,
+    CastTables,
+    _gauss2,
+    beam_rays,
+    cache_keyed_to,
+    cast_frame,
+    frame_stream,
+    scene_index,
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -146,6 +156,7 @@ def trajectory_poses(trajectory, t) -> np.ndarray:
     return np.array([trajectory.pose_at(float(x)) for x in t], dtype=np.float64).reshape(-1, 3)
 
 
+@cache_keyed_to(raycast)  # it inlines raycast's stream helpers (_gauss2, frame_stream)
 @njit(cache=True)
 def odometry_streams(key, k0, poses, odom, odom_noise, odom_yaw_noise, model=None):
     """Odometry poses and kernel stream counters of frames ``k0 .. k0 + n - 1``.
