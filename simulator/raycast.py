@@ -6,7 +6,7 @@ steps below: each is a named numba helper (``_static_candidates``, ``_sensor_fan
 ``_volume_crossings``, ``_volume_intervals``, ``_volume_echoes``, ``_report_echoes``, ...), inlined
 (``inline="always"``) into ``_render_sensor``, which runs steps 2 to 5 for one sensor without reference
 counting, so that the helpers are not real calls. What the split first cost (the static-geometry path
-14-19 % slower than the single long function it replaced, commit 3b0bada) came from the records' arrays
+13-19 % slower than the single long function it replaced, commit 3b0bada) came from the records' arrays
 arriving as separate arguments; ``_render_sensor`` says why and how its rows are written instead.
 ``benchmarks/raycast.py --before c691c0f`` compares the two kernels.
 
@@ -1784,7 +1784,7 @@ def _render_sensor(j, rng, n_out, frame, tb, p, rays, cand, work, out):
     arrays the single long kernel allocated itself: that the eleven columns of ``out`` (and the three of
     ``work.echoes``) have one length. Numba wraps a negative signed index (a compare and a select against
     the array's length), and on every return that was eleven loads and selects where the long kernel had
-    one: the static-geometry path ran 14-19 % slower. Rows of ``out`` and ``work.echoes`` are therefore
+    one: the static-geometry path ran 13-19 % slower. Rows of ``out`` and ``work.echoes`` are therefore
     written through an unsigned index (``np.uint64``), which numba does not wrap.
     """
     depth = work.depth
