@@ -663,8 +663,9 @@ _SIMULATORS: list = []
 def simulator_of(scene):
     """The :class:`simulator.simulate.Simulator` of ``scene`` (its own sensor settings and rig), made
     once for a scene object: the labeler and the backends' runs of a shard (and the shards of one
-    sequence in a process) share its ray-caster tables instead of building them each. A simulator's
-    frames depend on the seed and the frame index alone, so sharing it changes no frame."""
+    sequence in a process) share it. Only its own beam tables are saved so (the scene index is already
+    cached per scene by :func:`simulator.raycast.scene_index`): a small saving. A simulator's frames
+    depend on the seed and the frame index alone, so sharing it changes no frame."""
     from .simulate import Simulator
 
     for entry in _SIMULATORS:
