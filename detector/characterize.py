@@ -37,6 +37,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from slamfd.core.jitcache import cache_keyed_to
+
+from . import fit
 from .fit import (
     circle_distances,
     fit_circle,
@@ -172,6 +175,7 @@ def _gather(xy, index):
     return p
 
 
+@cache_keyed_to(fit)  # it calls fit's kernels, whose edits numba's cache would not see
 @njit(cache=True)
 def _line_stage(p, prm, dist, line_j, delta_j):
     """Step 1: the total-least-squares line of the points ``p`` (K, 2), m.
@@ -191,6 +195,7 @@ def _line_stage(p, prm, dist, line_j, delta_j):
     return d1 <= prm.tau1 and d2 >= prm.tau2 and _extent(p, th) >= prm.min_line_length
 
 
+@cache_keyed_to(fit)  # it calls fit's kernels, whose edits numba's cache would not see
 @njit(cache=True)
 def _circle_stage(p, prm, dist, circle_j, delta_j):
     """Step 2: the Taubin circle of the points ``p`` (K, 2), m.
@@ -273,6 +278,7 @@ def _curve_class(d1, d2, prm):
     return NON_QUALIFIED
 
 
+@cache_keyed_to(fit)  # it calls fit's kernels, whose edits numba's cache would not see
 @njit(cache=True)
 def _spline_stage(ps, prm, dist, delta_j, curve_j):
     """Step 3: the smoothing cubic spline of the points ``ps`` (K, 2) in bearing order, m.
@@ -294,6 +300,7 @@ def _spline_stage(ps, prm, dist, delta_j, curve_j):
     return _curve_class(d1, d2, prm)
 
 
+@cache_keyed_to(fit)  # it calls fit's kernels, whose edits numba's cache would not see
 @njit(cache=True)
 def characterize_elements(xy, labels, n_el, params):
     """Characterize every element of a clustered scan.

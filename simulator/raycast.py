@@ -50,11 +50,9 @@ independent and each depends on (seed, k) only.
 
 from __future__ import annotations
 
-import hashlib
 import math
 import weakref
 from dataclasses import dataclass
-from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
@@ -62,6 +60,7 @@ from numba import njit
 
 from scenes.kinds import KIND_CODE
 from scenes.model import Box, Circle, Disc, Polygon, Polyline, Scene
+from slamfd.core.jitcache import cache_keyed_to  # noqa: F401 (re-exported: its home before slamfd.core)
 
 EPS = 1e-9
 # volume-edge crossings kept per beam, the nearest ones (8 hedges); past the farthest kept crossing a beam
@@ -1970,31 +1969,6 @@ def cast_frame(  # noqa: PLR0913, PLR0917
 
 
 # ------------------------------------------------------------------------------ the on-disk cache
-
-
-def cache_keyed_to(*modules):
-    """Decorator: key the on-disk cache of a ``cache=True`` njit function to the source of ``modules`` too.
-
-    Numba keys a function's cache to its own file only, so a function that inlines or calls njit helpers
-    of another module (the odometry draws of :mod:`simulator.simulate` inline :func:`_gauss2`) keeps
-    running its stale compiled code after those helpers change. Applied to the dispatcher (above its
-    ``@njit``), this mixes the text of ``modules`` into the file stamp its cache index is checked against:
-    an edit of any of them makes the index stale, and the function compiles again. A function without an
-    on-disk cache is returned unchanged. It sets numba's private ``_source_stamp`` of the dispatcher's
-    cache index (numba 0.68); tests/simulator/test_jit_cache.py holds the behaviour end to end.
-    """
-
-    def key(dispatcher):
-        index = getattr(getattr(dispatcher, "_cache", None), "_cache_file", None)
-        if index is None:  # cache=False: nothing on disk to go stale
-            return dispatcher
-        stamp = hashlib.sha256(index._source_stamp)
-        for module in modules:
-            stamp.update(Path(module.__file__).read_bytes())
-        index._source_stamp = stamp.digest()
-        return dispatcher
-
-    return key
 
 
 # ------------------------------------------------------------------------------ reference (shapely)

@@ -42,6 +42,7 @@ from scenes.model import LineTrajectory, Scene, WaypointTrajectory, wrap_angle
 from scenes.rig import Rig
 from scenes.sensor import LuxConfig, check_returns_per_frame
 from slamfd.core.errors import InputError, SceneError
+from slamfd.core.jitcache import cache_keyed_to
 
 from . import raycast
 from .raycast import (
@@ -49,7 +50,6 @@ from .raycast import (
     CastTables,
     _gauss2,
     beam_rays,
-    cache_keyed_to,
     cast_frame,
     frame_stream,
     scene_index,
