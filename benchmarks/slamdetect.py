@@ -26,6 +26,16 @@ Each mode is fitted twice on the same frames: on run 0's ``aberrance/<backend>``
 the share of the K runs so labeled (``probability``, :func:`detector.slamdetect.aberrance_probability`).
 Each test seed's row carries the ceiling: the ROC AUC of the share of runs 1..K-1 aberrant against run
 0's aberrance (:func:`ceiling.ceiling_auc`, ``fresh``).
+
+The training label: ``--snap-back favorable`` (the default, the ``aberrance/<backend>`` rule's) or
+``aberrant`` (a frame's own error alone, Table IV's count), at ``--label-tolerance`` metres (default 0.15,
+the metric's; every reported figure stays at 15 cm). ``--select`` chooses among label candidates without a
+test seed: per backend and candidate, the mode fitted on the train worlds and calibrated on the
+calibration worlds (its good frames kept there), and a cross-validation over the kitti01 worlds of both
+(each world held out in turn, calibrated on another, fitted on the rest)::
+
+    python benchmarks/slamdetect.py --kruns DIR --train kitti01:5,kitti01:6,amsterdam:0 \
+        --calibrate kitti01:7 --select favorable:0.15,aberrant:0.15,aberrant:0.12 --out sel.md
 """
 
 from __future__ import annotations
@@ -76,14 +86,15 @@ def _load(data, seed, odo):
     return dict(np.load(_cache(data, seed, odo)))
 
 
-def _labels_errors(c, b):
+def _labels_errors(c, b, snap_back="favorable", label_tolerance=0.15):
     from detector.slamdetect import aberrance_columns, aberrance_labels
 
     ab = aberrance_columns(c[f"{b}_poses"], c["pose"], c["first"])
-    return aberrance_labels(ab, b), ab[:, :2]
+    return aberrance_labels(ab, b, label_tolerance, snap_back), ab[:, :2]
 
 
-def evaluate(data, train, calib, test, margin, out, gate=("small-gicp",), save=None):
+def evaluate(data, train, calib, test, margin, out, gate=("small-gicp",), save=None, snap_back="favorable",
+             label_tolerance=0.15):  # fmt: skip
     from detector.experiments.slameval import Sequence, load_frames
     from detector.slamdetect import MODES, ModeDetector, kept_shares, mode_matrix, roc_auc, run_backend
     from slam.metrics import ape_rmse
@@ -96,7 +107,7 @@ def evaluate(data, train, calib, test, margin, out, gate=("small-gicp",), save=N
             Xs, ys = [], []
             for s in train:
                 c = _load(data, s, "sim")
-                y, _ = _labels_errors(c, b)
+                y, _ = _labels_errors(c, b, snap_back, label_tolerance)
                 Xs.append(mode_matrix(mode, c["scan"], c.get(f"{b}_diag"), c["first"]))
                 ys.append(y)
             det = ModeDetector(mode, b).fit(np.vstack(Xs), np.concatenate(ys))
@@ -137,6 +148,8 @@ def evaluate(data, train, calib, test, margin, out, gate=("small-gicp",), save=N
 
         about = {"trained_on": f"kitti01 seeds {train}", "calibrated_on": f"kitti01 seeds {calib}",
                  "margin": margin, "targets": TARGETS}  # fmt: skip
+        if (snap_back, label_tolerance) != ("favorable", 0.15):  # the default's file stays as it was
+            about |= {"snap_back": snap_back, "label_tolerance": label_tolerance}
         save_modes(save, dets, about)
     text = "\n".join(lines) + "\n"
     if out:
@@ -180,7 +193,8 @@ def kruns_features(cache: str, preset: str, seed: int) -> dict:
     return runs
 
 
-def evaluate_kruns(cache, train, calib, test, margin, out, modes=("scan",), save=None):
+def evaluate_kruns(cache, train, calib, test, margin, out, modes=("scan",), save=None, snap_back="favorable",
+                   label_tolerance=0.15, targets=("draw", "probability")):  # fmt: skip
     """Each mode fitted on one draw and on the K-run probability; tested on run 0 of every test world."""
     from detector.slamdetect import (
         ModeDetector,
@@ -199,14 +213,16 @@ def evaluate_kruns(cache, train, calib, test, margin, out, modes=("scan",), save
     summary, dets = [], []
     for b in BACKENDS:
         for mode in modes:
-            for target in ("draw", "probability"):
+            for target in targets:
                 Xs, ys = [], []
                 for w in train:
                     c = worlds[w]
                     Xs.append(mode_matrix(mode, c["scan"], c.get(f"{b}_diag"), c["first"]))
                     ab = c[f"{b}_errors"]
                     ys.append(
-                        aberrance_labels(ab[0], b) if target == "draw" else aberrance_probability(ab, b)
+                        aberrance_labels(ab[0], b, label_tolerance, snap_back)
+                        if target == "draw"
+                        else aberrance_probability(ab, b, label_tolerance, snap_back)
                     )
                 det = ModeDetector(mode, b).fit(np.vstack(Xs), np.concatenate(ys))
                 sc, er, fi = [], [], []
@@ -238,7 +254,7 @@ def evaluate_kruns(cache, train, calib, test, margin, out, modes=("scan",), save
               "seeds within the keep target |", "|---|---|---|---|---|---|"]  # fmt: skip
     for b in BACKENDS:
         for mode in modes:
-            for target in ("draw", "probability"):
+            for target in targets:
                 rs = [r for r in summary if r[:3] == [b, mode, target]]
                 auc = np.array([r[6] for r in rs])
                 ceil = np.array([r[7] for r in rs])
@@ -247,18 +263,107 @@ def evaluate_kruns(cache, train, calib, test, margin, out, modes=("scan",), save
                 lines.append(f"| {b} | {mode} | {target} | {np.median(auc):.3f} / {auc.min():.3f} | "
                              f"{np.median(ceil):.3f} / {ceil.min():.3f} | {ok} of {len(rs)} "
                              f"({goal}) |")  # fmt: skip
-    print("\n".join(lines[-2 - 2 * len(BACKENDS) * len(modes) :]), flush=True)
+    print("\n".join(lines[-2 - len(targets) * len(BACKENDS) * len(modes) :]), flush=True)
     if save:
         from detector.slamdetect import save_modes
 
         about = {"trained_on": f"worlds {train} (K-run caches)", "calibrated_on": f"worlds {calib}",
                  "margin": margin, "targets": TARGETS}  # fmt: skip
+        if (snap_back, label_tolerance) != ("favorable", 0.15):  # the default's file stays as it was
+            about |= {"snap_back": snap_back, "label_tolerance": label_tolerance}
         save_modes(save, dets, about)
     text = "\n".join(lines) + "\n"
     if out:
         with open(out, "w") as fh:
             fh.write(text)
     return summary
+
+
+def select_label(cache, train, calib, candidates, margin, out, mode="backend"):
+    """Label candidates ``(snap_back, label_tolerance)`` compared on the train and calibration worlds only.
+
+    Per backend and candidate: fitted on ``train`` (run 0's labels), calibrated on ``calib`` at ``margin``
+    of the target, and read on the calibration worlds (ROC AUC, aberrant and good frames kept, snap-back
+    frames kept); then a cross-validation over the kitti01 worlds of ``train`` and ``calib``: each world h
+    held out in turn, the threshold calibrated on another world c, the mode fitted on the others (with the
+    non-kitti01 training worlds), the figures read on h. The candidate chosen is the one with the most
+    (backend, fold) cases within the keep target (<= 3 % aberrant, >= 60 % good), ties to the larger mean
+    share of good frames kept on the calibration worlds.
+    """
+    from detector.slamdetect import (
+        ModeDetector,
+        aberrance_labels,
+        calibrate,
+        kept_shares,
+        mode_matrix,
+        roc_auc,
+    )
+
+    worlds = {w: kruns_features(cache, *w) for w in {*train, *calib}}
+    kit = sorted(w for w in {*train, *calib} if w[0] == "kitti01")
+    other = [w for w in train if w[0] != "kitti01"]
+    X = {(b, w): mode_matrix(mode, c["scan"], c.get(f"{b}_diag"), c["first"]) for w, c in worlds.items()
+         for b in BACKENDS}  # fmt: skip
+
+    def err(w, b):
+        return worlds[w][f"{b}_errors"][0]
+
+    def fit_cal(b, cand, fit_on, cal_on):
+        y = [aberrance_labels(err(w, b), b, cand[1], cand[0]) for w in fit_on]
+        det = ModeDetector(mode, b).fit(np.vstack([X[b, w] for w in fit_on]), np.concatenate(y))
+        det.threshold = calibrate(np.concatenate([det.score(X[b, w]) for w in cal_on]),
+                                  np.vstack([err(w, b)[:, :2] for w in cal_on]),
+                                  np.concatenate([worlds[w]["first"] for w in cal_on]),
+                                  margin * TARGETS[mode])  # fmt: skip
+        return det
+
+    def read(det, b, w):
+        e, fi = err(w, b), worlds[w]["first"]
+        sc = det.score(X[b, w])
+        from slam.metrics import keep_rule
+
+        keep = keep_rule(np.where(sc <= det.threshold, 1, -1), fi)
+        ab = np.nan_to_num(e[:, 0]) > 0.15
+        snap = ab & ~(np.fmin(e[:, 0], np.nan_to_num(e[:, 2], nan=np.inf)) > 0.15)
+        abk, gk = kept_shares(sc, det.threshold, e[:, :2], fi)
+        return roc_auc(sc, e[:, :2]), abk, gk, int((keep & ab).sum()), int(ab.sum()), int((keep & snap).sum())
+
+    lines = ["| backend | candidate | fitted on | calibrated on | read on | ROC AUC | aberrant kept | "
+             "good kept | snap-backs kept |", "|" + "---|" * 9]  # fmt: skip
+    score = {}
+    for cand in candidates:
+        n_ok, cal_good = 0, []
+        for b in BACKENDS:
+            cases = [(list(train), list(calib), w) for w in calib]
+            cases += [
+                ([*(k for k in kit if k not in (h, c)), *other], [c], h) for h in kit for c in kit if c != h
+            ]
+            for i, (fit_on, cal_on, h) in enumerate(cases):
+                det = fit_cal(b, cand, fit_on, cal_on)
+                auc, abk, gk, nk, na, nsnap = read(det, b, h)
+                if i < len(calib):
+                    cal_good.append(gk)
+                else:
+                    n_ok += abk <= TARGETS[mode] and gk >= GOOD[mode]
+                name = "/".join(f"{p}:{s}" for p, s in fit_on)
+                lines.append(f"| {b} | {cand[0]} {cand[1]:.2f} | {name} | "
+                             f"{'/'.join(f'{p}:{s}' for p, s in cal_on)} | {h[0]}:{h[1]} | {auc:.3f} | "
+                             f"{100 * abk:.2f} % ({nk} of {na}) | {100 * gk:.1f} % | {nsnap} |")  # fmt: skip
+                print(lines[-1], flush=True)
+        score[cand] = (n_ok, float(np.mean(cal_good)))
+    lines += ["", "| candidate | CV cases within the keep target | mean good kept on the calibration "
+              "worlds |", "|---|---|---|"]  # fmt: skip
+    for cand, (n_ok, g) in score.items():
+        lines.append(
+            f"| {cand[0]} {cand[1]:.2f} | {n_ok} of {2 * len(kit) * (len(kit) - 1)} | {100 * g:.1f} % |"
+        )
+    best = max(candidates, key=lambda c: score[c])
+    lines.append(f"\nchosen: --snap-back {best[0]} --label-tolerance {best[1]}")
+    print("\n".join(lines[-len(candidates) - 4 :]), flush=True)
+    if out:
+        with open(out, "w") as fh:
+            fh.write("\n".join(lines) + "\n")
+    return best, score
 
 
 def _fmt(v):
@@ -282,14 +387,26 @@ def main(argv=None):
         "--kruns", default="", help="a benchmarks/ceiling.py --cache folder: one draw vs probability"
     )
     ap.add_argument("--modes", default="scan", help="with --kruns: the modes to fit (scan,backend)")
+    ap.add_argument("--targets", default="draw,probability", help="with --kruns: draw, probability or both")
+    ap.add_argument("--snap-back", default="favorable", choices=("favorable", "aberrant"),
+                    help="how the training label counts a snap-back frame")  # fmt: skip
+    ap.add_argument(
+        "--label-tolerance", type=float, default=0.15, help="metres: the training label's tolerance"
+    )
+    ap.add_argument("--select", default="", help="with --kruns: label candidates SNAP:TOL,... (no test seed)")
     a = ap.parse_args(argv)
     if a.kruns:
 
         def worlds(t):
             return [_world(x) for x in t.split(",") if x]
 
+        if a.select:
+            cands = [(x.split(":")[0], float(x.split(":")[1])) for x in a.select.split(",") if x]
+            select_label(a.kruns, worlds(a.train), worlds(a.calibrate), cands, a.margin, a.out)
+            return
         evaluate_kruns(a.kruns, worlds(a.train), worlds(a.calibrate), worlds(a.test), a.margin, a.out,
-                       tuple(a.modes.split(",")), a.save_modes or None)  # fmt: skip
+                       tuple(a.modes.split(",")), a.save_modes or None, a.snap_back, a.label_tolerance,
+                       tuple(a.targets.split(",")))  # fmt: skip
         return
 
     def ints(t):
@@ -299,7 +416,7 @@ def main(argv=None):
         features(a.data, s)
     if a.test or a.save_modes:
         evaluate(a.data, ints(a.train), ints(a.calibrate), ints(a.test), a.margin, a.out, a.gate.split(","),
-                 a.save_modes or None)  # fmt: skip
+                 a.save_modes or None, a.snap_back, a.label_tolerance)  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -3,7 +3,8 @@
 Both modes score every frame of a sequence with the probability that the backend's displacement estimate
 of that frame is aberrant, learned from the backend's aberrance (the ``aberrance/<backend>`` label rule,
 :class:`slamfd.core.labelrule.LabelRule`, translation above ``tolerance`` metres, snap-back frames
-favorable) on simulated sequences:
+favorable by default, aberrant with ``snap_back="aberrant"``: see :func:`aberrance_labels`) on simulated
+sequences:
 
 ``scan``
     What a SLAM has before it matches: the scan, the previous scans and the odometry increment. Per
@@ -47,6 +48,9 @@ MODES: tuple[str, ...] = ("scan", "backend")
 WINDOW = 5
 #: Metres: the aberrance tolerance the detector learns (Table IV's headline, 15 cm).
 TOLERANCE = 0.15
+#: How a snap-back frame (its displacement undoes the previous frame's aberrant one) can be labeled; the
+#: first is the default, the ``aberrance/<backend>`` label rule's (docs/labels.md).
+SNAP_BACK: tuple[str, ...] = ("favorable", "aberrant")
 #: Per-frame scan columns before the window (the registration and physics descriptors are appended by name).
 ODOMETRY_NAMES: tuple[str, ...] = ("odom_step", "odom_turn", "log_points")
 
@@ -166,20 +170,37 @@ def aberrance_columns(est, true, first) -> np.ndarray:
     return out
 
 
-def aberrance_labels(aberrance, backend: str, tolerance: float = TOLERANCE) -> np.ndarray:
+def aberrance_labels(
+    aberrance, backend: str, tolerance: float = TOLERANCE, snap_back: str = "favorable"
+) -> np.ndarray:
     """Labels (F,) +1 aberrant / 0 favorable from aberrance columns (F, 4), by the named label rule
-    ``aberrance/<backend>`` (translation above ``tolerance`` metres; rotation not bounded, as in Table IV;
-    snap-back frames favorable)."""
+    ``aberrance/<backend>`` (translation above ``tolerance`` metres; rotation not bounded, as in Table IV).
+
+    ``snap_back`` (:data:`SNAP_BACK`) says how a snap-back frame is labeled, the frame whose displacement
+    brings back an earlier aberrant estimate (its own error large, its two-frame error small):
+    ``favorable`` (the default, the label rule's: a frame fails only when its own and its two-frame errors
+    both exceed the tolerance) or ``aberrant`` (the frame's own error alone, the count of Table IV and of
+    :func:`aberrant`, so the label is the metric the keep target is judged by).
+    """
     from slamfd.core.labelrule import LabelRule
 
+    if snap_back not in SNAP_BACK:
+        raise InputError(f"snap-back frames: {snap_back!r} is not one of {', '.join(SNAP_BACK)}")
+    a = np.asarray(aberrance, dtype=np.float64)
+    if snap_back == "aberrant":  # the own error in place of the two-frame one: the rule reads it alone
+        a = a.copy()
+        a[..., 2:] = a[..., :2]
     rule = LabelRule(reading=f"aberrance/{backend}", match_translation=tolerance, match_rotation_deg=180.0)
-    fail = rule.failures({f"aberrance/{backend}": np.asarray(aberrance, dtype=np.float64)})["aberrance"]
+    fail = rule.failures({f"aberrance/{backend}": a})["aberrance"]
     return np.asarray(fail, dtype=np.int64)
 
 
-def aberrance_probability(aberrances, backend: str, tolerance: float = TOLERANCE) -> np.ndarray:
+def aberrance_probability(
+    aberrances, backend: str, tolerance: float = TOLERANCE, snap_back: str = "favorable"
+) -> np.ndarray:
     """The per-frame aberrance probability (F,) over K runs of one world: the share of runs whose
-    ``aberrance/<backend>`` label (:func:`aberrance_labels`) is aberrant at the frame.
+    ``aberrance/<backend>`` label (:func:`aberrance_labels`, with ``tolerance`` and ``snap_back``) is
+    aberrant at the frame.
 
     Parameters
     ----------
@@ -189,7 +210,7 @@ def aberrance_probability(aberrances, backend: str, tolerance: float = TOLERANCE
     A = np.asarray(aberrances, dtype=np.float64)
     if A.ndim != 3 or A.shape[2] != 4 or len(A) < 1:
         raise InputError(f"aberrance probability: expected (K, F, 4) columns of K >= 1 runs, got {A.shape}")
-    return np.mean([aberrance_labels(a, backend, tolerance) for a in A], axis=0)
+    return np.mean([aberrance_labels(a, backend, tolerance, snap_back) for a in A], axis=0)
 
 
 def soft_target_rows(X, p) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:

@@ -10,6 +10,7 @@ from detector.slamdetect import (
     aberrance_columns,
     aberrance_labels,
     aberrance_probability,
+    aberrant,
     calibrate,
     causal_window,
     intel_like_odometry,
@@ -70,6 +71,32 @@ def test_aberrance_labels_follow_the_named_rule_with_snap_backs_favorable():
     )
     y = aberrance_labels(ab, "kiss-icp")
     assert y.tolist() == [0, 0, 0, 1, 0, 0]
+
+
+def test_a_snap_back_frame_is_labeled_as_the_snap_back_option_says():
+    # straight 1 m steps; frame 3 jumps 0.4 m sideways and stays (frames 4-5 go on well from it), frame 7
+    # jumps 0.3 m ahead and frame 8 brings it back: frame 8 is the snap-back (own error 0.3, two-frame 0)
+    true = np.c_[np.arange(10.0), np.zeros(10), np.zeros(10)]
+    est = true.copy()
+    est[3:, 1] += 0.4
+    est[7, 0] += 0.3
+    ab = aberrance_columns(est, true, np.r_[True, np.zeros(9, bool)])
+    assert ab[8, 0] == pytest.approx(0.3) and ab[8, 2] == pytest.approx(0.0, abs=1e-12)
+    assert ab[4, 0] == pytest.approx(0.0, abs=1e-12) and ab[4, 2] == pytest.approx(0.4)
+    favorable = [0, 0, 0, 1, 0, 0, 0, 1, 0, 0]
+    assert aberrance_labels(ab, "small-gicp").tolist() == favorable
+    assert aberrance_labels(ab, "small-gicp", snap_back="favorable").tolist() == favorable
+    # aberrant: the frame's own error alone, Table IV's count (frame 4, whose two-frame error carries
+    # frame 3's jump, stays favorable under both)
+    y = aberrance_labels(ab, "small-gicp", snap_back="aberrant")
+    assert y.tolist() == [0, 0, 0, 1, 0, 0, 0, 1, 1, 0]
+    np.testing.assert_array_equal(y, aberrant(ab))
+    # a margin: at 0.35 m the 0.3 m jump and its snap-back are favorable, the 0.4 m jump is not
+    assert aberrance_labels(ab, "small-gicp", 0.35, "aberrant").tolist() == [0, 0, 0, 1, 0, 0, 0, 0, 0, 0]
+    # the probability over runs follows the option
+    np.testing.assert_array_equal(aberrance_probability(ab[None], "small-gicp", snap_back="aberrant"), y)
+    with pytest.raises(InputError, match="snap-back frames: 'both' is not one of favorable, aberrant"):
+        aberrance_labels(ab, "small-gicp", snap_back="both")
 
 
 def test_calibration_keeps_at_most_the_target_share_of_aberrant_frames():
