@@ -512,6 +512,7 @@ def two_rigs(tmp_path_factory):
     return root
 
 
+@pytest.mark.slow
 def test_predict_warns_of_a_model_from_another_rig_and_strict_refuses(two_rigs, tmp_path, capsys):
     car, robot = two_rigs / "car.h5", two_rigs / "robot.h5"
     model = tmp_path / "car.skops"
@@ -541,6 +542,7 @@ def test_predict_warns_of_a_model_from_another_rig_and_strict_refuses(two_rigs, 
     assert "warning" not in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_nan_descriptors_are_decided_failure_by_every_method_and_counted(two_rigs, tmp_path, capsys):
     from detector import RuleClassifier
     from detector.learn.modelfile import load_model

@@ -113,6 +113,7 @@ def test_the_kit_is_loaded_but_not_its_cases():
 """
 
 
+@pytest.mark.slow
 def test_a_project_that_does_not_use_the_kit_loads_no_numba(tmp_path):
     # the plugin loads in every pytest run where slamfd is installed: it must stay light until used
     (tmp_path / "test_other.py").write_text(NOT_THE_KIT)

@@ -70,6 +70,7 @@ def test_the_version_is_the_installed_one(capsys):
     assert exc.value.code == 0 and capsys.readouterr().out == f"slamfd {version('slamfd')}\n"
 
 
+@pytest.mark.slow
 def test_the_lazy_exports_are_the_public_objects():
     code = (
         "import simulator.simulate, detector.describe\n"  # submodules named like exports, imported first

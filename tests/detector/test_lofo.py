@@ -150,6 +150,7 @@ def test_a_constant_answer_scores_half_in_balanced_accuracy():
     assert np.mean(np.full(100, -1) == y) == 0.9
 
 
+@pytest.mark.slow
 def test_seen_scores_with_a_separate_test_set(data):
     ls, sequences = data
     test, _ = _synthetic(seed=1)

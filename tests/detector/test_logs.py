@@ -58,6 +58,7 @@ def test_the_left_out_log_is_scored_by_a_model_fitted_without_it(logs):
     assert rows["odd"]["auc"] < 0.1  # ranked by what the other logs taught: the other way round
 
 
+@pytest.mark.slow
 def test_sim_only_training_makes_one_choice_for_every_log(logs):
     sim = _log("sim", 400, 11)
     sc = leave_one_log_out(logs, sim, "ref", "sim", "no-spread")
@@ -256,6 +257,7 @@ def test_a_real_to_sim_fold_never_trains_on_the_set_of_a_held_out_log():
         training_sets(memorizer, {"random-indoor": sims["random-indoor"]}, ())
 
 
+@pytest.mark.slow
 def test_real_to_sim_scores_never_come_from_a_model_that_saw_the_log():
     from detector.experiments.logs import (
         COLUMN_SETS,

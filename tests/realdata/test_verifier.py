@@ -43,6 +43,7 @@ def trained():
     return Verifier().fit(X, y), (X, y, offsets)
 
 
+@pytest.mark.slow
 def test_a_perfectly_aligned_pair_scores_aligned_and_an_offset_pair_misaligned(trained):
     verifier, _ = trained
     rng = np.random.default_rng(7)
@@ -68,6 +69,7 @@ def test_the_entropy_gain_is_small_when_aligned_and_grows_with_the_offset():
     assert abs(f[0]) < 1e-9 and f[BASE_FEATURES.index("overlap")] == 1.0
 
 
+@pytest.mark.slow
 def test_the_labels_are_exactly_the_injected_offsets_against_the_thresholds(trained):
     _, (X, y, offsets) = trained
     cfg = VerifierConfig()

@@ -271,6 +271,7 @@ def test_scene_file_glass_refusals(entry, message):
         scene_from_dict(d, "g.yaml")
 
 
+@pytest.mark.slow
 def test_office_panes_lie_on_its_walls_and_glass_0_has_none():
     plain = make_scene("office", seed=2, glass=0.0)
     glazed = make_scene("office", seed=2)

@@ -75,6 +75,7 @@ def test_a_noise_draw_is_the_simulator_run_at_the_factorys_seed(draws):
             np.testing.assert_array_equal(ds.frames["odom"][row], f.odom)
 
 
+@pytest.mark.slow
 def test_a_noise_draw_is_the_same_at_any_worker_count_and_after_resume(draws, tmp_path):
     _, _, b = draws
     generate(SPEC, tmp_path / "w2.h5", workers=2, shard_frames=3, progress=False, signals="geometry",

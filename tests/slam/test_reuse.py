@@ -97,6 +97,7 @@ def _reference(sim, seed, start, stop, names):
     return out
 
 
+@pytest.mark.slow
 def test_streamed_runs_equal_separate_runs_over_each_block(urban, monkeypatch):
     sim, seed, frames = urban
     monkeypatch.setattr(aberrance, "BLOCK", 12)
