@@ -145,7 +145,6 @@ def test_the_file_round_trips_through_load_scene(built, tmp_path):
     assert again.sensor == built.scene.sensor
 
 
-@pytest.mark.slow
 def test_simulating_the_rebuilt_scene_gives_the_logged_ranges(built, room_log):
     exact = dataclasses.replace(built.scene, sensor={**built.scene.sensor, "exact": True})
     clog = read_log(room_log[0])

@@ -146,7 +146,6 @@ def test_overrides_on_a_profile_apply(tmp_path):
     assert spec.sequences[0].sensor_block() == {"range_noise": 0.02}
 
 
-@pytest.mark.slow
 def test_same_spec_and_seed_give_identical_arrays(tmp_path):
     seqs = [
         {
