@@ -46,7 +46,7 @@ from .families.traffic import Lanes, Traffic
 from .glass import glaze
 from .model import Circle, Disc, Polygon, Polyline, Scene, Volume, WaypointTrajectory
 from .profiles import FITTED_INDOOR, PROFILES
-from .routes import ROUTE_STEP, plan_route
+from .routes import ROUTE_STEP, plan_route, sample_inside
 
 VARIANTS = ("road", "indoor")
 #: Straight road before the route's start on the road variant, metres (the pre-roll drives back on it).
@@ -697,11 +697,7 @@ def _furnish(rng, free: shapely.Geometry, p: dict, features: set, period: float)
     x0, y0, x1, y1 = inner.bounds
 
     def point():
-        for _ in range(50):
-            q = rng.uniform((x0, y0), (x1, y1))
-            if shapely.contains_xy(inner, q[0], q[1]):
-                return q
-        return None
+        return sample_inside(rng, inner, (x0, y0, x1, y1), 50)
 
     for _ in range(n_clutter):
         q = point()
@@ -798,7 +794,7 @@ def _walker(rng, inner, point, duration: float) -> list:
     for _ in range(int(rng.integers(2, 6))):
         for _try in range(20):
             b = point()
-            if b is not None and shapely.contains(inner, shapely.LineString([pts[-1], b])):
+            if b is not None and shapely.contains(inner, shapely.linestrings(np.array((pts[-1], b)))):
                 pts.append(b)
                 break
     if len(pts) < 2:

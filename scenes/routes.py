@@ -181,11 +181,36 @@ def plan_route(
 
 
 def _sample_point(rng: np.random.Generator, region: shapely.Geometry) -> np.ndarray | None:
-    x0, y0, x1, y1 = region.bounds
-    for _ in range(200):
-        p = rng.uniform((x0, y0), (x1, y1))
-        if shapely.contains_xy(region, p[0], p[1]):
-            return p
+    return sample_inside(rng, region, region.bounds, 200)
+
+
+#: Candidates :func:`sample_inside` draws and tests at once.
+_SAMPLE_BATCH = 16
+
+
+def sample_inside(
+    rng: np.random.Generator, region: shapely.Geometry, bounds, tries: int
+) -> np.ndarray | None:
+    """The first of up to ``tries`` points (2,) drawn uniformly in ``bounds`` (x0, y0, x1, y1) that lies
+    inside ``region`` (world frame, metres), or None; ``rng`` is left exactly as drawing the points one at
+    a time until the first inside would leave it (so the streams of a seed stay as they were).
+
+    The candidates are drawn and tested in batches (one vectorized ``contains_xy``), and the stream is then
+    rewound to just after the accepted one."""
+    lo, hi = (bounds[0], bounds[1]), (bounds[2], bounds[3])
+    left = tries
+    while left > 0:
+        n = min(_SAMPLE_BATCH, left)
+        state = rng.bit_generator.state
+        q = rng.uniform(lo, hi, size=(n, 2))
+        inside = np.flatnonzero(shapely.contains_xy(region, q[:, 0], q[:, 1]))
+        if len(inside):
+            k = int(inside[0])
+            if k + 1 < n:  # rewind: draw again only the candidates tried
+                rng.bit_generator.state = state
+                q = rng.uniform(lo, hi, size=(k + 1, 2))
+            return q[k]
+        left -= n
     return None
 
 
@@ -218,7 +243,7 @@ def _walk(rng, region, length, radius, start, heading, lead, leg, max_turn):
             lo = max(leg[0], lead + shortest / 2.0, shortest) if first else max(leg[0], shortest)
             d = rng.uniform(lo, max(lo, leg[1]))
             q = p + d * np.array([math.cos(h), math.sin(h)])
-            if shapely.contains(region, shapely.LineString([p, q])):
+            if shapely.contains(region, shapely.linestrings(np.array((p, q)))):
                 break
         else:
             return None
