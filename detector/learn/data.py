@@ -301,30 +301,14 @@ def dataset_physics(ds, progress: bool = False, stored: bool = True) -> np.ndarr
     sensor of a single-sensor rig, or from the vehicle origin for a rig of several sensors, with the range
     noise of the stored sensor settings (default 0.03 m): the ones ``slamfd describe`` stored, unless
     ``stored`` is False or none are stored, else computed now."""
-    import yaml
-
     if stored:
         values = stored_physics(ds)
         if values is not None:
             return values
 
-    from slamfd.core import yamlload
-
     from ..physics import PhysicsDescriptors
 
-    origin, sigma_r = (0.0, 0.0), 0.03
-    try:
-        mounts = np.asarray(ds.sensors.get("mount_poses"), dtype=np.float64).reshape(-1, 3)
-        if len(mounts) == 1:
-            origin = (float(mounts[0, 0]), float(mounts[0, 1]))
-    except (TypeError, ValueError):  # no rig stored, or one of several sensors: the vehicle origin
-        pass
-    try:
-        settings = yamlload.load(str(ds.sensors.get("settings", "")) or "{}")
-        if isinstance(settings, dict) and isinstance(settings.get("range_noise"), (int, float)):
-            sigma_r = float(settings["range_noise"])
-    except yaml.YAMLError:
-        pass
+    origin, sigma_r = _sensor_origin_noise(ds)
     tr = PhysicsDescriptors(sigma_r=sigma_r)
     out = np.zeros((len(ds), 3))
     from slamfd.core.progress import progress_bar
