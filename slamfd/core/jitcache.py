@@ -20,14 +20,15 @@ def cache_keyed_to(*modules):
     ``@njit``), this mixes the text of ``modules`` into the file stamp its cache index is checked against:
     an edit of any of them makes the index stale, and the function compiles again. A function without an
     on-disk cache is returned unchanged. It sets numba's private ``_source_stamp`` of the dispatcher's
-    cache index (numba 0.68); tests/simulator/test_jit_cache.py holds the behaviour end to end.
+    cache index (numba 0.59 to 0.68); tests/simulator/test_jit_cache.py holds the behaviour end to end.
     """
 
     def key(dispatcher):
         index = getattr(getattr(dispatcher, "_cache", None), "_cache_file", None)
         if index is None:  # cache=False: nothing on disk to go stale
             return dispatcher
-        stamp = hashlib.sha256(index._source_stamp)
+        # numba's stamp is any picklable object: the file's (mtime, size) up to 0.6x, bytes in 0.68
+        stamp = hashlib.sha256(repr(index._source_stamp).encode())
         for module in modules:
             stamp.update(Path(module.__file__).read_bytes())
         index._source_stamp = stamp.digest()

@@ -85,7 +85,7 @@ def test_without_the_key_numba_runs_the_stale_kernel(tmp_path):
 
 def test_the_odometry_kernel_is_keyed_to_the_raycast_helpers_it_inlines():
     simulate = importlib.import_module("simulator.simulate")  # the package's ``simulate`` is a function
-    stamp = simulate.odometry_streams._cache._cache_file._source_stamp
-    own = hashlib.sha256(Path(simulate.__file__).read_bytes()).digest()
-    want = hashlib.sha256(own + Path(raycast.__file__).read_bytes()).digest()
-    assert stamp == want
+    cache = simulate.odometry_streams._cache
+    own = cache._impl.locator.get_source_stamp()  # numba's stamp of simulate.py: its form varies by version
+    want = hashlib.sha256(repr(own).encode() + Path(raycast.__file__).read_bytes()).digest()
+    assert cache._cache_file._source_stamp == want
