@@ -21,9 +21,9 @@ has before it matches), never the truth:
 =====================  =================================================================================
 
 The first frame of a sequence has no previous scan: its ``shape_odom_gap`` is 0 (nothing to disagree
-with). A scan with too few points gets ``shape_crb_worst`` at the cap (3, i.e. 1000 m) and
-``shape_ambiguity`` 0 (nothing rules a shift out); a registration that small-gicp cannot run gets
-``shape_odom_gap`` :data:`GAP_CAP`.
+with), and so is the gap of a frame after one too sparse to register onto. A scan with too few points gets
+``shape_crb_worst`` at the cap (3, i.e. 1000 m) and ``shape_ambiguity`` 0 (nothing rules a shift out); a
+scan that small-gicp cannot register gets ``shape_odom_gap`` :data:`GAP_CAP`.
 """
 
 from __future__ import annotations
@@ -271,9 +271,9 @@ def scanshape_descriptors(
         cloud = prepare(xy, downsampling=0.1)
         first = k == 0 or seq[k] != seq[k - 1]
         inc = np.zeros(3) if first else relative(odom[k - 1], odom[k])
-        if first:
+        if first or (cloud is not None and prev is None):  # nothing before it to disagree with
             gap = 0.0
-        elif cloud is None or prev is None:
+        elif cloud is None:  # this scan cannot be registered
             gap = GAP_CAP
         else:
             sol = planar(_align(cloud, prev, inc).T_target_source)

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from detector.scanshape import (
+    GAP_CAP,
     GAP_FLOOR,
     ROTATION_LEVER,
     SCANSHAPE_NAMES,
@@ -152,6 +153,18 @@ def test_the_descriptors_of_a_sequence():
     np.testing.assert_array_equal(out, scanshape_descriptors(scans, poses, sequence=[0, 0, 1]))
     with pytest.raises(Exception, match="3 scans need 3 odometry poses"):
         scanshape_descriptors(scans, poses[:2])
+
+
+def test_an_empty_scan_gets_the_gap_cap_and_the_frame_after_it_starts_again():
+    # the frame after an empty one has nothing to register onto: like a first frame, not a disagreement
+    # (a gap at the cap would trip the car model's odometry rule on a good scan)
+    world = _room_world()
+    poses = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0], [3.0, 0.0, 0.0]])
+    scans = [inverse_transform(p, world) for p in poses]
+    scans[1] = np.zeros((0, 2))
+    gap = scanshape_descriptors(scans, poses)[:, 0]
+    assert gap[0] == 0.0 and gap[1] == GAP_CAP and gap[2] == 0.0
+    assert gap[3] < 1.0
 
 
 def test_describe_stores_them_and_the_learning_set_reads_them(tmp_path, capsys):
