@@ -97,10 +97,12 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--scanshape",
-        action="store_true",
+        action=argparse.BooleanOptionalAction,
+        default=None,
         help="also store the scan-shape descriptors (the registration's disagreement with the odometry, "
         "the worst direction of the full Fisher information, the scan's self-ambiguity within the "
-        "motion-prior window), which the physics-reg-shape columns read",
+        "motion-prior window), which the physics-reg-shape and transfer-reg-shape columns read; default: as "
+        "--registration",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.set_defaults(func=_describe)

@@ -17,7 +17,7 @@ def describe_dataset(
     progress: bool = False,
     registration: bool | None = None,
     physics: bool | None = None,
-    scanshape: bool = False,
+    scanshape: bool | None = None,
 ) -> int:
     """Compute the 20 descriptors of every frame of a dataset and store them in it, tagged with the config;
     with the registration descriptors (:mod:`detector.registration`) and the physics descriptors
@@ -40,9 +40,10 @@ def describe_dataset(
     physics : bool, optional
         Also compute and store the physics descriptors (:data:`detector.physics.PHYSICS_NAMES`); default
         (None) as ``registration``.
-    scanshape : bool
+    scanshape : bool, optional
         Also compute and store the scan-shape descriptors (:data:`detector.scanshape.SCANSHAPE_NAMES`,
-        after the others), which the ``physics-reg-shape`` columns read.
+        after the others), which the ``physics-reg-shape`` and ``transfer-reg-shape`` columns read; default
+        (None) as ``registration`` (the single-scanner default model reads them).
 
     Returns
     -------
@@ -75,7 +76,7 @@ def describe_dataset(
         if physics or (physics is None and single):
             values = np.c_[values, dataset_physics(ds, progress=progress, stored=False)]
             names = names + PHYSICS_NAMES
-        if scanshape:
+        if scanshape or (scanshape is None and single):
             values = np.c_[values, dataset_scanshape(ds, progress=progress, stored=False)]
             names = names + SCANSHAPE_NAMES
         ds.write_descriptors(values, names, cfg.to_yaml())

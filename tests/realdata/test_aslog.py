@@ -126,17 +126,20 @@ def test_describe_stores_the_registration_and_physics_descriptors_and_predict_re
     from detector.learn.predict import predict_dataset, resolve_model
     from detector.physics import PHYSICS_NAMES
     from detector.registration import REGISTRATION_NAMES
+    from detector.scanshape import SCANSHAPE_NAMES
 
     path = tmp_path / "one-scanner.h5"
     shutil.copy(sim, path)
     model = resolve_model(None, dataset=path)  # the single-scanner default model reads them
     before = predict_dataset(path, model)
-    describe_dataset(path)  # one scanner: registration and physics stored by default
+    describe_dataset(path)  # one scanner: registration, physics and scan-shape stored by default
     with open_dataset(path) as ds:
-        assert tuple(ds.descriptors.names) == DESCRIPTOR_NAMES + REGISTRATION_NAMES + PHYSICS_NAMES
+        names = DESCRIPTOR_NAMES + REGISTRATION_NAMES + PHYSICS_NAMES + SCANSHAPE_NAMES
+        assert tuple(ds.descriptors.names) == names
         stored = data.stored_registration(ds)
         np.testing.assert_array_equal(stored, data.dataset_registration(ds))
         np.testing.assert_array_equal(data.stored_physics(ds), data.dataset_physics(ds, stored=False))
+        np.testing.assert_array_equal(data.stored_scanshape(ds), data.dataset_scanshape(ds, stored=False))
 
     def no_registration(*args, **kwargs):
         raise AssertionError("registered the scans again")
@@ -146,14 +149,17 @@ def test_describe_stores_the_registration_and_physics_descriptors_and_predict_re
 
     monkeypatch.setattr(data, "dataset_registration", no_registration)
     monkeypatch.setattr("detector.physics.PhysicsDescriptors.transform", no_physics)
+    monkeypatch.setattr("detector.scanshape.scanshape_descriptors", no_registration)
     after = predict_dataset(path, model)
     np.testing.assert_array_equal(after.decision, before.decision)
     np.testing.assert_array_equal(after.score, before.score)
     monkeypatch.undo()
-    assert main(["describe", str(path), "--no-registration", "--quiet"]) == 0
+    assert main(["describe", str(path), "--no-registration", "--no-scanshape", "--quiet"]) == 0
     with open_dataset(path) as ds:
         assert tuple(ds.descriptors.names) == DESCRIPTOR_NAMES + PHYSICS_NAMES
         assert data.stored_registration(ds) is None and data.stored_physics(ds) is not None
-    assert main(["describe", str(path), "--no-registration", "--no-physics", "--quiet"]) == 0
+        assert data.stored_scanshape(ds) is None
+    args = ["describe", str(path), "--no-registration", "--no-physics", "--no-scanshape", "--quiet"]
+    assert main(args) == 0
     with open_dataset(path) as ds:
         assert tuple(ds.descriptors.names) == DESCRIPTOR_NAMES and data.stored_physics(ds) is None
