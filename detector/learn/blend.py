@@ -74,7 +74,8 @@ class ObservabilityBlend(ClassifierMixin, BaseEstimator):
 
     def fit(self, X, y):
         """Fit the learner on ``X`` (n, D) and labels ``y`` (n,), and store both members' distribution
-        functions over the training frames. Return self."""
+        functions over the training frames whose score is not NaN (a frame with a NaN bound has no
+        margin). Return self."""
         if self.estimator is None:
             raise InputError("ObservabilityBlend needs an estimator")
         if not 0.0 <= float(self.weight) <= 1.0:
@@ -87,8 +88,13 @@ class ObservabilityBlend(ClassifierMixin, BaseEstimator):
             raise InputError("ObservabilityBlend: the training labels must hold both -1 and +1")
         self.estimator_ = clone(self.estimator).fit(X, y)
         grid = np.linspace(0.0, 1.0, QUANTILES)
-        self.learner_quantiles_ = np.quantile(self._learner(X), grid)
-        self.margin_quantiles_ = np.quantile(self._margin(X), grid)
+        # over the finite training scores: one NaN would make every quantile NaN, and every rank 0
+        learner, margin = self._learner(X), self._margin(X)
+        for name, s in (("learner's probability", learner), ("observability margin", margin)):
+            if not np.isfinite(s).any():
+                raise InputError(f"ObservabilityBlend: the {name} is NaN on every training frame")
+        self.learner_quantiles_ = np.nanquantile(learner, grid)
+        self.margin_quantiles_ = np.nanquantile(margin, grid)
         self.classes_ = np.array([FAILURE, FAVORABLE])
         self.n_features_in_ = X.shape[1]
         return self

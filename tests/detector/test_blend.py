@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from sklearn.base import BaseEstimator, ClassifierMixin
 
 from detector.config import DetectorConfig
 from detector.learn.blend import ObservabilityBlend, blended
@@ -83,3 +84,33 @@ def test_a_blend_needs_the_bound_columns_a_known_baseline_and_both_labels():
         ObservabilityBlend(make_estimator("logistic"), (1, 2)).fit(X, np.ones(len(X), int))
     with pytest.raises(InputError, match="weight"):
         ObservabilityBlend(make_estimator("logistic"), (1, 2), weight=1.5).fit(X, y)
+
+
+class _NanWhereMissing(ClassifierMixin, BaseEstimator):
+    """A learner whose failure probability is NaN where column 0 is (a stand-in for any learner that
+    passes a missing value through)."""
+
+    def fit(self, X, y):
+        self.classes_ = np.array([-1, 1])
+        return self
+
+    def predict_proba(self, X):
+        p = 1.0 / (1.0 + np.exp(-np.asarray(X, dtype=np.float64)[:, 0]))
+        return np.c_[p, 1.0 - p]
+
+
+def test_a_nan_training_score_is_left_out_of_the_ranks_instead_of_making_every_rank_zero():
+    X, y, _ = _data()
+    Xn = X.copy()
+    Xn[7, 0] = np.nan  # one training frame without a learner score
+    est = ObservabilityBlend(_NanWhereMissing(), (1, 2), weight=0.0).fit(Xn, y)
+    ok = np.isfinite(Xn[:, 0])
+    p = 1.0 / (1.0 + np.exp(-X[ok, 0]))
+    np.testing.assert_allclose(est.learner_quantiles_, np.quantile(p, np.linspace(0, 1, 257)))
+    Xt, _, _ = _data(200, seed=4)
+    pt = 1.0 / (1.0 + np.exp(-Xt[:, 0]))
+    np.testing.assert_allclose(est.blend_score(Xt), _rank(est.learner_quantiles_, pt), atol=1e-12)
+    assert 0.3 < est.blend_score(Xt).mean() < 0.7  # np.quantile's all-NaN quantiles gave every frame 0
+    Xn[:, 0] = np.nan
+    with pytest.raises(InputError, match="NaN on every training frame"):
+        ObservabilityBlend(_NanWhereMissing(), (1, 2)).fit(Xn, y)
