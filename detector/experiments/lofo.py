@@ -185,6 +185,7 @@ class Lofo:
     y: np.ndarray | None = None  # the test labels of the held-out frames (test order)
     tested: np.ndarray | None = None  # bool: test frames of a held-out family (all, normally)
     seconds: float = 0.0
+    gate: dict | None = None  # the rule in front of every learner ({"column", "k"}), or None
 
     def score(self, family: str, method: str) -> FamilyScore:
         """The score of ``method`` on the held-out ``family``."""
@@ -221,14 +222,40 @@ def _columns(method: str, ls: LearningSet) -> list[int]:
     return column_indices(cols, ls.columns)
 
 
-def _fit_decide(method, X_train, y_train, X_test):
+def _fit_decide(method, X_train, y_train, X_test, gate=None, names=()):
+    """Fit ``method`` (behind the rule ``gate`` over the columns ``names``, if given) and decide X_test."""
     from threadpoolctl import threadpool_limits
 
     from ..learn.methods import failure_score, make_estimator
 
     with threadpool_limits(1):
-        est = make_estimator(method).fit(X_train, y_train)
+        est = make_estimator(method)
+        if gate is not None:
+            from ..learn.gate import gated
+
+            est = gated(est, gate, names)
+        est = est.fit(X_train, y_train)
         return np.asarray(est.predict(X_test)), failure_score(est, X_test)
+
+
+def _gated_methods(methods: list[str], gate: dict | None, cols: dict, columns) -> set[str]:
+    """The methods that run behind ``gate``: every learner (the rules and baselines never).
+
+    Raises
+    ------
+    InputError
+        When a learner's columns lack the gate's column, or the gate is malformed.
+    """
+    if gate is None:
+        return set()
+    from ..learn.gate import gated
+
+    out = set()
+    for m in methods:
+        if m in LEARNERS:
+            gated(None, gate, [columns[i] for i in cols[m]])  # validates the gate against the columns
+            out.add(m)
+    return out
 
 
 class _LofoFit(NamedTuple):
@@ -261,7 +288,16 @@ def _held_out_fits(
     return fits
 
 
-def _run_lofo_fits(fits: list[_LofoFit], cols: dict, train: LearningSet, test: LearningSet, jobs: int, log):
+def _run_lofo_fits(
+    fits: list[_LofoFit],
+    cols: dict,
+    train: LearningSet,
+    test: LearningSet,
+    jobs: int,
+    log,
+    gate: dict | None = None,
+    gated_methods=(),
+):
     """Every fit's ``(decisions, failure scores)``, ``jobs`` at a time, in the order of ``fits``."""
     from sklearn.utils.parallel import Parallel, delayed
 
@@ -270,6 +306,9 @@ def _run_lofo_fits(fits: list[_LofoFit], cols: dict, train: LearningSet, test: L
         Xtr = train.X[:, idx] if f.rows is None else train.X[np.ix_(f.rows, idx)]
         ytr = train.y if f.rows is None else train.y[f.rows]
         Xte = test.X[:, idx] if f.where is None else test.X[np.ix_(f.where, idx)]
+        if f.method in gated_methods:
+            names = [train.columns[i] for i in idx]
+            return delayed(_fit_decide)(f.method, Xtr, ytr, Xte, gate, names)
         return delayed(_fit_decide)(f.method, Xtr, ytr, Xte)
 
     results = Parallel(n_jobs=max(int(jobs), 1), return_as="generator")(job(f) for f in fits)
@@ -311,6 +350,7 @@ def leave_one_family_out(
     train_sequences: list[dict] | None = None,
     jobs: int = 1,
     log: Callable[[str], None] | None = None,
+    gate: dict | None = None,
 ) -> Lofo:
     """Run the leave-one-family-out evaluation of the module docstring.
 
@@ -327,12 +367,15 @@ def leave_one_family_out(
         ``params`` name the families a sequence is built from.
     jobs : fits run at once (processes); the results do not depend on it.
     log : optional callable told of every finished fit.
+    gate : optional rule ``{"column": NAME, "k": K}`` in front of every learner (:func:`detector.learn.gate.
+        gated`: failure where column NAME exceeds K, else the learner on the other columns), as the car
+        recipe's ``gate``; the rules and baselines run without it.
 
     Raises
     ------
     InputError
-        For unknown methods, different columns in ``train`` and ``test``, fewer than two families, or a
-        held-out training set of one label only.
+        For unknown methods, different columns in ``train`` and ``test``, fewer than two families, a
+        held-out training set of one label only, or a gate whose column a learner lacks.
     """
     t0 = time.perf_counter()
     same = test is None or test is train
@@ -352,16 +395,18 @@ def leave_one_family_out(
     contains = sequence_families(train, train_sequences)
     frame_sets = [contains[int(g)] for g in train.groups.tolist()]
     cols = {m: _columns(m, train) for m in methods}
+    gated_methods = _gated_methods(methods, gate, cols, train.columns)
     fits = _held_out_fits(train, test, families, methods, frame_sets)
     if seen:
         fits += [_LofoFit(None, m, None, None) for m in methods]
 
-    lo = Lofo(train=train.name, test=test.name, methods=methods, families=families)
+    lo = Lofo(train=train.name, test=test.name, methods=methods, families=families, gate=gate)
     lo.y = test.y.copy()
     lo.tested = np.isin(test.family, families)
     held = {m: np.zeros(len(test), dtype=np.int64) for m in methods}
     held_score = {m: np.full(len(test), np.nan) for m in methods}
-    for f, (decision, score) in zip(fits, _run_lofo_fits(fits, cols, train, test, jobs, log), strict=True):
+    results = _run_lofo_fits(fits, cols, train, test, jobs, log, gate, gated_methods)
+    for f, (decision, score) in zip(fits, results, strict=True):
         if f.family is None:
             lo.seen_decisions[f.method] = decision
         else:
@@ -482,9 +527,14 @@ def family_markdown(lo: Lofo) -> str:
 def title(lo: Lofo) -> str:
     """The caption of the leave-one-family-out table of ``lo``."""
     seen = "; in parentheses the model trained with every family (seen)" if lo.has_seen else ""
+    gate = (
+        f"; every learner behind the rule {lo.gate['column']} > {float(lo.gate['k']):g} (failure)"
+        if lo.gate
+        else ""
+    )
     return (
         f"Leave-one-family-out: correct rate (%) on each family's frames of {lo.test}, by a model trained on "
-        f"{lo.train} without the family and without every sequence built from its primitives{seen}"
+        f"{lo.train} without the family and without every sequence built from its primitives{seen}{gate}"
     )
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -105,6 +106,8 @@ def _evaluate(args) -> int:
     say = None if args.quiet else (lambda m: print(f"evaluate: {m}", file=sys.stderr))
     if not args.test and not args.lofo:
         raise InputError("evaluate: give --test TEST (repeatable), or --lofo for leave-one-family-out")
+    if args.gate is not None and not args.lofo:
+        raise InputError("evaluate: --gate works with --lofo only")
     steps = _Steps("evaluate", len(methods), quiet=args.quiet)
     steps.note(f"loading {args.train}")
     train = load_set(args.train, args.columns, progress=not args.quiet, physics=physics)
@@ -143,13 +146,27 @@ class _Steps:
         self.note(f"{name} ({self.done}/{self.methods})")
 
 
+def _gate(text: str | None) -> dict | None:
+    """``--gate COLUMN:K`` as ``{"column": COLUMN, "k": K}`` (None when not given)."""
+    if text is None:
+        return None
+    column, sep, k = text.rpartition(":")
+    try:
+        value = float(k)
+    except ValueError:
+        value = float("nan")
+    if not sep or not column or not math.isfinite(value):
+        raise InputError(f"--gate takes COLUMN:K, a column name and a finite number, not {text!r}")
+    return {"column": column, "k": value}
+
+
 def _lofo(args, train, tests, methods, say) -> int:
     """``evaluate --lofo``: leave one family out of TRAIN, decide its frames of TEST (or of TRAIN)."""
     from ..experiments.lofo import family_markdown, leave_one_family_out, title, write_lofo
 
     if len(tests) > 1:
         raise InputError(f"evaluate --lofo takes at most one --test, but was given {len(tests)}")
-    lo = leave_one_family_out(train, tests[0] if tests else None, methods, log=say)
+    lo = leave_one_family_out(train, tests[0] if tests else None, methods, log=say, gate=_gate(args.gate))
     written = write_lofo(lo, args.out)
     print(f"{title(lo)}\n\n{family_markdown(lo)}")
     print(f"{args.out}: {', '.join(p.name for p in written)}")
@@ -268,6 +285,14 @@ def register(subparsers) -> None:
         help="leave-one-family-out instead: for every family, train on TRAIN without it (and without "
         "every sequence built from its primitives) and decide its frames of TEST (default: of TRAIN); "
         "per-family correct and balanced rates, pooled balanced accuracy (lofo.csv, lofo.md)",
+    )
+    p.add_argument(
+        "--gate",
+        default=None,
+        metavar="COLUMN:K",
+        help="with --lofo: put every learner behind a rule, failure where COLUMN exceeds K, as the shipped "
+        "car model is (shape_odom_gap:20; load the column with --columns); the rules and baselines run "
+        "without it",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="report folder")
     p.add_argument(

@@ -15,11 +15,14 @@ from detector.experiments.lofo import (
     leave_one_family_out,
     primitive_families,
     sequence_families,
+    title,
     write_lofo,
 )
 from detector.learn.data import LearningSet
+from detector.learn.gate import gated
 from detector.learn.methods import make_estimator
 from slamfd.cli import main
+from slamfd.core.errors import InputError
 
 I1, I9 = DESCRIPTOR_NAMES.index("d1"), DESCRIPTOR_NAMES.index("d9")
 #: (family, sequences, frames each); "random-world" sequences are built from tunnel's primitives
@@ -119,6 +122,31 @@ def test_decisions_are_those_of_a_model_fitted_without_the_family(data):
     assert not lo.has_seen  # tested on the training set itself: no in-domain figure
 
 
+def test_a_gate_puts_every_learner_behind_the_rule_and_leaves_the_rules_alone(data):
+    ls, sequences = data
+    gate = {"column": "d2", "k": 0.9}
+    lo = leave_one_family_out(ls, methods=("logistic", "rules"), train_sequences=sequences, gate=gate)
+    plain = leave_one_family_out(ls, methods=("rules",), train_sequences=sequences)
+    keep = ~np.isin(ls.groups, [0, 1, 8, 9])  # without tunnel and the random worlds built from it
+    est = gated(make_estimator("logistic"), gate, DESCRIPTOR_NAMES).fit(ls.X[keep], ls.y[keep])
+    where = ls.family == "tunnel"
+    np.testing.assert_array_equal(lo.decisions["logistic"][where], est.predict(ls.X[where]))
+    # the rule decides failure above k whatever the learner says, and the learner reads the 19 others
+    ruled = ls.X[:, DESCRIPTOR_NAMES.index("d2")] > 0.9
+    assert ruled.sum() > 20 and np.all(lo.decisions["logistic"][ruled] == -1)
+    assert est.estimator_.n_features_in_ == 19
+    np.testing.assert_array_equal(lo.decisions["rules"], plain.decisions["rules"])
+    assert "d2 > 0.9" in title(lo)
+
+
+def test_a_gate_on_a_column_the_learners_lack_is_one_error(data):
+    ls, sequences = data
+    with pytest.raises(InputError, match="'shape_odom_gap'"):
+        leave_one_family_out(
+            ls, methods=("logistic",), train_sequences=sequences, gate={"column": "shape_odom_gap", "k": 20}
+        )
+
+
 def test_pooled_balanced_accuracy_is_recomputed_from_the_decisions(data, tmp_path):
     ls, sequences = data
     lo = leave_one_family_out(ls, methods=("logistic", "rules"), train_sequences=sequences)
@@ -193,3 +221,21 @@ def test_evaluate_without_test_or_lofo_is_one_line(tiny_dataset, tmp_path, capsy
     assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--lofo" in err[0]
+
+
+@pytest.mark.parametrize(
+    "extra, named",
+    [
+        (["--lofo", "--gate", "d5"], "COLUMN:K"),
+        (["--lofo", "--gate", "d5:many"], "COLUMN:K"),
+        (["--lofo", "--gate", "nope:20"], "'nope'"),
+        (["--test", "T", "--gate", "d5:20"], "--lofo only"),
+    ],
+)
+def test_a_bad_gate_is_one_line(tiny_dataset, tmp_path, capsys, extra, named):
+    extra = [f"{tiny_dataset}:test" if a == "T" else a for a in extra]
+    argv = ["evaluate", "--train", f"{tiny_dataset}:train", *extra, "--methods", "logistic"]
+    code = main([*argv, "--out", str(tmp_path / "x"), "--quiet"])
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and named in err[0]
