@@ -154,7 +154,11 @@ def _adaboost(
 
 
 def _hgb(
-    max_iter: int = 300, learning_rate: float = 0.1, max_leaf_nodes: int = 31, random_state: int = 0
+    max_iter: int = 300,
+    learning_rate: float = 0.1,
+    max_leaf_nodes: int = 31,
+    random_state: int = 0,
+    monotonic_cst=None,
 ) -> Pipeline:
     return Pipeline(
         [
@@ -166,6 +170,7 @@ def _hgb(
                     max_leaf_nodes=max_leaf_nodes,
                     early_stopping=False,
                     random_state=random_state,
+                    monotonic_cst=monotonic_cst,
                 ),
             )
         ]

@@ -26,9 +26,10 @@ DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "data" / "default-model
 #: How the default model is made: ``slamfd train-default`` runs exactly this recipe. The car model: the
 #: training splits of ``mixed`` at a tenth and of ``random-road`` (at ten times the recipe's scale: all of
 #: it), the physics and registration columns and the scan's self-ambiguity (no point count, no
-#: family-shaped descriptor), a decision forest behind a rule (failure where the registration disagrees
-#: with the odometry by more than 20 expected errors, :mod:`detector.learn.gate`), a threshold of 0.5 on
-#: the failure probability. Chosen among declared candidates (training mix, column set, causal window,
+#: family-shaped descriptor), a decision forest and a gradient boosting whose failure probability is
+#: monotone in each column by its physical direction (:mod:`detector.learn.monotone`), averaged (``vote``),
+#: behind a rule (failure where the registration disagrees with the odometry by more than 20 expected
+#: errors, :mod:`detector.learn.gate`), a threshold of 0.5 on the failure probability. Chosen among declared candidates (training mix, column set, causal window,
 #: learner, threshold, the rule's bound) by leave-one-family-out pooled balanced accuracy
 #: (``slamfd evaluate --lofo``) and the pytest kit's Figure 1 cases (docs/decision.md gives the candidates,
 #: the rule and the figures), never by the held-out scenes of ``benchmarks/heldout_car.py``.
@@ -40,6 +41,7 @@ DEFAULT_RECIPE = {
     "method": "forest",
     "columns": "crb_xy,crb_yaw,degeneracy/d3,reg_lambda_xy,reg_lambda_yaw,reg_condition,reg_inliers,"
     "reg_spread_xy,reg_spread_yaw,shape_ambiguity,shape_odom_gap",
+    "vote": {"method": "hgb", "params": {"max_iter": 100, "max_leaf_nodes": 15}, "monotone": True},
     "gate": {"column": "shape_odom_gap", "k": 20.0},
     "threshold": 0.5,
 }
@@ -252,17 +254,61 @@ def train_default_model(
     progress: bool = True,
     log=None,
     scanner: bool = False,
+    learning_sets=None,
+    rig: dict | None = None,
 ) -> Model:
     """Train the default model by :data:`DEFAULT_RECIPE` (or, with ``scanner``, the single-scanner one by
-    :data:`DEFAULT_SCANNER_RECIPE`), at ``scale`` if given, and save it to ``out``."""
-    from ..experiments.paper import ensure_dataset
-    from .data import load_learning_set
+    :data:`DEFAULT_SCANNER_RECIPE`), at ``scale`` if given, and save it to ``out``.
+
+    ``learning_sets`` (optional): one :class:`~detector.learn.data.LearningSet` per preset of the recipe, in
+    its order, with the recipe's columns, loaded earlier from the datasets that the recipe generates at this
+    scale; their ``split`` frames are trained on instead of generating and describing the datasets in
+    ``data_dir`` (a test retrains the recipe from stored descriptors), and ``rig`` is the rig settings
+    (:func:`detector.learn.data.rig_of`) they were seen by.
+    """
+    from .data import expand_columns
     from .modelfile import save_model
     from .train import fit_method
 
     r = dict(DEFAULT_SCANNER_RECIPE if scanner else DEFAULT_RECIPE)
     if scale is not None:
         r["scale"] = float(scale)
+    if learning_sets is None:
+        sets, paths = _recipe_sets(r, data_dir, workers, progress, log)
+        names, rig = [p.name for p in paths], (_common_rig(paths) if len(paths) > 1 else None)
+    else:
+        n = len(r.get("presets") or [r["preset"]])
+        if len(learning_sets) != n:
+            raise InputError(f"learning_sets: the recipe reads {n} datasets, not {len(learning_sets)}")
+        columns = expand_columns(r.get("columns"))
+        sets = [(s if columns is None else s.select(columns)).of_split(r["split"]) for s in learning_sets]
+        names = [Path(str(s.path)).name for s in learning_sets]
+    ls = sets[0] if len(sets) == 1 else _joined(sets)
+    model = fit_method(ls, r["method"], r.get("params"))
+    extra = {key: r[key] for key in ("gate", "blend", "vote") if r.get(key)}
+    if extra:  # more than the method alone: the recipe's estimator replaces the plain fit
+        from dataclasses import replace
+
+        est = recipe_estimator(r, ls.columns).fit(ls.X, ls.y)
+        model = replace(model, estimator=est, params={**model.params, **extra})
+    if rig is not None:
+        model.trained_on["rig"] = rig
+    if r.get("threshold") is not None:
+        model = with_threshold(model, float(r["threshold"]))
+    model.trained_on["recipe"] = r
+    # not this machine's folder: the recipe says how to remake it
+    model.trained_on["path"] = "+".join(names)
+    save_model(model, out or (DEFAULT_SCANNER_MODEL if scanner else DEFAULT_MODEL))
+    return model
+
+
+def _recipe_sets(r: dict, data_dir, workers: int, progress: bool, log) -> tuple[list, list[Path]]:
+    """The ``split`` frames (:class:`~detector.learn.data.LearningSet`, with the recipe's columns) of every
+    dataset of recipe ``r`` and their paths: each preset generated into ``data_dir`` and described unless it
+    is there, and labeled as a real log when the recipe says so."""
+    from ..experiments.paper import ensure_dataset
+    from .data import load_learning_set
+
     sets, paths = [], []
     for entry in r.get("presets") or [r["preset"]]:
         preset, factor = _preset_entry(entry)
@@ -277,31 +323,52 @@ def train_default_model(
             path = logged
         sets.append(load_learning_set(path, columns=r.get("columns")).of_split(r["split"]))
         paths.append(path)
-    ls = sets[0] if len(sets) == 1 else _joined(sets)
-    model = fit_method(ls, r["method"], r.get("params"))
-    if r.get("gate"):  # a rule in front of the learner (detector.learn.gate)
-        from dataclasses import replace
+    return sets, paths
 
+
+def recipe_estimator(recipe: dict, columns):
+    """The unfitted estimator of ``recipe`` (a :data:`DEFAULT_RECIPE`-like dict) for features named
+    ``columns``, in this order of wrapping:
+
+    - ``method`` with ``params``;
+    - ``vote`` (``{"method", "params", "monotone"}``): averaged with a second learner by their class
+      probabilities (scikit-learn's soft ``VotingClassifier``); with ``monotone``, that learner's failure
+      probability is constrained monotone in each column by its physical direction
+      (:mod:`detector.learn.monotone`);
+    - ``gate`` (``{"column", "k"}``): behind a rule, failure where the column exceeds k
+      (:mod:`detector.learn.gate`); the learners read every other column;
+    - ``blend``: averaged by rank with a baseline (:mod:`detector.learn.blend`).
+
+    Raises
+    ------
+    InputError
+        For an unknown method or hyper-parameter, or a gate or blend the columns cannot feed.
+    """
+    columns = list(columns)
+    gate = recipe.get("gate")
+    ruled = gate.get("column") if isinstance(gate, dict) else None
+    learner_columns = [c for c in columns if c != ruled]
+    est = make_estimator(recipe["method"], **(recipe.get("params") or {}))
+    vote = recipe.get("vote")
+    if vote:
+        from sklearn.ensemble import VotingClassifier
+
+        from .monotone import monotonic_cst
+
+        params = dict(vote.get("params") or {})
+        if vote.get("monotone"):
+            params["monotonic_cst"] = monotonic_cst(learner_columns)
+        other = make_estimator(vote["method"], **params)
+        est = VotingClassifier([("first", est), ("second", other)], voting="soft")
+    if recipe.get("gate"):
         from .gate import gated
 
-        est = gated(make_estimator(r["method"], **(r.get("params") or {})), r["gate"], ls.columns)
-        model = replace(model, estimator=est.fit(ls.X, ls.y), params={**model.params, "gate": r["gate"]})
-    if r.get("blend"):  # the learner averaged by rank with a baseline (detector.learn.blend)
-        from dataclasses import replace
-
+        est = gated(est, recipe["gate"], columns)
+    if recipe.get("blend"):
         from .blend import blended
 
-        est = blended(make_estimator(r["method"], **(r.get("params") or {})), r["blend"], ls.columns)
-        model = replace(model, estimator=est.fit(ls.X, ls.y), params={**model.params, "blend": r["blend"]})
-    if len(paths) > 1:
-        model.trained_on["rig"] = _common_rig(paths)
-    if r.get("threshold") is not None:
-        model = with_threshold(model, float(r["threshold"]))
-    model.trained_on["recipe"] = r
-    # not this machine's folder: the recipe says how to remake it
-    model.trained_on["path"] = "+".join(p.name for p in paths)
-    save_model(model, out or (DEFAULT_SCANNER_MODEL if scanner else DEFAULT_MODEL))
-    return model
+        est = blended(est, recipe["blend"], columns)
+    return est
 
 
 def _preset_entry(entry) -> tuple[str, float]:
