@@ -936,8 +936,8 @@ def _static_candidates(vx0, vy0, qr, seg, circle, grid, cell_start, cell_items):
     cand_circ = np.empty(nitems, dtype=np.int32)
     cand_seg_d = np.empty(nitems)
     cand_circ_d = np.empty(nitems)
-    ncs = 0
-    ncc = 0
+    ncs = np.int64(0)  # not the literal 0, for which _near_first would be compiled too (see cast_frame)
+    ncc = np.int64(0)
     for ci in range(i0, i1 + 1):
         for cj in range(j0, j1 + 1):
             c = ci * gny + cj
@@ -1940,8 +1940,11 @@ def cast_frame(  # noqa: PLR0913, PLR0917
         glass,
     )
     S, B = vcos.shape
-    # the splitmix64 counter and the polar method's spare normal (a tuple of locals: registers)
-    rng = (np.uint64(seed), False, 0.0)
+    # the splitmix64 counter and the polar method's spare normal (a tuple of locals: registers). Its flag
+    # and n_out below start as typed values, not the literals False and 0: numba would first type
+    # _render_sensor's call with Literal[bool](False) and Literal[int](0) and compile it for those too
+    # (about 30 s of CPU, half the kernel's cold compile), then again for bool and int64, the one it runs
+    rng = (np.uint64(seed), np.bool_(False), 0.0)
 
     # 1. beam rays
     ox, oy, dx, dy = beam_rays(pose0, pose1, mounts, vcos, vsin, frac)
@@ -1962,7 +1965,7 @@ def cast_frame(  # noqa: PLR0913, PLR0917
     max_echoes = int(p.max_echoes)
     out = _return_buffers(S * B * max_echoes)
     work = _work_buffers(B, vol_density.shape[0], max_echoes, glass.shape[0])
-    n_out = 0
+    n_out = np.int64(0)
     for j in range(S):  # steps 2 to 5, sensor by sensor
         rng, n_out = _render_sensor(j, rng, n_out, frame, tb, p, rays, cand, work, out)
     return _trimmed(out, n_out)
