@@ -82,6 +82,8 @@ from .spec import DatasetSpec, SequenceSpec, load_spec, parse_rule
 
 DEFAULT_SHARD_FRAMES = 250
 STATE_FILE = "generation.json"
+#: ``shard_plan`` of a generation state whose shards hold whole backend blocks (:func:`plan_shards`).
+SHARD_PLAN = "blocks"
 LOCK_FILE = ".lock"
 SHARD_DIR = "shards"
 H5_SUFFIXES = (".h5", ".hdf5")
@@ -106,14 +108,30 @@ class Shard:
         return f"{SHARD_DIR}/s{self.sequence:05d}-{self.start:08d}-{self.stop:08d}.h5"
 
 
-def plan_shards(spec: DatasetSpec, shard_frames: int = DEFAULT_SHARD_FRAMES) -> list[Shard]:
-    """Cut every sequence of ``spec`` into shards of at most ``shard_frames`` frames, in dataset order."""
+def plan_shards(
+    spec: DatasetSpec, shard_frames: int = DEFAULT_SHARD_FRAMES, blocks: bool = True
+) -> list[Shard]:
+    """Cut every sequence of ``spec`` into shards of at most ``shard_frames`` frames, in dataset order.
+
+    With ``shard_frames`` >= :data:`simulator.aberrance.BLOCK` a shard holds whole backend blocks (frames
+    ``b * BLOCK`` .. ``(b + 1) * BLOCK - 1``, the last block of a sequence what is left), as near-equal
+    in blocks as they fit: a shard that started inside a block would run the backends again over the
+    block's frames before it. Smaller shards, and every shard with ``blocks`` False (the plan of a
+    generation started before the block plan, which its ``--resume`` keeps), are near-equal in frames.
+    The plan changes no array (a frame's signals do not depend on where its shard starts)."""
+    from .aberrance import BLOCK
+
     if shard_frames < 1:
         raise InputError(f"shard_frames must be >= 1, but was {shard_frames}")
     shards = []
     for i, seq in enumerate(spec.sequences):
-        n = -(-seq.frames // shard_frames)
-        bounds = np.linspace(0, seq.frames, n + 1).round().astype(int)  # near-equal shards
+        if blocks and shard_frames >= BLOCK:
+            nb = -(-seq.frames // BLOCK)
+            n = -(-nb // (shard_frames // BLOCK))
+            bounds = np.minimum(np.linspace(0, nb, n + 1).round().astype(int) * BLOCK, seq.frames)
+        else:
+            n = -(-seq.frames // shard_frames)
+            bounds = np.linspace(0, seq.frames, n + 1).round().astype(int)  # near-equal shards
         shards += [Shard(i, int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
     return shards
 
@@ -1008,10 +1026,10 @@ def _generate(request: _Request, run: _Run) -> GenerationReport:
         if (work / MANIFEST).exists() and not target.single:
             _check_finished(work, target.state, request.resume, out)
             return _report(out, plan_shards(target.spec, request.shard_frames), 0, run.start, {})
-        shard_frames = _adopt_state(request, target)
+        shard_frames, blocks = _adopt_state(request, target)
         (work / SHARD_DIR).mkdir(exist_ok=True)
         _remove_temporary(work)
-        run.plan = plan_shards(target.spec, shard_frames)
+        run.plan = plan_shards(target.spec, shard_frames, blocks)
         _make_shards(request, target, run, lock.fd)
     except BaseException:
         if run.merge is not None:
@@ -1031,10 +1049,11 @@ def _generate(request: _Request, run: _Run) -> GenerationReport:
     return _report(out, run.plan, run.run, run.start, run.stages)
 
 
-def _adopt_state(request: _Request, target: _Target) -> int:
+def _adopt_state(request: _Request, target: _Target) -> tuple[int, bool]:
     """Check the work directory's generation state against this one (``--resume``: same spec, seed, rule
-    and revision) or write it when the directory is new; return the shard size of the plan (a resumed
-    generation keeps that of its first run)."""
+    and revision) or write it when the directory is new; return the shard size of the plan and whether
+    its shards hold whole backend blocks (:func:`plan_shards`; a resumed generation keeps the plan of its
+    first run: ``shard_plan`` ``blocks`` in its state, near-equal shards in a state without it)."""
     work, out = target.work, request.out
     state, shard_frames = target.state, request.shard_frames
     state_path = work / STATE_FILE
@@ -1054,20 +1073,21 @@ def _adopt_state(request: _Request, target: _Target) -> int:
             raise DatasetError(f"{state_path}: not a generation state (a JSON object was expected)")
         _check_revision(int(old.pop("revision", 0)), out)
         shard_frames = int(old.pop("shard_frames", shard_frames))  # the plan of the first run
+        blocks = old.pop("shard_plan", None) == SHARD_PLAN
         if old != {k: v for k, v in state.items() if k != "revision"}:
             raise DatasetError(
                 f"{out}: refusing to resume: it was started with a different spec, "
                 f"seed, label rule or signals (seed {old.get('seed')} vs {state['seed']}, signals "
                 f"{_groups(old.get('signals', []))} vs {_groups(state['signals'])})"
             )
-        return shard_frames
+        return shard_frames, blocks
     foreign = [p.name for p in work.iterdir() if p.name != LOCK_FILE]
     if foreign:
         raise DatasetError(f"{out}: exists and is not a slamfd generation (holds {foreign[0]})")
     tmp = work / f".{STATE_FILE}.tmp"
-    tmp.write_text(json.dumps({**state, "shard_frames": shard_frames}, indent=1))
+    tmp.write_text(json.dumps({**state, "shard_frames": shard_frames, "shard_plan": SHARD_PLAN}, indent=1))
     os.replace(tmp, state_path)
-    return shard_frames
+    return shard_frames, True
 
 
 def _groups(signals) -> str:
@@ -1096,6 +1116,9 @@ def _make_shards(request: _Request, target: _Target, run: _Run, lock_fd: int) ->
         )
         for s in todo
     ]
+    # the longest shards first (in plan order among equals): the pool's workers then end together, the
+    # shortest shards filling in at the end (the merge still takes them in plan order)
+    jobs.sort(key=lambda job: -job.shard.frames)
     stages = run.stages
     bar = progress_bar(
         spec.total_frames,

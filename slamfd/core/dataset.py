@@ -188,6 +188,10 @@ class DatasetWriter:
         bytes). For files that fit in memory (shards): a full disk is then one plain ``OSError`` of that
         write, never a failure inside HDF5's own buffered writes (which h5py reports only as it frees
         its objects, and which can crash the process).
+    whole_chunks : hold appended rows back until they fill whole chunks of their array (the rest is
+        written by :meth:`close`), so that the file's bytes depend on the rows alone, never on how they
+        were cut into appends (a merge: the same bytes whatever the shard plan), and no compressed chunk
+        is read back and compressed again by a later append. Holds less than one chunk of each array.
     """
 
     def __init__(
@@ -199,8 +203,12 @@ class DatasetWriter:
         compression: str | None = DEFAULT_COMPRESSION,
         size_hint: tuple[int, int] | None = None,
         memory: bool = False,
+        whole_chunks: bool = False,
     ):
         self.path = Path(path)
+        self._held: dict[str, list] | None = {} if whole_chunks else None  # rows not yet written
+        self._written: dict[str, int] = {}  # with whole_chunks: rows of each array in the file
+        self._dsets: dict[str, h5py.Dataset] = {}  # with whole_chunks: the arrays, kept open
         self._tmp = self.path.with_name(f"{self.path.name}.tmp-{os.getpid()}")
         self._kw = _compression_kwargs(compression)
         self._memory = bool(memory)
@@ -276,9 +284,10 @@ class DatasetWriter:
         f = self._f
         counts = np.asarray(counts, dtype=np.int64)
         n, nb = len(counts), int(counts.sum())
+        rows = []  # (dataset, rows) in column order
         for name, (dtype, shape) in FRAME_COLUMNS.items():
             arr = np.asarray(frames[name]).astype(dtype, copy=False).reshape(n, *shape)
-            _append(f["frames"][name], arr)
+            rows.append((f["frames"][name], arr))
         extra = sorted(set(frames) - set(FRAME_COLUMNS))
         have = sorted(set(f["frames"]) - set(FRAME_COLUMNS) - {"beam_offset"})
         if self.frames and extra != have:
@@ -297,16 +306,60 @@ class DatasetWriter:
                     chunks=(self._fchunk, *shape),
                     **self._kw,
                 )
-            _append(f["frames"][name], arr)
-        _append(f["frames/beam_offset"], self.beams + np.cumsum(counts))
+            rows.append((f["frames"][name], arr))
+        ends = self.beams + np.cumsum(counts)  # the returns' end row of each frame
+        rows.append((f["frames/beam_offset"], ends))
         for name, (dtype, shape) in BEAM_COLUMNS.items():
             arr = np.asarray(beams[name]).astype(dtype, copy=False).reshape(nb, *shape)
-            _append(f["beams"][name], arr)
+            rows.append((f["beams"][name], arr))
+        if self._held is None:
+            for dset, arr in rows:
+                _append(dset, arr)
+        else:
+            self._hold(rows, len(FRAME_COLUMNS) + len(extra) + 1, ends)
         self.frames += n
         self.beams += nb
 
+    def _hold(self, rows: list, frame_columns: int, ends: np.ndarray) -> None:
+        """``whole_chunks``: keep ``rows`` (the first ``frame_columns`` of them per frame, the others per
+        return) and write every chunk they complete, one chunk a write, in the order of the frame that
+        completes it (ties in column order), so that the writes are the same whatever the appends."""
+        writes = []
+        for col, (dset, arr) in enumerate(rows):
+            # one handle a dataset for the writer's life: HDF5 flushes (and places in the file) a
+            # dataset's cached chunks when its last handle closes, which would tie the bytes to the appends
+            dset = self._dsets.setdefault(dset.name, dset)
+            held = self._held.setdefault(dset.name, [])
+            held.append(np.array(arr))  # a copy: the caller may reuse its arrays
+            done = self._written.get(dset.name, dset.shape[0])
+            total = done + sum(len(a) for a in held)
+            chunk = dset.chunks[0]
+            for last in range((done // chunk + 1) * chunk - 1, total, chunk):  # each completed chunk
+                # the frame that completes it: that row itself, or the frame holding that return
+                frame = (
+                    last if col < frame_columns else self.frames + int(np.searchsorted(ends, last, "right"))
+                )
+                writes.append((frame, col, dset, last + 1))
+            self._written[dset.name] = done  # rows in the file so far (updated below)
+        for _frame, _col, dset, stop in sorted(writes, key=lambda w: w[:2]):
+            held = self._held[dset.name]
+            data = np.concatenate(held) if len(held) > 1 else held[0]
+            size = stop - self._written[dset.name]
+            _append(dset, data[:size])
+            self._written[dset.name] = stop
+            held[:] = [data[size:]] if len(data) > size else []
+
+    def _flush_held(self) -> None:
+        """Write the rows ``whole_chunks`` held back (in the order their arrays were first given)."""
+        for name, held in (self._held or {}).items():
+            if held:
+                _append(self._dsets[name], np.concatenate(held))
+        self._held = None
+        self._dsets.clear()
+
     def close(self) -> Path:
         """Flush, close and atomically move the file to its final path; return that path."""
+        self._flush_held()
         seal(self._f)
         if self._memory:
             self._f.flush()
@@ -465,7 +518,7 @@ class PartMerger:
     """
 
     def __init__(self, out, compression: str | None = DEFAULT_COMPRESSION):
-        self.writer = DatasetWriter(out, {}, None, compression=compression)
+        self.writer = DatasetWriter(out, {}, None, compression=compression, whole_chunks=True)
         self.parts = 0
 
     def add(self, path) -> None:

@@ -148,6 +148,34 @@ def test_iter_scans_batches_equal_the_full_read(parts, batch):
         np.testing.assert_array_equal(a, b)
 
 
+def test_whole_chunk_writer_gives_the_same_bytes_however_the_rows_are_appended(tmp_path):
+    # 5,000 frames and some 72,000 returns: a frame chunk (4,096) and a return chunk (65,536) complete
+    rng = np.random.default_rng(3)
+    frames, beams, counts = _random_frames(rng, 5000)
+    frames["aberrance_kiss-icp"] = rng.normal(size=(5000, 4))  # an optional column
+    ends = np.r_[0, np.cumsum(counts)]
+
+    def write(path, cuts, whole=True):
+        with DatasetWriter(path, ATTRS, SEQS, compression="lzf", whole_chunks=whole) as w:
+            for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+                part = {c: v[a:b] for c, v in frames.items()}
+                w.append(part, {c: v[ends[a] : ends[b]] for c, v in beams.items()}, counts[a:b])
+        return path.read_bytes()
+
+    one = write(tmp_path / "one.h5", [0, 5000])
+    assert write(tmp_path / "many.h5", [0, 1, 999, 4095, 4096, 4200, 5000]) == one
+    assert write(tmp_path / "even.h5", list(range(0, 5001, 250))) == one
+    write(tmp_path / "plain.h5", [0, 1, 999, 4095, 4096, 4200, 5000], whole=False)
+    with open_dataset(tmp_path / "one.h5") as a, open_dataset(tmp_path / "plain.h5") as b:
+        for col in ("pose", "aberrance_kiss-icp", "beam_offset"):
+            np.testing.assert_array_equal(a.frames[col], b.frames[col])
+        np.testing.assert_array_equal(a.frames["pose"], frames["pose"])
+        for k in (0, 4095, 4096, 4999):
+            want = beams["xy"][ends[k] : ends[k + 1]].astype(np.float32)  # stored as float32
+            np.testing.assert_array_equal(a.frame(k)["xy"], want)
+            np.testing.assert_array_equal(a.frame(k)["xy"], b.frame(k)["xy"])
+
+
 def test_merged_file_equals_the_directory(parts, tmp_path):
     d, _ = parts
     out = merge_parts(d, tmp_path / "one.h5")

@@ -4,6 +4,7 @@ presets."""
 from __future__ import annotations
 
 import fcntl
+import json
 import os
 import signal
 import subprocess
@@ -15,6 +16,7 @@ import numpy as np
 import pytest
 import yaml
 
+from simulator.aberrance import BLOCK
 from simulator.factory import LOCK_FILE, SHARD_DIR, generate, plan_shards
 from simulator.spec import load_spec, presets, valid_families
 from slamfd.cli import main as cli_main
@@ -75,6 +77,9 @@ def test_two_workers_and_other_shard_sizes_give_identical_arrays(reference, tmp_
     generate(SPEC, tmp_path / "one.h5", workers=1, shard_frames=3, progress=False)  # merged single file
     _assert_identical(_arrays(ref), _arrays(tmp_path / "one.h5"))
     assert not (tmp_path / "one.h5.parts").exists()
+    # the merged file's bytes depend on neither the worker count nor the shard plan
+    generate(SPEC, tmp_path / "two.h5", workers=2, shard_frames=2, progress=False)
+    assert (tmp_path / "two.h5").read_bytes() == (tmp_path / "one.h5").read_bytes()
 
 
 @pytest.mark.slow
@@ -303,7 +308,44 @@ def test_plan_shards_covers_every_frame_once():
         assert mine[0].start == 0 and mine[-1].stop == seq.frames
         assert all(a.stop == b.start for a, b in zip(mine[:-1], mine[1:], strict=True))
         assert max(s.frames for s in mine) <= 250
-    assert sorted(s.frames for s in shards) == [3, 200, 200, 200, 200, 201]  # near-equal shards
+    # whole backend blocks (BLOCK = 100 frames), two a shard, near-equal in blocks: 2, 2, 2, 1, 2, 1.01
+    assert [(s.start, s.stop) for s in shards if s.sequence == 0] == [
+        (0, 200),
+        (200, 400),
+        (400, 600),
+        (600, 700),
+        (700, 900),
+        (900, 1001),
+    ]
+    assert all(s.start % BLOCK == 0 for s in shards)
+    old = plan_shards(spec, 250, blocks=False)  # the plan of a generation started before the block plan
+    assert sorted(s.frames for s in old) == [3, 200, 200, 200, 200, 201]  # near-equal shards
+    # shards shorter than a block are near-equal too
+    small = plan_shards(spec, 40)
+    assert {s.frames for s in small if s.sequence == 0} == {38, 39} and sum(s.frames for s in small) == 1004
+
+
+@pytest.mark.slow
+def test_resume_of_a_generation_started_before_the_block_plan_keeps_its_plan(tmp_path):
+    spec = {"name": "old", "sequences": [{"scene": "tunnel", "frames": 101, "seed": 2}]}
+    new = tmp_path / "new"
+    generate(spec, new, shard_frames=100, progress=False, signals="geometry")
+    assert sorted(p.name for p in (new / SHARD_DIR).iterdir()) == [
+        "s00000-00000000-00000100.h5",
+        "s00000-00000100-00000101.h5",
+    ]
+    # a state written before the block plan (no shard_plan), its run killed before any shard was made
+    state = json.loads((new / "generation.json").read_text())
+    assert state.pop("shard_plan") == "blocks"
+    old = tmp_path / "old"
+    old.mkdir()
+    (old / "generation.json").write_text(json.dumps(state))
+    generate(spec, old, shard_frames=999, resume=True, progress=False, signals="geometry")
+    assert sorted(p.name for p in (old / SHARD_DIR).iterdir()) == [  # its own plan: near-equal
+        "s00000-00000000-00000050.h5",
+        "s00000-00000050-00000101.h5",
+    ]
+    _assert_identical(_arrays(new), _arrays(old))
 
 
 # ------------------------------------------------------------------------------------------ presets
