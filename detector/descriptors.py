@@ -177,7 +177,8 @@ def validate_scan(xy, name: str = "scan") -> np.ndarray:
 def _sensor_arrays(n: int, sensor, origins, name: str) -> tuple[np.ndarray, np.ndarray]:
     if origins is None:
         return np.zeros(n, np.int64), np.zeros((1, 2))
-    orig = np.asarray(origins, dtype=np.float64).reshape(-1, 2)
+    # contiguous: a strided view (the mounts' x, y columns) would compile windows() a second time
+    orig = np.ascontiguousarray(np.asarray(origins, dtype=np.float64).reshape(-1, 2))
     if not np.isfinite(orig).all():
         raise InputError(f"{name}: sensor origins must be finite, but were {orig.tolist()}")
     if sensor is None:

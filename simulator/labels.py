@@ -260,6 +260,8 @@ def _scores(grid, x0, y0, res, sx, sy, cx, cy, cand):
     """:func:`_scores_sorted` for candidates in any order (yaws rounded to ``_YAW_QUANTUM``)."""
     cand = np.array(cand, dtype=np.float64)
     cand[:, 2] = np.round(cand[:, 2] / _YAW_QUANTUM) * _YAW_QUANTUM
+    # contiguous: ambiguity's every-other-point views would compile _scores_sorted a second time (layout A)
+    sx, sy = np.ascontiguousarray(sx), np.ascontiguousarray(sy)
     order = np.argsort(cand[:, 2], kind="stable")
     out = np.empty(len(cand))
     out[order] = _scores_sorted(grid, x0, y0, res, sx, sy, cx, cy, cand[order])

@@ -243,6 +243,14 @@ def odometry_model(config) -> np.ndarray | None:
     return None if not model[:4].any() else model
 
 
+def _kernel_model(config) -> np.ndarray:
+    """:func:`odometry_model` as :func:`odometry_streams` gets it: the plain model as the array of every
+    term off (the same draws and arrays as None), so that the kernel has one signature, one compile (a
+    fresh writable array: a read-only one is another numba type)."""
+    model = odometry_model(config)
+    return np.array([0.0, 0.0, 0.0, 0.0, 1.0]) if model is None else model
+
+
 def _make_frame(k, t, pose, odom, out) -> Frame:
     """A :class:`Frame` from the kernel's output tuple, without the frozen dataclass's per-field
     ``object.__setattr__`` (a fifth of the Python time of a frame)."""
@@ -395,7 +403,7 @@ class Simulator:
             np.asarray(odom, dtype=np.float64),
             cfg.odom_noise,
             cfg.odom_yaw_noise,
-            odometry_model(cfg),
+            _kernel_model(cfg),
         )
         return poses[1:], odometry, streams
 
