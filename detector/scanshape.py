@@ -14,10 +14,11 @@ has before it matches), never the truth:
                        off the sensor (a roundabout's island, concentric arcs) is a free direction that
                        neither the translational nor the yaw bound reads alone
 ``shape_ambiguity``    the best secondary minimum of the scan's truncated point-to-point residual against
-                       itself over the offsets of the motion-prior window farther than
-                       :data:`AMBIGUITY_FAR` from the identity (:func:`self_ambiguity`): 0 when a shift
-                       (a pole row's pitch, a corridor's length) fits the scan as well as the truth,
-                       1 when every such offset leaves the scan's points unmatched
+                       itself over the offsets of the motion-prior window that lie well outside the
+                       odometry's uncertainty (:func:`self_ambiguity`, at the scale of
+                       :func:`ambiguity_settings`): 0 when a shift (a pole row's pitch, a corridor's
+                       length) fits the scan as well as the truth, 1 when every such offset leaves the
+                       scan's points unmatched
 =====================  =================================================================================
 
 The first frame of a sequence has no previous scan: its ``shape_odom_gap`` is 0 (nothing to disagree
@@ -43,8 +44,19 @@ GAP_FLOOR = (0.01, 0.001)
 #: ``shape_odom_gap`` of a registration that cannot be run (too few points).
 GAP_CAP = 1000.0
 #: An offset of :func:`self_ambiguity` is "far from the identity" beyond this translation (m): that of the
-#: ``ambiguity`` label signal (:data:`simulator.labels.AMBIGUITY_FAR`).
+#: ``ambiguity`` label signal (:data:`simulator.labels.AMBIGUITY_FAR`), at most; a narrower window gets
+#: half its radius (:func:`ambiguity_settings`).
 AMBIGUITY_FAR = 0.5
+#: Lattice pitch, residual cap and thinning cell (m) of :func:`self_ambiguity` at the far distance
+#: :data:`AMBIGUITY_FAR`; they shrink with a shorter far distance (:func:`ambiguity_settings`).
+AMBIGUITY_STEP, AMBIGUITY_CAP, AMBIGUITY_VOXEL = 0.25, 0.3, 0.2
+#: The motion-prior window of :func:`ambiguity_settings` covers this multiple of the odometry's step, as
+#: the real label's window does (:meth:`realdata.labels.RealLabelConfig.window`).
+WINDOW_TRAVEL = 1.25
+#: A shrunk residual cap of :func:`ambiguity_settings` is at least this many range-noise deviations: a
+#: point of a noisy copy of a surface lies about 1.4 of them from its nearest neighbour, which a cap of a
+#: few centimetres would count as unmatched (a corridor as unique as a room).
+NOISE_CAP = 4.0
 _TINY = 1e-12
 
 
@@ -146,11 +158,11 @@ def self_ambiguity(
     xy,
     window: float = 2.89,
     far: float = AMBIGUITY_FAR,
-    step: float = 0.25,
+    step: float = AMBIGUITY_STEP,
     yaws_deg=(-1.0, 0.0, 1.0),
     kappa: float = 0.0,
-    cap: float = 0.3,
-    voxel: float = 0.2,
+    cap: float = AMBIGUITY_CAP,
+    voxel: float = AMBIGUITY_VOXEL,
     max_points: int = 200,
 ) -> tuple[float, np.ndarray]:
     """How well the scan matches itself away from the identity, within the motion-prior window.
@@ -215,6 +227,48 @@ def self_ambiguity(
     return float(flat[a, i, j]), np.array([x, y, yaws[a] + kappa * x])
 
 
+def ambiguity_settings(window: float, travel: float = 0.0, sigma_r: float = 0.0) -> dict:
+    """The window, far distance and lengths (m) of :func:`self_ambiguity` for one frame, as keyword
+    arguments.
+
+    The column asks whether the scan fits itself as well at a displacement well outside the odometry's
+    uncertainty as at zero, within the region a matcher seeded by the odometry can reach:
+
+    - the window is the platform's motion-prior ``window`` widened to :data:`WINDOW_TRAVEL` times the
+      odometry's step ``travel`` (a logged robot's scans are often a metre apart, ten of its 0.12 m
+      windows), at most the car prior :data:`simulator.labels.PRIOR_WINDOW`; a platform window at least as
+      wide (the car's) is kept as it is;
+    - far is half the window, at most :data:`AMBIGUITY_FAR`. For the ``indoor-robot`` odometry (1 cm +
+      5 % of the step, :data:`scenes.profiles.PLATFORMS`) half the window, at least 0.06 m and 0.625
+      times the step, is three expected errors or more at every step up to 3 m. A far distance beyond
+      the window (0.5 m in a 0.12 m window) left no offset to test and the column constant 1;
+    - with far below :data:`AMBIGUITY_FAR` (a window under 1 m), the residual cap and the thinning cell
+      shrink by ``far /`` :data:`AMBIGUITY_FAR` from :data:`AMBIGUITY_CAP` and :data:`AMBIGUITY_VOXEL`,
+      and the lattice pitch is ``far / 4`` (a 0.25 m lattice has no offset inside a 0.12 m disc but the
+      identity; at ``far / 2`` the offsets beyond far would fill only the window's outer ring). The cap
+      stays at least :data:`NOISE_CAP` times the range noise ``sigma_r`` (m).
+
+    With the car's window (2.89 m) every value is the fixed default of :func:`self_ambiguity`, whatever
+    the step: the car's column is unchanged.
+    """
+    from simulator.labels import PRIOR_WINDOW
+
+    w = float(window)
+    if w < PRIOR_WINDOW:
+        w = min(max(w, WINDOW_TRAVEL * float(travel)), PRIOR_WINDOW)
+    far = min(AMBIGUITY_FAR, 0.5 * w)
+    if far == AMBIGUITY_FAR:
+        return {"window": w, "far": far}  # the defaults, as they were
+    s = far / AMBIGUITY_FAR
+    return {
+        "window": w,
+        "far": far,
+        "step": 0.25 * far,
+        "cap": max(AMBIGUITY_CAP * s, NOISE_CAP * float(sigma_r)),
+        "voxel": AMBIGUITY_VOXEL * s,
+    }
+
+
 # ------------------------------------------------------------------------------------------- frames
 
 
@@ -240,8 +294,9 @@ def scanshape_descriptors(
     sigma_r : range noise, metres, of the Fisher information.
     platform : the odometry model, keys ``odom_noise``, ``odom_yaw_noise``, ``odom_turn_noise`` and
         ``max_speed`` (:data:`scenes.profiles.PLATFORMS`; default the ``car``).
-    window : radius (m) of the motion-prior window of ``shape_ambiguity``; default the platform's
-        ``max_speed`` over the 12.5 Hz scan period (2.89 m for the car).
+    window : radius (m) of the platform's motion-prior window of ``shape_ambiguity``; default its
+        ``max_speed`` over the 12.5 Hz scan period (2.89 m for the car, 0.12 m for the indoor robot),
+        widened per frame to the odometry's step (:func:`ambiguity_settings`).
     progress : optional callable told after each frame.
     """
     from scenes.profiles import PLATFORMS
@@ -282,7 +337,7 @@ def scanshape_descriptors(
         sigma, _ = worst_direction_crb(scan_information(xy, origin, sigma_r)) if len(xy) >= 3 else (1e3, None)
         travel = math.hypot(inc[0], inc[1])
         kappa = float(inc[2]) / travel if travel > 1e-3 else 0.0
-        amb, _ = self_ambiguity(xy, window=window, kappa=kappa)
+        amb, _ = self_ambiguity(xy, kappa=kappa, **ambiguity_settings(window, travel, sigma_r))
         out[k] = (gap, math.log10(max(sigma, _TINY)), amb)
         if progress is not None:
             progress(k)

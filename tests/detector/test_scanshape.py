@@ -13,6 +13,7 @@ from detector.scanshape import (
     GAP_FLOOR,
     ROTATION_LEVER,
     SCANSHAPE_NAMES,
+    ambiguity_settings,
     expected_odometry_error,
     odometry_gap,
     scan_information,
@@ -111,6 +112,65 @@ def test_a_corridor_is_ambiguous_along_itself_and_a_room_is_not():
     # a square room: a shift along one pair of walls leaves the other pair (half of the points) unmatched
     room = np.vstack([_wall(-4, 4, 4, 4), _wall(-4, -4, 4, -4), _wall(-4, -4, -4, 4), _wall(4, -4, 4, 4)])
     assert self_ambiguity(room)[0] > 0.4
+
+
+def test_the_ambiguity_lengths_follow_the_window_and_the_car_keeps_the_defaults():
+    from simulator.labels import PRIOR_WINDOW
+
+    car = 130.0 / 3.6 * 0.08  # the car platform's window, as scanshape_descriptors derives it
+    for travel in (0.0, 0.8, 2.5, 6.0):  # any step, also beyond the window
+        assert ambiguity_settings(car, travel, sigma_r=0.05) == {"window": car, "far": 0.5}
+    # the indoor robot's 0.12 m window: far is half of it, the lattice a quarter of far, cap and cell
+    # shrink with far (the cap not below 4 range-noise deviations)
+    s = ambiguity_settings(0.12, 0.0, sigma_r=0.0)
+    assert s == pytest.approx({"window": 0.12, "far": 0.06, "step": 0.015, "cap": 0.036, "voxel": 0.024})
+    assert ambiguity_settings(0.12, 0.0, sigma_r=0.02)["cap"] == pytest.approx(0.08)
+    # the window covers 1.25 odometry steps, up to the car prior: far reaches the label's 0.5 m at 0.8 m
+    assert ambiguity_settings(0.12, 0.2)["window"] == pytest.approx(0.25)
+    assert ambiguity_settings(0.12, 1.0) == {"window": pytest.approx(1.25), "far": 0.5}
+    assert ambiguity_settings(0.12, 5.0)["window"] == PRIOR_WINDOW
+    # far is at least three of the indoor odometry's expected errors at every step up to 3 m
+    for travel in np.linspace(0.0, 3.0, 31):
+        far = ambiguity_settings(0.12, travel)["far"]
+        assert far >= 3.0 * expected_odometry_error([travel, 0.0, 0.0], 0.05, 0.02)[0] - 1e-12
+
+
+def _stepping(world, travel, seed):
+    """Two noisy scans of ``world`` (1 cm), the second ``travel`` m along x: scans and odometry."""
+    rng = np.random.default_rng(seed)
+    poses = np.array([[0.0, 0.0, 0.0], [travel, 0.0, 0.0]])
+    return [inverse_transform(p, world) + rng.normal(0.0, 0.01, world.shape) for p in poses], poses
+
+
+@pytest.mark.parametrize("travel", [0.0, 0.15, 1.0])
+def test_an_indoor_robot_sees_a_corridor_ambiguous_and_a_room_not(travel):
+    """With the indoor robot's 0.12 m window the column was 1 on every scan (its far distance 0.5 m lay
+    outside the window); now a corridor fits itself along its length and a room does not, at a step
+    of 0 (turning in place), 0.15 m (the simulated robot) and 1 m (a logged robot's)."""
+    from scenes.profiles import PLATFORMS
+
+    corridor = np.vstack([_wall(-40, 1.5, 40, 1.5), _wall(-40, -1.5, 40, -1.5)])
+    room = np.vstack([_wall(-3, 3, 3, 3), _wall(-3, -3, 3, -3), _wall(-3, -3, -3, 3), _wall(3, -3, 3, 3)])
+    indoor = PLATFORMS["indoor-robot"]
+    for seed in range(2):
+        c = scanshape_descriptors(*_stepping(corridor, travel, seed), platform=indoor, sigma_r=0.01)[1, 2]
+        r = scanshape_descriptors(*_stepping(room, travel, seed), platform=indoor, sigma_r=0.01)[1, 2]
+        assert c < 0.3 and r > 0.5 and r > 2.0 * c
+
+
+def test_the_car_ambiguity_column_is_the_fixed_default_search_at_every_step():
+    """The car's column is what it was before the window followed the step: self_ambiguity's defaults
+    in the car's 2.89 m window, also for steps beyond it (the shipped car model reads it)."""
+    from slam.match import relative
+
+    world = _room_world()
+    poses = np.array([[0.0, 0.0, 0.0], [0.5, 0.0, 0.02], [3.5, 0.3, 0.05], [9.5, 0.3, 0.05]])
+    scans = [inverse_transform(p, world) for p in poses]
+    out = scanshape_descriptors(scans, poses)  # the car platform
+    for k in range(1, len(poses)):
+        inc = relative(poses[k - 1], poses[k])  # the step in the previous scan's frame
+        kappa = float(inc[2]) / math.hypot(inc[0], inc[1])
+        assert out[k, 2] == self_ambiguity(scans[k], window=130.0 / 3.6 * 0.08, kappa=kappa)[0]
 
 
 def test_the_odometry_gap_is_in_units_of_the_odometry_error():
