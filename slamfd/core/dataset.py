@@ -321,9 +321,10 @@ class DatasetWriter:
         self.beams += nb
 
     def _hold(self, rows: list, frame_columns: int, ends: np.ndarray) -> None:
-        """``whole_chunks``: keep ``rows`` (the first ``frame_columns`` of them per frame, the others per
-        return) and write every chunk they complete, one chunk a write, in the order of the frame that
-        completes it (ties in column order), so that the writes are the same whatever the appends."""
+        """``whole_chunks``: keep ``rows`` (the first ``frame_columns`` of them per frame, the last of these
+        ``beam_offset``, the others per return) and write every chunk they complete, one chunk a write, in
+        the order of the frame that completes it (ties in column order), so that the writes are the same
+        whatever the appends."""
         writes = []
         for col, (dset, arr) in enumerate(rows):
             # one handle a dataset for the writer's life: HDF5 flushes (and places in the file) a
@@ -335,10 +336,12 @@ class DatasetWriter:
             total = done + sum(len(a) for a in held)
             chunk = dset.chunks[0]
             for last in range((done // chunk + 1) * chunk - 1, total, chunk):  # each completed chunk
-                # the frame that completes it: that row itself, or the frame holding that return
-                frame = (
-                    last if col < frame_columns else self.frames + int(np.searchsorted(ends, last, "right"))
-                )
+                # the frame that completes it: that row itself, the frame a beam_offset row ends (row r
+                # after the leading 0 ends frame r - 1, given with it), or the frame holding that return
+                if col >= frame_columns:
+                    frame = self.frames + int(np.searchsorted(ends, last, "right"))
+                else:
+                    frame = last - 1 if col == frame_columns - 1 else last
                 writes.append((frame, col, dset, last + 1))
             self._written[dset.name] = done  # rows in the file so far (updated below)
         for _frame, _col, dset, stop in sorted(writes, key=lambda w: w[:2]):

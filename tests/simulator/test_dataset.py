@@ -9,6 +9,7 @@ import h5py
 import numpy as np
 import pytest
 
+import slamfd.core.dataset as dataset_module
 from simulator.labels import LabelRule
 from slamfd.cli import main as cli_main
 from slamfd.core.dataset import (
@@ -148,23 +149,31 @@ def test_iter_scans_batches_equal_the_full_read(parts, batch):
         np.testing.assert_array_equal(a, b)
 
 
-def test_whole_chunk_writer_gives_the_same_bytes_however_the_rows_are_appended(tmp_path):
+def test_whole_chunk_writer_gives_the_same_bytes_however_the_rows_are_appended(tmp_path, monkeypatch):
     # 5,000 frames and some 72,000 returns: a frame chunk (4,096) and a return chunk (65,536) complete
     rng = np.random.default_rng(3)
     frames, beams, counts = _random_frames(rng, 5000)
     frames["aberrance_kiss-icp"] = rng.normal(size=(5000, 4))  # an optional column
     ends = np.r_[0, np.cumsum(counts)]
+    writes = []  # (array, first row, rows) of every write to the file
+    append = dataset_module._append
+    monkeypatch.setattr(
+        dataset_module, "_append", lambda d, a: (writes.append((d.name, d.shape[0], len(a))), append(d, a))
+    )
 
     def write(path, cuts, whole=True):
+        writes.clear()
         with DatasetWriter(path, ATTRS, SEQS, compression="lzf", whole_chunks=whole) as w:
             for a, b in zip(cuts[:-1], cuts[1:], strict=True):
                 part = {c: v[a:b] for c, v in frames.items()}
                 w.append(part, {c: v[ends[a] : ends[b]] for c, v in beams.items()}, counts[a:b])
-        return path.read_bytes()
+        return path.read_bytes(), list(writes)
 
-    one = write(tmp_path / "one.h5", [0, 5000])
-    assert write(tmp_path / "many.h5", [0, 1, 999, 4095, 4096, 4200, 5000]) == one
-    assert write(tmp_path / "even.h5", list(range(0, 5001, 250))) == one
+    one, order = write(tmp_path / "one.h5", [0, 5000])
+    # the same writes in the same order, not only the same bytes: a cut after frame 4,094 completes the
+    # first beam_offset chunk (the leading 0 and 4,095 ends) one append before the other frame columns'
+    for cuts in ([0, 1, 999, 4095, 4096, 4200, 5000], list(range(0, 5001, 250))):
+        assert write(tmp_path / "many.h5", cuts) == (one, order)
     write(tmp_path / "plain.h5", [0, 1, 999, 4095, 4096, 4200, 5000], whole=False)
     with open_dataset(tmp_path / "one.h5") as a, open_dataset(tmp_path / "plain.h5") as b:
         for col in ("pose", "aberrance_kiss-icp", "beam_offset"):
