@@ -239,10 +239,11 @@ def register(subparsers) -> None:
         "chosen by the dataset's rig: a dataset seen by one scanner (an imported log, a robot's 2D lidar) "
         "gets the single-scanner model (logistic regression on the transfer, registration and scan-shape "
         "columns averaged by rank with the observability baseline, default-scanner-model.skops), any other "
-        "the car rig's (a forest on the physics, registration and scan-shape columns behind an odometry "
-        "rule, default-model.skops); the output line names the one "
-        "used. Writes frame,decision,score: decision +1 favorable or -1 failure; score higher for a more "
-        "likely failure. One dataset a run: decide several with one run each, each with its own --out.",
+        "the car rig's (a forest and a gradient boosting monotone in each column's physical direction, "
+        "averaged, on the physics, registration and scan-shape columns behind an odometry rule, "
+        "default-model.skops); the output line names the one used. Writes frame,decision,score: "
+        "decision +1 favorable or -1 failure; score higher for a more likely failure. One dataset a run: "
+        "decide several with one run each, each with its own --out.",
     )
     p.add_argument(
         "model",
