@@ -394,6 +394,18 @@ def test_mixed_preset_holds_every_family_and_circuit_in_environments_apart_from_
     assert not seeds & others  # no environment of an evaluation preset is in the training mix
 
 
+def _one_sequence_of_every_scene(spec):
+    """``spec`` with the first sequence of each of its scenes only, after checking that every sequence has
+    the same sensor and platform."""
+    import dataclasses
+
+    assert len({(yaml.safe_dump(s.sensor), yaml.safe_dump(s.platform)) for s in spec.sequences}) == 1
+    first = {}
+    for s in spec.sequences:
+        first.setdefault(s.scene, s)
+    return dataclasses.replace(spec, sequences=list(first.values()))
+
+
 @pytest.mark.slow
 def test_indoor_preset_is_seen_by_one_180_degree_scanner_on_a_robot(tmp_path):
     from scenes.families import CORRIDOR, HALL, OFFICE, WAREHOUSE
@@ -408,9 +420,12 @@ def test_indoor_preset_is_seen_by_one_180_degree_scanner_on_a_robot(tmp_path):
     others = {s.seed for name in presets_ for s in load_spec(name).sequences}
     assert not {s.seed for s in spec.sequences} & others
     out = tmp_path / "indoor.h5"
-    generate(load_spec("indoor", scale=1 / 60), out, progress=False)  # one frame a sequence
+    # every sequence has the one rig; three frames of one sequence of every scene are generated (the rig
+    # and the scans are asserted, so no SLAM backend or prior signal is run)
+    sample = _one_sequence_of_every_scene(load_spec("indoor", scale=3 / 60))
+    generate(sample, out, progress=False, signals=())
     with open_dataset(out) as ds:
-        assert len(ds) == len(spec.sequences)
+        assert len(ds) == 3 * len(sample.sequences) == 3 * len({s.scene for s in spec.sequences})
         np.testing.assert_allclose(ds.sensors["mount_poses"], [[0.2, 0.0, 0.0]])
         seen = 0
         for k in range(len(ds)):
@@ -463,7 +478,11 @@ def test_indoor_logs_preset_scans_every_0_67_m_with_a_logged_robots_odometry(tmp
     others = {s.seed for name in presets() if name != "indoor-logs" for s in load_spec(name).sequences}
     assert not {s.seed for s in spec.sequences} & others
     out = tmp_path / "logs.h5"
-    generate(load_spec("indoor-logs", scale=3 / 40), out, progress=False)  # 3 frames a sequence
+    # every sequence has the one rig and platform; 3 frames of one sequence of every scene are generated
+    # (poses, odometry and times are asserted, so no SLAM backend or prior signal is run)
+    generate(
+        _one_sequence_of_every_scene(load_spec("indoor-logs", scale=3 / 40)), out, progress=False, signals=()
+    )
     with open_dataset(out) as ds:
         pose, odom, t = (np.asarray(ds.frames[c]) for c in ("pose", "odom", "t"))
         seq = np.asarray(ds.frames["sequence"])
