@@ -51,6 +51,27 @@ def test_the_recipe_is_a_soft_vote_behind_the_rule():
     assert isinstance(scanner, ObservabilityBlend)
 
 
+def test_every_direction_agrees_with_the_labels_of_the_recipes_stored_frames():
+    # the directions come from the physics, not from a fit; the simulated labels must not contradict them:
+    # in each column's most telling dataset of the recipe (tests/detector/data, 1,416 frames) its rank
+    # correlation with failure has the declared sign, and no dataset says the other with any strength
+    from scipy.stats import spearmanr
+
+    from tests.detector import recipe_data
+
+    sets = recipe_data.load()[0]
+    for column, direction in FAILURE_DIRECTION.items():
+        r = []
+        for ls in sets:
+            x, fail = ls.X[:, ls.columns.index(column)], ls.y == -1
+            ok = np.isfinite(x)
+            r.append(spearmanr(x[ok], fail[ok]).statistic)
+        r = np.array(r)
+        strongest = r[np.argmax(np.abs(r))]
+        assert abs(strongest) > 0.08 and np.sign(strongest) == direction, (column, r)
+        assert np.all(r * direction > -0.1), (column, r)
+
+
 @pytest.fixture(scope="module")
 def fitted():
     X, y = _data()
