@@ -29,10 +29,11 @@ DEFAULT_MODEL = Path(__file__).resolve().parent.parent / "data" / "default-model
 #: family-shaped descriptor), a decision forest and a gradient boosting whose failure probability is
 #: monotone in each column by its physical direction (:mod:`detector.learn.monotone`), averaged (``vote``),
 #: behind a rule (failure where the registration disagrees with the odometry by more than 20 expected
-#: errors, :mod:`detector.learn.gate`), a threshold of 0.5 on the failure probability. Chosen among declared candidates (training mix, column set, causal window,
-#: learner, threshold, the rule's bound) by leave-one-family-out pooled balanced accuracy
-#: (``slamfd evaluate --lofo``) and the pytest kit's Figure 1 cases (docs/decision.md gives the candidates,
-#: the rule and the figures), never by the held-out scenes of ``benchmarks/heldout_car.py``.
+#: errors, :mod:`detector.learn.gate`), a threshold of 0.5 on the failure probability. Chosen among
+#: declared candidates (training mix, column set, causal window, learner, threshold, the rule's bound) by
+#: leave-one-family-out pooled balanced accuracy (the protocol of ``slamfd evaluate --lofo``, which does
+#: not run a vote) and the pytest kit's Figure 1 cases (docs/decision.md gives the candidates, the rule and
+#: the figures), never by the held-out scenes of ``benchmarks/heldout_car.py``.
 DEFAULT_RECIPE = {
     "presets": ["mixed", {"preset": "random-road", "relative_scale": 10.0}],
     "scale": 0.1,
