@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import shutil
 
 import numpy as np
 import pytest
@@ -76,7 +77,8 @@ def test_experiment_command_bad_input_is_one_line(tmp_path, capsys):
 
 
 @pytest.mark.slow
-def test_shipped_default_model_carries_its_recipe_and_predict_uses_it(tiny_dataset):
+def test_shipped_default_model_carries_its_recipe_and_predict_uses_it(tiny_dataset, tmp_path):
+    from detector.describe import describe_dataset
     from detector.learn.data import expand_columns
 
     model = load_model(DEFAULT_MODEL)
@@ -88,6 +90,12 @@ def test_shipped_default_model_carries_its_recipe_and_predict_uses_it(tiny_datas
     assert rig["sensors"] == 5 and rig["fov_left"] - rig["fov_right"] == 110 and rig["resolution"] == 0.25
     assert model.trained_on["threshold"] == DEFAULT_RECIPE["threshold"]
     assert model.trained_on["path"] == "mixed-x0.1.h5+random-road.h5"
-    default = predict_dataset(tiny_dataset, resolve_model(None))
-    explicit = predict_dataset(tiny_dataset, model)
+    # on a copy of the tiny dataset that stores the model's physics, registration and scan-shape columns
+    # (computed once, instead of by each predict)
+    described = tmp_path / "tiny.h5"
+    shutil.copy(tiny_dataset, described)
+    describe_dataset(described, registration=True, physics=True, scanshape=True)
+    default = predict_dataset(described, resolve_model(None))
+    explicit = predict_dataset(described, model)
     np.testing.assert_array_equal(default.decision, explicit.decision)
+    assert default.method == explicit.method == model.method and len(default.decision) == 96
