@@ -76,7 +76,12 @@ def register(subparsers) -> None:
         help="multiply every sequence's frame count by F (at least 1 frame each)",
     )
     p.add_argument(
-        "--shard-frames", type=_positive_int, default=None, metavar="N", help="frames per shard (default 250)"
+        "--shard-frames",
+        type=_positive_int,
+        default=None,
+        metavar="N",
+        help="at most N frames per shard (default 250); from 100 up, shards hold whole 100-frame backend "
+        "blocks (the default gives 200-frame shards)",
     )
     p.add_argument(
         "--compression",
