@@ -253,7 +253,13 @@ def _gated_methods(methods: list[str], gate: dict | None, cols: dict, columns) -
     out = set()
     for m in methods:
         if m in LEARNERS:
-            gated(None, gate, [columns[i] for i in cols[m]])  # validates the gate against the columns
+            names = [columns[i] for i in cols[m]]
+            if isinstance(gate, dict) and "column" in gate and str(gate["column"]) not in names:
+                raise InputError(
+                    f"the gate reads the column {str(gate['column'])!r}, which {m!r} does not read "
+                    "(load it with --columns)"
+                )
+            gated(None, gate, names)  # validates the gate (its k) against the columns
             out.add(m)
     return out
 

@@ -141,7 +141,7 @@ def test_a_gate_puts_every_learner_behind_the_rule_and_leaves_the_rules_alone(da
 
 def test_a_gate_on_a_column_the_learners_lack_is_one_error(data):
     ls, sequences = data
-    with pytest.raises(InputError, match="'shape_odom_gap'"):
+    with pytest.raises(InputError, match="'shape_odom_gap', which 'logistic' does not read"):
         leave_one_family_out(
             ls, methods=("logistic",), train_sequences=sequences, gate={"column": "shape_odom_gap", "k": 20}
         )
