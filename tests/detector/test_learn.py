@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import shutil
 from dataclasses import replace
 
 import numpy as np
@@ -314,6 +315,7 @@ def test_derived_transfer_columns_are_shares_of_the_scan_and_degeneracy_per_retu
 
 @pytest.mark.slow
 def test_transfer_columns_train_predict_and_evaluate_round_trip(tiny_dataset, tmp_path):
+    from detector.describe import describe_dataset
     from detector.learn.data import TRANSFER_COLUMNS
 
     ls = load_learning_set(tiny_dataset, columns="transfer")
@@ -321,10 +323,15 @@ def test_transfer_columns_train_predict_and_evaluate_round_trip(tiny_dataset, tm
     full = load_learning_set(tiny_dataset, physics=True)
     k = full.columns.index("d8/d3")
     np.testing.assert_allclose(full.X[:, k], full.X[:, 7] / np.maximum(full.X[:, 2], 1))
+    # the commands run on a copy that stores the physics descriptors (computed once, not by each command);
+    # the decisions are compared with those on the columns computed above from the original
+    described = tmp_path / "tiny.h5"
+    shutil.copy(tiny_dataset, described)
+    describe_dataset(described, physics=True, registration=False, scanshape=False)
     model = tmp_path / "t.skops"
     argv = [
         "train",
-        f"{tiny_dataset}:train",
+        f"{described}:train",
         "--method",
         "forest",
         "--columns",
@@ -337,7 +344,7 @@ def test_transfer_columns_train_predict_and_evaluate_round_trip(tiny_dataset, tm
     m = load_model(model)
     assert m.columns == TRANSFER_COLUMNS
     out = tmp_path / "p.csv"
-    assert main(["predict", str(model), str(tiny_dataset), "--out", str(out), "--quiet"]) == 0
+    assert main(["predict", str(model), str(described), "--out", str(out), "--quiet"]) == 0
     with open(out) as fh:
         decisions = [int(r[1]) for r in list(csv.reader(fh))[1:]]
     np.testing.assert_array_equal(decisions, m.predict(ls.X))
@@ -348,9 +355,9 @@ def test_transfer_columns_train_predict_and_evaluate_round_trip(tiny_dataset, tm
             [
                 "evaluate",
                 "--train",
-                f"{tiny_dataset}:train",
+                f"{described}:train",
                 "--test",
-                f"{tiny_dataset}:test",
+                f"{described}:test",
                 "--out",
                 str(rep),
                 "--methods",
