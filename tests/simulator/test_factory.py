@@ -406,7 +406,6 @@ def _one_sequence_of_every_scene(spec):
     return dataclasses.replace(spec, sequences=list(first.values()))
 
 
-@pytest.mark.slow
 def test_indoor_preset_is_seen_by_one_180_degree_scanner_on_a_robot(tmp_path):
     from scenes.families import CORRIDOR, HALL, OFFICE, WAREHOUSE
     from simulator.factory import generate
@@ -466,7 +465,6 @@ def test_fd_preset_splits_environments_four_fifths_one_fifth():
     assert all(s.frames >= 1 for s in small.sequences) and small.total_frames == len(fd.sequences)
 
 
-@pytest.mark.slow
 def test_indoor_logs_preset_scans_every_0_67_m_with_a_logged_robots_odometry(tmp_path):
     from simulator.factory import generate
     from slam.match import relative
