@@ -2,8 +2,9 @@
 
 A learner trained on some families meets, in a family it never saw, values that no training frame had.
 Trees do not extrapolate: past the training range they answer with whatever their last leaf held, which
-need not be the physically sensible side. A larger Cramér-Rao bound, a wider basin of convergence or a
-worse-conditioned Hessian never makes a scan *easier* to register, so the car recipe's second learner is
+need not be the physically sensible side. A larger Cramér-Rao bound, a wider spread of the solutions
+from perturbed priors (a narrow basin of convergence, or a free direction) or a worse-conditioned Hessian
+never makes a scan *easier* to register, so the car recipe's second learner is
 constrained to a failure probability that is monotone in each such column (scikit-learn's
 ``monotonic_cst``), by the sign that the physics gives, not by a fit. Measured by leave-one-family-out
 (docs/decision.md): the held-out `urban` family goes from 7.6 % to 97 % correct.
