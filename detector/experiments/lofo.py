@@ -442,8 +442,10 @@ def table_rows(lo: Lofo) -> tuple[list[str], list[list]]:
     """The CSV table: one row per family and method, then a ``pooled`` row per method.
 
     Columns: family, method, test frames, failure (%), training frames used, sequences removed, held-out
-    correct (%), held-out balanced (%), held-out ROC AUC, seen correct (%), seen balanced (%).
+    correct (%), held-out balanced (%), held-out ROC AUC, seen correct (%), seen balanced (%), and the rule
+    the method ran behind (``COLUMN > K``; empty when it ran without one).
     """
+    rule = f"{lo.gate['column']} > {float(lo.gate['k']):g}" if lo.gate else ""
     header = [
         "family",
         "method",
@@ -456,6 +458,7 @@ def table_rows(lo: Lofo) -> tuple[list[str], list[list]]:
         "held-out ROC AUC",
         "seen correct (%)",
         "seen balanced (%)",
+        "gate",
     ]
     rows = []
     for fam in lo.families:
@@ -474,6 +477,7 @@ def table_rows(lo: Lofo) -> tuple[list[str], list[list]]:
                     s.auc,
                     _pct(s.seen_accuracy),
                     _pct(s.seen_balanced),
+                    rule if m in LEARNERS else "",
                 ]
             )
     n = int(lo.tested.sum())
@@ -493,6 +497,7 @@ def table_rows(lo: Lofo) -> tuple[list[str], list[list]]:
                 None,
                 None if q is None else 100.0 * q["accuracy"],
                 None if q is None else 100.0 * q["balanced"],
+                rule if m in LEARNERS else "",
             ]
         )
     return header, rows

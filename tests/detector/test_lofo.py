@@ -15,6 +15,7 @@ from detector.experiments.lofo import (
     leave_one_family_out,
     primitive_families,
     sequence_families,
+    table_rows,
     title,
     write_lofo,
 )
@@ -137,6 +138,10 @@ def test_a_gate_puts_every_learner_behind_the_rule_and_leaves_the_rules_alone(da
     assert est.estimator_.n_features_in_ == 19
     np.testing.assert_array_equal(lo.decisions["rules"], plain.decisions["rules"])
     assert "d2 > 0.9" in title(lo)
+    header, rows = table_rows(lo)  # lofo.csv says which methods ran behind the rule
+    gate = header.index("gate")
+    assert {r[1]: r[gate] for r in rows} == {"logistic": "d2 > 0.9", "rules": ""}
+    assert {r[gate] for r in table_rows(plain)[1]} == {""}
 
 
 def test_a_gate_on_a_column_the_learners_lack_is_one_error(data):
