@@ -79,6 +79,9 @@ def test_two_training_sets_join_with_their_sequences_kept_apart():
     np.testing.assert_array_equal(j.X, np.vstack([a.X, b.X]))
     np.testing.assert_array_equal(j.y, np.r_[a.y, b.y])
     np.testing.assert_array_equal(j.groups, [0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4])
+    # a frame's group names its own sequence (the first set's names alone left the second's unnamed)
+    names = [f"s{k}" for k in (0, 0, 0, 1, 1, 1, 0, 0, 0, 1, 1, 1, 2, 2, 2)]
+    assert list(j.sequence_names[j.groups]) == names
     assert j.name == "one+two" and j.spec_hash == "hash-one+hash-two"
 
 
