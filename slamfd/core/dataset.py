@@ -349,6 +349,7 @@ class DatasetWriter:
             data = np.concatenate(held) if len(held) > 1 else held[0]
             size = stop - self._written[dset.name]
             _append(dset, data[:size])
+            dset.id.flush()  # compress and place the chunk now, not all of them at close
             self._written[dset.name] = stop
             held[:] = [data[size:]] if len(data) > size else []
 
