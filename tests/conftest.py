@@ -35,7 +35,7 @@ def _cache_rewritten_test_modules() -> None:
     test module is written to that cache (pytest reads it even when bytecode writing is off), and only
     it: the library's own modules and the packages are still not compiled to disk.
     ``SLAMFD_TEST_REWRITE_CACHE=0`` turns it off. It wraps pytest's private ``_rewrite_test`` (pytest 7.4
-    to 9); if those names change, nothing is cached, as before.
+    to 9); if those names or their signatures change, nothing is cached, as before.
     """
     if not sys.dont_write_bytecode or os.environ.get("SLAMFD_TEST_REWRITE_CACHE") == "0":
         return
@@ -51,9 +51,12 @@ def _cache_rewritten_test_modules() -> None:
 
     def rewrite_and_cache(fn, config):
         source_stat, co = original(fn, config)
-        cache_dir = get_cache_dir(fn)
-        if try_makedirs(cache_dir):
-            write_pyc(config.stash[state_key], co, source_stat, cache_dir / (fn.name[:-3] + tail))
+        try:
+            cache_dir = get_cache_dir(fn)
+            if try_makedirs(cache_dir):
+                write_pyc(config.stash[state_key], co, source_stat, cache_dir / (fn.name[:-3] + tail))
+        except Exception:  # noqa: BLE001 - private names whose signatures changed: no cache, never no test
+            pass
         return source_stat, co
 
     rewrite._rewrite_test = rewrite_and_cache
