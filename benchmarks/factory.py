@@ -280,7 +280,39 @@ def signals_bench(frames: int, repeat: int, root: Path, baseline: Path | None = 
 
     rep = generate(command_spec(frames), root / "stages.h5", workers=2, progress=False)
     res["ms_per_frame"] = {k: 1e3 * v / rep.frames for k, v in rep.seconds_by_stage.items()}
+    res["balance"] = pool_balance(frames, root)
     return res
+
+
+def pool_balance(frames: int, root: Path, workers: int = 2) -> dict:
+    """The shards' CPU seconds (every signal; each shard made in this process, one at a time) and the
+    makespan of a ``workers`` pool on free cores that takes them as the factory hands them out (the
+    longest first, each to the first idle worker): what the wall time of the pool would be on a machine
+    of its own, which a shared machine's load hides."""
+    import simulator.factory as factory
+    from simulator.spec import load_spec
+
+    spec = load_spec(command_spec(frames))
+    cpu: dict = {}
+    plain = factory.run_shard
+
+    def timed(job):
+        c0 = time.process_time()
+        result = plain(job)
+        cpu[job.shard] = time.process_time() - c0
+        return result
+
+    factory.run_shard = timed  # workers=1 runs the shards through this module's name
+    try:
+        factory.generate(command_spec(frames), root / "balance.h5", workers=1, progress=False)
+    finally:
+        factory.run_shard = plain
+    ends = [0.0] * workers
+    for shard in sorted(factory.plan_shards(spec), key=lambda s: -s.frames):  # the factory's order
+        i = ends.index(min(ends))
+        ends[i] += cpu[shard]
+    total = sum(cpu.values())
+    return {"shards": len(cpu), "shard_cpu": total, "makespan": max(ends), "ideal": total / workers}
 
 
 def print_interleaved(res: dict, cases: tuple, target: str, repeat: int) -> None:
@@ -303,6 +335,12 @@ def print_interleaved(res: dict, cases: tuple, target: str, repeat: int) -> None
     if "ms_per_frame" in res:
         ms = ", ".join(f"{k} {v:.2f}" for k, v in res["ms_per_frame"].items() if k not in ("label", "merge"))
         print(f"  ms/frame with every signal (summed over workers, in process): {ms}")
+    if "balance" in res:
+        b = res["balance"]
+        print(
+            f"  pool balance, every signal: {b['shards']} shards of {b['shard_cpu']:.2f} CPU-s; 2 workers on "
+            f"free cores would end in {b['makespan']:.2f} s (both busy to the end: {b['ideal']:.2f} s)"
+        )
 
 
 def print_command(res: dict) -> None:
