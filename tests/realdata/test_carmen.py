@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import functools
 import gzip
 import math
 import zipfile
@@ -303,6 +304,13 @@ needs_logs = pytest.mark.skipif(
 )
 
 
+@functools.cache
+def shared_log(name: str):
+    """The shared log ``name`` as :func:`read_log` reads it, read once for this module's tests (a frozen
+    :class:`CarmenLog`: the tests only read it; intel and aces are each asserted by two tests)."""
+    return read_log(CARMEN / name)
+
+
 @needs_logs
 @pytest.mark.parametrize(
     "name, scans, returns, no_return",
@@ -312,7 +320,7 @@ needs_logs = pytest.mark.skipif(
     ],
 )
 def test_real_radish_logs_scan_and_return_counts(name, scans, returns, no_return):
-    clog = read_log(CARMEN / name)
+    clog = shared_log(name)
     assert len(clog) == scans and clog.record == "FLASER"
     assert sum(s.range.size for s in clog.scans) == returns
     assert clog.old_max_range == no_return
@@ -592,7 +600,7 @@ def test_steps_agree_bounds():
     ],
 )
 def test_every_shared_log_reads_an_odometry_that_agrees_with_its_corrected_poses(name, reading, is_pose):
-    clog = read_log(CARMEN / f"{name}-corrected.log.gz")
+    clog = shared_log(f"{name}-corrected.log.gz")
     choice = clog.choose_odometry()
     assert (choice.reading, choice.is_pose) == (reading, is_pose)
     assert 0.7 <= choice.step / choice.pose_step <= 1.4
