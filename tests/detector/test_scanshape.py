@@ -234,8 +234,13 @@ def test_describe_stores_them_and_the_learning_set_reads_them(tmp_path, capsys):
     from slamfd.core.dataset import open_dataset
     from tests.common import TINY_SPEC
 
+    # tests.common's two sequences, shortened to 3 and 2 frames: each frame's descriptors cost about 0.1 CPU-s
+    # and are computed twice here (the expected ones and describe's)
+    frames = (3, 2)
+    short = [{**s, "frames": n} for s, n in zip(TINY_SPEC["sequences"], frames, strict=True)]
+    spec = {**TINY_SPEC, "sequences": short}
     path = tmp_path / "tiny.h5"
-    generate(TINY_SPEC, path, progress=False)
+    generate(spec, path, progress=False)
     with open_dataset(path) as ds:
         assert stored_scanshape(ds) is None
         expected = scanshape_descriptors(
@@ -254,4 +259,4 @@ def test_describe_stores_them_and_the_learning_set_reads_them(tmp_path, capsys):
     assert ls.columns[-3:] == SCANSHAPE_NAMES and len(ls.columns) == 12
     np.testing.assert_array_equal(ls.X[:, -3:], expected)
     # the first frame of each sequence has nothing to disagree with
-    assert np.all(expected[np.r_[0, 5], 0] == 0.0)
+    assert len(expected) == sum(frames) and np.all(expected[np.r_[0, frames[0]], 0] == 0.0)
