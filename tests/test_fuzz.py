@@ -35,7 +35,7 @@ from simulator import simulate
 from simulator.factory import generate
 from simulator.labels import LabelRule
 from simulator.spec import load_spec, parse_rule
-from slamfd.core.dataset import BEAM_COLUMNS, MANIFEST, open_dataset
+from slamfd.core.dataset import BEAM_COLUMNS, MANIFEST, merge_parts, open_dataset
 from slamfd.core.errors import SlamfdError
 
 EXAMPLES = int(os.environ.get("SLAMFD_FUZZ_EXAMPLES", "25"))
@@ -417,10 +417,9 @@ def _same(a, b) -> bool:
 def made(tmp_path_factory):
     """A small one-file dataset and a small shard directory, and everything they hold."""
     root = tmp_path_factory.mktemp("fuzz-data")
-    h5 = root / "data.h5"
-    generate(DATA_SPEC, h5, shard_frames=2, progress=False)
     shards = root / "shards"
     generate(DATA_SPEC, shards, shard_frames=2, progress=False)
+    h5 = merge_parts(shards, root / "data.h5")  # the one file generate writes: the merge of its shards
     return {"h5": (h5, h5.read_bytes(), _everything(h5)), "dir": (shards, _everything(shards))}
 
 
