@@ -7,6 +7,7 @@ A new back-import fails here, so the order stays as written. There is no list of
 from __future__ import annotations
 
 import ast
+import functools
 import re
 from pathlib import Path
 
@@ -62,6 +63,12 @@ def library_files() -> list[Path]:
     return sorted(p for pkg in PACKAGES for p in (ROOT / pkg).rglob("*.py"))
 
 
+@functools.cache
+def library_imports() -> dict[Path, list[tuple[int, str]]]:
+    """:func:`imports_of` of every library file, parsed once for the tests of this module that read them."""
+    return {path: imports_of(path) for path in library_files()}
+
+
 def test_layer_order_is_the_one_the_docs_state():
     text = (ROOT / "docs" / "architecture.md").read_text()
     line = next(ln for ln in text.splitlines() if "slamfd.core" in ln and "->" in ln)
@@ -76,9 +83,9 @@ def test_every_module_is_in_a_layer():
 
 def test_imports_point_down_the_layers():
     back = []
-    for path in library_files():
+    for path, imports in library_imports().items():
         own = layer_of(module_name(path))
-        for line, target in imports_of(path):
+        for line, target in imports:
             theirs = layer_of(target)
             if theirs is not None and theirs > own:
                 back.append(f"{path.relative_to(ROOT)}:{line} imports {target}")
@@ -87,10 +94,10 @@ def test_imports_point_down_the_layers():
 
 def test_library_code_never_imports_a_command_module():
     bad = []
-    for path in library_files():
+    for path, imports in library_imports().items():
         if re.search(r"(^|_)commands$", path.stem) or module_name(path) in ("slamfd.cli", "slamfd.__main__"):
             continue
-        for line, target in imports_of(path):
+        for line, target in imports:
             last = target.rpartition(".")[2]
             if re.search(r"(^|_)commands$", last) or target == "slamfd.cli":
                 bad.append(f"{path.relative_to(ROOT)}:{line} imports {target}")
@@ -98,8 +105,11 @@ def test_library_code_never_imports_a_command_module():
 
 
 def test_the_core_imports_no_other_package():
-    for path in (ROOT / "slamfd" / "core").rglob("*.py"):
-        for line, target in imports_of(path):
+    core = ROOT / "slamfd" / "core"
+    for path, imports in library_imports().items():
+        if not path.is_relative_to(core):
+            continue
+        for line, target in imports:
             top = target.split(".")[0]
             assert top not in PACKAGES or target.startswith("slamfd.core"), f"{path}:{line} {target}"
 
