@@ -21,6 +21,7 @@ from slamfd.core.dataset import (
     Descriptors,
     dataset_info,
     format_info,
+    merge_parts,
     open_dataset,
     relabel,
     signals_of,
@@ -48,8 +49,8 @@ def data(tmp_path_factory):
         ],
     }
     (d / "spec.yaml").write_text(yaml.safe_dump(spec))
-    generate(d / "spec.yaml", d / "api.h5", progress=False)
     generate(d / "spec.yaml", d / "api-dir", progress=False, shard_frames=2)
+    merge_parts(d / "api-dir", d / "api.h5")  # the one file generate writes (its bytes, at any shard plan)
     return d
 
 
