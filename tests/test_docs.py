@@ -41,16 +41,17 @@ def _scene_for(page: str, file: str) -> str:
 @pytest.mark.parametrize("page", [p.name for p in PAGES])
 def test_generated_parts_match_the_code(page):
     text = (DOCS / page).read_text(encoding="utf-8")
+    new = generate.regenerate(text)  # each part made once (the presets table loads every preset), in order
     stale = [
         m.group("name")
-        for m in generate.MARK.finditer(text)
-        if m.group("body") != generate.PARTS[m.group("name")]()
+        for m, fresh in zip(generate.MARK.finditer(text), generate.MARK.finditer(new), strict=True)
+        if m.group("body") != fresh.group("body")
     ]
     assert not stale, (
         f"docs/{page}: the generated part(s) {', '.join(stale)} no longer match the code: "
         f"run python docs/generate.py and commit the page"
     )
-    assert generate.regenerate(text) == text
+    assert new == text
 
 
 def test_every_reference_page_has_its_generated_parts():
