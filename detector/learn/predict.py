@@ -285,13 +285,11 @@ def train_default_model(
         sets = [(s if columns is None else s.select(columns)).of_split(r["split"]) for s in learning_sets]
         names = [Path(str(s.path)).name for s in learning_sets]
     ls = sets[0] if len(sets) == 1 else _joined(sets)
-    model = fit_method(ls, r["method"], r.get("params"))
     extra = {key: r[key] for key in ("gate", "blend", "vote") if r.get(key)}
-    if extra:  # more than the method alone: the recipe's estimator replaces the plain fit
-        from dataclasses import replace
-
-        est = recipe_estimator(r, ls.columns).fit(ls.X, ls.y)
-        model = replace(model, estimator=est, params={**model.params, **extra})
+    # more than the method alone: the recipe's estimator is fitted in place of the plain method
+    est = recipe_estimator(r, ls.columns) if extra else None
+    model = fit_method(ls, r["method"], r.get("params"), estimator=est)
+    model.params.update(extra)
     if rig is not None:
         model.trained_on["rig"] = rig
     if r.get("threshold") is not None:

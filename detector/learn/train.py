@@ -84,7 +84,7 @@ def tune(ls: LearningSet, method: str, grid: dict | None = None, n_splits: int =
     return TuneResult(method, best, tuple(rows))
 
 
-def fit_method(ls: LearningSet, method: str, params: dict | None = None) -> Model:
+def fit_method(ls: LearningSet, method: str, params: dict | None = None, estimator=None) -> Model:
     """Fit ``method`` on every frame of ``ls`` and wrap it with its provenance.
 
     Parameters
@@ -92,6 +92,8 @@ def fit_method(ls: LearningSet, method: str, params: dict | None = None) -> Mode
     ls : the training frames (all of them are used; select a split first with ``ls.of_split``).
     method : a method name of :data:`detector.learn.methods.METHODS`.
     params : hyper-parameters overriding the method's defaults.
+    estimator : optional unfitted estimator built around ``method`` with ``params`` (a recipe's vote, gate
+        or blend: :func:`detector.learn.predict.recipe_estimator`), fitted instead of the method alone.
     """
     if len(ls) == 0:
         raise InputError(f"{ls.path}: no frames to train on")
@@ -103,7 +105,7 @@ def fit_method(ls: LearningSet, method: str, params: dict | None = None) -> Mode
     if method == "rules" and ls.columns != tuple(f"d{i}" for i in range(1, 21)):
         raise InputError("method 'rules' reads exactly the 20 descriptors d1..d20; drop --columns")
     params = dict(params or {})
-    est = make_estimator(method, **params).fit(ls.X, ls.y)
+    est = (make_estimator(method, **params) if estimator is None else estimator).fit(ls.X, ls.y)
     splits = sorted({str(s) for s in ls.split})
     return Model(
         estimator=est,
