@@ -34,6 +34,10 @@ SPEC = {
     ],
 }
 SHARDS = 16
+# the geometry signals only: the faults concern the pool, the shards and the files, which the backends'
+# aberrance signals do not touch (they halve the cost of every generation here); that those signals do not
+# depend on shards, workers or --resume is tested in test_prior_aberrance.py
+SIGNALS = "geometry"
 
 
 def _sha(path: Path) -> str:
@@ -51,7 +55,7 @@ def spec_file(tmp_path_factory) -> Path:
 def reference(spec_file) -> str:
     """The bytes (sha256) of the uninterrupted one-file dataset, made in this process with one worker."""
     out = spec_file.parent / "ref.h5"
-    generate(spec_file, out, shard_frames=SHARD_FRAMES, progress=False)
+    generate(spec_file, out, shard_frames=SHARD_FRAMES, progress=False, signals=SIGNALS)
     return _sha(out)
 
 
@@ -73,6 +77,8 @@ def _start(spec_file: Path, out: Path, *prefix: str, limit: int | None = None) -
         "--no-progress",
         "--shard-frames",
         str(SHARD_FRAMES),
+        "--signals",
+        SIGNALS,
     ]
     return subprocess.Popen(
         cmd,
@@ -136,7 +142,9 @@ def _assert_resumes_to(reference: str, spec_file: Path, out: Path) -> None:
     if parts.exists() and not out.exists():
         with pytest.raises(DatasetError, match="--resume"):
             open_dataset(out)
-    report = generate(spec_file, out, resume=True, workers=2, shard_frames=SHARD_FRAMES, progress=False)
+    report = generate(
+        spec_file, out, resume=True, workers=2, shard_frames=SHARD_FRAMES, progress=False, signals=SIGNALS
+    )
     assert report.frames == 80 and report.shards == SHARDS
     assert _sha(out) == reference and not parts.exists()
     assert not list(out.parent.glob(f"{out.name}.tmp-*"))
@@ -195,7 +203,7 @@ def test_kill_9_during_the_merge_resumes_to_the_same_bytes(reference, spec_file,
     with pytest.raises(DatasetError, match="--resume"):
         open_dataset(out)
     done = _shards(out)
-    report = generate(spec_file, out, resume=True, progress=False)
+    report = generate(spec_file, out, resume=True, progress=False, signals=SIGNALS)
     assert report.shards_run == SHARDS - done and _sha(out) == reference
     assert not list(out.parent.glob(f"{out.name}.tmp-*"))
 
@@ -211,7 +219,7 @@ def test_sigterm_and_ctrl_c_stop_the_pool_and_say_how_to_resume(reference, spec_
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == code, err
     assert err.count("\n") == 1 and f"interrupted by {sig.name}" in err, err
-    assert f"slamfd generate {spec_file} --out {out} --resume" in err
+    assert f"slamfd generate {spec_file} --out {out} --signals {SIGNALS} --resume" in err
     _assert_none_left(workers)
     assert not list((out.with_name(out.name + ".parts") / SHARD_DIR).glob("*.tmp-*"))
     _assert_resumes_to(reference, spec_file, out)
@@ -232,7 +240,7 @@ def test_a_file_size_limit_is_one_clear_line_and_resume_completes(reference, spe
     parts = out.with_name(out.name + ".parts")
     if limit == 600_000:
         assert _shards(out) >= 1 and not list(parts.rglob("*.tmp-*"))
-        assert f"slamfd generate {spec_file} --out {out} --resume" in err
+        assert f"slamfd generate {spec_file} --out {out} --signals {SIGNALS} --resume" in err
     else:
         assert "nothing was kept" in err and not parts.exists()
     _assert_resumes_to(reference, spec_file, out)
@@ -242,13 +250,13 @@ def test_a_file_size_limit_is_one_clear_line_and_resume_completes(reference, spe
 def test_killed_while_removing_the_parts_the_merged_file_stands(reference, spec_file, tmp_path):
     """A kill after the merged file is in place but before its parts are gone: resume only tidies up."""
     out = tmp_path / "tidy.h5"
-    generate(spec_file, out, shard_frames=SHARD_FRAMES, progress=False)
+    generate(spec_file, out, shard_frames=SHARD_FRAMES, progress=False, signals=SIGNALS)
     parts = out.with_name(out.name + ".parts") / SHARD_DIR
     parts.mkdir(parents=True)
     (parts / "s00000-00000000-00000005.h5").write_bytes(b"left over")
     with pytest.raises(DatasetError, match="already exists"):
-        generate(spec_file, out, shard_frames=SHARD_FRAMES, progress=False)
-    report = generate(spec_file, out, resume=True, progress=False)
+        generate(spec_file, out, shard_frames=SHARD_FRAMES, progress=False, signals=SIGNALS)
+    report = generate(spec_file, out, resume=True, progress=False, signals=SIGNALS)
     assert report.shards_run == 0 and _sha(out) == reference and not parts.parent.exists()
 
 
@@ -270,6 +278,13 @@ def _swallowing_labeler(scene, seed, start, stop, rule=None):
 def test_a_stop_signal_swallowed_by_a_finalizer_still_stops_the_generation(spec_file, tmp_path):
     out = tmp_path / "swallowed"
     with pytest.raises(GenerationInterrupted, match="interrupted by SIGTERM") as err:
-        generate(spec_file, out, shard_frames=SHARD_FRAMES, labeler=_swallowing_labeler, progress=False)
+        generate(
+            spec_file,
+            out,
+            shard_frames=SHARD_FRAMES,
+            labeler=_swallowing_labeler,
+            progress=False,
+            signals=SIGNALS,
+        )
     assert err.value.signum == signal.SIGTERM
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL and not (out / "manifest.json").exists()
