@@ -258,7 +258,9 @@ def smoothing_spline(t, y, lam):
     if n < 3:
         return g, gamma
     m = n - 2
-    ih = 1.0 / np.diff(t)
+    ih = np.empty(n - 1)  # 1 / knot spacing (a loop: numba's np.diff costs about 3 s of compile)
+    for i in range(n - 1):
+        ih[i] = 1.0 / (t[i + 1] - t[i])
     d, l1, l2 = _ldl_pentadiagonal(*_reinsch_bands(t, ih, lam))
     z = np.empty(m)
     for c in range(k):

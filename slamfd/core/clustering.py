@@ -108,8 +108,13 @@ _BIG = np.int64(1) << np.int64(32)
 
 @njit(cache=True)
 def _cell_side(xy, window):
-    """Side of the grid cells, m: the median window over sqrt 2, kept so that cell indices fit int32."""
-    side = np.quantile(window, 0.5) / np.sqrt(2.0)
+    """Side of the grid cells, m: the median window over sqrt 2, kept so that cell indices fit int32.
+
+    The side sets only how the pairs are searched, never which points link (the labels are the same at any
+    side), so ``np.median`` serves: numba compiles it in a fraction of ``np.quantile``'s time (about 8 s
+    less of a cold cache's compile).
+    """
+    side = np.median(window) / np.sqrt(2.0)
     if not side > 0.0:
         side = 1.0
     # keep cell indices far inside int32, whatever the coordinates
