@@ -16,7 +16,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from scipy.spatial import cKDTree
 
 from .clustering import cluster_points, windows
 
@@ -190,6 +189,10 @@ def estimate_normals(xy, origin=(0.0, 0.0), config=None):
     # normals are estimated on the scan thinned to one return per `normal_voxel` cell, so that a
     # neighbourhood spans its radius even where returns are millimetres apart (near the sensor) and range
     # noise and quantization would otherwise steer the principal axes; every return takes its cell's normal
+    # here, not at the top: the simulator's labels import this module and never estimate normals, and
+    # scipy.spatial costs a dataset generation 0.3 s of serial start-up before its workers fork
+    from scipy.spatial import cKDTree
+
     cells = np.floor(xy / cfg.normal_voxel).astype(np.int64)
     _, first, cell_of = np.unique(cells, axis=0, return_index=True, return_inverse=True)
     thin = xy[first]
