@@ -207,6 +207,18 @@ def check_signals(signals) -> tuple[str, ...]:
     return tuple(v for v in valid if v in names)
 
 
+def stored_signals(ds) -> tuple[str, ...]:
+    """The optional signal groups (:func:`optional_signals` names) an open dataset ``ds`` holds: ``prior``
+    when it has every :data:`slamfd.core.dataset.PRIOR_SIGNALS` column, a backend's name when it has that
+    backend's ``aberrance_<backend>`` column."""
+    from slamfd.core.dataset import ABERRANCE_PREFIX, PRIOR_SIGNALS
+
+    columns = set(ds.frames.columns)
+    held = {"prior"} if set(PRIOR_SIGNALS) <= columns else set()
+    held |= {c[len(ABERRANCE_PREFIX) :] for c in columns if c.startswith(ABERRANCE_PREFIX)}
+    return tuple(g for g in optional_signals() if g in held)
+
+
 @dataclass
 class ShardResult:
     """What a worker reports back: the shard, its size and where its time went (seconds)."""

@@ -24,6 +24,7 @@ def _experiment(args) -> int:
         columns=args.columns,
         progress=not args.quiet,
         log=log,
+        signals=args.signals,
     )
     if args.number == 1:
         if args.train != "fd":
@@ -67,5 +68,12 @@ def register(subparsers) -> None:
     p.add_argument("--train", default="fd", choices=("fd", "mixed"), help="experiment 2's training set")
     p.add_argument("--methods", default=None, metavar="M1,M2", help=f"methods (default {','.join(METHODS)})")
     p.add_argument("--columns", default=None, metavar="d1,d5,...", help="descriptor columns (default all 20)")
+    p.add_argument(
+        "--signals",
+        default=None,
+        metavar="GROUPS",
+        help="optional signal groups its datasets get, as slamfd generate --signals takes them (default "
+        "all; geometry, which the experiments' labels read, skips the backends' runs)",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress")
     p.set_defaults(func=_experiment)

@@ -38,18 +38,23 @@ def ensure_dataset(
     progress: bool = True,
     config: DetectorConfig | None = None,
     log=None,
+    *,
+    signals=None,
 ) -> Path:
     """Generate ``preset`` (a preset name or spec file) into ``data_dir`` unless it is there, and store its
     descriptors.
 
     An interrupted earlier generation is resumed. A file of the same name made from another spec (an older
-    version of the preset) is refused rather than silently reused.
+    version of the preset), or without a signal group that ``signals`` asks for, is refused rather than
+    silently reused. ``signals`` names the optional signal groups to compute, as
+    :func:`simulator.factory.generate` takes them (None: all; ``"geometry"``: none of the optional ones,
+    which skips the backends' aberrance runs); a stored dataset holding more is reused.
 
     Returns
     -------
     Path of the dataset file.
     """
-    from simulator.factory import generate
+    from simulator.factory import check_signals, generate, stored_signals
     from simulator.spec import load_spec
     from slamfd.core.dataset import DATASET_REVISION, dataset_revision, open_dataset
 
@@ -61,11 +66,13 @@ def ensure_dataset(
     name = Path(preset).stem if Path(preset).suffix in (".yaml", ".yml") else preset
     path = dataset_path(data_dir, name, scale, seed)
     cfg = config or DetectorConfig()
+    wanted = check_signals(signals)
     if path.exists():
         with open_dataset(path) as ds:
             stored = str(ds.attrs.get("spec", ""))
             desc = ds.descriptors
             revision = dataset_revision(ds.attrs)
+            missing = [g for g in wanted if g not in stored_signals(ds)]
         has_desc = desc is not None and same_config(desc[2], cfg)
         if stored != spec.to_yaml():
             raise DatasetError(
@@ -77,11 +84,16 @@ def ensure_dataset(
                 f"{path}: made by dataset revision {revision}, and this slamfd makes revision "
                 f"{DATASET_REVISION}; delete it (it is generated again) or choose another data folder"
             )
+        if missing:
+            raise DatasetError(
+                f"{path}: made without the {', '.join(missing)} signals that were asked for; delete it "
+                f"(it is generated again) or choose another data folder"
+            )
     else:
         resume = path.with_name(path.name + ".parts").is_dir()
         if log:
             log(f"generating {preset} (scale {scale:g}, {spec.total_frames} frames) into {path}")
-        generate(spec, path, workers=workers, resume=resume, progress=progress)
+        generate(spec, path, workers=workers, resume=resume, progress=progress, signals=wanted)
         has_desc = False
     if not has_desc:
         if log:
@@ -114,12 +126,18 @@ def experiment1(
     columns=None,
     progress: bool = True,
     log=None,
+    signals=None,
 ) -> ExperimentResult:
-    """Experiment 1: train on the fd training split, test on the fd test split (unseen environments)."""
+    """Experiment 1: train on the fd training split, test on the fd test split (unseen environments).
+
+    ``signals``: the optional signal groups its dataset gets (:func:`ensure_dataset`; None: all of them;
+    ``"geometry"``, which the experiment's labels read, skips the backends' runs).
+    """
     out = Path(out)
     data_dir = Path(data_dir) if data_dir else out / "data"
     cfg = DetectorConfig()
-    fd = _load(ensure_dataset("fd", data_dir, scale, seed, workers, progress, cfg, log), columns, cfg)
+    path = ensure_dataset("fd", data_dir, scale, seed, workers, progress, cfg, log, signals=signals)
+    fd = _load(path, columns, cfg)
     train = fd.of_split("train")
     test = fd.of_split("test")
     train = _renamed(train, f"{fd.name} train")
@@ -139,17 +157,20 @@ def experiment2(
     train: str = "fd",
     progress: bool = True,
     log=None,
+    signals=None,
 ) -> ExperimentResult:
     """Experiment 2: train on all of ``train`` (``fd`` as in the paper, or ``mixed``), test on plaisir and
-    amsterdam."""
+    amsterdam. ``signals`` as :func:`experiment1`'s."""
     out = Path(out)
     data_dir = Path(data_dir) if data_dir else out / "data"
     cfg = DetectorConfig()
-    tr = _load(ensure_dataset(train, data_dir, scale, seed, workers, progress, cfg, log), columns, cfg)
-    tests = [
-        _load(ensure_dataset(p, data_dir, scale, seed, workers, progress, cfg, log), columns, cfg)
-        for p in ("plaisir", "amsterdam")
-    ]
+
+    def dataset(preset: str) -> LearningSet:
+        path = ensure_dataset(preset, data_dir, scale, seed, workers, progress, cfg, log, signals=signals)
+        return _load(path, columns, cfg)
+
+    tr = dataset(train)
+    tests = [dataset(p) for p in ("plaisir", "amsterdam")]
     ev = evaluate(tr, tests, methods, progress=_say(log))
     return ExperimentResult(2, ev, out, write_evaluation(ev, out))
 

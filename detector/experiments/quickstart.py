@@ -62,6 +62,10 @@ ENVIRONMENTS = 5
 TEST_ENVIRONMENTS = (2, 4)
 FRAMES = 40
 LABEL_RULE = {"match_translation": 0.15, "match_rotation_deg": 1.0}
+#: The optional signal groups of the quickstart dataset (:func:`simulator.factory.check_signals`): none.
+#: Its labels read the geometry signals only, and the backends' aberrance runs (every sequence restarts
+#: them, 20 frames before its first) would take about half of the generation's time.
+SIGNALS = "geometry"
 NAMES = {FAILURE: "failure", FAVORABLE: "favorable"}
 
 
@@ -200,7 +204,7 @@ def quickstart(
     if not dataset_path(data_dir, SPEC_NAME, scale, seed).exists():
         say("compiling the simulator and detector kernels (numba; cached after the first run)")
         warm_up()
-    path = ensure_dataset(str(spec_path), data_dir, scale, seed, workers, progress, cfg, log)
+    path = ensure_dataset(str(spec_path), data_dir, scale, seed, workers, progress, cfg, log, signals=SIGNALS)
     seconds["dataset (generate, describe)"] = clock() - t0
 
     # 2. the learning problem, split by environment

@@ -12,8 +12,10 @@ import yaml
 from detector.experiments.paper import dataset_path, ensure_dataset, experiment1
 from detector.learn import load_model
 from detector.learn.predict import DEFAULT_MODEL, DEFAULT_RECIPE, predict_dataset, resolve_model
+from simulator.factory import stored_signals
 from simulator.spec import load_spec
 from slamfd.cli import main
+from slamfd.core.dataset import ABERRANCE_PREFIX, PRIOR_SIGNALS, open_dataset
 from slamfd.core.errors import DatasetError
 from tests.common import TINY_SPEC
 
@@ -21,12 +23,14 @@ from tests.common import TINY_SPEC
 @pytest.mark.slow
 def test_experiment1_trains_on_fd_train_and_tests_on_unseen_fd_environments(tmp_path):
     scale = 0.01
+    # the geometry signals only (the experiment's labels read nothing else): no backend runs
     result = experiment1(
         tmp_path / "out",
         data_dir=tmp_path / "data",
         scale=scale,
         methods=["rules", "logistic"],
         progress=False,
+        signals="geometry",
     )
     ev = result.evaluation
     spec = load_spec("fd", scale=scale)
@@ -42,6 +46,9 @@ def test_experiment1_trains_on_fd_train_and_tests_on_unseen_fd_environments(tmp_
         assert float(rows[1][1 + j]) == pytest.approx(100 * np.mean(o.decision == o.y), abs=1e-4)
     # the data folder is reused: a second run generates nothing and gives the same table
     path = dataset_path(tmp_path / "data", "fd", scale, None)
+    with open_dataset(path) as ds:
+        assert stored_signals(ds) == ()
+        assert not [c for c in ds.frames.columns if c in PRIOR_SIGNALS or c.startswith(ABERRANCE_PREFIX)]
     mtime = path.stat().st_mtime_ns
     again = experiment1(
         tmp_path / "out2",
@@ -49,11 +56,18 @@ def test_experiment1_trains_on_fd_train_and_tests_on_unseen_fd_environments(tmp_
         scale=scale,
         methods=["rules", "logistic"],
         progress=False,
+        signals="geometry",
     )
     assert path.stat().st_mtime_ns == mtime
     assert (
         again.evaluation.outcome("logistic", "fd test").accuracy == ev.outcome("logistic", "fd test").accuracy
     )
+    # asking for a signal group the stored dataset lacks is refused in one line, and the file is kept
+    with pytest.raises(DatasetError, match=r"made without the kiss-icp signals that were asked for"):
+        experiment1(
+            tmp_path / "out3", data_dir=tmp_path / "data", scale=scale, progress=False, signals="kiss-icp"
+        )
+    assert path.stat().st_mtime_ns == mtime
 
 
 @pytest.mark.slow

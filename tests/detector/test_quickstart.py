@@ -11,11 +11,13 @@ import re
 import numpy as np
 import pytest
 
-from detector.experiments.quickstart import KINDS, NAMES, quickstart, quickstart_spec
+from detector.experiments.quickstart import KINDS, LABEL_RULE, NAMES, quickstart, quickstart_spec
 from detector.experiments.report import inline_html
 from detector.learn.methods import METHODS, TITLES
+from simulator.factory import stored_signals
 from slamfd.cli import main
 from slamfd.core.dataset import open_dataset
+from slamfd.core.labelrule import LabelRule
 
 SCALE = 0.05  # 2 frames in each of the 60 environments
 
@@ -48,6 +50,8 @@ def test_the_dataset_covers_every_family_and_is_split_by_environment(run):
     assert train_envs and test_envs and not train_envs & test_envs
     assert {"train", "test"} == set(split)
     assert any("[3/5]" in m for m in messages)  # progress went to the log, by stage
+    with open_dataset(result.dataset) as ds:  # the labels read the geometry signals: no backend was run
+        assert stored_signals(ds) == () and ds.attrs["label_rule"] == LabelRule(**LABEL_RULE).to_yaml()
 
 
 @pytest.mark.slow

@@ -11,7 +11,7 @@ import pytest
 from scenes import make_scene
 from scenes.sensor import LuxConfig
 from simulator.aberrance import BLOCK, _errors
-from simulator.factory import check_signals, generate, sim_seed
+from simulator.factory import check_signals, generate, sim_seed, stored_signals
 from simulator.labels import labeled_frames
 from simulator.prior import odometry_sigmas, posterior_sigmas
 from slamfd.core.dataset import dataset_info, format_info, open_dataset, relabel
@@ -125,6 +125,8 @@ def made(tmp_path_factory):
 def test_aberrance_does_not_depend_on_shards_workers_or_resume(made):
     one = _frames(made / "one.h5")
     assert {"aberrance_kiss-icp", "aberrance_small-gicp", "crb_prior_sigma_xy", "ambiguity_prior"} <= set(one)
+    with open_dataset(made / "one.h5") as ds:
+        assert stored_signals(ds) == ("prior", "kiss-icp", "small-gicp")
     for b in ("kiss-icp", "small-gicp"):
         ab = one[f"aberrance_{b}"]
         assert ab.shape == (BLOCK + 12, 4) and np.isfinite(ab).all()  # every frame has a displacement
@@ -180,4 +182,5 @@ def test_geometry_signals_only_store_no_optional_column(tmp_path):
     generate(spec, tmp_path / "g.h5", progress=False, signals="geometry")
     with open_dataset(tmp_path / "g.h5") as ds:
         assert not [c for c in ds.frames.columns if "prior" in c or "aberrance" in c]
+        assert stored_signals(ds) == ()
         assert dataset_info(tmp_path / "g.h5")["rules"] == {"geometry": int((ds.frames["label"] == -1).sum())}
