@@ -6,6 +6,8 @@ function here wraps yaw to (-pi, pi], the project's one convention.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = ["compose", "inverse", "inverse_transform", "matrix", "planar", "relative", "transform", "wrap"]
@@ -15,6 +17,17 @@ def wrap(a):
     """Wrap angles (radians) to (-pi, pi]."""
     w = np.mod(np.asarray(a, dtype=np.float64) + np.pi, 2.0 * np.pi) - np.pi
     return np.where(w == -np.pi, np.pi, w)
+
+
+_TWO_PI = 2.0 * math.pi
+
+
+def _wrap1(a) -> float:
+    """:func:`wrap` of one angle, as a float: the same operations on Python floats (float ``%`` is
+    ``np.mod``'s remainder, both Python's convention), the same bits, without numpy's per-call cost (a
+    labeled frame wraps some 20 angles through the functions below)."""
+    w = (float(a) + math.pi) % _TWO_PI - math.pi
+    return math.pi if w == -math.pi else w
 
 
 def transform(pose, xy) -> np.ndarray:
@@ -36,20 +49,20 @@ def relative(a, b) -> np.ndarray:
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     d = inverse_transform(a, b[None, :2])[0]
-    return np.array([d[0], d[1], float(wrap(b[2] - a[2]))])
+    return np.array([d[0], d[1], _wrap1(b[2] - a[2])])
 
 
 def compose(a, b) -> np.ndarray:
     """Pose ``a * b``: ``b`` (3,) given in the frame of ``a`` (3,), expressed in ``a``'s parent frame."""
     p = transform(a, np.asarray(b, dtype=np.float64)[None, :2])[0]
-    return np.array([p[0], p[1], float(wrap(a[2] + b[2]))])
+    return np.array([p[0], p[1], _wrap1(a[2] + b[2])])
 
 
 def inverse(a) -> np.ndarray:
     """The pose ``a^-1`` (3,): the parent frame's origin seen from ``a``."""
     a = np.asarray(a, dtype=np.float64)
     d = inverse_transform(a, np.zeros((1, 2)))[0]
-    return np.array([d[0], d[1], float(wrap(-a[2]))])
+    return np.array([d[0], d[1], _wrap1(-a[2])])
 
 
 def matrix(pose) -> np.ndarray:
@@ -64,4 +77,4 @@ def matrix(pose) -> np.ndarray:
 def planar(T) -> np.ndarray:
     """The (x, y, yaw) (3,) of a 4x4 (or 3x3) rigid transform: its projection onto the ground plane."""
     T = np.asarray(T, dtype=np.float64)
-    return np.array([T[0, -1], T[1, -1], float(wrap(np.arctan2(T[1, 0], T[0, 0])))])
+    return np.array([T[0, -1], T[1, -1], _wrap1(np.arctan2(T[1, 0], T[0, 0]))])

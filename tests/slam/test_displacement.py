@@ -111,3 +111,18 @@ def test_errors_match_evo_relative_pose_error_on_the_same_files(tmp_path):
 def test_relative_is_the_inverse_of_compose():
     a, b = np.array([1.0, 2.0, 0.5]), np.array([0.3, -0.2, 0.1])
     assert np.allclose(relative(a, compose(a, b)), b)
+
+
+def test_the_poses_one_angle_wrap_gives_the_array_wraps_bits():
+    """relative, compose, inverse and planar wrap their yaw one float at a time (``_wrap1``): the very bits
+    of :func:`slamfd.core.poses.wrap`, at the edges (+-pi and their neighbours, multiples of pi, -0.0,
+    huge and tiny angles) and on random ones."""
+    from slamfd.core.poses import _wrap1, wrap
+
+    pi = np.pi
+    edges = [0.0, -0.0, pi, -pi, np.nextafter(pi, 0), np.nextafter(-pi, 0), np.nextafter(pi, 4)]
+    edges += [np.nextafter(-pi, -4), 3 * pi, -3 * pi, 2 * pi, -2 * pi, 1e-300, -1e-300, 1e300, -1e300]
+    angles = np.r_[edges, np.random.default_rng(3).normal(0, 20, 20_000)]
+    got = np.array([_wrap1(a) for a in angles])
+    assert np.array_equal(got.view(np.uint64), np.asarray(wrap(angles)).view(np.uint64))
+    assert _wrap1(-pi) == pi and np.isnan(_wrap1(np.nan))
