@@ -46,7 +46,9 @@ def test_the_stored_descriptors_are_those_of_the_recipes_datasets_today(tmp_path
             if s.scene not in shortest or s.frames < shortest[s.scene].frames:
                 shortest[s.scene] = s
         sample = dataclasses.replace(spec, sequences=list(shortest.values()))
-        generate(sample, tmp_path / f"{preset}.h5", progress=False)
+        # the geometry signals: the stored labels read nothing else (another reading would fail to apply),
+        # and the columns never read the backends' aberrance
+        generate(sample, tmp_path / f"{preset}.h5", progress=False, signals="geometry")
         again = load_learning_set(tmp_path / f"{preset}.h5", physics=True, registration=True, scanshape=True)
         assert again.columns == ls.columns, REMAKE
         for name in shortest.values():
