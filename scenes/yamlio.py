@@ -517,7 +517,7 @@ def _flat(value, depth: int) -> bool:
     return True
 
 
-class _Dumper(yaml.SafeDumper):
+class _FlowObjects:
     """Writes each object as one flow mapping (``- {type: circle, center: [..], ...}``), in key order."""
 
     def represent_sequence(self, tag, sequence, flow_style=None):
@@ -526,6 +526,15 @@ class _Dumper(yaml.SafeDumper):
     def represent_mapping(self, tag, mapping, flow_style=None):
         flow = bool(mapping) and all(_flat(v, 2) for v in mapping.values())
         return super().represent_mapping(tag, mapping, flow_style=flow)
+
+
+class _PyDumper(_FlowObjects, yaml.SafeDumper):
+    """The scene dumper on PyYAML's Python emitter."""
+
+
+# libyaml's emitter (PyYAML's C extension) when PyYAML has it: the same text (the representer stays
+# PyYAML's Python one; tests/scenes/test_yamlio.py compares the two), three times faster
+_Dumper = type("_Dumper", (_FlowObjects, yaml.CSafeDumper), {}) if hasattr(yaml, "CSafeDumper") else _PyDumper
 
 
 def dump_scene(scene: Scene, path) -> None:

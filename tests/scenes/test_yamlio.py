@@ -131,6 +131,28 @@ def test_round_trip_of_generated_scenes(tmp_path, name, params):
     assert scene_to_dict(again) == scene_to_dict(scene)
 
 
+@pytest.mark.skipif(not hasattr(yaml, "CSafeDumper"), reason="PyYAML built without libyaml")
+@pytest.mark.parametrize("name", ["office", "urban", "repetitive-poles", "kitti01-like"])
+def test_libyaml_and_python_give_the_same_scene_text_and_objects(name):
+    """The scene dumper and the loader run on libyaml when PyYAML has it: the same text, the same objects,
+    and a malformed file's error is the Python parser's."""
+    from scenes.yamlio import _Dumper, _PyDumper
+    from slamfd.core import yamlload
+
+    d = scene_to_dict(make_scene(name, seed=2))
+    text = yaml.dump(d, Dumper=_Dumper, sort_keys=False, width=110, allow_unicode=True)
+    assert _Dumper is not _PyDumper
+    assert text == yaml.dump(d, Dumper=_PyDumper, sort_keys=False, width=110, allow_unicode=True)
+    fast = yamlload.load(text, strict=True)
+    assert fast == yaml.load(text, Loader=yamlload.StrictLoader) == d  # noqa: S506 - a SafeLoader
+    bad = text.replace("[", "[[", 1)
+    with pytest.raises(yaml.YAMLError) as fast_err:
+        yamlload.load(bad, strict=True)
+    with pytest.raises(yaml.YAMLError) as python_err:
+        yaml.load(bad, Loader=yamlload.StrictLoader)  # noqa: S506 - a SafeLoader
+    assert str(fast_err.value) == str(python_err.value) and "^" in str(fast_err.value)  # with its snippet
+
+
 def test_dump_writes_one_flow_mapping_per_object(tmp_path):
     dump_scene(load_scene(CORRIDOR), tmp_path / "out.yaml")
     text = (tmp_path / "out.yaml").read_text()
