@@ -198,28 +198,39 @@ def _active(m) -> tuple:
 
 
 def _facing(scene: Scene, n: int) -> np.ndarray:
-    """Outward unit normals (n, 2) of the polygon edges, in :meth:`Scene.compile` segment order."""
-    out = []
+    """Segment normals (n, 4), in :meth:`Scene.compile` segment order: columns 0-1 the outward unit normal
+    of a closed polygon's edge ((0, 0) for a polyline's), columns 2-3 the unit normal to the segment's left.
+
+    Every segment's own normal is computed at once on the compiled segments (the very arrays of each
+    object's ``segments()``, stacked); only the sign of each polygon's area is a loop (a city block has
+    some 1,900 objects: 0.1 s a scene object-by-object, and the first scene's index is built before the
+    generation's workers fork)."""
+    seg = scene.compile().seg
+    assert len(seg) == n
+    ex, ey = seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]
+    ln = np.hypot(ex, ey)
+    ln[ln == 0] = 1.0
+    f = np.zeros((n, 4))
+    f[:, 2] = -ey / ln
+    f[:, 3] = ex / ln
+    rows, signs = [], []
+    at = 0  # the first compiled segment of the object
     for obj in scene.static:
         if isinstance(obj, Circle):
             continue
-        e = obj.segments()
-        if isinstance(obj, Polygon):
-            p = obj.points
-            area2 = float(np.sum(p[:, 0] * np.roll(p[:, 1], -1) - np.roll(p[:, 0], -1) * p[:, 1]))
-            ex, ey = e[:, 2] - e[:, 0], e[:, 3] - e[:, 1]
-            ln = np.hypot(ex, ey)
-            ln[ln == 0] = 1.0
-            sgn = 1.0 if area2 > 0 else -1.0  # counter-clockwise: outward is the right-hand normal
-            out.append(np.column_stack([sgn * ey / ln, -sgn * ex / ln, -ey / ln, ex / ln]))
-        else:
-            ex, ey = e[:, 2] - e[:, 0], e[:, 3] - e[:, 1]
-            ln = np.hypot(ex, ey)
-            ln[ln == 0] = 1.0
-            out.append(np.column_stack([np.zeros((len(e), 2)), -ey / ln, ex / ln]))
-    f = np.vstack(out) if out else np.zeros((0, 4))
-    assert len(f) == n
-    return np.ascontiguousarray(f)
+        m = len(obj.points) - (0 if isinstance(obj, Polygon) else 1)  # a polygon's closing edge
+        if isinstance(obj, Polygon):  # counter-clockwise: outward is the right-hand normal
+            x, y = obj.points[:, 0], obj.points[:, 1]
+            area2 = float(np.sum(x * np.concatenate((y[1:], y[:1])) - np.concatenate((x[1:], x[:1])) * y))
+            rows.append(np.arange(at, at + m))
+            signs.append(np.full(m, 1.0 if area2 > 0 else -1.0))
+        at += m
+    assert at == n
+    if rows:
+        r, sgn = np.concatenate(rows), np.concatenate(signs)
+        f[r, 0] = sgn * ey[r] / ln[r]
+        f[r, 1] = -sgn * ex[r] / ln[r]
+    return f
 
 
 def _build_grid(seg: np.ndarray, circ: np.ndarray):
