@@ -132,7 +132,7 @@ def test_round_trip_of_generated_scenes(tmp_path, name, params):
 
 
 @pytest.mark.skipif(not hasattr(yaml, "CSafeDumper"), reason="PyYAML built without libyaml")
-@pytest.mark.parametrize("name", ["office", "urban", "repetitive-poles", "kitti01-like"])
+@pytest.mark.parametrize("name", ["mobile-objects", "repetitive-poles", "parallel-walls"])
 def test_libyaml_and_python_give_the_same_scene_text_and_objects(name):
     """The scene dumper and the loader run on libyaml when PyYAML has it: the same text, the same objects,
     and a malformed file's error is the Python parser's."""
