@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from slamfd.core.errors import InputError
 
@@ -148,6 +149,70 @@ def worst_direction_crb(info, lever: float = ROTATION_LEVER) -> tuple[float, np.
 # ----------------------------------------------------------------------------------------- ambiguity
 
 
+@njit(cache=True)
+def _grid_index(pts, side):
+    """Bucket ``pts`` (P, 2) into square cells of ``side`` m: the points sorted by cell (``order``), their
+    cells' integer coordinates ``(cx, cy)`` in that order, and a hash table (``keys``, ``start``, ``stop``
+    per slot) from a cell to its run of sorted points, read by :func:`_nearest_capped`."""
+    n = pts.shape[0]
+    cx = np.empty(n, np.int64)
+    cy = np.empty(n, np.int64)
+    for i in range(n):
+        cx[i] = np.int64(np.floor(pts[i, 0] / side))
+        cy[i] = np.int64(np.floor(pts[i, 1] / side))
+    order = np.argsort(cy, kind="mergesort")  # by cell: x, then y (stable), whatever the coordinates
+    order = order[np.argsort(cx[order], kind="mergesort")]
+    size = 1
+    while size < 4 * n:
+        size *= 2
+    keys = np.full((size, 2), np.iinfo(np.int64).min, np.int64)
+    start = np.zeros(size, np.int64)
+    stop = np.zeros(size, np.int64)
+    for q in range(n):
+        i = order[q]
+        slot = _slot(cx[i], cy[i], size)
+        while keys[slot, 0] != np.iinfo(np.int64).min and (keys[slot, 0] != cx[i] or keys[slot, 1] != cy[i]):
+            slot = (slot + 1) & (size - 1)
+        if keys[slot, 0] == np.iinfo(np.int64).min:
+            keys[slot, 0], keys[slot, 1], start[slot] = cx[i], cy[i], q
+        stop[slot] = q + 1
+    return order, keys, start, stop
+
+
+@njit(cache=True, inline="always")
+def _slot(gx, gy, size):
+    return ((gx * np.int64(73856093)) ^ (gy * np.int64(19349663))) & (size - 1)
+
+
+@njit(cache=True)
+def _nearest_capped(qx, qy, pts, side, order, keys, start, stop):
+    """Distance (m) from every query point ``(qx[k], qy[k])`` to its nearest point of ``pts``, exact where
+    it is below ``side`` (the cell side) and at least ``side`` (or inf) elsewhere: what
+    ``cKDTree(pts).query(q, distance_upper_bound=side)`` gives after ``np.minimum(d, side)``, the same
+    floats (the squared distance summed x then y, then its square root, as the tree computes it)."""
+    size = keys.shape[0]
+    out = np.empty(qx.shape[0])
+    for k in range(qx.shape[0]):
+        gx = np.int64(np.floor(qx[k] / side))
+        gy = np.int64(np.floor(qy[k] / side))
+        best = np.inf
+        for ix in range(gx - 1, gx + 2):
+            for iy in range(gy - 1, gy + 2):
+                slot = _slot(ix, iy, size)
+                while keys[slot, 0] != np.iinfo(np.int64).min:
+                    if keys[slot, 0] == ix and keys[slot, 1] == iy:
+                        for q in range(start[slot], stop[slot]):
+                            dx = qx[k] - pts[order[q], 0]
+                            dy = qy[k] - pts[order[q], 1]
+                            d2 = dx * dx + dy * dy
+                            if d2 < best:
+                                best = d2
+                        break
+                    slot = (slot + 1) & (size - 1)
+        out[k] = np.sqrt(best)
+    return out
+
+
 def _thin(xy: np.ndarray, voxel: float) -> np.ndarray:
     cells = np.floor(xy / voxel).astype(np.int64)
     _, first = np.unique(cells, axis=0, return_index=True)
@@ -171,7 +236,8 @@ def self_ambiguity(
     ``step`` inside the disc of radius ``window`` and by every yaw of ``yaws_deg`` (plus ``kappa`` times
     the offset, so that sliding along a curve of curvature ``kappa`` is an offset too), and each placement
     is scored by the truncated point-to-point residual ``mean(min(d, cap)^2) / cap^2`` of up to
-    ``max_points`` of its points against the whole thinned scan (a cKDTree, every placement at once). A
+    ``max_points`` of its points against the whole thinned scan (every placement at once; the nearest
+    neighbours from a grid of cells of side ``cap``, :func:`_nearest_capped`, as a cKDTree gives them). A
     placement counts when it is a local minimum of the residual over its lattice neighbours (in x, y and
     yaw; a point on the flank of the identity's own basin is not) and its translation exceeds ``far``.
 
@@ -191,7 +257,6 @@ def self_ambiguity(
     offset : array (3,), its (x m, y m, yaw rad); NaN when there is none.
     """
     from scipy.ndimage import minimum_filter
-    from scipy.spatial import cKDTree
 
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     xy = xy[np.isfinite(xy).all(axis=1)]
@@ -199,7 +264,7 @@ def self_ambiguity(
         return 0.0, np.full(3, np.nan)
     pts = _thin(xy, voxel)
     sub = pts[:: max(1, int(math.ceil(len(pts) / max_points)))]
-    tree = cKDTree(pts)
+    grid = _grid_index(pts, float(cap))
     m = int(math.ceil(window / step))
     g = np.arange(-m, m + 1) * step
     ox, oy = np.meshgrid(g, g, indexing="ij")
@@ -213,7 +278,7 @@ def self_ambiguity(
         c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
         px = ox[inside, None] + c * sub[None, :, 0] - s * sub[None, :, 1]
         py = oy[inside, None] + s * sub[None, :, 0] + c * sub[None, :, 1]
-        d, _ = tree.query(np.c_[px.ravel(), py.ravel()], distance_upper_bound=cap)
+        d = _nearest_capped(px.ravel(), py.ravel(), pts, float(cap), *grid)
         d = np.minimum(d, cap).reshape(px.shape)
         cube[a, inside] = np.mean(d * d, axis=1) / cap**2
     cube = cube.reshape(len(yaws), 2 * m + 1, 2 * m + 1)

@@ -11,7 +11,8 @@ needs it, as before.
 
 The groups are balanced for two processes: ``simulator`` (the ray caster, the odometry draws and the
 labels' ambiguity kernels, through a two-frame generation) and ``detector`` (eq. 1 clustering, the
-element fits and descriptors, the estimated normals, the correlative reference's search).
+element fits and descriptors, the estimated normals, the scan-shape ambiguity's grid, the correlative
+reference's search).
 """
 
 from __future__ import annotations
@@ -61,10 +62,12 @@ def warm_detector() -> None:
     import numpy as np
 
     from detector.descriptors import extract
+    from detector.scanshape import self_ambiguity
     from realdata.reference import CorrelativeConfig, likelihood_field, match
     from slamfd.core.observability import estimate_normals
 
     xy = _scan()
+    self_ambiguity(xy)
     extract(xy)
     extract(xy, np.arange(len(xy)) % 2, np.array([[0.2, 0.0], [-0.2, 0.0]]))
     estimate_normals(xy)

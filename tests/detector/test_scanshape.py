@@ -260,3 +260,25 @@ def test_describe_stores_them_and_the_learning_set_reads_them(tmp_path, capsys):
     np.testing.assert_array_equal(ls.X[:, -3:], expected)
     # the first frame of each sequence has nothing to disagree with
     assert len(expected) == sum(frames) and np.all(expected[np.r_[0, frames[0]], 0] == 0.0)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_grid_nearest_neighbours_are_the_kd_trees_to_the_bit(seed):
+    """The ambiguity's capped nearest-neighbour distances (a grid of cells of the cap's side) equal
+    scipy's cKDTree with ``distance_upper_bound`` then the cap, float for float, with ties, points on cell
+    edges, far coordinates and queries beyond the cap."""
+    from scipy.spatial import cKDTree
+
+    from detector.scanshape import _grid_index, _nearest_capped
+
+    rng = np.random.default_rng(seed)
+    cap = (0.3, 0.05, 1.0)[seed % 3]
+    pts = rng.normal(size=(int(rng.integers(1, 300)), 2)) * (0.5, 20.0, 5e4)[seed % 3]
+    if seed % 2:
+        pts = np.round(pts / cap) * cap  # points on the cells' edges, and duplicates
+    q = pts[rng.integers(0, len(pts), 1500)] + rng.normal(size=(1500, 2)) * 2 * cap
+    q[::7] = np.round(q[::7] / cap) * cap
+    want, _ = cKDTree(pts).query(q, distance_upper_bound=cap)
+    got = _nearest_capped(q[:, 0].copy(), q[:, 1].copy(), pts, cap, *_grid_index(pts, cap))
+    assert np.array_equal(np.minimum(got, cap), np.minimum(want, cap))
+    assert (got[want < cap] == want[want < cap]).all() and (got[want == np.inf] >= cap).all()
