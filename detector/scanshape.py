@@ -149,34 +149,39 @@ def worst_direction_crb(info, lever: float = ROTATION_LEVER) -> tuple[float, np.
 # ----------------------------------------------------------------------------------------- ambiguity
 
 
+def _grid_index(pts: np.ndarray, side: float) -> tuple:
+    """Bucket ``pts`` (P, 2) into square cells of ``side`` m: the point order by cell (x, then y), and a
+    hash table (``keys`` (S, 2), ``start``, ``stop`` per slot) from a cell to its run of ordered points,
+    read by :func:`_nearest_capped`."""
+    cx = np.floor(pts[:, 0] / side).astype(np.int64)
+    cy = np.floor(pts[:, 1] / side).astype(np.int64)
+    order = np.lexsort((cy, cx))
+    cx, cy = cx[order], cy[order]
+    first = np.flatnonzero(np.r_[True, (cx[1:] != cx[:-1]) | (cy[1:] != cy[:-1])])
+    stop = np.r_[first[1:], len(order)].astype(np.int64)
+    return (order, *_hash_runs(cx[first], cy[first], first.astype(np.int64), stop))
+
+
 @njit(cache=True)
-def _grid_index(pts, side):
-    """Bucket ``pts`` (P, 2) into square cells of ``side`` m: the points sorted by cell (``order``), their
-    cells' integer coordinates ``(cx, cy)`` in that order, and a hash table (``keys``, ``start``, ``stop``
-    per slot) from a cell to its run of sorted points, read by :func:`_nearest_capped`."""
-    n = pts.shape[0]
-    cx = np.empty(n, np.int64)
-    cy = np.empty(n, np.int64)
-    for i in range(n):
-        cx[i] = np.int64(np.floor(pts[i, 0] / side))
-        cy[i] = np.int64(np.floor(pts[i, 1] / side))
-    order = np.argsort(cy, kind="mergesort")  # by cell: x, then y (stable), whatever the coordinates
-    order = order[np.argsort(cx[order], kind="mergesort")]
+def _hash_runs(cx, cy, first, last):
+    """An open-addressing table (linear probing) of the cells ``(cx[r], cy[r])``, each holding its run of
+    points ``first[r]`` .. ``last[r] - 1``: ``keys`` (S, 2) (``EMPTY`` where free), ``start``, ``stop``."""
     size = 1
-    while size < 4 * n:
+    while size < 8 * cx.shape[0]:  # at most one slot in 8 taken: most lookups find an empty cell at once
         size *= 2
-    keys = np.full((size, 2), np.iinfo(np.int64).min, np.int64)
+    keys = np.full((size, 2), _EMPTY, np.int64)
     start = np.zeros(size, np.int64)
     stop = np.zeros(size, np.int64)
-    for q in range(n):
-        i = order[q]
-        slot = _slot(cx[i], cy[i], size)
-        while keys[slot, 0] != np.iinfo(np.int64).min and (keys[slot, 0] != cx[i] or keys[slot, 1] != cy[i]):
+    for r in range(cx.shape[0]):
+        slot = _slot(cx[r], cy[r], size)
+        while keys[slot, 0] != _EMPTY:
             slot = (slot + 1) & (size - 1)
-        if keys[slot, 0] == np.iinfo(np.int64).min:
-            keys[slot, 0], keys[slot, 1], start[slot] = cx[i], cy[i], q
-        stop[slot] = q + 1
-    return order, keys, start, stop
+        keys[slot, 0], keys[slot, 1] = cx[r], cy[r]
+        start[slot], stop[slot] = first[r], last[r]
+    return keys, start, stop
+
+
+_EMPTY = np.iinfo(np.int64).min
 
 
 @njit(cache=True, inline="always")
@@ -199,7 +204,7 @@ def _nearest_capped(qx, qy, pts, side, order, keys, start, stop):
         for ix in range(gx - 1, gx + 2):
             for iy in range(gy - 1, gy + 2):
                 slot = _slot(ix, iy, size)
-                while keys[slot, 0] != np.iinfo(np.int64).min:
+                while keys[slot, 0] != _EMPTY:
                     if keys[slot, 0] == ix and keys[slot, 1] == iy:
                         for q in range(start[slot], stop[slot]):
                             dx = qx[k] - pts[order[q], 0]

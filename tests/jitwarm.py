@@ -64,9 +64,14 @@ def warm_detector() -> None:
     from detector.descriptors import extract
     from detector.scanshape import self_ambiguity
     from realdata.reference import CorrelativeConfig, likelihood_field, match
+    from simulator.labels import ambiguity
     from slamfd.core.observability import estimate_normals
 
     xy = _scan()
+    # first the label signals' ambiguity kernels, which the simulator group reaches only after its ray
+    # caster's compile (about 30 s): it then loads them from the cache, and the two groups take about as
+    # long
+    ambiguity(xy, xy, np.zeros(3))
     self_ambiguity(xy)
     extract(xy)
     extract(xy, np.arange(len(xy)) % 2, np.array([[0.2, 0.0], [-0.2, 0.0]]))
