@@ -220,7 +220,7 @@ def two_dirs(tmp_path_factory):
     from simulator.factory import generate
 
     root = tmp_path_factory.mktemp("two")
-    generate(SPEC, root / "a", shard_frames=1, progress=False)
+    generate(SPEC, root / "a", shard_frames=1, progress=False, signals="geometry")
     shutil.copytree(root / "a", root / "b")
     return root
 
@@ -311,7 +311,7 @@ def test_relabel_says_a_read_only_file_is_read_only(two_dirs, tmp_path, capsys, 
     from simulator.factory import generate
 
     path = tmp_path / "d.h5"
-    generate(SPEC, path, progress=False)
+    generate(SPEC, path, progress=False, signals="geometry")
     rule = tmp_path / "rule.yaml"
     rule.write_text("match_translation: 0.01\n")
     real = os.access
@@ -433,7 +433,7 @@ def test_import_carmen_refuses_a_max_range_that_leaves_no_return(tmp_path, capsy
 def test_counts_a_sequence_in_the_singular(tmp_path, capsys):
     from simulator.factory import generate
 
-    generate(SPEC, tmp_path / "one.h5", progress=False)
+    generate(SPEC, tmp_path / "one.h5", progress=False, signals="geometry")
     assert cli.main(["info", str(tmp_path / "one.h5")]) == 0
     assert ": 2 frames, " in capsys.readouterr().out.splitlines()[0]
     from slamfd.core.dataset import dataset_info, format_info
@@ -459,7 +459,7 @@ def test_a_temporary_file_name_never_reaches_the_user():
 def test_label_as_log_refuses_a_directory_as_out(tmp_path, capsys):
     from simulator.factory import generate
 
-    generate(SPEC, tmp_path / "d.h5", progress=False)
+    generate(SPEC, tmp_path / "d.h5", progress=False, signals="geometry")
     (tmp_path / "emptydir").mkdir()
     line = _error(
         capsys, ["label-as-log", str(tmp_path / "d.h5"), "--out", str(tmp_path / "emptydir"), "--force"]
@@ -507,8 +507,8 @@ def two_rigs(tmp_path_factory):
         "name": "robot",
         "sequences": [{"scene": "corridor", "frames": 3, "seed": 3, "sensor": "sick-lms"}],
     }
-    generate(car, root / "car.h5", progress=False)
-    generate(robot, root / "robot.h5", progress=False)
+    generate(car, root / "car.h5", progress=False, signals="geometry")
+    generate(robot, root / "robot.h5", progress=False, signals="geometry")
     return root
 
 

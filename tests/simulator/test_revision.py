@@ -35,8 +35,8 @@ SPEC = {
 @pytest.fixture(scope="module")
 def made(tmp_path_factory):
     root = tmp_path_factory.mktemp("rev")
-    generate(SPEC, root / "one.h5", shard_frames=2, progress=False)
-    generate(SPEC, root / "dir", shard_frames=2, progress=False)
+    generate(SPEC, root / "one.h5", shard_frames=2, progress=False, signals="geometry")
+    generate(SPEC, root / "dir", shard_frames=2, progress=False, signals="geometry")
     return root
 
 
@@ -98,7 +98,7 @@ def test_a_newer_revision_is_refused_naming_both(made, tmp_path):
 
 def test_resume_refuses_a_generation_started_by_another_revision(tmp_path, monkeypatch):
     out = tmp_path / "part"
-    generate(SPEC, out, shard_frames=2, progress=False)
+    generate(SPEC, out, shard_frames=2, progress=False, signals="geometry")
     state = out / STATE_FILE
     doc = json.loads(state.read_text())
     (out / MANIFEST).unlink()  # as if interrupted
@@ -108,7 +108,7 @@ def test_resume_refuses_a_generation_started_by_another_revision(tmp_path, monke
         DatasetError,
         match=f"made by dataset revision {old}, and this slamfd makes revision {DATASET_REVISION}",
     ):
-        generate(SPEC, out, resume=True, progress=False)
+        generate(SPEC, out, resume=True, progress=False, signals="geometry")
     state.write_text(json.dumps(doc))
     monkeypatch.setattr(factory, "DATASET_REVISION", DATASET_REVISION + 1)  # the lead's bump
     with pytest.raises(
@@ -116,15 +116,17 @@ def test_resume_refuses_a_generation_started_by_another_revision(tmp_path, monke
         match=f"made by dataset revision {DATASET_REVISION}, and this slamfd "
         f"makes revision {DATASET_REVISION + 1}",
     ):
-        generate(SPEC, out, resume=True, progress=False)
+        generate(SPEC, out, resume=True, progress=False, signals="geometry")
 
 
 def test_resume_of_a_finished_dataset_of_another_revision_is_refused(made, tmp_path, monkeypatch):
     out = _copy(made / "one.h5", tmp_path / "one.h5")
-    assert generate(SPEC, out, shard_frames=2, resume=True, progress=False).shards_run == 0
+    assert (
+        generate(SPEC, out, shard_frames=2, resume=True, progress=False, signals="geometry").shards_run == 0
+    )
     monkeypatch.setattr(factory, "DATASET_REVISION", DATASET_REVISION + 1)
     with pytest.raises(DatasetError, match="refusing to resume: it was made by dataset revision"):
-        generate(SPEC, out, shard_frames=2, resume=True, progress=False)
+        generate(SPEC, out, shard_frames=2, resume=True, progress=False, signals="geometry")
 
 
 def test_relabel_keeps_the_revision_and_a_valid_digest(made, tmp_path):
