@@ -101,7 +101,11 @@ class ObservabilityBlend(ClassifierMixin, BaseEstimator):
 
     def blend_score(self, X) -> np.ndarray:
         """The blended failure score (n,) in [0, 1]: ``(1 - weight)`` times the learner's rank plus
-        ``weight`` times the observability margin's rank."""
+        ``weight`` times the observability margin's rank.
+
+        A NaN member score (a frame whose bound has no margin: no normal could be estimated, or a NaN
+        column) ranks as 1, above every training frame: a frame the scan cannot bound counts toward
+        failure, never toward a favorable decision."""
         check_is_fitted(self, "estimator_")
         X = np.asarray(X, dtype=np.float64)
         w = float(self.weight)
