@@ -103,9 +103,9 @@ class ObservabilityBlend(ClassifierMixin, BaseEstimator):
         """The blended failure score (n,) in [0, 1]: ``(1 - weight)`` times the learner's rank plus
         ``weight`` times the observability margin's rank.
 
-        A NaN member score (a frame whose bound has no margin: no normal could be estimated, or a NaN
-        column) ranks as 1, above every training frame: a frame the scan cannot bound counts toward
-        failure, never toward a favorable decision."""
+        A NaN learner probability (a learner that passes a missing value through) ranks as 1, above
+        every training frame: such a frame counts toward failure, never toward a favorable decision. (A
+        NaN bound column is refused by the observability margin.)"""
         check_is_fitted(self, "estimator_")
         X = np.asarray(X, dtype=np.float64)
         w = float(self.weight)

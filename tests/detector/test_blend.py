@@ -117,8 +117,8 @@ def test_a_nan_training_score_is_left_out_of_the_ranks_instead_of_making_every_r
 
 
 def test_a_nan_score_at_prediction_ranks_as_the_most_failure_like():
-    """A frame whose member score is NaN (no margin, or a NaN column) ranks 1 in that member: the blend
-    counts it toward failure."""
+    """A frame whose learner passes a NaN probability through ranks 1 in that member: the blend counts it
+    toward failure."""
     X, y, _ = _data()
     est = ObservabilityBlend(_NanWhereMissing(), (1, 2), weight=0.0).fit(X, y)
     Xt, _, _ = _data(50, seed=5)
@@ -126,6 +126,3 @@ def test_a_nan_score_at_prediction_ranks_as_the_most_failure_like():
     score = est.blend_score(Xt)
     assert score[3] == score[9] == 1.0 and (score[np.isfinite(Xt[:, 0])] < 1.0).all()
     assert (est.predict(Xt)[[3, 9]] == -1).all()
-    only = ObservabilityBlend(_NanWhereMissing(), (1, 2), weight=1.0).fit(X, y)
-    Xt[5, 1] = np.nan  # no bound: no margin
-    assert only.blend_score(Xt)[5] == 1.0
