@@ -38,7 +38,7 @@ ALWAYS = (-np.inf, np.inf)
 
 
 def _window(value, name: str) -> tuple[float, float]:
-    t0, t1 = (float(v) for v in _vec(value, 2, name))
+    t0, t1 = _vec(value, 2, name).tolist()  # Python floats
     if not t0 <= t1:
         raise SceneError(f"{name} must be (start, end) with start <= end, but was {value!r}")
     return t0, t1

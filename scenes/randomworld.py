@@ -776,12 +776,14 @@ def walking_legs(
         nxt = pos2 + sign * spread * normal2
         v = (nxt - foot) / half
         ts = t + half  # when each swing starts
-        for j in np.flatnonzero((t + 2.0 * half >= window[0]) & (t <= window[1])):
-            out.append(Disc(radius, foot[j], (0.0, 0.0), reflectivity, "person", (t[j], ts[j])))
-            # swing: the disc's centre at t = 0 extrapolated back from the footfall it leaves at ts
-            out.append(
-                Disc(radius, foot[j] - v[j] * ts[j], v[j], reflectivity, "person", (ts[j], ts[j] + half))
-            )
+        j = np.flatnonzero((t + 2.0 * half >= window[0]) & (t <= window[1]))
+        # swing: the disc's centre at t = 0 extrapolated back from the footfall it leaves at ts
+        swing = foot[j] - v[j] * ts[j, None]
+        stance_window = zip(t[j].tolist(), ts[j].tolist(), strict=True)
+        swing_window = zip(ts[j].tolist(), (ts[j] + half).tolist(), strict=True)
+        for f, c, w, a, b in zip(foot[j], swing, v[j], stance_window, swing_window, strict=True):
+            out.append(Disc(radius, f, (0.0, 0.0), reflectivity, "person", a))
+            out.append(Disc(radius, c, w, reflectivity, "person", b))
     return out
 
 

@@ -196,19 +196,22 @@ def sample_inside(
     a time until the first inside would leave it (so the streams of a seed stay as they were).
 
     The candidates are drawn and tested in batches (one vectorized ``contains_xy``), and the stream is then
-    rewound to just after the accepted one."""
-    lo, hi = (bounds[0], bounds[1]), (bounds[2], bounds[3])
+    rewound to just after the accepted one. A candidate is ``lo + (hi - lo) * u`` with ``u`` from
+    ``rng.random``: the same doubles as ``rng.uniform(lo, hi)`` (numpy computes ``low + range * u``), without
+    its per-call conversion and broadcasting of the bounds (30 of the 40 us a batch took)."""
+    lo = np.array((bounds[0], bounds[1]), dtype=np.float64)
+    span = np.array((bounds[2], bounds[3]), dtype=np.float64) - lo
     left = tries
     while left > 0:
         n = min(_SAMPLE_BATCH, left)
         state = rng.bit_generator.state
-        q = rng.uniform(lo, hi, size=(n, 2))
+        q = lo + span * rng.random((n, 2))
         inside = np.flatnonzero(shapely.contains_xy(region, q[:, 0], q[:, 1]))
         if len(inside):
             k = int(inside[0])
             if k + 1 < n:  # rewind: draw again only the candidates tried
                 rng.bit_generator.state = state
-                q = rng.uniform(lo, hi, size=(k + 1, 2))
+                rng.random(2 * (k + 1))
             return q[k]
         left -= n
     return None
@@ -230,27 +233,67 @@ def _walk(rng, region, length, radius, start, heading, lead, leg, max_turn):
     # the fillet at each end of a leg takes up to radius * tan(MAX_CORNER / 2)
     shortest = 2.0 * radius * math.tan(MAX_CORNER / 2.0) + 0.1
     while total < length:
-        for tries in range(60):
-            if first:
-                dh = 0.0 if fixed else rng.uniform(-math.pi, math.pi)
-            else:
-                wide = tries >= 40  # stuck: any turn the corner allows (a U-turn takes two)
-                dh = rng.uniform(-MAX_CORNER, MAX_CORNER) if wide else rng.uniform(-max_turn, max_turn)
-                if tries % 2 and not wide:
-                    dh *= 0.15
-                dh = max(-MAX_CORNER, min(MAX_CORNER, dh))
-            h = heading + dh
-            lo = max(leg[0], lead + shortest / 2.0, shortest) if first else max(leg[0], shortest)
-            d = rng.uniform(lo, max(lo, leg[1]))
-            q = p + d * np.array([math.cos(h), math.sin(h)])
-            if shapely.contains(region, shapely.linestrings(np.array((p, q)))):
-                break
-        else:
+        lo = max(leg[0], lead + shortest / 2.0, shortest) if first else max(leg[0], shortest)
+        found = _next_leg(rng, region, p, heading, first, fixed, lo, max(lo, leg[1]), max_turn)
+        if found is None:
             return None
+        q, h, d = found
         pts.append(q)
         total += d
         p, heading, first = q, h, False
     return np.array(pts)
+
+
+#: The tries of a leg :func:`_next_leg` draws and tests at once: growing batches, 60 tries in all.
+_LEG_BATCHES = (4, 8, 16, 32)
+
+
+def _next_leg(rng, region, p, heading, first, fixed, lo, hi, max_turn):
+    """The first of up to 60 tries of the walk's next leg from ``p`` that ``region`` (prepared) contains:
+    (its end (2,), heading (rad), length (m)), or None; ``rng`` is left as drawing the tries one at a
+    time until that one leaves it.
+
+    A try turns by ``dh`` (none on a first leg with a fixed heading; a draw in +-pi on another first leg;
+    else in +-``max_turn``, every other one gentle at 15 %, and in +-``MAX_CORNER`` from the 41st on) and
+    runs a length in [``lo``, ``hi``]. The tries are drawn and tested in batches (one vectorized
+    ``contains``), each draw ``low + (high - low) * u`` with ``u`` from ``rng.random``: the doubles
+    ``rng.uniform(low, high)`` gives; the stream is then rewound to just after the accepted try."""
+    per = 1 if first and fixed else 2  # doubles a try draws
+    p0, p1 = float(p[0]), float(p[1])
+    done = 0
+    for n in _LEG_BATCHES:
+        state = rng.bit_generator.state
+        u = rng.random(per * n).tolist()
+        ends = np.empty((n, 2))
+        turns, lengths = [], []
+        for i in range(n):
+            tries = done + i
+            if first:
+                dh = 0.0 if fixed else -math.pi + (math.pi - -math.pi) * u[per * i]
+            else:
+                wide = tries >= 40  # stuck: any turn the corner allows (a U-turn takes two)
+                m = MAX_CORNER if wide else max_turn
+                dh = -m + (m - -m) * u[per * i]
+                if tries % 2 and not wide:
+                    dh *= 0.15
+                dh = max(-MAX_CORNER, min(MAX_CORNER, dh))
+            h = heading + dh
+            d = lo + (hi - lo) * u[per * i + per - 1]
+            ends[i] = (p0 + d * math.cos(h), p1 + d * math.sin(h))
+            turns.append(h)
+            lengths.append(d)
+        segments = np.empty((n, 2, 2))
+        segments[:, 0] = p
+        segments[:, 1] = ends
+        ok = np.flatnonzero(shapely.contains(region, shapely.linestrings(segments)))
+        if len(ok):
+            k = int(ok[0])
+            if k + 1 < n:  # rewind: draw again only the tries made
+                rng.bit_generator.state = state
+                rng.random(per * (k + 1))
+            return ends[k].copy(), turns[k], lengths[k]
+        done += n
+    return None
 
 
 def turn_rates(trajectory: WaypointTrajectory, period: float, frames: int) -> np.ndarray:
