@@ -53,7 +53,9 @@ BEAM_COLS = ("range", "angle", "sensor", "echo", "stamp")
 @pytest.fixture(scope="module")
 def dataset(tmp_path_factory):
     out = tmp_path_factory.mktemp("bag") / "small.h5"
-    generate(SPEC, out, progress=False)
+    # the geometry signals: a bag carries the frames, the returns and the label signals of FRAME_COLS, never
+    # the backends' aberrance
+    generate(SPEC, out, progress=False, signals="geometry")
     return out
 
 
