@@ -111,6 +111,18 @@ def dataset_sequences(ls: LearningSet) -> list[dict] | None:
         return [dict(s) for s in ds.sequences]
 
 
+def joined_sequences(sets: Sequence[LearningSet]) -> list[dict]:
+    """The ``/sequences`` rows of several learning sets in the numbering of
+    :func:`detector.learn.data.joined` (each set's sequences after those of the sets before; a set without
+    a file gives empty rows)."""
+    rows: list[dict] = []
+    for s in sets:
+        n = max(len(s.sequence_names), int(np.max(s.groups)) + 1 if len(s.groups) else 0)
+        own = dataset_sequences(s) or []
+        rows += [*own[:n], *[{}] * (n - len(own))]
+    return rows
+
+
 def sequence_families(ls: LearningSet, sequences: list[dict] | None = None) -> dict[int, frozenset]:
     """Sequence number -> every family the sequence contains (step 1 of the module docstring).
 
@@ -186,6 +198,7 @@ class Lofo:
     tested: np.ndarray | None = None  # bool: test frames of a held-out family (all, normally)
     seconds: float = 0.0
     gate: dict | None = None  # the rule in front of every learner ({"column", "k"}), or None
+    recipe: dict | None = None  # the recipe run as the method RECIPE, or None
 
     def score(self, family: str, method: str) -> FamilyScore:
         """The score of ``method`` on the held-out ``family``."""
@@ -210,7 +223,28 @@ class Lofo:
         return bool(self.seen_decisions)
 
 
-def _columns(method: str, ls: LearningSet) -> list[int]:
+#: The pseudo-method of :func:`leave_one_family_out`'s ``recipe``: a shipped model's recipe (its learner,
+#: vote, gate and decision threshold, on its own columns), fitted as ``slamfd train-default`` fits it.
+RECIPE = "recipe"
+
+
+def method_title(method: str) -> str:
+    """The table title of ``method`` (a method name or :data:`RECIPE`)."""
+    return "Recipe" if method == RECIPE else TITLES[method]
+
+
+def _columns(method: str, ls: LearningSet, recipe: dict | None = None) -> list[int]:
+    if method == RECIPE:
+        from ..learn.data import expand_columns
+
+        cols = expand_columns(recipe["columns"])
+        missing = [c for c in cols if c not in ls.columns]
+        if missing:
+            raise InputError(
+                f"the recipe reads the column {missing[0]!r}, which the training set lacks; load it with "
+                "--columns"
+            )
+        return column_indices(cols, ls.columns)
     own = {**METHOD_COLUMNS, "rules": DESCRIPTOR_NAMES}
     cols = own.get(method) or ls.learner_columns
     missing = [c for c in cols if c not in ls.columns]
@@ -236,6 +270,23 @@ def _fit_decide(method, X_train, y_train, X_test, gate=None, names=()):
             est = gated(est, gate, names)
         est = est.fit(X_train, y_train)
         return np.asarray(est.predict(X_test)), failure_score(est, X_test)
+
+
+def _fit_decide_recipe(recipe: dict, names, X_train, y_train, X_test):
+    """Fit ``recipe``'s estimator on the columns ``names`` and decide X_test: failure where its failure
+    probability reaches the recipe's ``threshold`` (as the shipped model decides), else by its own
+    ``predict``."""
+    from threadpoolctl import threadpool_limits
+
+    from ..learn.methods import failure_score
+    from ..learn.predict import recipe_estimator
+
+    with threadpool_limits(1):
+        est = recipe_estimator(recipe, names).fit(X_train, y_train)
+        score = failure_score(est, X_test)
+        if recipe.get("threshold") is None:
+            return np.asarray(est.predict(X_test)), score
+        return np.where(score >= float(recipe["threshold"]), FAILURE, FAVORABLE), score
 
 
 def _gated_methods(methods: list[str], gate: dict | None, cols: dict, columns) -> set[str]:
@@ -303,6 +354,7 @@ def _run_lofo_fits(
     log,
     gate: dict | None = None,
     gated_methods=(),
+    recipe: dict | None = None,
 ):
     """Every fit's ``(decisions, failure scores)``, ``jobs`` at a time, in the order of ``fits``."""
     from sklearn.utils.parallel import Parallel, delayed
@@ -312,6 +364,8 @@ def _run_lofo_fits(
         Xtr = train.X[:, idx] if f.rows is None else train.X[np.ix_(f.rows, idx)]
         ytr = train.y if f.rows is None else train.y[f.rows]
         Xte = test.X[:, idx] if f.where is None else test.X[np.ix_(f.where, idx)]
+        if f.method == RECIPE:
+            return delayed(_fit_decide_recipe)(recipe, [train.columns[i] for i in idx], Xtr, ytr, Xte)
         if f.method in gated_methods:
             names = [train.columns[i] for i in idx]
             return delayed(_fit_decide)(f.method, Xtr, ytr, Xte, gate, names)
@@ -357,6 +411,7 @@ def leave_one_family_out(
     jobs: int = 1,
     log: Callable[[str], None] | None = None,
     gate: dict | None = None,
+    recipe: dict | None = None,
 ) -> Lofo:
     """Run the leave-one-family-out evaluation of the module docstring.
 
@@ -376,6 +431,10 @@ def leave_one_family_out(
     gate : optional rule ``{"column": NAME, "k": K}`` in front of every learner (:func:`detector.learn.gate.
         gated`: failure where column NAME exceeds K, else the learner on the other columns), as the car
         recipe's ``gate``; the rules and baselines run without it.
+    recipe : optional shipped-model recipe (:data:`detector.learn.predict.DEFAULT_RECIPE`-like: ``method``,
+        ``params``, ``vote``, ``gate``, ``threshold``, ``columns``), run as one more method, :data:`RECIPE`,
+        on its own columns (which ``train`` must hold), fitted as ``slamfd train-default`` fits it and
+        deciding at its threshold; ``gate`` does not apply to it (it has its own).
 
     Raises
     ------
@@ -387,7 +446,7 @@ def leave_one_family_out(
     same = test is None or test is train
     test = train if test is None else test
     seen = (not same) if seen is None else bool(seen)
-    methods = [check_method(m) for m in methods]
+    methods = [check_method(m) for m in methods] + ([RECIPE] if recipe is not None else [])
     if not methods or len(set(methods)) != len(methods):
         raise InputError("lofo: give each method once, at least one")
     if tuple(test.columns) != tuple(train.columns):
@@ -400,18 +459,18 @@ def leave_one_family_out(
         raise InputError(f"lofo: {train.name} has frames of one family only; nothing to leave out")
     contains = sequence_families(train, train_sequences)
     frame_sets = [contains[int(g)] for g in train.groups.tolist()]
-    cols = {m: _columns(m, train) for m in methods}
+    cols = {m: _columns(m, train, recipe) for m in methods}
     gated_methods = _gated_methods(methods, gate, cols, train.columns)
     fits = _held_out_fits(train, test, families, methods, frame_sets)
     if seen:
         fits += [_LofoFit(None, m, None, None) for m in methods]
 
-    lo = Lofo(train=train.name, test=test.name, methods=methods, families=families, gate=gate)
+    lo = Lofo(train=train.name, test=test.name, methods=methods, families=families, gate=gate, recipe=recipe)
     lo.y = test.y.copy()
     lo.tested = np.isin(test.family, families)
     held = {m: np.zeros(len(test), dtype=np.int64) for m in methods}
     held_score = {m: np.full(len(test), np.nan) for m in methods}
-    results = _run_lofo_fits(fits, cols, train, test, jobs, log, gate, gated_methods)
+    results = _run_lofo_fits(fits, cols, train, test, jobs, log, gate, gated_methods, recipe)
     for f, (decision, score) in zip(fits, results, strict=True):
         if f.family is None:
             lo.seen_decisions[f.method] = decision
@@ -446,6 +505,10 @@ def table_rows(lo: Lofo) -> tuple[list[str], list[list]]:
     the method ran behind (``COLUMN > K``; empty when it ran without one).
     """
     rule = f"{lo.gate['column']} > {float(lo.gate['k']):g}" if lo.gate else ""
+    own = (lo.recipe or {}).get("gate")
+    rules = {m: rule if m in LEARNERS else "" for m in lo.methods}
+    if RECIPE in rules and isinstance(own, dict):
+        rules[RECIPE] = f"{own['column']} > {float(own['k']):g}"
     header = [
         "family",
         "method",
@@ -477,7 +540,7 @@ def table_rows(lo: Lofo) -> tuple[list[str], list[list]]:
                     s.auc,
                     _pct(s.seen_accuracy),
                     _pct(s.seen_balanced),
-                    rule if m in LEARNERS else "",
+                    rules[m],
                 ]
             )
     n = int(lo.tested.sum())
@@ -497,7 +560,7 @@ def table_rows(lo: Lofo) -> tuple[list[str], list[list]]:
                 None,
                 None if q is None else 100.0 * q["accuracy"],
                 None if q is None else 100.0 * q["balanced"],
-                rule if m in LEARNERS else "",
+                rules[m],
             ]
         )
     return header, rows
@@ -506,7 +569,7 @@ def table_rows(lo: Lofo) -> tuple[list[str], list[list]]:
 def family_rows(lo: Lofo) -> tuple[list[str], list[list]]:
     """Per family (rows) and method (columns): the held-out correct rate (%), with the seen one in
     parentheses when it was run, as text; then the pooled balanced accuracy and the pooled correct rate."""
-    header = ["family", "test frames", "failure (%)", *[TITLES[m] for m in lo.methods]]
+    header = ["family", "test frames", "failure (%)", *[method_title(m) for m in lo.methods]]
     rows = []
     for fam in lo.families:
         first = lo.score(fam, lo.methods[0])

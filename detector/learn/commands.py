@@ -18,8 +18,9 @@ COLUMNS_HELP = (
 )
 
 
-def load_set(text: str, columns=None, progress: bool = False, physics: bool = False):
-    """Load ``PATH[:SPLIT]`` as a learning set named after the dataset (and the split)."""
+def load_set(text: str, columns=None, progress: bool = False, physics: bool = False, also=()):
+    """Load ``PATH[:SPLIT]`` as a learning set named after the dataset (and the split); ``also``: more
+    columns to load (a recipe's), which the learners do not read unless ``columns`` names them."""
     from dataclasses import replace
 
     from .data import (
@@ -33,12 +34,13 @@ def load_set(text: str, columns=None, progress: bool = False, physics: bool = Fa
 
     path, split = dataset_and_split(text)
     chosen = expand_columns(columns)
+    wanted = [*(chosen or ()), *also]
     ls = load_learning_set(
         path,
         progress=progress,
-        physics=physics or needs_physics(chosen),
-        registration=needs_registration(chosen),
-        scanshape=needs_scanshape(chosen),
+        physics=physics or needs_physics(wanted),
+        registration=needs_registration(wanted),
+        scanshape=needs_scanshape(wanted),
     )
     if chosen is not None:
         # the learners read the chosen columns; the rules and the physics baselines keep their own
@@ -108,15 +110,23 @@ def _evaluate(args) -> int:
         raise InputError("evaluate: give --test TEST (repeatable), or --lofo for leave-one-family-out")
     if args.gate is not None and not args.lofo:
         raise InputError("evaluate: --gate works with --lofo only")
+    if args.recipe and not args.lofo:
+        raise InputError("evaluate: --recipe works with --lofo only")
+    from .data import joined
+
+    also = _recipe_columns() if args.recipe else ()
     steps = _Steps("evaluate", len(methods), quiet=args.quiet)
-    steps.note(f"loading {args.train}")
-    train = load_set(args.train, args.columns, progress=not args.quiet, physics=physics)
+    sets = []
+    for t in args.train:
+        steps.note(f"loading {t}")
+        sets.append(load_set(t, args.columns, progress=not args.quiet, physics=physics, also=also))
+    train = sets[0] if len(sets) == 1 else joined(sets)
     tests = []
     for t in args.test or ():
         steps.note(f"loading {t}")
-        tests.append(load_set(t, args.columns, progress=not args.quiet, physics=physics))
+        tests.append(load_set(t, args.columns, progress=not args.quiet, physics=physics, also=also))
     if args.lofo:
-        return _lofo(args, train, tests, methods, say)
+        return _lofo(args, train, tests, methods, say, sets)
     ev = evaluate(train, tests, methods, progress=None if args.quiet else steps.method)
     steps.note("writing the tables and figures")
     written = write_evaluation(ev, args.out)
@@ -160,13 +170,29 @@ def _gate(text: str | None) -> dict | None:
     return {"column": column, "k": value}
 
 
-def _lofo(args, train, tests, methods, say) -> int:
+def _recipe_columns() -> list[str]:
+    from .data import expand_columns
+    from .predict import DEFAULT_RECIPE
+
+    return list(expand_columns(DEFAULT_RECIPE["columns"]))
+
+
+def _lofo(args, train, tests, methods, say, sets) -> int:
     """``evaluate --lofo``: leave one family out of TRAIN, decide its frames of TEST (or of TRAIN)."""
-    from ..experiments.lofo import family_markdown, leave_one_family_out, title, write_lofo
+    from ..experiments.lofo import family_markdown, joined_sequences, leave_one_family_out, title, write_lofo
+    from .predict import DEFAULT_RECIPE
 
     if len(tests) > 1:
         raise InputError(f"evaluate --lofo takes at most one --test, but was given {len(tests)}")
-    lo = leave_one_family_out(train, tests[0] if tests else None, methods, log=say, gate=_gate(args.gate))
+    lo = leave_one_family_out(
+        train,
+        tests[0] if tests else None,
+        methods,
+        train_sequences=joined_sequences(sets) if len(sets) > 1 else None,
+        log=say,
+        gate=_gate(args.gate),
+        recipe=dict(DEFAULT_RECIPE) if args.recipe else None,
+    )
     written = write_lofo(lo, args.out)
     print(f"{title(lo)}\n\n{family_markdown(lo)}")
     print(f"{args.out}: {', '.join(p.name for p in written)}")
@@ -273,7 +299,13 @@ def register(subparsers) -> None:
         "(confusion matrices in percent, TN FP / FN TP, negative = failure), per-family rates and "
         "ROC AUC, as markdown and CSV, with confusion-matrix and ROC figures (PNG).",
     )
-    p.add_argument("--train", required=True, metavar="TRAIN", help="training dataset (PATH or PATH:SPLIT)")
+    p.add_argument(
+        "--train",
+        required=True,
+        action="append",
+        metavar="TRAIN",
+        help="training dataset (PATH or PATH:SPLIT); repeat to train on several together",
+    )
     p.add_argument(
         "--test",
         action="append",
@@ -294,6 +326,13 @@ def register(subparsers) -> None:
         help="with --lofo: put every learner behind a rule, failure where COLUMN exceeds K, as the shipped "
         "car model is (shape_odom_gap:20; load the column with --columns); the rules and baselines run "
         "without it",
+    )
+    p.add_argument(
+        "--recipe",
+        action="store_true",
+        help="with --lofo: also the shipped car model's recipe (its learners, vote, gate and threshold, "
+        "on its own columns, which are loaded; train as slamfd train-default does, with two --train: "
+        "mixed and random-road), as the method 'recipe'",
     )
     p.add_argument("--out", required=True, metavar="DIR", help="report folder")
     p.add_argument(

@@ -521,3 +521,26 @@ def dataset_and_split(text: str) -> tuple[str, str | None]:
                 f"or give PATH alone for every frame"
             )
     return path, split
+
+
+def joined(sets):
+    """One :class:`~detector.learn.data.LearningSet` of the frames of ``sets`` (same columns), their
+    sequences kept apart: a frame's group still indexes its sequence's name."""
+    from dataclasses import replace
+
+    groups, offset = [], 0
+    for s in sets:
+        groups.append(np.asarray(s.groups) + offset)
+        offset += max(len(s.sequence_names), int(np.max(s.groups)) + 1 if len(s.groups) else 0)
+    return replace(
+        sets[0],
+        name="+".join(s.name for s in sets),
+        path="+".join(str(s.path) for s in sets),
+        X=np.vstack([s.X for s in sets]),
+        y=np.concatenate([s.y for s in sets]),
+        groups=np.concatenate(groups),
+        sequence_names=np.concatenate([np.asarray(s.sequence_names) for s in sets]),
+        family=np.concatenate([s.family for s in sets]),
+        split=np.concatenate([s.split for s in sets]),
+        spec_hash="+".join(s.spec_hash for s in sets),
+    )

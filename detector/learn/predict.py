@@ -18,7 +18,7 @@ from slamfd.core.errors import InputError
 
 from ..config import DetectorConfig
 from ..descriptors import DESCRIPTOR_NAMES
-from .data import column_indices, dataset_descriptors
+from .data import column_indices, dataset_descriptors, joined
 from .methods import LEARNERS, METHODS, make_estimator
 from .modelfile import Model, load_model, package_version
 
@@ -284,7 +284,7 @@ def train_default_model(
         columns = expand_columns(r.get("columns"))
         sets = [(s if columns is None else s.select(columns)).of_split(r["split"]) for s in learning_sets]
         names = [Path(str(s.path)).name for s in learning_sets]
-    ls = sets[0] if len(sets) == 1 else _joined(sets)
+    ls = sets[0] if len(sets) == 1 else joined(sets)
     extra = {key: r[key] for key in ("gate", "blend", "vote") if r.get(key)}
     # more than the method alone: the recipe's estimator is fitted in place of the plain method
     est = recipe_estimator(r, ls.columns) if extra else None
@@ -376,29 +376,6 @@ def _preset_entry(entry) -> tuple[str, float]:
     if isinstance(entry, str):
         return entry, 1.0
     return str(entry["preset"]), float(entry.get("relative_scale", 1.0))
-
-
-def _joined(sets):
-    """One :class:`~detector.learn.data.LearningSet` of the frames of ``sets`` (same columns), their
-    sequences kept apart: a frame's group still indexes its sequence's name."""
-    from dataclasses import replace
-
-    groups, offset = [], 0
-    for s in sets:
-        groups.append(np.asarray(s.groups) + offset)
-        offset += max(len(s.sequence_names), int(np.max(s.groups)) + 1 if len(s.groups) else 0)
-    return replace(
-        sets[0],
-        name="+".join(s.name for s in sets),
-        path="+".join(str(s.path) for s in sets),
-        X=np.vstack([s.X for s in sets]),
-        y=np.concatenate([s.y for s in sets]),
-        groups=np.concatenate(groups),
-        sequence_names=np.concatenate([np.asarray(s.sequence_names) for s in sets]),
-        family=np.concatenate([s.family for s in sets]),
-        split=np.concatenate([s.split for s in sets]),
-        spec_hash="+".join(s.spec_hash for s in sets),
-    )
 
 
 def _common_rig(paths) -> dict:

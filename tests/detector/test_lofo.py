@@ -144,6 +144,58 @@ def test_a_gate_puts_every_learner_behind_the_rule_and_leaves_the_rules_alone(da
     assert {r[gate] for r in table_rows(plain)[1]} == {""}
 
 
+RECIPE = {
+    "method": "logistic",
+    "columns": "d1,d2,d5,d9",
+    "vote": {"method": "hgb", "params": {"max_iter": 20}},
+    "gate": {"column": "d2", "k": 0.9},
+    "threshold": 0.6,
+}
+
+
+def test_a_recipe_runs_as_one_more_method_fitted_as_its_estimator(data):
+    from detector.experiments.lofo import RECIPE as NAME
+    from detector.experiments.lofo import family_rows
+    from detector.learn.predict import recipe_estimator
+
+    ls, sequences = data
+    lo = leave_one_family_out(ls, methods=("rules",), train_sequences=sequences, recipe=RECIPE)
+    assert lo.methods == ["rules", NAME]
+    names = ["d1", "d2", "d5", "d9"]
+    idx = [DESCRIPTOR_NAMES.index(c) for c in names]
+    keep = ~np.isin(ls.groups, [0, 1, 8, 9])  # without tunnel and the random worlds built from it
+    est = recipe_estimator(RECIPE, names).fit(ls.X[keep][:, idx], ls.y[keep])
+    where = ls.family == "tunnel"
+    p = est.predict_proba(ls.X[where][:, idx])[:, list(est.classes_).index(-1)]
+    np.testing.assert_allclose(lo.failure_scores[NAME][where], p)
+    # failure at the recipe's threshold on the failure probability, as the shipped model decides
+    np.testing.assert_array_equal(lo.decisions[NAME][where], np.where(p >= 0.6, -1, 1))
+    header, rows = table_rows(lo)
+    assert {r[1]: r[header.index("gate")] for r in rows} == {"rules": "", NAME: "d2 > 0.9"}
+    assert family_rows(lo)[0][-1] == "Recipe"
+    with pytest.raises(InputError, match="the recipe reads the column 'shape_odom_gap'"):
+        leave_one_family_out(
+            ls, methods=(), train_sequences=sequences, recipe={**RECIPE, "columns": "d1,shape_odom_gap"}
+        )
+
+
+def test_joined_sets_keep_each_sequence_row_with_its_frames(data):
+    from dataclasses import replace
+
+    from detector.experiments.lofo import joined_sequences
+    from detector.learn.data import joined
+
+    ls, sequences = data
+    a = replace(ls, name="a")
+    b = replace(ls.of_split("train"), name="b")
+    both = joined([a, b])
+    rows = [*sequences, *sequences]  # as joined_sequences gives them for sets read from files
+    fams = sequence_families(both, rows)
+    assert all(both.family[both.groups == g][0] in fams[g] for g in np.unique(both.groups))
+    assert fams[len(sequences) + 8] == {"random-world", "tunnel", "urban"}  # b's random world, moved up
+    assert joined_sequences([a, b]) == [{}] * (2 * len(sequences))  # no files: empty rows, right count
+
+
 def test_a_gate_on_a_column_the_learners_lack_is_one_error(data):
     ls, sequences = data
     with pytest.raises(InputError, match="'shape_odom_gap', which 'logistic' does not read"):
@@ -235,6 +287,7 @@ def test_evaluate_without_test_or_lofo_is_one_line(tiny_dataset, tmp_path, capsy
         (["--lofo", "--gate", "d5:many"], "COLUMN:K"),
         (["--lofo", "--gate", "nope:20"], "'nope'"),
         (["--test", "T", "--gate", "d5:20"], "--lofo only"),
+        (["--test", "T", "--recipe"], "--recipe works with --lofo only"),
     ],
 )
 def test_a_bad_gate_is_one_line(tiny_dataset, tmp_path, capsys, extra, named):
