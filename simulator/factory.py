@@ -75,7 +75,7 @@ from slamfd.core.dataset import (
     signals_of,
     write_manifest,
 )
-from slamfd.core.errors import DatasetError, InputError, SlamfdError, SpecError
+from slamfd.core.errors import DatasetError, InputError, SceneError, SlamfdError, SpecError
 from slamfd.core.progress import progress_bar
 
 from .spec import DatasetSpec, SequenceSpec, load_spec, parse_rule
@@ -1043,14 +1043,17 @@ def _generate(request: _Request, run: _Run) -> GenerationReport:
         _remove_temporary(work)
         run.plan = plan_shards(target.spec, shard_frames, blocks)
         _make_shards(request, target, run, lock.fd)
-    except BaseException:
+    except BaseException as err:
         if run.merge is not None:
             run.merge.abort()
         # a run that failed before writing any shard (a bad scene file, an unreachable scheduler, ...)
-        # leaves nothing behind, so the corrected command starts afresh instead of asking for --resume
+        # leaves nothing behind, so the corrected command starts afresh instead of asking for --resume;
+        # so does a fresh run that a scene or spec refused after some shards (a circuit whose sections do
+        # not fit the --scale): the same spec fails again on --resume, and a corrected one cannot resume it
         if work.is_dir():
             _remove_temporary(work)
-        if fresh and not _has_shards(work):
+        refused = isinstance(err, (SceneError, SpecError))
+        if fresh and (refused or not _has_shards(work)):
             lock.release()
             lock = None
             shutil.rmtree(work, ignore_errors=True)

@@ -493,3 +493,31 @@ def test_indoor_logs_preset_scans_every_0_67_m_with_a_logged_robots_odometry(tmp
         for k in np.flatnonzero(same) + 1
     ]
     assert 0.02 < np.std(yaw_err) < 0.1  # 0.086 rad a metre over 0.67 m: 0.057 rad
+
+
+def test_a_scene_refused_after_some_shards_leaves_nothing_and_the_fixed_command_starts_afresh(tmp_path):
+    """A circuit whose sections do not fit its scale is refused when its shard builds it, after the
+    walls' shards were written: the same spec would fail again on --resume and a corrected one may not
+    resume it, so the fresh run's parts are removed and the corrected command needs no --resume."""
+    from scenes import make_scene
+    from slamfd.core.errors import SceneError
+
+    made = []
+
+    def maker(scene, seed=None, **params):  # each scene with the shards written before it is built
+        made.append((scene, len(list((tmp_path / "cut.h5.parts" / SHARD_DIR).glob("*.h5")))))
+        return make_scene(scene, seed=seed, **params)
+
+    walls = {"scene": "parallel-walls", "frames": 10, "seed": 1}
+    bad = {
+        "name": "cut",
+        "sequences": [walls, {"scene": "amsterdam-like", "frames": 4, "params": {"scale": 0.004}}],
+    }
+    out = tmp_path / "cut.h5"
+    with pytest.raises(SceneError, match=r"params.scale: .* they need at least \d+ frames"):
+        generate(bad, out, shard_frames=5, progress=False, signals="geometry", scene_maker=maker)
+    assert made == [("parallel-walls", 0), ("amsterdam-like", 2)]  # the walls' two shards, then refused
+    assert not out.exists() and not out.with_name("cut.h5.parts").exists()
+    good = {**bad, "sequences": [walls, {"scene": "amsterdam-like", "frames": 8, "params": {"scale": 0.008}}]}
+    report = generate(good, out, shard_frames=5, progress=False, signals="geometry")
+    assert report.frames == 18 and open_dataset(out).frames["label"].shape == (18,)
