@@ -63,8 +63,7 @@ def test_the_shipped_scanner_model_records_its_recipe_threshold_and_rig():
 
 
 def test_two_training_sets_join_with_their_sequences_kept_apart():
-    from detector.learn.data import LearningSet
-    from detector.learn.predict import _joined
+    from detector.learn.data import LearningSet, joined
 
     def ls(name, n, seqs, seed):
         rng = np.random.default_rng(seed)
@@ -75,7 +74,7 @@ def test_two_training_sets_join_with_their_sequences_kept_apart():
         )  # fmt: skip
 
     a, b = ls("one", 6, 2, 0), ls("two", 9, 3, 1)
-    j = _joined([a, b])
+    j = joined([a, b])
     np.testing.assert_array_equal(j.X, np.vstack([a.X, b.X]))
     np.testing.assert_array_equal(j.y, np.r_[a.y, b.y])
     np.testing.assert_array_equal(j.groups, [0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3, 4, 4, 4])
