@@ -23,8 +23,29 @@ and with the geometry signals only (``--signals geometry``), and where the time 
 the whole command on the ``random-indoor`` preset against the ``indoor`` preset (target: within 20 % of
 indoor's labeled frames/s). Both run their cases interleaved (``--repeat`` rounds of A, B) and report the
 median run of each and the median of the per-round ratios, which a machine shared with other work
-disturbs far less than the frames/s themselves; ``--baseline TREE`` runs every case on a copy of the
-project tree too, in the same rounds (a before/after comparison).
+disturbs far less than the frames/s themselves, by wall time and by CPU time a frame (each tree's cases
+against its own first case); ``--baseline TREE`` runs every case on a copy of the project tree too, in the
+same rounds (a before/after comparison). Where ``PYTHONDONTWRITEBYTECODE`` is set, compile the copy first
+(``python -m compileall TREE``): otherwise every one of its commands compiles the project's sources again.
+
+Measured for ``--indoor`` (issue 17's speed target; scale 1, whole commands, CPU time a frame of the
+command and its workers, 3 interleaved rounds each, medians; 2 cores shared with other work, load 2-7, and
+the per-round CPU ratios spread over 0.63-0.90, so one ratio is good to about +-0.05):
+
+- the tree of 699dd14: indoor 7.20, random-indoor 10.12 ms CPU a frame, ratio 0.718 (rounds 0.718, 0.711,
+  0.799); against it, in the same rounds, 8954d73: indoor 6.62, random-indoor 7.92, ratio 0.836 (0.790,
+  0.836, 0.889). 99c6719's own part (next item) is within the rounds' noise: the rest is the other
+  commits between the two trees;
+- 8954d73 without and with 99c6719 (the random world's scene building: 297 M -> 256 M instructions a
+  world by callgrind, -14 %): indoor 5.51 / 5.62, random-indoor 7.50 / 7.28 ms, ratio 0.771 (0.735, 0.771,
+  0.823) / 0.784 (0.904, 0.784, 0.634).
+
+A random indoor world costs about 70 ms of CPU to build (indoor's scenes 9 ms), 1.2 ms a frame of its 60,
+half of it GEOS's clear region in ``scenes.routes.plan_route``: the union of the obstacles buffered by the
+clearance, where GEOS's buffer fails at full precision on 78 of 118 plannings (the preset's 40 worlds and
+60 more, every building drawn) and computes it again on a 1e-10 grid (19 ms against 4 ms). The routes hang
+on that geometry: buffering the obstacles as a collection instead (no union, 11 against 22 ms) moves 16 of
+the preset's 40 routes, so it is left as is.
 
 ``--command`` measures the whole command as a user runs it instead: ``slamfd generate SPEC --out X.h5
 --workers 2`` as a process, on a mixed spec of urban, roadside, repetitive-poles and mobile-objects
@@ -235,11 +256,21 @@ def interleaved(cases: dict, repeat: int, root: Path, baseline: Path | None = No
             runs[name].append(run_command(spec, root / "bench.h5", workers, e, signals, extra))
             print(f"  {name}: {runs[name][-1]['fps']:.0f} frames/s", file=sys.stderr, flush=True)
     res = {name: _median_run(r) for name, r in runs.items()}
-    first = next(iter(cases))
-    for name in list(cases)[1:]:
-        ratios = [b["fps"] / a["fps"] for a, b in zip(runs[first], runs[name], strict=True)]
-        res[name]["ratio"] = statistics.median(ratios)
-        res[name]["ratios"] = ratios
+    for name, r in runs.items():
+        res[name]["all_ms_cpu"] = [1e3 * x["cpu"] / x["frames"] for x in r]
+    for tag in envs:  # each tree's cases against its own first case
+        names = [name for name in cases if name.endswith(tag) and (tag or "@" not in name)]
+        for name in names[1:]:
+            pairs = list(zip(runs[names[0]], runs[name], strict=True))
+            ratios = [b["fps"] / a["fps"] for a, b in pairs]
+            # frames/s on free cores: the CPU time a frame, which the load disturbs less than the wall time
+            cpu_ratios = [(a["cpu"] / a["frames"]) / (b["cpu"] / b["frames"]) for a, b in pairs]
+            res[name].update(
+                ratio=statistics.median(ratios),
+                ratios=ratios,
+                cpu_ratio=statistics.median(cpu_ratios),
+                cpu_ratios=cpu_ratios,
+            )
     return res
 
 
@@ -325,13 +356,19 @@ def print_interleaved(res: dict, cases: tuple, target: str, repeat: int) -> None
         for name in cases:
             r = res[name + tag]
             rounds = ", ".join(f"{v:.0f}" for v in r["all_fps"])
+            cpu = ", ".join(f"{v:.2f}" for v in r["all_ms_cpu"])
             print(
                 f"  {name + tag}: {r['fps']:.0f} labeled frames/s ({r['frames']} frames in "
                 f"{r['wall']:.2f} s; {1e3 * r['cpu'] / r['frames']:.1f} ms CPU a frame, "
-                f"{r['fps_2_free_cores']:.0f} frames/s on 2 free cores; rounds {rounds})"
+                f"{r['fps_2_free_cores']:.0f} frames/s on 2 free cores; rounds {rounds} frames/s, "
+                f"{cpu} ms CPU a frame)"
             )
         r = res[cases[1] + tag]
-        print(f"  {cases[1]}/{cases[0]}{tag}: median ratio {r['ratio']:.3f}  [target: {target}]")
+        per = ", ".join(f"{v:.3f}" for v in r["cpu_ratios"])
+        print(
+            f"  {cases[1]}/{cases[0]}{tag}: median ratio {r['ratio']:.3f} (wall), "
+            f"{r['cpu_ratio']:.3f} (CPU a frame; rounds {per})  [target: {target}]"
+        )
     if "ms_per_frame" in res:
         ms = ", ".join(f"{k} {v:.2f}" for k, v in res["ms_per_frame"].items() if k not in ("label", "merge"))
         print(f"  ms/frame with every signal (summed over workers, in process): {ms}")

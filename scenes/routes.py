@@ -159,6 +159,10 @@ def plan_route(
         static, (x0 - clearance - 1.0, y0 - clearance - 1.0, x1 + clearance + 1.0, y1 + clearance + 1.0)
     )
     clear = free.buffer(-clearance)
+    # most of a random indoor world's planning time: GEOS's buffer of this union fails at full precision
+    # on about two worlds in three and is computed again on a 1e-10 grid; the routes depend on that
+    # geometry (a buffer of the obstacles as a collection, without the union, moves 16 of random-indoor's
+    # 40 routes), so a cheaper clear region changes the datasets
     if not obs.is_empty:
         clear = clear.difference(obs.buffer(clearance, quad_segs=8))
     # a little more margin for the straight legs, so the fillets (which cut inside a corner) stay clear
