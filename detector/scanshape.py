@@ -32,7 +32,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
 from slamfd.core.errors import InputError
 
@@ -149,75 +148,6 @@ def worst_direction_crb(info, lever: float = ROTATION_LEVER) -> tuple[float, np.
 # ----------------------------------------------------------------------------------------- ambiguity
 
 
-def _grid_index(pts: np.ndarray, side: float) -> tuple:
-    """Bucket ``pts`` (P, 2) into square cells of ``side`` m: the point order by cell (x, then y), and a
-    hash table (``keys`` (S, 2), ``start``, ``stop`` per slot) from a cell to its run of ordered points,
-    read by :func:`_nearest_capped`."""
-    cx = np.floor(pts[:, 0] / side).astype(np.int64)
-    cy = np.floor(pts[:, 1] / side).astype(np.int64)
-    order = np.lexsort((cy, cx))
-    cx, cy = cx[order], cy[order]
-    first = np.flatnonzero(np.r_[True, (cx[1:] != cx[:-1]) | (cy[1:] != cy[:-1])])
-    stop = np.r_[first[1:], len(order)].astype(np.int64)
-    return (order, *_hash_runs(cx[first], cy[first], first.astype(np.int64), stop))
-
-
-@njit(cache=True)
-def _hash_runs(cx, cy, first, last):
-    """An open-addressing table (linear probing) of the cells ``(cx[r], cy[r])``, each holding its run of
-    points ``first[r]`` .. ``last[r] - 1``: ``keys`` (S, 2) (``EMPTY`` where free), ``start``, ``stop``."""
-    size = 1
-    while size < 8 * cx.shape[0]:  # at most one slot in 8 taken: most lookups find an empty cell at once
-        size *= 2
-    keys = np.full((size, 2), _EMPTY, np.int64)
-    start = np.zeros(size, np.int64)
-    stop = np.zeros(size, np.int64)
-    for r in range(cx.shape[0]):
-        slot = _slot(cx[r], cy[r], size)
-        while keys[slot, 0] != _EMPTY:
-            slot = (slot + 1) & (size - 1)
-        keys[slot, 0], keys[slot, 1] = cx[r], cy[r]
-        start[slot], stop[slot] = first[r], last[r]
-    return keys, start, stop
-
-
-_EMPTY = np.iinfo(np.int64).min
-
-
-@njit(cache=True, inline="always")
-def _slot(gx, gy, size):
-    return ((gx * np.int64(73856093)) ^ (gy * np.int64(19349663))) & (size - 1)
-
-
-@njit(cache=True)
-def _nearest_capped(qx, qy, pts, side, order, keys, start, stop):
-    """Distance (m) from every query point ``(qx[k], qy[k])`` to its nearest point of ``pts``, exact where
-    it is below ``side`` (the cell side) and at least ``side`` (or inf) elsewhere: what
-    ``cKDTree(pts).query(q, distance_upper_bound=side)`` gives after ``np.minimum(d, side)``, the same
-    floats (the squared distance summed x then y, then its square root, as the tree computes it)."""
-    size = keys.shape[0]
-    out = np.empty(qx.shape[0])
-    for k in range(qx.shape[0]):
-        gx = np.int64(np.floor(qx[k] / side))
-        gy = np.int64(np.floor(qy[k] / side))
-        best = np.inf
-        for ix in range(gx - 1, gx + 2):
-            for iy in range(gy - 1, gy + 2):
-                slot = _slot(ix, iy, size)
-                while keys[slot, 0] != _EMPTY:
-                    if keys[slot, 0] == ix and keys[slot, 1] == iy:
-                        for q in range(start[slot], stop[slot]):
-                            dx = qx[k] - pts[order[q], 0]
-                            dy = qy[k] - pts[order[q], 1]
-                            d2 = dx * dx + dy * dy
-                            if d2 < best:
-                                best = d2
-                        break
-                    slot = (slot + 1) & (size - 1)
-        out[k] = np.sqrt(best)
-    return out
-
-
 def _thin(xy: np.ndarray, voxel: float) -> np.ndarray:
     cells = np.floor(xy / voxel).astype(np.int64)
     _, first = np.unique(cells, axis=0, return_index=True)
@@ -242,7 +172,8 @@ def self_ambiguity(
     the offset, so that sliding along a curve of curvature ``kappa`` is an offset too), and each placement
     is scored by the truncated point-to-point residual ``mean(min(d, cap)^2) / cap^2`` of up to
     ``max_points`` of its points against the whole thinned scan (every placement at once; the nearest
-    neighbours from a grid of cells of side ``cap``, :func:`_nearest_capped`, as a cKDTree gives them). A
+    neighbours from the clustering's cell grid, :func:`slamfd.core.clustering.nearest_in_cells`, as a
+    cKDTree gives them). A
     placement counts when it is a local minimum of the residual over its lattice neighbours (in x, y and
     yaw; a point on the flank of the identity's own basin is not) and its translation exceeds ``far``.
 
@@ -263,13 +194,15 @@ def self_ambiguity(
     """
     from scipy.ndimage import minimum_filter
 
+    from slamfd.core.clustering import cell_grid, nearest_in_cells
+
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     xy = xy[np.isfinite(xy).all(axis=1)]
     if len(xy) < 3:
         return 0.0, np.full(3, np.nan)
     pts = _thin(xy, voxel)
     sub = pts[:: max(1, int(math.ceil(len(pts) / max_points)))]
-    grid = _grid_index(pts, float(cap))
+    grid = cell_grid(pts, cap)
     m = int(math.ceil(window / step))
     g = np.arange(-m, m + 1) * step
     ox, oy = np.meshgrid(g, g, indexing="ij")
@@ -283,7 +216,7 @@ def self_ambiguity(
         c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
         px = ox[inside, None] + c * sub[None, :, 0] - s * sub[None, :, 1]
         py = oy[inside, None] + s * sub[None, :, 0] + c * sub[None, :, 1]
-        d = _nearest_capped(px.ravel(), py.ravel(), pts, float(cap), *grid)
+        d = nearest_in_cells(px.ravel(), py.ravel(), *grid)
         d = np.minimum(d, cap).reshape(px.shape)
         cube[a, inside] = np.mean(d * d, axis=1) / cap**2
     cube = cube.reshape(len(yaws), 2 * m + 1, 2 * m + 1)

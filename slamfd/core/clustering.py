@@ -166,7 +166,7 @@ def _hash_cells(keys, order, cstart):
     cgx = np.empty(n_cells, np.int64)
     cgy = np.empty(n_cells, np.int64)
     size = 1
-    while size < 2 * n_cells:
+    while size < 8 * n_cells:  # at most one slot in 8 taken: most lookups of an empty cell end at once
         size *= 2
     mask = np.int64(size - 1)
     tkey = np.empty(size, np.int64)
@@ -366,4 +366,46 @@ def windows(xy, sensor, origins, c, min_range):
         if rho < min_range:
             rho = min_range
         out[i] = c * np.sqrt(rho)
+    return out
+
+
+# ------------------------------------------------------------------------------------ nearest neighbour
+
+
+def cell_grid(xy: np.ndarray, side: float) -> tuple:
+    """The cell grid of eq. 1's clustering (:func:`cluster_points`), for nearest-neighbour queries: the
+    points ``xy`` (N, 2), m, bucketed into square cells of side slightly above ``side`` (1 + 1e-9 times, so
+    that every point closer than ``side`` to a query lies in the query's cell or one of its 8 neighbours
+    whatever the rounding), as :func:`nearest_in_cells` reads it: ``(xs, ys, cstart, tkey, tcell, mask,
+    inv)``. The cells' integer coordinates must fit int32 (coordinates within about 2e8 side of 0)."""
+    xy = np.ascontiguousarray(xy, dtype=np.float64).reshape(-1, 2)
+    inv = 1.0 / (float(side) * (1.0 + 1e-9))
+    keys, order, (xs, ys, _), cstart = _sort_into_cells(xy, np.zeros(len(xy)), inv)
+    _, _, tkey, tcell, mask = _hash_cells(keys, order, cstart)
+    return xs, ys, cstart, tkey, tcell, mask, inv
+
+
+@njit(cache=True)
+def nearest_in_cells(qx, qy, xs, ys, cstart, tkey, tcell, mask, inv):
+    """Distance (m) from every query point ``(qx[k], qy[k])`` to its nearest point of a
+    :func:`cell_grid`: exact where it is below the grid's ``side``, at least ``side`` (or inf) elsewhere.
+    It is what ``cKDTree(xy).query(q, distance_upper_bound=side)`` gives after ``np.minimum(d, side)``,
+    float for float (the squared distance summed x then y, then its square root, as the tree computes)."""
+    out = np.empty(qx.shape[0])
+    for k in range(qx.shape[0]):
+        gx = np.int64(np.floor(qx[k] * inv))
+        gy = np.int64(np.floor(qy[k] * inv))
+        best = np.inf
+        for ix in range(gx - 1, gx + 2):
+            for iy in range(gy - 1, gy + 2):
+                c = _lookup(tkey, tcell, mask, ix, iy, (ix + _OFF) * _BIG + (iy + _OFF))
+                if c < 0:
+                    continue
+                for q in range(cstart[c], cstart[c + 1]):
+                    dx = qx[k] - xs[q]
+                    dy = qy[k] - ys[q]
+                    d2 = dx * dx + dy * dy
+                    if d2 < best:
+                        best = d2
+        out[k] = np.sqrt(best)
     return out

@@ -269,7 +269,7 @@ def test_the_grid_nearest_neighbours_are_the_kd_trees_to_the_bit(seed):
     edges, far coordinates and queries beyond the cap."""
     from scipy.spatial import cKDTree
 
-    from detector.scanshape import _grid_index, _nearest_capped
+    from slamfd.core.clustering import cell_grid, nearest_in_cells
 
     rng = np.random.default_rng(seed)
     cap = (0.3, 0.05, 1.0)[seed % 3]
@@ -279,6 +279,6 @@ def test_the_grid_nearest_neighbours_are_the_kd_trees_to_the_bit(seed):
     q = pts[rng.integers(0, len(pts), 1500)] + rng.normal(size=(1500, 2)) * 2 * cap
     q[::7] = np.round(q[::7] / cap) * cap
     want, _ = cKDTree(pts).query(q, distance_upper_bound=cap)
-    got = _nearest_capped(q[:, 0].copy(), q[:, 1].copy(), pts, cap, *_grid_index(pts, cap))
+    got = nearest_in_cells(q[:, 0].copy(), q[:, 1].copy(), *cell_grid(pts, cap))
     assert np.array_equal(np.minimum(got, cap), np.minimum(want, cap))
     assert (got[want < cap] == want[want < cap]).all() and (got[want == np.inf] >= cap).all()

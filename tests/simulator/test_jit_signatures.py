@@ -22,9 +22,8 @@ KERNELS = {
     "simulator.raycast": ("cast_frame", "_render_sensor"),
     "simulator.simulate": ("odometry_streams",),
     "simulator.labels": ("_scores_sorted", "_first_per_cell", "_likelihood_field_separable"),
-    "slamfd.core.clustering": ("windows", "cluster_points"),
+    "slamfd.core.clustering": ("windows", "cluster_points", "nearest_in_cells"),
     "detector.characterize": ("characterize_elements",),
-    "detector.scanshape": ("_nearest_capped", "_hash_runs"),
 }
 
 # The signatures a kernel holds in this process and those its on-disk cache index lists (numba's private
