@@ -19,7 +19,7 @@ import psutil
 import pytest
 import yaml
 
-from simulator.factory import SHARD_DIR, GenerationInterrupted, generate
+from simulator.factory import SHARD_DIR, generate
 from slamfd.core.dataset import open_dataset
 from slamfd.core.errors import DatasetError
 
@@ -260,31 +260,43 @@ def test_killed_while_removing_the_parts_the_merged_file_stands(reference, spec_
     assert report.shards_run == 0 and _sha(out) == reference and not parts.parent.exists()
 
 
-def _swallowing_labeler(scene, seed, start, stop, rule=None):
-    """The default labeler, but SIGTERM arrives at frame 2 and its exception is swallowed, as Python does
-    when a signal lands in a finalizer or a weakref callback."""
-    from simulator.labels import labeled_frames
+#: A generation in a process of its own, whose labeler sends SIGTERM to that process at frame 2 and swallows
+#: the signal's exception, as Python does when a signal lands in a finalizer or a weakref callback. It runs
+#: apart from the test process: a signal sent to a pytest-xdist worker that no handler catches would end the
+#: worker, and xdist's --dist loadfile can then wait forever for the file's other tests.
+SWALLOWING = """
+import os, signal, sys, time
+from simulator.factory import GenerationInterrupted, generate
+from simulator.labels import labeled_frames
 
+def labeler(scene, seed, start, stop, rule=None):
     for k, item in enumerate(labeled_frames(scene, seed, start, stop, rule=rule)):
         if k == 2:
             try:
                 os.kill(os.getpid(), signal.SIGTERM)
                 time.sleep(0.01)
-            except BaseException:  # noqa: B036 - what a finalizer does to the signal's exception
+            except BaseException:  # what a finalizer does to the signal's exception
                 pass
         yield item
+
+try:
+    generate(sys.argv[1], sys.argv[2], shard_frames=int(sys.argv[3]), labeler=labeler, progress=False,
+             signals=sys.argv[4])
+except GenerationInterrupted as err:
+    print(int(err.signum), signal.getsignal(signal.SIGTERM) is signal.SIG_DFL, str(err).splitlines()[0])
+else:
+    print("finished")
+"""
 
 
 def test_a_stop_signal_swallowed_by_a_finalizer_still_stops_the_generation(spec_file, tmp_path):
     out = tmp_path / "swallowed"
-    with pytest.raises(GenerationInterrupted, match="interrupted by SIGTERM") as err:
-        generate(
-            spec_file,
-            out,
-            shard_frames=SHARD_FRAMES,
-            labeler=_swallowing_labeler,
-            progress=False,
-            signals=SIGNALS,
-        )
-    assert err.value.signum == signal.SIGTERM
-    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL and not (out / "manifest.json").exists()
+    args = [str(spec_file), str(out), str(SHARD_FRAMES), SIGNALS]
+    proc = subprocess.run(
+        [sys.executable, "-c", SWALLOWING, *args], cwd=ROOT, capture_output=True, text=True, timeout=300
+    )
+    assert proc.returncode == 0, f"exit status {proc.returncode}: {proc.stderr[-2000:]}"
+    signum, restored, message = proc.stdout.strip().split(" ", 2)
+    assert int(signum) == signal.SIGTERM and restored == "True"  # the default handler is back
+    assert "interrupted by SIGTERM" in message, message
+    assert not (out / "manifest.json").exists()
