@@ -149,8 +149,13 @@ def test_examples_show_one_test_frame_per_family_with_its_decisions(run):
 
 
 @pytest.mark.slow
-def test_a_second_run_reuses_the_dataset_and_rewrites_the_report(run, capsys):
+def test_a_second_run_reuses_the_dataset_and_rewrites_the_report(run, capsys, monkeypatch):
     result, _ = run
+    # the leave-one-family-out fits (half of a run) are the first run's: the same frames and seed give the
+    # same table, and the first run's tests check it; this run checks the reuse and the rewritten report
+    import detector.experiments.lofo as lofo
+
+    monkeypatch.setattr(lofo, "leave_one_family_out", lambda *a, **k: result.lofo)
     data_mtime = result.dataset.stat().st_mtime_ns
     (result.out / "report.html").write_text("stale")
     code = main(["quickstart", "--out", str(result.out), "--scale", str(SCALE), "--workers", "1"])
