@@ -476,14 +476,23 @@ def content_digest(f: h5py.File) -> str:
         if name in f:
             doc[name] = {k: plain(v) for k, v in f[name].attrs.items()}
     if "sequences" in f:
-        doc["sequences"] = {c: [plain(v) for v in f["sequences"][c][()]] for c in f["sequences"]}
+        doc["sequences"] = {c: [plain(v) for v in h5py.Dataset(d)[()]] for c, d in _members(f, "sequences")}
     doc["arrays"] = {
         f"{g}/{n}": [list(d.shape), d.dtype.str]
         for g in ("frames", "beams", "descriptors")
         if g in f
-        for n, d in f[g].items()
+        for n, d in _members(f, g)
     }
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def _members(f: h5py.File, group: str):
+    """``(name, h5py.h5d.DatasetID)`` of every dataset of ``group``, in name order, opened by h5py's
+    low-level API: half the cost of the ``Dataset`` objects of ``f[group].items()`` when only the shapes and
+    types are read (every open of a dataset verifies its digest, each shard's included)."""
+    gid = f[group].id
+    for name in gid:
+        yield name.decode(), h5py.h5d.open(gid, name)
 
 
 def seal(f: h5py.File) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import re
 
@@ -266,6 +267,42 @@ def test_descriptors_round_trip_file_and_directory(parts, tmp_path):
             got, got_names, cfg = ds.descriptors
             np.testing.assert_array_equal(got, values * 2)
             assert got_names == names and cfg == "c: 2\n"
+
+
+def _reference_digest(f: h5py.File) -> str:
+    """The metadata digest as documented, from h5py's high-level objects (visititems over the groups):
+    the stored digest of every file written before must keep verifying."""
+
+    def plain(v):
+        v = dataset_module._attr(v)
+        return v.tolist() if isinstance(v, np.ndarray) else v
+
+    arrays = {}
+
+    def visit(name, obj):
+        if isinstance(obj, h5py.Dataset) and name.split("/")[0] in ("frames", "beams", "descriptors"):
+            arrays[name] = [list(obj.shape), obj.dtype.str]
+
+    f.visititems(visit)
+    seqs = f["sequences"]
+    doc = {
+        "attrs": {k: plain(v) for k, v in f.attrs.items() if k != dataset_module.DIGEST_ATTR},
+        **{g: {k: plain(v) for k, v in f[g].attrs.items()} for g in ("sensors", "descriptors") if g in f},
+        "sequences": {c: [plain(v) for v in seqs[c][()]] for c in seqs.keys()},
+        "arrays": arrays,
+    }
+    return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def test_the_stored_digest_is_the_documented_metadata_hash(parts, tmp_path):
+    d, _ = parts
+    one = merge_parts(d, tmp_path / "one.h5")
+    with open_dataset(one, mode="a") as ds:
+        ds.write_descriptors(np.ones((65, 3)), ["a", "b", "c"], "c: 1\n")
+    for path in (one, *sorted((d / "shards").glob("*.h5"))):
+        with h5py.File(path) as f:
+            stored = f.attrs[dataset_module.DIGEST_ATTR].decode()
+            assert stored == dataset_module.content_digest(f) == _reference_digest(f)
 
 
 def test_relabel_round_trip(parts):
