@@ -40,6 +40,10 @@ the per-round CPU ratios spread over 0.63-0.90, so one ratio is good to about +-
   world by callgrind, -14 %): indoor 5.51 / 5.62, random-indoor 7.50 / 7.28 ms, ratio 0.771 (0.735, 0.771,
   0.823) / 0.784 (0.904, 0.784, 0.634).
 
+- c167864 on 2 idle cores (load 0.8-1.2), the first measurement without other work on the machine:
+  indoor 366 frames/s and 4.8 ms CPU a frame, random-indoor 290 frames/s and 6.0 ms, ratio 0.792 by wall
+  time and 0.795 by CPU (rounds 0.795, 0.797, 0.780): about 1 % short of 0.80, and steady.
+
 A random indoor world costs about 70 ms of CPU to build (indoor's scenes 9 ms), 1.2 ms a frame of its 60,
 half of it GEOS's clear region in ``scenes.routes.plan_route``: the union of the obstacles buffered by the
 clearance, where GEOS's buffer fails at full precision on 78 of 118 plannings (the preset's 40 worlds and
