@@ -51,6 +51,11 @@ clearance, where GEOS's buffer fails at full precision on 78 of 118 plannings (t
 on that geometry: buffering the obstacles as a collection instead (no union, 11 against 22 ms) moves 16 of
 the preset's 40 routes, so it is left as is.
 
+Measured for ``--signals`` (issue 16's speed target) on 2 idle cores (c167864 plus 78928b1, load 0.6-1.3,
+3 interleaved rounds, medians): every signal 121 frames/s (14.4 ms CPU a frame, 139 frames/s if both cores
+were free for it; rounds 121, 116, 127), the geometry signals 186 frames/s (9.2 ms; 218 on free cores): 20 %
+short of 150. Of the 14.4 ms: the backends 3.8, the match 3.0, the ambiguity 1.5, writing 0.7.
+
 ``--command`` measures the whole command as a user runs it instead: ``slamfd generate SPEC --out X.h5
 --workers 2`` as a process, on a mixed spec of urban, roadside, repetitive-poles and mobile-objects
 (``--command-frames`` a family), writing one ``.h5``, in two states:
