@@ -27,6 +27,8 @@ def _points(value, name: str) -> np.ndarray:
 
 
 def _vec(value, n: int, name: str) -> np.ndarray:
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n,):
+        return value  # the common case, made by the scene builders (a random world has ~600 discs)
     arr = np.asarray(value, dtype=np.float64).reshape(-1)
     if arr.shape != (n,):
         raise SceneError(f"{name} must have {n} numbers, but was {value!r}")
@@ -38,7 +40,10 @@ ALWAYS = (-np.inf, np.inf)
 
 
 def _window(value, name: str) -> tuple[float, float]:
-    t0, t1 = _vec(value, 2, name).tolist()  # Python floats
+    if type(value) is tuple and len(value) == 2 and type(value[0]) is float and type(value[1]) is float:
+        t0, t1 = value  # already Python floats
+    else:
+        t0, t1 = _vec(value, 2, name).tolist()  # Python floats
     if not t0 <= t1:
         raise SceneError(f"{name} must be (start, end) with start <= end, but was {value!r}")
     return t0, t1

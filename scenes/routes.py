@@ -33,25 +33,33 @@ MAX_CORNER = math.radians(90.0)
 def obstacles(static, bounds=None) -> shapely.Geometry:
     """The union (shapely) of static objects: polylines as lines, polygons as areas, circles as discs;
     only those whose bounding box meets ``bounds`` (x0, y0, x1, y1) if given."""
-    centres, radii, polys, lines = [], [], [], []
-    for o in static:
-        if bounds is not None:
-            pts = o.center[None, :] if isinstance(o, Circle) else o.points
-            r = o.radius if isinstance(o, Circle) else 0.0
-            lo, hi = pts.min(axis=0) - r, pts.max(axis=0) + r
-            if lo[0] > bounds[2] or hi[0] < bounds[0] or lo[1] > bounds[3] or hi[1] < bounds[1]:
-                continue
-        if isinstance(o, Circle):
-            centres.append(o.center)
-            radii.append(o.radius)
-        elif isinstance(o, Polygon):
-            polys.append(o.points)
-        elif isinstance(o, Polyline):
-            lines.append(o.points)
+    circles = [o for o in static if isinstance(o, Circle)]
+    polys = [o.points for o in static if isinstance(o, Polygon) and _meets(o.points, bounds)]
+    lines = [o.points for o in static if isinstance(o, Polyline) and _meets(o.points, bounds)]
     geoms = [shapely.polygons(p) for p in polys] + [shapely.linestrings(p) for p in lines]
-    if centres:  # every disc in one vectorized call
-        geoms += list(shapely.buffer(shapely.points(np.array(centres)), np.array(radii), quad_segs=8))
+    if circles:  # every disc in one vectorized call (the bounds test too)
+        centres = np.array([o.center for o in circles]).reshape(-1, 2)
+        radii = np.array([o.radius for o in circles], dtype=np.float64)
+        if bounds is not None:
+            lo, hi = centres - radii[:, None], centres + radii[:, None]
+            keep = ~(
+                (lo[:, 0] > bounds[2])
+                | (hi[:, 0] < bounds[0])
+                | (lo[:, 1] > bounds[3])
+                | (hi[:, 1] < bounds[1])
+            )
+            centres, radii = centres[keep], radii[keep]
+        if len(radii):
+            geoms += list(shapely.buffer(shapely.points(centres), radii, quad_segs=8))
     return shapely.union_all(geoms) if geoms else shapely.GeometryCollection()
+
+
+def _meets(points: np.ndarray, bounds) -> bool:
+    """Whether the bounding box of ``points`` (M, 2) meets ``bounds`` (x0, y0, x1, y1) (True if None)."""
+    if bounds is None:
+        return True
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    return not (lo[0] > bounds[2] or hi[0] < bounds[0] or lo[1] > bounds[3] or hi[1] < bounds[1])
 
 
 def clearance_of(points: np.ndarray, static) -> float:
