@@ -8,6 +8,7 @@ in :data:`EXPECTED_FAILED` with the reason, and scikit-learn verifies that they 
 from __future__ import annotations
 
 import pytest
+import sklearn
 from sklearn.ensemble import BaggingClassifier, RandomForestClassifier
 from sklearn.neural_network import MLPClassifier
 from sklearn.utils.estimator_checks import parametrize_with_checks
@@ -72,8 +73,35 @@ EXPECTED_FAILED = {
 }
 
 
+#: The same before scikit-learn 1.7 (the declared floor is 1.6), where the MLP takes no ``sample_weight``
+#: (so a bagging of MLPs refuses one) and its early stopping cannot score string classes: found by running
+#: these checks, which the minimum-versions job leaves out (they are slow), at the floor.
+_NO_MLP_WEIGHTS = "scikit-learn < 1.7: the MLP takes no sample_weight, so the bagging of MLPs refuses one"
+EXPECTED_FAILED_BEFORE_1_7 = {
+    MLPClassifier: {
+        "check_classifiers_classes": "scikit-learn < 1.7: the MLP's early stopping scores string classes "
+        "with isnan, which an object array refuses",
+    },
+    BaggingClassifier: {
+        "check_n_features_in_after_fitting": _EARLY_STOPPING,
+        **dict.fromkeys(
+            (
+                "check_sample_weights_list",
+                "check_sample_weights_shape",
+                "check_sample_weights_not_overwritten",
+                "check_classifiers_one_label_sample_weights",
+            ),
+            _NO_MLP_WEIGHTS,
+        ),
+    },
+}
+
+
 def _expected_failed(estimator) -> dict:
-    return EXPECTED_FAILED.get(type(estimator), {})
+    out = dict(EXPECTED_FAILED.get(type(estimator), {}))
+    if tuple(int(v) for v in sklearn.__version__.split(".")[:2]) < (1, 7):
+        out.update(EXPECTED_FAILED_BEFORE_1_7.get(type(estimator), {}))
+    return out
 
 
 @pytest.mark.slow
