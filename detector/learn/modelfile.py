@@ -49,6 +49,13 @@ TRUSTED: tuple[str, ...] = (
     "detector.physics.DegeneracyClassifier",
     "detector.physics.ObservabilityClassifier",
     "detector.rules.RuleClassifier",
+    # HistGradientBoosting's fitted loss, link and binner: trusted by skops' default list from a version
+    # above the declared floor (0.11 refuses them, and with them the shipped car model)
+    "sklearn._loss._loss.CyHalfBinomialLoss",
+    "sklearn._loss.link.Interval",
+    "sklearn._loss.link.LogitLink",
+    "sklearn._loss.loss.HalfBinomialLoss",
+    "sklearn.ensemble._hist_gradient_boosting.binning._BinMapper",
     "sklearn.ensemble._hist_gradient_boosting.predictor.TreePredictor",
     "sklearn.neural_network._stochastic_optimizers.AdamOptimizer",
     "sklearn.tree._tree.Tree",
@@ -167,6 +174,36 @@ def save_model(model: Model, path) -> Path:
     return path
 
 
+def _load_quietly(sio, path: Path, trusted: list[str]):
+    """``skops.io.load`` with scikit-learn's version warnings (one an estimator: 19 lines for the shipped car
+    model) gathered into one :class:`~slamfd.core.errors.SlamfdWarning` naming both versions; any other
+    warning passes as it came."""
+    import warnings
+
+    from sklearn.exceptions import InconsistentVersionWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", InconsistentVersionWarning)
+        doc = sio.load(path, trusted=trusted)
+    versions = set()
+    for w in caught:
+        if isinstance(w.message, InconsistentVersionWarning):
+            versions.add((w.message.original_sklearn_version, w.message.current_sklearn_version))
+        else:
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    if versions:
+        from slamfd.core.errors import SlamfdWarning
+
+        (trained, here), *_ = sorted(versions)
+        warnings.warn(
+            f"{path}: trained with scikit-learn {trained}, loaded with {here}: its decisions may differ "
+            "slightly; a model retrained here gives this version's",
+            SlamfdWarning,
+            stacklevel=3,
+        )
+    return doc
+
+
 def load_model(path, config: DetectorConfig | str | None = None, columns=None) -> Model:
     """Read a model file.
 
@@ -198,7 +235,7 @@ def load_model(path, config: DetectorConfig | str | None = None, columns=None) -
             f"{path}: refused: the file would instantiate types that are not trusted: {', '.join(unsafe[:5])}"
         )
     try:
-        doc = sio.load(path, trusted=sorted(set(untrusted)))
+        doc = _load_quietly(sio, path, sorted(set(untrusted)))
     except Exception as err:
         raise ModelError(f"{path}: unreadable model file ({_first_line(err)})") from None
     meta = doc.get("meta") if isinstance(doc, dict) else None

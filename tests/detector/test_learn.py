@@ -122,6 +122,27 @@ def test_model_file_round_trip_gives_identical_decisions_and_scores(tmp_path):
         assert back.trained_on["frames"] == len(ls) and back.version
 
 
+def test_a_model_from_another_scikit_learn_is_one_warning_and_decides_the_same(tmp_path, monkeypatch):
+    import warnings
+
+    import sklearn
+    import sklearn.base
+
+    from slamfd.core.errors import SlamfdWarning
+
+    ls = toy_set()
+    model = fit_method(ls, "hgb", FAST.get("hgb"))  # the shipped car model's learner: many estimators' states
+    with monkeypatch.context() as m:
+        m.setattr(sklearn.base, "__version__", "0.0.1")  # what __getstate__ stores as the training version
+        path = save_model(model, tmp_path / "old.skops")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        back = load_model(path)
+    assert [w.category for w in caught] == [SlamfdWarning]  # one line, not one an estimator
+    assert f"trained with scikit-learn 0.0.1, loaded with {sklearn.__version__}" in str(caught[0].message)
+    np.testing.assert_array_equal(back.predict(ls.X), model.predict(ls.X))
+
+
 def test_model_from_another_config_or_column_set_is_refused(tmp_path):
     ls = toy_set().select("d1,d5,d7")
     path = save_model(fit_method(ls, "logistic"), tmp_path / "m.skops")

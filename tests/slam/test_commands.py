@@ -175,7 +175,8 @@ def test_bad_input_is_one_line_and_exit_2(evaluated, tmp_path, capsys, args, mes
     data, _ = evaluated
     args = [a.format(data=data, tmp=tmp_path) for a in args]
     assert main(args) == 2
-    err = capsys.readouterr().err.strip().splitlines()
+    # one error line (a warning line may come first: a model trained with another scikit-learn is loaded)
+    err = [x for x in capsys.readouterr().err.strip().splitlines() if not x.startswith("slamfd: warning:")]
     assert len(err) == 1 and message in err[0] and err[0].startswith("slamfd slam-eval: error:")
 
 
