@@ -174,6 +174,22 @@ def save_model(model: Model, path) -> Path:
     return path
 
 
+def _load_error(sio, path: Path, err: Exception) -> ModelError:
+    """The one-line :class:`ModelError` of a model file that ``skops.io.load`` refused or failed on: the
+    untrusted types it names, or whether the file is a skops file at all (read again only on this path, so
+    a good file is parsed once: 0.5 s of the car model's 1.1 s)."""
+    try:
+        untrusted = sio.get_untrusted_types(file=path)
+    except Exception as first:
+        return ModelError(f"{path}: not a slamfd model file ({_first_line(first)})")
+    unsafe = sorted(set(untrusted) - set(TRUSTED))
+    if unsafe:
+        return ModelError(
+            f"{path}: refused: the file would instantiate types that are not trusted: {', '.join(unsafe[:5])}"
+        )
+    return ModelError(f"{path}: unreadable model file ({_first_line(err)})")
+
+
 def _load_quietly(sio, path: Path, trusted: list[str]):
     """``skops.io.load`` with scikit-learn's version warnings (one an estimator: 19 lines for the shipped car
     model) gathered into one :class:`~slamfd.core.errors.SlamfdWarning` naming both versions; any other
@@ -225,19 +241,10 @@ def load_model(path, config: DetectorConfig | str | None = None, columns=None) -
     path = Path(path)
     if not path.is_file():
         raise ModelError(f"{path}: no such model file")
-    try:
-        untrusted = sio.get_untrusted_types(file=path)
+    try:  # one pass: skops refuses, before instantiating anything, a type outside its defaults and TRUSTED
+        doc = _load_quietly(sio, path, list(TRUSTED))
     except Exception as err:
-        raise ModelError(f"{path}: not a slamfd model file ({_first_line(err)})") from None
-    unsafe = sorted(set(untrusted) - set(TRUSTED))
-    if unsafe:
-        raise ModelError(
-            f"{path}: refused: the file would instantiate types that are not trusted: {', '.join(unsafe[:5])}"
-        )
-    try:
-        doc = _load_quietly(sio, path, sorted(set(untrusted)))
-    except Exception as err:
-        raise ModelError(f"{path}: unreadable model file ({_first_line(err)})") from None
+        raise _load_error(sio, path, err) from None
     meta = doc.get("meta") if isinstance(doc, dict) else None
     if not isinstance(meta, dict) or meta.get("format") != FORMAT or "estimator" not in doc:
         raise ModelError(f"{path}: not a slamfd model file (format {FORMAT} expected)")
