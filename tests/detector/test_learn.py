@@ -131,7 +131,7 @@ def test_a_model_from_another_scikit_learn_is_one_warning_and_decides_the_same(t
     from slamfd.core.errors import SlamfdWarning
 
     ls = toy_set()
-    model = fit_method(ls, "hgb", FAST.get("hgb"))  # the shipped car model's learner: many estimators' states
+    model = fit_method(ls, "forest", {"n_estimators": 5})  # 5 trees and the pipeline: a warning each, unsaid
     with monkeypatch.context() as m:
         m.setattr(sklearn.base, "__version__", "0.0.1")  # what __getstate__ stores as the training version
         path = save_model(model, tmp_path / "old.skops")
