@@ -18,7 +18,12 @@ What it does:
 
 Run::
 
-    python benchmarks/heldout_car.py [--model MODEL.skops] [--out /tmp/heldout-car] [--seed 0]
+    python benchmarks/heldout_car.py [--model MODEL.skops] [--out /tmp/heldout-car] [--seed 0] [--scenes DIR]
+
+``--scenes DIR`` runs another folder of held-out scene files instead, whose ``readings.yaml`` maps each file
+stem to its Figure 1 reading (``failure`` or ``favorable``), written with the scenes before any was
+generated: ``benchmarks/heldout_scenes_b/`` is a second set of ten, drawn after the car recipe was
+chosen and measured once.
 
 It is a benchmark: it never runs as a test.
 """
@@ -27,6 +32,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
 import subprocess
 import sys
 from pathlib import Path
@@ -52,11 +58,29 @@ EXPECTED = {
 }
 
 
-def spec_text(seed: int, frames: int | None) -> str:
-    """The dataset spec of the held-out scenes (one test sequence a file, in :data:`EXPECTED`'s order)."""
+READING = {"failure": -1, "favorable": 1}
+
+
+def load_readings(folder: Path) -> dict:
+    """The Figure 1 reading (+1 favorable, -1 failure) of every scene file of ``folder``, by file stem: its
+    ``readings.yaml``, or :data:`EXPECTED` for :data:`SCENES`."""
+    if folder.resolve() == SCENES.resolve():
+        return dict(EXPECTED)
+    path = folder / "readings.yaml"
+    if not path.is_file():
+        raise SystemExit(f"heldout_car: {path} is missing (file stem: failure or favorable)")
+    raw = yaml.safe_load(path.read_text()) or {}
+    bad = {k: v for k, v in raw.items() if v not in READING}
+    if bad:
+        raise SystemExit(f"heldout_car: {path}: readings must be failure or favorable, not {bad}")
+    return {str(k): READING[v] for k, v in raw.items()}
+
+
+def spec_text(seed: int, frames: int | None, folder: Path = SCENES, expected: dict | None = None) -> str:
+    """The dataset spec of the held-out scenes (one test sequence a file, in the readings' order)."""
     sequences = []
-    for stem in EXPECTED:
-        path = SCENES / f"{stem}.yaml"
+    for stem in expected or EXPECTED:
+        path = folder / f"{stem}.yaml"
         if not path.is_file():
             raise SystemExit(f"heldout_car: {path} is missing")
         seq = {"scene": str(path), "split": "test", "name": stem}
@@ -66,7 +90,9 @@ def spec_text(seed: int, frames: int | None) -> str:
             seq["frames"] = int(yaml.safe_load(path.read_text())["trajectory"]["frames"])
         sequences.append(seq)
     spec = {"name": "heldout-car", "seed": int(seed), "sequences": sequences}
-    return yaml.safe_dump(spec, sort_keys=False)
+    # the scene files' digest: an edited scene makes another spec text, so the dataset is generated again
+    digest = hashlib.sha256(b"".join(Path(s["scene"]).read_bytes() for s in sequences)).hexdigest()[:16]
+    return f"# scene files {digest}\n" + yaml.safe_dump(spec, sort_keys=False)
 
 
 def run(cmd: list[str]) -> str:
@@ -77,12 +103,14 @@ def run(cmd: list[str]) -> str:
     return res.stdout
 
 
-def generate(out: Path, seed: int, frames: int | None) -> Path:
+def generate(
+    out: Path, seed: int, frames: int | None, folder: Path = SCENES, expected: dict | None = None
+) -> Path:
     """The held-out dataset in ``out`` (generated unless the same spec made it)."""
     out.mkdir(parents=True, exist_ok=True)
     spec = out / "heldout-car.yaml"
     data = out / "heldout-car.h5"
-    text = spec_text(seed, frames)
+    text = spec_text(seed, frames, folder, expected)
     if data.exists() and spec.exists() and spec.read_text() == text:
         return data
     data.unlink(missing_ok=True)
@@ -108,15 +136,16 @@ def predictions(data: Path, model: str | None, out: Path) -> np.ndarray:
     return np.array([int(r["decision"]) for r in rows], dtype=np.int64)
 
 
-def report(seq: np.ndarray, label: np.ndarray, decision: np.ndarray) -> dict:
+def report(seq: np.ndarray, label: np.ndarray, decision: np.ndarray, readings: dict | None = None) -> dict:
     """Per scene and overall: the share of frames whose objective label, and whose decision, is the
     Figure 1 reading (fractions)."""
-    expected = np.array(list(EXPECTED.values()))[seq]
+    readings = readings or EXPECTED
+    expected = np.array(list(readings.values()))[seq]
     rows = {}
-    for k, stem in enumerate(EXPECTED):
+    for k, stem in enumerate(readings):
         m = seq == k
         rows[stem] = {
-            "expected": int(list(EXPECTED.values())[k]),
+            "expected": int(list(readings.values())[k]),
             "frames": int(m.sum()),
             "labels": float(np.mean(label[m] == expected[m])),
             "model": float(np.mean(decision[m] == expected[m])),
@@ -137,13 +166,21 @@ def main(argv=None) -> int:
     p.add_argument("--out", default="/tmp/heldout-car", help="work folder (dataset, predictions)")
     p.add_argument("--seed", type=int, default=0, help="dataset seed (sensor and odometry noise)")
     p.add_argument("--frames", type=int, default=None, help="frames a scene (default: the file's own)")
+    p.add_argument(
+        "--scenes",
+        default=str(SCENES),
+        help="folder of scene files and their readings.yaml (default: the first set)",
+    )
     args = p.parse_args(argv)
     out = Path(args.out)
-    data = generate(out, args.seed, args.frames)
+    folder = Path(args.scenes).resolve()
+    readings = load_readings(folder)
+    data = generate(out, args.seed, args.frames, folder, readings)
     seq, label = frame_table(data)
     decision = predictions(data, args.model, out)
-    rows = report(seq, label, decision)
-    print(f"model: {args.model or 'the shipped car model'}; seed {args.seed}; {len(seq)} frames")
+    rows = report(seq, label, decision, readings)
+    who = args.model or "the shipped car model"
+    print(f"model: {who}; scenes {folder}; seed {args.seed}; {len(seq)} frames")
     print("| scene | Figure 1 | frames | labels agree (%) | model agrees (%) |")
     print("|---|---|---|---|---|")
     for stem, r in rows.items():
