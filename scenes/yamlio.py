@@ -251,6 +251,7 @@ def _static(r: _Reader, d, path: str):
             r.simple_polygon(pts, ppath, d["points"])
         else:
             r.no_zero_edges(pts, ppath, d["points"], closed=False)
+        _warn_if_jagged(r, pts, ppath, closed=typ == "polygon")
         kw["points"] = pts
     r.reflectivity(d, path, kw)
     if "kind" in d:
@@ -262,6 +263,64 @@ def _static(r: _Reader, d, path: str):
             raise r.error(_join(path, "glass"), d["glass"], "is the material of a pane: needs kind: glass")
         kw["glass"] = _glass(r, d["glass"], _join(path, "glass"))
     return cls(**kw)
+
+
+#: A finely sampled curve zigzags when the direction change from one facet to the next varies by at least
+#: this much (degrees, the median over its gently turning vertices) and by more than the turn itself.
+JAGGED_DEGREES = 1.0
+
+
+def zigzag(points, closed: bool = False) -> float | None:
+    """How much a finely sampled line zigzags: the median change (degrees) of the turning angle from one
+    vertex to the next, over the vertices that turn by less than 10 degrees between segments shorter than
+    2 m; None when fewer than 8 such pairs (a line of few or long segments, or with corners only).
+
+    A smooth curve sampled evenly turns by the same angle at every vertex (0 here); its points rounded to
+    1 cm give degrees (docs/scene-file.md, "Curves").
+
+    Examples
+    --------
+    >>> a = np.linspace(0.0, 2.0 * np.pi, 720)
+    >>> ring = np.c_[21.0 * np.cos(a), 21.0 * np.sin(a)]
+    >>> round(zigzag(ring), 6), round(zigzag(np.round(ring, 2)), 1)
+    (0.0, 2.8)
+    """
+    p = np.asarray(points, dtype=np.float64)
+    if closed:
+        p = np.vstack([p, p[:2]])
+    seg = np.diff(p, axis=0)
+    length = np.hypot(seg[:, 0], seg[:, 1])
+    seg, length = seg[length > 0], length[length > 0]
+    if len(seg) < 3:
+        return None
+    heading = np.arctan2(seg[:, 1], seg[:, 0])
+    turn = (np.diff(heading) + np.pi) % (2.0 * np.pi) - np.pi
+    gentle = (np.abs(turn) < math.radians(10.0)) & (length[:-1] < 2.0) & (length[1:] < 2.0)
+    pairs = gentle[:-1] & gentle[1:]
+    if pairs.sum() < 8:
+        return None
+    return math.degrees(float(np.median(np.abs(np.diff(turn)[pairs]))))
+
+
+def _warn_if_jagged(r: _Reader, pts: np.ndarray, path: str, closed: bool) -> None:
+    """Warn of a finely sampled line whose facets zigzag (:func:`zigzag`), as rounded coordinates make it:
+    the labels read each facet's normal as drawn, so a degenerate curve can read as observable."""
+    zig = zigzag(pts, closed)
+    if zig is None or zig < JAGGED_DEGREES:
+        return
+    p = np.vstack([pts, pts[:2]]) if closed else pts
+    heading = np.arctan2(*np.diff(p, axis=0)[:, ::-1].T)
+    turn = math.degrees(float(np.median(np.abs((np.diff(heading) + np.pi) % (2.0 * np.pi) - np.pi))))
+    if zig <= turn:
+        return
+    warnings.warn(
+        f"{r.source}: {path}: its {len(pts)} points zigzag (the turn changes by a median {zig:.1f} degrees "
+        f"from one vertex to the next, against a median turn of {turn:.1f}): rounded coordinates? The labels "
+        "read each facet's normal as drawn, so a degenerate curve can read as observable; write the points "
+        "at full precision (docs/scene-file.md, Curves)",
+        SlamfdWarning,
+        stacklevel=2,
+    )
 
 
 def _glass(r: _Reader, d, path: str) -> Glass:

@@ -78,3 +78,56 @@ def test_auto_as_listed_by_slamfd_scenes_is_accepted(family, key):
 def test_did_you_mean():
     assert did_you_mean("ambiguty", ["ambiguity", "crb_sigma_xy"]) == "did you mean 'ambiguity'? "
     assert did_you_mean("qqq", ["ambiguity"]) == ""
+
+
+def _ring(radius: float, n: int) -> np.ndarray:
+    a = np.linspace(0.0, 2.0 * math.pi, n)
+    return np.c_[radius * np.cos(a), radius * np.sin(a)]
+
+
+@pytest.mark.parametrize("radius, n", [(21.0, 720), (12.0, 300), (60.0, 2000)])
+def test_a_curve_rounded_to_centimetres_warns_and_at_full_precision_does_not(radius, n):
+    ring = _ring(radius, n)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _scene(static=[{"type": "polyline", "points": ring.tolist()}])
+    with pytest.warns(
+        SlamfdWarning, match=rf"s\.yaml: static\[1\]\.points: its {n} points zigzag .*full precision"
+    ):
+        _scene(static=[WALL["static"][0], {"type": "polyline", "points": np.round(ring, 2).tolist()}])
+
+
+def test_zigzag_measures_the_change_of_the_turn_not_the_turn():
+    from scenes.yamlio import zigzag
+
+    # an even arc turns by the same angle at every vertex: no zigzag, whatever the curvature
+    for n in (100, 720):
+        assert zigzag(_ring(30.0, n)) == pytest.approx(0.0, abs=1e-9)
+    # a straight line whose vertices alternate 1 cm off it, every 0.5 m: turns of +-2 atan(0.01 / 0.5)
+    x = np.arange(0.0, 20.0, 0.5)
+    saw = np.c_[x, 0.01 * (-1.0) ** np.arange(len(x))]
+    turn = 2.0 * math.degrees(2.0 * math.atan(0.02 / 0.5))
+    assert zigzag(saw) == pytest.approx(turn, rel=1e-6)
+    # corners (a building's steps) and long segments are no curve: nothing measured
+    steps = np.array([[0, 0], [1, 0], [1, 1], [2, 1], [2, 2], [3, 2], [3, 3], [4, 3], [4, 4], [5, 4], [5, 5]])
+    assert zigzag(steps) is None
+    assert zigzag(_ring(300.0, 100)) is None  # 19 m segments
+
+
+def test_no_scene_file_of_the_project_zigzags():
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    folders = ("benchmarks", "docs", "scenes", "simulator", "realdata", "detector", "slam", "slamfd", "tests")
+    files = [p for f in folders for p in (root / f).glob("**/*.yaml") if "static:" in p.read_text()]
+    loaded = 0
+    for path in files:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                load_scene(path)
+            except SceneError:
+                continue  # a spec or another YAML that is not a scene file
+        loaded += 1
+        assert not [w for w in caught if "zigzag" in str(w.message)], path
+    assert loaded >= 20, loaded
