@@ -94,7 +94,7 @@ def _labels_errors(c, b, snap_back="favorable", label_tolerance=0.15):
 
 
 def evaluate(data, train, calib, test, margin, out, gate=("small-gicp",), save=None, snap_back="favorable",
-             label_tolerance=0.15):  # fmt: skip
+             label_tolerance=0.15, train_odometry=("sim",)):  # fmt: skip
     from detector.experiments.slameval import Sequence, load_frames
     from detector.slamdetect import MODES, ModeDetector, kept_shares, mode_matrix, roc_auc, run_backend
     from slam.metrics import ape_rmse
@@ -106,14 +106,15 @@ def evaluate(data, train, calib, test, margin, out, gate=("small-gicp",), save=N
         for mode in MODES:
             Xs, ys = [], []
             for s in train:
-                c = _load(data, s, "sim")
-                y, _ = _labels_errors(c, b, snap_back, label_tolerance)
-                Xs.append(mode_matrix(mode, c["scan"], c.get(f"{b}_diag"), c["first"]))
-                ys.append(y)
+                for odo in train_odometry:
+                    c = _load(data, s, odo)
+                    y, _ = _labels_errors(c, b, snap_back, label_tolerance)
+                    Xs.append(mode_matrix(mode, c["scan"], c.get(f"{b}_diag"), c["first"]))
+                    ys.append(y)
             det = ModeDetector(mode, b).fit(np.vstack(Xs), np.concatenate(ys))
             sc, er, fi = [], [], []
-            for s in calib:
-                c = _load(data, s, "sim")
+            for s, odo in ((s, odo) for s in calib for odo in train_odometry):
+                c = _load(data, s, odo)
                 sc.append(det.score(mode_matrix(mode, c["scan"], c.get(f"{b}_diag"), c["first"])))
                 er.append(_labels_errors(c, b)[1])
                 fi.append(c["first"])
@@ -148,6 +149,8 @@ def evaluate(data, train, calib, test, margin, out, gate=("small-gicp",), save=N
 
         about = {"trained_on": f"kitti01 seeds {train}", "calibrated_on": f"kitti01 seeds {calib}",
                  "margin": margin, "targets": TARGETS}  # fmt: skip
+        if tuple(train_odometry) != ("sim",):
+            about["odometry"] = list(train_odometry)
         if (snap_back, label_tolerance) != ("favorable", 0.15):  # the default's file stays as it was
             about |= {"snap_back": snap_back, "label_tolerance": label_tolerance}
         save_modes(save, dets, about)
@@ -394,7 +397,15 @@ def main(argv=None):
         "--label-tolerance", type=float, default=0.15, help="metres: the training label's tolerance"
     )
     ap.add_argument("--select", default="", help="with --kruns: label candidates SNAP:TOL,... (no test seed)")
+    ap.add_argument(
+        "--train-odometry",
+        default="sim",
+        help="odometries whose runs the detectors are fitted and calibrated on: sim, intel or sim,intel",
+    )
     a = ap.parse_args(argv)
+    train_odometry = tuple(a.train_odometry.split(","))
+    if not train_odometry or set(train_odometry) - set(ODOMETRIES):
+        ap.error(f"--train-odometry: give some of {', '.join(ODOMETRIES)}, not {a.train_odometry!r}")
     if a.kruns:
 
         def worlds(t):
@@ -415,8 +426,9 @@ def main(argv=None):
     for s in ints(a.features):
         features(a.data, s)
     if a.test or a.save_modes:
-        evaluate(a.data, ints(a.train), ints(a.calibrate), ints(a.test), a.margin, a.out, a.gate.split(","),
-                 a.save_modes or None, a.snap_back, a.label_tolerance)  # fmt: skip
+        evaluate(a.data, ints(a.train), ints(a.calibrate), ints(a.test), a.margin, a.out,
+                 [g for g in a.gate.split(",") if g], a.save_modes or None, a.snap_back, a.label_tolerance,
+                 train_odometry)  # fmt: skip
 
 
 if __name__ == "__main__":
