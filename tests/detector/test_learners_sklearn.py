@@ -75,7 +75,7 @@ EXPECTED_FAILED = {
 
 #: The same before scikit-learn 1.7 (the declared floor is 1.6), where the MLP takes no ``sample_weight``
 #: (so a bagging of MLPs refuses one) and its early stopping cannot score string classes: found by running
-#: these checks, which the minimum-versions job leaves out (they are slow), at the floor.
+#: these checks at the floor (the minimum-versions job runs them now; it left the slow tests out then).
 _NO_MLP_WEIGHTS = "scikit-learn < 1.7: the MLP takes no sample_weight, so the bagging of MLPs refuses one"
 EXPECTED_FAILED_BEFORE_1_7 = {
     MLPClassifier: {
@@ -97,10 +97,20 @@ EXPECTED_FAILED_BEFORE_1_7 = {
 }
 
 
+#: And the checks that the early stopping fails from scikit-learn 1.7 on but passes before it (measured at
+#: the floor, 1.6.0, by the minimum-versions job: they came out XPASS).
+PASSING_BEFORE_1_7 = {
+    MLPClassifier: ("check_classifiers_one_label",),
+    BaggingClassifier: ("check_classifiers_train",),
+}
+
+
 def _expected_failed(estimator) -> dict:
     out = dict(EXPECTED_FAILED.get(type(estimator), {}))
     if tuple(int(v) for v in sklearn.__version__.split(".")[:2]) < (1, 7):
         out.update(EXPECTED_FAILED_BEFORE_1_7.get(type(estimator), {}))
+        for name in PASSING_BEFORE_1_7.get(type(estimator), ()):
+            out.pop(name, None)
     return out
 
 
