@@ -156,15 +156,26 @@ def _os_message(err: OSError) -> str:
     return f"{where}: {reason}" if where else reason
 
 
+#: The warning lines this command has shown (:func:`_show_warning` shows each once).
+_SHOWN: set[str] = set()
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
-    """Show a warning as one ``slamfd: warning: ...`` line on stderr, without the source line."""
-    print(f"slamfd: warning: {message}", file=file or sys.stderr)
+    """Show a warning as one ``slamfd: warning: ...`` line on stderr, without the source line, once a
+    command: a scene file that a spec's sequences share is read for each of them, and the libraries'
+    imports in between reset Python's own once-per-place record."""
+    text = f"slamfd: warning: {message}"
+    if text in _SHOWN:
+        return
+    _SHOWN.add(text)
+    print(text, file=file or sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``slamfd`` with ``argv`` (default ``sys.argv[1:]``) and return the exit code."""
     import warnings
 
+    _SHOWN.clear()
     with warnings.catch_warnings():  # restores the warning display on return
         warnings.showwarning = _show_warning
         argv = sys.argv[1:] if argv is None else list(argv)

@@ -228,3 +228,30 @@ def test_evaluate_shows_its_steps_with_the_time_so_far(tiny, tmp_path, capsys):
     assert all(re.search(r", \d+ s$", ln) for ln in steps)
     assert cli.main([*argv, "--out", str(tmp_path / "quiet"), "--quiet"]) == 0
     assert "evaluate: " not in capsys.readouterr().err
+
+
+def test_a_warning_of_a_scene_file_that_sequences_share_is_one_line(tmp_path, capsys):
+    # a ring curb rounded to 1 cm (a zigzag warning) read by the spec's check and by the scene build of
+    # each of two sequences, with library imports in between: one warning line all the same
+    a = np.linspace(0.0, 2.0 * np.pi, 720)
+    curb = np.round(np.c_[21.0 * np.cos(a), 21.0 * np.sin(a)], 2).tolist()
+    scene = {
+        "static": [{"type": "polyline", "kind": "curb", "points": curb}],
+        "trajectory": {"type": "line", "start": [0.0, -16.5, 0.0], "speed": 1.0, "frames": 3},
+    }
+    (tmp_path / "ring.yaml").write_text(yaml.safe_dump(scene))
+    spec = {
+        "name": "ring",
+        "sequences": [{"scene": str(tmp_path / "ring.yaml"), "frames": 2, "seed": s} for s in (1, 2)],
+    }
+    (tmp_path / "spec.yaml").write_text(yaml.safe_dump(spec))
+    args = ["generate", str(tmp_path / "spec.yaml"), "--out", str(tmp_path / "ring.h5"), "--quiet"]
+    assert cli.main([*args, "--signals", "geometry"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    warned = [line for line in err if "zigzag" in line]
+    assert len(warned) == 1 and warned[0].startswith(
+        f"slamfd: warning: {tmp_path / 'ring.yaml'}: static[0].points"
+    )
+    # the next command shows it again: once a command, not once a process
+    assert cli.main(["render", str(tmp_path / "ring.yaml"), "--out", str(tmp_path / "ring.png")]) == 0
+    assert sum("zigzag" in line for line in capsys.readouterr().err.splitlines()) == 1
