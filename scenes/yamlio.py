@@ -525,6 +525,14 @@ def _plain(value):
     return value
 
 
+def _in_turn(pose) -> list:
+    """``pose`` (x, y, yaw) as a list, a yaw beyond a full turn brought within it (``math.remainder``), as
+    the loader requires of a yaw in radians: a family's road can turn past 2 pi (a random road world's
+    traffic reached -7.5 rad), and a yaw already within a turn is written as it is."""
+    x, y, yaw = (float(v) for v in pose)
+    return [x, y, yaw if abs(yaw) <= 2 * math.pi else math.remainder(yaw, 2 * math.pi)]
+
+
 def _object_dict(obj, typ: str) -> dict:
     out = {"type": typ}
     for f in dataclasses.fields(obj):
@@ -537,7 +545,7 @@ def _object_dict(obj, typ: str) -> dict:
             if value is not None:
                 out["glass"] = dataclasses.asdict(value)
             continue
-        out[f.name] = _plain(value)
+        out[f.name] = _in_turn(value) if f.name == "pose" else _plain(value)
     return out
 
 
@@ -548,7 +556,7 @@ def scene_to_dict(scene: Scene) -> dict:
     """The YAML mapping of ``scene`` (every field written out, defaults included)."""
     traj = scene.trajectory
     if isinstance(traj, LineTrajectory):
-        tdict = {"type": "line", "start": traj.start.tolist()}
+        tdict = {"type": "line", "start": _in_turn(traj.start)}
     else:
         tdict = {"type": "waypoints", "points": traj.points.tolist(), "smoothing": float(traj.smoothing)}
     tdict.update(speed=float(traj.speed), frames=int(traj.frames))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 import yaml
@@ -310,3 +312,28 @@ def test_scene_from_dict_names_its_source():
     with pytest.raises(SceneError, match=r"^inline: volumes\[0\]\.density: must be > 0, but was -2$"):
         hedge = {"type": "vegetation", "points": [[0, 0], [1, 0], [0, 1]], "density": -2}
         scene_from_dict({"volumes": [hedge]}, "inline")
+
+
+@pytest.mark.parametrize("variant, seed", [("road", 5), ("road", 0), ("indoor", 1)])
+def test_a_random_world_round_trips_and_a_yaw_past_a_turn_is_written_within_one(tmp_path, variant, seed):
+    # the road of random-world road seed 5 turns past 2 pi: 23 of its vehicles have a yaw of -7.5 rad,
+    # which the loader refuses as a yaw in degrees; the file holds it within a turn instead
+    scene = make_scene("random-world", seed=seed, variant=variant)
+    far = [m for m in scene.mobile if isinstance(m, Box) and abs(m.pose[2]) > 2 * np.pi]
+    assert bool(far) == ((variant, seed) == ("road", 5))
+    path = tmp_path / "out.yaml"
+    dump_scene(scene, path)
+    again = load_scene(path)
+    ca, cb = scene.compile(), again.compile()
+    for field in ("seg", "circle", "vseg", "object_kind", "object_reflectivity"):
+        np.testing.assert_array_equal(getattr(ca, field), getattr(cb, field), err_msg=field)
+    for m, n in zip(scene.mobile, again.mobile, strict=True):
+        if isinstance(m, Box):
+            np.testing.assert_array_equal(m.pose[:2], n.pose[:2])
+            assert abs(n.pose[2]) <= 2 * np.pi
+            # the same heading: within a turn, and to the last bits of its sine and cosine
+            assert math.remainder(m.pose[2] - n.pose[2], 2 * np.pi) == pytest.approx(0.0, abs=1e-12)
+            np.testing.assert_allclose(m.corners_at(3.3), n.corners_at(3.3), rtol=0, atol=1e-9)
+        else:
+            np.testing.assert_array_equal(m.center_at(3.3), n.center_at(3.3))
+    assert scene_to_dict(again) == scene_to_dict(scene)  # written again, the same file
