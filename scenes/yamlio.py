@@ -407,11 +407,17 @@ def _check_yaw(r: _Reader, vec, path: str, value) -> None:
     """A pose's yaw is in radians: refuse one beyond a full turn, most likely degrees."""
     yaw = float(vec[2])
     if abs(yaw) > 2 * math.pi + 1e-9:
+        # the likely mistake: degrees; a yaw just past a turn (below two) may be radians unwrapped
+        turn = (
+            f"; radians past a turn? within one it is {math.remainder(yaw, 2 * math.pi):.6g} rad"
+            if abs(yaw) < 4 * math.pi
+            else ""
+        )
         raise r.error(
             path,
             value,
             f"yaw is in radians and must be within [-2 pi, 2 pi] (degrees? "
-            f"{yaw:g} degrees is {math.radians(yaw):.6g} rad)",
+            f"{yaw:g} degrees is {math.radians(yaw):.6g} rad{turn})",
         )
 
 

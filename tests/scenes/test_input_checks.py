@@ -28,6 +28,17 @@ def test_yaw_in_degrees_is_refused_with_the_unit():
     assert "\n" not in msg
     with pytest.raises(SceneError, match=r"mobile\[0\]\.pose: yaw is in radians"):
         _scene(mobile=[{"type": "box", "size": [4, 2], "pose": [5, 0, -180]}])
+    # just past a turn: radians unwrapped are as likely as degrees, and the message gives both readings
+    with pytest.raises(SceneError) as err:
+        _scene(mobile=[{"type": "box", "size": [4, 2], "pose": [5, 0, -7.5]}])
+    msg = str(err.value)
+    assert (
+        "-7.5 degrees is -0.1309 rad" in msg
+        and f"within one it is {math.remainder(-7.5, 2 * math.pi):.6g} rad" in msg
+    )
+    assert "within one" not in str(
+        pytest.raises(SceneError, _scene, trajectory={**LINE, "start": [0, 0, 90]}).value
+    )
     # a full turn either way is still a yaw in radians
     assert _scene(trajectory={**LINE, "start": [0, 0, -2 * math.pi]}).trajectory.start[2] == -2 * math.pi
     assert _scene(trajectory={**LINE, "start": [0, 0, 3.0]}).trajectory.start[2] == 3.0
