@@ -39,6 +39,7 @@ from shapely.validation import explain_validity
 from slamfd.core import yamlload
 from slamfd.core.bounds import MAX_COORDINATE, MAX_SPEED
 from slamfd.core.errors import SceneError, SlamfdWarning, key_error
+from slamfd.core.poses import wrap
 
 from .kinds import MOBILE_KINDS, STATIC_KINDS, VOLUME_KINDS
 from .model import (
@@ -270,6 +271,18 @@ def _static(r: _Reader, d, path: str):
 JAGGED_DEGREES = 1.0
 
 
+def _turns(points, closed: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The turning angle (radians) at each inner vertex of the line ``points`` (M, 2), and the lengths of
+    its segments (zero-length ones left out); a closed line turns at every vertex."""
+    p = np.asarray(points, dtype=np.float64)
+    if closed:
+        p = np.vstack([p, p[:2]])
+    seg = np.diff(p, axis=0)
+    length = np.hypot(seg[:, 0], seg[:, 1])
+    seg, length = seg[length > 0], length[length > 0]
+    return wrap(np.diff(np.arctan2(seg[:, 1], seg[:, 0]))), length
+
+
 def zigzag(points, closed: bool = False) -> float | None:
     """How much a finely sampled line zigzags: the median change (degrees) of the turning angle from one
     vertex to the next, over the vertices that turn by less than 10 degrees between segments shorter than
@@ -285,16 +298,7 @@ def zigzag(points, closed: bool = False) -> float | None:
     >>> round(zigzag(ring), 6), round(zigzag(np.round(ring, 2)), 1)
     (0.0, 2.8)
     """
-    p = np.asarray(points, dtype=np.float64)
-    if closed:
-        p = np.vstack([p, p[:2]])
-    seg = np.diff(p, axis=0)
-    length = np.hypot(seg[:, 0], seg[:, 1])
-    seg, length = seg[length > 0], length[length > 0]
-    if len(seg) < 3:
-        return None
-    heading = np.arctan2(seg[:, 1], seg[:, 0])
-    turn = (np.diff(heading) + np.pi) % (2.0 * np.pi) - np.pi
+    turn, length = _turns(points, closed)
     gentle = (np.abs(turn) < math.radians(10.0)) & (length[:-1] < 2.0) & (length[1:] < 2.0)
     pairs = gentle[:-1] & gentle[1:]
     if pairs.sum() < 8:
@@ -303,14 +307,13 @@ def zigzag(points, closed: bool = False) -> float | None:
 
 
 def _warn_if_jagged(r: _Reader, pts: np.ndarray, path: str, closed: bool) -> None:
-    """Warn of a finely sampled line whose facets zigzag (:func:`zigzag`), as rounded coordinates make it:
-    the labels read each facet's normal as drawn, so a degenerate curve can read as observable."""
+    """Warn of a finely sampled line whose facets zigzag (:func:`zigzag`) by at least
+    :data:`JAGGED_DEGREES` and by more than its median turn, as rounded coordinates make it: the labels read
+    each facet's normal as drawn, so a degenerate curve can read as observable."""
     zig = zigzag(pts, closed)
     if zig is None or zig < JAGGED_DEGREES:
         return
-    p = np.vstack([pts, pts[:2]]) if closed else pts
-    heading = np.arctan2(*np.diff(p, axis=0)[:, ::-1].T)
-    turn = math.degrees(float(np.median(np.abs((np.diff(heading) + np.pi) % (2.0 * np.pi) - np.pi))))
+    turn = math.degrees(float(np.median(np.abs(_turns(pts, closed)[0]))))
     if zig <= turn:
         return
     warnings.warn(
