@@ -44,6 +44,13 @@ the per-round CPU ratios spread over 0.63-0.90, so one ratio is good to about +-
   indoor 366 frames/s and 4.8 ms CPU a frame, random-indoor 290 frames/s and 6.0 ms, ratio 0.792 by wall
   time and 0.795 by CPU (rounds 0.795, 0.797, 0.780): about 1 % short of 0.80, and steady.
 
+- the merge that opens no shard twice (the parent checks each shard as it merges it, then the manifest
+  against what it read; before, it opened the finished directory again, every shard's metadata checked a
+  second time, about 20 ms a shard in the serial tail), against the tree before it, on 2 idle cores, 3
+  rounds: indoor 388 / 368 frames/s (+5 %), random-indoor 302 / 298 (+1 %), ratio 0.780 / 0.811 by
+  wall time (indoor, with 72 shards to random-indoor's 40, gains more). The same change on ``--signals``
+  (8 shards), 5 rounds: 131 / 126 frames/s, within the rounds' spread (122-132 / 124-128).
+
 A random indoor world costs about 70 ms of CPU to build (indoor's scenes 9 ms), 1.2 ms a frame of its 60,
 half of it GEOS's clear region in ``scenes.routes.plan_route``: the union of the obstacles buffered by the
 clearance, where GEOS's buffer fails at full precision on 78 of 118 plannings (the preset's 40 worlds and

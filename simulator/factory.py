@@ -1197,8 +1197,7 @@ class _Merge:
     def finish(self) -> None:
         """Merge what is left and move the file into place (after the manifest is written)."""
         self.advance()
-        with open_dataset(self.work) as ds:
-            self.merger.close(ds)
+        self.merger.close(self.work)  # checks the manifest against the shards read: none is opened again
         self.merger = None
 
     def abort(self) -> None:

@@ -417,10 +417,10 @@ def _write_sequences(group: h5py.Group, sequences: list[dict]) -> None:
 
 def _read_sequences(group: h5py.Group) -> list[dict]:
     cols = {
-        c: [v.decode() if isinstance(v, bytes) else str(v) for v in group[c][()]]
+        c: [v.decode() if isinstance(v, bytes) else str(v) for v in _whole(group.id, c)]
         for c in SEQUENCE_STR_COLUMNS
     }
-    cols.update({c: [int(v) for v in group[c][()]] for c in SEQUENCE_INT_COLUMNS})
+    cols.update({c: [int(v) for v in _whole(group.id, c)] for c in SEQUENCE_INT_COLUMNS})
     n = len(cols["name"])
     return [{c: cols[c][i] for c in cols} for i in range(n)]
 
@@ -476,7 +476,7 @@ def content_digest(f: h5py.File) -> str:
         if name in f:
             doc[name] = {k: plain(v) for k, v in f[name].attrs.items()}
     if "sequences" in f:
-        doc["sequences"] = {c: [plain(v) for v in h5py.Dataset(d)[()]] for c, d in _members(f, "sequences")}
+        doc["sequences"] = {c: [plain(v) for v in _read(d)] for c, d in _members(f, "sequences")}
     doc["arrays"] = {
         f"{g}/{n}": [list(d.shape), d.dtype.str]
         for g in ("frames", "beams", "descriptors")
@@ -495,6 +495,32 @@ def _members(f: h5py.File, group: str):
         yield name.decode(), h5py.h5d.open(gid, name)
 
 
+def _member_names(f: h5py.File, group: str) -> frozenset:
+    """The names of the members of ``group`` of ``f`` (empty when it is missing or not a group)."""
+    if not isinstance(f.get(group), h5py.Group):
+        return frozenset()
+    return frozenset(name.decode() for name in f[group].id)
+
+
+def _read(dsid: h5py.h5d.DatasetID) -> np.ndarray:
+    """The whole array of an open low-level dataset: what ``h5py.Dataset(dsid)[()]`` gives (variable-length
+    strings as ``bytes``), at half its cost for the small arrays of a shard's tables."""
+    arr = np.empty(dsid.shape, dtype=dsid.dtype)
+    if arr.size:
+        dsid.read(h5py.h5s.ALL, h5py.h5s.ALL, arr)
+    return arr
+
+
+def _whole(gid, name: str) -> np.ndarray:
+    """The whole dataset ``name`` of the group whose low-level id is ``gid`` (:func:`_read`)."""
+    return _read(h5py.h5d.open(gid, name.encode()))
+
+
+def _shape(gid, name: str) -> tuple:
+    """The shape of the dataset ``name`` of the group whose low-level id is ``gid``."""
+    return h5py.h5d.open(gid, name.encode()).shape
+
+
 def seal(f: h5py.File) -> None:
     """Store the :func:`content_digest` of an open, writable dataset file (after any change of it)."""
     f.attrs[DIGEST_ATTR] = np.bytes_(content_digest(f))
@@ -511,15 +537,30 @@ def _jsonable(attrs: Mapping) -> dict:
 
 def merge_parts(directory, out, compression: str | None = DEFAULT_COMPRESSION) -> Path:
     """Merge a finished shard directory into one dataset file ``out`` (streamed one shard at a time)."""
-    with open_dataset(directory) as ds:
-        merger = PartMerger(out, compression)
-        try:
-            for part in ds._parts:
-                merger.add(part.path)
-            return merger.close(ds)
-        except BaseException:
-            merger.abort()
-            raise
+    directory = Path(directory)
+    doc, manifest = _read_manifest(directory)
+    merger = PartMerger(out, compression)
+    try:
+        for entry in doc["parts"]:
+            merger.add(_shard_path(directory, entry["file"], manifest, EXTERNAL_SHARDS["allowed"]))
+        return merger.close(directory)
+    except BaseException:
+        merger.abort()
+        raise
+
+
+class _Facts(NamedTuple):
+    """What a manifest is checked against, of one shard file (:func:`_agree`): its name, root attributes
+    and sequence row (None in a file without ``/sequences``)."""
+
+    name: str
+    attrs: dict
+    row: dict | None
+
+
+def _facts(path: Path, f: h5py.File) -> _Facts:
+    row = _read_sequences(f["sequences"])[0] if "sequences" in f else None
+    return _Facts(path.name, {k: f.attrs[k] for k in _AGREED_ATTRS if k in f.attrs}, row)
 
 
 class PartMerger:
@@ -527,30 +568,70 @@ class PartMerger:
     root attributes come last, from the finished shard directory. So a merge can run while the last shards
     are still being made, and it gives the bytes of :func:`merge_parts` of the finished directory.
 
+    Each shard is checked as it is read (its columns, and its metadata against its digest); :meth:`close`
+    checks the directory's manifest against what was read, so that no shard file is opened twice.
     The file is written as ``<out>.tmp-<pid>`` and renamed to ``out`` by :meth:`close`.
     """
 
     def __init__(self, out, compression: str | None = DEFAULT_COMPRESSION):
         self.writer = DatasetWriter(out, {}, None, compression=compression, whole_chunks=True)
         self.parts = 0
+        self._facts: list[_Facts] = []
+        self._frames: list[int] = []
+        self._sensors: dict | None = None
+        self._first_family: dict[int, str] = {}  # /frames/sequence value: the family of its first frame
 
     def add(self, path) -> None:
         """Append the frames and returns of the shard file ``path`` (the next one in dataset order)."""
-        with h5py.File(path, "r") as f:
-            frames = {c: f["frames"][c][()] for c in f["frames"] if c != "beam_offset"}
-            beams = {c: f["beams"][c][()] for c in BEAM_COLUMNS}
-            counts = np.diff(f["frames/beam_offset"][()])
-        self.writer.append(frames, beams, counts)
+        path = Path(path)
+        part = _Part(path, "r", 0, 0, whole=False)
+        try:
+            part.verify()
+            f = part.file
+            try:
+                self._facts.append(_facts(path, f))
+                if self._sensors is None:
+                    self._sensors = {k: _attr(v) for k, v in f["sensors"].attrs.items()}
+                gid = f["frames"].id
+                frames = {c: _whole(gid, c) for c in sorted(_member_names(f, "frames") - {"beam_offset"})}
+                beams = {c: _whole(f["beams"].id, c) for c in BEAM_COLUMNS}
+            except _H5_DAMAGE as err:
+                raise DatasetError(f"{path}: corrupt dataset file: {_first_line(err)}") from None
+        finally:
+            part.file.close()
+        # the family of the first frame of each sequence (in dataset order) that the frames hold
+        values, first = np.unique(frames["sequence"], return_index=True)
+        families = _as_str(frames["family"][first])
+        for value, family in zip(values.tolist(), families.tolist(), strict=True):
+            self._first_family.setdefault(value, family)
+        self.writer.append(frames, beams, np.diff(part.offset))
+        self._frames.append(part.frames)
         self.parts += 1
 
-    def close(self, ds: Dataset) -> Path:
-        """Write the tables and attributes of the finished shard directory ``ds`` (open), and move the
-        file into place; return its path."""
-        if self.parts != len(ds._parts):
-            raise DatasetError(f"{ds.path}: merged {self.parts} of its {len(ds._parts)} shard files")
-        attrs = {k: ds.attrs[k] for k in ds.attrs if k not in ("schema", "slamfd_version", DIGEST_ATTR)}
-        attrs[REVISION_ATTR] = dataset_revision(ds.attrs)
-        self.writer.write_tables(ds.sequences, ds.sensors, attrs)
+    def close(self, directory) -> Path:
+        """Write the tables and attributes of the finished shard directory ``directory`` (its manifest,
+        checked against the shards read), and move the file into place; return its path."""
+        directory = Path(directory)
+        doc, manifest = _read_manifest(directory)
+        if self.parts != len(doc["parts"]):
+            raise DatasetError(f"{directory}: merged {self.parts} of its {len(doc['parts'])} shard files")
+        for entry, facts, frames in zip(doc["parts"], self._facts, self._frames, strict=True):
+            if Path(entry["file"]).name != facts.name:
+                raise DatasetError(
+                    f"{manifest}: corrupt manifest: it names {entry['file']} where {facts.name} was merged"
+                )
+            if frames != entry["frames"]:
+                raise DatasetError(
+                    f"{directory / entry['file']}: holds {frames} frames, but the manifest "
+                    f"says {entry['frames']}"
+                )
+        _agree(doc, self._facts, manifest)
+        attrs, sequences = _manifest_tables(doc, manifest)
+        seen = self._first_family
+        _check_tables(directory, attrs, len(sequences), (min(seen), max(seen)) if seen else (0, -1))
+        sequences = _with_families(sequences, self._first_family)
+        attrs = {k: attrs[k] for k in attrs if k not in ("schema", "slamfd_version", DIGEST_ATTR)}
+        self.writer.write_tables(sequences, self._sensors or {}, attrs)
         return self.writer.close()
 
     def abort(self) -> None:
@@ -603,14 +684,18 @@ class _Part:
         required += [f"beams/{c}" for c in BEAM_COLUMNS]
         if whole:
             required += [f"sequences/{c}" for c in SEQUENCE_STR_COLUMNS]
-        missing = [r for r in required if r not in f]
+        # h5py's low-level API for the names and shapes: a fifth of the cost of its Group and Dataset
+        # objects, and every open of a dataset (each shard of a directory) pays it
+        names = {g: _member_names(f, g) for g in ("frames", "beams", "sequences")}
+        missing = [r for r in required if r.partition("/")[2] not in names[r.partition("/")[0]]]
         if missing:
             raise DatasetError(f"{path}: truncated or incomplete dataset: missing /{missing[0]}")
         try:
             self.offset = f["frames/beam_offset"][()]
-            n, nb = len(self.offset) - 1, f["beams/xy"].shape[0]
-            bad = [c for c in FRAME_COLUMNS if f["frames"][c].shape[0] != n]
-            bad += [c for c in BEAM_COLUMNS if f["beams"][c].shape[0] != nb]
+            frames, beams = f["frames"].id, f["beams"].id
+            n, nb = len(self.offset) - 1, _shape(beams, "xy")[0]
+            bad = [c for c in FRAME_COLUMNS if _shape(frames, c)[0] != n]
+            bad += [c for c in BEAM_COLUMNS if _shape(beams, c)[0] != nb]
         except OSError as err:
             raise DatasetError(f"{path}: truncated or corrupt dataset: {_first_line(err)}") from None
         if (
@@ -675,7 +760,59 @@ def _check_manifest(doc, manifest: Path) -> None:
 DIGEST_SINCE = 2
 
 
-def _agree(doc: dict, parts: list, manifest: Path) -> None:
+def _read_manifest(directory: Path) -> tuple[dict, Path]:
+    """The checked manifest of the shard directory ``directory``, and its path."""
+    manifest = directory / MANIFEST
+    if not manifest.exists():
+        raise DatasetError(
+            f"{directory}: not a finished dataset directory (no {MANIFEST}; "
+            f"an interrupted generation completes with slamfd generate --resume)"
+        )
+    try:
+        doc = json.loads(manifest.read_text())
+    except ValueError as err:
+        raise DatasetError(f"{manifest}: not valid JSON: {err}") from None
+    _check_manifest(doc, manifest)
+    return doc, manifest
+
+
+def _manifest_tables(doc: dict, manifest: Path) -> tuple[dict, list[dict]]:
+    """The root attributes and the sequence table (every string column present) of a manifest."""
+    attrs = {k: doc[k] for k in ROOT_ATTRS if k in doc}
+    attrs[REVISION_ATTR] = dataset_revision(doc, manifest)
+    blank = dict.fromkeys(SEQUENCE_STR_COLUMNS, "")
+    return attrs, [{**blank, **row} for row in doc["sequences"]]
+
+
+def _check_tables(path: Path, attrs: Mapping, sequences: int, sequence_range: tuple) -> None:
+    """Refuse a dataset whose root attributes or sequence indices (least and greatest of
+    ``/frames/sequence``; greatest < least when there are no frames) do not hold together."""
+    missing = [k for k in ROOT_ATTRS if k not in attrs]
+    if missing:
+        raise DatasetError(f"{path}: incomplete dataset: no {missing[0]!r} root attribute")
+    lo, hi = (int(v) for v in sequence_range)
+    if hi >= lo and (lo < 0 or hi >= sequences):
+        raise DatasetError(
+            f"{path}: inconsistent dataset: /frames/sequence holds {lo if lo < 0 else hi}, but there "
+            f"are {plural(sequences, 'sequence')}"
+        )
+
+
+def _with_families(sequences: list[dict], first: Mapping[int, str]) -> list[dict]:
+    """A sequence made from a scene file was stored with family ``''`` by earlier versions while its
+    frames carry the scene's name: give such a sequence the family ``first[i]`` of its first frame, so
+    that ``/sequences`` and ``/frames`` agree in datasets of every version."""
+    return [
+        {**row, "family": first[i]} if not row["family"] and i in first else row
+        for i, row in enumerate(sequences)
+    ]
+
+
+#: The root attributes of a shard file that :func:`_agree` compares with the manifest.
+_AGREED_ATTRS = ("seed", "spec", "label_rule", REVISION_ATTR, "shard_sequence", "shard_start", "shard_stop")
+
+
+def _agree(doc: dict, parts: list[_Facts], manifest: Path) -> None:
     """Check a manifest against its shard files (whose metadata their own digests protect): the root
     attributes, each sequence row, and the parts in dataset order, each sequence's frames covered once."""
     bad = f"{manifest}: corrupt manifest"
@@ -684,25 +821,25 @@ def _agree(doc: dict, parts: list, manifest: Path) -> None:
     following: dict[int, int] = {}
     last_seq = -1
     for entry, part in zip(doc["parts"], parts, strict=True):
-        a = part.file.attrs
+        a = part.attrs
         for key in ("seed", "spec", "label_rule", REVISION_ATTR):
             if key in a and _attr(a[key]) != doc.get(key, 0 if key == REVISION_ATTR else None):
-                raise DatasetError(f"{bad}: its {key!r} differs from that of {part.path.name}")
+                raise DatasetError(f"{bad}: its {key!r} differs from that of {part.name}")
         if not all(k in a for k in ("shard_sequence", "shard_start", "shard_stop")):
             continue  # a shard of an older factory
         seq, start, stop = int(a["shard_sequence"]), int(a["shard_start"]), int(a["shard_stop"])
         if (entry.get("sequence"), entry.get("start"), entry.get("stop")) != (seq, start, stop):
-            raise DatasetError(f"{bad}: its entry of {part.path.name} names other frames than the file holds")
+            raise DatasetError(f"{bad}: its entry of {part.name} names other frames than the file holds")
         if seq < last_seq or following.get(seq, 0) != start or not 0 <= seq < len(doc["sequences"]):
-            raise DatasetError(f"{bad}: the parts are not in dataset order ({part.path.name})")
-        row = _read_sequences(part.file["sequences"])[0] if "sequences" in part.file else None
+            raise DatasetError(f"{bad}: the parts are not in dataset order ({part.name})")
+        row = part.row
         mine = doc["sequences"][seq]
         if (
             row is not None
             and any(str(mine.get(c, "")) != str(row[c]) for c in SEQUENCE_STR_COLUMNS)
             or (row is not None and any(mine.get(c) != row[c] for c in SEQUENCE_INT_COLUMNS))
         ):
-            raise DatasetError(f"{bad}: its sequence {seq} differs from that of {part.path.name}")
+            raise DatasetError(f"{bad}: its sequence {seq} differs from that of {part.name}")
         following[seq], last_seq = stop, seq
     for seq, stop in following.items():
         frames = doc["sequences"][seq].get("frames")
@@ -879,21 +1016,8 @@ class Dataset:
         self._parts: list[_Part] = []
         self._desc_path: Path
         if self.path.is_dir():
-            manifest = self.path / MANIFEST
-            if not manifest.exists():
-                raise DatasetError(
-                    f"{self.path}: not a finished dataset directory (no {MANIFEST}; "
-                    f"an interrupted generation completes with slamfd generate --resume)"
-                )
-            try:
-                doc = json.loads(manifest.read_text())
-            except ValueError as err:
-                raise DatasetError(f"{manifest}: not valid JSON: {err}") from None
-            _check_manifest(doc, manifest)
-            self.attrs = {k: doc[k] for k in ROOT_ATTRS if k in doc}
-            self.attrs[REVISION_ATTR] = dataset_revision(doc, manifest)
-            blank = dict.fromkeys(SEQUENCE_STR_COLUMNS, "")
-            self.sequences = [{**blank, **row} for row in doc["sequences"]]
+            doc, manifest = _read_manifest(self.path)
+            self.attrs, self.sequences = _manifest_tables(doc, manifest)
             f0 = b0 = 0
             try:
                 for entry in doc["parts"]:
@@ -906,7 +1030,7 @@ class Dataset:
                         )
                     self._parts.append(part)
                     f0, b0 = f0 + part.frames, b0 + part.beams
-                _agree(doc, self._parts, manifest)
+                _agree(doc, [_facts(p.path, p.file) for p in self._parts], manifest)
             except BaseException:
                 self.close()
                 raise
@@ -935,7 +1059,10 @@ class Dataset:
         self._recent: list[_Part] = []
         self.frames = FrameTable(self)
         try:
-            self._check_tables()
+            seq = self.frames["sequence"]
+            _check_tables(
+                self.path, self.attrs, len(self.sequences), (seq.min(), seq.max()) if len(seq) else (0, -1)
+            )
             for part in self._parts:  # last, so that a file changed by hand gets the more precise message
                 part.verify()
         except BaseException:
@@ -944,30 +1071,14 @@ class Dataset:
         self._fill_families()
 
     def _fill_families(self) -> None:
-        """A sequence made from a scene file was stored with family ``''`` by earlier versions while its
-        frames carry the scene's name: give the sequence the family of its first frame, so that
-        ``/sequences`` and ``/frames`` agree in datasets of every version."""
+        """Give a sequence stored with family ``''`` the family of its first frame
+        (:func:`_with_families`)."""
         blank = [i for i, row in enumerate(self.sequences) if not row["family"]]
         if not blank or not len(self):
             return
         seq, fam = self.frames["sequence"], self.frames["family"]
-        first = {int(i): int(k) for i, k in zip(*np.unique(seq, return_index=True), strict=True)}
-        for i in blank:
-            if i in first:
-                self.sequences[i] = {**self.sequences[i], "family": str(fam[first[i]])}
-
-    def _check_tables(self) -> None:
-        """Refuse a dataset whose root attributes or sequence indices do not hold together."""
-        missing = [k for k in ROOT_ATTRS if k not in self.attrs]
-        if missing:
-            raise DatasetError(f"{self.path}: incomplete dataset: no {missing[0]!r} root attribute")
-        seq = self.frames["sequence"]
-        if len(seq) and (seq.min() < 0 or seq.max() >= len(self.sequences)):
-            bad = int(seq[(seq < 0) | (seq >= len(self.sequences))][0])
-            raise DatasetError(
-                f"{self.path}: inconsistent dataset: /frames/sequence holds {bad}, but there "
-                f"are {plural(len(self.sequences), 'sequence')}"
-            )
+        first = {int(i): str(fam[k]) for i, k in zip(*np.unique(seq, return_index=True), strict=True)}
+        self.sequences = _with_families(self.sequences, first)
 
     # ------------------------------------------------------------------------------------ basics
     def __len__(self) -> int:

@@ -203,6 +203,54 @@ def test_merged_file_equals_the_directory(parts, tmp_path):
         assert f["frames/beam_offset"].shape == (66,) and f["frames/match_error"].shape == (65, 2)
 
 
+def test_a_merge_refuses_a_shard_whose_metadata_was_changed_and_leaves_no_file(parts, tmp_path):
+    d, _ = parts
+    with h5py.File(d / "shards" / "p1.h5", "r+") as f:  # changed after it was sealed
+        f["sensors"].attrs["mounts"] = "[[9, 9, 9]]"
+    with pytest.raises(DatasetError, match=r"p1\.h5: corrupt dataset file: its metadata does not match"):
+        merge_parts(d, tmp_path / "one.h5")
+    assert list(tmp_path.glob("one.h5*")) == []
+
+
+def test_a_merge_checks_the_manifest_against_the_shards_it_read(parts, tmp_path):
+    d, _ = parts
+    doc = json.loads((d / MANIFEST).read_text())
+    entries = [dict(e) for e in doc["parts"]]
+    entries[2]["frames"] = 24  # the file holds 25
+    write_manifest(d, ATTRS, SEQS, entries)
+    with pytest.raises(DatasetError, match=r"p2\.h5: holds 25 frames, but the manifest says 24$"):
+        merge_parts(d, tmp_path / "one.h5")
+    entries = [dict(e) for e in doc["parts"]]
+    entries[0]["file"], entries[1]["file"] = entries[1]["file"], entries[0]["file"]
+    write_manifest(d, ATTRS, SEQS, entries)
+    with pytest.raises(DatasetError, match=r"p1\.h5: holds 10 frames, but the manifest says 30$"):
+        merge_parts(d, tmp_path / "one.h5")
+    write_manifest(d, {**ATTRS, "seed": 8}, SEQS, doc["parts"])
+    with pytest.raises(DatasetError, match=r"its 'seed' differs from that of p0\.h5"):
+        merge_parts(d, tmp_path / "one.h5")
+    assert list(tmp_path.glob("one.h5*")) == []
+
+
+def test_a_sequence_stored_without_family_gets_that_of_its_first_frame_in_both_forms(tmp_path):
+    rng = np.random.default_rng(3)
+    d = tmp_path / "ds"
+    (d / "shards").mkdir(parents=True)
+    seqs = [{**SEQS[0], "family": ""}, SEQS[1]]  # as earlier versions stored a scene file's sequence
+    entries = []
+    for i, (seq, k0, n) in enumerate([(0, 0, 30), (0, 30, 10), (1, 0, 25)]):
+        fr, bm, cnt = _random_frames(rng, n, seq, k0)
+        fr["family"] = np.full(n, b"corridor" if k0 == 0 else b"other")
+        with DatasetWriter(d / f"shards/p{i}.h5", ATTRS, [seqs[seq]]) as w:
+            w.append(fr, bm, cnt)
+        entry = {"sequence": seq, "start": k0, "stop": k0 + n, "frames": n, "beams": int(cnt.sum())}
+        entries.append({"file": f"shards/p{i}.h5", **entry})
+    write_manifest(d, ATTRS, seqs, entries)
+    one = merge_parts(d, tmp_path / "one.h5")
+    with open_dataset(d) as a, open_dataset(one) as b:
+        assert [s["family"] for s in a.sequences] == ["corridor", "urban"]
+        assert a.sequences == b.sequences
+
+
 def _one_line_error(capsys, argv):
     code = cli_main(argv)
     err = capsys.readouterr().err
