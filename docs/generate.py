@@ -217,15 +217,10 @@ def profiles_table() -> str:
             row.append(_fmt(v) if not isinstance(v, list) else str(v))
         rows.append(row)
     out = _table(["setting", *(f"`{n}`" for n in PROFILES)], rows)
-    prow = [
-        [f"`{n}`", *(_fmt(round(p[k], 3)) for k in ("max_speed", "odom_noise", "odom_yaw_noise"))]
-        for n, p in PLATFORMS.items()
-    ]
-    return (
-        out
-        + "\n"
-        + _table(["platform", "max_speed (m/s)", "odom_noise (per m)", "odom_yaw_noise (rad/m)"], prow)
-    )
+    keys = ("max_speed", "odom_noise", "odom_yaw_noise", "odom_turn_noise")
+    prow = [[f"`{n}`", *(_fmt(round(p.get(k, 0.0), 3)) for k in keys)] for n, p in PLATFORMS.items()]
+    heads = ["max_speed (m/s)", "odom_noise (per m)", "odom_yaw_noise (rad/m)", "odom_turn_noise (rad/rad)"]
+    return out + "\n" + _table(["platform", *heads], prow)
 
 
 # --------------------------------------------------------------------------------------------- families

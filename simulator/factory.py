@@ -1267,7 +1267,7 @@ def _finalize(work: Path, spec: DatasetSpec, attrs: dict, shards: list[Shard]) -
     """Write ``manifest.json`` from the shard files on disk (so it also covers shards of earlier runs)."""
     import h5py
 
-    parts, rows = [], {}
+    parts, rows, rigs = [], {}, []
     for s in shards:
         path = work / s.file
         with h5py.File(path, "r") as f:
@@ -1278,6 +1278,8 @@ def _finalize(work: Path, spec: DatasetSpec, attrs: dict, shards: list[Shard]) -
             if s.sequence not in rows:
                 g = f["sequences"]
                 rows[s.sequence] = {c: _scalar(g[c][0]) for c in g}
+                rigs.append((s.sequence, _rig_of_shard(f)))
+                _check_rig(rigs, rows, path)
         parts.append(
             {
                 "file": s.file,
@@ -1290,6 +1292,32 @@ def _finalize(work: Path, spec: DatasetSpec, attrs: dict, shards: list[Shard]) -
         )
     sequences = [rows[i] for i in range(len(spec.sequences))]
     write_manifest(work, attrs, sequences, parts)
+
+
+def _rig_of_shard(f) -> tuple:
+    """The mounts (S, 3) and the scan pattern (:data:`simulator.spec.SCAN_PATTERN`) of a shard's
+    ``/sensors``."""
+    from .spec import SCAN_PATTERN
+
+    settings = yamlload.load(str(_scalar(f["sensors"].attrs.get("settings", b"")) or "{}")) or {}
+    mounts = np.asarray(f["sensors"].attrs["mount_poses"], dtype=np.float64).reshape(-1, 3)
+    return mounts, {k: settings.get(k) for k in SCAN_PATTERN}
+
+
+def _check_rig(rigs: list, rows: dict, path: Path) -> None:
+    """Refuse shards whose sequences were seen by another rig than the first sequence's: a rig that a
+    family draws when it builds its scene (``random-world``'s variants), which the spec's check cannot
+    see (:func:`simulator.spec._check_one_rig`)."""
+    from .spec import rig_words
+
+    (first, (m0, p0)), (seq, (m, p)) = rigs[0], rigs[-1]
+    if m.shape != m0.shape or not np.allclose(m, m0) or p != p0:
+        work = path.parent.parent
+        raise DatasetError(
+            f"{path}: sequence {seq} ({rows[seq].get('name') or rows[seq].get('scene')}) was seen by "
+            f"another rig ({rig_words(len(m), p)}) than sequence {first} ({rig_words(len(m0), p0)}); a "
+            f"dataset holds one rig (/sensors): generate them as separate datasets (and remove {work})"
+        )
 
 
 def _scalar(v):

@@ -359,8 +359,7 @@ def parse_spec(
         out.append(seq if noise_seed is None else replace(seq, noise_seed=noise_seed))
         blocks.append(block)
     _check_unique_names(out, source)
-    if any(s.sensor is not None for s in out):
-        _check_one_rig(blocks, source)
+    _check_one_rig(blocks, out, source)
     rule = doc.get("label_rule", {}) or {}
     if not isinstance(rule, dict):
         raise _err(source, "label_rule", rule, "must be a mapping of thresholds")
@@ -496,22 +495,45 @@ def _check_unique_names(seqs: list[SequenceSpec], source: str) -> None:
         seen[s.name] = i
 
 
-def _check_one_rig(blocks: list[dict], source: str) -> None:
-    """A dataset has one ``/sensors`` rig (the descriptors' sensor origins): refuse a spec whose
-    ``sensor:`` blocks give its sequences different mounts, rather than a dataset that cannot be
-    described (checked only when some sequence has a ``sensor:`` block, so older specs stay valid)."""
-    from scenes.rig import Rig
+#: The sensor settings that shape a scan, which every sequence of a dataset shares with its rig (the
+#: descriptors' sensor origins, and what a model trained on the dataset records of it).
+SCAN_PATTERN = ("fov_left", "fov_right", "resolution", "max_range")
 
-    first = Rig.from_dict(blocks[0], source)
+
+def rig_words(sensors: int, scan: dict) -> str:
+    """A rig in words, ``5 sensors, 110 deg at 0.25 deg, 200 m``: its sensor count and its scan pattern
+    (a :data:`SCAN_PATTERN` mapping)."""
+    fov = float(scan["fov_left"]) - float(scan["fov_right"])
+    return (
+        f"{sensors} sensor{'s' if sensors != 1 else ''}, {fov:g} deg at {float(scan['resolution']):g} deg, "
+        f"{float(scan['max_range']):g} m"
+    )
+
+
+def _check_one_rig(blocks: list[dict], seqs: list[SequenceSpec], source: str) -> None:
+    """A dataset has one ``/sensors`` rig: refuse a spec whose sequences would be seen by different mounts
+    or scan patterns (:data:`SCAN_PATTERN`), the scene files' own ``sensor:`` blocks included, rather
+    than a dataset stored with the first sequence's rig. Noise, rate and odometry may differ."""
+    from scenes.rig import Rig
+    from scenes.sensor import LuxConfig
+
+    def pattern(block):
+        config = LuxConfig.from_dict(block, source)
+        return Rig.from_dict(block, source), {k: float(getattr(config, k)) for k in SCAN_PATTERN}
+
+    first, first_scan = pattern(blocks[0])
     for i, block in enumerate(blocks[1:], start=1):
-        rig = Rig.from_dict(block, source)
-        if rig.mounts.shape != first.mounts.shape or not np.allclose(rig.mounts, first.mounts):
+        rig, scan = pattern(block)
+        same = rig.mounts.shape == first.mounts.shape and np.allclose(rig.mounts, first.mounts)
+        if not same or scan != first_scan:
+            where = "sensor" if seqs[i].sensor is not None or seqs[i].platform is not None else "scene"
             raise _err(
                 source,
-                f"sequences[{i}].sensor",
-                block.get("mounts", "five Lux"),
-                f"its rig ({rig.n} sensors) differs from that of sequences[0] ({first.n}); a dataset "
-                f"holds one rig (/sensors), generate the two as separate datasets",
+                f"sequences[{i}].{where}",
+                seqs[i].sensor if where == "sensor" else seqs[i].scene,
+                f"is seen by another rig ({rig_words(rig.n, scan)}) than sequences[0] "
+                f"({rig_words(first.n, first_scan)}); a dataset holds one rig (/sensors): give every "
+                f"sequence the same sensor, or generate them as separate datasets",
             )
 
 

@@ -99,7 +99,7 @@ def test_each_sequence_keeps_its_scene_and_sensor_settings(tmp_path):
         "name": "corr",
         "static": [{"type": "polyline", "points": [[-50, 4], [50, 4]]}],
         "trajectory": {"type": "line", "start": [0, 0, 0], "speed": 5.0, "frames": 2},
-        "sensor": {"exact": True, "resolution": 1.0},
+        "sensor": {"exact": True, "range_noise": 0.02},  # the rig and scan pattern of the tunnel's
     }
     (tmp_path / "corr.yaml").write_text(yaml.safe_dump(doc))
     spec = tmp_path / "spec.yaml"
@@ -110,7 +110,7 @@ def test_each_sequence_keeps_its_scene_and_sensor_settings(tmp_path):
     (tmp_path / "corr.yaml").unlink()  # the dataset must not need the file any more
     with open_dataset(tmp_path / "d.h5") as ds:
         corr, tunnel = ds.sequences
-    assert yaml.safe_load(corr["sensor"]) == {"exact": True, "resolution": 1.0}
+    assert yaml.safe_load(corr["sensor"]) == {"exact": True, "range_noise": 0.02}
     kept = scene_from_dict(yaml.safe_load(corr["scene_yaml"]), "kept")
     np.testing.assert_array_equal(kept.compile().seg, [[-50, 4, 50, 4]])
     assert kept.sensor == doc["sensor"]

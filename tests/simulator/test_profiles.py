@@ -126,19 +126,18 @@ def test_the_lux_profile_is_the_default_rig(tmp_path):
 
 
 def test_overrides_on_a_profile_apply(tmp_path):
-    path = _generate(
-        tmp_path,
-        [
-            {"scene": "room.yaml", "frames": 2, "sensor": {"profile": "hokuyo-utm", "resolution": 0.5}},
-            {"scene": "room.yaml", "frames": 2, "sensor": {"profile": "sick-lms", "fov_left": 45, "rate": 5}},
-        ],
-    )
-    frames, table, sequences, _ = _frames(path)
-    assert [len(f["angle"]) for f in frames] == [541, 541, 136, 136]
+    # two scan patterns, so two datasets (a dataset holds one rig)
+    hokuyo = {"scene": "room.yaml", "frames": 2, "sensor": {"profile": "hokuyo-utm", "resolution": 0.5}}
+    frames, table, _, _ = _frames(_generate(tmp_path, [hokuyo], "hokuyo.h5"))
+    assert [len(f["angle"]) for f in frames] == [541, 541]
     np.testing.assert_allclose(_degrees(frames[0]), 135.0 - 0.5 * np.arange(541), atol=1e-4)
-    np.testing.assert_allclose(_degrees(frames[2]), 45.0 - np.arange(136), atol=1e-4)
-    np.testing.assert_allclose(table["t"], [0.0, 1 / 40, 0.0, 1 / 5])
-    assert yaml.safe_load(sequences[1]["sensor"]) == {**PROFILES["sick-lms"], "fov_left": 45.0, "rate": 5.0}
+    np.testing.assert_allclose(table["t"], [0.0, 1 / 40])
+    sick = {"scene": "room.yaml", "frames": 2, "sensor": {"profile": "sick-lms", "fov_left": 45, "rate": 5}}
+    frames, table, sequences, _ = _frames(_generate(tmp_path, [sick], "sick.h5"))
+    assert [len(f["angle"]) for f in frames] == [136, 136]
+    np.testing.assert_allclose(_degrees(frames[0]), 45.0 - np.arange(136), atol=1e-4)
+    np.testing.assert_allclose(table["t"], [0.0, 1 / 5])
+    assert yaml.safe_load(sequences[0]["sensor"]) == {**PROFILES["sick-lms"], "fov_left": 45.0, "rate": 5.0}
     # a mapping without a profile is merged over the scene's own block (the five-Lux defaults here)
     spec = load_spec(
         {"name": "x", "sequences": [{"scene": "tunnel", "frames": 1, "sensor": {"range_noise": 0.02}}]}
@@ -234,7 +233,38 @@ def test_sequences_with_different_rigs_are_refused(tmp_path, capsys):
         [{"scene": "room.yaml", "frames": 2, "sensor": "sick-lms"}, {"scene": "room.yaml", "frames": 2}],
     )
     assert cli_main(["generate", str(spec), "--out", str(tmp_path / "never.h5")]) == 2
-    assert "sequences[1].sensor: its rig (5 sensors) differs" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "sequences[1].scene: is seen by another rig (5 sensors, 110 deg at 0.25 deg, 200 m) than " in err
+    assert "sequences[0] (1 sensor, 180 deg at 1 deg, 80 m)" in err and not (tmp_path / "never.h5").exists()
+
+
+def test_a_scene_files_own_sensor_counts_and_so_does_the_scan_pattern(tmp_path, capsys):
+    robot = yaml.safe_load(ROOM)
+    robot["sensor"] = {"mounts": [[0.2, 0.0, 0.0]], "fov_left": 135, "fov_right": -135, "max_range": 30}
+    (tmp_path / "robot.yaml").write_text(yaml.safe_dump(robot))
+    cases = {  # the second sequence's sensor: what the refusal names
+        None: "sequences[1].scene: is seen by another rig (5 sensors, 110 deg at 0.25 deg, 200 m)",
+        "sick-lms": "sequences[1].sensor: is seen by another rig (1 sensor, 180 deg at 1 deg, 80 m)",
+    }
+    for sensor, line in cases.items():
+        second = {"scene": "tunnel", "frames": 2, **({"sensor": sensor} if sensor else {})}
+        spec = tmp_path / "mixed.yaml"
+        spec.write_text(
+            yaml.safe_dump({"name": "m", "sequences": [{"scene": "robot.yaml", "frames": 2}, second]})
+        )
+        assert cli_main(["generate", str(spec), "--out", str(tmp_path / "never.h5")]) == 2
+        err = capsys.readouterr().err.strip()
+        assert line in err and "than sequences[0] (1 sensor, 270 deg at 0.25 deg, 30 m)" in err, err
+    # the same rig and scan pattern, another rate, noise and platform: one dataset
+    second = {
+        "scene": "tunnel",
+        "frames": 2,
+        "sensor": {"profile": "hokuyo-utm", "rate": 10, "range_noise": 0.05},
+    }
+    spec.write_text(
+        yaml.safe_dump({"name": "m", "sequences": [{"scene": "robot.yaml", "frames": 2}, second]})
+    )
+    assert len(load_spec(spec).sequences) == 2
 
 
 # ------------------------------------------------------------------------------------------- platform
@@ -306,3 +336,28 @@ def test_a_spec_without_sensor_or_platform_gives_the_frames_of_the_scene_itself(
     assert sequences[0]["sensor"] == "{}\n"
     assert list(yaml.safe_load(sensors["settings"])) == LUX_SETTINGS_KEYS  # no platform key added
     assert "sensor" not in load_spec({"name": "x", "sequences": [{"scene": "tunnel", "frames": 1}]}).to_yaml()
+
+
+def test_a_rig_that_a_family_draws_is_checked_when_the_shards_are_gathered(tmp_path, capsys):
+    # random-world's indoor variant draws a single scanner when it builds its scene, which the spec's
+    # check cannot see: the shards' own /sensors are compared before the dataset is written
+    spec = tmp_path / "mixed.yaml"
+    spec.write_text(
+        yaml.safe_dump(
+            {
+                "name": "m",
+                "sequences": [
+                    {"scene": "random-world", "frames": 2, "params": {"variant": "indoor"}},
+                    {"scene": "tunnel", "frames": 2},
+                ],
+            }
+        )
+    )
+    assert cli_main(["generate", str(spec), "--out", str(tmp_path / "never.h5"), "--no-progress"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.endswith(
+        "sequence 1 (tunnel) was seen by another rig (5 sensors, 110 deg at 0.25 deg, 200 m) than sequence 0 "
+        "(1 sensor, 180 deg at 1 deg, 80 m); a dataset holds one rig (/sensors): generate them as separate "
+        f"datasets (and remove {tmp_path / 'never.h5.parts'})"
+    ), err
+    assert len(err.splitlines()) == 1 and not (tmp_path / "never.h5").exists()
