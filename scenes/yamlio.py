@@ -482,6 +482,7 @@ def scene_from_dict(d, source: str = "<scene>") -> Scene:
         name=name, static=static, volumes=volumes, mobile=mobile, family=family, source=source, **kw
     )
     _check_sensor(r, scene)
+    _warn_if_inside_a_polygon(r, scene)
     if d.get("trajectory") is None:  # valid otherwise: say it, once the scene is known to load
         warnings.warn(
             f"{source}: no trajectory: the vehicle drives the default "
@@ -490,6 +491,23 @@ def scene_from_dict(d, source: str = "<scene>") -> Scene:
             stacklevel=2,
         )
     return scene
+
+
+def _warn_if_inside_a_polygon(r: _Reader, scene: Scene) -> None:
+    """Warn when the vehicle starts inside a static polygon: a polygon is a solid whose edges face outward
+    (a building, a box), so a sensor inside it sees none of them; a room is a closed polyline."""
+    import shapely
+
+    start = np.asarray(scene.trajectory.pose_at(0.0), dtype=np.float64)
+    for i, obj in enumerate(scene.static):
+        if isinstance(obj, Polygon) and shapely.contains_xy(shapely.polygons(obj.points), start[0], start[1]):
+            warnings.warn(
+                f"{r.source}: static[{i}]: the vehicle starts inside this polygon (kind {obj.kind}), and a "
+                "polygon is a solid whose edges face outward, so no sensor inside it sees them; draw walls "
+                "around the vehicle as a polyline closed by repeating its first point",
+                SlamfdWarning,
+                stacklevel=3,
+            )
 
 
 def _check_family(r: _Reader, family, params: dict, has_geometry) -> None:

@@ -142,3 +142,25 @@ def test_no_scene_file_of_the_project_zigzags():
         loaded += 1
         assert not [w for w in caught if "zigzag" in str(w.message)], path
     assert loaded >= 20, loaded
+
+
+def test_a_vehicle_inside_a_polygon_is_warned_of_and_a_closed_polyline_room_is_seen():
+    from simulator import Simulator
+
+    corners = [[-3.0, -4.0], [12.0, -4.0], [12.0, 4.0], [-3.0, 4.0]]
+    sensor = {"mounts": [[0.2, 0.0, 0.0]], "fov_left": 135, "fov_right": -135, "exact": True}
+    base = {"name": "room", "trajectory": {"type": "line", "start": [0, 0, 0], "speed": 1.0, "frames": 3}}
+    solid = {**base, "sensor": sensor, "static": [{"type": "polygon", "points": corners, "kind": "wall"}]}
+    with pytest.warns(SlamfdWarning, match=r"r\.yaml: static\[0\]: the vehicle starts inside this polygon"):
+        scene = scene_from_dict(solid, "r.yaml")
+    assert next(Simulator(scene).frames(0, 1)).xy.shape[0] == 0  # its edges face outward: nothing returns
+    ring = {**base, "sensor": sensor, "static": [{"type": "polyline", "points": [*corners, corners[0]]}]}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        scene = scene_from_dict(ring, "r.yaml")
+        outside = scene_from_dict({**solid, "trajectory": {**base["trajectory"], "start": [20, 0, 3.14]}})
+    xy = next(Simulator(scene).frames(0, 1)).xy
+    assert len(xy) == 1081  # every beam of the 270-degree scanner hits a wall of the room
+    far = np.hypot(xy[:, 0] - 0.2, xy[:, 1])  # range from the sensor, at (0.2, 0) in the vehicle frame
+    assert far.max() <= np.hypot(11.8, 4.0) + 1e-6 and far.min() >= 3.2 - 1e-6  # the room's far and near
+    assert next(Simulator(outside).frames(0, 1)).xy.shape[0] > 0  # the solid seen from outside
