@@ -344,11 +344,11 @@ def _fit_decide(method, X_train, y_train, X_test, y_test, repeats) -> _Outcome:
     """One fit, on one thread: decisions, failure scores, permutation importances (or None), seconds."""
     from threadpoolctl import threadpool_limits
 
-    from ..learn.methods import failure_score, make_estimator
+    from ..learn.methods import failure_score, fit_checked, make_estimator
 
     t0 = time.perf_counter()
     with threadpool_limits(1):
-        est = make_estimator(method).fit(X_train, y_train)
+        est = fit_checked(make_estimator(method), X_train, y_train, method, "ablate: ")
         decision = np.asarray(est.predict(X_test))
         score = failure_score(est, X_test)
         imp = None

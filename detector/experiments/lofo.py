@@ -47,7 +47,7 @@ from slamfd.core.errors import InputError
 
 from ..descriptors import DESCRIPTOR_NAMES
 from ..learn.data import LearningSet, column_indices
-from ..learn.methods import LEARNERS, METHOD_COLUMNS, TITLES, check_method
+from ..learn.methods import LEARNERS, METHOD_COLUMNS, TITLES, check_method, check_trainable
 from ..rules import FAILURE, FAVORABLE
 from .evaluate import failure_auc, markdown_table
 
@@ -260,7 +260,7 @@ def _fit_decide(method, X_train, y_train, X_test, gate=None, names=()):
     """Fit ``method`` (behind the rule ``gate`` over the columns ``names``, if given) and decide X_test."""
     from threadpoolctl import threadpool_limits
 
-    from ..learn.methods import failure_score, make_estimator
+    from ..learn.methods import failure_score, fit_checked, make_estimator
 
     with threadpool_limits(1):
         est = make_estimator(method)
@@ -268,7 +268,7 @@ def _fit_decide(method, X_train, y_train, X_test, gate=None, names=()):
             from ..learn.gate import gated
 
             est = gated(est, gate, names)
-        est = est.fit(X_train, y_train)
+        est = fit_checked(est, X_train, y_train, method, "leave-one-family-out: ")
         return np.asarray(est.predict(X_test)), failure_score(est, X_test)
 
 
@@ -341,6 +341,8 @@ def _held_out_fits(
                 f"{train.name} without family {fam!r}: every training frame is labeled "
                 f"{int(train.y[keep][0]):+d}; a learner needs both failure and favorable frames"
             )
+        for m in methods:  # before any fit: a fold too small for a method is one line, not a traceback
+            check_trainable(m, train.y[keep], f"{train.name} without family {fam!r}: ")
         fits.extend(_LofoFit(fam, m, keep, where) for m in methods)
     return fits
 

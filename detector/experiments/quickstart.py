@@ -225,8 +225,14 @@ def quickstart(
     # threads spin waiting for each other), and no faster than one on an idle machine of this size
     from threadpoolctl import threadpool_limits
 
-    with threadpool_limits(limits=1, user_api="openmp"):
-        ev = evaluate(train, [test], METHODS, progress=lambda m: say(f"  {TITLES[m]} ({m})"))
+    try:
+        with threadpool_limits(limits=1, user_api="openmp"):
+            ev = evaluate(train, [test], METHODS, progress=lambda m: say(f"  {TITLES[m]} ({m})"))
+    except InputError as err:  # a scale too small for a method: say which scale is enough
+        raise InputError(
+            f"{err} (at --scale {scale:g} the quickstart trains on {len(train)} frames; "
+            f"--scale 0.05 or more gives every method enough)"
+        ) from None
     seconds["load descriptors, train and test every method"] = clock() - t0
 
     # 3b. the same methods, each family left out of training in turn (out-of-family accuracy)

@@ -64,7 +64,13 @@ def register(subparsers) -> None:
         "detector's decisions. A second run into the same folder reuses the dataset.",
     )
     p.add_argument("--out", default=DEFAULT_OUT, metavar="DIR", help="report folder")
-    p.add_argument("--scale", type=float, default=1.0, metavar="F", help="shrink the dataset by F (> 0)")
+    p.add_argument(
+        "--scale",
+        type=float,
+        default=1.0,
+        metavar="F",
+        help="shrink the dataset by F (> 0; below 0.05 too few frames are left for the MLPs: refused)",
+    )
     p.add_argument("--workers", type=int, default=2, metavar="W", help="generation worker processes")
     p.add_argument("--seed", type=seed_type, default=None, help=f"dataset seed (default {SEED})")
     p.add_argument("--quiet", action="store_true", help="no progress; print only the report's path")

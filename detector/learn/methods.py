@@ -229,6 +229,48 @@ def check_method(name: str) -> str:
     return name
 
 
+#: The fewest training frames a method fits on: the MLPs stop early on a validation split of 10 % of the
+#: frames, which must hold both labels (``mlp``: 20 frames give it 2). Each member of ``ensemble-mlp`` sees
+#: the frames its bootstrap did not draw with weight 0, and fails when its split holds only such frames:
+#: about exp(-0.1 n) a member (0.7 % at 50 frames, 5e-5 at 100), which :func:`fit_checked` reports in one
+#: line.
+MIN_TRAIN_FRAMES = {"mlp": 20, "ensemble-mlp": 50}
+
+
+def check_trainable(method: str, y, where: str = "") -> None:
+    """Refuse, in one line that starts with ``where``, training ``method`` on the labels ``y``: too few
+    frames (:data:`MIN_TRAIN_FRAMES`) or fewer than 2 of a label."""
+    need = MIN_TRAIN_FRAMES.get(method)
+    if need is None:
+        return
+    labels, counts = np.unique(np.asarray(y), return_counts=True)
+    if len(y) < need or len(labels) < 2 or counts.min() < 2:
+        names = ["failure" if v == FAILURE else "favorable" for v in labels]
+        held = ", ".join(f"{n} {name}" for n, name in zip(counts, names, strict=True))
+        raise InputError(
+            f"{where}method {method!r} needs at least {need} training frames with 2 of each label (it "
+            f"stops early on 10 % of them), but was given {len(y)} ({held or 'none'}): train it on more "
+            f"frames, or choose a method without early stopping (forest, logistic, hgb)"
+        )
+
+
+def fit_checked(est, X, y, method: str, where: str = ""):
+    """``est.fit(X, y)`` for ``method``, after :func:`check_trainable`; a bagged MLP member whose
+    early-stopping split drew none of the frames (scikit-learn's "Sample weights must contain at least one
+    non-zero number") is one :class:`InputError` line, not a traceback."""
+    check_trainable(method, y, where)
+    try:
+        return est.fit(X, y)
+    except ValueError as err:
+        if "at least one non-zero" not in str(err):
+            raise
+        raise InputError(
+            f"{where}method {method!r}: a member of the ensemble drew none of the frames of its "
+            f"early-stopping split, which happens on small training sets ({len(y)} frames here): train it "
+            f"on more frames, or choose another method"
+        ) from None
+
+
 def make_estimator(name: str, **params):
     """An unfitted estimator of method ``name`` with the chosen hyper-parameters, updated by ``params``.
 

@@ -17,7 +17,7 @@ from sklearn.model_selection import GroupKFold
 from slamfd.core.errors import InputError
 
 from .data import LearningSet
-from .methods import DEFAULTS, GRIDS, LEARNERS, make_estimator
+from .methods import DEFAULTS, GRIDS, LEARNERS, fit_checked, make_estimator
 from .modelfile import Model, package_version
 
 
@@ -76,7 +76,9 @@ def tune(ls: LearningSet, method: str, grid: dict | None = None, n_splits: int =
         est = make_estimator(method, **params)
         rates = []
         for tr, va in folds:
-            fitted = clone(est).fit(ls.X[tr], ls.y[tr])
+            fitted = fit_checked(
+                clone(est), ls.X[tr], ls.y[tr], method, f"{ls.path}: a cross-validation fold: "
+            )
             rates.append(float(np.mean(fitted.predict(ls.X[va]) == ls.y[va])))
         rows.append((params, float(np.mean(rates)), float(np.std(rates))))
     top = max(r[1] for r in rows)
@@ -105,7 +107,8 @@ def fit_method(ls: LearningSet, method: str, params: dict | None = None, estimat
     if method == "rules" and ls.columns != tuple(f"d{i}" for i in range(1, 21)):
         raise InputError("method 'rules' reads exactly the 20 descriptors d1..d20; drop --columns")
     params = dict(params or {})
-    est = (make_estimator(method, **params) if estimator is None else estimator).fit(ls.X, ls.y)
+    est = make_estimator(method, **params) if estimator is None else estimator
+    est = fit_checked(est, ls.X, ls.y, method, f"{ls.path}: ")
     splits = sorted({str(s) for s in ls.split})
     return Model(
         estimator=est,

@@ -408,3 +408,52 @@ def test_transfer_reg_columns_read_the_registration_of_each_frame_onto_the_previ
         odom, seq = np.asarray(ds.frames["odom"]), np.asarray(ds.frames["sequence"])
     want = registration_descriptors(scans, odom, seq)
     np.testing.assert_array_equal(ls.X[:, -len(REGISTRATION_NAMES) :], want)
+
+
+@pytest.mark.parametrize(("method", "n"), [("mlp", 19), ("ensemble-mlp", 49)])
+def test_a_set_too_small_for_early_stopping_is_one_line_and_the_floor_trains(method, n):
+    from dataclasses import fields
+
+    from detector.learn.methods import MIN_TRAIN_FRAMES
+
+    big = toy_set(n=400, seed=3)
+    rows = np.concatenate([np.flatnonzero(big.y == -1)[: n // 2], np.flatnonzero(big.y == 1)[: n - n // 2]])
+
+    def subset(k):
+        arrays = {f.name: getattr(big, f.name) for f in fields(big)}
+        per_frame = {a: v[rows[:k]] for a, v in arrays.items() if isinstance(v, np.ndarray) and len(v) == 400}
+        return replace(big, **per_frame)
+
+    assert MIN_TRAIN_FRAMES[method] == n + 1
+    with pytest.raises(
+        InputError, match=rf"^toy: method '{method}' needs at least {n + 1} training frames with 2 "
+    ):
+        fit_method(subset(n), method, FAST.get(method))
+    rows = np.concatenate([rows, np.flatnonzero(big.y == 1)[n - n // 2 : n - n // 2 + 1]])
+    model = fit_method(subset(n + 1), method, FAST.get(method))  # the floor itself trains
+    assert set(np.unique(model.estimator.predict(big.X))) <= {-1, 1}
+
+
+def test_a_bagged_member_without_frames_in_its_split_is_one_line_and_other_errors_pass():
+    from detector.learn.methods import fit_checked
+
+    class Failing:
+        def __init__(self, message):
+            self.message = message
+
+        def fit(self, X, y):
+            raise ValueError(self.message)
+
+    X, y = np.zeros((60, 2)), np.tile([-1, 1], 30)
+    with pytest.raises(
+        InputError, match=r"^ablate: method 'ensemble-mlp': a member of the ensemble drew none"
+    ):
+        fit_checked(
+            Failing("Sample weights must contain at least one non-zero number."),
+            X,
+            y,
+            "ensemble-mlp",
+            "ablate: ",
+        )
+    with pytest.raises(ValueError, match="a bug"):  # any other error is not the input's
+        fit_checked(Failing("a bug"), X, y, "ensemble-mlp")

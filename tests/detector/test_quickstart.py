@@ -228,3 +228,17 @@ def test_report_sets_in_domain_and_leave_one_family_out_accuracy_side_by_side(ru
         ev_d = result.evaluation.outcome(m, result.test).decision
         np.testing.assert_array_equal(lo.seen_decisions[m], ev_d)
     assert (result.out / "lofo.csv").is_file()
+
+
+@pytest.mark.slow
+def test_a_scale_too_small_for_a_method_is_one_line_naming_a_scale_that_is_enough(tmp_path, capsys):
+    from slamfd.cli import main
+
+    assert main(["quickstart", "--scale", "0.01", "--out", str(tmp_path / "qs"), "--workers", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    last = err.splitlines()[-1]  # after the stages it logged
+    assert "Traceback" not in err and last.startswith("slamfd quickstart: error: "), err
+    assert "method 'ensemble-mlp' needs at least 50 training frames" in last
+    assert last.endswith(
+        "(at --scale 0.01 the quickstart trains on 36 frames; --scale 0.05 or more gives every method enough)"
+    )
