@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from slamfd.core.cliargs import seed as seed_type
+from slamfd.core.errors import InputError
 
 
 def load(name_or_path: str, seed: int = 0):
@@ -20,6 +21,11 @@ def _render(args) -> int:
     overlay = args.overlay_factory if getattr(args, "detector", False) else None
     _check_out(args.out)
     if is_dataset_path(args.scene):
+        if args.seed is not None:
+            raise InputError(
+                f"--seed {args.seed}: {args.scene} is a dataset, whose frames are stored; --seed draws a "
+                f"scene: drop it"
+            )
         rec = render_dataset_png(args.scene, args.frame, args.out, overlay=overlay, extent=args.extent)
         decision = "" if rec["decision"] is None else f", rules {rec['decision']:+d}"
         print(
@@ -27,8 +33,9 @@ def _render(args) -> int:
             f"label {rec['label']:+d}{decision}"
         )
         return 0
-    scene = load(args.scene, seed=args.seed)
-    f = render_png(scene, args.out, seed=args.seed, frame=args.frame, overlay=overlay, extent=args.extent)
+    seed = 0 if args.seed is None else args.seed
+    scene = load(args.scene, seed=seed)
+    f = render_png(scene, args.out, seed=seed, frame=args.frame, overlay=overlay, extent=args.extent)
     print(f"{args.out}: {scene.name}, frame {f.index} (t = {f.t:.2f} s), {f.n} returns")
     return 0
 
@@ -36,8 +43,6 @@ def _render(args) -> int:
 def _check_out(out) -> None:
     """Refuse an output file whose folder does not exist (rather than an OS error after the work)."""
     from pathlib import Path
-
-    from slamfd.core.errors import InputError
 
     parent = Path(out).parent
     if not parent.is_dir():
@@ -67,13 +72,18 @@ def register(subparsers) -> None:
         help="a family or circuit name (see `slamfd scenes`), a YAML scene file, or a dataset (.h5 file or "
         "shard directory)",
     )
-    p.add_argument("--seed", type=seed_type, default=0, help="scene and simulation seed (not for a dataset)")
+    p.add_argument(
+        "--seed",
+        type=seed_type,
+        default=None,
+        help="scene and simulation seed (default 0; not for a dataset)",
+    )
     p.add_argument(
         "--frame",
         type=int,
         default=0,
         metavar="K",
-        help="frame to draw (of a dataset: its frame number there; negative counts from the end)",
+        help="frame to draw (negative counts from the end; of a dataset: its frame number there)",
     )
     p.add_argument(
         "--extent",

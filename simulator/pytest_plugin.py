@@ -80,6 +80,7 @@ def pytest_configure(config) -> None:
     # bad settings are a usage error at start-up, before any test runs (the case names only when given:
     # checking them loads the cases)
     settings_of(config)
+    _scene_entries(config)  # a missing scene file too (found at collection, it printed a traceback)
     named = _named_cases(config)
     if named:
         _check_names(named)

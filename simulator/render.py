@@ -53,6 +53,12 @@ def body_outline(mounts) -> np.ndarray:
     return np.array([[x1, y1], [x0, y1], [x0, y0], [x1, y0]])
 
 
+def _legend(ax) -> None:
+    """The legend of what was drawn with a label (none for an empty frame, rather than a warning)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper right", fontsize=7, markerscale=3)
+
+
 def to_world(pose, xy):
     """Vehicle-frame points (N, 2) to the world frame of ``pose`` (x, y, yaw)."""
     xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
@@ -63,6 +69,8 @@ def to_world(pose, xy):
 def render_frame(scene: Scene, seed: int = 0, frame: int = 0) -> tuple[Simulator, Frame]:
     """The simulator of ``scene`` and its frame ``frame`` for ``seed``."""
     n = scene.trajectory.frames
+    if -n <= frame < 0:  # from the end, as for a dataset's frames
+        frame += n
     if not 0 <= frame < n:
         raise SceneError(f"{scene.name}: frame {frame} is outside the trajectory's {n} frames (0 to {n - 1})")
     sim = Simulator(scene)
@@ -168,7 +176,7 @@ def render_png(
     ax.set_ylabel("y (m, world)")
     head = f"{scene.name}: frame {f.index}, t = {f.t:.2f} s, {f.n} returns (seed {seed})"
     ax.set_title(head if not title else f"{title}\n{head}")
-    ax.legend(loc="upper right", fontsize=7, markerscale=3)
+    _legend(ax)
     ax.grid(alpha=0.2)
     out = Path(out)
     _save_png(fig, out)
@@ -302,7 +310,7 @@ def render_dataset_png(path, k: int, out, overlay=None, extent: float | None = N
     ax.set_xlabel("x (m, vehicle frame)")
     ax.set_ylabel("y (m, vehicle frame)")
     ax.set_title(title, fontsize=9)
-    ax.legend(loc="upper right", fontsize=7, markerscale=3)
+    _legend(ax)
     ax.grid(alpha=0.2)
     _save_png(fig, out)
     return rec

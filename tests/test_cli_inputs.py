@@ -168,6 +168,11 @@ def test_render_a_dataset_frame_with_label_signals_and_decision(tiny, tmp_path, 
     assert "frame 2 (tunnel)" in capsys.readouterr().out
     line = _error(capsys, ["render", str(tiny), "--frame", "6", "--out", str(out)])
     assert line.endswith("frame 6 is outside the dataset's 6 frames (0 to 5)")
+    line = _error(capsys, ["render", str(tiny), "--seed", "3", "--out", str(out)])  # it was ignored
+    assert line == (
+        f"slamfd render: error: --seed 3: {tiny} is a dataset, whose frames are stored; --seed draws a "
+        "scene: drop it"
+    )
     line = _error(capsys, ["render", "tunnel", "--out", str(tmp_path / "no" / "f.png")])
     assert (
         line == f"slamfd render: error: --out {tmp_path / 'no' / 'f.png'}: the folder {tmp_path / 'no'} "

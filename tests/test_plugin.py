@@ -157,6 +157,13 @@ def test_user_project_bad_settings_are_one_usage_error(user_project):
     res = run_user(user_project, "paper-rules", "--slamfd-cases", "tunel")
     assert res.returncode == 4  # pytest's usage error
     assert "no Figure 1 case 'tunel'; the cases are: roadside" in res.stderr
+    res = run_user(user_project, "paper-rules", "-o", "slamfd_scenes=my_scenes/streets/*.yaml")
+    assert res.returncode == 4 and "Traceback" not in res.stdout + res.stderr
+    assert (
+        res.stderr.strip()
+        .splitlines()[-1]
+        .endswith(f"slamfd_scenes: no scene file 'my_scenes/streets/*.yaml' (relative to {user_project})")
+    ), res.stderr
 
 
 # -------------------------------------------------------------------------------------- helpers, in process

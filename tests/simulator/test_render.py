@@ -61,6 +61,11 @@ def test_slamfd_render_cli(tmp_path, capsys):
     assert cli.main(["render", str(y), "--frame", "5", "--out", str(tmp_path / "late.png")]) == cli.EXIT_ERROR
     assert "frame 5 is outside the trajectory's 5 frames (0 to 4)" in capsys.readouterr().err
     assert not (tmp_path / "late.png").exists()
+    # negative frames count from the end, as for a dataset: -1 is frame 4, -6 is before the first
+    assert cli.main(["render", str(y), "--frame", "-1", "--out", str(out)]) == 0
+    assert "corridor, frame 4 (t = 0.32 s)" in capsys.readouterr().out
+    assert cli.main(["render", str(y), "--frame", "-6", "--out", str(out)]) == cli.EXIT_ERROR
+    assert "frame -6 is outside the trajectory's 5 frames (0 to 4)" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         cli.main(["render", str(y), "--extent", "-5", "--out", str(out)])
 
@@ -95,3 +100,25 @@ def test_render_png_leaves_the_backend_and_pyplot_alone(tmp_path):
     run = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, check=True)
     assert run.stdout.split() == ["pdf", "False"]
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_frame_without_returns_draws_without_a_legend_warning(tmp_path):
+    import warnings
+
+    import yaml
+
+    from detector.overlay import draw
+    from simulator.factory import generate
+    from simulator.render import render_dataset_png
+
+    (tmp_path / "nothing.yaml").write_text(
+        "name: nothing\ntrajectory: {type: line, start: [0, 0, 0], speed: 10.0, frames: 2}\n"
+    )
+    (tmp_path / "spec.yaml").write_text(
+        yaml.safe_dump({"name": "e", "sequences": [{"scene": "nothing.yaml"}]})
+    )
+    data = generate(tmp_path / "spec.yaml", tmp_path / "e.h5", progress=False, signals="geometry").path
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # matplotlib's "No artists with labels found to put in legend"
+        rec = render_dataset_png(data, 0, tmp_path / "e.png", overlay=draw)
+    assert len(rec["xy"]) == 0 and (tmp_path / "e.png").read_bytes()[:4] == b"\x89PNG"
