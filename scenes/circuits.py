@@ -567,10 +567,10 @@ def build_circuit(
         raise key_error(
             name,
             "params.scale",
-            p.get("scale"),
+            float(f"{scale:.3g}"),  # a spec's --scale, times its rounding to whole frames
             f"the {len(steps)} sections of the full-size circuit ({full} frames) do not fit in "
-            f"{frames} frames with {MIN_SECTION_FRAMES} frames or more each; they need at least "
-            f"{least} frames (scale >= {least / full:.3g})",
+            f"{frames} frame{'s' if frames != 1 else ''} with {MIN_SECTION_FRAMES} frames or more each; "
+            f"they need at least {least} frames (scale >= {least / full:.3g})",
         )
     need = frames * step + ROUTE_TAIL
     b = _Builder(speed)

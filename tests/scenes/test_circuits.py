@@ -292,3 +292,12 @@ def test_same_seed_and_scale_same_scaled_circuit(name):
     assert [m.pose.tolist() + list(m.active) for m in a.mobile] == [
         m.pose.tolist() + list(m.active) for m in b.mobile
     ]
+
+
+def test_a_scale_too_small_names_the_frames_needed_and_the_scale_rounded():
+    with pytest.raises(SceneError) as err:
+        make_scene("kitti01-like", seed=0, frames=1, scale=1 / 1101)
+    assert str(err.value) == (
+        "kitti01-like: params.scale: the 6 sections of the full-size circuit (1101 frames) do not fit in 1 "
+        "frame with 2 frames or more each; they need at least 17 frames (scale >= 0.0154), but was 0.000908"
+    )
