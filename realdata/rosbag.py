@@ -1335,6 +1335,15 @@ def _import(reader, req: _ImportRequest, rule) -> Path:
     return out
 
 
+def _warn(message: str) -> None:
+    """One warning line (the CLI shows ``slamfd: warning: ...``)."""
+    import warnings
+
+    from slamfd.core.errors import SlamfdWarning
+
+    warnings.warn(message, SlamfdWarning, stacklevel=3)
+
+
 def _recording_tables(reader, req: _ImportRequest, rule, types, base: str, t, read, returns):
     """The frame columns, root attributes, sequence table and rig settings of a user's recording.
 
@@ -1354,11 +1363,23 @@ def _recording_tables(reader, req: _ImportRequest, rule, types, base: str, t, re
             if outside:
                 say(f"{topic}: {outside} of {F} frames lie outside its time span: held at its ends")
             odometry, poses = (values, poses) if which == "odom" else (odometry, values)
+    if odometry is not None and F > 1 and np.ptp(odometry, axis=0).max() == 0.0:
+        raise InputError(
+            f"{odom_topic}: the odometry never moves over the {F} frames (every pose "
+            f"{odometry[0].tolist()}): give the topic that carries the robot's motion"
+        )
     if poses is None and odometry is None:
-        say("no --pose and no --odom: every pose is the origin")
+        _warn(
+            "no --pose and no --odom: every pose is the origin, so the labels measure the matcher against "
+            "no motion at all; give --pose (a SLAM's or the ground-truth poses) for labels that hold"
+        )
         poses = odometry = np.zeros((F, 3))
     elif poses is None:
-        say("no --pose: the reference poses are the odometry")
+        _warn(
+            f"no --pose: the reference poses are the odometry ({odom_topic}), so the labels count the "
+            "odometry's own drift as scan-matching failure; give --pose (a SLAM's or the ground-truth "
+            "poses) for labels against an independent reference"
+        )
         poses = odometry.copy()
     elif odometry is None:
         say("no --odom: the odometry is the reference pose")

@@ -453,6 +453,12 @@ def scene_from_log(
     clog = read_log(path, record=record, fov=fov, max_range=max_range, skip_bad_lines=skip_bad_lines)
     scans = [s.xy for s in clog.scans]
     poses = np.array([s.pose for s in clog.scans], dtype=np.float64)
+    if len(poses) > 1 and np.ptp(poses, axis=0).max() == 0.0:
+        raise InputError(
+            f"{path}: its {len(poses)} scans all lie at the pose {poses[0].tolist()}: scene-from-log places "
+            f"each scan at its corrected pose, so it needs a log whose laser records carry them (a "
+            f"corrected log)"
+        )
     ref = max(clog.scans, key=lambda s: s.readings)
     rmax = ref.max_range if math.isfinite(ref.max_range) else 80.0
     # an old log's maximum range is its largest reading: its no-return code where a beam had none (81.83 m

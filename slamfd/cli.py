@@ -133,6 +133,27 @@ def check_out(out, kind: str | None) -> None:
         raise InputError(f"--out {out}: the folder {path.parent} does not exist")
 
 
+def check_not_an_input(args) -> None:
+    """Refuse an ``--out`` that is one of the command's own input files (any other argument naming an
+    existing file), before any work: writing it would destroy the input (``scene-from-log LOG --out LOG
+    --force``, ``fit-noise LOG --out LOG``)."""
+    from pathlib import Path
+
+    from slamfd.core.errors import InputError
+
+    out = getattr(args, "out", None)
+    if out is None or not Path(out).is_file():
+        return
+    target = Path(out).resolve()
+    for name, value in vars(args).items():
+        if name == "out":
+            continue
+        for item in value if isinstance(value, list) else [value]:
+            if isinstance(item, (str, Path)) and str(item) and Path(item).is_file():
+                if Path(item).resolve() == target:
+                    raise InputError(f"--out {out}: is the input {item} itself; write to another file")
+
+
 class HelpFormatter(argparse.HelpFormatter):
     """Help that shows each option's default, ``(default: X)``, unless its text already says it or there
     is none (None, False: a switch)."""
@@ -207,6 +228,7 @@ def _run(args) -> int:
 
     try:
         check_out(getattr(args, "out", None), getattr(args, "out_kind", None))
+        check_not_an_input(args)
         code = args.func(args)
     except BrokenPipeError:
         # whoever read our output went away (``slamfd info DATA | head``): not an error of ours

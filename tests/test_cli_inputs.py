@@ -260,3 +260,20 @@ def test_a_warning_of_a_scene_file_that_sequences_share_is_one_line(tmp_path, ca
     # the next command shows it again: once a command, not once a process
     assert cli.main(["render", str(tmp_path / "ring.yaml"), "--out", str(tmp_path / "ring.png")]) == 0
     assert sum("zigzag" in line for line in capsys.readouterr().err.splitlines()) == 1
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["scene-from-log", "{log}", "--out", "{log}", "--force"],
+        ["fit-noise", "{log}", "--out", "{log}"],
+        ["import-carmen", "{log}", "--out", "{log}", "--force"],
+    ],
+)
+def test_an_out_that_is_the_input_is_refused_before_any_work(tmp_path, capsys, argv):
+    log = tmp_path / "robot.log"
+    text = "FLASER 3 1.0 1.0 1.0 0 0 0 0 0 0 1.0 robot 1.0\n"  # never read: refused before
+    log.write_text(text)
+    line = cli_error(capsys, [a.format(log=log) for a in argv])
+    assert line.endswith(f"--out {log}: is the input {log} itself; write to another file")
+    assert log.read_text() == text

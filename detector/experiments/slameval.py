@@ -106,9 +106,16 @@ def load_frames(path) -> Sequence:
     return Sequence(_one_clock(t, first), pose, odom, first, scans, family)
 
 
+#: Seconds a frame's time is held after the previous frame's where a log's times do not increase (as
+#: ``export-bag`` holds its bag times, :data:`realdata.rosbag.MIN_STEP`).
+MIN_STEP = 1e-6
+
+
 def _one_clock(t, first) -> np.ndarray:
     """Timestamps (F,) on one clock: each sequence starts one frame period after the previous one ends
-    (every sequence of a dataset starts at t = 0, and a TUM file needs increasing times)."""
+    (every sequence of a dataset starts at t = 0, and a TUM file needs increasing times), and a frame whose
+    logged time does not increase (a real log's clock can step back) is held :data:`MIN_STEP` after the
+    frame before it; every other time is kept as it is."""
     t = t.copy()
     starts = np.flatnonzero(first)
     ends = np.r_[starts[1:], len(t)]
@@ -116,6 +123,9 @@ def _one_clock(t, first) -> np.ndarray:
     period = float(np.median(steps)) if len(steps) else 1.0
     for a, b in zip(starts[1:], ends[1:], strict=True):
         t[a:b] += t[a - 1] + period - t[a]
+    back = np.flatnonzero(np.diff(t) <= 0)
+    for k in range(int(back[0]) + 1 if len(back) else len(t), len(t)):
+        t[k] = max(t[k], t[k - 1] + MIN_STEP)
     return t
 
 

@@ -88,7 +88,7 @@ def test_the_command_refuses_an_existing_output_and_a_missing_dataset(sim, tmp_p
     assert main(["label-as-log", str(tmp_path / "none.h5"), "--out", str(tmp_path / "x.h5")]) == 2
     assert "no such dataset file" in capsys.readouterr().err
     assert main(["label-as-log", str(sim), "--out", str(sim), "--force"]) == 2
-    assert "must be a new file" in capsys.readouterr().err
+    assert f"--out {sim}: is the input {sim} itself" in capsys.readouterr().err
     assert not list(tmp_path.glob(".*tmp*"))
 
 

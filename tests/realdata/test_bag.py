@@ -21,6 +21,7 @@ from realdata.rosbag import bag_info, bag_times, export_bag, format_bag_info, im
 from simulator.factory import generate  # noqa: E402
 from slamfd.cli import main as cli_main  # noqa: E402
 from slamfd.core.dataset import open_dataset  # noqa: E402
+from slamfd.core.errors import SlamfdWarning  # noqa: E402
 
 from .test_carmen import room_log  # noqa: E402
 
@@ -465,13 +466,16 @@ def write_recording(path, ros1: bool, tf_static: bool = True):
 def test_user_recording_merged_with_tf_static_mounts(tmp_path, ros1):
     bag = write_recording(tmp_path / ("rec.bag" if ros1 else "rec"), ros1)
     notes = []
-    out = import_bag(
-        bag,
-        tmp_path / "rec.h5",
-        scans=["/laser_a/scan", "/laser_b/scan"],
-        odom="/wheel_odom",
-        say=notes.append,
-    )
+    with pytest.warns(
+        SlamfdWarning, match=r"no --pose: the reference poses are the odometry \(/wheel_odom\)"
+    ):
+        out = import_bag(
+            bag,
+            tmp_path / "rec.h5",
+            scans=["/laser_a/scan", "/laser_b/scan"],
+            odom="/wheel_odom",
+            say=notes.append,
+        )
     with open_dataset(out) as ds:
         assert len(ds) == 3
         t = ds.frames["t"]
@@ -479,7 +483,6 @@ def test_user_recording_merged_with_tf_static_mounts(tmp_path, ros1):
         # odometry interpolated at the frame times; no --pose: the pose is the odometry
         np.testing.assert_allclose(ds.frames["odom"], np.c_[t - 100.0, [2.0] * 3, [0.2] * 3], atol=1e-9)
         assert np.array_equal(ds.frames["pose"], ds.frames["odom"])
-        assert any("no --pose" in n for n in notes)
         assert ds.sensors["names"] == ["laser_a", "laser_b"]
         np.testing.assert_allclose(ds.sensors["mount_poses"], [[1, 0, math.pi / 2], [-1, 0, 0]], atol=1e-12)
         for k in range(3):
@@ -578,3 +581,13 @@ def test_bad_topics_list_the_topics_the_bag_has(tmp_path, capsys):
     assert info["storage"] == "rosbag1" and info["messages"] == 15
     assert info["topics"]["/laser_a/scan"] == ("sensor_msgs/msg/LaserScan", 3, "ros1")
     assert not (tmp_path / "x.h5").exists()
+
+
+def test_an_odometry_that_never_moves_is_refused(tmp_path, monkeypatch):
+    bag = write_recording(tmp_path / "rec", False)
+    monkeypatch.setattr(rosbag, "_poses_at", lambda reader, topic, typ, t: (np.zeros((len(t), 3)), 0))
+    with pytest.raises(
+        rosbag.InputError, match=r"^/wheel_odom: the odometry never moves over the 3 frames \(every pose "
+    ):
+        import_bag(bag, tmp_path / "rec.h5", scans=["/laser_a/scan"], odom="/wheel_odom")
+    assert not (tmp_path / "rec.h5").exists()

@@ -204,6 +204,21 @@ def test_bad_settings_are_one_line():
 
 def test_a_log_with_no_surface_is_refused(tmp_path):
     path = tmp_path / "far.log"
-    path.write_text("FLASER 2 30.0 30.0 0 0 0 0 0 0 1.0 h 1.0\nFLASER 2 40.0 40.0 0 0 0 0 0 0 2.0 h 2.0\n")
+    path.write_text("FLASER 2 30.0 30.0 0 0 0 0 0 0 1.0 h 1.0\nFLASER 2 40.0 40.0 1 0 0 1 0 0 2.0 h 2.0\n")
     with pytest.raises(InputError, match="nothing to build a scene of"):
+        scene_from_log(path)
+
+
+def test_a_log_whose_scans_carry_no_poses_is_refused(room_log, tmp_path):
+    lines = []
+    for line in room_log[0].read_text().splitlines():
+        f = line.split()
+        f[182:188] = ["0"] * 6  # x y theta of the laser and of the odometry, as in a raw log
+        lines.append(" ".join(f))
+    path = tmp_path / "raw.log"
+    path.write_text("\n".join(lines) + "\n")
+    n = len(lines)
+    with pytest.raises(
+        InputError, match=rf"raw\.log: its {n} scans all lie at the pose \[0\.0, 0\.0, 0\.0\]"
+    ):
         scene_from_log(path)

@@ -214,3 +214,17 @@ def test_backend_settings_file_reaches_the_run_and_config_json(evaluated, tmp_pa
     assert main([*args, "--backend", "kiss-icp", "--config", str(cfg)]) == 0
     written = json.loads((out / "config.json").read_text())["backends"]
     assert [(c["backend"], c["voxel_size"], c["restart_after"]) for c in written] == [("kiss-icp", 1.0, 30.0)]
+
+
+def test_one_clock_holds_a_time_that_steps_back_and_keeps_every_other():
+    from detector.experiments.slameval import MIN_STEP, _one_clock
+
+    # a real log's clock steps back at frame 3 (Intel's does at its frame 295); then a second sequence
+    t = np.array([0.0, 0.1, 0.2, 0.15, 0.3, 0.0, 0.1])
+    first = np.array([True, False, False, False, False, True, False])
+    out = _one_clock(t, first)
+    want = [0.0, 0.1, 0.2, 0.2 + MIN_STEP, 0.3, 0.4, 0.5]  # the next sequence one median period later
+    np.testing.assert_allclose(out, want, rtol=0, atol=1e-12)
+    assert np.all(np.diff(out) > 0)
+    kept = np.array([0.0, 0.1, 0.25, 0.3])
+    assert _one_clock(kept, np.r_[True, False, False, False]).tolist() == kept.tolist()  # bit for bit
