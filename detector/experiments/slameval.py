@@ -106,6 +106,25 @@ def load_frames(path) -> Sequence:
     return Sequence(_one_clock(t, first), pose, odom, first, scans, family)
 
 
+#: The per-backend trajectory files slam-eval writes, ``<backend><suffix>``.
+TRAJECTORY_SUFFIXES = ("-plain.tum", "-gated.tum", "-direction.tum", "-gated-direction.tum")
+
+
+def _drop_stale_trajectories(out: Path, backends: list[str], say) -> None:
+    """Remove the trajectory files an earlier run into ``out`` wrote for backends this run does not run,
+    so that the folder holds one run (every other file is written again)."""
+    from slam import BACKENDS
+
+    for name in BACKENDS:
+        if name in backends:
+            continue
+        for suffix in TRAJECTORY_SUFFIXES:
+            stale = out / f"{name}{suffix}"
+            if stale.is_file():
+                stale.unlink()
+                say(f"{stale}: removed, an earlier run's (this run has no {name})")
+
+
 #: Seconds a frame's time is held after the previous frame's where a log's times do not increase (as
 #: ``export-bag`` holds its bag times, :data:`realdata.rosbag.MIN_STEP`).
 MIN_STEP = 1e-6
@@ -424,6 +443,7 @@ def slam_eval(
     ceiling_rows = read_ceiling(ceiling) if ceiling is not None else None
     dir_cfg = direction_config(direction)
     out.mkdir(parents=True, exist_ok=True)
+    _drop_stale_trajectories(out, [b.name for b in bks], say)
     frames = load_frames(dataset)
     F = len(frames.t)
     say(f"{dataset}: {F} frames, {int(frames.first.sum())} sequence(s)")

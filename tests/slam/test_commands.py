@@ -228,3 +228,18 @@ def test_one_clock_holds_a_time_that_steps_back_and_keeps_every_other():
     assert np.all(np.diff(out) > 0)
     kept = np.array([0.0, 0.1, 0.25, 0.3])
     assert _one_clock(kept, np.r_[True, False, False, False]).tolist() == kept.tolist()  # bit for bit
+
+
+@pytest.mark.slow
+def test_a_run_into_an_earlier_runs_folder_leaves_no_trajectory_of_another_backend(evaluated, tmp_path):
+    import shutil
+
+    data, out = evaluated
+    again = tmp_path / "again"
+    shutil.copytree(out, again)  # both backends' files, then a run of one
+    args = ["slam-eval", str(data), "--model", "rules", "--out", str(again), "--quiet", "--baseline", "none"]
+    assert main([*args, "--backend", "small-gicp"]) == 0
+    assert sorted(p.name for p in again.glob("*.tum")) == sorted(
+        ["truth.tum", "odometry.tum", *(f"small-gicp{s}" for s in ("-plain.tum", "-gated.tum"))]
+        + [p.name for p in out.glob("small-gicp-*direction.tum")]
+    )
