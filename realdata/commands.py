@@ -143,7 +143,10 @@ def register(subparsers) -> None:
         "log's: each sequence taken as a log, its true poses as the corrected poses and its "
         "odometry as the odometry; crb from normals estimated on the scan, ambiguity over the "
         "robot prior window, match by small-gicp with indoor voxels. The dataset's label rule "
-        "decides them. Train on the copy for the failures the real labels count.",
+        "decides them. Train on the copy for the failures the real labels count. The signals are "
+        "computed on the dataset's stored returns (float32): on an imported log they agree with the "
+        "import's (computed on the log's own readings) to about 1e-5 relative, so a frame at a threshold "
+        "can change label.",
     )
     p.add_argument("dataset", metavar="DATASET", help="a dataset .h5 file (simulated or imported)")
     p.add_argument("--out", required=True, metavar="OUT.h5", help="the new dataset file")
