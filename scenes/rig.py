@@ -95,3 +95,23 @@ class Rig:
                 raise key_error(source, f"{path}.mounts[{i}]", row, "must be [x, y, yaw_deg] (3 numbers)")
         names = tuple(f"sensor-{i}" for i in range(len(rows)))
         return cls(mounts=_mounts(rows), names=names)
+
+
+#: The sensor settings that shape a scan (with the mounts, a rig): every sequence of a dataset shares them,
+#: and a model records them of the data it was trained on.
+SCAN_PATTERN = ("fov_left", "fov_right", "resolution", "max_range")
+
+
+def describe_rig(rig: dict) -> str:
+    """A rig in words, ``5 sensors, 110 deg at 0.25 deg, 200 m``: its ``sensors`` count and the
+    :data:`SCAN_PATTERN` keys it has (a missing or None one is left out)."""
+    rig = {k: v for k, v in rig.items() if v is not None}
+    if not rig:
+        return "an unknown rig"
+    words = [f"{rig.get('sensors', '?')} sensor{'s' if rig.get('sensors') != 1 else ''}"]
+    if "fov_left" in rig and "fov_right" in rig:
+        fov = f"{float(rig['fov_left']) - float(rig['fov_right']):g} deg"
+        words.append(f"{fov} at {float(rig['resolution']):g} deg" if "resolution" in rig else fov)
+    if "max_range" in rig:
+        words.append(f"{float(rig['max_range']):g} m")
+    return ", ".join(words)

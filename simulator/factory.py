@@ -1295,9 +1295,9 @@ def _finalize(work: Path, spec: DatasetSpec, attrs: dict, shards: list[Shard]) -
 
 
 def _rig_of_shard(f) -> tuple:
-    """The mounts (S, 3) and the scan pattern (:data:`simulator.spec.SCAN_PATTERN`) of a shard's
+    """The mounts (S, 3) and the scan pattern (:data:`scenes.rig.SCAN_PATTERN`) of a shard's
     ``/sensors``."""
-    from .spec import SCAN_PATTERN
+    from scenes.rig import SCAN_PATTERN
 
     settings = yamlload.load(str(_scalar(f["sensors"].attrs.get("settings", b"")) or "{}")) or {}
     mounts = np.asarray(f["sensors"].attrs["mount_poses"], dtype=np.float64).reshape(-1, 3)
@@ -1308,14 +1308,15 @@ def _check_rig(rigs: list, rows: dict, path: Path) -> None:
     """Refuse shards whose sequences were seen by another rig than the first sequence's: a rig that a
     family draws when it builds its scene (``random-world``'s variants), which the spec's check cannot
     see (:func:`simulator.spec._check_one_rig`)."""
-    from .spec import rig_words
+    from scenes.rig import describe_rig
 
     (first, (m0, p0)), (seq, (m, p)) = rigs[0], rigs[-1]
     if m.shape != m0.shape or not np.allclose(m, m0) or p != p0:
         work = path.parent.parent
         raise DatasetError(
             f"{path}: sequence {seq} ({rows[seq].get('name') or rows[seq].get('scene')}) was seen by "
-            f"another rig ({rig_words(len(m), p)}) than sequence {first} ({rig_words(len(m0), p0)}); a "
+            f"another rig ({describe_rig({'sensors': len(m), **p})}) than sequence {first} "
+            f"({describe_rig({'sensors': len(m0), **p0})}); a "
             f"dataset holds one rig (/sensors): generate them as separate datasets (and remove {work})"
         )
 

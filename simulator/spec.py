@@ -495,26 +495,11 @@ def _check_unique_names(seqs: list[SequenceSpec], source: str) -> None:
         seen[s.name] = i
 
 
-#: The sensor settings that shape a scan, which every sequence of a dataset shares with its rig (the
-#: descriptors' sensor origins, and what a model trained on the dataset records of it).
-SCAN_PATTERN = ("fov_left", "fov_right", "resolution", "max_range")
-
-
-def rig_words(sensors: int, scan: dict) -> str:
-    """A rig in words, ``5 sensors, 110 deg at 0.25 deg, 200 m``: its sensor count and its scan pattern
-    (a :data:`SCAN_PATTERN` mapping)."""
-    fov = float(scan["fov_left"]) - float(scan["fov_right"])
-    return (
-        f"{sensors} sensor{'s' if sensors != 1 else ''}, {fov:g} deg at {float(scan['resolution']):g} deg, "
-        f"{float(scan['max_range']):g} m"
-    )
-
-
 def _check_one_rig(blocks: list[dict], seqs: list[SequenceSpec], source: str) -> None:
     """A dataset has one ``/sensors`` rig: refuse a spec whose sequences would be seen by different mounts
     or scan patterns (:data:`SCAN_PATTERN`), the scene files' own ``sensor:`` blocks included, rather
     than a dataset stored with the first sequence's rig. Noise, rate and odometry may differ."""
-    from scenes.rig import Rig
+    from scenes.rig import SCAN_PATTERN, Rig, describe_rig
     from scenes.sensor import LuxConfig
 
     def pattern(block):
@@ -527,13 +512,16 @@ def _check_one_rig(blocks: list[dict], seqs: list[SequenceSpec], source: str) ->
         same = rig.mounts.shape == first.mounts.shape and np.allclose(rig.mounts, first.mounts)
         if not same or scan != first_scan:
             where = "sensor" if seqs[i].sensor is not None or seqs[i].platform is not None else "scene"
+            this, that = (
+                describe_rig({"sensors": rig.n, **scan}),
+                describe_rig({"sensors": first.n, **first_scan}),
+            )
             raise _err(
                 source,
                 f"sequences[{i}].{where}",
                 seqs[i].sensor if where == "sensor" else seqs[i].scene,
-                f"is seen by another rig ({rig_words(rig.n, scan)}) than sequences[0] "
-                f"({rig_words(first.n, first_scan)}); a dataset holds one rig (/sensors): give every "
-                f"sequence the same sensor, or generate them as separate datasets",
+                f"is seen by another rig ({this}) than sequences[0] ({that}); a dataset holds one rig "
+                f"(/sensors): give every sequence the same sensor, or generate them as separate datasets",
             )
 
 

@@ -125,16 +125,14 @@ def _drop_stale_trajectories(out: Path, backends: list[str], say) -> None:
                 say(f"{stale}: removed, an earlier run's (this run has no {name})")
 
 
-#: Seconds a frame's time is held after the previous frame's where a log's times do not increase (as
-#: ``export-bag`` holds its bag times, :data:`realdata.rosbag.MIN_STEP`).
-MIN_STEP = 1e-6
-
-
 def _one_clock(t, first) -> np.ndarray:
     """Timestamps (F,) on one clock: each sequence starts one frame period after the previous one ends
     (every sequence of a dataset starts at t = 0, and a TUM file needs increasing times), and a frame whose
-    logged time does not increase (a real log's clock can step back) is held :data:`MIN_STEP` after the
-    frame before it; every other time is kept as it is."""
+    logged time does not increase (a real log's clock can step back) is held
+    :data:`realdata.rosbag.MIN_STEP` after the frame before it, as ``export-bag`` holds its bag times;
+    every other time is kept as it is."""
+    from realdata.rosbag import MIN_STEP
+
     t = t.copy()
     starts = np.flatnonzero(first)
     ends = np.r_[starts[1:], len(t)]

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from scenes.rig import SCAN_PATTERN, describe_rig  # noqa: F401 (describe_rig re-exported)
 from slamfd.core import yamlload
 from slamfd.core.errors import InputError
 
@@ -487,23 +488,10 @@ def rig_of(ds) -> dict:
     except Exception:  # an unreadable settings record: the sensor count alone
         settings = {}
     if isinstance(settings, dict):
-        for key in ("fov_left", "fov_right", "resolution", "max_range"):
+        for key in SCAN_PATTERN:
             if isinstance(settings.get(key), (int, float)) and not isinstance(settings.get(key), bool):
                 out[key] = float(settings[key])
     return out
-
-
-def describe_rig(rig: dict) -> str:
-    """A rig of :func:`rig_of` in words: ``5 sensors, 110 deg at 0.25 deg, 200 m``."""
-    if not rig:
-        return "an unknown rig"
-    words = [f"{rig.get('sensors', '?')} sensor{'s' if rig.get('sensors') != 1 else ''}"]
-    if "fov_left" in rig and "fov_right" in rig:
-        fov = f"{rig['fov_left'] - rig['fov_right']:g} deg"
-        words.append(f"{fov} at {rig['resolution']:g} deg" if "resolution" in rig else fov)
-    if "max_range" in rig:
-        words.append(f"{rig['max_range']:g} m")
-    return ", ".join(words)
 
 
 def dataset_and_split(text: str) -> tuple[str, str | None]:

@@ -217,7 +217,8 @@ def test_backend_settings_file_reaches_the_run_and_config_json(evaluated, tmp_pa
 
 
 def test_one_clock_holds_a_time_that_steps_back_and_keeps_every_other():
-    from detector.experiments.slameval import MIN_STEP, _one_clock
+    from detector.experiments.slameval import _one_clock
+    from realdata.rosbag import MIN_STEP
 
     # a real log's clock steps back at frame 3 (Intel's does at its frame 295); then a second sequence
     t = np.array([0.0, 0.1, 0.2, 0.15, 0.3, 0.0, 0.1])
